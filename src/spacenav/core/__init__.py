@@ -1,0 +1,1 @@
+"""Unit-free numeric kernels (SI floats and ndarrays, batch axis first, no I/O)."""

@@ -1,0 +1,260 @@
+"""Two-body (Kepler) kernels: Kepler's equation, elements <-> Cartesian, propagation.
+
+Unit-free numeric core: float64 ndarrays in SI units (m, m/s, s, rad), batch axes
+first, no domain objects and no I/O.
+
+References
+----------
+- Vallado, *Fundamentals of Astrodynamics and Applications*, 4th ed. (2013):
+  Algorithm 2 (KepEqtnE), Algorithm 9 (RV2COE), Algorithm 10 (COE2RV).
+- Battin, *An Introduction to the Mathematics and Methods of Astrodynamics* (1999),
+  §4.5: Lagrange f and g coefficients written with the eccentric-anomaly
+  difference, which stay regular for circular orbits.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+TWO_PI = 2.0 * np.pi
+
+
+def wrap_angle(angle: np.ndarray | float) -> np.ndarray:
+    """Wrap angles (rad) to the interval (-pi, pi]."""
+    wrapped = np.mod(np.asarray(angle, dtype=float) + np.pi, TWO_PI) - np.pi
+    return np.where(wrapped == -np.pi, np.pi, wrapped)
+
+
+def solve_kepler(mean_anomaly: np.ndarray, eccentricity: np.ndarray) -> np.ndarray:
+    """Eccentric anomaly E (rad) solving ``M = E - e sin E`` for elliptic orbits.
+
+    Newton iteration from Vallado's starting value (Algorithm 2), run to
+    machine precision. ``mean_anomaly`` and ``eccentricity`` broadcast; 0 <= e < 1.
+    """
+    m = np.asarray(mean_anomaly, dtype=float)
+    e = np.asarray(eccentricity, dtype=float)
+    m_wrapped = wrap_angle(m)
+    ecc_anomaly = np.where(e < 0.8, m_wrapped, np.pi * np.sign(m_wrapped) + (m_wrapped == 0))
+    ecc_anomaly = np.broadcast_to(ecc_anomaly, np.broadcast(m, e).shape).copy()
+    for _ in range(50):
+        f = ecc_anomaly - e * np.sin(ecc_anomaly) - m_wrapped
+        step = f / (1.0 - e * np.cos(ecc_anomaly))
+        ecc_anomaly -= step
+        if np.all(np.abs(step) < 1e-15):
+            break
+    return ecc_anomaly + (m - m_wrapped)
+
+
+def elements_to_rv(elements: np.ndarray, mu: float) -> tuple[np.ndarray, np.ndarray]:
+    """Cartesian state from classical Keplerian elements (Vallado Algorithm 10).
+
+    Parameters
+    ----------
+    elements : (..., 6) array
+        ``a`` (m), ``e``, ``i``, ``raan``, ``argp``, ``M`` (rad). Any inclination
+        is accepted (values above pi describe a valid, unusually written orbit).
+    mu : float
+        Gravitational parameter (m^3/s^2).
+
+    Returns
+    -------
+    r, v : (..., 3) arrays in m and m/s.
+    """
+    el = np.asarray(elements, dtype=float)
+    a, e, inc, raan, argp, mean = (el[..., k] for k in range(6))
+    ecc_anomaly = solve_kepler(mean, e)
+    cos_e, sin_e = np.cos(ecc_anomaly), np.sin(ecc_anomaly)
+    b_over_a = np.sqrt(1.0 - e * e)
+    # Perifocal position and velocity.
+    x_pf = a * (cos_e - e)
+    y_pf = a * b_over_a * sin_e
+    r_norm = a * (1.0 - e * cos_e)
+    vfac = np.sqrt(mu * a) / r_norm
+    vx_pf = -vfac * sin_e
+    vy_pf = vfac * b_over_a * cos_e
+    p_vec, q_vec = _perifocal_axes(inc, raan, argp)
+    r = x_pf[..., None] * p_vec + y_pf[..., None] * q_vec
+    v = vx_pf[..., None] * p_vec + vy_pf[..., None] * q_vec
+    return r, v
+
+
+def _perifocal_axes(inc, raan, argp):
+    """Unit vectors P (to periapsis) and Q (90 deg ahead in the orbit plane), (..., 3)."""
+    co, so = np.cos(raan), np.sin(raan)
+    cw, sw = np.cos(argp), np.sin(argp)
+    ci, si = np.cos(inc), np.sin(inc)
+    p_vec = np.stack([co * cw - so * sw * ci, so * cw + co * sw * ci, sw * si], axis=-1)
+    q_vec = np.stack([-co * sw - so * cw * ci, -so * sw + co * cw * ci, cw * si], axis=-1)
+    return p_vec, q_vec
+
+
+def rv_to_elements(r: np.ndarray, v: np.ndarray, mu: float) -> np.ndarray:
+    """Classical osculating elements from a Cartesian state (Vallado Algorithm 9).
+
+    Parameters
+    ----------
+    r, v : (..., 3) arrays, m and m/s.
+    mu : float, m^3/s^2.
+
+    Returns
+    -------
+    (..., 6) array ``a`` (m), ``e``, ``i`` in [0, pi], ``raan``, ``argp``, ``M`` in
+    [0, 2 pi). Hyperbolic or degenerate states give NaN ``a`` and ``M``. For an
+    equatorial orbit the node is taken on the x axis (raan = 0); for a circular
+    orbit periapsis is taken at the node (argp = 0), as Vallado's special cases.
+    """
+    r = np.asarray(r, dtype=float)
+    v = np.asarray(v, dtype=float)
+    r_norm = np.linalg.norm(r, axis=-1)
+    v2 = np.einsum("...i,...i->...", v, v)
+    h = np.cross(r, v)
+    h_norm = np.linalg.norm(h, axis=-1)
+    node = np.stack([-h[..., 1], h[..., 0], np.zeros_like(h[..., 0])], axis=-1)
+    node_norm = np.linalg.norm(node, axis=-1)
+    rdotv = np.einsum("...i,...i->...", r, v)
+    e_vec = ((v2 - mu / r_norm)[..., None] * r - rdotv[..., None] * v) / mu
+    ecc = np.linalg.norm(e_vec, axis=-1)
+    energy = 0.5 * v2 - mu / r_norm
+    with np.errstate(divide="ignore", invalid="ignore"):
+        a = np.where(ecc < 1.0, -mu / (2.0 * energy), np.nan)
+        inc = np.arccos(np.clip(h[..., 2] / h_norm, -1.0, 1.0))
+    equatorial = node_norm < 1e-11 * h_norm
+    circular = ecc < 1e-11
+    # Orthonormal in-plane basis: reference direction n_hat (node, or x axis).
+    n_hat = np.where(
+        equatorial[..., None], np.array([1.0, 0.0, 0.0]), node / np.where(equatorial, 1.0, node_norm)[..., None]
+    )
+    w_hat = h / h_norm[..., None]
+    m_hat = np.cross(w_hat, n_hat)  # 90 deg ahead of n_hat in the orbit plane
+    raan = np.where(equatorial, 0.0, np.mod(np.arctan2(node[..., 1], node[..., 0]), TWO_PI))
+    # For a retrograde equatorial orbit the reference direction x still works with m_hat.
+    argp = np.where(
+        circular,
+        0.0,
+        np.mod(
+            np.arctan2(
+                np.einsum("...i,...i->...", e_vec, m_hat),
+                np.einsum("...i,...i->...", e_vec, n_hat),
+            ),
+            TWO_PI,
+        ),
+    )
+    # Argument of latitude-like angle of r measured from periapsis direction.
+    p_hat = np.where(
+        circular[..., None],
+        n_hat,
+        e_vec / np.where(circular, 1.0, ecc)[..., None],
+    )
+    q_hat = np.cross(w_hat, p_hat)
+    true_anomaly = np.arctan2(
+        np.einsum("...i,...i->...", r, q_hat), np.einsum("...i,...i->...", r, p_hat)
+    )
+    with np.errstate(invalid="ignore"):
+        sin_e = np.sqrt(1.0 - ecc * ecc) * np.sin(true_anomaly)
+        cos_e = ecc + np.cos(true_anomaly)
+        ecc_anomaly = np.arctan2(sin_e, cos_e)
+        mean = np.mod(ecc_anomaly - ecc * np.sin(ecc_anomaly), TWO_PI)
+    mean = np.where(ecc < 1.0, mean, np.nan)
+    return np.stack([a, ecc, inc, raan, argp, mean], axis=-1)
+
+
+def orbital_period(semi_major_axis: np.ndarray | float, mu: float) -> np.ndarray:
+    """Keplerian period (s) of an elliptic orbit with semi-major axis in m."""
+    return TWO_PI * np.sqrt(np.asarray(semi_major_axis, dtype=float) ** 3 / mu)
+
+
+@numba.njit(cache=True, fastmath=False)
+def _propagate_one(r0, v0, dt, mu, out):
+    """Propagate one state to several times with Lagrange f, g (Battin §4.5).
+
+    r0, v0: (3,) initial state; dt: (T,) seconds from the state's epoch (any sign);
+    out: (T, 6) filled with r (m) and v (m/s). Elliptic orbits only: a
+    non-elliptic state fills NaN.
+    """
+    r0n = np.sqrt(r0[0] ** 2 + r0[1] ** 2 + r0[2] ** 2)
+    v2 = v0[0] ** 2 + v0[1] ** 2 + v0[2] ** 2
+    alpha = 2.0 / r0n - v2 / mu  # 1/a
+    if not alpha > 0.0:
+        out[:, :] = np.nan
+        return
+    a = 1.0 / alpha
+    sqrt_a = np.sqrt(a)
+    n = np.sqrt(mu * alpha * alpha * alpha)
+    sigma0 = (r0[0] * v0[0] + r0[1] * v0[1] + r0[2] * v0[2]) / np.sqrt(mu)
+    c1 = 1.0 - r0n / a  # e cos E0
+    c2 = sigma0 / sqrt_a  # e sin E0
+    de = 0.0
+    prev_m = 0.0
+    started = False
+    for k in range(dt.shape[0]):
+        if np.isnan(dt[k]):
+            out[k, :] = np.nan
+            continue
+        m = n * dt[k]
+        # Start from the previous solution shifted by the mean-anomaly step.
+        de = de + (m - prev_m)
+        if not started:
+            de = m
+            started = True
+        for _ in range(60):
+            s = np.sin(de)
+            c = np.cos(de)
+            f = de - c1 * s + c2 * (1.0 - c) - m
+            fp = 1.0 - c1 * c + c2 * s
+            step = f / fp
+            de -= step
+            if abs(step) < 1e-14 * max(1.0, abs(de)):
+                break
+        prev_m = m
+        s = np.sin(de)
+        c = np.cos(de)
+        rn = a + (r0n - a) * c + sigma0 * sqrt_a * s
+        f_lag = 1.0 - a / r0n * (1.0 - c)
+        g_lag = dt[k] + (s - de) / n
+        fdot = -np.sqrt(mu * a) / (rn * r0n) * s
+        gdot = 1.0 - a / rn * (1.0 - c)
+        for j in range(3):
+            out[k, j] = f_lag * r0[j] + g_lag * v0[j]
+            out[k, 3 + j] = fdot * r0[j] + gdot * v0[j]
+
+
+@numba.njit(cache=True)
+def _propagate_batch(states, dt, mu, out):
+    for b in range(states.shape[0]):
+        _propagate_one(states[b, :3], states[b, 3:], dt[b], mu, out[b])
+
+
+def propagate(states: np.ndarray, dt: np.ndarray, mu: float) -> np.ndarray:
+    """Two-body propagation of a batch of states.
+
+    Parameters
+    ----------
+    states : (B, 6) array
+        Initial position (m) and velocity (m/s), ECI.
+    dt : (B, T) array
+        Times (s) from each state's epoch at which to evaluate; any sign, any order
+        (monotonic order is fastest); NaN entries are skipped and give NaN.
+    mu : float
+        Gravitational parameter (m^3/s^2).
+
+    Returns
+    -------
+    (B, T, 6) array of states; rows of a non-elliptic initial state are NaN.
+    """
+    states = np.ascontiguousarray(states, dtype=np.float64)
+    dt = np.ascontiguousarray(dt, dtype=np.float64)
+    if states.ndim != 2 or states.shape[1] != 6:
+        raise ValueError(f"states must have shape (B, 6), got {states.shape}")
+    if dt.ndim != 2 or dt.shape[0] != states.shape[0]:
+        raise ValueError(f"dt must have shape (B, T) with B={states.shape[0]}, got {dt.shape}")
+    out = np.empty((states.shape[0], dt.shape[1], 6))
+    _propagate_batch(states, dt, float(mu), out)
+    return out
+
+
+def two_body_acceleration(r: np.ndarray, mu: float) -> np.ndarray:
+    """Point-mass gravity acceleration (m/s^2) at positions r (..., 3) in m."""
+    r = np.asarray(r, dtype=float)
+    rn = np.linalg.norm(r, axis=-1, keepdims=True)
+    return -mu * r / rn**3

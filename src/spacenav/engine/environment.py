@@ -1,0 +1,400 @@
+"""The environment simulator: evaluate a batch of maneuver plans in one call.
+
+Pipeline for P plans (DESIGN.md sections 1 and 6):
+
+1. the other objects' ephemerides on a coarse grid are computed once per
+   situation (they do not depend on the plan);
+2. the protected object is propagated segment by segment: each impulse is
+   applied at its epoch, its RTN dv rotated with the state just before the burn;
+3. a compiled screening kernel brackets every local distance minimum on the grid
+   (:mod:`spacenav.core.screening`);
+4. each bracket is refined to the exact TCA by safeguarded Newton iteration on
+   f(t) = dr . dv (f' = |dv|^2 + dr . da), vectorized over all brackets;
+5. Pc per approach, total Pc = 1 - prod(1 - p), fuel, element deviations,
+   reward components and total reward.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..collision import PC_METHODS, project_to_encounter_plane
+from ..core import frames, kepler, screening
+from ..errors import PlanError, ScenarioError
+from ..model import ELEMENT_NAMES, SECONDS_PER_DAY, Impulse, ManeuverPlan, Situation
+from ..propagation import PROPAGATORS
+from ..reward import REWARDS, RewardFunction
+from .outcome import OutcomeBatch
+
+#: Grid step as a fraction of the shortest orbital period in the situation.
+GRID_STEPS_PER_PERIOD = 32
+#: Bound factor on |d^4 r / dt^4| in units of mu^2 / r_p^5 (for the Hermite margin).
+_FOURTH_DERIVATIVE_FACTOR = 15.0
+_TCA_TOLERANCE_S = 1e-7
+
+
+@dataclass(frozen=True)
+class PlanBatch:
+    """P plans with M impulses each as arrays (pad shorter plans with zero dv).
+
+    epoch_mjd2000 : (P, M), ascending along M.
+    dv_rtn_mps : (P, M, 3).
+    """
+
+    epoch_mjd2000: np.ndarray
+    dv_rtn_mps: np.ndarray
+
+    @classmethod
+    def from_plans(cls, plans: Sequence[ManeuverPlan], pad_epoch_mjd2000: float) -> PlanBatch:
+        m = max((len(p) for p in plans), default=0)
+        epochs = np.full((len(plans), m), float(pad_epoch_mjd2000))
+        dv = np.zeros((len(plans), m, 3))
+        for i, plan in enumerate(plans):
+            for j, imp in enumerate(plan.impulses):
+                epochs[i, j] = imp.epoch_mjd2000
+                dv[i, j] = imp.dv_rtn_mps
+        return cls(epochs, dv)
+
+    def __len__(self) -> int:
+        return int(self.epoch_mjd2000.shape[0])
+
+    def plan(self, i: int) -> ManeuverPlan:
+        """Plan ``i`` as a :class:`ManeuverPlan` (zero-dv padding dropped)."""
+        return ManeuverPlan(tuple(
+            Impulse(float(e), tuple(float(x) for x in d))
+            for e, d in zip(self.epoch_mjd2000[i], self.dv_rtn_mps[i], strict=True)
+            if np.any(d != 0)
+        ))
+
+
+PlanInput = ManeuverPlan | Sequence[ManeuverPlan] | PlanBatch | None
+
+
+class Environment:
+    """Simulator of one :class:`~spacenav.model.Situation`.
+
+    >>> env = Environment(situation)
+    >>> batch = env.evaluate([plan_a, plan_b])   # OutcomeBatch, arrays over plans
+    >>> batch[0].total_pc, batch[0].conjunctions
+
+    Parameters
+    ----------
+    situation : the situation to simulate.
+    reward : optional reward callable (see :mod:`spacenav.reward`); default the
+        situation's registered reward.
+    """
+
+    def __init__(self, situation: Situation, reward: RewardFunction | None = None) -> None:
+        self.situation = situation
+        model = situation.model
+        self.propagator = PROPAGATORS[model.propagator](situation)
+        self.reward_function: RewardFunction = reward or REWARDS[model.reward]
+        self.pc_function: Callable = PC_METHODS[model.pc_method].function
+        self.gate = model.screening_distance_m
+        self.duration_s = situation.duration_s
+        self.object_names = tuple(o.name for o in situation.objects)
+        self._init_uncertainty()
+        self._init_grid()
+        self.n_objects = len(situation.objects)
+        self.object_grid = self.propagator.object_states(self.t_grid)
+        self.nominal_grid = self.propagator.propagate(self.propagator.protected_state0[None],
+                                                      self.t_grid[None])[0]
+        nominal_end = self.propagator.propagate(self.propagator.protected_state0[None],
+                                                np.array([[self.duration_s]]))[0, 0]
+        self._nominal_end_elements = kepler.rv_to_elements(nominal_end[:3], nominal_end[3:], model.mu)
+
+    # ------------------------------------------------------------------ set-up
+
+    def _init_uncertainty(self) -> None:
+        sit = self.situation
+        everyone = [("protected", sit.protected)] + [(f"objects[{k}]", o) for k, o in enumerate(sit.objects)]
+        cov = np.zeros((len(everyone), 3, 3))
+        is_rtn = np.zeros(len(everyone), dtype=bool)
+        for k, (label, obj) in enumerate(everyone):
+            unc = obj.uncertainty
+            if unc is None:
+                raise ScenarioError("is missing: Pc needs a position uncertainty (give sigma_rtn or covariance)",
+                                    field=f"{label}.uncertainty", has_value=False)
+            cov[k] = np.diag(np.square(unc.sigma_rtn)) if unc.sigma_rtn is not None \
+                else np.array(unc.covariance)[:3, :3]
+            is_rtn[k] = unc.frame == "RTN"
+        self._cov = cov
+        self._cov_is_rtn = is_rtn
+        hbr = sit.model.hard_body_radius_m
+        self.hard_body_radius_m = np.array(
+            [hbr if hbr is not None else sit.protected.radius_m + o.radius_m for o in sit.objects])
+
+    def _init_grid(self) -> None:
+        sit = self.situation
+        mu = sit.model.mu
+        states = [self.propagator.protected_state0] + list(self.propagator.object_states0)
+        elements = kepler.rv_to_elements(np.array([s[:3] for s in states]), np.array([s[3:] for s in states]), mu)
+        periods = kepler.orbital_period(elements[:, 0], mu)
+        step = sit.model.grid_step_s or float(np.min(periods)) / GRID_STEPS_PER_PERIOD
+        n_steps = max(1, int(np.ceil(self.duration_s / step)))
+        self.t_grid = np.linspace(0.0, self.duration_s, n_steps + 1)
+        self.grid_step_s = self.duration_s / n_steps
+        perigee = float(np.min(elements[:, 0] * (1.0 - elements[:, 1])))
+        fourth = _FOURTH_DERIVATIVE_FACTOR * mu**2 / perigee**5
+        hermite_error = 2.0 * fourth * self.grid_step_s**4 / 384.0
+        #: distance added to the gate when deciding which grid steps to refine (m)
+        self.screening_margin_m = 3.0 * hermite_error + 100.0
+
+    # ------------------------------------------------------------------ plans
+
+    def as_plan_batch(self, plans: PlanInput) -> tuple[PlanBatch, list[ManeuverPlan] | None]:
+        """Normalize the accepted plan inputs to a :class:`PlanBatch`."""
+        end = self.situation.end_mjd2000
+        if plans is None:
+            plans = [ManeuverPlan()]
+        if isinstance(plans, ManeuverPlan):
+            plans = [plans]
+        if isinstance(plans, PlanBatch):
+            return plans, None
+        plans = list(plans)
+        for i, plan in enumerate(plans):
+            if not isinstance(plan, ManeuverPlan):
+                raise PlanError("must be a ManeuverPlan", field=f"plans[{i}]", value=plan)
+        return PlanBatch.from_plans(plans, end), plans
+
+    def _check_batch(self, batch: PlanBatch) -> tuple[np.ndarray, np.ndarray]:
+        epochs = np.asarray(batch.epoch_mjd2000, dtype=float)
+        dv = np.asarray(batch.dv_rtn_mps, dtype=float)
+        if epochs.ndim != 2 or dv.shape != epochs.shape + (3,):
+            raise PlanError("epochs must be (P, M) and dv (P, M, 3)", field="plans",
+                            value=f"{epochs.shape} / {dv.shape}")
+        sit = self.situation
+        bad = ~np.isfinite(epochs) | (epochs < sit.start_mjd2000 - 1e-9) | (epochs > sit.end_mjd2000 + 1e-9)
+        if bad.any():
+            i, j = (int(x) for x in np.argwhere(bad)[0])
+            raise PlanError(f"impulse epoch is outside the situation interval "
+                            f"[{sit.start_mjd2000}, {sit.end_mjd2000}]",
+                            field=f"plans[{i}].impulses[{j}].epoch_mjd2000", value=float(epochs[i, j]))
+        if not np.all(np.isfinite(dv)):
+            i, j, _ = (int(x) for x in np.argwhere(~np.isfinite(dv))[0])
+            raise PlanError("dv must be finite", field=f"plans[{i}].impulses[{j}].dv_rtn_mps",
+                            value=dv[i, j].tolist())
+        if epochs.shape[1] > 1 and np.any(np.diff(epochs, axis=1) < 0):
+            i, j = (int(x) for x in np.argwhere(np.diff(epochs, axis=1) < 0)[0])
+            raise PlanError("impulses must be in time order", field=f"plans[{i}].impulses[{j + 1}].epoch_mjd2000",
+                            value=float(epochs[i, j + 1]))
+        tau = np.clip((epochs - sit.start_mjd2000) * SECONDS_PER_DAY, 0.0, self.duration_s)
+        return tau, dv
+
+    def _segments(self, tau: np.ndarray, dv_rtn: np.ndarray):
+        """Initial state and start time of each trajectory segment, and the burn states.
+
+        Returns seg_state (P, M+1, 6), seg_t (P, M+1), pre (P, M, 6), post (P, M, 6).
+        """
+        n_plans, n_imp = tau.shape
+        seg_state = np.empty((n_plans, n_imp + 1, 6))
+        seg_t = np.zeros((n_plans, n_imp + 1))
+        seg_state[:, 0] = self.propagator.protected_state0
+        pre = np.empty((n_plans, n_imp, 6))
+        post = np.empty((n_plans, n_imp, 6))
+        for j in range(n_imp):
+            state = self.propagator.propagate(seg_state[:, j], (tau[:, j] - seg_t[:, j])[:, None])[:, 0]
+            pre[:, j] = state
+            dv_eci = frames.rtn_to_eci(dv_rtn[:, j], state[:, :3], state[:, 3:])
+            post[:, j] = state
+            post[:, j, 3:] += dv_eci
+            seg_state[:, j + 1] = post[:, j]
+            seg_t[:, j + 1] = tau[:, j]
+        return seg_state, seg_t, pre, post
+
+    def _protected_grid(self, seg_state, seg_t) -> np.ndarray:
+        n_plans, n_seg = seg_t.shape
+        grid = np.broadcast_to(self.nominal_grid, (n_plans,) + self.nominal_grid.shape).copy()
+        for s in range(1, n_seg):
+            dt = self.t_grid[None, :] - seg_t[:, s, None]
+            dt = np.where(dt >= 0.0, dt, np.nan)
+            states = self.propagator.propagate(seg_state[:, s], dt)
+            mask = ~np.isnan(dt)
+            grid[mask] = states[mask]
+        return grid
+
+    def plan_from_eci(self, impulses: Sequence[tuple[float, Sequence[float]]]) -> ManeuverPlan:
+        """Plan from impulses given as ``(epoch_mjd2000, dv_eci_mps)``, in time order.
+
+        Each dv is rotated into the RTN frame of the protected state just before
+        its burn (after the earlier burns), so the plan reproduces the same orbit.
+        """
+        sit = self.situation
+        state = self.propagator.protected_state0
+        t_state = 0.0
+        out = []
+        for k, (epoch, dv) in enumerate(impulses):
+            dv_eci = np.asarray(dv, dtype=float)
+            t = (float(epoch) - sit.start_mjd2000) * SECONDS_PER_DAY
+            if not -1e-6 <= t <= self.duration_s + 1e-6:
+                raise PlanError(f"impulse epoch is outside the situation interval "
+                                f"[{sit.start_mjd2000}, {sit.end_mjd2000}]",
+                                field=f"impulses[{k}].epoch_mjd2000", value=float(epoch))
+            if t < t_state:
+                raise PlanError("impulses must be in time order", field=f"impulses[{k}].epoch_mjd2000",
+                                value=float(epoch))
+            pre = self.propagator.propagate(state[None], np.array([[t - t_state]]))[0, 0]
+            dv_rtn = frames.eci_to_rtn(dv_eci, pre[:3], pre[3:])
+            out.append(Impulse(float(epoch), tuple(float(x) for x in dv_rtn)))
+            state = pre.copy()
+            state[3:] += dv_eci
+            t_state = t
+        return ManeuverPlan(tuple(out))
+
+    def impulses_eci(self, plan: ManeuverPlan) -> list[np.ndarray]:
+        """The plan's dv vectors (m/s) in ECI, each rotated with its pre-burn state."""
+        batch, _ = self.as_plan_batch([plan])
+        tau, dv_rtn = self._check_batch(batch)
+        _, _, pre, _ = self._segments(tau, dv_rtn)
+        return [frames.rtn_to_eci(dv_rtn[0, j], pre[0, j, :3], pre[0, j, 3:]) for j in range(tau.shape[1])]
+
+    # ------------------------------------------------------------------ evaluate
+
+    def evaluate(self, plans: PlanInput = None) -> OutcomeBatch:
+        """Simulate a batch of plans.
+
+        Parameters
+        ----------
+        plans : a ManeuverPlan, a sequence of them, or a :class:`PlanBatch`
+            (None = the unmaneuvered case).
+
+        Returns
+        -------
+        :class:`~spacenav.engine.outcome.OutcomeBatch` with one entry per plan.
+        """
+        batch, plan_list = self.as_plan_batch(plans)
+        tau, dv_rtn = self._check_batch(batch)
+        n_plans, n_imp = tau.shape
+        seg_state, seg_t, pre, post = self._segments(tau, dv_rtn)
+        prot_grid = self._protected_grid(seg_state, seg_t)
+        if n_imp and self.n_objects:
+            obj_imp = self.propagator.object_states(tau.ravel()).reshape(self.n_objects, n_plans, n_imp, 6)
+            obj_imp = np.ascontiguousarray(obj_imp.transpose(1, 2, 0, 3))
+        else:
+            obj_imp = np.zeros((n_plans, n_imp, self.n_objects, 6))
+        cand_i, cand_f = self._screen(prot_grid, tau, pre, post, obj_imp)
+        tca, p_state, o_state = self._refine(cand_i, cand_f, seg_state, seg_t)
+        dr = o_state[:, :3] - p_state[:, :3]
+        dv = o_state[:, 3:] - p_state[:, 3:]
+        miss = np.linalg.norm(dr, axis=1)
+        keep = miss <= self.gate
+        cand_i, tca, p_state, o_state, dr, dv, miss = (
+            x[keep] for x in (cand_i, tca, p_state, o_state, dr, dv, miss))
+        pc = self._pc(cand_i[:, 1], p_state, o_state, dr, dv)
+        order = np.lexsort((tca, cand_i[:, 0]))
+        cand_i, tca, dv, miss, pc = cand_i[order], tca[order], dv[order], miss[order], pc[order]
+
+        plan_idx = cand_i[:, 0]
+        log_survive = np.bincount(plan_idx, weights=np.log1p(-np.minimum(pc, 1.0 - 1e-16)), minlength=n_plans)
+        total_pc = -np.expm1(log_survive)
+        fuel = np.linalg.norm(dv_rtn, axis=2).sum(axis=1) if n_imp else np.zeros(n_plans)
+        deviations = self._deviations(seg_state, seg_t)
+        values = {"pc": total_pc, "fuel": fuel}
+        values.update({name: deviations[:, k] for k, name in enumerate(ELEMENT_NAMES)})
+        scores, reward = self.reward_function(values, self.situation.requirements.thresholds)
+        return OutcomeBatch(
+            object_names=self.object_names,
+            start_mjd2000=self.situation.start_mjd2000,
+            total_pc=total_pc,
+            fuel_mps=fuel,
+            deviations=deviations,
+            reward=np.asarray(reward, dtype=float),
+            reward_components={k: np.asarray(v, dtype=float) for k, v in scores.items()},
+            violations=self._violations(tau, dv_rtn, fuel),
+            approach_plan=plan_idx,
+            approach_object=cand_i[:, 1],
+            approach_tca_s=tca,
+            approach_miss_m=miss,
+            approach_speed_mps=np.linalg.norm(dv, axis=1),
+            approach_pc=pc,
+            approach_kind=cand_i[:, 3],
+            plans=plan_list if plan_list is not None else None,
+        )
+
+    def _screen(self, prot_grid, tau, pre, post, obj_imp):
+        n_plans = prot_grid.shape[0]
+        capacity = max(64, 8 * n_plans * max(self.n_objects, 1))
+        while True:
+            out_i = np.empty((capacity, 4), dtype=np.int64)
+            out_f = np.empty((capacity, 4))
+            count = screening.screen(self.t_grid, prot_grid, self.object_grid, tau, pre, post, obj_imp,
+                                     self.gate, self.screening_margin_m, out_i, out_f)
+            if count <= capacity:
+                return out_i[:count], out_f[:count]
+            capacity = count
+
+    def _states(self, plan, obj, seg, t, seg_state, seg_t):
+        p_state = self.propagator.propagate(seg_state[plan, seg], (t - seg_t[plan, seg])[:, None])[:, 0]
+        o_state = self.propagator.object_states_at(obj, t)
+        return p_state, o_state
+
+    def _refine(self, cand_i, cand_f, seg_state, seg_t):
+        """Exact TCA of each candidate: safeguarded Newton on f = dr . dv in [a, b]."""
+        plan, obj, seg, kind = cand_i.T
+        lo = cand_f[:, 0].copy()
+        hi = cand_f[:, 1].copy()
+        t = np.clip(cand_f[:, 2], lo, hi)
+        active = np.nonzero(kind == screening.KIND_BRACKET)[0]
+        for _ in range(60):
+            if active.size == 0:
+                break
+            p_state, o_state = self._states(plan[active], obj[active], seg[active], t[active], seg_state, seg_t)
+            dr = o_state[:, :3] - p_state[:, :3]
+            dv = o_state[:, 3:] - p_state[:, 3:]
+            da = self.propagator.acceleration(o_state) - self.propagator.acceleration(p_state)
+            f = np.einsum("ij,ij->i", dr, dv)
+            fp = np.einsum("ij,ij->i", dv, dv) + np.einsum("ij,ij->i", dr, da)
+            ta = t[active]
+            lo[active] = np.where(f < 0, ta, lo[active])
+            hi[active] = np.where(f > 0, ta, hi[active])
+            with np.errstate(divide="ignore", invalid="ignore"):
+                newton = ta - f / fp
+            ok = (fp > 0) & (newton > lo[active]) & (newton < hi[active])
+            t_new = np.where(ok, newton, 0.5 * (lo[active] + hi[active]))
+            t_new = np.where(f == 0, ta, t_new)
+            done = (np.abs(t_new - ta) < _TCA_TOLERANCE_S) | (hi[active] - lo[active] < _TCA_TOLERANCE_S)
+            t[active] = t_new
+            active = active[~done]
+        p_state, o_state = self._states(plan, obj, seg, t, seg_state, seg_t)
+        return t, p_state, o_state
+
+    def _pc(self, obj, p_state, o_state, dr, dv):
+        if obj.size == 0:
+            return np.zeros(0)
+        cov_p = self._cov[0]
+        if self._cov_is_rtn[0]:
+            cov_p = frames.covariance_rtn_to_eci(cov_p, p_state[:, :3], p_state[:, 3:])
+        cov_o_rtn = frames.covariance_rtn_to_eci(self._cov[obj + 1], o_state[:, :3], o_state[:, 3:])
+        cov_o = np.where(self._cov_is_rtn[obj + 1][:, None, None], cov_o_rtn, self._cov[obj + 1])
+        miss2, cov2 = project_to_encounter_plane(dr, dv, cov_p + cov_o)
+        return np.asarray(self.pc_function(miss2, cov2, self.hard_body_radius_m[obj]), dtype=float)
+
+    def _deviations(self, seg_state, seg_t) -> np.ndarray:
+        """Final osculating elements minus the unmaneuvered ones at the end, angles wrapped."""
+        final = self.propagator.propagate(seg_state[:, -1], (self.duration_s - seg_t[:, -1])[:, None])[:, 0]
+        elements = kepler.rv_to_elements(final[:, :3], final[:, 3:], self.situation.model.mu)
+        dev = elements - self._nominal_end_elements
+        dev[:, 3:] = kepler.wrap_angle(dev[:, 3:])
+        return dev
+
+    def _violations(self, tau, dv_rtn, fuel) -> list[tuple[str, ...]]:
+        req = self.situation.requirements
+        lo, hi = self.situation.maneuver_window
+        start = self.situation.start_mjd2000
+        out: list[tuple[str, ...]] = []
+        norms = np.linalg.norm(dv_rtn, axis=2)
+        for i in range(tau.shape[0]):
+            found = []
+            burns = norms[i] > 0
+            epochs = start + tau[i] / SECONDS_PER_DAY
+            if np.any(burns & ((epochs < lo - 1e-9) | (epochs > hi + 1e-9))):
+                found.append(f"impulse outside the maneuver window [{lo}, {hi}]")
+            if req.max_dv_per_impulse_mps is not None and np.any(norms[i] > req.max_dv_per_impulse_mps * (1 + 1e-12)):
+                found.append(f"impulse |dv| above the maximum {req.max_dv_per_impulse_mps} m/s")
+            if req.fuel_budget_mps is not None and fuel[i] > req.fuel_budget_mps * (1 + 1e-12):
+                found.append(f"fuel {fuel[i]:.6g} m/s above the budget {req.fuel_budget_mps} m/s")
+            out.append(tuple(found))
+        return out

@@ -1,0 +1,125 @@
+"""Outcomes of simulating plans: conjunctions, totals, deviations and rewards."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..model import ELEMENT_NAMES, ManeuverPlan
+
+#: How a close approach was found (``Conjunction.kind``).
+APPROACH_KINDS = ("tca", "start", "end", "impulse")
+
+
+@dataclass(frozen=True)
+class Conjunction:
+    """One close approach of the protected object with another object.
+
+    kind : "tca" for a true local minimum of distance; "start" / "end" when the
+        minimum inside the interval is at its boundary (distance increasing at the
+        start or still decreasing at the end); "impulse" for a kink minimum at a
+        burn epoch.
+    """
+
+    object: str
+    tca_mjd2000: float
+    miss_distance_m: float
+    relative_speed_mps: float
+    pc: float
+    kind: str = "tca"
+
+    def to_json_dict(self) -> dict[str, Any]:
+        return {
+            "object": self.object,
+            "tca_mjd2000": self.tca_mjd2000,
+            "miss_distance_m": self.miss_distance_m,
+            "relative_speed_mps": self.relative_speed_mps,
+            "pc": self.pc,
+            "kind": self.kind,
+        }
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """The result of one plan (see :class:`OutcomeBatch` for the batch form)."""
+
+    conjunctions: tuple[Conjunction, ...]
+    total_pc: float
+    fuel_mps: float
+    deviations: dict[str, float]
+    reward: float
+    reward_components: dict[str, float]
+    violations: tuple[str, ...] = ()
+    plan: ManeuverPlan | None = field(default=None, compare=False)
+
+    def to_json_dict(self) -> dict[str, Any]:
+        return {
+            "conjunctions": [c.to_json_dict() for c in self.conjunctions],
+            "total_pc": self.total_pc,
+            "fuel_mps": self.fuel_mps,
+            "deviations": dict(self.deviations),
+            "reward": self.reward,
+            "reward_components": dict(self.reward_components),
+            "violations": list(self.violations),
+        }
+
+
+@dataclass
+class OutcomeBatch:
+    """Outcomes of P plans as arrays (leading plan axis) plus a flat approach table.
+
+    Approach arrays have one row per close approach; ``approach_plan`` gives the
+    plan index, rows are sorted by plan then TCA.
+    """
+
+    object_names: tuple[str, ...]
+    start_mjd2000: float
+    total_pc: np.ndarray  #: (P,)
+    fuel_mps: np.ndarray  #: (P,)
+    deviations: np.ndarray  #: (P, 6) a (m), e, i, raan, argp, M (rad); maneuvered minus nominal
+    reward: np.ndarray  #: (P,)
+    reward_components: dict[str, np.ndarray]  #: name -> (P,) scores
+    violations: list[tuple[str, ...]]  #: per plan, broken hard restrictions
+    approach_plan: np.ndarray  #: (C,) int
+    approach_object: np.ndarray  #: (C,) int, index into object_names
+    approach_tca_s: np.ndarray  #: (C,) s from start
+    approach_miss_m: np.ndarray  #: (C,)
+    approach_speed_mps: np.ndarray  #: (C,)
+    approach_pc: np.ndarray  #: (C,)
+    approach_kind: np.ndarray  #: (C,) int, index into APPROACH_KINDS
+    plans: list[ManeuverPlan] | None = None
+
+    def __len__(self) -> int:
+        return int(self.total_pc.shape[0])
+
+    def __getitem__(self, i: int) -> Outcome:
+        if not -len(self) <= i < len(self):
+            raise IndexError(i)
+        i %= len(self)
+        rows = np.nonzero(self.approach_plan == i)[0]
+        conj = tuple(
+            Conjunction(
+                object=self.object_names[self.approach_object[r]],
+                tca_mjd2000=self.start_mjd2000 + self.approach_tca_s[r] / 86400.0,
+                miss_distance_m=float(self.approach_miss_m[r]),
+                relative_speed_mps=float(self.approach_speed_mps[r]),
+                pc=float(self.approach_pc[r]),
+                kind=APPROACH_KINDS[self.approach_kind[r]],
+            )
+            for r in rows
+        )
+        return Outcome(
+            conjunctions=conj,
+            total_pc=float(self.total_pc[i]),
+            fuel_mps=float(self.fuel_mps[i]),
+            deviations={n: float(self.deviations[i, k]) for k, n in enumerate(ELEMENT_NAMES)},
+            reward=float(self.reward[i]),
+            reward_components={n: float(v[i]) for n, v in self.reward_components.items()},
+            violations=self.violations[i],
+            plan=None if self.plans is None else self.plans[i],
+        )
+
+    def __iter__(self):
+        return (self[i] for i in range(len(self)))

@@ -1,0 +1,419 @@
+"""Domain objects: space objects, requirements, situations and maneuver plans.
+
+All are immutable value objects, validated when built: a bad value raises a
+:class:`spacenav.errors.SpaceNavError` naming the field and the value. Units are
+SI (m, m/s, rad); epochs are MJD2000 days (days since 2000-01-01 00:00).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from .core import frames, kepler
+from .errors import PlanError, ScenarioError, SpaceNavError
+
+MU_EARTH = 3.986004418e14  #: m^3/s^2, EGM2008/WGS-84 value (DESIGN.md section 2)
+SECONDS_PER_DAY = 86400.0
+
+#: Reward components, in the order of the paper's tables, and their units.
+REWARD_COMPONENTS: dict[str, str] = {
+    "pc": "probability",
+    "fuel": "m/s",
+    "a": "m",
+    "e": "",
+    "i": "rad",
+    "raan": "rad",
+    "argp": "rad",
+    "mean_anomaly": "rad",
+}
+ELEMENT_NAMES = ("a", "e", "i", "raan", "argp", "mean_anomaly")
+
+#: Thresholds of the paper's experiment (Table 2).
+PAPER_THRESHOLDS: dict[str, float | None] = {
+    "pc": 1e-4, "fuel": 1.0, "a": 200.0, "e": 0.01, "i": 0.01, "raan": 0.01, "argp": 0.01,
+    "mean_anomaly": None,
+}
+#: Thresholds of the original project's code (DESIGN.md section 4).
+ORIGINAL_THRESHOLDS: dict[str, float | None] = {
+    "pc": 1e-4, "fuel": 10.0, "a": 100.0, "e": 0.01, "i": 0.01, "raan": 0.01, "argp": 0.01,
+    "mean_anomaly": None,
+}
+
+
+# ----------------------------------------------------------------------------- checks
+
+def _number(value: Any, name: str, *, cls: type[SpaceNavError] = ScenarioError) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise cls("must be a number", field=name, value=value)
+    x = float(value)
+    if not math.isfinite(x):
+        raise cls("must be finite (not NaN or inf)", field=name, value=value)
+    return x
+
+
+def _vector(value: Any, name: str, n: int = 3, *, cls: type[SpaceNavError] = ScenarioError) -> tuple[float, ...]:
+    if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
+        raise cls(f"must be a list of {n} numbers", field=name, value=value)
+    items = list(np.asarray(value, dtype=object).ravel()) if isinstance(value, np.ndarray) else list(value)
+    if len(items) != n:
+        raise cls(f"must have {n} components, got {len(items)}", field=name, value=value)
+    return tuple(_number(x, f"{name}[{k}]", cls=cls) for k, x in enumerate(items))
+
+
+def _positive(value: Any, name: str, *, allow_zero: bool = False) -> float:
+    x = _number(value, name)
+    if x < 0 or (x == 0 and not allow_zero):
+        raise ScenarioError("must be " + ("non-negative" if allow_zero else "positive"), field=name, value=value)
+    return x
+
+
+# ----------------------------------------------------------------------------- states
+
+@dataclass(frozen=True)
+class KeplerianElements:
+    """Classical osculating elements: a (m), e, i, raan, argp, mean anomaly (rad)."""
+
+    a: float
+    e: float
+    i: float
+    raan: float
+    argp: float
+    mean_anomaly: float
+
+    def __post_init__(self) -> None:
+        for name in ELEMENT_NAMES:
+            object.__setattr__(self, name, _number(getattr(self, name), name))
+        if self.a <= 0:
+            raise ScenarioError("semi-major axis must be positive (elliptic orbit)", field="a", value=self.a)
+        if not 0 <= self.e < 1:
+            raise ScenarioError("eccentricity must be in [0, 1) (elliptic orbit)", field="e", value=self.e)
+
+    def as_array(self) -> np.ndarray:
+        return np.array([getattr(self, n) for n in ELEMENT_NAMES])
+
+
+@dataclass(frozen=True)
+class CartesianState:
+    """Inertial (ECI) position r (m) and velocity v (m/s)."""
+
+    r: tuple[float, float, float]
+    v: tuple[float, float, float]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "r", _vector(self.r, "r"))
+        object.__setattr__(self, "v", _vector(self.v, "v"))
+        if np.linalg.norm(self.r) == 0:
+            raise ScenarioError("position must not be the origin", field="r", value=self.r)
+
+    def as_array(self) -> np.ndarray:
+        return np.array(self.r + self.v)
+
+
+@dataclass(frozen=True)
+class Uncertainty:
+    """Position (or state) uncertainty of an object at its epoch.
+
+    Give either per-axis RTN standard deviations ``sigma_rtn`` (m) or a symmetric
+    ``covariance`` (3x3 position in m^2, or 6x6 state in m^2, m^2/s, m^2/s^2) in
+    ``frame`` "RTN" or "ECI".
+    """
+
+    sigma_rtn: tuple[float, float, float] | None = None
+    covariance: tuple[tuple[float, ...], ...] | None = None
+    frame: str = "RTN"
+
+    def __post_init__(self) -> None:
+        if (self.sigma_rtn is None) == (self.covariance is None):
+            raise ScenarioError("give exactly one of 'sigma_rtn' or 'covariance'", field="uncertainty",
+                                value={"sigma_rtn": self.sigma_rtn, "covariance": self.covariance})
+        if self.frame not in ("RTN", "ECI"):
+            raise ScenarioError("frame must be 'RTN' or 'ECI'", field="frame", value=self.frame)
+        if self.sigma_rtn is not None:
+            sig = _vector(self.sigma_rtn, "sigma_rtn")
+            for k, s in enumerate(sig):
+                if s < 0:
+                    raise ScenarioError("standard deviation must be non-negative", field=f"sigma_rtn[{k}]", value=s)
+            object.__setattr__(self, "sigma_rtn", sig)
+            object.__setattr__(self, "frame", "RTN")
+        else:
+            rows = self.covariance
+            if isinstance(rows, np.ndarray):
+                rows = rows.tolist()
+            if not isinstance(rows, Sequence) or len(rows) not in (3, 6):
+                raise ScenarioError("covariance must be a 3x3 or 6x6 matrix", field="covariance", value=rows)
+            n = len(rows)
+            mat = tuple(_vector(row, f"covariance[{k}]", n) for k, row in enumerate(rows))
+            arr = np.array(mat)
+            scale = max(np.abs(arr).max(), 1e-300)
+            asym = np.abs(arr - arr.T).max()
+            if asym > 1e-9 * scale:
+                j, k = np.unravel_index(np.argmax(np.abs(arr - arr.T)), arr.shape)
+                raise ScenarioError(f"covariance must be symmetric: [{j}][{k}] != [{k}][{j}]",
+                                    field=f"covariance[{j}][{k}]", value=float(arr[j, k]))
+            if np.any(np.diag(arr) < 0):
+                k = int(np.argmin(np.diag(arr)))
+                raise ScenarioError("covariance diagonal must be non-negative", field=f"covariance[{k}][{k}]",
+                                    value=float(arr[k, k]))
+            object.__setattr__(self, "covariance", mat)
+
+    def position_covariance_eci(self, r: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """(..., 3, 3) position covariance (m^2) in ECI for states r, v (..., 3)."""
+        if self.sigma_rtn is not None:
+            cov = np.diag(np.square(self.sigma_rtn))
+        else:
+            cov = np.array(self.covariance)[:3, :3]
+        if self.frame == "ECI":
+            return np.broadcast_to(cov, np.shape(r)[:-1] + (3, 3)).copy()
+        return frames.covariance_rtn_to_eci(cov, r, v)
+
+    def is_isotropic(self) -> bool:
+        """True when the position covariance is a multiple of the identity (frame-free)."""
+        cov = np.diag(np.square(self.sigma_rtn)) if self.sigma_rtn is not None else np.array(self.covariance)[:3, :3]
+        return bool(np.allclose(cov, cov[0, 0] * np.eye(3), rtol=0, atol=1e-12 * max(cov[0, 0], 1e-300)))
+
+
+@dataclass(frozen=True)
+class SpaceObject:
+    """A satellite or debris object: its state at its own epoch, size and uncertainty."""
+
+    name: str
+    epoch_mjd2000: float
+    state: KeplerianElements | CartesianState
+    radius_m: float = 0.0
+    uncertainty: Uncertainty | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name.strip():
+            raise ScenarioError("name must be a non-empty string", field="name", value=self.name)
+        object.__setattr__(self, "epoch_mjd2000", _number(self.epoch_mjd2000, "epoch_mjd2000"))
+        object.__setattr__(self, "radius_m", _positive(self.radius_m, "radius_m", allow_zero=True))
+        if not isinstance(self.state, (KeplerianElements, CartesianState)):
+            raise ScenarioError("state must be Keplerian elements or a Cartesian state", field="state",
+                                value=self.state)
+        if self.uncertainty is not None and not isinstance(self.uncertainty, Uncertainty):
+            raise ScenarioError("uncertainty must be an Uncertainty", field="uncertainty", value=self.uncertainty)
+
+    def state_vector(self, mu: float) -> np.ndarray:
+        """(6,) ECI state (m, m/s) at the object's own epoch; checks the orbit is elliptic."""
+        if isinstance(self.state, KeplerianElements):
+            r, v = kepler.elements_to_rv(self.state.as_array(), mu)
+            return np.concatenate([r, v])
+        sv = self.state.as_array()
+        energy = 0.5 * sv[3:] @ sv[3:] - mu / np.linalg.norm(sv[:3])
+        if energy >= 0:
+            ecc = kepler.rv_to_elements(sv[:3], sv[3:], mu)[1]
+            raise ScenarioError("state is not an elliptic orbit (e >= 1)", field="state.v", value=list(sv[3:]))\
+                from ValueError(f"eccentricity {ecc}")
+        return sv
+
+
+# ----------------------------------------------------------------------------- requirements
+
+@dataclass(frozen=True)
+class Requirements:
+    """What the operator asks of a plan.
+
+    thresholds : per reward component (see ``REWARD_COMPONENTS``); ``None`` means the
+        component does not enter the reward.
+    max_dv_per_impulse_mps : hard limit on each impulse's |dv|.
+    fuel_budget_mps : hard limit on the plan's total |dv|.
+    maneuver_window_mjd2000 : (start, end) inside which impulses may be placed;
+        ``None`` means the situation interval.
+    """
+
+    thresholds: Mapping[str, float | None] = field(default_factory=lambda: dict(PAPER_THRESHOLDS))
+    max_dv_per_impulse_mps: float | None = None
+    fuel_budget_mps: float | None = None
+    maneuver_window_mjd2000: tuple[float, float] | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.thresholds, Mapping):
+            raise ScenarioError("thresholds must be a table of component = value", field="thresholds",
+                                value=self.thresholds)
+        clean: dict[str, float | None] = {}
+        for key, val in self.thresholds.items():
+            if key not in REWARD_COMPONENTS:
+                raise ScenarioError(f"unknown reward component (known: {', '.join(REWARD_COMPONENTS)})",
+                                    field=f"thresholds.{key}", value=val)
+            clean[key] = None if val is None else _positive(val, f"thresholds.{key}")
+        for key in REWARD_COMPONENTS:
+            clean.setdefault(key, None)
+        object.__setattr__(self, "thresholds", clean)
+        for name in ("max_dv_per_impulse_mps", "fuel_budget_mps"):
+            val = getattr(self, name)
+            if val is not None:
+                object.__setattr__(self, name, _positive(val, name, allow_zero=True))
+        if self.maneuver_window_mjd2000 is not None:
+            w = _vector(self.maneuver_window_mjd2000, "maneuver_window_mjd2000", 2)
+            if w[1] < w[0]:
+                raise ScenarioError("maneuver window must end after it starts", field="maneuver_window_mjd2000",
+                                    value=list(w))
+            object.__setattr__(self, "maneuver_window_mjd2000", w)
+
+
+@dataclass(frozen=True)
+class ModelSettings:
+    """How the situation is simulated.
+
+    propagator : name in ``spacenav.propagation.PROPAGATORS``.
+    pc_method : name in ``spacenav.collision.PC_METHODS``.
+    screening_distance_m : a close approach is reported when its miss distance is
+        at or below this (the original project's 2 km gate).
+    mu : gravitational parameter (m^3/s^2).
+    hard_body_radius_m : combined hard-body radius; ``None`` = sum of the radii.
+    reward : name in ``spacenav.reward.REWARDS``.
+    grid_step_s : coarse screening grid step; ``None`` picks one from the orbits.
+    """
+
+    propagator: str = "kepler"
+    pc_method: str = "foster"
+    screening_distance_m: float = 2000.0
+    mu: float = MU_EARTH
+    hard_body_radius_m: float | None = None
+    reward: str = "threshold"
+    grid_step_s: float | None = None
+
+    def __post_init__(self) -> None:
+        from .collision import PC_METHODS
+        from .propagation import PROPAGATORS
+        from .reward import REWARDS
+
+        for name, registry in (("propagator", PROPAGATORS), ("pc_method", PC_METHODS), ("reward", REWARDS)):
+            val = getattr(self, name)
+            if val not in registry:
+                raise ScenarioError(f"unknown {name.replace('_', ' ')} (known: {', '.join(sorted(registry))})",
+                                    field=name, value=val)
+        object.__setattr__(self, "screening_distance_m", _positive(self.screening_distance_m,
+                                                                   "screening_distance_m"))
+        object.__setattr__(self, "mu", _positive(self.mu, "mu"))
+        if self.hard_body_radius_m is not None:
+            object.__setattr__(self, "hard_body_radius_m",
+                               _positive(self.hard_body_radius_m, "hard_body_radius_m", allow_zero=True))
+        if self.grid_step_s is not None:
+            object.__setattr__(self, "grid_step_s", _positive(self.grid_step_s, "grid_step_s"))
+
+
+@dataclass(frozen=True)
+class Situation:
+    """A protected object, the objects it may meet, an interval, requirements, a model."""
+
+    protected: SpaceObject
+    objects: tuple[SpaceObject, ...]
+    start_mjd2000: float
+    end_mjd2000: float
+    requirements: Requirements = field(default_factory=Requirements)
+    model: ModelSettings = field(default_factory=ModelSettings)
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.protected, SpaceObject):
+            raise ScenarioError("protected must be a SpaceObject", field="protected", value=self.protected)
+        objs = tuple(self.objects)
+        for k, obj in enumerate(objs):
+            if not isinstance(obj, SpaceObject):
+                raise ScenarioError("must be a SpaceObject", field=f"objects[{k}]", value=obj)
+        object.__setattr__(self, "objects", objs)
+        start = _number(self.start_mjd2000, "start_mjd2000")
+        end = _number(self.end_mjd2000, "end_mjd2000")
+        if end <= start:
+            raise ScenarioError(f"interval must end after it starts (start {start})", field="end_mjd2000",
+                                value=end)
+        object.__setattr__(self, "start_mjd2000", start)
+        object.__setattr__(self, "end_mjd2000", end)
+        names = [self.protected.name] + [o.name for o in objs]
+        dup = {n for n in names if names.count(n) > 1}
+        if dup:
+            k = names[1:].index(sorted(dup)[0]) if sorted(dup)[0] in names[1:] else 0
+            raise ScenarioError("object names must be unique", field=f"objects[{k}].name", value=sorted(dup)[0])
+        # Every state must be an elliptic orbit under the situation's mu.
+        for label, obj in [("protected", self.protected)] + [(f"objects[{k}]", o) for k, o in enumerate(objs)]:
+            try:
+                obj.state_vector(self.model.mu)
+            except SpaceNavError as err:
+                raise err.within(label) from None
+        window = self.requirements.maneuver_window_mjd2000
+        if window is not None and (window[0] < start - 1e-9 or window[1] > end + 1e-9):
+            raise ScenarioError(f"maneuver window must lie inside the interval [{start}, {end}]",
+                                field="requirements.maneuver_window_mjd2000", value=list(window))
+
+    @property
+    def duration_s(self) -> float:
+        return (self.end_mjd2000 - self.start_mjd2000) * SECONDS_PER_DAY
+
+    @property
+    def maneuver_window(self) -> tuple[float, float]:
+        """(start, end) MJD2000 in which impulses may be placed."""
+        return self.requirements.maneuver_window_mjd2000 or (self.start_mjd2000, self.end_mjd2000)
+
+    def with_model(self, **changes: Any) -> Situation:
+        return replace(self, model=replace(self.model, **changes))
+
+    def with_requirements(self, **changes: Any) -> Situation:
+        return replace(self, requirements=replace(self.requirements, **changes))
+
+
+# ----------------------------------------------------------------------------- plans
+
+@dataclass(frozen=True)
+class Impulse:
+    """An impulsive maneuver: epoch (MJD2000) and dv (m/s) in the RTN frame of the
+    protected object's state just before the burn."""
+
+    epoch_mjd2000: float
+    dv_rtn_mps: tuple[float, float, float]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "epoch_mjd2000", _number(self.epoch_mjd2000, "epoch_mjd2000", cls=PlanError))
+        object.__setattr__(self, "dv_rtn_mps", _vector(self.dv_rtn_mps, "dv_rtn_mps", cls=PlanError))
+
+    @property
+    def dv_norm(self) -> float:
+        return float(np.linalg.norm(self.dv_rtn_mps))
+
+
+@dataclass(frozen=True)
+class ManeuverPlan:
+    """A list of impulses in time order. No impulses means "no maneuver"."""
+
+    impulses: tuple[Impulse, ...] = ()
+
+    def __post_init__(self) -> None:
+        imps = tuple(self.impulses)
+        for k, imp in enumerate(imps):
+            if not isinstance(imp, Impulse):
+                raise PlanError("must be an Impulse", field=f"impulses[{k}]", value=imp)
+        for k in range(1, len(imps)):
+            if imps[k].epoch_mjd2000 < imps[k - 1].epoch_mjd2000:
+                raise PlanError(f"impulses must be in time order (previous at {imps[k - 1].epoch_mjd2000})",
+                                field=f"impulses[{k}].epoch_mjd2000", value=imps[k].epoch_mjd2000)
+        object.__setattr__(self, "impulses", imps)
+
+    def __len__(self) -> int:
+        return len(self.impulses)
+
+    @property
+    def fuel_mps(self) -> float:
+        return float(sum(imp.dv_norm for imp in self.impulses))
+
+    def check(self, situation: Situation, *, source: str | None = None) -> None:
+        """Raise :class:`PlanError` if the plan breaks the situation's hard restrictions."""
+        req = situation.requirements
+        lo, hi = situation.maneuver_window
+        tol = 1e-9
+        for k, imp in enumerate(self.impulses):
+            if not lo - tol <= imp.epoch_mjd2000 <= hi + tol:
+                what = "maneuver window" if req.maneuver_window_mjd2000 else "situation interval"
+                raise PlanError(f"impulse epoch is outside the {what} [{lo}, {hi}]",
+                                field=f"impulses[{k}].epoch_mjd2000", value=imp.epoch_mjd2000, source=source)
+            if req.max_dv_per_impulse_mps is not None and imp.dv_norm > req.max_dv_per_impulse_mps * (1 + 1e-12):
+                raise PlanError(f"|dv| = {imp.dv_norm:.6g} m/s exceeds the maximum per impulse "
+                                f"{req.max_dv_per_impulse_mps} m/s", field=f"impulses[{k}].dv_rtn_mps",
+                                value=list(imp.dv_rtn_mps), source=source)
+        if req.fuel_budget_mps is not None and self.fuel_mps > req.fuel_budget_mps * (1 + 1e-12):
+            raise PlanError(f"total |dv| {self.fuel_mps:.6g} m/s exceeds the fuel budget {req.fuel_budget_mps} m/s",
+                            field="impulses", value=round(self.fuel_mps, 9), source=source)

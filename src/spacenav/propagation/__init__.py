@@ -1,0 +1,84 @@
+"""Propagators: how the protected object and the other objects move.
+
+A propagator is built for one situation (``PROPAGATORS[name](situation)``) and
+answers three questions in batch form, with times in seconds from the
+situation's start:
+
+- :meth:`Propagator.propagate`: states of a batch of (maneuvered) protected-object
+  states, each given at its own time, at later or earlier times;
+- :meth:`Propagator.object_states`: every other object on a shared time grid;
+- :meth:`Propagator.object_states_at`: chosen objects at chosen times.
+
+The engine only talks to this interface, so J2, SGP4 (objects from TLEs) or
+numerical propagators plug in by registering a subclass; the engine does not
+change.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from ..core import kepler
+from ..model import SECONDS_PER_DAY, Situation
+
+
+class Propagator:
+    """Base class. Subclasses implement :meth:`propagate` and :meth:`acceleration`."""
+
+    name = "base"
+
+    def __init__(self, situation: Situation) -> None:
+        self.situation = situation
+        self.mu = situation.model.mu
+        start = situation.start_mjd2000
+        self.protected_state0 = self._state_at_start(situation.protected, start)
+        self.object_states0 = (
+            np.array([self._state_at_start(o, start) for o in situation.objects])
+            if situation.objects else np.zeros((0, 6))
+        )
+
+    def _state_at_start(self, obj, start_mjd2000: float) -> np.ndarray:
+        state = obj.state_vector(self.mu)
+        dt = (start_mjd2000 - obj.epoch_mjd2000) * SECONDS_PER_DAY
+        return self.propagate(state[None, :], np.array([[dt]]))[0, 0]
+
+    def propagate(self, states: np.ndarray, dt: np.ndarray) -> np.ndarray:
+        """States (B, 6) given at their own times, evaluated dt (B, T) s later -> (B, T, 6)."""
+        raise NotImplementedError
+
+    def acceleration(self, states: np.ndarray) -> np.ndarray:
+        """Acceleration (..., 3) in m/s^2 of states (..., 6): used to refine TCAs."""
+        raise NotImplementedError
+
+    def object_states(self, t: np.ndarray) -> np.ndarray:
+        """All objects at times t (T,) s from start -> (N, T, 6)."""
+        t = np.asarray(t, dtype=float)
+        n = self.object_states0.shape[0]
+        return self.propagate(self.object_states0, np.broadcast_to(t, (n, t.size)))
+
+    def object_states_at(self, index: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """Objects ``index`` (C,) at times ``t`` (C,) s from start -> (C, 6)."""
+        index = np.asarray(index, dtype=np.intp)
+        return self.propagate(self.object_states0[index], np.asarray(t, float)[:, None])[:, 0]
+
+
+class KeplerPropagator(Propagator):
+    """Two-body motion around a point mass (the paper's and the original's model)."""
+
+    name = "kepler"
+
+    def propagate(self, states: np.ndarray, dt: np.ndarray) -> np.ndarray:
+        return kepler.propagate(states, dt, self.mu)
+
+    def acceleration(self, states: np.ndarray) -> np.ndarray:
+        return kepler.two_body_acceleration(np.asarray(states)[..., :3], self.mu)
+
+
+PROPAGATORS: dict[str, Callable[[Situation], Propagator]] = {"kepler": KeplerPropagator}
+
+
+def register_propagator(name: str, factory: Callable[[Situation], Propagator]) -> None:
+    """Make a propagator available under ``name`` (ModelSettings.propagator)."""
+    PROPAGATORS[name] = factory
