@@ -101,44 +101,44 @@ class KeplerianElements:
 class CartesianState:
     """Inertial (ECI) position r (m) and velocity v (m/s)."""
 
-    r: tuple[float, float, float]
-    v: tuple[float, float, float]
+    r_m: tuple[float, float, float]
+    v_mps: tuple[float, float, float]
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "r", _vector(self.r, "r"))
-        object.__setattr__(self, "v", _vector(self.v, "v"))
-        if np.linalg.norm(self.r) == 0:
-            raise ScenarioError("position must not be the origin", field="r", value=self.r)
+        object.__setattr__(self, "r_m", _vector(self.r_m, "r_m"))
+        object.__setattr__(self, "v_mps", _vector(self.v_mps, "v_mps"))
+        if np.linalg.norm(self.r_m) == 0:
+            raise ScenarioError("position must not be the origin", field="r_m", value=list(self.r_m))
 
     def as_array(self) -> np.ndarray:
-        return np.array(self.r + self.v)
+        return np.array(self.r_m + self.v_mps)
 
 
 @dataclass(frozen=True)
 class Uncertainty:
     """Position (or state) uncertainty of an object at its epoch.
 
-    Give either per-axis RTN standard deviations ``sigma_rtn`` (m) or a symmetric
+    Give either per-axis RTN standard deviations ``sigma_rtn_m`` (m) or a symmetric
     ``covariance`` (3x3 position in m^2, or 6x6 state in m^2, m^2/s, m^2/s^2) in
     ``frame`` "RTN" or "ECI".
     """
 
-    sigma_rtn: tuple[float, float, float] | None = None
+    sigma_rtn_m: tuple[float, float, float] | None = None
     covariance: tuple[tuple[float, ...], ...] | None = None
     frame: str = "RTN"
 
     def __post_init__(self) -> None:
-        if (self.sigma_rtn is None) == (self.covariance is None):
-            raise ScenarioError("give exactly one of 'sigma_rtn' or 'covariance'", field="uncertainty",
-                                value={"sigma_rtn": self.sigma_rtn, "covariance": self.covariance})
+        if (self.sigma_rtn_m is None) == (self.covariance is None):
+            raise ScenarioError("give exactly one of 'sigma_rtn_m' or 'covariance'", field="uncertainty",
+                                value={"sigma_rtn_m": self.sigma_rtn_m, "covariance": self.covariance})
         if self.frame not in ("RTN", "ECI"):
             raise ScenarioError("frame must be 'RTN' or 'ECI'", field="frame", value=self.frame)
-        if self.sigma_rtn is not None:
-            sig = _vector(self.sigma_rtn, "sigma_rtn")
+        if self.sigma_rtn_m is not None:
+            sig = _vector(self.sigma_rtn_m, "sigma_rtn_m")
             for k, s in enumerate(sig):
                 if s < 0:
-                    raise ScenarioError("standard deviation must be non-negative", field=f"sigma_rtn[{k}]", value=s)
-            object.__setattr__(self, "sigma_rtn", sig)
+                    raise ScenarioError("standard deviation must be non-negative", field=f"sigma_rtn_m[{k}]", value=s)
+            object.__setattr__(self, "sigma_rtn_m", sig)
             object.__setattr__(self, "frame", "RTN")
         else:
             rows = self.covariance
@@ -161,20 +161,18 @@ class Uncertainty:
                                     value=float(arr[k, k]))
             object.__setattr__(self, "covariance", mat)
 
+    def position_covariance(self) -> np.ndarray:
+        """(3, 3) position covariance (m^2) in the uncertainty's own frame."""
+        if self.sigma_rtn_m is not None:
+            return np.diag(np.square(self.sigma_rtn_m))
+        return np.array(self.covariance)[:3, :3]
+
     def position_covariance_eci(self, r: np.ndarray, v: np.ndarray) -> np.ndarray:
         """(..., 3, 3) position covariance (m^2) in ECI for states r, v (..., 3)."""
-        if self.sigma_rtn is not None:
-            cov = np.diag(np.square(self.sigma_rtn))
-        else:
-            cov = np.array(self.covariance)[:3, :3]
+        cov = self.position_covariance()
         if self.frame == "ECI":
             return np.broadcast_to(cov, np.shape(r)[:-1] + (3, 3)).copy()
         return frames.covariance_rtn_to_eci(cov, r, v)
-
-    def is_isotropic(self) -> bool:
-        """True when the position covariance is a multiple of the identity (frame-free)."""
-        cov = np.diag(np.square(self.sigma_rtn)) if self.sigma_rtn is not None else np.array(self.covariance)[:3, :3]
-        return bool(np.allclose(cov, cov[0, 0] * np.eye(3), rtol=0, atol=1e-12 * max(cov[0, 0], 1e-300)))
 
 
 @dataclass(frozen=True)
@@ -207,8 +205,8 @@ class SpaceObject:
         energy = 0.5 * sv[3:] @ sv[3:] - mu / np.linalg.norm(sv[:3])
         if energy >= 0:
             ecc = kepler.rv_to_elements(sv[:3], sv[3:], mu)[1]
-            raise ScenarioError("state is not an elliptic orbit (e >= 1)", field="state.v", value=list(sv[3:]))\
-                from ValueError(f"eccentricity {ecc}")
+            raise ScenarioError(f"state is not an elliptic orbit (e = {ecc:.6g} >= 1)", field="v_mps",
+                                value=list(sv[3:]))
         return sv
 
 
@@ -401,19 +399,14 @@ class ManeuverPlan:
         return float(sum(imp.dv_norm for imp in self.impulses))
 
     def check(self, situation: Situation, *, source: str | None = None) -> None:
-        """Raise :class:`PlanError` if the plan breaks the situation's hard restrictions."""
-        req = situation.requirements
-        lo, hi = situation.maneuver_window
-        tol = 1e-9
+        """Raise :class:`PlanError` if an impulse lies outside the situation interval.
+
+        The operator's restrictions (maneuver window, maximum dv per impulse, fuel
+        budget) do not raise: the engine reports them per plan in
+        ``Outcome.violations`` so that optimizers can reject such plans.
+        """
+        lo, hi = situation.start_mjd2000, situation.end_mjd2000
         for k, imp in enumerate(self.impulses):
-            if not lo - tol <= imp.epoch_mjd2000 <= hi + tol:
-                what = "maneuver window" if req.maneuver_window_mjd2000 else "situation interval"
-                raise PlanError(f"impulse epoch is outside the {what} [{lo}, {hi}]",
+            if not lo - 1e-9 <= imp.epoch_mjd2000 <= hi + 1e-9:
+                raise PlanError(f"impulse epoch is outside the situation interval [{lo}, {hi}]",
                                 field=f"impulses[{k}].epoch_mjd2000", value=imp.epoch_mjd2000, source=source)
-            if req.max_dv_per_impulse_mps is not None and imp.dv_norm > req.max_dv_per_impulse_mps * (1 + 1e-12):
-                raise PlanError(f"|dv| = {imp.dv_norm:.6g} m/s exceeds the maximum per impulse "
-                                f"{req.max_dv_per_impulse_mps} m/s", field=f"impulses[{k}].dv_rtn_mps",
-                                value=list(imp.dv_rtn_mps), source=source)
-        if req.fuel_budget_mps is not None and self.fuel_mps > req.fuel_budget_mps * (1 + 1e-12):
-            raise PlanError(f"total |dv| {self.fuel_mps:.6g} m/s exceeds the fuel budget {req.fuel_budget_mps} m/s",
-                            field="impulses", value=round(self.fuel_mps, 9), source=source)

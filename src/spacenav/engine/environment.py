@@ -116,10 +116,9 @@ class Environment:
         for k, (label, obj) in enumerate(everyone):
             unc = obj.uncertainty
             if unc is None:
-                raise ScenarioError("is missing: Pc needs a position uncertainty (give sigma_rtn or covariance)",
+                raise ScenarioError("is missing: Pc needs a position uncertainty (give sigma_rtn_m or covariance)",
                                     field=f"{label}.uncertainty", has_value=False)
-            cov[k] = np.diag(np.square(unc.sigma_rtn)) if unc.sigma_rtn is not None \
-                else np.array(unc.covariance)[:3, :3]
+            cov[k] = unc.position_covariance()
             is_rtn[k] = unc.frame == "RTN"
         self._cov = cov
         self._cov_is_rtn = is_rtn
@@ -217,17 +216,20 @@ class Environment:
         return grid
 
     def plan_from_eci(self, impulses: Sequence[tuple[float, Sequence[float]]]) -> ManeuverPlan:
-        """Plan from impulses given as ``(epoch_mjd2000, dv_eci_mps)``, in time order.
+        """Plan from impulses given as ``(epoch_mjd2000, dv_eci_mps)``, in time order."""
+        return self.plan_from_frames([(epoch, dv, "eci") for epoch, dv in impulses])
 
-        Each dv is rotated into the RTN frame of the protected state just before
-        its burn (after the earlier burns), so the plan reproduces the same orbit.
+    def plan_from_frames(self, impulses: Sequence[tuple[float, Sequence[float], str]]) -> ManeuverPlan:
+        """Plan from impulses ``(epoch_mjd2000, dv_mps, frame)`` with frame "rtn" or "eci".
+
+        Each ECI dv is rotated into the RTN frame of the protected state just
+        before its burn (after the earlier burns), so the plan flies the same orbit.
         """
         sit = self.situation
         state = self.propagator.protected_state0
         t_state = 0.0
         out = []
-        for k, (epoch, dv) in enumerate(impulses):
-            dv_eci = np.asarray(dv, dtype=float)
+        for k, (epoch, dv, frame) in enumerate(impulses):
             t = (float(epoch) - sit.start_mjd2000) * SECONDS_PER_DAY
             if not -1e-6 <= t <= self.duration_s + 1e-6:
                 raise PlanError(f"impulse epoch is outside the situation interval "
@@ -237,7 +239,12 @@ class Environment:
                 raise PlanError("impulses must be in time order", field=f"impulses[{k}].epoch_mjd2000",
                                 value=float(epoch))
             pre = self.propagator.propagate(state[None], np.array([[t - t_state]]))[0, 0]
-            dv_rtn = frames.eci_to_rtn(dv_eci, pre[:3], pre[3:])
+            if frame == "eci":
+                dv_eci = np.asarray(dv, dtype=float)
+                dv_rtn = frames.eci_to_rtn(dv_eci, pre[:3], pre[3:])
+            else:
+                dv_rtn = np.asarray(dv, dtype=float)
+                dv_eci = frames.rtn_to_eci(dv_rtn, pre[:3], pre[3:])
             out.append(Impulse(float(epoch), tuple(float(x) for x in dv_rtn)))
             state = pre.copy()
             state[3:] += dv_eci

@@ -108,7 +108,7 @@ def read_env(path: str | Path) -> Situation:
                 fuel = obj_fuel
             sigma = ORIGINAL_SIGMA_PROTECTED_M if idx == 0 else ORIGINAL_SIGMA_OTHER_M
             try:
-                objects.append(SpaceObject(name, epoch, state, radius, Uncertainty(sigma_rtn=(sigma,) * 3)))
+                objects.append(SpaceObject(name, epoch, state, radius, Uncertainty(sigma_rtn_m=(sigma,) * 3)))
             except SpaceNavError as err:
                 raise err.within(f"{label} ({name}, line {block[0][0]})") from None
         mu0 = mus[0][0]

@@ -1,0 +1,85 @@
+"""The ``spacenav`` command."""
+
+from __future__ import annotations
+
+import functools
+import json
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+
+from ..engine import Environment
+from ..errors import SpaceNavError
+from ..io.plans import read_plan
+from ..io.scenario import read_scenario, write_scenario
+from .render import print_simulation
+
+app = typer.Typer(
+    name="spacenav",
+    help="SpaceNav: plan satellite collision-avoidance maneuvers.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+
+def _console() -> Console:
+    """A console that keeps tables readable when output is piped (no terminal width)."""
+    return Console() if sys.stdout.isatty() else Console(width=150)
+
+
+def user_errors(func):
+    """Print a SpaceNavError as one line on stderr and exit with status 2."""
+
+    @functools.wraps(func)
+    def wrapper(*args, **kwargs):
+        try:
+            return func(*args, **kwargs)
+        except SpaceNavError as err:
+            print(f"spacenav: error: {err}", file=sys.stderr)
+            raise typer.Exit(2) from None
+
+    return wrapper
+
+
+@app.command()
+@user_errors
+def simulate(
+    scenario: Annotated[Path, typer.Argument(help="Scenario file: .toml, .json or the original's .env")],
+    plan: Annotated[Path | None, typer.Option("--plan", help="Plan file: .json, .csv or an action table")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object instead of tables")] = False,
+) -> None:
+    """Simulate a situation, without or with a maneuver plan: conjunctions and result values."""
+    situation = read_scenario(scenario)
+    env = Environment(situation)
+    maneuver = read_plan(plan, env) if plan is not None else None
+    if maneuver is not None:
+        maneuver.check(situation, source=str(plan))
+    outcome = env.evaluate(maneuver)[0]
+    if as_json:
+        print(json.dumps(outcome.to_json_dict()))
+        return
+    nominal = env.evaluate(None)[0] if maneuver is not None else outcome
+    print_simulation(_console(), env, maneuver, outcome, nominal)
+
+
+@app.command()
+@user_errors
+def convert(
+    source: Annotated[Path, typer.Argument(help="Scenario to read: .toml, .json or .env")],
+    target: Annotated[Path, typer.Argument(help="Scenario to write: .toml or .json")],
+) -> None:
+    """Convert a scenario between formats (e.g. an original .env to TOML)."""
+    write_scenario(read_scenario(source), target)
+    Console(stderr=True).print(f"wrote {target}")
+
+
+def main() -> None:
+    app()
+
+
+if __name__ == "__main__":
+    main()

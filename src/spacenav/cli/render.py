@@ -1,0 +1,99 @@
+"""Rich tables for the terminal, after the paper's Appendices C and D."""
+
+from __future__ import annotations
+
+from rich.console import Console
+from rich.table import Table
+
+from ..engine import Environment, Outcome
+from ..epochs import mjd2000_to_iso
+from ..model import ELEMENT_NAMES, ManeuverPlan, Situation
+
+_LABELS = {"pc": "Pc total", "fuel": "fuel (m/s)", "a": "dev a (m)", "e": "dev e", "i": "dev i (rad)",
+           "raan": "dev Ω (rad)", "argp": "dev ω (rad)", "mean_anomaly": "dev M (rad)"}
+
+
+def _fmt(x: float | None, spec: str = ".4g") -> str:
+    return "-" if x is None else format(x, spec)
+
+
+def danger_threshold(situation: Situation) -> float:
+    """Per-conjunction Pc above which a conjunction is flagged dangerous."""
+    thr = situation.requirements.thresholds.get("pc")
+    return thr if thr is not None else 1e-4
+
+
+def conjunction_table(situation: Situation, outcome: Outcome, title: str) -> Table:
+    """Appendix D: object, miss distance, TCA, Pc, danger flag."""
+    table = Table(title=title, title_justify="left")
+    for col, justify in (("#", "right"), ("object", "left"), ("miss distance (m)", "right"),
+                         ("TCA (MJD2000)", "right"), ("TCA (UTC)", "left"), ("rel. speed (m/s)", "right"),
+                         ("Pc", "right"), ("danger", "center")):
+        table.add_column(col, justify=justify)
+    limit = danger_threshold(situation)
+    for k, c in enumerate(outcome.conjunctions, start=1):
+        danger = c.pc >= limit
+        note = "" if c.kind == "tca" else f" ({c.kind})"
+        table.add_row(str(k), c.object + note, f"{c.miss_distance_m:.3f}", f"{c.tca_mjd2000:.7f}",
+                      mjd2000_to_iso(c.tca_mjd2000), f"{c.relative_speed_mps:.1f}", f"{c.pc:.4g}",
+                      "[bold red]yes[/]" if danger else "no")
+    if not outcome.conjunctions:
+        table.add_row("", f"no approach within {situation.model.screening_distance_m:g} m", *[""] * 6)
+    return table
+
+
+def result_table(situation: Situation, outcomes: list[tuple[str, Outcome]]) -> Table:
+    """Appendix C, transposed to fit a terminal: one row per component, with the
+    threshold and, per case, the value and its reward score."""
+    thresholds = situation.requirements.thresholds
+    table = Table(title="Result values", title_justify="left")
+    table.add_column("component")
+    table.add_column("threshold", justify="right")
+    for label, _ in outcomes:
+        table.add_column(label, justify="right")
+        table.add_column("score", justify="right", style="dim")
+    for key in ["pc", "fuel", *ELEMENT_NAMES]:
+        cells = [_LABELS[key], _fmt(thresholds.get(key))]
+        for _, out in outcomes:
+            value = out.total_pc if key == "pc" else out.fuel_mps if key == "fuel" else out.deviations[key]
+            cells += [_fmt(value), _fmt(out.reward_components.get(key), ".4f")]
+        table.add_row(*cells)
+    table.add_row("[bold]reward[/]", "", *[c for _, out in outcomes for c in (f"[bold]{out.reward:.4f}[/]", "")])
+    return table
+
+
+def plan_table(environment: Environment, plan: ManeuverPlan) -> Table:
+    """The impulses: epoch, dv in RTN and ECI, |dv|."""
+    table = Table(title="Maneuver plan", title_justify="left")
+    for col in ("#", "epoch (MJD2000)", "epoch (UTC)", "dv R/T/N (m/s)", "dv x/y/z ECI (m/s)", "|dv| (m/s)"):
+        table.add_column(col, justify="right" if col != "epoch (UTC)" else "left")
+    eci = environment.impulses_eci(plan) if len(plan) else []
+    for k, imp in enumerate(plan.impulses):
+        table.add_row(str(k + 1), f"{imp.epoch_mjd2000:.7f}", mjd2000_to_iso(imp.epoch_mjd2000),
+                      " ".join(f"{x:+.4f}" for x in imp.dv_rtn_mps), " ".join(f"{x:+.4f}" for x in eci[k]),
+                      f"{imp.dv_norm:.4f}")
+    if not len(plan):
+        table.add_row("", "no maneuver", "", "", "", "")
+    return table
+
+
+def print_simulation(console: Console, environment: Environment, plan: ManeuverPlan | None,
+                     outcome: Outcome, nominal: Outcome | None) -> None:
+    sit = environment.situation
+    head = f"[bold]{sit.name or 'situation'}[/]: {len(sit.objects)} objects, " \
+           f"{sit.start_mjd2000:.6f} to {sit.end_mjd2000:.6f} MJD2000 " \
+           f"({mjd2000_to_iso(sit.start_mjd2000, 0)} + {sit.duration_s / 3600:.2f} h); " \
+           f"Pc method {sit.model.pc_method}, propagator {sit.model.propagator}, " \
+           f"gate {sit.model.screening_distance_m:g} m"
+    console.print(head)
+    rows = []
+    if nominal is not None:
+        console.print(conjunction_table(sit, nominal, "Conjunctions without maneuvers"))
+        rows.append(("without maneuvers", nominal))
+    if plan is not None:
+        console.print(plan_table(environment, plan))
+        console.print(conjunction_table(sit, outcome, "Conjunctions with the plan"))
+        rows.append(("with the plan", outcome))
+    console.print(result_table(sit, rows))
+    for v in outcome.violations:
+        console.print(f"[bold yellow]warning:[/] the plan breaks a restriction: {v}")

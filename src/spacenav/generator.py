@@ -1,0 +1,137 @@
+"""Random dangerous situations, drawn as in the paper's experiment.
+
+The paper (section "Experiment description" and Appendix A, "generator
+distributions") evaluates its agents on situations drawn so: a protected object
+with random elements; a warning one orbital period before the first dangerous
+conjunction; nine more objects whose orbits almost cross the protected one at
+random times; a simulated interval of 24 h plus one orbital period.
+
+Decisions where the paper is loose (DESIGN.md section 3):
+
+- inclination i ~ U(0, pi), not the paper's U(0, 2 pi), so elements stay valid;
+- a debris velocity is horizontal at its conjunction point: the protected
+  object's horizontal direction of motion turned about the radial direction by
+  the angle between the planes alpha, so the debris plane makes exactly alpha
+  with the protected plane; the random sign lets it fly the opposite way;
+- the debris speed spread is 0.05 m/s by default (Appendix A read literally).
+  The original code multiplied the velocity by N(1, 0.05) instead, a 5 % spread
+  (~370 m/s), which is what the paper's Appendix B example shows (debris
+  eccentricities up to 0.2); ``relative_speed=True`` draws that way.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .core import kepler
+from .model import (
+    MU_EARTH,
+    PAPER_THRESHOLDS,
+    SECONDS_PER_DAY,
+    CartesianState,
+    KeplerianElements,
+    ModelSettings,
+    Requirements,
+    Situation,
+    SpaceObject,
+    Uncertainty,
+)
+
+#: Per-axis RTN position sigmas (m) of the paper's Chen-Bai setting (DESIGN.md section 4).
+PROTECTED_SIGMA_M = 50.0
+OBJECT_SIGMA_M = 300.0
+
+
+def generate_situation(
+    rng: np.random.Generator,
+    n_objects: int = 10,
+    *,
+    start_mjd2000: float = 6600.0,
+    name: str = "",
+    speed_sigma: float = 0.05,
+    relative_speed: bool = False,
+) -> Situation:
+    """Draw one dangerous situation from the distributions of the paper's Appendix A.
+
+    Protected object (elements at ``start_mjd2000``): a ~ U(7e6, 8e6) m,
+    e ~ U(0, 0.003), i ~ U(0, pi), raan, argp, M ~ U(0, 2 pi), radius ~ U(0.3, 55) m.
+    The interval lasts one protected period T plus 24 h; the first conjunction is at
+    start + T, the others at epochs uniform over the whole interval.
+
+    Each debris object is given by its Cartesian state at its own conjunction epoch:
+    position = protected position + N(0, 50 m) per axis (first conjunction) or
+    N(0, 500 m) (others); velocity horizontal, in a plane at alpha ~ U(0.5, 2.64) rad
+    from the protected plane, speed +-N(|v_protected|, speed_sigma) m/s with a random
+    sign (or +-|v_protected| * N(1, speed_sigma) when ``relative_speed``); radius
+    ~ U(0.05, 1) m.
+
+    Uncertainties: 50 m (protected) and 300 m (others) per RTN axis; Pc by Chen-Bai,
+    2 km screening gate; the paper's thresholds (Table 2), at most 10 m/s per impulse,
+    no fuel budget.
+
+    Parameters
+    ----------
+    rng : random generator; the same generator state gives the same situation.
+    n_objects : number of debris objects (the paper uses 10).
+    start_mjd2000 : start of the interval (MJD2000 days).
+    name : situation name.
+    speed_sigma, relative_speed : debris speed spread, see above.
+    """
+    if n_objects < 0:
+        raise ValueError(f"n_objects must be non-negative, got {n_objects}")
+    mu = MU_EARTH
+    two_pi = 2.0 * np.pi
+    elements = np.array([
+        rng.uniform(7e6, 8e6),
+        rng.uniform(0.0, 0.003),
+        rng.uniform(0.0, np.pi),
+        rng.uniform(0.0, two_pi),
+        rng.uniform(0.0, two_pi),
+        rng.uniform(0.0, two_pi),
+    ])
+    period_s = float(kepler.orbital_period(elements[0], mu))
+    duration_s = period_s + SECONDS_PER_DAY
+    protected = SpaceObject(
+        "PROTECTED", start_mjd2000, KeplerianElements(*elements),
+        radius_m=rng.uniform(0.3, 55.0), uncertainty=Uncertainty((PROTECTED_SIGMA_M,) * 3),
+    )
+
+    t_conj = np.concatenate([[period_s], rng.uniform(0.0, duration_s, max(n_objects - 1, 0))])[:n_objects]
+    r0, v0 = kepler.elements_to_rv(elements, mu)
+    states = kepler.propagate(np.concatenate([r0, v0])[None], t_conj[None], mu)[0]
+    objects = []
+    for k, (t, state) in enumerate(zip(t_conj, states, strict=True)):
+        r_p, v_p = state[:3], state[3:]
+        r = r_p + rng.normal(0.0, 50.0 if k == 0 else 500.0, 3)
+        # Horizontal frame at the debris position: radial, along-track, normal.
+        radial = r / np.linalg.norm(r)
+        along = v_p - (v_p @ radial) * radial
+        along /= np.linalg.norm(along)
+        normal = np.cross(radial, along)
+        alpha = rng.uniform(0.5, 2.64)
+        direction = np.cos(alpha) * along + np.sin(alpha) * normal
+        speed_p = float(np.linalg.norm(v_p))
+        speed = speed_p * rng.normal(1.0, speed_sigma) if relative_speed else rng.normal(speed_p, speed_sigma)
+        sign = rng.choice((-1.0, 1.0))
+        objects.append(SpaceObject(
+            f"DEBRIS{k}", start_mjd2000 + t / SECONDS_PER_DAY,
+            CartesianState(tuple(r), tuple(sign * speed * direction)),
+            radius_m=rng.uniform(0.05, 1.0), uncertainty=Uncertainty((OBJECT_SIGMA_M,) * 3),
+        ))
+
+    return Situation(
+        protected=protected,
+        objects=tuple(objects),
+        start_mjd2000=start_mjd2000,
+        end_mjd2000=start_mjd2000 + duration_s / SECONDS_PER_DAY,
+        requirements=Requirements(thresholds=dict(PAPER_THRESHOLDS), max_dv_per_impulse_mps=10.0),
+        model=ModelSettings(pc_method="chen-bai", screening_distance_m=2000.0),
+        name=name,
+    )
+
+
+def generate_situations(seed: int, count: int, n_objects: int = 10) -> list[Situation]:
+    """``count`` situations of the paper's experiment (Appendix A), reproducible:
+    the same seed gives the same situations. Named ``gen-<seed>-<k>``."""
+    rng = np.random.default_rng(seed)
+    return [generate_situation(rng, n_objects, name=f"gen-{seed}-{k}") for k in range(count)]

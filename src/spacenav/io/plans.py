@@ -1,0 +1,172 @@
+"""Maneuver plans as JSON or CSV (and the original project's action tables).
+
+JSON: a list of impulses ``[{"epoch_mjd2000": 6600.1, "dv_rtn_mps": [r, t, n]}]``
+(or an object with a ``"plan"`` list, as ``spacenav optimize --json`` prints).
+An impulse may give ``"dv_eci_mps": [x, y, z]`` instead; it is rotated into the
+RTN frame of the pre-burn state, which needs the situation.
+
+CSV: header ``epoch_mjd2000,dv_r_mps,dv_t_mps,dv_n_mps`` (RTN) or
+``epoch_mjd2000,dv_x_mps,dv_y_mps,dv_z_mps`` (ECI). A file starting with the
+original's header ``# dVx,dVy,dVz,time to request`` is read as an action table.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from ..errors import FormatError, PlanError, SpaceNavError
+from ..model import Impulse, ManeuverPlan
+from .original import read_action_table
+
+if TYPE_CHECKING:
+    from ..engine import Environment
+
+RTN_COLUMNS = ("epoch_mjd2000", "dv_r_mps", "dv_t_mps", "dv_n_mps")
+ECI_COLUMNS = ("epoch_mjd2000", "dv_x_mps", "dv_y_mps", "dv_z_mps")
+
+
+def _build(rows: list[tuple[str, float, list[float]]], environment: Environment | None, source: str) -> ManeuverPlan:
+    """rows: (frame 'rtn'|'eci', epoch, dv); ECI rows need the situation's environment."""
+    try:
+        if any(frame == "eci" for frame, _, _ in rows):
+            if environment is None:
+                raise PlanError("ECI impulses need the situation to convert them to RTN", field="dv_eci_mps",
+                                has_value=False)
+            return environment.plan_from_frames([(epoch, dv, frame) for frame, epoch, dv in rows])
+        return ManeuverPlan(tuple(Impulse(epoch, tuple(dv)) for _, epoch, dv in rows))
+    except SpaceNavError as err:
+        raise err.with_source(source) from None
+
+
+def _number(value: Any, field: str, source: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise PlanError("must be a finite number", field=field, value=value, source=source)
+    return float(value)
+
+
+def plan_from_json_data(data: Any, environment: Environment | None = None, *, source: str = "<json>") -> ManeuverPlan:
+    """Plan from parsed JSON (list of impulses or ``{"plan": [...]}``)."""
+    if isinstance(data, dict) and "plan" in data:
+        data = data["plan"]
+    if not isinstance(data, list):
+        raise PlanError("a plan must be a list of impulses", field="plan", value=data, source=source)
+    rows = []
+    for k, imp in enumerate(data):
+        where = f"[{k}]"
+        if not isinstance(imp, dict):
+            raise PlanError("an impulse must be an object", field=where, value=imp, source=source)
+        unknown = set(imp) - {"epoch_mjd2000", "dv_rtn_mps", "dv_eci_mps"}
+        if unknown:
+            key = sorted(unknown)[0]
+            raise PlanError("unknown field (allowed: epoch_mjd2000, dv_rtn_mps, dv_eci_mps)",
+                            field=f"{where}.{key}", value=imp[key], source=source)
+        if "epoch_mjd2000" not in imp:
+            raise PlanError("is missing (required)", field=f"{where}.epoch_mjd2000", source=source, has_value=False)
+        epoch = _number(imp["epoch_mjd2000"], f"{where}.epoch_mjd2000", source)
+        if ("dv_rtn_mps" in imp) == ("dv_eci_mps" in imp):
+            raise PlanError("give exactly one of dv_rtn_mps or dv_eci_mps", field=f"{where}.dv_rtn_mps",
+                            source=source, has_value=False)
+        key = "dv_rtn_mps" if "dv_rtn_mps" in imp else "dv_eci_mps"
+        dv = imp[key]
+        if not isinstance(dv, list) or len(dv) != 3:
+            raise PlanError("must be a list of 3 numbers (m/s)", field=f"{where}.{key}", value=dv, source=source)
+        dv = [_number(x, f"{where}.{key}[{j}]", source) for j, x in enumerate(dv)]
+        rows.append(("rtn" if key == "dv_rtn_mps" else "eci", epoch, dv))
+    return _build(rows, environment, source)
+
+
+def plan_from_csv_text(text: str, environment: Environment | None = None, *, source: str = "<csv>") -> ManeuverPlan:
+    reader = csv.reader(io.StringIO(text))
+    lines = [(k + 1, row) for k, row in enumerate(reader) if row and any(c.strip() for c in row)]
+    if not lines:
+        raise FormatError("plan file is empty", source=source)
+    header = tuple(c.strip() for c in lines[0][1])
+    if header == RTN_COLUMNS:
+        frame = "rtn"
+    elif header == ECI_COLUMNS:
+        frame = "eci"
+    else:
+        raise FormatError(f"line 1: header must be {','.join(RTN_COLUMNS)} or {','.join(ECI_COLUMNS)}",
+                          field="header", value=",".join(header), source=source)
+    rows = []
+    for lineno, row in lines[1:]:
+        if len(row) != 4:
+            raise FormatError(f"line {lineno}: expected 4 columns, got {len(row)}", field="row",
+                              value=",".join(row), source=source)
+        vals = []
+        for name, cell in zip(header, row, strict=True):
+            try:
+                val = float(cell)
+            except ValueError:
+                raise FormatError(f"line {lineno}: not a number", field=name, value=cell, source=source) from None
+            if not math.isfinite(val):
+                raise FormatError(f"line {lineno}: must be finite", field=name, value=cell, source=source)
+            vals.append(val)
+        rows.append((frame, vals[0], vals[1:]))
+    return _build(rows, environment, source)
+
+
+def read_plan(path: str | Path, environment: Environment | None = None) -> ManeuverPlan:
+    """Read a plan file (.json or .csv, or an original action table) for a situation.
+
+    ``environment`` is needed for ECI impulses and for action tables (whose
+    times count from the situation start).
+    """
+    path = Path(path)
+    source = str(path)
+    try:
+        text = path.read_text()
+    except OSError as err:
+        raise FormatError(f"cannot read file: {err.strerror}", source=source) from None
+    suffix = path.suffix.lower()
+    if suffix == ".json":
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as err:
+            raise FormatError(f"not valid JSON: {err.msg} at line {err.lineno}", source=source) from None
+        return plan_from_json_data(data, environment, source=source)
+    if suffix == ".csv":
+        if text.lstrip().startswith("#"):
+            if environment is None:
+                raise PlanError("an action table needs the situation (its times count from the start)",
+                                field="table", source=source, has_value=False)
+            start = environment.situation.start_mjd2000
+            rows = [("eci", start + off, list(dv)) for off, dv in read_action_table(path)]
+            return _build(rows, environment, source)
+        return plan_from_csv_text(text, environment, source=source)
+    raise FormatError("unknown plan extension (use .json or .csv)", field="extension", value=path.suffix,
+                      source=source)
+
+
+def plan_to_json_data(plan: ManeuverPlan, environment: Environment | None = None) -> list[dict[str, Any]]:
+    """JSON form of a plan; with an environment the ECI dv is added for reference."""
+    eci = environment.impulses_eci(plan) if environment is not None and len(plan) else []
+    out = []
+    for k, imp in enumerate(plan.impulses):
+        item: dict[str, Any] = {"epoch_mjd2000": imp.epoch_mjd2000, "dv_rtn_mps": list(imp.dv_rtn_mps)}
+        if eci:
+            item["dv_eci_mps"] = [float(x) for x in eci[k]]
+        out.append(item)
+    return out
+
+
+def write_plan(plan: ManeuverPlan, path: str | Path) -> None:
+    """Write a plan as JSON (RTN) or CSV (RTN), chosen by extension."""
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix == ".json":
+        path.write_text(json.dumps(plan_to_json_data(plan), indent=2) + "\n")
+    elif suffix == ".csv":
+        buf = io.StringIO()
+        writer = csv.writer(buf, lineterminator="\n")
+        writer.writerow(RTN_COLUMNS)
+        for imp in plan.impulses:
+            writer.writerow([repr(imp.epoch_mjd2000)] + [repr(x) for x in imp.dv_rtn_mps])
+        path.write_text(buf.getvalue())
+    else:
+        raise FormatError("can write .json or .csv plans", field="extension", value=path.suffix, source=str(path))

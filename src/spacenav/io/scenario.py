@@ -1,0 +1,226 @@
+"""Native scenario files: TOML (for people) and JSON (for programs), one schema.
+
+The schema is documented in ``docs/scenario-format.md``. Reading validates every
+field and reports the file, the field path and the value of the first problem;
+writing is lossless (floats are written with ``repr`` precision), so
+TOML -> Situation -> JSON -> Situation gives the same Situation.
+"""
+
+from __future__ import annotations
+
+import json
+import tomllib
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import tomli_w
+
+from ..errors import FormatError, ScenarioError, SpaceNavError, missing
+from ..model import (
+    ELEMENT_NAMES,
+    CartesianState,
+    KeplerianElements,
+    ModelSettings,
+    Requirements,
+    Situation,
+    SpaceObject,
+    Uncertainty,
+)
+
+SCHEMA_VERSION = 1
+
+_TOP = {"schema_version", "name", "start_mjd2000", "end_mjd2000", "model", "requirements", "protected", "objects"}
+_OBJECT = {"name", "epoch_mjd2000", "radius_m", "elements", "r_m", "v_mps", "uncertainty"}
+_UNCERTAINTY = {"sigma_rtn_m", "covariance", "frame"}
+_MODEL = {"propagator", "pc_method", "screening_distance_m", "mu", "hard_body_radius_m", "reward", "grid_step_s"}
+_REQUIREMENTS = {"thresholds", "max_dv_per_impulse_mps", "fuel_budget_mps", "maneuver_window_mjd2000"}
+
+
+def _table(data: Any, where: str) -> Mapping[str, Any]:
+    if not isinstance(data, Mapping):
+        raise ScenarioError("must be a table (mapping)", field=where or "(top level)", value=data)
+    return data
+
+
+def _check_keys(data: Mapping[str, Any], allowed: set[str], where: str) -> None:
+    for key in data:
+        if key not in allowed:
+            path = f"{where}.{key}" if where else key
+            raise ScenarioError(f"unknown field (allowed: {', '.join(sorted(allowed))})", field=path,
+                                value=data[key])
+
+
+def _require(data: Mapping[str, Any], key: str, where: str) -> Any:
+    if key not in data:
+        raise missing(f"{where}.{key}" if where else key)
+    return data[key]
+
+
+def _object_from_dict(data: Any, where: str) -> SpaceObject:
+    data = _table(data, where)
+    _check_keys(data, _OBJECT, where)
+    name = _require(data, "name", where)
+    epoch = _require(data, "epoch_mjd2000", where)
+    has_el = "elements" in data
+    has_rv = "r_m" in data or "v_mps" in data
+    if has_el == has_rv:
+        raise ScenarioError("give the state as either 'elements' or 'r_m' + 'v_mps'", field=f"{where}.elements",
+                            value=data.get("elements"), has_value=has_el)
+    if has_el:
+        el = _table(data["elements"], f"{where}.elements")
+        _check_keys(el, set(ELEMENT_NAMES), f"{where}.elements")
+        for key in ELEMENT_NAMES:
+            _require(el, key, f"{where}.elements")
+        try:
+            state = KeplerianElements(**{k: el[k] for k in ELEMENT_NAMES})
+        except SpaceNavError as err:
+            raise err.within(f"{where}.elements") from None
+    else:
+        try:
+            state = CartesianState(_require(data, "r_m", where), _require(data, "v_mps", where))
+        except SpaceNavError as err:
+            raise (err if (err.field or "").startswith(where) else err.within(where)) from None
+    unc = None
+    if "uncertainty" in data:
+        u = _table(data["uncertainty"], f"{where}.uncertainty")
+        _check_keys(u, _UNCERTAINTY, f"{where}.uncertainty")
+        try:
+            unc = Uncertainty(sigma_rtn_m=u.get("sigma_rtn_m"), covariance=u.get("covariance"),
+                              frame=u.get("frame", "RTN"))
+        except SpaceNavError as err:
+            raise err.within(f"{where}.uncertainty") from None
+    try:
+        return SpaceObject(name, epoch, state, data.get("radius_m", 0.0), unc)
+    except SpaceNavError as err:
+        raise err.within(where) from None
+
+
+def situation_from_dict(data: Any, *, source: str | None = None) -> Situation:
+    """Build a Situation from the schema's dictionary form (parsed TOML or JSON)."""
+    try:
+        data = _table(data, "")
+        _check_keys(data, _TOP, "")
+        version = data.get("schema_version", SCHEMA_VERSION)
+        if version != SCHEMA_VERSION:
+            raise ScenarioError(f"unsupported schema version (this SpaceNav reads {SCHEMA_VERSION})",
+                                field="schema_version", value=version)
+        model_data = _table(data.get("model", {}), "model")
+        _check_keys(model_data, _MODEL, "model")
+        try:
+            model = ModelSettings(**model_data)
+        except SpaceNavError as err:
+            raise err.within("model") from None
+        req_data = _table(data.get("requirements", {}), "requirements")
+        _check_keys(req_data, _REQUIREMENTS, "requirements")
+        kwargs = dict(req_data)
+        if "thresholds" in kwargs:
+            kwargs["thresholds"] = dict(_table(kwargs["thresholds"], "requirements.thresholds"))
+        try:
+            requirements = Requirements(**kwargs)
+        except SpaceNavError as err:
+            raise err.within("requirements") from None
+        protected = _object_from_dict(_require(data, "protected", ""), "protected")
+        objects_data = data.get("objects", [])
+        if not isinstance(objects_data, list):
+            raise ScenarioError("must be an array of tables", field="objects", value=objects_data)
+        objects = tuple(_object_from_dict(o, f"objects[{k}]") for k, o in enumerate(objects_data))
+        return Situation(protected, objects, _require(data, "start_mjd2000", ""), _require(data, "end_mjd2000", ""),
+                         requirements, model, name=str(data.get("name", "")))
+    except SpaceNavError as err:
+        raise err.with_source(source) if source else err from None
+
+
+def _object_to_dict(obj: SpaceObject) -> dict[str, Any]:
+    out: dict[str, Any] = {"name": obj.name, "epoch_mjd2000": obj.epoch_mjd2000, "radius_m": obj.radius_m}
+    if isinstance(obj.state, KeplerianElements):
+        out["elements"] = {k: getattr(obj.state, k) for k in ELEMENT_NAMES}
+    else:
+        out["r_m"] = list(obj.state.r_m)
+        out["v_mps"] = list(obj.state.v_mps)
+    if obj.uncertainty is not None:
+        u = obj.uncertainty
+        if u.sigma_rtn_m is not None:
+            out["uncertainty"] = {"sigma_rtn_m": list(u.sigma_rtn_m)}
+        else:
+            out["uncertainty"] = {"covariance": [list(r) for r in u.covariance], "frame": u.frame}
+    return out
+
+
+def situation_to_dict(situation: Situation) -> dict[str, Any]:
+    """The schema's dictionary form of a Situation (None values are omitted)."""
+    m = situation.model
+    model = {k: getattr(m, k) for k in sorted(_MODEL) if getattr(m, k) is not None}
+    r = situation.requirements
+    requirements: dict[str, Any] = {"thresholds": {k: v for k, v in r.thresholds.items() if v is not None}}
+    for key in ("max_dv_per_impulse_mps", "fuel_budget_mps"):
+        if getattr(r, key) is not None:
+            requirements[key] = getattr(r, key)
+    if r.maneuver_window_mjd2000 is not None:
+        requirements["maneuver_window_mjd2000"] = list(r.maneuver_window_mjd2000)
+    return {
+        "schema_version": SCHEMA_VERSION,
+        "name": situation.name,
+        "start_mjd2000": situation.start_mjd2000,
+        "end_mjd2000": situation.end_mjd2000,
+        "model": model,
+        "requirements": requirements,
+        "protected": _object_to_dict(situation.protected),
+        "objects": [_object_to_dict(o) for o in situation.objects],
+    }
+
+
+def loads_toml(text: str, *, source: str | None = None) -> Situation:
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise FormatError(f"not valid TOML: {err}", source=source) from None
+    return situation_from_dict(data, source=source)
+
+
+def loads_json(text: str, *, source: str | None = None) -> Situation:
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as err:
+        raise FormatError(f"not valid JSON: {err.msg} at line {err.lineno} column {err.colno}",
+                          source=source) from None
+    return situation_from_dict(data, source=source)
+
+
+def dumps_toml(situation: Situation) -> str:
+    return tomli_w.dumps(situation_to_dict(situation))
+
+
+def dumps_json(situation: Situation) -> str:
+    return json.dumps(situation_to_dict(situation), indent=2) + "\n"
+
+
+def read_scenario(path: str | Path) -> Situation:
+    """Read a scenario, chosen by extension: ``.toml``, ``.json`` or the original's ``.env``."""
+    from .original import read_env
+
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix == ".env":
+        return read_env(path)
+    if suffix not in (".toml", ".json"):
+        raise FormatError("unknown scenario extension (use .toml, .json or .env)", field="extension",
+                          value=path.suffix, source=str(path))
+    try:
+        text = path.read_text()
+    except OSError as err:
+        raise FormatError(f"cannot read file: {err.strerror}", source=str(path)) from None
+    return loads_toml(text, source=str(path)) if suffix == ".toml" else loads_json(text, source=str(path))
+
+
+def write_scenario(situation: Situation, path: str | Path) -> None:
+    """Write a scenario as TOML or JSON, chosen by extension."""
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix == ".toml":
+        path.write_text(dumps_toml(situation))
+    elif suffix == ".json":
+        path.write_text(dumps_json(situation))
+    else:
+        raise FormatError("can write .toml or .json scenarios", field="extension", value=path.suffix,
+                          source=str(path))

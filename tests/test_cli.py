@@ -1,0 +1,86 @@
+"""The spacenav command, end to end in a subprocess (as a user runs it)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLES = ROOT / "examples"
+ORIGINAL = Path(__file__).parent / "data" / "original"
+
+
+def run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "spacenav.cli.main", *args], capture_output=True, text=True,
+                          cwd=cwd, timeout=300)
+
+
+def test_simulate_prints_appendix_tables():
+    res = run("simulate", str(EXAMPLES / "five_debris.toml"), "--plan", str(EXAMPLES / "five_debris_plan.json"))
+    assert res.returncode == 0, res.stderr
+    out = res.stdout
+    for words in ("Conjunctions without maneuvers", "Conjunctions with the plan", "Maneuver plan", "Result values",
+                  "DEBRIS4", "danger", "reward"):
+        assert words in out
+
+
+def test_simulate_json_is_one_object():
+    res = run("simulate", str(EXAMPLES / "five_debris.toml"), "--plan", str(EXAMPLES / "five_debris_plan.json"),
+              "--json")
+    assert res.returncode == 0, res.stderr
+    data = json.loads(res.stdout)
+    assert set(data) >= {"conjunctions", "total_pc", "fuel_mps", "deviations", "reward", "reward_components"}
+    assert set(data["deviations"]) == {"a", "e", "i", "raan", "argp", "mean_anomaly"}
+    for conj in data["conjunctions"]:
+        assert set(conj) >= {"object", "tca_mjd2000", "miss_distance_m", "relative_speed_mps", "pc"}
+    assert len(data["conjunctions"]) == 3
+    assert data["fuel_mps"] == pytest.approx(0.1449, abs=1e-4)
+
+
+def test_simulate_env_with_action_table():
+    res = run("simulate", str(ORIGINAL / "examples" / "test.env"), "--plan",
+              str(ORIGINAL / "retimed" / "in-plane_all_obj_act.csv"), "--json")
+    assert res.returncode == 0, res.stderr
+    data = json.loads(res.stdout)
+    assert data["total_pc"] == pytest.approx(4.3213410222731063e-05, rel=1e-3)
+
+
+def test_user_error_is_one_line_exit_2(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text((EXAMPLES / "sun_synchronous_covariance.toml").read_text().replace("e = 0.0012", "e = 1.2"))
+    res = run("simulate", str(bad))
+    assert res.returncode == 2
+    assert res.stdout == ""
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1, res.stderr
+    assert "Traceback" not in res.stderr
+    assert str(bad) in lines[0] and "protected.elements.e" in lines[0] and "1.2" in lines[0]
+
+
+@pytest.mark.parametrize("args", [
+    ("simulate", "missing.toml"),
+    ("simulate", "examples/five_debris.toml", "--plan", "nope.json"),
+    ("simulate", "README.md"),
+])
+def test_missing_or_unknown_files_are_user_errors(args):
+    res = run(*args, cwd=ROOT)
+    assert res.returncode == 2 and "Traceback" not in res.stderr and len(res.stderr.strip().splitlines()) == 1
+
+
+def test_plan_outside_interval_names_the_plan_file(tmp_path):
+    plan = tmp_path / "late.json"
+    plan.write_text('[{"epoch_mjd2000": 6700.0, "dv_rtn_mps": [0, 0.1, 0]}]')
+    res = run("simulate", str(EXAMPLES / "five_debris.toml"), "--plan", str(plan))
+    assert res.returncode == 2
+    assert str(plan) in res.stderr and "6700.0" in res.stderr and "impulses[0].epoch_mjd2000" in res.stderr
+
+
+def test_convert_env_to_toml(tmp_path):
+    target = tmp_path / "x.toml"
+    res = run("convert", str(ORIGINAL / "examples" / "test.env"), str(target))
+    assert res.returncode == 0, res.stderr
+    assert 'pc_method = "chen-bai"' in target.read_text()

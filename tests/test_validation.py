@@ -1,0 +1,163 @@
+"""Bad input gives a SpaceNavError (a ValueError) naming the file, the field and the value."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pytest
+
+from spacenav.engine import Environment
+from spacenav.errors import PlanError, ScenarioError, SpaceNavError
+from spacenav.io.original import read_env
+from spacenav.io.plans import read_plan
+from spacenav.io.scenario import read_scenario
+from spacenav.model import (
+    CartesianState,
+    Impulse,
+    KeplerianElements,
+    ManeuverPlan,
+    ModelSettings,
+    Requirements,
+    Situation,
+    SpaceObject,
+    Uncertainty,
+)
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "sun_synchronous_covariance.toml"
+
+
+def _edit(tmp_path, old: str, new: str, name: str = "bad.toml") -> Path:
+    text = EXAMPLE.read_text()
+    assert old in text, old
+    path = tmp_path / name
+    path.write_text(text.replace(old, new, 1))
+    return path
+
+
+CASES = [
+    # (old text, new text, field, value shown, words)
+    ("e = 0.0012", "e = 1.2", "protected.elements.e", "1.2", "eccentricity"),
+    ("e = 0.0012", "e = nan", "protected.elements.e", "nan", "finite"),
+    ("a = 6878137.0", "a = inf", "protected.elements.a", "inf", "finite"),
+    ('radius_m = 0.5', 'radius_m = -0.5', "objects[0].radius_m", "-0.5", "non-negative"),
+    ("[1200.0, 90000.0, 0.0]", "[1300.0, 90000.0, 0.0]", "objects[0].uncertainty.covariance[", "1200.0", "symmetric"),
+    ('name = "DEBRIS-B"\n', 'nam = "DEBRIS-B"\n', "objects[1].nam", "DEBRIS-B", "unknown field"),
+    ("epoch_mjd2000 = 9500.61\n", "\n", "objects[1].epoch_mjd2000", None, "missing"),
+    ('pc_method = "foster"', 'pc_method = "fostr"', "model.pc_method", "fostr", "unknown pc method"),
+    ("end_mjd2000 = 9501.0", "end_mjd2000 = 9499.0", "end_mjd2000", "9499.0", "after it starts"),
+    ("sigma_rtn_m = [30.0, 120.0, 20.0]", "sigma_rtn_m = [30.0, -120.0, 20.0]",
+     "protected.uncertainty.sigma_rtn_m[1]", "-120.0", "non-negative"),
+    ("fuel = 1.0\n", "fuel = -1.0\n", "requirements.thresholds.fuel", "-1.0", "positive"),
+    ("argp = 0.01\n", "argp = 0.01\nperiod = 3.0\n", "requirements.thresholds.period", "3.0", "unknown reward component"),
+    ("maneuver_window_mjd2000 = [9500.0, 9500.9]", "maneuver_window_mjd2000 = [9500.0, 9502.0]",
+     "requirements.maneuver_window_mjd2000", "9502.0", "inside the interval"),
+]
+
+
+@pytest.mark.parametrize(("old", "new", "field", "value", "words"), CASES, ids=[c[2] for c in CASES])
+def test_bad_scenario_fields(tmp_path, old, new, field, value, words):
+    path = _edit(tmp_path, old, new)
+    with pytest.raises(SpaceNavError) as info:
+        read_scenario(path)
+    err = info.value
+    assert isinstance(err, ValueError)
+    msg = str(err)
+    assert str(path) in msg
+    assert field in msg
+    if value is not None:
+        assert value in msg
+    assert words.lower() in msg.lower()
+    assert "\n" not in msg
+
+
+def test_invalid_toml_syntax(tmp_path):
+    path = _edit(tmp_path, "[model]", "[model")
+    with pytest.raises(SpaceNavError, match="not valid TOML"):
+        read_scenario(path)
+
+
+def test_hyperbolic_cartesian_state():
+    with pytest.raises(ScenarioError, match=r"v_mps.*elliptic"):
+        Situation(SpaceObject("P", 0.0, CartesianState((7e6, 0, 0), (0, 11000.0, 0))), (), 0.0, 1.0)
+
+
+def test_object_values_are_checked_when_built():
+    with pytest.raises(ScenarioError, match="eccentricity"):
+        KeplerianElements(7e6, 1.0, 0, 0, 0, 0)
+    with pytest.raises(ScenarioError, match="radius_m"):
+        SpaceObject("X", 0.0, KeplerianElements(7e6, 0.0, 0, 0, 0, 0), radius_m=-1)
+    with pytest.raises(ScenarioError, match="finite"):
+        SpaceObject("X", math.nan, KeplerianElements(7e6, 0.0, 0, 0, 0, 0))
+    with pytest.raises(ScenarioError, match="symmetric"):
+        Uncertainty(covariance=[[1, 2, 0], [0, 1, 0], [0, 0, 1]])
+    with pytest.raises(ScenarioError, match="exactly one"):
+        Uncertainty()
+    with pytest.raises(ScenarioError, match="unknown propagator"):
+        ModelSettings(propagator="sgp5")
+    with pytest.raises(ScenarioError, match="unknown reward component"):
+        Requirements(thresholds={"pcc": 1e-4})
+
+
+def test_impulse_outside_interval(tmp_path):
+    sit = read_scenario(EXAMPLE)
+    env = Environment(sit)
+    plan = ManeuverPlan((Impulse(9502.0, (0, 0.1, 0)),))
+    with pytest.raises(PlanError, match=r"impulses\[0\]\.epoch_mjd2000.*9502"):
+        plan.check(sit)
+    with pytest.raises(PlanError, match="outside the situation interval"):
+        env.evaluate(plan)
+    path = tmp_path / "plan.json"
+    path.write_text('[{"epoch_mjd2000": 9502.0, "dv_rtn_mps": [0, 0.1, 0]}]')
+    with pytest.raises(PlanError) as info:
+        read_plan(path, env).check(sit, source=str(path))
+    assert str(path) in str(info.value)
+
+
+@pytest.mark.parametrize(("text", "field"), [
+    ('[{"epoch_mjd2000": 9500.1}]', "dv_rtn_mps"),
+    ('[{"epoch_mjd2000": 9500.1, "dv_rtn_mps": [0, 1]}]', "[0].dv_rtn_mps"),
+    ('[{"epoch_mjd2000": "soon", "dv_rtn_mps": [0, 1, 0]}]', "[0].epoch_mjd2000"),
+    ('[{"epoch_mjd2000": 9500.1, "dv_rtn_mps": [0, 1, 0], "burn": 1}]', "[0].burn"),
+    ('[{"epoch_mjd2000": 9500.2, "dv_rtn_mps": [0, 1, 0]}, {"epoch_mjd2000": 9500.1, "dv_rtn_mps": [0, 1, 0]}]',
+     "impulses[1].epoch_mjd2000"),
+    ('{"epoch": 1', "JSON"),
+])
+def test_bad_plan_files(tmp_path, text, field):
+    path = tmp_path / "plan.json"
+    path.write_text(text)
+    with pytest.raises(SpaceNavError) as info:
+        read_plan(path)
+    assert str(path) in str(info.value) and field in str(info.value)
+
+
+def test_bad_csv_plan(tmp_path):
+    path = tmp_path / "plan.csv"
+    path.write_text("epoch_mjd2000,dv_r_mps,dv_t_mps,dv_n_mps\n9500.1,0,abc,0\n")
+    with pytest.raises(SpaceNavError) as info:
+        read_plan(path)
+    assert all(words in str(info.value) for words in (str(path), "line 2", "dv_t_mps", "'abc'"))
+
+
+def test_env_file_errors(tmp_path):
+    good = (Path(__file__).parent / "data" / "original" / "examples" / "test.env").read_text().splitlines()
+    truncated = tmp_path / "trunc.env"
+    truncated.write_text("\n".join(good[:-2]) + "\n")
+    with pytest.raises(SpaceNavError, match="truncated"):
+        read_env(truncated)
+    bad_e = tmp_path / "bad_e.env"
+    lines = list(good)
+    fields = lines[4].split(",")
+    fields[1] = " 1.5"
+    lines[4] = ",".join(fields)
+    bad_e.write_text("\n".join(lines) + "\n")
+    with pytest.raises(SpaceNavError) as info:
+        read_env(bad_e)
+    assert str(bad_e) in str(info.value) and "e" in str(info.value) and "1.5" in str(info.value)
+    bad_num = tmp_path / "bad_num.env"
+    lines = list(good)
+    lines[0] = "6600.9, tomorrow"
+    bad_num.write_text("\n".join(lines) + "\n")
+    with pytest.raises(SpaceNavError) as info:
+        read_env(bad_num)
+    assert all(words in str(info.value) for words in (str(bad_num), "line 1", "tomorrow"))
