@@ -49,7 +49,8 @@ CASES = [
     ("sigma_rtn_m = [30.0, 120.0, 20.0]", "sigma_rtn_m = [30.0, -120.0, 20.0]",
      "protected.uncertainty.sigma_rtn_m[1]", "-120.0", "non-negative"),
     ("fuel = 1.0\n", "fuel = -1.0\n", "requirements.thresholds.fuel", "-1.0", "positive"),
-    ("argp = 0.01\n", "argp = 0.01\nperiod = 3.0\n", "requirements.thresholds.period", "3.0", "unknown reward component"),
+    ("argp = 0.01\n", "argp = 0.01\nperiod = 3.0\n", "requirements.thresholds.period", "3.0",
+     "unknown reward component"),
     ("maneuver_window_mjd2000 = [9500.0, 9500.9]", "maneuver_window_mjd2000 = [9500.0, 9502.0]",
      "requirements.maneuver_window_mjd2000", "9502.0", "inside the interval"),
 ]

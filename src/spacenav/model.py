@@ -171,7 +171,7 @@ class Uncertainty:
         """(..., 3, 3) position covariance (m^2) in ECI for states r, v (..., 3)."""
         cov = self.position_covariance()
         if self.frame == "ECI":
-            return np.broadcast_to(cov, np.shape(r)[:-1] + (3, 3)).copy()
+            return np.broadcast_to(cov, (*np.shape(r)[:-1], 3, 3)).copy()
         return frames.covariance_rtn_to_eci(cov, r, v)
 
 

@@ -50,7 +50,7 @@ def covariance_rtn_to_eci(cov_rtn: np.ndarray, r: np.ndarray, v: np.ndarray) -> 
     q = rtn_basis(r, v)
     c = np.asarray(cov_rtn, dtype=float)
     if c.shape[-1] == 6:
-        big = np.zeros(q.shape[:-2] + (6, 6))
+        big = np.zeros((*q.shape[:-2], 6, 6))
         big[..., :3, :3] = q
         big[..., 3:, 3:] = q
         q = big

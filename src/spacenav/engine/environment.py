@@ -129,7 +129,7 @@ class Environment:
     def _init_grid(self) -> None:
         sit = self.situation
         mu = sit.model.mu
-        states = [self.propagator.protected_state0] + list(self.propagator.object_states0)
+        states = [self.propagator.protected_state0, *list(self.propagator.object_states0)]
         elements = kepler.rv_to_elements(np.array([s[:3] for s in states]), np.array([s[3:] for s in states]), mu)
         periods = kepler.orbital_period(elements[:, 0], mu)
         step = sit.model.grid_step_s or float(np.min(periods)) / GRID_STEPS_PER_PERIOD
@@ -162,7 +162,7 @@ class Environment:
     def _check_batch(self, batch: PlanBatch) -> tuple[np.ndarray, np.ndarray]:
         epochs = np.asarray(batch.epoch_mjd2000, dtype=float)
         dv = np.asarray(batch.dv_rtn_mps, dtype=float)
-        if epochs.ndim != 2 or dv.shape != epochs.shape + (3,):
+        if epochs.ndim != 2 or dv.shape != (*epochs.shape, 3):
             raise PlanError("epochs must be (P, M) and dv (P, M, 3)", field="plans",
                             value=f"{epochs.shape} / {dv.shape}")
         sit = self.situation
@@ -206,7 +206,7 @@ class Environment:
 
     def _protected_grid(self, seg_state, seg_t) -> np.ndarray:
         n_plans, n_seg = seg_t.shape
-        grid = np.broadcast_to(self.nominal_grid, (n_plans,) + self.nominal_grid.shape).copy()
+        grid = np.broadcast_to(self.nominal_grid, (n_plans, *self.nominal_grid.shape)).copy()
         for s in range(1, n_seg):
             dt = self.t_grid[None, :] - seg_t[:, s, None]
             dt = np.where(dt >= 0.0, dt, np.nan)

@@ -1,0 +1,76 @@
+"""SpaceNav's public API: everything a script needs, in one flat namespace.
+
+>>> from spacenav.api import read_scenario, Environment, ManeuverPlan, Impulse
+>>> env = Environment(read_scenario("examples/five_debris.toml"))
+>>> outcome = env.evaluate()[0]
+>>> outcome.total_pc, [c.object for c in outcome.conjunctions]
+"""
+
+from __future__ import annotations
+
+from .collision import PC_METHODS, pc, pc_2d, register_pc_method
+from .engine import Conjunction, Environment, Outcome, OutcomeBatch, PlanBatch
+from .epochs import datetime_to_mjd2000, mjd2000_to_datetime, mjd2000_to_iso
+from .errors import FormatError, PlanError, ScenarioError, SpaceNavError
+from .io.original import read_action_table, read_env
+from .io.plans import read_plan, write_plan
+from .io.scenario import read_scenario, write_scenario
+from .model import (
+    MU_EARTH,
+    PAPER_THRESHOLDS,
+    REWARD_COMPONENTS,
+    CartesianState,
+    Impulse,
+    KeplerianElements,
+    ManeuverPlan,
+    ModelSettings,
+    Requirements,
+    Situation,
+    SpaceObject,
+    Uncertainty,
+)
+from .propagation import PROPAGATORS, Propagator, register_propagator
+from .reward import REWARDS, component_score, register_reward
+
+__all__ = [
+    "MU_EARTH",
+    "PAPER_THRESHOLDS",
+    "PC_METHODS",
+    "PROPAGATORS",
+    "REWARDS",
+    "REWARD_COMPONENTS",
+    "CartesianState",
+    "Conjunction",
+    "Environment",
+    "FormatError",
+    "Impulse",
+    "KeplerianElements",
+    "ManeuverPlan",
+    "ModelSettings",
+    "Outcome",
+    "OutcomeBatch",
+    "PlanBatch",
+    "PlanError",
+    "Propagator",
+    "Requirements",
+    "ScenarioError",
+    "Situation",
+    "SpaceNavError",
+    "SpaceObject",
+    "Uncertainty",
+    "component_score",
+    "datetime_to_mjd2000",
+    "mjd2000_to_datetime",
+    "mjd2000_to_iso",
+    "pc",
+    "pc_2d",
+    "read_action_table",
+    "read_env",
+    "read_plan",
+    "read_scenario",
+    "register_pc_method",
+    "register_propagator",
+    "register_reward",
+    "write_plan",
+    "write_scenario",
+]
