@@ -63,7 +63,8 @@ def test_eph_env_file(tmp_path):
     lines = [f"{osc.start_mjd2000}, {osc.end_mjd2000}", "eph"]
     for obj in (osc.protected, *osc.objects):
         sv = obj.state_vector(osc.model.mu)
-        lines += [obj.name, repr(obj.epoch_mjd2000), ", ".join(map(repr, sv[:3])), ", ".join(map(repr, sv[3:])),
+        lines += [obj.name, repr(obj.epoch_mjd2000), ", ".join(repr(float(x)) for x in sv[:3]),
+                  ", ".join(repr(float(x)) for x in sv[3:]),
                   f"{osc.model.mu!r}, 0.1, {obj.radius_m!r}, {obj.radius_m!r}", "10" if obj is osc.protected else "0"]
     path = tmp_path / "eph.env"
     path.write_text("\n".join(lines) + "\n")

@@ -93,10 +93,11 @@ def generate_situation(
     duration_s = period_s + SECONDS_PER_DAY
     protected = SpaceObject(
         "PROTECTED", start_mjd2000, KeplerianElements(*elements),
-        radius_m=rng.uniform(0.3, 55.0), uncertainty=Uncertainty((PROTECTED_SIGMA_M,) * 3),
+        radius_m=rng.uniform(0.3, 55.0), uncertainty=Uncertainty((PROTECTED_SIGMA_M,) * 3),  # RTN sigmas
     )
 
-    t_conj = np.concatenate([[period_s], rng.uniform(0.0, duration_s, max(n_objects - 1, 0))])[:n_objects]
+    # conjunction epochs (s from the start): the first after one period, the others anywhere
+    t_conj = np.concatenate([[period_s], rng.uniform(0.0, duration_s, n_objects - 1)]) if n_objects else np.zeros(0)
     r0, v0 = kepler.elements_to_rv(elements, mu)
     states = kepler.propagate(np.concatenate([r0, v0])[None], t_conj[None], mu)[0]
     objects = []
@@ -116,7 +117,7 @@ def generate_situation(
         objects.append(SpaceObject(
             f"DEBRIS{k}", start_mjd2000 + t / SECONDS_PER_DAY,
             CartesianState(tuple(r), tuple(sign * speed * direction)),
-            radius_m=rng.uniform(0.05, 1.0), uncertainty=Uncertainty((OBJECT_SIGMA_M,) * 3),
+            radius_m=rng.uniform(0.05, 1.0), uncertainty=Uncertainty((OBJECT_SIGMA_M,) * 3),  # RTN sigmas
         ))
 
     return Situation(

@@ -1,26 +1,33 @@
 """Close-approach screening on a coarse grid: bracket every local distance minimum.
 
 Unit-free kernel (s, m, m/s). The distance rho(t) between two objects has a
-local minimum where the range rate changes sign from negative to positive, i.e.
-where f(t) = dr . dv crosses zero upwards. On a grid fine enough that two minima
-never share a step (the engine uses a fraction of the shortest orbital period),
-every minimum lies in exactly one step whose end values of f have signs (-, +).
-Steps whose minimum is certainly beyond the screening distance are pruned:
+local minimum where f(t) = dr . dv crosses zero upwards (range rate from
+negative to positive). The grid is coarse (a fraction of the shortest orbital
+period); each grid step is examined as follows.
 
-1. a speed bound: rho(t) >= (rho_a + rho_b - V h) / 2 inside a step of length h
-   when the relative speed stays below V;
-2. a cubic Hermite interpolation of the relative position (from positions and
-   velocities at both ends), whose minimum over 17 samples plus a
-   linear-motion correction gives the first guess of the TCA; the step is kept
-   when that minimum is within the screening distance plus a margin covering
-   the interpolation error.
+- **Fast steps.** When the relative speed is high, f' = |dv|^2 + dr . da > 0
+  near any approach within the gate, so f has at most one zero there and a
+  minimum shows as a sign change (-, +) of f at the step's ends. Such a step is
+  pruned when a speed bound proves it stays beyond the gate,
+  rho >= (rho_a + rho_b - V h) / 2; otherwise the relative motion is
+  interpolated by a cubic Hermite polynomial (positions and velocities at both
+  ends) and the interpolant's minimum (safeguarded Newton on x . x') gives the
+  first guess of the TCA and a distance estimate, compared with the gate plus a
+  margin covering the interpolation error.
+- **Slow steps.** A minimum-maximum pair can hide inside one step (both ends
+  then have the same sign of f) only where f' < 0 somewhere, i.e.
+  |dv|^2 < rho |da|. With the tidal bound |da| <= 2.5 n^2 rho (n the highest mean
+  motion) and the distance within the gate G, this needs a relative speed
+  below ``slow_speed`` ~ 2 (2.5 n G + 4 n^2 G h) (about 20 m/s in LEO for a
+  2 km gate). Steps that slow are sampled at 64 sub-steps on the interpolant;
+  every upward zero of f between samples is a candidate.
 
 Impulses split a step at their epoch: the protected object's velocity jumps
-there, so the two sides are screened separately and a kink minimum at the burn
-itself (f < 0 before, f > 0 after) is reported as an exact candidate.
-
-The boundaries of the interval are minima too when the distance is increasing at
-the start or decreasing at the end: those are exact candidates, flagged.
+there, so the sides are screened separately, several impulses at one epoch act
+as one burn, and a kink minimum at the burn (f < 0 before, f > 0 after) is an
+exact candidate. The boundaries of the interval are minima too when the
+distance increases at the start or decreases at the end: exact candidates,
+flagged.
 """
 
 from __future__ import annotations
@@ -28,136 +35,134 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-KIND_BRACKET = 0  #: a bracket [a, b] to refine
+KIND_BRACKET = 0  #: a bracket [lo, hi] to refine
 KIND_START = 1  #: distance increasing at the start: minimum at t = 0
 KIND_END = 2  #: distance decreasing at the end: minimum at t = end
 KIND_IMPULSE = 3  #: kink minimum at an impulse epoch
 
+N_SAMPLES = 64  #: interpolant samples per slow step
+
 
 @numba.njit(cache=True, inline="always")
-def _rel(p, o):
-    dx0 = o[0] - p[0]
-    dx1 = o[1] - p[1]
-    dx2 = o[2] - p[2]
-    dv0 = o[3] - p[3]
-    dv1 = o[4] - p[4]
-    dv2 = o[5] - p[5]
-    return dx0, dx1, dx2, dv0, dv1, dv2
+def _emit(out_i, out_f, count, p, n, seg, kind, lo, hi, t_guess, d_guess, step_a, step_b):
+    if count < out_i.shape[0]:
+        out_i[count, 0] = p
+        out_i[count, 1] = n
+        out_i[count, 2] = seg
+        out_i[count, 3] = kind
+        out_f[count, 0] = lo
+        out_f[count, 1] = hi
+        out_f[count, 2] = t_guess
+        out_f[count, 3] = d_guess
+        out_f[count, 4] = step_a
+        out_f[count, 5] = step_b
+    return count + 1
+
+
+@numba.njit(cache=True, inline="always")
+def _cubic(ax, av, bx, bv, h):
+    """Coefficients of x(s) = c0 + c1 s + c2 s^2 + c3 s^3 (s in [0, 1]) per axis."""
+    c1 = h * av
+    c2 = 3.0 * (bx - ax) - h * (2.0 * av + bv)
+    c3 = 2.0 * (ax - bx) + h * (av + bv)
+    return c1, c2, c3
 
 
 @numba.njit(cache=True)
-def _hermite_min(pa, oa, pb, ob, h):
-    """Minimum distance and its time offset (s from a) of the Hermite cubic of the
-    relative motion over a step of length h."""
-    ax0, ax1, ax2, av0, av1, av2 = _rel(pa, oa)
-    bx0, bx1, bx2, bv0, bv1, bv2 = _rel(pb, ob)
-    best_d2 = 1e300
-    best_s = 0.0
-    for j in range(17):
-        s = j / 16.0
-        s2 = s * s
-        s3 = s2 * s
-        h00 = 2 * s3 - 3 * s2 + 1
-        h10 = (s3 - 2 * s2 + s) * h
-        h01 = -2 * s3 + 3 * s2
-        h11 = (s3 - s2) * h
-        x0 = h00 * ax0 + h10 * av0 + h01 * bx0 + h11 * bv0
-        x1 = h00 * ax1 + h10 * av1 + h01 * bx1 + h11 * bv1
-        x2 = h00 * ax2 + h10 * av2 + h01 * bx2 + h11 * bv2
-        d2 = x0 * x0 + x1 * x1 + x2 * x2
-        if d2 < best_d2:
-            best_d2 = d2
-            best_s = s
-    # Linear-motion correction around the best sample (Hermite derivative).
-    s = best_s
-    s2 = s * s
-    g00 = (6 * s2 - 6 * s) / h
-    g10 = 3 * s2 - 4 * s + 1
-    g01 = (-6 * s2 + 6 * s) / h
-    g11 = 3 * s2 - 2 * s
-    s3 = s2 * s
-    h00 = 2 * s3 - 3 * s2 + 1
-    h10 = (s3 - 2 * s2 + s) * h
-    h01 = -2 * s3 + 3 * s2
-    h11 = (s3 - s2) * h
-    x0 = h00 * ax0 + h10 * av0 + h01 * bx0 + h11 * bv0
-    x1 = h00 * ax1 + h10 * av1 + h01 * bx1 + h11 * bv1
-    x2 = h00 * ax2 + h10 * av2 + h01 * bx2 + h11 * bv2
-    w0 = g00 * ax0 + g10 * av0 + g01 * bx0 + g11 * bv0
-    w1 = g00 * ax1 + g10 * av1 + g01 * bx1 + g11 * bv1
-    w2 = g00 * ax2 + g10 * av2 + g01 * bx2 + g11 * bv2
-    ww = w0 * w0 + w1 * w1 + w2 * w2
-    tau = s * h
-    dmin2 = best_d2
-    if ww > 0:
-        shift = -(x0 * w0 + x1 * w1 + x2 * w2) / ww
-        tau_new = min(max(tau + shift, 0.0), h)
-        d0 = x0 + w0 * (tau_new - tau)
-        d1 = x1 + w1 * (tau_new - tau)
-        d2_ = x2 + w2 * (tau_new - tau)
-        lin2 = d0 * d0 + d1 * d1 + d2_ * d2_
-        if lin2 < dmin2:
-            dmin2 = lin2
-        tau = tau_new
-    return np.sqrt(dmin2), tau
+def _hermite_f(cf, s):
+    """x(s) . x'(s) (in m^2 per unit s) and |x(s)| of the interpolant; cf is (3, 4)."""
+    g = 0.0
+    d2 = 0.0
+    for i in range(3):
+        x = cf[i, 0] + s * (cf[i, 1] + s * (cf[i, 2] + s * cf[i, 3]))
+        dx = cf[i, 1] + s * (2.0 * cf[i, 2] + 3.0 * s * cf[i, 3])
+        g += x * dx
+        d2 += x * x
+    return g, np.sqrt(d2)
 
 
 @numba.njit(cache=True)
-def _screen_step(p_idx, n_idx, a, b, pa, oa, pb, ob, seg, is_first, is_last,
-                 gate, margin, out_i, out_f, count):
-    """Screen one (sub-)step [a, b]; append candidates; return the new count."""
-    ax0, ax1, ax2, av0, av1, av2 = _rel(pa, oa)
-    bx0, bx1, bx2, bv0, bv1, bv2 = _rel(pb, ob)
-    fa = ax0 * av0 + ax1 * av1 + ax2 * av2
-    fb = bx0 * bv0 + bx1 * bv1 + bx2 * bv2
-    da = np.sqrt(ax0 * ax0 + ax1 * ax1 + ax2 * ax2)
-    db = np.sqrt(bx0 * bx0 + bx1 * bx1 + bx2 * bx2)
-    cap = out_i.shape[0]
+def _hermite_min(cf, lo, hi):
+    """Zero of x . x' in [lo, hi] (where it goes from - to +) by safeguarded Newton;
+    returns (s, distance there)."""
+    g_lo, _ = _hermite_f(cf, lo)
+    g_hi, _ = _hermite_f(cf, hi)
+    s = lo + (hi - lo) * (g_lo / (g_lo - g_hi) if g_lo < g_hi else 0.5)
+    for _ in range(30):
+        g = 0.0
+        gp = 0.0
+        for i in range(3):
+            x = cf[i, 0] + s * (cf[i, 1] + s * (cf[i, 2] + s * cf[i, 3]))
+            dx = cf[i, 1] + s * (2.0 * cf[i, 2] + 3.0 * s * cf[i, 3])
+            ddx = 2.0 * cf[i, 2] + 6.0 * s * cf[i, 3]
+            g += x * dx
+            gp += dx * dx + x * ddx
+        if g < 0.0:
+            lo = s
+        else:
+            hi = s
+        s_new = s - g / gp if gp > 0.0 else -1.0
+        if not lo < s_new < hi:
+            s_new = 0.5 * (lo + hi)
+        if abs(s_new - s) < 1e-10 or hi - lo < 1e-10:
+            s = s_new
+            break
+        s = s_new
+    _, d = _hermite_f(cf, s)
+    return s, d
+
+
+@numba.njit(cache=True)
+def _step(p, n, seg, a, b, rel_a, rel_b, is_first, is_last, gate, margin, slow_speed, cf,
+          out_i, out_f, count):
+    """Screen one (sub-)step [a, b]; rel_a, rel_b are (6,) relative states; append
+    candidates and return the new count. cf is (3, 4) scratch."""
+    fa = rel_a[0] * rel_a[3] + rel_a[1] * rel_a[4] + rel_a[2] * rel_a[5]
+    fb = rel_b[0] * rel_b[3] + rel_b[1] * rel_b[4] + rel_b[2] * rel_b[5]
+    da = np.sqrt(rel_a[0] ** 2 + rel_a[1] ** 2 + rel_a[2] ** 2)
+    db = np.sqrt(rel_b[0] ** 2 + rel_b[1] ** 2 + rel_b[2] ** 2)
     if is_first and fa > 0.0 and da <= gate:
-        if count < cap:
-            out_i[count, 0] = p_idx
-            out_i[count, 1] = n_idx
-            out_i[count, 2] = seg
-            out_i[count, 3] = KIND_START
-            out_f[count, 0] = a
-            out_f[count, 1] = a
-            out_f[count, 2] = a
-            out_f[count, 3] = da
-        count += 1
+        count = _emit(out_i, out_f, count, p, n, seg, KIND_START, a, a, a, da, a, b)
     if is_last and fb < 0.0 and db <= gate:
-        if count < cap:
-            out_i[count, 0] = p_idx
-            out_i[count, 1] = n_idx
-            out_i[count, 2] = seg
-            out_i[count, 3] = KIND_END
-            out_f[count, 0] = b
-            out_f[count, 1] = b
-            out_f[count, 2] = b
-            out_f[count, 3] = db
-        count += 1
-    if fa < 0.0 and fb >= 0.0 and b > a:
-        h = b - a
-        va = np.sqrt(av0 * av0 + av1 * av1 + av2 * av2)
-        vb = np.sqrt(bv0 * bv0 + bv1 * bv1 + bv2 * bv2)
-        vmax = 1.25 * max(va, vb) + 1.0
-        if 0.5 * (da + db - vmax * h) <= gate + margin:
-            dmin, tau = _hermite_min(pa, oa, pb, ob, h)
-            if dmin <= gate + margin:
-                if count < cap:
-                    out_i[count, 0] = p_idx
-                    out_i[count, 1] = n_idx
-                    out_i[count, 2] = seg
-                    out_i[count, 3] = KIND_BRACKET
-                    out_f[count, 0] = a
-                    out_f[count, 1] = b
-                    out_f[count, 2] = a + tau
-                    out_f[count, 3] = dmin
-                count += 1
+        count = _emit(out_i, out_f, count, p, n, seg, KIND_END, b, b, b, db, a, b)
+    if b <= a:
+        return count
+    h = b - a
+    va = np.sqrt(rel_a[3] ** 2 + rel_a[4] ** 2 + rel_a[5] ** 2)
+    vb = np.sqrt(rel_b[3] ** 2 + rel_b[4] ** 2 + rel_b[5] ** 2)
+    slow = min(va, vb) < slow_speed
+    if not slow and not (fa < 0.0 and fb >= 0.0):
+        return count
+    vmax = 1.25 * max(va, vb) + 1.0
+    if 0.5 * (da + db - vmax * h) > gate + margin:
+        return count  # the distance cannot come within the gate in this step
+    for i in range(3):
+        c1, c2, c3 = _cubic(rel_a[i], rel_a[3 + i], rel_b[i], rel_b[3 + i], h)
+        cf[i, 0] = rel_a[i]
+        cf[i, 1] = c1
+        cf[i, 2] = c2
+        cf[i, 3] = c3
+    if not slow:
+        s, d = _hermite_min(cf, 0.0, 1.0)
+        if d <= gate + margin:
+            count = _emit(out_i, out_f, count, p, n, seg, KIND_BRACKET, a, b, a + s * h, d, a, b)
+        return count
+    g_prev = fa * h
+    for j in range(1, N_SAMPLES + 1):
+        s1 = j / N_SAMPLES
+        g_next = fb * h if j == N_SAMPLES else _hermite_f(cf, s1)[0]
+        if g_prev < 0.0 and g_next >= 0.0:
+            s0 = (j - 1) / N_SAMPLES
+            s, d = _hermite_min(cf, s0, s1)
+            if d <= gate + margin:
+                count = _emit(out_i, out_f, count, p, n, seg, KIND_BRACKET, a + s0 * h, a + s1 * h,
+                              a + s * h, d, a, b)
+        g_prev = g_next
     return count
 
 
 @numba.njit(cache=True)
-def screen(t, prot, obj, imp_t, prot_pre, prot_post, obj_imp, gate, margin, out_i, out_f):
+def screen(t, prot, obj, imp_t, prot_pre, prot_post, obj_imp, gate, margin, slow_speed, out_i, out_f):
     """Find every candidate close approach of each plan with each object.
 
     Parameters
@@ -165,66 +170,92 @@ def screen(t, prot, obj, imp_t, prot_pre, prot_post, obj_imp, gate, margin, out_
     t : (K,) grid times, s from the start; t[0] = 0, t[-1] = end.
     prot : (P, K, 6) protected states on the grid (after the impulses at or before t).
     obj : (N, K, 6) other objects on the grid.
-    imp_t : (P, M) impulse times (s), ascending per plan; NaN = no impulse.
+    imp_t : (P, M) impulse times (s), finite, ascending per plan, within [t[0], t[-1]].
     prot_pre, prot_post : (P, M, 6) protected states just before / after each impulse.
     obj_imp : (P, M, N, 6) other objects at the impulse times.
-    gate : screening distance (m); margin : extra distance (m) covering the
-        Hermite interpolation error.
+    gate : screening distance (m).
+    margin : extra distance (m) covering the interpolation error.
+    slow_speed : relative speed (m/s) below which a step is sampled for hidden minima.
     out_i : (C, 4) int64 output rows (plan, object, segment, kind).
-    out_f : (C, 4) float64 output rows (a, b, t_guess, d_guess).
+    out_f : (C, 6) float64 output rows (lo, hi, t_guess, d_guess, step_a, step_b):
+        [lo, hi] brackets the minimum on the interpolant, [step_a, step_b] is the
+        (sub-)step it lies in.
 
     Returns
     -------
-    Number of candidates found. When it exceeds C, only the first C rows are
+    Number of candidates found. When it exceeds C only the first C rows are
     written: call again with larger outputs.
     """
     n_plans = prot.shape[0]
     n_obj = obj.shape[0]
     n_grid = t.shape[0]
     n_imp = imp_t.shape[1]
+    last_step = n_grid - 2
+    slow2 = slow_speed * slow_speed
     count = 0
+    fbuf = np.empty(n_grid)
+    v2buf = np.empty(n_grid)
+    rel_a = np.empty(6)
+    rel_b = np.empty(6)
+    cf = np.empty((3, 4))
+    step_of = np.empty(n_imp, dtype=np.int64)
     for p in range(n_plans):
+        # impulses at t <= t[0] count as already applied
+        j0 = 0
+        while j0 < n_imp and imp_t[p, j0] <= t[0]:
+            j0 += 1
+        seg0 = j0
+        k = 0
+        for jj in range(j0, n_imp):
+            while k < n_grid - 1 and not imp_t[p, jj] <= t[k + 1]:
+                k += 1
+            step_of[jj] = k
         for n in range(n_obj):
-            j = 0  # next impulse index
-            seg = 0
-            while j < n_imp and np.isnan(imp_t[p, j]):
-                j += 1
-            # impulses at exactly t = 0 count as already applied
-            while j < n_imp and imp_t[p, j] <= t[0]:
-                j += 1
-                seg += 1
+            for k in range(n_grid):
+                dx0 = obj[n, k, 0] - prot[p, k, 0]
+                dx1 = obj[n, k, 1] - prot[p, k, 1]
+                dx2 = obj[n, k, 2] - prot[p, k, 2]
+                dv0 = obj[n, k, 3] - prot[p, k, 3]
+                dv1 = obj[n, k, 4] - prot[p, k, 4]
+                dv2 = obj[n, k, 5] - prot[p, k, 5]
+                fbuf[k] = dx0 * dv0 + dx1 * dv1 + dx2 * dv2
+                v2buf[k] = dv0 * dv0 + dv1 * dv1 + dv2 * dv2
+            j = j0
+            seg = seg0
             for k in range(n_grid - 1):
+                split = j < n_imp and step_of[j] == k
+                if not split:
+                    interesting = ((fbuf[k] < 0.0 and fbuf[k + 1] >= 0.0) or (k == 0 and fbuf[0] > 0.0)
+                                   or (k == last_step and fbuf[k + 1] < 0.0)
+                                   or v2buf[k] < slow2 or v2buf[k + 1] < slow2)
+                    if not interesting:
+                        continue
+                for i in range(6):
+                    rel_a[i] = obj[n, k, i] - prot[p, k, i]
                 a = t[k]
-                pa = prot[p, k]
-                oa = obj[n, k]
                 first = k == 0
-                while j < n_imp and imp_t[p, j] <= t[k + 1]:
+                while j < n_imp and step_of[j] == k:
                     tau = imp_t[p, j]
-                    count = _screen_step(p, n, a, tau, pa, oa, prot_pre[p, j], obj_imp[p, j, n], seg,
-                                         first, False, gate, margin, out_i, out_f, count)
-                    # kink minimum at the burn
-                    bx0, bx1, bx2, bv0, bv1, bv2 = _rel(prot_pre[p, j], obj_imp[p, j, n])
-                    f_before = bx0 * bv0 + bx1 * bv1 + bx2 * bv2
-                    cx0, cx1, cx2, cv0, cv1, cv2 = _rel(prot_post[p, j], obj_imp[p, j, n])
-                    f_after = cx0 * cv0 + cx1 * cv1 + cx2 * cv2
-                    dist = np.sqrt(bx0 * bx0 + bx1 * bx1 + bx2 * bx2)
+                    last = j  # impulses sharing an epoch act as one burn
+                    while last + 1 < n_imp and imp_t[p, last + 1] == tau:
+                        last += 1
+                    for i in range(6):
+                        rel_b[i] = obj_imp[p, j, n, i] - prot_pre[p, j, i]
+                    count = _step(p, n, seg, a, tau, rel_a, rel_b, first, False, gate, margin, slow_speed, cf,
+                                  out_i, out_f, count)
+                    f_before = rel_b[0] * rel_b[3] + rel_b[1] * rel_b[4] + rel_b[2] * rel_b[5]
+                    for i in range(6):
+                        rel_a[i] = obj_imp[p, last, n, i] - prot_post[p, last, i]
+                    f_after = rel_a[0] * rel_a[3] + rel_a[1] * rel_a[4] + rel_a[2] * rel_a[5]
+                    dist = np.sqrt(rel_b[0] ** 2 + rel_b[1] ** 2 + rel_b[2] ** 2)
+                    seg += last - j + 1
                     if f_before < 0.0 and f_after > 0.0 and dist <= gate:
-                        if count < out_i.shape[0]:
-                            out_i[count, 0] = p
-                            out_i[count, 1] = n
-                            out_i[count, 2] = seg + 1
-                            out_i[count, 3] = KIND_IMPULSE
-                            out_f[count, 0] = tau
-                            out_f[count, 1] = tau
-                            out_f[count, 2] = tau
-                            out_f[count, 3] = dist
-                        count += 1
+                        count = _emit(out_i, out_f, count, p, n, seg, KIND_IMPULSE, tau, tau, tau, dist, tau, tau)
                     a = tau
-                    pa = prot_post[p, j]
-                    oa = obj_imp[p, j, n]
                     first = False
-                    seg += 1
-                    j += 1
-                count = _screen_step(p, n, a, t[k + 1], pa, oa, prot[p, k + 1], obj[n, k + 1], seg,
-                                     first, k + 1 == n_grid - 1, gate, margin, out_i, out_f, count)
+                    j = last + 1
+                for i in range(6):
+                    rel_b[i] = obj[n, k + 1, i] - prot[p, k + 1, i]
+                count = _step(p, n, seg, a, t[k + 1], rel_a, rel_b, first, k == last_step, gate, margin,
+                              slow_speed, cf, out_i, out_f, count)
     return count

@@ -31,8 +31,9 @@ from .outcome import OutcomeBatch
 
 #: Grid step as a fraction of the shortest orbital period in the situation.
 GRID_STEPS_PER_PERIOD = 32
-#: Bound factor on |d^4 r / dt^4| in units of mu^2 / r_p^5 (for the Hermite margin).
-_FOURTH_DERIVATIVE_FACTOR = 15.0
+#: Bound factor on |d^4 r / dt^4| in units of mu^2 / r_p^5 (for the Hermite margin);
+#: 1 for a circular orbit, a few for the eccentric debris of the paper's generator.
+_FOURTH_DERIVATIVE_FACTOR = 4.0
 _TCA_TOLERANCE_S = 1e-7
 
 
@@ -71,6 +72,17 @@ class PlanBatch:
 
 
 PlanInput = ManeuverPlan | Sequence[ManeuverPlan] | PlanBatch | None
+
+
+def _first_of_duplicates(plan: np.ndarray, obj: np.ndarray, tca: np.ndarray) -> np.ndarray:
+    """Mask keeping one of several candidates that converged to the same minimum."""
+    keep = np.ones(len(tca), dtype=bool)
+    if len(tca) < 2:
+        return keep
+    order = np.lexsort((tca, obj, plan))
+    same = (np.diff(plan[order]) == 0) & (np.diff(obj[order]) == 0) & (np.diff(tca[order]) < 1e-3)
+    keep[order[1:][same]] = False
+    return keep
 
 
 class Environment:
@@ -141,6 +153,11 @@ class Environment:
         hermite_error = 2.0 * fourth * self.grid_step_s**4 / 384.0
         #: distance added to the gate when deciding which grid steps to refine (m)
         self.screening_margin_m = 3.0 * hermite_error + 100.0
+        # Below this relative speed a minimum-maximum pair may hide inside one grid
+        # step (see spacenav.core.screening): those steps are sampled.
+        n_max = np.sqrt(mu / perigee**3)
+        reach = self.gate + self.screening_margin_m
+        self.slow_speed_mps = 2.0 * (2.5 * n_max * reach + 4.0 * n_max**2 * reach * self.grid_step_s)
 
     # ------------------------------------------------------------------ plans
 
@@ -283,11 +300,11 @@ class Environment:
         else:
             obj_imp = np.zeros((n_plans, n_imp, self.n_objects, 6))
         cand_i, cand_f = self._screen(prot_grid, tau, pre, post, obj_imp)
-        tca, p_state, o_state = self._refine(cand_i, cand_f, seg_state, seg_t)
+        tca, p_state, o_state, valid = self._refine(cand_i, cand_f, seg_state, seg_t)
         dr = o_state[:, :3] - p_state[:, :3]
         dv = o_state[:, 3:] - p_state[:, 3:]
         miss = np.linalg.norm(dr, axis=1)
-        keep = miss <= self.gate
+        keep = valid & (miss <= self.gate) & _first_of_duplicates(cand_i[:, 0], cand_i[:, 1], tca)
         cand_i, tca, p_state, o_state, dr, dv, miss = (
             x[keep] for x in (cand_i, tca, p_state, o_state, dr, dv, miss))
         pc = self._pc(cand_i[:, 1], p_state, o_state, dr, dv)
@@ -326,9 +343,9 @@ class Environment:
         capacity = max(64, 8 * n_plans * max(self.n_objects, 1))
         while True:
             out_i = np.empty((capacity, 4), dtype=np.int64)
-            out_f = np.empty((capacity, 4))
+            out_f = np.empty((capacity, 6))
             count = screening.screen(self.t_grid, prot_grid, self.object_grid, tau, pre, post, obj_imp,
-                                     self.gate, self.screening_margin_m, out_i, out_f)
+                                     self.gate, self.screening_margin_m, self.slow_speed_mps, out_i, out_f)
             if count <= capacity:
                 return out_i[:count], out_f[:count]
             capacity = count
@@ -338,35 +355,76 @@ class Environment:
         o_state = self.propagator.object_states_at(obj, t)
         return p_state, o_state
 
+    def _f(self, plan, obj, seg, t, seg_state, seg_t):
+        """Range-rate function f = dr . dv, its derivative and the states at t."""
+        p_state, o_state = self._states(plan, obj, seg, t, seg_state, seg_t)
+        dr = o_state[:, :3] - p_state[:, :3]
+        dv = o_state[:, 3:] - p_state[:, 3:]
+        da = self.propagator.acceleration(o_state) - self.propagator.acceleration(p_state)
+        f = np.einsum("ij,ij->i", dr, dv)
+        fp = np.einsum("ij,ij->i", dv, dv) + np.einsum("ij,ij->i", dr, da)
+        return f, fp
+
     def _refine(self, cand_i, cand_f, seg_state, seg_t):
-        """Exact TCA of each candidate: safeguarded Newton on f = dr . dv in [a, b]."""
+        """Exact TCA of each candidate: safeguarded Newton on f = dr . dv.
+
+        The screening kernel brackets each minimum on the interpolant; when the
+        true f does not change sign on that sub-bracket (interpolation error), the
+        whole grid step is used, and where even that does not bracket, plain
+        Newton from the guess, kept inside the step. Returns the TCA, the states
+        there and a mask of candidates that converged to a true minimum.
+        """
         plan, obj, seg, kind = cand_i.T
         lo = cand_f[:, 0].copy()
         hi = cand_f[:, 1].copy()
-        t = np.clip(cand_f[:, 2], lo, hi)
+        step_a, step_b = cand_f[:, 4], cand_f[:, 5]
+        t = cand_f[:, 2].copy()
+        valid = np.ones(len(t), dtype=bool)
         active = np.nonzero(kind == screening.KIND_BRACKET)[0]
+        bracketed = np.zeros(len(t), dtype=bool)
+        if active.size:
+            for lo_try, hi_try in ((lo, hi), (step_a, step_b)):
+                todo = active[~bracketed[active]]
+                if todo.size == 0:
+                    break
+                f_lo, _ = self._f(plan[todo], obj[todo], seg[todo], lo_try[todo], seg_state, seg_t)
+                f_hi, _ = self._f(plan[todo], obj[todo], seg[todo], hi_try[todo], seg_state, seg_t)
+                ok = (f_lo < 0) & (f_hi >= 0)
+                lo[todo[ok]] = lo_try[todo[ok]]
+                hi[todo[ok]] = hi_try[todo[ok]]
+                bracketed[todo[ok]] = True
+            loose = active[~bracketed[active]]
+            lo[loose] = step_a[loose]
+            hi[loose] = step_b[loose]
+        t = np.clip(t, lo, hi)
         for _ in range(60):
             if active.size == 0:
                 break
-            p_state, o_state = self._states(plan[active], obj[active], seg[active], t[active], seg_state, seg_t)
-            dr = o_state[:, :3] - p_state[:, :3]
-            dv = o_state[:, 3:] - p_state[:, 3:]
-            da = self.propagator.acceleration(o_state) - self.propagator.acceleration(p_state)
-            f = np.einsum("ij,ij->i", dr, dv)
-            fp = np.einsum("ij,ij->i", dv, dv) + np.einsum("ij,ij->i", dr, da)
             ta = t[active]
-            lo[active] = np.where(f < 0, ta, lo[active])
-            hi[active] = np.where(f > 0, ta, hi[active])
+            f, fp = self._f(plan[active], obj[active], seg[active], ta, seg_state, seg_t)
+            br = bracketed[active]
+            lo_a = np.where(br & (f < 0), ta, lo[active])
+            hi_a = np.where(br & (f > 0), ta, hi[active])
             with np.errstate(divide="ignore", invalid="ignore"):
                 newton = ta - f / fp
-            ok = (fp > 0) & (newton > lo[active]) & (newton < hi[active])
-            t_new = np.where(ok, newton, 0.5 * (lo[active] + hi[active]))
+            inside = (fp > 0) & (newton >= lo_a) & (newton <= hi_a)
+            fallback = np.where(br, 0.5 * (lo_a + hi_a), np.clip(newton, lo_a, hi_a))
+            fallback = np.where(np.isfinite(fallback), fallback, 0.5 * (lo_a + hi_a))
+            t_new = np.where(inside, newton, fallback)
             t_new = np.where(f == 0, ta, t_new)
-            done = (np.abs(t_new - ta) < _TCA_TOLERANCE_S) | (hi[active] - lo[active] < _TCA_TOLERANCE_S)
-            t[active] = t_new
+            # converged: a Newton step below the tolerance, or a bracket narrower than it
+            done = (inside & (np.abs(newton - ta) < _TCA_TOLERANCE_S)) | (f == 0) \
+                | (br & (hi_a - lo_a < _TCA_TOLERANCE_S))
+            lo[active], hi[active], t[active] = lo_a, hi_a, t_new
             active = active[~done]
+        loose = np.nonzero((kind == screening.KIND_BRACKET) & ~bracketed)[0]
+        if loose.size:
+            f, fp = self._f(plan[loose], obj[loose], seg[loose], t[loose], seg_state, seg_t)
+            scale = np.maximum(np.abs(fp), 1e-300)
+            valid[loose] = (fp > 0) & (np.abs(f / scale) < 1e-5) & (t[loose] > step_a[loose]) \
+                & (t[loose] < step_b[loose])
         p_state, o_state = self._states(plan, obj, seg, t, seg_state, seg_t)
-        return t, p_state, o_state
+        return t, p_state, o_state, valid
 
     def _pc(self, obj, p_state, o_state, dr, dv):
         if obj.size == 0:
