@@ -1,6 +1,6 @@
 """Throughput of Environment.evaluate on the paper's worst case, on one core.
 
-    python benchmarks/bench_evaluate.py [--plans 1000] [--seed 0] [--repeat 3] [--profile] [--relative-speed]
+    python benchmarks/bench_evaluate.py [--plans 1000] [--seed 0] [--repeat 3] [--profile] [--speed-spread 0.05]
 
 Situation: ``spacenav.generator.generate_situation`` with 10 objects (the paper's
 experiment: 24 h plus one orbital period, first conjunction one period after the
@@ -120,12 +120,12 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--seed", type=int, default=0, help="seed of the situation and the plans (default 0)")
     parser.add_argument("--repeat", type=int, default=3, help="timed runs; the best is reported (default 3)")
     parser.add_argument("--profile", action="store_true", help="also print where the time goes per stage")
-    parser.add_argument("--relative-speed", action="store_true",
-                        help="debris speed spread 5 %% (the original code) instead of 0.05 m/s (Appendix A as written)")
+    parser.add_argument("--speed-spread", type=float, default=0.05,
+                        help="relative spread of the debris speed in the generator (default 0.05)")
     args = parser.parse_args(argv)
 
     rng = np.random.default_rng(args.seed)
-    situation = generate_situation(rng, 10, name=f"bench-{args.seed}", relative_speed=args.relative_speed)
+    situation = generate_situation(rng, 10, name=f"bench-{args.seed}", speed_spread=args.speed_spread)
     t0 = time.perf_counter()
     env = Environment(situation)
     build_s = time.perf_counter() - t0
@@ -134,7 +134,7 @@ def main(argv: list[str] | None = None) -> None:
     print(f"python {platform.python_version()}, numpy {np.__version__}, numba {numba.__version__}, "
           f"{platform.machine()}")
     print(f"threads: {check_threads()}")
-    spread = "|v| * N(1, 0.05)" if args.relative_speed else "N(|v|, 0.05 m/s)"
+    spread = f"|v| * N(1, {args.speed_spread})"
     print(f"situation: seed {args.seed}, {env.n_objects} objects (debris speed {spread}), "
           f"{situation.duration_s / 3600:.3f} h, "
           f"grid step {env.grid_step_s:.1f} s ({env.t_grid.size} points), environment built in {build_s:.3f} s")
@@ -181,7 +181,7 @@ def main(argv: list[str] | None = None) -> None:
         "plans": args.plans,
         "objects": env.n_objects,
         "seed": args.seed,
-        "relative_speed": args.relative_speed,
+        "speed_spread": args.speed_spread,
         "repeat": args.repeat,
         "grid_step_s": round(env.grid_step_s, 3),
         "grid_points": int(env.t_grid.size),

@@ -13,10 +13,10 @@ Decisions where the paper is loose (DESIGN.md section 3):
   object's horizontal direction of motion turned about the radial direction by
   the angle between the planes alpha, so the debris plane makes exactly alpha
   with the protected plane; the random sign lets it fly the opposite way;
-- the debris speed spread is 0.05 m/s by default (Appendix A read literally).
-  The original code multiplied the velocity by N(1, 0.05) instead, a 5 % spread
-  (~370 m/s), which is what the paper's Appendix B example shows (debris
-  eccentricities up to 0.2); ``relative_speed=True`` draws that way.
+- the debris speed spread "0.05" is relative (5 %, ~370 m/s), as in the
+  original code: it is what the paper's Appendices B and D show (debris
+  eccentricities up to 0.2, one conjunction per object); read as 0.05 m/s every
+  debris object would share the protected period and meet it every half orbit.
 """
 
 from __future__ import annotations
@@ -48,8 +48,7 @@ def generate_situation(
     *,
     start_mjd2000: float = 6600.0,
     name: str = "",
-    speed_sigma: float = 0.05,
-    relative_speed: bool = False,
+    speed_spread: float = 0.05,
 ) -> Situation:
     """Draw one dangerous situation from the distributions of the paper's Appendix A.
 
@@ -61,9 +60,12 @@ def generate_situation(
     Each debris object is given by its Cartesian state at its own conjunction epoch:
     position = protected position + N(0, 50 m) per axis (first conjunction) or
     N(0, 500 m) (others); velocity horizontal, in a plane at alpha ~ U(0.5, 2.64) rad
-    from the protected plane, speed +-N(|v_protected|, speed_sigma) m/s with a random
-    sign (or +-|v_protected| * N(1, speed_sigma) when ``relative_speed``); radius
-    ~ U(0.05, 1) m.
+    from the protected plane, speed +-|v_protected| * N(1, speed_spread) with a random
+    sign; radius ~ U(0.05, 1) m. Appendix A writes the speed as N(v_protected, 0.05);
+    we read 0.05 as a relative spread, as the original code did (5 %, ~370 m/s): it
+    gives the debris the eccentric orbits of Appendix B (e up to 0.2) and one
+    conjunction per object as in Appendix D, whereas 0.05 m/s would put every
+    debris object on the protected period, meeting it every half orbit.
 
     Uncertainties: 50 m (protected) and 300 m (others) per RTN axis; Pc by Chen-Bai,
     2 km screening gate; the paper's thresholds (Table 2), at most 10 m/s per impulse,
@@ -75,7 +77,7 @@ def generate_situation(
     n_objects : number of debris objects (the paper uses 10).
     start_mjd2000 : start of the interval (MJD2000 days).
     name : situation name.
-    speed_sigma, relative_speed : debris speed spread, see above.
+    speed_spread : relative standard deviation of the debris speed, see above.
     """
     if n_objects < 0:
         raise ValueError(f"n_objects must be non-negative, got {n_objects}")
@@ -112,7 +114,7 @@ def generate_situation(
         alpha = rng.uniform(0.5, 2.64)
         direction = np.cos(alpha) * along + np.sin(alpha) * normal
         speed_p = float(np.linalg.norm(v_p))
-        speed = speed_p * rng.normal(1.0, speed_sigma) if relative_speed else rng.normal(speed_p, speed_sigma)
+        speed = speed_p * rng.normal(1.0, speed_spread)
         sign = rng.choice((-1.0, 1.0))
         objects.append(SpaceObject(
             f"DEBRIS{k}", start_mjd2000 + t / SECONDS_PER_DAY,

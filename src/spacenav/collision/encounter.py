@@ -44,7 +44,7 @@ def project_to_encounter_plane(dr: np.ndarray, dv: np.ndarray, cov: np.ndarray) 
     """
     basis = encounter_basis(dr, dv)
     miss = np.einsum("...ij,...j->...i", basis, dr)
-    cov2 = np.einsum("...ik,...kl,...jl->...ij", basis, np.asarray(cov, dtype=float), basis)
+    cov2 = basis @ np.asarray(cov, dtype=float) @ np.swapaxes(basis, -1, -2)
     return miss, cov2
 
 

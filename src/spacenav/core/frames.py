@@ -54,4 +54,4 @@ def covariance_rtn_to_eci(cov_rtn: np.ndarray, r: np.ndarray, v: np.ndarray) -> 
         big[..., :3, :3] = q
         big[..., 3:, 3:] = q
         q = big
-    return np.einsum("...ki,...kl,...lj->...ij", q, c, q)
+    return np.swapaxes(q, -1, -2) @ c @ q

@@ -184,31 +184,39 @@ def _propagate_one(r0, v0, dt, mu, out):
     sigma0 = (r0[0] * v0[0] + r0[1] * v0[1] + r0[2] * v0[2]) / np.sqrt(mu)
     c1 = 1.0 - r0n / a  # e cos E0
     c2 = sigma0 / sqrt_a  # e sin E0
+    ecc = np.sqrt(c1 * c1 + c2 * c2)
+    # Newton's next error is below quad * step^2 (|F''| <= e, F' >= 1 - e).
+    quad = ecc / (2.0 * (1.0 - ecc))
     de = 0.0
     prev_m = 0.0
+    fp_prev = 1.0
     started = False
     for k in range(dt.shape[0]):
         if np.isnan(dt[k]):
             out[k, :] = np.nan
             continue
         m = n * dt[k]
-        # Start from the previous solution shifted by the mean-anomaly step.
-        de = de + (m - prev_m)
-        if not started:
+        if started:
+            de = de + (m - prev_m) / fp_prev  # first-order step along E(M) from the last time
+        else:
             de = m
             started = True
+        s = np.sin(de)
+        c = np.cos(de)
         for _ in range(60):
-            s = np.sin(de)
-            c = np.cos(de)
             f = de - c1 * s + c2 * (1.0 - c) - m
             fp = 1.0 - c1 * c + c2 * s
             step = f / fp
             de -= step
-            if abs(step) < 1e-14 * max(1.0, abs(de)):
+            if abs(step) < 1e-5 and quad * step * step < 1e-13 * max(1.0, abs(de)):
+                # converged: rotate sin/cos by the last (tiny) step, error O(step^3)
+                half = 1.0 - 0.5 * step * step
+                s, c = s * half - c * step, c * half + s * step
                 break
+            s = np.sin(de)
+            c = np.cos(de)
+        fp_prev = 1.0 - c1 * c + c2 * s
         prev_m = m
-        s = np.sin(de)
-        c = np.cos(de)
         rn = a + (r0n - a) * c + sigma0 * sqrt_a * s
         f_lag = 1.0 - a / r0n * (1.0 - c)
         g_lag = dt[k] + (s - de) / n

@@ -162,6 +162,52 @@ def _step(p, n, seg, a, b, rel_a, rel_b, is_first, is_last, gate, margin, slow_s
 
 
 @numba.njit(cache=True)
+def _examine_steps(p, n, flags, j0, seg0, step_of, t, prot, obj, imp_t, prot_pre, prot_post, obj_imp,
+                   gate, margin, slow_speed, rel_a, rel_b, cf, out_i, out_f, count):
+    """Screen the flagged grid steps (ascending) of plan p against object n."""
+    n_grid = t.shape[0]
+    n_imp = imp_t.shape[1]
+    last_step = n_grid - 2
+    j = j0
+    seg = seg0
+    for idx in range(flags.shape[0]):
+        k = flags[idx]
+        # impulses in skipped steps before k still advance the segment count
+        while j < n_imp and step_of[j] < k:
+            j += 1
+            seg += 1
+        for i in range(6):
+            rel_a[i] = obj[n, k, i] - prot[p, k, i]
+        a = t[k]
+        first = k == 0
+        while j < n_imp and step_of[j] == k:
+            tau = imp_t[p, j]
+            last = j  # impulses sharing an epoch act as one burn
+            while last + 1 < n_imp and imp_t[p, last + 1] == tau:
+                last += 1
+            for i in range(6):
+                rel_b[i] = obj_imp[p, j, n, i] - prot_pre[p, j, i]
+            count = _step(p, n, seg, a, tau, rel_a, rel_b, first, False, gate, margin, slow_speed, cf,
+                          out_i, out_f, count)
+            f_before = rel_b[0] * rel_b[3] + rel_b[1] * rel_b[4] + rel_b[2] * rel_b[5]
+            for i in range(6):
+                rel_a[i] = obj_imp[p, last, n, i] - prot_post[p, last, i]
+            f_after = rel_a[0] * rel_a[3] + rel_a[1] * rel_a[4] + rel_a[2] * rel_a[5]
+            dist = np.sqrt(rel_b[0] ** 2 + rel_b[1] ** 2 + rel_b[2] ** 2)
+            seg += last - j + 1
+            if f_before < 0.0 and f_after > 0.0 and dist <= gate:
+                count = _emit(out_i, out_f, count, p, n, seg, KIND_IMPULSE, tau, tau, tau, dist, tau, tau)
+            a = tau
+            first = False
+            j = last + 1
+        for i in range(6):
+            rel_b[i] = obj[n, k + 1, i] - prot[p, k + 1, i]
+        count = _step(p, n, seg, a, t[k + 1], rel_a, rel_b, first, k == last_step, gate, margin,
+                      slow_speed, cf, out_i, out_f, count)
+    return count
+
+
+@numba.njit(cache=True)
 def screen(t, prot, obj, imp_t, prot_pre, prot_post, obj_imp, gate, margin, slow_speed, out_i, out_f):
     """Find every candidate close approach of each plan with each object.
 
@@ -193,8 +239,13 @@ def screen(t, prot, obj, imp_t, prot_pre, prot_post, obj_imp, gate, margin, slow
     last_step = n_grid - 2
     slow2 = slow_speed * slow_speed
     count = 0
+    reach = gate + margin
+    reach2 = reach * reach
     fbuf = np.empty(n_grid)
+    d2buf = np.empty(n_grid)
     v2buf = np.empty(n_grid)
+    flagged = np.empty(n_grid, dtype=np.int64)
+    special = np.empty(n_imp + 3, dtype=np.int64)
     rel_a = np.empty(6)
     rel_b = np.empty(6)
     cf = np.empty((3, 4))
@@ -211,6 +262,7 @@ def screen(t, prot, obj, imp_t, prot_pre, prot_post, obj_imp, gate, margin, slow
                 k += 1
             step_of[jj] = k
         for n in range(n_obj):
+            # pass 1: range-rate function, distance^2 and relative speed^2 on the grid
             for k in range(n_grid):
                 dx0 = obj[n, k, 0] - prot[p, k, 0]
                 dx1 = obj[n, k, 1] - prot[p, k, 1]
@@ -219,43 +271,42 @@ def screen(t, prot, obj, imp_t, prot_pre, prot_post, obj_imp, gate, margin, slow
                 dv1 = obj[n, k, 4] - prot[p, k, 4]
                 dv2 = obj[n, k, 5] - prot[p, k, 5]
                 fbuf[k] = dx0 * dv0 + dx1 * dv1 + dx2 * dv2
+                d2buf[k] = dx0 * dx0 + dx1 * dx1 + dx2 * dx2
                 v2buf[k] = dv0 * dv0 + dv1 * dv1 + dv2 * dv2
-            j = j0
-            seg = seg0
+            # pass 2: the steps that may hold a minimum within reach, in time order:
+            # a sign change not excluded by the speed bound, a slow step, a boundary
+            # minimum or a step split by a burn ("special" steps, few, in order)
+            n_special = 0
+            if fbuf[0] > 0.0:
+                special[n_special] = 0
+                n_special += 1
+            for jj in range(j0, n_imp):
+                special[n_special] = step_of[jj]
+                n_special += 1
+            if fbuf[n_grid - 1] < 0.0:
+                special[n_special] = last_step
+                n_special += 1
+            special[n_special] = n_grid  # sentinel
+            i_special = 0
+            n_flag = 0
             for k in range(n_grid - 1):
-                split = j < n_imp and step_of[j] == k
-                if not split:
-                    interesting = ((fbuf[k] < 0.0 and fbuf[k + 1] >= 0.0) or (k == 0 and fbuf[0] > 0.0)
-                                   or (k == last_step and fbuf[k + 1] < 0.0)
-                                   or v2buf[k] < slow2 or v2buf[k + 1] < slow2)
-                    if not interesting:
-                        continue
-                for i in range(6):
-                    rel_a[i] = obj[n, k, i] - prot[p, k, i]
-                a = t[k]
-                first = k == 0
-                while j < n_imp and step_of[j] == k:
-                    tau = imp_t[p, j]
-                    last = j  # impulses sharing an epoch act as one burn
-                    while last + 1 < n_imp and imp_t[p, last + 1] == tau:
-                        last += 1
-                    for i in range(6):
-                        rel_b[i] = obj_imp[p, j, n, i] - prot_pre[p, j, i]
-                    count = _step(p, n, seg, a, tau, rel_a, rel_b, first, False, gate, margin, slow_speed, cf,
-                                  out_i, out_f, count)
-                    f_before = rel_b[0] * rel_b[3] + rel_b[1] * rel_b[4] + rel_b[2] * rel_b[5]
-                    for i in range(6):
-                        rel_a[i] = obj_imp[p, last, n, i] - prot_post[p, last, i]
-                    f_after = rel_a[0] * rel_a[3] + rel_a[1] * rel_a[4] + rel_a[2] * rel_a[5]
-                    dist = np.sqrt(rel_b[0] ** 2 + rel_b[1] ** 2 + rel_b[2] ** 2)
-                    seg += last - j + 1
-                    if f_before < 0.0 and f_after > 0.0 and dist <= gate:
-                        count = _emit(out_i, out_f, count, p, n, seg, KIND_IMPULSE, tau, tau, tau, dist, tau, tau)
-                    a = tau
-                    first = False
-                    j = last + 1
-                for i in range(6):
-                    rel_b[i] = obj[n, k + 1, i] - prot[p, k + 1, i]
-                count = _step(p, n, seg, a, t[k + 1], rel_a, rel_b, first, k == last_step, gate, margin,
-                              slow_speed, cf, out_i, out_f, count)
+                keep = fbuf[k] < 0.0 and fbuf[k + 1] >= 0.0
+                if keep:
+                    # speed bound rho >= (rho_a + rho_b - V h) / 2, first without square roots:
+                    # rho_a + rho_b >= sqrt(rho_a^2 + rho_b^2) and (2G + X)^2 <= 8 G^2 + 2 X^2
+                    v2max = max(v2buf[k], v2buf[k + 1])
+                    h = t[k + 1] - t[k]
+                    x2 = (2.8125 * v2max + 2.25) * h * h  # >= (1.25 |v|max + 1)^2 h^2
+                    if d2buf[k] + d2buf[k + 1] > 8.0 * reach2 + 2.0 * x2 or np.sqrt(d2buf[k]) + np.sqrt(d2buf[k + 1]) - (1.25 * np.sqrt(v2max) + 1.0) * h > 2.0 * reach:
+                        keep = False
+                keep = keep or v2buf[k] < slow2 or v2buf[k + 1] < slow2
+                while special[i_special] < k:
+                    i_special += 1
+                if keep or special[i_special] == k:
+                    flagged[n_flag] = k
+                    n_flag += 1
+            # pass 3: examine each flagged step
+            count = _examine_steps(p, n, flagged[:n_flag], j0, seg0, step_of, t, prot, obj, imp_t, prot_pre,
+                                   prot_post, obj_imp, gate, margin, slow_speed, rel_a, rel_b, cf, out_i, out_f,
+                                   count)
     return count

@@ -134,6 +134,7 @@ class Environment:
             is_rtn[k] = unc.frame == "RTN"
         self._cov = cov
         self._cov_is_rtn = is_rtn
+        self._cov_is_isotropic = np.array([np.array_equal(c, c[0, 0] * np.eye(3)) for c in cov])
         hbr = sit.model.hard_body_radius_m
         self.hard_body_radius_m = np.array(
             [hbr if hbr is not None else sit.protected.radius_m + o.radius_m for o in sit.objects])
@@ -228,8 +229,7 @@ class Environment:
             dt = self.t_grid[None, :] - seg_t[:, s, None]
             dt = np.where(dt >= 0.0, dt, np.nan)
             states = self.propagator.propagate(seg_state[:, s], dt)
-            mask = ~np.isnan(dt)
-            grid[mask] = states[mask]
+            np.copyto(grid, states, where=~np.isnan(dt)[..., None])
         return grid
 
     def plan_from_eci(self, impulses: Sequence[tuple[float, Sequence[float]]]) -> ManeuverPlan:
@@ -429,13 +429,20 @@ class Environment:
     def _pc(self, obj, p_state, o_state, dr, dv):
         if obj.size == 0:
             return np.zeros(0)
-        cov_p = self._cov[0]
-        if self._cov_is_rtn[0]:
-            cov_p = frames.covariance_rtn_to_eci(cov_p, p_state[:, :3], p_state[:, 3:])
-        cov_o_rtn = frames.covariance_rtn_to_eci(self._cov[obj + 1], o_state[:, :3], o_state[:, 3:])
-        cov_o = np.where(self._cov_is_rtn[obj + 1][:, None, None], cov_o_rtn, self._cov[obj + 1])
-        miss2, cov2 = project_to_encounter_plane(dr, dv, cov_p + cov_o)
+        cov = np.empty((obj.size, 3, 3))
+        cov[:] = self._eci_covariance(0, p_state)
+        idx = obj + 1
+        for k in np.unique(idx):
+            rows = idx == k
+            cov[rows] += self._eci_covariance(k, o_state[rows])
+        miss2, cov2 = project_to_encounter_plane(dr, dv, cov)
         return np.asarray(self.pc_function(miss2, cov2, self.hard_body_radius_m[obj]), dtype=float)
+
+    def _eci_covariance(self, k: int, states: np.ndarray) -> np.ndarray:
+        """Position covariance (C, 3, 3) or (3, 3) in ECI of object k (0 = protected) at states (C, 6)."""
+        if not self._cov_is_rtn[k] or self._cov_is_isotropic[k]:
+            return self._cov[k]  # an isotropic covariance is the same in every frame
+        return frames.covariance_rtn_to_eci(self._cov[k], states[:, :3], states[:, 3:])
 
     def _deviations(self, seg_state, seg_t) -> np.ndarray:
         """Final osculating elements minus the unmaneuvered ones at the end, angles wrapped."""
@@ -446,20 +453,20 @@ class Environment:
         return dev
 
     def _violations(self, tau, dv_rtn, fuel) -> list[tuple[str, ...]]:
+        """Per plan, the hard restrictions it breaks (window, dv per impulse, fuel budget)."""
         req = self.situation.requirements
         lo, hi = self.situation.maneuver_window
-        start = self.situation.start_mjd2000
-        out: list[tuple[str, ...]] = []
         norms = np.linalg.norm(dv_rtn, axis=2)
-        for i in range(tau.shape[0]):
-            found = []
-            burns = norms[i] > 0
-            epochs = start + tau[i] / SECONDS_PER_DAY
-            if np.any(burns & ((epochs < lo - 1e-9) | (epochs > hi + 1e-9))):
-                found.append(f"impulse outside the maneuver window [{lo}, {hi}]")
-            if req.max_dv_per_impulse_mps is not None and np.any(norms[i] > req.max_dv_per_impulse_mps * (1 + 1e-12)):
-                found.append(f"impulse |dv| above the maximum {req.max_dv_per_impulse_mps} m/s")
-            if req.fuel_budget_mps is not None and fuel[i] > req.fuel_budget_mps * (1 + 1e-12):
-                found.append(f"fuel {fuel[i]:.6g} m/s above the budget {req.fuel_budget_mps} m/s")
-            out.append(tuple(found))
+        epochs = self.situation.start_mjd2000 + tau / SECONDS_PER_DAY
+        checks = [(np.any((norms > 0) & ((epochs < lo - 1e-9) | (epochs > hi + 1e-9)), axis=1),
+                   f"impulse outside the maneuver window [{lo}, {hi}]")]
+        if req.max_dv_per_impulse_mps is not None:
+            checks.append((np.any(norms > req.max_dv_per_impulse_mps * (1 + 1e-12), axis=1),
+                           f"impulse |dv| above the maximum {req.max_dv_per_impulse_mps} m/s"))
+        if req.fuel_budget_mps is not None:
+            checks.append((fuel > req.fuel_budget_mps * (1 + 1e-12),
+                           f"fuel above the budget {req.fuel_budget_mps} m/s"))
+        out: list[tuple[str, ...]] = [()] * tau.shape[0]
+        for i in np.nonzero(np.any([c for c, _ in checks], axis=0))[0]:
+            out[i] = tuple(text for c, text in checks if c[i])
         return out
