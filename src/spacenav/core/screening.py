@@ -297,8 +297,11 @@ def screen(t, prot, obj, imp_t, prot_pre, prot_post, obj_imp, gate, margin, slow
                     v2max = max(v2buf[k], v2buf[k + 1])
                     h = t[k + 1] - t[k]
                     x2 = (2.8125 * v2max + 2.25) * h * h  # >= (1.25 |v|max + 1)^2 h^2
-                    if d2buf[k] + d2buf[k + 1] > 8.0 * reach2 + 2.0 * x2 or np.sqrt(d2buf[k]) + np.sqrt(d2buf[k + 1]) - (1.25 * np.sqrt(v2max) + 1.0) * h > 2.0 * reach:
+                    if d2buf[k] + d2buf[k + 1] > 8.0 * reach2 + 2.0 * x2:
                         keep = False
+                    else:
+                        v_bound = 1.25 * np.sqrt(v2max) + 1.0
+                        keep = np.sqrt(d2buf[k]) + np.sqrt(d2buf[k + 1]) - v_bound * h <= 2.0 * reach
                 keep = keep or v2buf[k] < slow2 or v2buf[k + 1] < slow2
                 while special[i_special] < k:
                     i_special += 1
