@@ -85,6 +85,25 @@ def _first_of_duplicates(plan: np.ndarray, obj: np.ndarray, tca: np.ndarray) -> 
     return keep
 
 
+def _encounter_velocity(dr: np.ndarray, dv: np.ndarray, kind: np.ndarray) -> np.ndarray:
+    """Relative velocity that defines each approach's encounter plane.
+
+    At a true TCA dv is perpendicular to dr. At a kink minimum (a burn reverses
+    the range rate) dv has a large component along dr that the linear encounter
+    model would read as a near-zero projected miss; its component perpendicular
+    to dr is used instead, so the Pc is that of the actual closest distance.
+    """
+    kink = kind == screening.KIND_IMPULSE
+    if not kink.any():
+        return dv
+    out = dv.copy()
+    r_hat = dr[kink] / np.linalg.norm(dr[kink], axis=1, keepdims=True)
+    perp = dv[kink] - np.einsum("ij,ij->i", dv[kink], r_hat)[:, None] * r_hat
+    usable = np.linalg.norm(perp, axis=1) > 1e-9 * np.linalg.norm(dv[kink], axis=1)
+    out[np.nonzero(kink)[0][usable]] = perp[usable]
+    return out
+
+
 class Environment:
     """Simulator of one :class:`~spacenav.model.Situation`.
 
@@ -307,7 +326,7 @@ class Environment:
         keep = valid & (miss <= self.gate) & _first_of_duplicates(cand_i[:, 0], cand_i[:, 1], tca)
         cand_i, tca, p_state, o_state, dr, dv, miss = (
             x[keep] for x in (cand_i, tca, p_state, o_state, dr, dv, miss))
-        pc = self._pc(cand_i[:, 1], p_state, o_state, dr, dv)
+        pc = self._pc(cand_i[:, 1], p_state, o_state, dr, _encounter_velocity(dr, dv, cand_i[:, 3]))
         order = np.lexsort((tca, cand_i[:, 0]))
         cand_i, tca, dv, miss, pc = cand_i[order], tca[order], dv[order], miss[order], pc[order]
 

@@ -1,0 +1,104 @@
+"""Engine behaviour beyond geometry: kink minima, restrictions, batches, determinism."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from spacenav.collision import pc_2d, project_to_encounter_plane
+from spacenav.core import frames
+from spacenav.engine import Environment, PlanBatch
+from spacenav.io.scenario import read_scenario
+from spacenav.model import Impulse, ManeuverPlan
+
+from .test_tca_bruteforce import MU, START, Trajectory, brute_force_minima, crossing, protected, situation, state_at, tc
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "sun_synchronous_covariance.toml"
+DAY = 86400.0
+
+
+def test_kink_minimum_pc_uses_the_actual_closest_distance():
+    """A burn during a slow pass that pushes the protected object away makes the burn
+    epoch the closest point. Its Pc must be that of the actual distance there, not the
+    near-zero miss a projection along the post-burn relative velocity would give."""
+    prot, s0 = protected()
+    slow = crossing("SLOW", s0, 50000.0, offset_rtn=(300.0, 150.0, 0.0), theta=1e-3)
+    sit = situation(prot, [slow], 1.0, 10e3)
+    traj = Trajectory.of(slow, START, MU)
+    t_min = min(brute_force_minima(Trajectory.of(prot, START, MU), traj, DAY, 10e3), key=lambda m: m.d).t
+    t_kink = t_min - 3.0
+    p_burn = state_at(s0, t_kink)
+    o_burn = traj.states(np.array([t_kink]))[0]
+    dr = o_burn[:3] - p_burn[:3]
+    away = -dr / np.linalg.norm(dr) * 2.0 * np.linalg.norm(o_burn[3:] - p_burn[3:])
+    plan = ManeuverPlan((Impulse(tc(t_kink), tuple(frames.eci_to_rtn(away, p_burn[:3], p_burn[3:]))),))
+    env = Environment(sit)
+    nominal, burned = env.evaluate([ManeuverPlan(), plan])
+    kink = [c for c in burned.conjunctions if c.kind == "impulse"]
+    assert len(kink) == 1
+    k = kink[0]
+    near = next(c for c in nominal.conjunctions if abs(c.tca_mjd2000 - k.tca_mjd2000) < 0.01)
+    assert k.miss_distance_m > near.miss_distance_m  # the burn moved it away ...
+    assert k.pc < near.pc  # ... so the risk of that pass must drop
+    # and it is the Pc of a pass at the actual distance, perpendicular to the line of sight
+    cov = 2 * 50.0**2 * np.eye(3)
+    perp = np.cross(dr, [0.0, 0.0, 1.0])
+    miss2, _cov2 = project_to_encounter_plane(dr, perp, cov)
+    assert np.linalg.norm(miss2) == pytest.approx(np.linalg.norm(dr), rel=1e-12)
+    hbr = env.hard_body_radius_m[0]
+    assert k.pc == pytest.approx(pc_2d(np.array([k.miss_distance_m, 0.0]), np.eye(2) * cov[0, 0], hbr), rel=1e-6)
+
+
+def test_restrictions_are_reported_not_fatal():
+    sit = read_scenario(EXAMPLE)  # max 2 m/s per impulse, budget 3 m/s, window to 9500.9
+    env = Environment(sit)
+    plans = [
+        ManeuverPlan((Impulse(9500.1, (0.0, 0.5, 0.0)),)),
+        ManeuverPlan((Impulse(9500.1, (0.0, 2.5, 0.0)),)),
+        ManeuverPlan((Impulse(9500.1, (0.0, 1.8, 0.0)), Impulse(9500.2, (0.0, -1.8, 0.0)))),
+        ManeuverPlan((Impulse(9500.95, (0.0, 0.1, 0.0)),)),
+    ]
+    out = env.evaluate(plans)
+    assert out[0].violations == ()
+    assert any("maximum" in v for v in out[1].violations)
+    assert any("budget" in v for v in out[2].violations)
+    assert any("window" in v for v in out[3].violations)
+
+
+def test_batch_equals_one_by_one_and_is_deterministic():
+    sit = read_scenario(EXAMPLE)
+    env = Environment(sit)
+    rng = np.random.default_rng(5)
+    epochs = np.sort(rng.uniform(sit.start_mjd2000, sit.end_mjd2000, (40, 2)), axis=1)
+    batch = PlanBatch(epochs, rng.normal(0, 0.5, (40, 2, 3)))
+    a = env.evaluate(batch)
+    b = Environment(sit).evaluate(batch)
+    np.testing.assert_array_equal(a.reward, b.reward)
+    for i in (0, 7, 39):
+        single = env.evaluate(batch.plan(i))[0]
+        assert single.total_pc == pytest.approx(a.total_pc[i], rel=1e-12, abs=1e-300)
+        assert [c.object for c in single.conjunctions] == [c.object for c in a[i].conjunctions]
+
+
+def test_no_maneuver_plan_has_zero_deviation_and_fuel():
+    sit = read_scenario(EXAMPLE)
+    out = Environment(sit).evaluate(ManeuverPlan())[0]
+    assert out.fuel_mps == 0.0
+    assert all(abs(v) < 1e-9 for v in out.deviations.values())
+
+
+def test_in_track_burn_deviation_matches_vis_viva():
+    """A small along-track burn changes a by 2 a^2 v dv / mu (vis-viva, to first order)."""
+    sit = read_scenario(EXAMPLE)
+    env = Environment(sit)
+    dv = 0.1
+    out = env.evaluate(ManeuverPlan((Impulse(9500.3, (0.0, dv, 0.0)),)))[0]
+    state = env.propagator.propagate(env.propagator.protected_state0[None], np.array([[0.3 * DAY]]))[0, 0]
+    r = np.linalg.norm(state[:3])
+    v = np.linalg.norm(state[3:])
+    a = 1.0 / (2.0 / r - v * v / MU)
+    t_hat = frames.rtn_basis(state[:3], state[3:])[1]
+    v_t = state[3:] @ t_hat
+    assert out.deviations["a"] == pytest.approx(2 * a * a * v_t * dv / MU, rel=1e-3)
