@@ -235,6 +235,30 @@ def brute_force_minima(prot: Trajectory, obj: Trajectory, duration: float, gate:
         if not EXTENDED and kind == "tca":
             tol = max(TCA_TOL_S, 3.0 * np.sqrt(2.0 * dm * 1e-7) / max(v, 1e-9))
         found.append(Minimum(tm, dm, kind, v, tol))
+    # A burn can start a minimum of its own: when the range rate is negative just after it,
+    # the distance dips for a moment (milliseconds for a slow pass) before growing again, a
+    # minimum the 1 s scan cannot see; and a burn that reverses the range rate is a kink.
+    for ti in impulse_times:
+        if not 0.0 < ti < duration:
+            continue
+        pre = obj.state_extended(ti) - prot.state_extended(ti, pre_burn=True)
+        post = obj.state_extended(ti) - prot.state_extended(ti)
+        f_pre = float(np.sum(pre[:3] * pre[3:]))
+        f_post = float(np.sum(post[:3] * post[3:]))
+        extra = None
+        if f_pre < 0.0 < f_post:
+            extra = (ti, float(np.sqrt(np.sum(post[:3] ** 2))), "impulse")
+        elif f_post < 0.0:
+            hi = min(duration, ti + REFINE_HALF_WIDTH_S) - ti
+            res = minimize_scalar(lambda u, ti=ti: dist(ti, u), bounds=(1e-9, hi), method="bounded",
+                                  options={"xatol": 1e-7})
+            if float(res.x) < hi - 1e-3:  # an interior minimum after the burn
+                extra = (ti + float(res.x), float(res.fun), "tca")
+        if extra is None or extra[1] > gate + 1.0 or any(abs(m.t - extra[0]) < 1e-2 for m in found):
+            continue
+        v = float(np.linalg.norm(rel_state(extra[0], 0.0).astype(float)[3:]))
+        found.append(Minimum(extra[0], extra[1], extra[2], v, TCA_TOL_S))
+    found.sort(key=lambda m: m.t)
     return found
 
 

@@ -208,7 +208,7 @@ def _examine_steps(p, n, flags, j0, seg0, step_of, t, prot, obj, imp_t, prot_pre
 
 
 @numba.njit(cache=True)
-def screen(t, prot, obj, imp_t, prot_pre, prot_post, obj_imp, gate, margin, slow_speed, out_i, out_f):
+def screen(t, prot, obj, imp_t, prot_pre, prot_post, obj_imp, gate, margin, slow_speed, k_start, out_i, out_f):
     """Find every candidate close approach of each plan with each object.
 
     Parameters
@@ -222,6 +222,9 @@ def screen(t, prot, obj, imp_t, prot_pre, prot_post, obj_imp, gate, margin, slow
     gate : screening distance (m).
     margin : extra distance (m) covering the interpolation error.
     slow_speed : relative speed (m/s) below which a step is sampled for hidden minima.
+    k_start : (P,) first grid step to screen per plan (earlier steps are skipped: the
+        engine reuses the unmaneuvered approaches there); at most the step of the
+        plan's first impulse.
     out_i : (C, 4) int64 output rows (plan, object, segment, kind).
     out_f : (C, 6) float64 output rows (lo, hi, t_guess, d_guess, step_a, step_b):
         [lo, hi] brackets the minimum on the interpolant, [step_a, step_b] is the
@@ -263,7 +266,8 @@ def screen(t, prot, obj, imp_t, prot_pre, prot_post, obj_imp, gate, margin, slow
             step_of[jj] = k
         for n in range(n_obj):
             # pass 1: range-rate function, distance^2 and relative speed^2 on the grid
-            for k in range(n_grid):
+            k0 = k_start[p]
+            for k in range(k0, n_grid):
                 dx0 = obj[n, k, 0] - prot[p, k, 0]
                 dx1 = obj[n, k, 1] - prot[p, k, 1]
                 dx2 = obj[n, k, 2] - prot[p, k, 2]
@@ -277,19 +281,19 @@ def screen(t, prot, obj, imp_t, prot_pre, prot_post, obj_imp, gate, margin, slow
             # a sign change not excluded by the speed bound, a slow step, a boundary
             # minimum or a step split by a burn ("special" steps, few, in order)
             n_special = 0
-            if fbuf[0] > 0.0:
+            if k0 == 0 and fbuf[0] > 0.0:
                 special[n_special] = 0
                 n_special += 1
             for jj in range(j0, n_imp):
                 special[n_special] = step_of[jj]
                 n_special += 1
-            if fbuf[n_grid - 1] < 0.0:
+            if fbuf[n_grid - 1] < 0.0 and k0 <= last_step:
                 special[n_special] = last_step
                 n_special += 1
             special[n_special] = n_grid  # sentinel
             i_special = 0
             n_flag = 0
-            for k in range(n_grid - 1):
+            for k in range(k0, n_grid - 1):
                 keep = fbuf[k] < 0.0 and fbuf[k + 1] >= 0.0
                 if keep:
                     # speed bound rho >= (rho_a + rho_b - V h) / 2, first without square roots:

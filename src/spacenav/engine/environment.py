@@ -135,6 +135,12 @@ class Environment:
                                                       self.t_grid[None])[0]
         nominal_end = self.propagator.propagate(self.propagator.protected_state0[None],
                                                 np.array([[self.duration_s]]))[0, 0]
+        #: approaches of the unmaneuvered trajectory (reused before each plan's first burn)
+        none = np.zeros((1, 0))
+        seg_state, seg_t, pre, post = self._segments(none, np.zeros((1, 0, 3)))
+        self._nominal = self._approaches(self.nominal_grid[None], none, pre, post,
+                                         np.zeros((1, 0, self.n_objects, 6)), seg_state, seg_t,
+                                         np.zeros(1, dtype=np.int64))
         self._nominal_end_elements = kepler.rv_to_elements(nominal_end[:3], nominal_end[3:], model.mu)
 
     # ------------------------------------------------------------------ set-up
@@ -318,19 +324,21 @@ class Environment:
             obj_imp = np.ascontiguousarray(obj_imp.transpose(1, 2, 0, 3))
         else:
             obj_imp = np.zeros((n_plans, n_imp, self.n_objects, 6))
-        cand_i, cand_f = self._screen(prot_grid, tau, pre, post, obj_imp)
-        tca, p_state, o_state, valid = self._refine(cand_i, cand_f, seg_state, seg_t)
-        dr = o_state[:, :3] - p_state[:, :3]
-        dv = o_state[:, 3:] - p_state[:, 3:]
-        miss = np.linalg.norm(dr, axis=1)
-        keep = valid & (miss <= self.gate) & _first_of_duplicates(cand_i[:, 0], cand_i[:, 1], tca)
-        cand_i, tca, p_state, o_state, dr, dv, miss = (
-            x[keep] for x in (cand_i, tca, p_state, o_state, dr, dv, miss))
-        pc = self._pc(cand_i[:, 1], p_state, o_state, dr, _encounter_velocity(dr, dv, cand_i[:, 3]))
-        order = np.lexsort((tca, cand_i[:, 0]))
-        cand_i, tca, dv, miss, pc = cand_i[order], tca[order], dv[order], miss[order], pc[order]
+        # Before a plan's first burn its trajectory is the unmaneuvered one: the grid
+        # steps before it are not screened again, their approaches are reused.
+        n_steps = self.t_grid.size - 1
+        k_start = (np.searchsorted(self.t_grid, tau[:, 0], side="left") - 1).clip(0, n_steps) if n_imp \
+            else np.full(n_plans, n_steps)
+        new = self._approaches(prot_grid, tau, pre, post, obj_imp, seg_state, seg_t, k_start)
+        nominal = self._nominal
+        reuse_plan, reuse_row = np.nonzero(nominal["step"][None, :] < k_start[:, None])
+        app = {key: np.concatenate([new[key], nominal[key][reuse_row]]) for key in new}
+        app["plan"] = np.concatenate([new["plan"], reuse_plan])
+        order = np.lexsort((app["tca"], app["plan"]))
+        app = {key: val[order] for key, val in app.items()}
+        pc = app["pc"]
 
-        plan_idx = cand_i[:, 0]
+        plan_idx = app["plan"]
         log_survive = np.bincount(plan_idx, weights=np.log1p(-np.minimum(pc, 1.0 - 1e-16)), minlength=n_plans)
         total_pc = -np.expm1(log_survive)
         fuel = np.linalg.norm(dv_rtn, axis=2).sum(axis=1) if n_imp else np.zeros(n_plans)
@@ -348,23 +356,43 @@ class Environment:
             reward_components={k: np.asarray(v, dtype=float) for k, v in scores.items()},
             violations=self._violations(tau, dv_rtn, fuel),
             approach_plan=plan_idx,
-            approach_object=cand_i[:, 1],
-            approach_tca_s=tca,
-            approach_miss_m=miss,
-            approach_speed_mps=np.linalg.norm(dv, axis=1),
+            approach_object=app["object"],
+            approach_tca_s=app["tca"],
+            approach_miss_m=app["miss"],
+            approach_speed_mps=app["speed"],
             approach_pc=pc,
-            approach_kind=cand_i[:, 3],
+            approach_kind=app["kind"],
             plans=plan_list if plan_list is not None else None,
         )
 
-    def _screen(self, prot_grid, tau, pre, post, obj_imp):
+    def _approaches(self, prot_grid, tau, pre, post, obj_imp, seg_state, seg_t, k_start) -> dict[str, np.ndarray]:
+        """Screen, refine and score: the close approaches from grid step k_start (P,) on.
+
+        Returns arrays over approaches: plan, object, kind, tca (s), miss (m),
+        speed (m/s), pc, and step (grid step index holding the approach).
+        """
+        cand_i, cand_f = self._screen(prot_grid, tau, pre, post, obj_imp, k_start)
+        tca, p_state, o_state, valid = self._refine(cand_i, cand_f, seg_state, seg_t)
+        dr = o_state[:, :3] - p_state[:, :3]
+        dv = o_state[:, 3:] - p_state[:, 3:]
+        miss = np.linalg.norm(dr, axis=1)
+        keep = valid & (miss <= self.gate) & _first_of_duplicates(cand_i[:, 0], cand_i[:, 1], tca)
+        cand_i, cand_f, tca, p_state, o_state, dr, dv, miss = (
+            x[keep] for x in (cand_i, cand_f, tca, p_state, o_state, dr, dv, miss))
+        pc = self._pc(cand_i[:, 1], p_state, o_state, dr, _encounter_velocity(dr, dv, cand_i[:, 3]))
+        step = (np.searchsorted(self.t_grid, cand_f[:, 4], side="right") - 1).clip(0, self.t_grid.size - 2)
+        return {"plan": cand_i[:, 0], "object": cand_i[:, 1], "kind": cand_i[:, 3], "tca": tca, "miss": miss,
+                "speed": np.linalg.norm(dv, axis=1), "pc": pc, "step": step}
+
+    def _screen(self, prot_grid, tau, pre, post, obj_imp, k_start):
         n_plans = prot_grid.shape[0]
         capacity = max(64, 8 * n_plans * max(self.n_objects, 1))
         while True:
             out_i = np.empty((capacity, 4), dtype=np.int64)
             out_f = np.empty((capacity, 6))
             count = screening.screen(self.t_grid, prot_grid, self.object_grid, tau, pre, post, obj_imp,
-                                     self.gate, self.screening_margin_m, self.slow_speed_mps, out_i, out_f)
+                                     self.gate, self.screening_margin_m, self.slow_speed_mps,
+                                     np.ascontiguousarray(k_start, dtype=np.int64), out_i, out_f)
             if count <= capacity:
                 return out_i[:count], out_f[:count]
             capacity = count
