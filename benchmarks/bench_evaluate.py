@@ -1,10 +1,13 @@
 """Throughput of Environment.evaluate on the paper's worst case, on one core.
 
-    python benchmarks/bench_evaluate.py [--plans 1000] [--seed 0] [--repeat 3] [--profile] [--speed-spread 0.05]
+    python benchmarks/bench_evaluate.py [--plans 1000] [--seed 0] [--repeat 3] [--profile]
+                                        [--epochs uniform|first-orbit] [--speed-spread 0.05]
 
 Situation: ``spacenav.generator.generate_situation`` with 10 objects (the paper's
 experiment: 24 h plus one orbital period, first conjunction one period after the
-start). Plans: one impulse each, epoch uniform over the interval, each RTN dv
+start). Plans: one impulse each, epoch uniform over the interval (or, with
+``--epochs first-orbit``, before the first conjunction, where the paper's agents
+burn: then nothing of the unmaneuvered trajectory can be reused), each RTN dv
 component uniform in [-1, 1] m/s. The first evaluate call compiles the numba
 kernels and is not timed; the best of ``--repeat`` timed calls is reported.
 
@@ -55,9 +58,11 @@ def check_threads() -> str:
     return ", ".join(parts)
 
 
-def random_batch(rng: np.random.Generator, situation, n_plans: int) -> PlanBatch:
-    """One-impulse plans: epoch ~ U(start, end), each RTN dv component ~ U(-1, 1) m/s."""
-    epochs = rng.uniform(situation.start_mjd2000, situation.end_mjd2000, (n_plans, 1))
+def random_batch(rng: np.random.Generator, situation, n_plans: int, epochs: str = "uniform") -> PlanBatch:
+    """One-impulse plans, each RTN dv component ~ U(-1, 1) m/s; epoch ~ U(start, end)
+    ("uniform") or ~ U(start, first conjunction) ("first-orbit", as the paper's agents burn)."""
+    end = situation.end_mjd2000 if epochs == "uniform" else situation.objects[0].epoch_mjd2000
+    epochs = rng.uniform(situation.start_mjd2000, end, (n_plans, 1))
     dv = rng.uniform(-1.0, 1.0, (n_plans, 1, 3))
     return PlanBatch(epochs, dv)
 
@@ -120,6 +125,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--seed", type=int, default=0, help="seed of the situation and the plans (default 0)")
     parser.add_argument("--repeat", type=int, default=3, help="timed runs; the best is reported (default 3)")
     parser.add_argument("--profile", action="store_true", help="also print where the time goes per stage")
+    parser.add_argument("--epochs", choices=("uniform", "first-orbit"), default="uniform",
+                        help="impulse epochs over the whole interval (default) or before the first conjunction")
     parser.add_argument("--speed-spread", type=float, default=0.05,
                         help="relative spread of the debris speed in the generator (default 0.05)")
     args = parser.parse_args(argv)
@@ -129,7 +136,7 @@ def main(argv: list[str] | None = None) -> None:
     t0 = time.perf_counter()
     env = Environment(situation)
     build_s = time.perf_counter() - t0
-    batch = random_batch(rng, situation, args.plans)
+    batch = random_batch(rng, situation, args.plans, args.epochs)
 
     print(f"python {platform.python_version()}, numpy {np.__version__}, numba {numba.__version__}, "
           f"{platform.machine()}")
@@ -138,7 +145,8 @@ def main(argv: list[str] | None = None) -> None:
     print(f"situation: seed {args.seed}, {env.n_objects} objects (debris speed {spread}), "
           f"{situation.duration_s / 3600:.3f} h, "
           f"grid step {env.grid_step_s:.1f} s ({env.t_grid.size} points), environment built in {build_s:.3f} s")
-    print(f"plans: {args.plans} x 1 impulse, epoch ~ U(start, end), dv_R, dv_T, dv_N each ~ U(-1, 1) m/s")
+    span = "U(start, end)" if args.epochs == "uniform" else "U(start, first conjunction)"
+    print(f"plans: {args.plans} x 1 impulse, epoch ~ {span}, dv_R, dv_T, dv_N each ~ U(-1, 1) m/s")
 
     t0 = time.perf_counter()
     outcome = env.evaluate(batch)  # warm-up: numba compiles (or loads its cache) here
@@ -182,6 +190,7 @@ def main(argv: list[str] | None = None) -> None:
         "objects": env.n_objects,
         "seed": args.seed,
         "speed_spread": args.speed_spread,
+        "epochs": args.epochs,
         "repeat": args.repeat,
         "grid_step_s": round(env.grid_step_s, 3),
         "grid_points": int(env.t_grid.size),

@@ -247,14 +247,29 @@ class Environment:
             seg_t[:, j + 1] = tau[:, j]
         return seg_state, seg_t, pre, post
 
-    def _protected_grid(self, seg_state, seg_t) -> np.ndarray:
+    def _protected_grid(self, seg_state, seg_t, k_start) -> np.ndarray:
+        """Protected states (P, K, 6) on the grid from step k_start (P,) on.
+
+        Grid points before k_start are not filled (they are never read: the
+        screening starts at k_start, whose left end precedes the first burn and
+        holds the unmaneuvered state).
+        """
         n_plans, n_seg = seg_t.shape
-        grid = np.broadcast_to(self.nominal_grid, (n_plans, *self.nominal_grid.shape)).copy()
+        if n_seg == 1:
+            return np.broadcast_to(self.nominal_grid, (n_plans, *self.nominal_grid.shape))
+        grid = None
         for s in range(1, n_seg):
             dt = self.t_grid[None, :] - seg_t[:, s, None]
             dt = np.where(dt >= 0.0, dt, np.nan)
             states = self.propagator.propagate(seg_state[:, s], dt)
-            np.copyto(grid, states, where=~np.isnan(dt)[..., None])
+            if grid is None:
+                grid = states
+            else:
+                np.copyto(grid, states, where=~np.isnan(dt)[..., None])
+        rows = np.arange(n_plans)
+        first = np.minimum(k_start, self.t_grid.size - 1)
+        before = self.t_grid[first] < seg_t[:, 1]
+        grid[rows[before], first[before]] = self.nominal_grid[first[before]]
         return grid
 
     def plan_from_eci(self, impulses: Sequence[tuple[float, Sequence[float]]]) -> ManeuverPlan:
@@ -318,7 +333,6 @@ class Environment:
         tau, dv_rtn = self._check_batch(batch)
         n_plans, n_imp = tau.shape
         seg_state, seg_t, pre, post = self._segments(tau, dv_rtn)
-        prot_grid = self._protected_grid(seg_state, seg_t)
         if n_imp and self.n_objects:
             obj_imp = self.propagator.object_states(tau.ravel()).reshape(self.n_objects, n_plans, n_imp, 6)
             obj_imp = np.ascontiguousarray(obj_imp.transpose(1, 2, 0, 3))
@@ -329,7 +343,11 @@ class Environment:
         n_steps = self.t_grid.size - 1
         k_start = (np.searchsorted(self.t_grid, tau[:, 0], side="left") - 1).clip(0, n_steps) if n_imp \
             else np.full(n_plans, n_steps)
-        new = self._approaches(prot_grid, tau, pre, post, obj_imp, seg_state, seg_t, k_start)
+        if n_imp:
+            prot_grid = self._protected_grid(seg_state, seg_t, k_start)
+            new = self._approaches(prot_grid, tau, pre, post, obj_imp, seg_state, seg_t, k_start)
+        else:
+            new = {key: val[:0] for key, val in self._nominal.items()}
         nominal = self._nominal
         reuse_plan, reuse_row = np.nonzero(nominal["step"][None, :] < k_start[:, None])
         app = {key: np.concatenate([new[key], nominal[key][reuse_row]]) for key in new}
