@@ -18,7 +18,7 @@ demo: $(STAMP)
 	$(BIN)/spacenav simulate examples/five_debris.toml --plan examples/five_debris_plan.json
 
 lint: $(STAMP)
-	$(BIN)/ruff check src tests benchmarks
+	$(BIN)/ruff check src tests benchmarks tools
 
 test: lint
 	$(BIN)/python -m pytest -q; status=$$?; if [ $$status -eq 5 ]; then echo "pytest collected no tests (exit 5)"; exit 0; fi; exit $$status
