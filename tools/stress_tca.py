@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-import test_tca_bruteforce as T  # noqa: E402
+import test_tca_bruteforce as T  # noqa: N812 (the tests module, short name)
 
 
 def random_case(rng: np.random.Generator):

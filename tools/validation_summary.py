@@ -19,7 +19,6 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 import test_original_reference as orig  # noqa: E402
 import test_propagation_dop853 as dop  # noqa: E402
-
 from spacenav.core import kepler  # noqa: E402
 from spacenav.engine import Environment  # noqa: E402
 from spacenav.io.original import read_action_table, read_env  # noqa: E402
@@ -41,7 +40,8 @@ def dop853_rows() -> None:
 
 def original_rows() -> None:
     data = orig.DATA
-    rows = list(csv.DictReader(open(data / "reference_outputs.csv")))
+    with open(data / "reference_outputs.csv") as fh:
+        rows = list(csv.DictReader(fh))
     worst = {"pc": 0.0, "reward": 0.0, "conj_pc": 0.0, "dtca_day": 0.0, "miss_below": np.inf}
     n_conj = 0
     for row in rows:
