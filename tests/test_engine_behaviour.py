@@ -13,7 +13,7 @@ from spacenav.engine import Environment, PlanBatch
 from spacenav.io.scenario import read_scenario
 from spacenav.model import Impulse, ManeuverPlan
 
-from .test_tca_bruteforce import MU, START, Trajectory, brute_force_minima, crossing, protected, situation, state_at, tc
+from .test_tca_bruteforce import MU, START, Trajectory, crossing, kink_burn, protected, situation, state_at
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "sun_synchronous_covariance.toml"
 DAY = 86400.0
@@ -26,14 +26,10 @@ def test_kink_minimum_pc_uses_the_actual_closest_distance():
     prot, s0 = protected()
     slow = crossing("SLOW", s0, 50000.0, offset_rtn=(300.0, 150.0, 0.0), theta=1e-3)
     sit = situation(prot, [slow], 1.0, 10e3)
-    traj = Trajectory.of(slow, START, MU)
-    t_min = min(brute_force_minima(Trajectory.of(prot, START, MU), traj, DAY, 10e3), key=lambda m: m.d).t
-    t_kink = t_min - 3.0
-    p_burn = state_at(s0, t_kink)
-    o_burn = traj.states(np.array([t_kink]))[0]
+    t_min, plan = kink_burn(prot, s0, slow)
+    p_burn = state_at(s0, t_min - 3.0)
+    o_burn = Trajectory.of(slow, START, MU).states(np.array([t_min - 3.0]))[0]
     dr = o_burn[:3] - p_burn[:3]
-    away = -dr / np.linalg.norm(dr) * 2.0 * np.linalg.norm(o_burn[3:] - p_burn[3:])
-    plan = ManeuverPlan((Impulse(tc(t_kink), tuple(frames.eci_to_rtn(away, p_burn[:3], p_burn[3:]))),))
     env = Environment(sit)
     nominal, burned = env.evaluate([ManeuverPlan(), plan])
     kink = [c for c in burned.conjunctions if c.kind == "impulse"]

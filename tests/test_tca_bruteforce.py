@@ -466,6 +466,20 @@ def _rtn_of_eci(vec, state):
     return frames.eci_to_rtn(np.asarray(vec), state[:3], state[3:])
 
 
+def kink_burn(prot: SpaceObject, s0: np.ndarray, slow_obj: SpaceObject) -> tuple[float, ManeuverPlan]:
+    """The closest pass with ``slow_obj`` (brute force, unmaneuvered) and a plan burning 3 s
+    before it, pushing the protected object away along the line of sight: the range rate
+    flips sign at the burn (a kink minimum, kind "impulse"). Returns (t_min, plan)."""
+    slow = Trajectory.of(slow_obj, START, MU)
+    t_min = min(brute_force_minima(Trajectory.of(prot, START, MU), slow, DAY, 10e3), key=lambda m: m.d).t
+    t_kink = t_min - 3.0
+    p_burn = state_at(s0, t_kink)
+    o_burn = slow.states(np.array([t_kink]))[0]
+    dr = o_burn[:3] - p_burn[:3]
+    away = -dr / np.linalg.norm(dr) * 2.0 * np.linalg.norm(o_burn[3:] - p_burn[3:])
+    return t_min, ManeuverPlan((Impulse(tc(t_kink), tuple(float(x) for x in _rtn_of_eci(away, p_burn))),))
+
+
 def test_maneuvered_plans():
     """Plans with impulses far from, right inside and across encounters, several per plan, in
     one batch (plans of different lengths are padded by the engine)."""
@@ -474,21 +488,12 @@ def test_maneuvered_plans():
     objs = [crossing("FAST", s0, t_fast, offset_rtn=(120.0, -40.0, 300.0), theta=np.radians(100)),
             crossing("SLOW", s0, t_slow, offset_rtn=(300.0, 150.0, 0.0), theta=1e-3)]
     sit = situation(prot, objs, 1.0, 10e3)
-    # The closest slow pass (brute force, unmaneuvered), and a burn 3 s before it pushing the
-    # protected object away from SLOW along the line of sight: the range rate flips sign at
-    # the burn (a kink minimum, kind "impulse").
-    slow = Trajectory.of(objs[1], START, MU)
-    t_min = min(brute_force_minima(Trajectory.of(prot, START, MU), slow, DAY, 10e3), key=lambda m: m.d).t
-    t_kink = t_min - 3.0
-    p_burn = state_at(s0, t_kink)
-    o_burn = slow.states(np.array([t_kink]))[0]
-    dr = o_burn[:3] - p_burn[:3]
-    away = -dr / np.linalg.norm(dr) * 2.0 * np.linalg.norm(o_burn[3:] - p_burn[3:])
+    t_min, kink_plan = kink_burn(prot, s0, objs[1])
     plans = [
         ManeuverPlan(),
         ManeuverPlan((Impulse(tc(1000.0), (0.0, 0.3, 0.0)),)),
         ManeuverPlan((Impulse(tc(t_fast - 0.4), (0.5, -1.0, 2.0)),)),  # inside the fast encounter
-        ManeuverPlan((Impulse(tc(t_kink), tuple(_rtn_of_eci(away, p_burn))),)),
+        kink_plan,
         ManeuverPlan((  # several impulses, two inside the same encounter, two at one epoch
             Impulse(tc(0.0), (0.0, 0.05, 0.0)),
             Impulse(tc(500.0), (0.0, 0.2, 0.0)),

@@ -38,6 +38,7 @@ from ..model import (
     SpaceObject,
     Uncertainty,
 )
+from .files import read_text
 
 ORIGINAL_SIGMA_PROTECTED_M = 50.0
 ORIGINAL_SIGMA_OTHER_M = 300.0
@@ -63,10 +64,7 @@ def read_env(path: str | Path) -> Situation:
     """Read an original ``.env`` scenario as a :class:`Situation` (original model settings)."""
     path = Path(path)
     source = str(path)
-    try:
-        text = path.read_text()
-    except OSError as err:
-        raise FormatError(f"cannot read file: {err.strerror}", source=source) from None
+    text = read_text(path)
     lines = [(k + 1, ln) for k, ln in enumerate(text.splitlines()) if ln.strip()]
     if len(lines) < 2:
         raise FormatError("file is empty or truncated (needs 'start, end' and 'osc'/'eph')", source=source)
@@ -135,10 +133,7 @@ def read_action_table(path: str | Path) -> list[tuple[float, np.ndarray]]:
     """
     path = Path(path)
     source = str(path)
-    try:
-        lines = path.read_text().splitlines()
-    except OSError as err:
-        raise FormatError(f"cannot read file: {err.strerror}", source=source) from None
+    lines = read_text(path).splitlines()
     rows = []
     for lineno, line in enumerate(lines, start=1):
         s = line.strip()

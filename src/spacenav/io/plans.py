@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING, Any
 
 from ..errors import FormatError, PlanError, SpaceNavError
 from ..model import Impulse, ManeuverPlan
+from .files import read_text
 from .original import read_action_table
 
 if TYPE_CHECKING:
@@ -119,10 +120,7 @@ def read_plan(path: str | Path, environment: Environment | None = None) -> Maneu
     """
     path = Path(path)
     source = str(path)
-    try:
-        text = path.read_text()
-    except OSError as err:
-        raise FormatError(f"cannot read file: {err.strerror}", source=source) from None
+    text = read_text(path)
     suffix = path.suffix.lower()
     if suffix == ".json":
         try:

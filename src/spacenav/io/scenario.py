@@ -27,6 +27,7 @@ from ..model import (
     SpaceObject,
     Uncertainty,
 )
+from .files import read_text
 
 SCHEMA_VERSION = 1
 
@@ -206,10 +207,7 @@ def read_scenario(path: str | Path) -> Situation:
     if suffix not in (".toml", ".json"):
         raise FormatError("unknown scenario extension (use .toml, .json or .env)", field="extension",
                           value=path.suffix, source=str(path))
-    try:
-        text = path.read_text()
-    except OSError as err:
-        raise FormatError(f"cannot read file: {err.strerror}", source=str(path)) from None
+    text = read_text(path)
     return loads_toml(text, source=str(path)) if suffix == ".toml" else loads_json(text, source=str(path))
 
 
