@@ -84,3 +84,21 @@ def test_convert_env_to_toml(tmp_path):
     res = run("convert", str(ORIGINAL / "examples" / "test.env"), str(target))
     assert res.returncode == 0, res.stderr
     assert 'pc_method = "chen-bai"' in target.read_text()
+
+
+def test_model_overrides_on_the_command_line():
+    env_file = str(ORIGINAL / "examples" / "test.env")
+    chen = json.loads(run("simulate", env_file, "--json").stdout)
+    foster = json.loads(run("simulate", env_file, "--json", "--pc-method", "foster").stdout)
+    # the original's scenarios are exact collisions: Foster and Chen-Bai agree closely there
+    assert foster["total_pc"] == pytest.approx(chen["total_pc"], rel=1e-2)
+    assert foster["total_pc"] != chen["total_pc"]
+    wide = json.loads(run("simulate", env_file, "--json", "--screening-distance-m", "1e6").stdout)
+    assert len(wide["conjunctions"]) > len(chen["conjunctions"])
+    bad = run("simulate", env_file, "--pc-method", "guess")
+    assert bad.returncode == 2 and "pc_method" in bad.stderr and "guess" in bad.stderr
+
+
+def test_version():
+    res = run("--version")
+    assert res.returncode == 0 and res.stdout.startswith("spacenav ")

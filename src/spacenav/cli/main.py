@@ -11,6 +11,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
+from .. import __version__
 from ..engine import Environment
 from ..errors import SpaceNavError
 from ..io.plans import read_plan
@@ -51,9 +52,20 @@ def simulate(
     scenario: Annotated[Path, typer.Argument(help="Scenario file: .toml, .json or the original's .env")],
     plan: Annotated[Path | None, typer.Option("--plan", help="Plan file: .json, .csv or an action table")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object instead of tables")] = False,
+    pc_method: Annotated[str | None, typer.Option("--pc-method", help="Override the scenario's Pc method "
+                                                  "(foster, chen-bai)")] = None,
+    screening_distance_m: Annotated[float | None, typer.Option("--screening-distance-m", help="Override the "
+                                                               "screening distance (m)")] = None,
 ) -> None:
     """Simulate a situation, without or with a maneuver plan: conjunctions and result values."""
     situation = read_scenario(scenario)
+    overrides = {k: v for k, v in (("pc_method", pc_method), ("screening_distance_m", screening_distance_m))
+                 if v is not None}
+    if overrides:
+        try:
+            situation = situation.with_model(**overrides)
+        except SpaceNavError as err:
+            raise err.with_source("command line") from None
     env = Environment(situation)
     maneuver = read_plan(plan, env) if plan is not None else None
     if maneuver is not None:
@@ -75,6 +87,20 @@ def convert(
     """Convert a scenario between formats (e.g. an original .env to TOML)."""
     write_scenario(read_scenario(source), target)
     Console(stderr=True).print(f"wrote {target}")
+
+
+def _version(value: bool) -> None:
+    if value:
+        print(f"spacenav {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: Annotated[bool, typer.Option("--version", callback=_version, is_eager=True,
+                                          help="Print the version and exit")] = False,
+) -> None:
+    """SpaceNav: plan satellite collision-avoidance maneuvers."""
 
 
 def main() -> None:
