@@ -98,3 +98,19 @@ def test_in_track_burn_deviation_matches_vis_viva():
     t_hat = frames.rtn_basis(state[:3], state[3:])[1]
     v_t = state[3:] @ t_hat
     assert out.deviations["a"] == pytest.approx(2 * a * a * v_t * dv / MU, rel=1e-3)
+
+
+def test_large_batches_are_chunked_without_changing_results(monkeypatch):
+    import spacenav.engine.environment as environment
+
+    sit = read_scenario(EXAMPLE)
+    env = Environment(sit)
+    rng = np.random.default_rng(11)
+    batch = PlanBatch(rng.uniform(sit.start_mjd2000, sit.end_mjd2000, (25, 1)), rng.normal(0, 0.5, (25, 1, 3)))
+    whole = env.evaluate(batch)
+    monkeypatch.setattr(environment, "MAX_PLANS_PER_CALL", 7)
+    chunked = env.evaluate(batch)
+    np.testing.assert_array_equal(chunked.reward, whole.reward)
+    np.testing.assert_array_equal(chunked.approach_plan, whole.approach_plan)
+    np.testing.assert_array_equal(chunked.approach_tca_s, whole.approach_tca_s)
+    assert chunked[24].conjunctions == whole[24].conjunctions

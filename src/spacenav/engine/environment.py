@@ -35,6 +35,9 @@ GRID_STEPS_PER_PERIOD = 32
 #: 1 for a circular orbit, a few for the eccentric debris of the paper's generator.
 _FOURTH_DERIVATIVE_FACTOR = 4.0
 _TCA_TOLERANCE_S = 1e-7
+#: Larger batches are evaluated in chunks of this many plans (memory ~ 25 kB per plan
+#: and grid point row: a 1-day LEO situation needs ~30 MB per 1,000 plans).
+MAX_PLANS_PER_CALL = 4096
 
 
 @dataclass(frozen=True)
@@ -331,6 +334,11 @@ class Environment:
         """
         batch, plan_list = self.as_plan_batch(plans)
         tau, dv_rtn = self._check_batch(batch)
+        if len(batch) > MAX_PLANS_PER_CALL:  # bounded memory: evaluate in chunks
+            parts = [self.evaluate(PlanBatch(batch.epoch_mjd2000[i:i + MAX_PLANS_PER_CALL],
+                                             batch.dv_rtn_mps[i:i + MAX_PLANS_PER_CALL]))
+                     for i in range(0, len(batch), MAX_PLANS_PER_CALL)]
+            return OutcomeBatch.concatenate(parts, plan_list)
         n_plans, n_imp = tau.shape
         seg_state, seg_t, pre, post = self._segments(tau, dv_rtn)
         if n_imp and self.n_objects:
@@ -404,7 +412,9 @@ class Environment:
 
     def _screen(self, prot_grid, tau, pre, post, obj_imp, k_start):
         n_plans = prot_grid.shape[0]
-        capacity = max(64, 8 * n_plans * max(self.n_objects, 1))
+        # a first guess from the unmaneuvered case; an overflow reruns with the exact count
+        capacity = max(1024, n_plans * (4 * len(self._nominal["tca"]) + 16)) if hasattr(self, "_nominal") \
+            else 1024
         while True:
             out_i = np.empty((capacity, 4), dtype=np.int64)
             out_f = np.empty((capacity, 6))

@@ -94,6 +94,31 @@ class OutcomeBatch:
     def __len__(self) -> int:
         return int(self.total_pc.shape[0])
 
+    @classmethod
+    def concatenate(cls, parts: list[OutcomeBatch], plans: list[ManeuverPlan] | None = None) -> OutcomeBatch:
+        """One batch from consecutive batches of the same situation (plan order kept)."""
+        offsets = np.cumsum([0] + [len(p) for p in parts[:-1]])
+        first = parts[0]
+        return cls(
+            object_names=first.object_names,
+            start_mjd2000=first.start_mjd2000,
+            total_pc=np.concatenate([p.total_pc for p in parts]),
+            fuel_mps=np.concatenate([p.fuel_mps for p in parts]),
+            deviations=np.concatenate([p.deviations for p in parts]),
+            reward=np.concatenate([p.reward for p in parts]),
+            reward_components={k: np.concatenate([p.reward_components[k] for p in parts])
+                               for k in first.reward_components},
+            violations=[v for p in parts for v in p.violations],
+            approach_plan=np.concatenate([p.approach_plan + off for p, off in zip(parts, offsets, strict=True)]),
+            approach_object=np.concatenate([p.approach_object for p in parts]),
+            approach_tca_s=np.concatenate([p.approach_tca_s for p in parts]),
+            approach_miss_m=np.concatenate([p.approach_miss_m for p in parts]),
+            approach_speed_mps=np.concatenate([p.approach_speed_mps for p in parts]),
+            approach_pc=np.concatenate([p.approach_pc for p in parts]),
+            approach_kind=np.concatenate([p.approach_kind for p in parts]),
+            plans=plans,
+        )
+
     def __getitem__(self, i: int) -> Outcome:
         if not -len(self) <= i < len(self):
             raise IndexError(i)
