@@ -7,7 +7,8 @@ Pipeline for P plans (DESIGN.md sections 1 and 6):
 2. the protected object is propagated segment by segment: each impulse is
    applied at its epoch, its RTN dv rotated with the state just before the burn;
 3. a compiled screening kernel brackets every local distance minimum on the grid
-   (:mod:`spacenav.core.screening`);
+   (:mod:`spacenav.core.screening`); grid steps before a plan's first burn are
+   not screened again: the unmaneuvered approaches there are reused;
 4. each bracket is refined to the exact TCA by safeguarded Newton iteration on
    f(t) = dr . dv (f' = |dv|^2 + dr . da), vectorized over all brackets;
 5. Pc per approach, total Pc = 1 - prod(1 - p), fuel, element deviations,
@@ -139,6 +140,7 @@ class Environment:
         nominal_end = self.propagator.propagate(self.propagator.protected_state0[None],
                                                 np.array([[self.duration_s]]))[0, 0]
         #: approaches of the unmaneuvered trajectory (reused before each plan's first burn)
+        self._nominal: dict[str, np.ndarray] | None = None
         none = np.zeros((1, 0))
         seg_state, seg_t, pre, post = self._segments(none, np.zeros((1, 0, 3)))
         self._nominal = self._approaches(self.nominal_grid[None], none, pre, post,
@@ -413,8 +415,8 @@ class Environment:
     def _screen(self, prot_grid, tau, pre, post, obj_imp, k_start):
         n_plans = prot_grid.shape[0]
         # a first guess from the unmaneuvered case; an overflow reruns with the exact count
-        capacity = max(1024, n_plans * (4 * len(self._nominal["tca"]) + 16)) if hasattr(self, "_nominal") \
-            else 1024
+        known = 0 if self._nominal is None else len(self._nominal["tca"])
+        capacity = max(1024, n_plans * (4 * known + 16))
         while True:
             out_i = np.empty((capacity, 4), dtype=np.int64)
             out_f = np.empty((capacity, 6))
