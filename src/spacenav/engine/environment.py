@@ -368,7 +368,7 @@ class Environment:
 
         plan_idx = app["plan"]
         log_survive = np.bincount(plan_idx, weights=np.log1p(-np.minimum(pc, 1.0 - 1e-16)), minlength=n_plans)
-        total_pc = -np.expm1(log_survive)
+        total_pc = -np.expm1(log_survive) + 0.0  # + 0.0: no negative zero
         fuel = np.linalg.norm(dv_rtn, axis=2).sum(axis=1) if n_imp else np.zeros(n_plans)
         deviations = self._deviations(seg_state, seg_t)
         values = {"pc": total_pc, "fuel": fuel}

@@ -127,7 +127,7 @@ class OutcomeBatch:
         conj = tuple(
             Conjunction(
                 object=self.object_names[self.approach_object[r]],
-                tca_mjd2000=self.start_mjd2000 + self.approach_tca_s[r] / 86400.0,
+                tca_mjd2000=float(self.start_mjd2000 + self.approach_tca_s[r] / 86400.0),
                 miss_distance_m=float(self.approach_miss_m[r]),
                 relative_speed_mps=float(self.approach_speed_mps[r]),
                 pc=float(self.approach_pc[r]),
