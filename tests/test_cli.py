@@ -102,3 +102,10 @@ def test_model_overrides_on_the_command_line():
 def test_version():
     res = run("--version")
     assert res.returncode == 0 and res.stdout.startswith("spacenav ")
+
+
+def test_escape_plan_is_a_user_error(tmp_path):
+    plan = tmp_path / "escape.json"
+    plan.write_text('[{"epoch_mjd2000": 6601.0, "dv_rtn_mps": [0, 5000, 0]}]')
+    res = run("simulate", str(EXAMPLES / "five_debris.toml"), "--plan", str(plan))
+    assert res.returncode == 2 and "escape orbit" in res.stderr and str(plan) in res.stderr

@@ -114,3 +114,10 @@ def test_large_batches_are_chunked_without_changing_results(monkeypatch):
     np.testing.assert_array_equal(chunked.approach_plan, whole.approach_plan)
     np.testing.assert_array_equal(chunked.approach_tca_s, whole.approach_tca_s)
     assert chunked[24].conjunctions == whole[24].conjunctions
+
+
+def test_escape_burn_is_reported_not_a_silent_number():
+    sit = read_scenario(EXAMPLE)
+    out = Environment(sit).evaluate([ManeuverPlan((Impulse(9500.1, (0.0, 4000.0, 0.0)),)), ManeuverPlan()])
+    assert any("escape orbit" in v for v in out[0].violations)
+    assert np.isnan(out.reward[0]) and np.isfinite(out.reward[1])

@@ -13,7 +13,7 @@ from rich.console import Console
 
 from .. import __version__
 from ..engine import Environment
-from ..errors import SpaceNavError
+from ..errors import PlanError, SpaceNavError
 from ..io.plans import read_plan
 from ..io.scenario import read_scenario, write_scenario
 from .render import print_simulation
@@ -71,6 +71,10 @@ def simulate(
     if maneuver is not None:
         maneuver.check(situation, source=str(plan))
     outcome = env.evaluate(maneuver)[0]
+    escape = [v for v in outcome.violations if "escape orbit" in v]
+    if escape:
+        raise PlanError(escape[0], field="impulses", value=[list(i.dv_rtn_mps) for i in maneuver.impulses],
+                        source=str(plan))
     if as_json:
         print(json.dumps(outcome.to_json_dict()))
         return

@@ -382,7 +382,7 @@ class Environment:
             deviations=deviations,
             reward=np.asarray(reward, dtype=float),
             reward_components={k: np.asarray(v, dtype=float) for k, v in scores.items()},
-            violations=self._violations(tau, dv_rtn, fuel),
+            violations=self._violations(tau, dv_rtn, fuel, post),
             approach_plan=plan_idx,
             approach_object=app["object"],
             approach_tca_s=app["tca"],
@@ -529,8 +529,9 @@ class Environment:
         dev[:, 3:] = kepler.wrap_angle(dev[:, 3:])
         return dev
 
-    def _violations(self, tau, dv_rtn, fuel) -> list[tuple[str, ...]]:
-        """Per plan, the hard restrictions it breaks (window, dv per impulse, fuel budget)."""
+    def _violations(self, tau, dv_rtn, fuel, post) -> list[tuple[str, ...]]:
+        """Per plan, the hard restrictions it breaks (window, dv per impulse, fuel budget),
+        and whether a burn puts it on an escape orbit (then its values are NaN)."""
         req = self.situation.requirements
         lo, hi = self.situation.maneuver_window
         norms = np.linalg.norm(dv_rtn, axis=2)
@@ -543,6 +544,11 @@ class Environment:
         if req.fuel_budget_mps is not None:
             checks.append((fuel > req.fuel_budget_mps * (1 + 1e-12),
                            f"fuel above the budget {req.fuel_budget_mps} m/s"))
+        if post.shape[1]:
+            energy = 0.5 * np.sum(post[..., 3:] ** 2, axis=-1) - self.situation.model.mu / np.linalg.norm(
+                post[..., :3], axis=-1)
+            checks.append((np.any(energy >= 0.0, axis=1),
+                           "a burn puts the protected object on an escape orbit (e >= 1): not simulated, values NaN"))
         out: list[tuple[str, ...]] = [()] * tau.shape[0]
         for i in np.nonzero(np.any([c for c, _ in checks], axis=0))[0]:
             out[i] = tuple(text for c, text in checks if c[i])
