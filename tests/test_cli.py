@@ -109,3 +109,16 @@ def test_escape_plan_is_a_user_error(tmp_path):
     plan.write_text('[{"epoch_mjd2000": 6601.0, "dv_rtn_mps": [0, 5000, 0]}]')
     res = run("simulate", str(EXAMPLES / "five_debris.toml"), "--plan", str(plan))
     assert res.returncode == 2 and "escape orbit" in res.stderr and str(plan) in res.stderr
+
+
+def test_names_are_not_markup(tmp_path):
+    scen = tmp_path / "markup.toml"
+    scen.write_text((EXAMPLES / "five_debris.toml").read_text().replace('name = "DEBRIS4"', 'name = "DEB[/]RIS[red]"'))
+    res = run("simulate", str(scen))
+    assert res.returncode == 0, res.stderr
+    assert "DEB[/]RIS[red]" in res.stdout
+
+
+def test_convert_to_an_unwritable_path_is_a_user_error(tmp_path):
+    res = run("convert", str(EXAMPLES / "five_debris.toml"), str(tmp_path / "missing_dir" / "x.toml"))
+    assert res.returncode == 2 and "cannot write" in res.stderr and "Traceback" not in res.stderr

@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from scipy import integrate
+from scipy.special import erf
 
 from spacenav.collision import PC_METHODS, pc, pc_2d, project_to_encounter_plane
 
@@ -74,3 +75,13 @@ def test_pc_from_states_projects_on_the_encounter_plane():
     big1 = np.zeros((6, 6))
     big1[:3, :3] = cov1
     assert pc(r1, v1, big1, r2, v2, cov2, 5.0) == pytest.approx(pc(r1, v1, cov1, r2, v2, cov2, 5.0), rel=1e-14)
+
+
+def test_foster_with_an_exactly_known_position():
+    """Zero covariance: Pc is 1 inside the hard-body disc and 0 outside."""
+    zero = np.zeros((2, 2))
+    assert pc_2d(np.array([3.0, 4.0]), zero, 10.0, "foster") == 1.0
+    assert pc_2d(np.array([30.0, 4.0]), zero, 10.0, "foster") == 0.0
+    line = np.diag([0.0, 5.0**2])  # x known exactly (2 m), y ~ N(0, 5 m): the chord |y| <= sqrt(96)
+    expected = erf(np.sqrt(96.0) / (5.0 * np.sqrt(2.0)))
+    assert pc_2d(np.array([2.0, 0.0]), line, 10.0, "foster") == pytest.approx(expected, rel=1e-12)

@@ -47,7 +47,7 @@ CASES = [
     ('pc_method = "foster"', 'pc_method = "fostr"', "model.pc_method", "fostr", "unknown pc method"),
     ("end_mjd2000 = 9501.0", "end_mjd2000 = 9499.0", "end_mjd2000", "9499.0", "after it starts"),
     ("sigma_rtn_m = [30.0, 120.0, 20.0]", "sigma_rtn_m = [30.0, -120.0, 20.0]",
-     "protected.uncertainty.sigma_rtn_m[1]", "-120.0", "non-negative"),
+     "protected.uncertainty.sigma_rtn_m[1]", "-120.0", "must be in [0,"),
     ("fuel = 1.0\n", "fuel = -1.0\n", "requirements.thresholds.fuel", "-1.0", "positive"),
     ("argp = 0.01\n", "argp = 0.01\nperiod = 3.0\n", "requirements.thresholds.period", "3.0",
      "unknown reward component"),
@@ -162,3 +162,81 @@ def test_env_file_errors(tmp_path):
     with pytest.raises(SpaceNavError) as info:
         read_env(bad_num)
     assert all(words in str(info.value) for words in (str(bad_num), "line 1", "tomorrow"))
+
+
+# ---- found by an adversarial review: each must be one clear error, never a traceback
+
+MORE_CASES = [
+    ("a = 6878137.0", "a = 1" + "0" * 400, "protected.elements.a", "too large"),
+    ('pc_method = "foster"', 'pc_method = ["foster"]', "model.pc_method", "unknown pc method"),
+    ("e = 0.0012", "e = 0.0012\n", None, None),  # control: unchanged scenario reads
+    ("[2500.0, 1200.0, 0.0],\n    [1200.0, 90000.0, 0.0]", "[2500.0, 1e6, 0.0],\n    [1e6, 90000.0, 0.0]",
+     "objects[0].uncertainty.covariance", "positive semi-definite"),
+    ('frame = "RTN"', 'frame = "ECI"\nsigma_rtn_m = [1.0, 2.0, 3.0]', "objects[0].uncertainty", "exactly one"),
+    ("start_mjd2000 = 9500.0", "start_mjd2000 = -1e9", "start_mjd2000", "between 1900 and 2200"),
+    ("raan = 0.6981317007977318", "raan = 40.0e3", "protected.elements.raan", "radians"),
+    ("sigma_rtn_m = [30.0, 120.0, 20.0]", "sigma_rtn_m = [30.0, 1e300, 20.0]", "sigma_rtn_m[1]", "must be in"),
+    ("schema_version = 1", "schema_version = true", "schema_version", "unsupported"),
+    ('name = "sun_synchronous_covariance"', "name = 5", "name", "must be a string"),
+    ('name = "CUBESAT-C"', 'name = "DEBRIS-A"', "objects[2].name", "unique"),
+]
+
+
+@pytest.mark.parametrize(("old", "new", "field", "words"), MORE_CASES, ids=[c[2] or "control" for c in MORE_CASES])
+def test_more_bad_scenario_fields(tmp_path, old, new, field, words):
+    path = _edit(tmp_path, old, new)
+    if field is None:
+        read_scenario(path)
+        return
+    with pytest.raises(SpaceNavError) as info:
+        read_scenario(path)
+    msg = str(info.value)
+    assert str(path) in msg and field in msg and words.lower() in msg.lower() and "\n" not in msg
+
+
+@pytest.mark.parametrize(("v", "words"), [((0.0, 0.0, 0.0), "rectilinear"), ((7000.0, 0.0, 0.0), "rectilinear")])
+def test_degenerate_cartesian_states(v, words):
+    with pytest.raises(ScenarioError, match=words):
+        Situation(SpaceObject("P", 9500.0, CartesianState((7e6, 0, 0), v), 1.0, Uncertainty((1, 1, 1))), (),
+                  9500.0, 9501.0)
+
+
+def test_screening_grid_is_bounded():
+    sit = read_scenario(EXAMPLE).with_model(grid_step_s=1e-3)
+    with pytest.raises(ScenarioError, match="screening steps"):
+        Environment(sit)
+
+
+def test_strict_json(tmp_path):
+    dup = tmp_path / "dup.json"
+    dup.write_text('{"start_mjd2000": 1, "start_mjd2000": 2}')
+    with pytest.raises(SpaceNavError, match="duplicate key"):
+        read_scenario(dup)
+    nan_plan = tmp_path / "nan.json"
+    nan_plan.write_text('[{"epoch_mjd2000": NaN, "dv_rtn_mps": [0, 0, 0]}]')
+    with pytest.raises(SpaceNavError, match="NaN"):
+        read_plan(nan_plan)
+
+
+def test_csv_numbers_are_strict(tmp_path):
+    path = tmp_path / "plan.csv"
+    path.write_text("epoch_mjd2000,dv_r_mps,dv_t_mps,dv_n_mps\n9500.1,0,1_0,0\n")
+    with pytest.raises(SpaceNavError, match="1_0"):
+        read_plan(path)
+
+
+def test_env_errors_name_the_object(tmp_path):
+    lines = (Path(__file__).parent / "data" / "original" / "examples" / "test.env").read_text().splitlines()
+    fields = lines[9].split(",")  # DEBRIS0 elements
+    fields[1] = " 1.5"
+    lines[9] = ",".join(fields)
+    path = tmp_path / "obj.env"
+    path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(SpaceNavError) as info:
+        read_env(path)
+    assert "DEBRIS0" in str(info.value) and "1.5" in str(info.value)
+    lines = (Path(__file__).parent / "data" / "original" / "examples" / "test.env").read_text().splitlines()
+    lines[6] = "nan"  # the protected object's fuel
+    path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(SpaceNavError, match="fuel"):
+        read_env(path)

@@ -41,7 +41,8 @@ class SpaceNavError(ValueError):
         if self.field:
             parts.append(f"field '{self.field}'")
         if self.field and self.has_value:
-            parts.append(f"value {self.value!r}")
+            text = repr(self.value)
+            parts.append(f"value {text if len(text) <= 120 else text[:117] + '...'}")
         head = ": ".join([", ".join(parts)]) if parts else ""
         return f"{head}: {self.reason}" if head else self.reason
 

@@ -32,6 +32,10 @@ REWARD_COMPONENTS: dict[str, str] = {
     "mean_anomaly": "rad",
 }
 ELEMENT_NAMES = ("a", "e", "i", "raan", "argp", "mean_anomaly")
+#: Largest accepted angle magnitude (rad), a guard against lost precision.
+MAX_ANGLE_RAD = 1000 * 2 * math.pi
+#: Largest accepted position standard deviation (m): beyond, Pc is meaningless.
+MAX_SIGMA_M = 1e8
 
 #: Thresholds of the paper's experiment (Table 2).
 PAPER_THRESHOLDS: dict[str, float | None] = {
@@ -50,9 +54,29 @@ ORIGINAL_THRESHOLDS: dict[str, float | None] = {
 def _number(value: Any, name: str, *, cls: type[SpaceNavError] = ScenarioError) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
         raise cls("must be a number", field=name, value=value)
-    x = float(value)
+    try:
+        x = float(value)
+    except OverflowError:
+        raise cls("must be a finite number (this one is too large)", field=name, value=_short(value)) from None
     if not math.isfinite(x):
         raise cls("must be finite (not NaN or inf)", field=name, value=value)
+    return x
+
+
+def _short(value: Any) -> Any:
+    """A value fit for an error message (huge integers abbreviated)."""
+    text = repr(value)
+    return text if len(text) <= 40 else f"{text[:20]}...({len(text)} digits)"
+
+
+#: Epochs must lie between 1900 and 2200 (MJD2000 days), the range of a real tool.
+EPOCH_RANGE_MJD2000 = (-36525.0, 73049.0)
+
+
+def _epoch(value: Any, name: str, *, cls: type[SpaceNavError] = ScenarioError) -> float:
+    x = _number(value, name, cls=cls)
+    if not EPOCH_RANGE_MJD2000[0] <= x <= EPOCH_RANGE_MJD2000[1]:
+        raise cls("epoch must lie between 1900 and 2200 (MJD2000 -36525 to 73049)", field=name, value=value)
     return x
 
 
@@ -88,6 +112,10 @@ class KeplerianElements:
     def __post_init__(self) -> None:
         for name in ELEMENT_NAMES:
             object.__setattr__(self, name, _number(getattr(self, name), name))
+        for name in ELEMENT_NAMES[2:]:
+            if abs(getattr(self, name)) > MAX_ANGLE_RAD:
+                raise ScenarioError(f"angle must be within +-{MAX_ANGLE_RAD:g} rad (radians, not degrees?)",
+                                    field=name, value=getattr(self, name))
         if self.a <= 0:
             raise ScenarioError("semi-major axis must be positive (elliptic orbit)", field="a", value=self.a)
         if not 0 <= self.e < 1:
@@ -129,17 +157,19 @@ class Uncertainty:
 
     def __post_init__(self) -> None:
         if (self.sigma_rtn_m is None) == (self.covariance is None):
-            raise ScenarioError("give exactly one of 'sigma_rtn_m' or 'covariance'", field="uncertainty",
-                                value={"sigma_rtn_m": self.sigma_rtn_m, "covariance": self.covariance})
+            raise ScenarioError("give exactly one of 'sigma_rtn_m' or 'covariance'", has_value=False)
         if self.frame not in ("RTN", "ECI"):
             raise ScenarioError("frame must be 'RTN' or 'ECI'", field="frame", value=self.frame)
         if self.sigma_rtn_m is not None:
             sig = _vector(self.sigma_rtn_m, "sigma_rtn_m")
             for k, s in enumerate(sig):
-                if s < 0:
-                    raise ScenarioError("standard deviation must be non-negative", field=f"sigma_rtn_m[{k}]", value=s)
+                if not 0 <= s <= MAX_SIGMA_M:
+                    raise ScenarioError(f"standard deviation must be in [0, {MAX_SIGMA_M:g}] m",
+                                        field=f"sigma_rtn_m[{k}]", value=s)
+            if self.frame != "RTN":
+                raise ScenarioError("sigma_rtn_m are RTN sigmas: frame must be 'RTN' (or give a covariance)",
+                                    field="frame", value=self.frame)
             object.__setattr__(self, "sigma_rtn_m", sig)
-            object.__setattr__(self, "frame", "RTN")
         else:
             rows = self.covariance
             if isinstance(rows, np.ndarray):
@@ -159,6 +189,14 @@ class Uncertainty:
                 k = int(np.argmin(np.diag(arr)))
                 raise ScenarioError("covariance diagonal must be non-negative", field=f"covariance[{k}][{k}]",
                                     value=float(arr[k, k]))
+            if np.max(np.diag(arr)[:3]) > MAX_SIGMA_M**2:
+                k = int(np.argmax(np.diag(arr)[:3]))
+                raise ScenarioError(f"position variance must be at most {MAX_SIGMA_M**2:g} m^2",
+                                    field=f"covariance[{k}][{k}]", value=float(arr[k, k]))
+            lowest = float(np.linalg.eigvalsh(arr[:3, :3])[0])
+            if lowest < -1e-9 * scale:
+                raise ScenarioError(f"position covariance must be positive semi-definite (smallest eigenvalue "
+                                    f"{lowest:.6g} m^2)", field="covariance", value=[list(r) for r in mat[:3]])
             object.__setattr__(self, "covariance", mat)
 
     def position_covariance(self) -> np.ndarray:
@@ -188,7 +226,7 @@ class SpaceObject:
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name.strip():
             raise ScenarioError("name must be a non-empty string", field="name", value=self.name)
-        object.__setattr__(self, "epoch_mjd2000", _number(self.epoch_mjd2000, "epoch_mjd2000"))
+        object.__setattr__(self, "epoch_mjd2000", _epoch(self.epoch_mjd2000, "epoch_mjd2000"))
         object.__setattr__(self, "radius_m", _positive(self.radius_m, "radius_m", allow_zero=True))
         if not isinstance(self.state, (KeplerianElements, CartesianState)):
             raise ScenarioError("state must be Keplerian elements or a Cartesian state", field="state",
@@ -203,10 +241,14 @@ class SpaceObject:
             return np.concatenate([r, v])
         sv = self.state.as_array()
         energy = 0.5 * sv[3:] @ sv[3:] - mu / np.linalg.norm(sv[:3])
+        velocity = [float(x) for x in sv[3:]]
         if energy >= 0:
             ecc = kepler.rv_to_elements(sv[:3], sv[3:], mu)[1]
             raise ScenarioError(f"state is not an elliptic orbit (e = {ecc:.6g} >= 1)", field="v_mps",
-                                value=list(sv[3:]))
+                                value=velocity)
+        if np.linalg.norm(np.cross(sv[:3], sv[3:])) <= 1e-9 * np.linalg.norm(sv[:3]) * np.linalg.norm(sv[3:]) + 1e-300:
+            raise ScenarioError("state is a rectilinear (radial) trajectory, not an orbit: the velocity must "
+                                "not be zero or along the position", field="v_mps", value=velocity)
         return sv
 
 
@@ -283,7 +325,7 @@ class ModelSettings:
 
         for name, registry in (("propagator", PROPAGATORS), ("pc_method", PC_METHODS), ("reward", REWARDS)):
             val = getattr(self, name)
-            if val not in registry:
+            if not isinstance(val, str) or val not in registry:
                 raise ScenarioError(f"unknown {name.replace('_', ' ')} (known: {', '.join(sorted(registry))})",
                                     field=name, value=val)
         object.__setattr__(self, "screening_distance_m", _positive(self.screening_distance_m,
@@ -316,8 +358,8 @@ class Situation:
             if not isinstance(obj, SpaceObject):
                 raise ScenarioError("must be a SpaceObject", field=f"objects[{k}]", value=obj)
         object.__setattr__(self, "objects", objs)
-        start = _number(self.start_mjd2000, "start_mjd2000")
-        end = _number(self.end_mjd2000, "end_mjd2000")
+        start = _epoch(self.start_mjd2000, "start_mjd2000")
+        end = _epoch(self.end_mjd2000, "end_mjd2000")
         if end <= start:
             raise ScenarioError(f"interval must end after it starts (start {start})", field="end_mjd2000",
                                 value=end)
@@ -326,8 +368,10 @@ class Situation:
         names = [self.protected.name] + [o.name for o in objs]
         dup = {n for n in names if names.count(n) > 1}
         if dup:
-            k = names[1:].index(sorted(dup)[0]) if sorted(dup)[0] in names[1:] else 0
-            raise ScenarioError("object names must be unique", field=f"objects[{k}].name", value=sorted(dup)[0])
+            name = sorted(dup)[0]
+            k = len(names) - 2 - names[::-1].index(name)  # the later of the duplicates
+            raise ScenarioError(f"object names must be unique ({name!r} is used twice)", field=f"objects[{k}].name",
+                                value=name)
         # Every state must be an elliptic orbit under the situation's mu.
         for label, obj in [("protected", self.protected)] + [(f"objects[{k}]", o) for k, o in enumerate(objs)]:
             try:
@@ -366,7 +410,7 @@ class Impulse:
     dv_rtn_mps: tuple[float, float, float]
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "epoch_mjd2000", _number(self.epoch_mjd2000, "epoch_mjd2000", cls=PlanError))
+        object.__setattr__(self, "epoch_mjd2000", _epoch(self.epoch_mjd2000, "epoch_mjd2000", cls=PlanError))
         object.__setattr__(self, "dv_rtn_mps", _vector(self.dv_rtn_mps, "dv_rtn_mps", cls=PlanError))
 
     @property

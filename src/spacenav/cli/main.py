@@ -5,6 +5,7 @@ from __future__ import annotations
 import functools
 import json
 import sys
+import warnings
 from pathlib import Path
 from typing import Annotated
 
@@ -66,7 +67,10 @@ def simulate(
             situation = situation.with_model(**overrides)
         except SpaceNavError as err:
             raise err.with_source("command line") from None
-    env = Environment(situation)
+    try:
+        env = Environment(situation)
+    except SpaceNavError as err:
+        raise err.with_source(str(scenario)) from None
     maneuver = read_plan(plan, env) if plan is not None else None
     if maneuver is not None:
         maneuver.check(situation, source=str(plan))
@@ -108,6 +112,9 @@ def _root(
 
 
 def main() -> None:
+    """Entry point. Input errors are one line on stderr with exit status 2 (usage
+    errors keep the usual usage text, also with status 2)."""
+    warnings.filterwarnings("ignore", category=RuntimeWarning)  # values are checked; no numpy noise
     app()
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from ..engine import Environment, Outcome
@@ -34,7 +35,7 @@ def conjunction_table(situation: Situation, outcome: Outcome, title: str) -> Tab
     for k, c in enumerate(outcome.conjunctions, start=1):
         danger = c.pc >= limit
         note = "" if c.kind == "tca" else f" ({c.kind})"
-        table.add_row(str(k), c.object + note, f"{c.miss_distance_m:.3f}", f"{c.tca_mjd2000:.7f}",
+        table.add_row(str(k), escape(c.object) + note, f"{c.miss_distance_m:.3f}", f"{c.tca_mjd2000:.7f}",
                       mjd2000_to_iso(c.tca_mjd2000), f"{c.relative_speed_mps:.1f}", f"{c.pc:.4g}",
                       "[bold red]yes[/]" if danger else "no")
     if not outcome.conjunctions:
@@ -80,7 +81,7 @@ def plan_table(environment: Environment, plan: ManeuverPlan) -> Table:
 def print_simulation(console: Console, environment: Environment, plan: ManeuverPlan | None,
                      outcome: Outcome, nominal: Outcome | None) -> None:
     sit = environment.situation
-    head = f"[bold]{sit.name or 'situation'}[/]: {len(sit.objects)} objects, " \
+    head = f"[bold]{escape(sit.name or 'situation')}[/]: {len(sit.objects)} objects, " \
            f"{sit.start_mjd2000:.6f} to {sit.end_mjd2000:.6f} MJD2000 " \
            f"({mjd2000_to_iso(sit.start_mjd2000, 0)} + {sit.duration_s / 3600:.2f} h); " \
            f"Pc method {sit.model.pc_method}, propagator {sit.model.propagator}, " \
@@ -96,4 +97,4 @@ def print_simulation(console: Console, environment: Environment, plan: ManeuverP
         rows.append(("with the plan", outcome))
     console.print(result_table(sit, rows))
     for v in outcome.violations:
-        console.print(f"[bold yellow]warning:[/] the plan breaks a restriction: {v}")
+        console.print(f"[bold yellow]warning:[/] the plan breaks a restriction: {escape(v)}")

@@ -68,10 +68,19 @@ def pc_foster(miss: np.ndarray, cov: np.ndarray, hbr: np.ndarray) -> np.ndarray:
     theta = mid[..., None] + half[..., None] * _GL_NODES
     x = r[..., None] * np.sin(theta)
     s = r[..., None] * np.cos(theta)
-    gauss = np.exp(-0.5 * ((x - u1[..., None]) / s1[..., None]) ** 2) / (np.sqrt(2 * np.pi) * s1[..., None])
-    inner = 0.5 * (erf((u2[..., None] + s) / (_SQRT2 * s2[..., None]))
-                   - erf((u2[..., None] - s) / (_SQRT2 * s2[..., None])))
-    pc = half * np.sum(_GL_WEIGHTS * gauss * inner * s, axis=-1)
+    with np.errstate(over="ignore", under="ignore", invalid="ignore"):
+        gauss = np.exp(-0.5 * ((x - u1[..., None]) / s1[..., None]) ** 2) / (np.sqrt(2 * np.pi) * s1[..., None])
+        inner = 0.5 * (erf((u2[..., None] + s) / (_SQRT2 * s2[..., None]))
+                       - erf((u2[..., None] - s) / (_SQRT2 * s2[..., None])))
+        pc = half * np.sum(_GL_WEIGHTS * np.nan_to_num(gauss * inner) * s, axis=-1)
+    # Degenerate densities, in closed form: exact along the minor axis (a line
+    # density: the chord of the disc at y = u2), or along both (a point).
+    line = s2 <= 1e-12 * r
+    if np.any(line):
+        chord = np.sqrt(np.maximum(r * r - u2 * u2, 0.0))
+        on_chord = 0.5 * (erf((chord - u1) / (_SQRT2 * s1)) + erf((chord + u1) / (_SQRT2 * s1)))
+        point = (u1 * u1 + u2 * u2 < r * r).astype(float)
+        pc = np.where(line, np.where(s1 <= 1e-12 * r, point, np.where(np.abs(u2) < r, on_chord, 0.0)), pc)
     pc = np.where(hbr > 0, pc, 0.0)
     return np.clip(pc, 0.0, 1.0)
 
@@ -92,10 +101,14 @@ def pc_chen_bai(miss: np.ndarray, cov: np.ndarray, hbr: np.ndarray) -> np.ndarra
     u1, u2, s1, s2 = principal_axes(miss, cov)
     s1 = np.maximum(s1, 1e-300)
     s2 = np.maximum(s2, 1e-300)
-    with np.errstate(over="ignore", under="ignore"):
+    with np.errstate(over="ignore", under="ignore", divide="ignore", invalid="ignore"):
         expo = np.exp(-0.5 * ((u1 / s1) ** 2 + (u2 / s2) ** 2))
         disc = -np.expm1(-(hbr**2) / (2.0 * s1 * s2))
-    return np.clip(expo * disc, 0.0, 1.0)
+    pc = expo * disc
+    degenerate = s2 <= 1e-12 * np.maximum(hbr, 1e-300)  # an exactly known position: no approximation needed
+    if np.any(degenerate):
+        pc = np.where(degenerate, pc_foster(miss, cov, hbr), pc)
+    return np.clip(pc, 0.0, 1.0)
 
 
 register_pc_method(

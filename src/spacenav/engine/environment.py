@@ -39,6 +39,8 @@ _TCA_TOLERANCE_S = 1e-7
 #: Larger batches are evaluated in chunks of this many plans (memory ~ 25 kB per plan
 #: and grid point row: a 1-day LEO situation needs ~30 MB per 1,000 plans).
 MAX_PLANS_PER_CALL = 4096
+#: Most screening grid steps in one situation (e.g. ~90 days of LEO at 1/32 period).
+MAX_GRID_STEPS = 50_000
 
 
 @dataclass(frozen=True)
@@ -177,6 +179,12 @@ class Environment:
         periods = kepler.orbital_period(elements[:, 0], mu)
         step = sit.model.grid_step_s or float(np.min(periods)) / GRID_STEPS_PER_PERIOD
         n_steps = max(1, int(np.ceil(self.duration_s / step)))
+        if n_steps > MAX_GRID_STEPS:
+            field = "model.grid_step_s" if sit.model.grid_step_s else "end_mjd2000"
+            raise ScenarioError(f"the interval ({self.duration_s / SECONDS_PER_DAY:.6g} days) would need {n_steps} "
+                                f"screening steps of {step:.3g} s (at most {MAX_GRID_STEPS}): shorten it, or check "
+                                "the orbits (shortest period {:.3g} s)".format(float(np.min(periods))),
+                                field=field, value=sit.model.grid_step_s or sit.end_mjd2000)
         self.t_grid = np.linspace(0.0, self.duration_s, n_steps + 1)
         self.grid_step_s = self.duration_s / n_steps
         perigee = float(np.min(elements[:, 0] * (1.0 - elements[:, 1])))

@@ -13,6 +13,17 @@ from ..model import ELEMENT_NAMES, ManeuverPlan
 APPROACH_KINDS = ("tca", "start", "end", "impulse")
 
 
+def _no_nan(value: Any) -> Any:
+    """Replace float NaN/inf by None in nested dicts and lists (strict JSON has no NaN)."""
+    if isinstance(value, dict):
+        return {k: _no_nan(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_no_nan(v) for v in value]
+    if isinstance(value, float) and not np.isfinite(value):
+        return None
+    return value
+
+
 @dataclass(frozen=True)
 class Conjunction:
     """One close approach of the protected object with another object.
@@ -55,7 +66,8 @@ class Outcome:
     plan: ManeuverPlan | None = field(default=None, compare=False)
 
     def to_json_dict(self) -> dict[str, Any]:
-        return {
+        """JSON-ready form; a NaN value (e.g. after an escape burn) becomes null."""
+        return _no_nan({
             "conjunctions": [c.to_json_dict() for c in self.conjunctions],
             "total_pc": self.total_pc,
             "fuel_mps": self.fuel_mps,
@@ -63,7 +75,7 @@ class Outcome:
             "reward": self.reward,
             "reward_components": dict(self.reward_components),
             "violations": list(self.violations),
-        }
+        })
 
 
 @dataclass

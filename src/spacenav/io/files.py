@@ -15,3 +15,11 @@ def read_text(path: str | Path) -> str:
         raise FormatError(f"cannot read file: {err.strerror}", source=str(path)) from None
     except UnicodeDecodeError:
         raise FormatError("not a text file (cannot decode it as UTF-8)", source=str(path)) from None
+
+
+def write_text(path: str | Path, text: str) -> None:
+    """Write a file; a path that cannot be written is a :class:`FormatError`."""
+    try:
+        Path(path).write_text(text)
+    except OSError as err:
+        raise FormatError(f"cannot write file: {err.strerror}", source=str(path)) from None

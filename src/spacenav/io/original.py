@@ -88,27 +88,34 @@ def read_env(path: str | Path) -> Situation:
             idx = k // per_object
             label = "protected" if idx == 0 else f"object {idx}"
             name = block[0][1].strip()
+            where = f"{label} ({name}, lines {block[0][0]}-{block[-1][0]})"
             epoch = _floats(block[1][1], 1, source, block[1][0], f"{label} epoch")[0]
-            if kind == "osc":
-                el = _floats(block[2][1], 6, source, block[2][0], f"{label} elements a,e,i,W,w,M")
-                state = KeplerianElements(*el)
-                rest = block[3:]
-            else:
-                r = _floats(block[2][1], 3, source, block[2][0], f"{label} position x,y,z")
-                v = _floats(block[3][1], 3, source, block[3][0], f"{label} velocity vx,vy,vz")
-                state = CartesianState(tuple(r), tuple(v))
-                rest = block[4:]
-            mu, _mu_self, radius, _safe = _floats(rest[0][1], 4, source, rest[0][0],
-                                                   f"{label} mu_central,mu_self,radius,safe_radius")
-            obj_fuel = _floats(rest[1][1], 1, source, rest[1][0], f"{label} fuel")[0]
+            try:
+                if kind == "osc":
+                    el = _floats(block[2][1], 6, source, block[2][0], f"{label} elements a,e,i,W,w,M")
+                    state = KeplerianElements(*el)
+                    rest = block[3:]
+                else:
+                    r = _floats(block[2][1], 3, source, block[2][0], f"{label} position x,y,z")
+                    v = _floats(block[3][1], 3, source, block[3][0], f"{label} velocity vx,vy,vz")
+                    state = CartesianState(tuple(r), tuple(v))
+                    rest = block[4:]
+                mu, _mu_self, radius, _safe = _floats(rest[0][1], 4, source, rest[0][0],
+                                                       f"{label} mu_central,mu_self,radius,safe_radius")
+                if not mu > 0 or not math.isfinite(mu):
+                    raise FormatError(f"line {rest[0][0]}: mu_central must be a positive number (m^3/s^2)",
+                                      field="mu_central", value=mu)
+                obj_fuel = _floats(rest[1][1], 1, source, rest[1][0], f"{label} fuel")[0]
+                if not obj_fuel >= 0 or not math.isfinite(obj_fuel):
+                    raise FormatError(f"line {rest[1][0]}: fuel must be a non-negative number (m/s)", field="fuel",
+                                      value=obj_fuel)
+                sigma = ORIGINAL_SIGMA_PROTECTED_M if idx == 0 else ORIGINAL_SIGMA_OTHER_M
+                objects.append(SpaceObject(name, epoch, state, radius, Uncertainty(sigma_rtn_m=(sigma,) * 3)))
+            except SpaceNavError as err:
+                raise err.within(where) from None
             mus.append((mu, rest[0][0]))
             if idx == 0:
                 fuel = obj_fuel
-            sigma = ORIGINAL_SIGMA_PROTECTED_M if idx == 0 else ORIGINAL_SIGMA_OTHER_M
-            try:
-                objects.append(SpaceObject(name, epoch, state, radius, Uncertainty(sigma_rtn_m=(sigma,) * 3)))
-            except SpaceNavError as err:
-                raise err.within(f"{label} ({name}, line {block[0][0]})") from None
         mu0 = mus[0][0]
         for mu, lineno in mus[1:]:
             if not math.isclose(mu, mu0, rel_tol=1e-12):

@@ -16,13 +16,15 @@ import csv
 import io
 import json
 import math
+import re
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ..errors import FormatError, PlanError, SpaceNavError
 from ..model import Impulse, ManeuverPlan
-from .files import read_text
+from .files import read_text, write_text
 from .original import read_action_table
+from .scenario import parse_json
 
 if TYPE_CHECKING:
     from ..engine import Environment
@@ -45,9 +47,25 @@ def _build(rows: list[tuple[str, float, list[float]]], environment: Environment 
 
 
 def _number(value: Any, field: str, source: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise PlanError("must be a finite number", field=field, value=value, source=source)
-    return float(value)
+    try:
+        x = float(value)
+    except OverflowError:
+        raise PlanError("must be a finite number (this one is too large)", field=field,
+                        value=f"{str(value)[:20]}...", source=source) from None
+    if not math.isfinite(x):
+        raise PlanError("must be a finite number", field=field, value=value, source=source)
+    return x
+
+
+_CSV_NUMBER = re.compile(r"^\s*[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*$")
+
+
+def _csv_number(cell: str, lineno: int, name: str, source: str) -> float:
+    if not _CSV_NUMBER.match(cell):
+        raise FormatError(f"line {lineno}: not a finite number", field=name, value=cell, source=source)
+    return float(cell)
 
 
 def plan_from_json_data(data: Any, environment: Environment | None = None, *, source: str = "<json>") -> ManeuverPlan:
@@ -99,15 +117,7 @@ def plan_from_csv_text(text: str, environment: Environment | None = None, *, sou
         if len(row) != 4:
             raise FormatError(f"line {lineno}: expected 4 columns, got {len(row)}", field="row",
                               value=",".join(row), source=source)
-        vals = []
-        for name, cell in zip(header, row, strict=True):
-            try:
-                val = float(cell)
-            except ValueError:
-                raise FormatError(f"line {lineno}: not a number", field=name, value=cell, source=source) from None
-            if not math.isfinite(val):
-                raise FormatError(f"line {lineno}: must be finite", field=name, value=cell, source=source)
-            vals.append(val)
+        vals = [_csv_number(cell, lineno, name, source) for name, cell in zip(header, row, strict=True)]
         rows.append((frame, vals[0], vals[1:]))
     return _build(rows, environment, source)
 
@@ -123,11 +133,7 @@ def read_plan(path: str | Path, environment: Environment | None = None) -> Maneu
     text = read_text(path)
     suffix = path.suffix.lower()
     if suffix == ".json":
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as err:
-            raise FormatError(f"not valid JSON: {err.msg} at line {err.lineno}", source=source) from None
-        return plan_from_json_data(data, environment, source=source)
+        return plan_from_json_data(parse_json(text, source), environment, source=source)
     if suffix == ".csv":
         if text.lstrip().startswith("#"):
             if environment is None:
@@ -158,13 +164,13 @@ def write_plan(plan: ManeuverPlan, path: str | Path) -> None:
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix == ".json":
-        path.write_text(json.dumps(plan_to_json_data(plan), indent=2) + "\n")
+        write_text(path, json.dumps(plan_to_json_data(plan), indent=2) + "\n")
     elif suffix == ".csv":
         buf = io.StringIO()
         writer = csv.writer(buf, lineterminator="\n")
         writer.writerow(RTN_COLUMNS)
         for imp in plan.impulses:
             writer.writerow([repr(imp.epoch_mjd2000)] + [repr(x) for x in imp.dv_rtn_mps])
-        path.write_text(buf.getvalue())
+        write_text(path, buf.getvalue())
     else:
         raise FormatError("can write .json or .csv plans", field="extension", value=path.suffix, source=str(path))

@@ -27,7 +27,7 @@ from ..model import (
     SpaceObject,
     Uncertainty,
 )
-from .files import read_text
+from .files import read_text, write_text
 
 SCHEMA_VERSION = 1
 
@@ -103,7 +103,7 @@ def situation_from_dict(data: Any, *, source: str | None = None) -> Situation:
         data = _table(data, "")
         _check_keys(data, _TOP, "")
         version = data.get("schema_version", SCHEMA_VERSION)
-        if version != SCHEMA_VERSION:
+        if isinstance(version, bool) or not isinstance(version, int) or version != SCHEMA_VERSION:
             raise ScenarioError(f"unsupported schema version (this SpaceNav reads {SCHEMA_VERSION})",
                                 field="schema_version", value=version)
         model_data = _table(data.get("model", {}), "model")
@@ -126,8 +126,11 @@ def situation_from_dict(data: Any, *, source: str | None = None) -> Situation:
         if not isinstance(objects_data, list):
             raise ScenarioError("must be an array of tables", field="objects", value=objects_data)
         objects = tuple(_object_from_dict(o, f"objects[{k}]") for k, o in enumerate(objects_data))
+        name = data.get("name", "")
+        if not isinstance(name, str):
+            raise ScenarioError("must be a string", field="name", value=name)
         return Situation(protected, objects, _require(data, "start_mjd2000", ""), _require(data, "end_mjd2000", ""),
-                         requirements, model, name=str(data.get("name", "")))
+                         requirements, model, name=name)
     except SpaceNavError as err:
         raise err.with_source(source) if source else err from None
 
@@ -176,16 +179,38 @@ def loads_toml(text: str, *, source: str | None = None) -> Situation:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise FormatError(f"not valid TOML: {err}", source=source) from None
+    except ValueError as err:  # e.g. an integer beyond Python's digit limit
+        raise FormatError(f"not valid TOML: {err}", source=source) from None
     return situation_from_dict(data, source=source)
 
 
-def loads_json(text: str, *, source: str | None = None) -> Situation:
+def parse_json(text: str, source: str | None) -> Any:
+    """Parse JSON strictly: duplicate keys and NaN/Infinity literals are errors."""
+
+    def no_duplicates(pairs):
+        seen: dict[str, Any] = {}
+        for key, value in pairs:
+            if key in seen:
+                raise FormatError("duplicate key in a JSON object", field=key, value=value, source=source)
+            seen[key] = value
+        return seen
+
+    def no_constants(name):
+        raise FormatError("NaN and Infinity are not numbers", field="value", value=name, source=source)
+
     try:
-        data = json.loads(text)
+        return json.loads(text, object_pairs_hook=no_duplicates, parse_constant=no_constants)
     except json.JSONDecodeError as err:
         raise FormatError(f"not valid JSON: {err.msg} at line {err.lineno} column {err.colno}",
                           source=source) from None
-    return situation_from_dict(data, source=source)
+    except ValueError as err:  # e.g. an integer beyond Python's digit limit
+        if isinstance(err, SpaceNavError):
+            raise
+        raise FormatError(f"not valid JSON: {err}", source=source) from None
+
+
+def loads_json(text: str, *, source: str | None = None) -> Situation:
+    return situation_from_dict(parse_json(text, source), source=source)
 
 
 def dumps_toml(situation: Situation) -> str:
@@ -215,10 +240,7 @@ def write_scenario(situation: Situation, path: str | Path) -> None:
     """Write a scenario as TOML or JSON, chosen by extension."""
     path = Path(path)
     suffix = path.suffix.lower()
-    if suffix == ".toml":
-        path.write_text(dumps_toml(situation))
-    elif suffix == ".json":
-        path.write_text(dumps_json(situation))
-    else:
+    if suffix not in (".toml", ".json"):
         raise FormatError("can write .toml or .json scenarios", field="extension", value=path.suffix,
                           source=str(path))
+    write_text(path, dumps_toml(situation) if suffix == ".toml" else dumps_json(situation))

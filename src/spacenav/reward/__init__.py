@@ -30,7 +30,7 @@ def component_score(value: np.ndarray, threshold: float | None) -> np.ndarray:
     if threshold is None:
         return np.zeros_like(v)
     ratio = v / threshold
-    return np.where(ratio <= 1.0, -ratio, -1.0 - 9.0 * (ratio - 1.0))
+    return np.where(ratio <= 1.0, -ratio, -1.0 - 9.0 * (ratio - 1.0)) + 0.0  # + 0.0: no negative zero
 
 
 def threshold_reward(values: Mapping[str, np.ndarray],
