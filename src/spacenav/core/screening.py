@@ -9,7 +9,9 @@ period); each grid step is examined as follows.
   near any approach within the gate, so f has at most one zero there and a
   minimum shows as a sign change (-, +) of f at the step's ends. Such a step is
   pruned when a speed bound proves it stays beyond the gate,
-  rho >= (rho_a + rho_b - V h) / 2; otherwise the relative motion is
+  rho >= (rho_a + rho_b - V h) / 2, or a chord bound does (the distance to the
+  chord between the end points, less A h^2 / 8 for accelerations below A);
+  otherwise the relative motion is
   interpolated by a cubic Hermite polynomial (positions and velocities at both
   ends) and the interpolant's minimum (safeguarded Newton on x . x') gives the
   first guess of the TCA and a distance estimate, compared with the gate plus a
@@ -112,6 +114,34 @@ def _hermite_min(cf, lo, hi):
     return s, d
 
 
+@numba.njit(cache=True, inline="always")
+def _chord_bound(rel_a, rel_b, h):
+    """Lower bound (m) of the distance over a step: the distance from the origin to
+    the chord between the end points, less the largest departure of a path whose
+    acceleration stays below A from its chord, A h^2 / 8. A is 1.5 times the larger
+    end-point acceleration of the Hermite interpolant plus 1e-3 m/s^2."""
+    cx = rel_b[0] - rel_a[0]
+    cy = rel_b[1] - rel_a[1]
+    cz = rel_b[2] - rel_a[2]
+    c2 = cx * cx + cy * cy + cz * cz
+    s = -(rel_a[0] * cx + rel_a[1] * cy + rel_a[2] * cz) / c2 if c2 > 0.0 else 0.0
+    s = min(max(s, 0.0), 1.0)
+    px = rel_a[0] + s * cx
+    py = rel_a[1] + s * cy
+    pz = rel_a[2] + s * cz
+    h2 = h * h
+    acc0 = 0.0
+    acc1 = 0.0
+    for i in range(3):
+        d = rel_b[i] - rel_a[i]
+        x0 = (6.0 * d - h * (4.0 * rel_a[3 + i] + 2.0 * rel_b[3 + i])) / h2
+        x1 = (-6.0 * d + h * (2.0 * rel_a[3 + i] + 4.0 * rel_b[3 + i])) / h2
+        acc0 += x0 * x0
+        acc1 += x1 * x1
+    accel = 1.5 * np.sqrt(max(acc0, acc1)) + 1e-3
+    return np.sqrt(px * px + py * py + pz * pz) - accel * h2 / 8.0
+
+
 @numba.njit(cache=True)
 def _step(p, n, seg, a, b, rel_a, rel_b, is_first, is_last, gate, margin, slow_speed, cf,
           out_i, out_f, count):
@@ -136,6 +166,8 @@ def _step(p, n, seg, a, b, rel_a, rel_b, is_first, is_last, gate, margin, slow_s
     vmax = 1.25 * max(va, vb) + 1.0
     if 0.5 * (da + db - vmax * h) > gate + margin:
         return count  # the distance cannot come within the gate in this step
+    if not slow and _chord_bound(rel_a, rel_b, h) > gate + margin:
+        return count
     for i in range(3):
         c1, c2, c3 = _cubic(rel_a[i], rel_a[3 + i], rel_b[i], rel_b[3 + i], h)
         cf[i, 0] = rel_a[i]
@@ -244,10 +276,8 @@ def screen(t, prot, obj, imp_t, prot_pre, prot_post, obj_imp, gate, margin, slow
     count = 0
     reach = gate + margin
     reach2 = reach * reach
-    fbuf = np.empty(n_grid)
-    d2buf = np.empty(n_grid)
-    v2buf = np.empty(n_grid)
-    flagged = np.empty(n_grid, dtype=np.int64)
+    cand = np.empty(n_grid, dtype=np.int64)
+    flagged = np.empty(n_grid + n_imp + 2, dtype=np.int64)
     special = np.empty(n_imp + 3, dtype=np.int64)
     rel_a = np.empty(6)
     rel_b = np.empty(6)
@@ -265,8 +295,12 @@ def screen(t, prot, obj, imp_t, prot_pre, prot_post, obj_imp, gate, margin, slow
                 k += 1
             step_of[jj] = k
         for n in range(n_obj):
-            # pass 1: range-rate function, distance^2 and relative speed^2 on the grid
+            # pass 1 (tight loop): range-rate function, distance^2 and relative speed^2
+            # on the grid, flagging the steps that may hold a minimum within reach: a
+            # sign change of f not excluded by the speed bound, or a slow step
             k0 = k_start[p]
+            n_cand = 0
+            f_prev = d2_prev = v2_prev = f_first = 0.0
             for k in range(k0, n_grid):
                 dx0 = obj[n, k, 0] - prot[p, k, 0]
                 dx1 = obj[n, k, 1] - prot[p, k, 1]
@@ -274,42 +308,53 @@ def screen(t, prot, obj, imp_t, prot_pre, prot_post, obj_imp, gate, margin, slow
                 dv0 = obj[n, k, 3] - prot[p, k, 3]
                 dv1 = obj[n, k, 4] - prot[p, k, 4]
                 dv2 = obj[n, k, 5] - prot[p, k, 5]
-                fbuf[k] = dx0 * dv0 + dx1 * dv1 + dx2 * dv2
-                d2buf[k] = dx0 * dx0 + dx1 * dx1 + dx2 * dx2
-                v2buf[k] = dv0 * dv0 + dv1 * dv1 + dv2 * dv2
-            # pass 2: the steps that may hold a minimum within reach, in time order:
-            # a sign change not excluded by the speed bound, a slow step, a boundary
-            # minimum or a step split by a burn ("special" steps, few, in order)
+                f = dx0 * dv0 + dx1 * dv1 + dx2 * dv2
+                d2 = dx0 * dx0 + dx1 * dx1 + dx2 * dx2
+                v2 = dv0 * dv0 + dv1 * dv1 + dv2 * dv2
+                if k == k0:
+                    f_first = f
+                else:
+                    keep = f_prev < 0.0 and f >= 0.0
+                    if keep:
+                        # speed bound rho >= (rho_a + rho_b - V h) / 2, first without square
+                        # roots: rho_a + rho_b >= sqrt(rho_a^2 + rho_b^2), (2G + X)^2 <= 8 G^2 + 2 X^2
+                        v2max = max(v2_prev, v2)
+                        h = t[k] - t[k - 1]
+                        x2 = (2.8125 * v2max + 2.25) * h * h  # >= (1.25 |v|max + 1)^2 h^2
+                        if d2_prev + d2 > 8.0 * reach2 + 2.0 * x2:
+                            keep = False
+                        else:
+                            v_bound = 1.25 * np.sqrt(v2max) + 1.0
+                            keep = np.sqrt(d2_prev) + np.sqrt(d2) - v_bound * h <= 2.0 * reach
+                    if keep or v2_prev < slow2 or v2 < slow2:
+                        cand[n_cand] = k - 1
+                        n_cand += 1
+                f_prev = f
+                d2_prev = d2
+                v2_prev = v2
+            # pass 2: merge in the few "special" steps, in time order: a minimum at the
+            # start or the end of the interval, and the steps split by a burn
             n_special = 0
-            if k0 == 0 and fbuf[0] > 0.0:
+            if k0 == 0 and f_first > 0.0:
                 special[n_special] = 0
                 n_special += 1
             for jj in range(j0, n_imp):
                 special[n_special] = step_of[jj]
                 n_special += 1
-            if fbuf[n_grid - 1] < 0.0 and k0 <= last_step:
+            if f_prev < 0.0 and k0 <= last_step:
                 special[n_special] = last_step
                 n_special += 1
-            special[n_special] = n_grid  # sentinel
-            i_special = 0
             n_flag = 0
-            for k in range(k0, n_grid - 1):
-                keep = fbuf[k] < 0.0 and fbuf[k + 1] >= 0.0
-                if keep:
-                    # speed bound rho >= (rho_a + rho_b - V h) / 2, first without square roots:
-                    # rho_a + rho_b >= sqrt(rho_a^2 + rho_b^2) and (2G + X)^2 <= 8 G^2 + 2 X^2
-                    v2max = max(v2buf[k], v2buf[k + 1])
-                    h = t[k + 1] - t[k]
-                    x2 = (2.8125 * v2max + 2.25) * h * h  # >= (1.25 |v|max + 1)^2 h^2
-                    if d2buf[k] + d2buf[k + 1] > 8.0 * reach2 + 2.0 * x2:
-                        keep = False
-                    else:
-                        v_bound = 1.25 * np.sqrt(v2max) + 1.0
-                        keep = np.sqrt(d2buf[k]) + np.sqrt(d2buf[k + 1]) - v_bound * h <= 2.0 * reach
-                keep = keep or v2buf[k] < slow2 or v2buf[k + 1] < slow2
-                while special[i_special] < k:
-                    i_special += 1
-                if keep or special[i_special] == k:
+            i = 0
+            jx = 0
+            while i < n_cand or jx < n_special:
+                if jx >= n_special or (i < n_cand and cand[i] <= special[jx]):
+                    k = cand[i]
+                    i += 1
+                else:
+                    k = special[jx]
+                    jx += 1
+                if n_flag == 0 or flagged[n_flag - 1] != k:
                     flagged[n_flag] = k
                     n_flag += 1
             # pass 3: examine each flagged step
