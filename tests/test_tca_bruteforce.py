@@ -608,3 +608,18 @@ def test_shallow_minimum_and_maximum_within_one_grid_step():
         (-3126611.2395024896, 6512661.657727651, -1472712.0545584795),
         (-5769.4263505503095, -3455.2881519536413, -3034.3232011292007)), 1.0, SIGMA)
     check_against_brute_force(situation(prot, [obj], 0.5, 5e3), [ManeuverPlan()])
+
+
+def test_shallow_pair_misplaced_by_the_interpolation():
+    """Found by tools/stress_tca.py (seed 7, case 388): at 38 m/s a 2 cm deep minimum at
+    32688.3 s with its maximum 33 s later. The interpolant puts the zero of f 17 s late,
+    where the true f does not change sign: the engine must find the bracket again on the
+    true f rather than drop the minimum."""
+    prot = SpaceObject("PROT", START, KeplerianElements(
+        6853250.914985802, 0.003349936469724073, 0.1829833778995092, 1.8113288172316295,
+        4.719933614540298, 3.450735564626004), 2.0, SIGMA)
+    obj = SpaceObject("O0", 7000.541374062106, CartesianState(
+        (4677633.401583157, -4953969.574181459, -626009.2053980972),
+        (5392.056334502175, 5272.3267576387325, -1215.8440992294168)), 1.0, SIGMA)
+    stats = check_against_brute_force(situation(prot, [obj], 0.7021886951015, 50e3), [ManeuverPlan()])
+    assert stats["approaches"] == 17

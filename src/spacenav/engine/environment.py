@@ -10,7 +10,8 @@ Pipeline for P plans (DESIGN.md sections 1 and 6):
    (:mod:`spacenav.core.screening`); grid steps before a plan's first burn are
    not screened again: the unmaneuvered approaches there are reused;
 4. each bracket is refined to the exact TCA by safeguarded Newton iteration on
-   f(t) = dr . dv (f' = |dv|^2 + dr . da), vectorized over all brackets;
+   f(t) = dr . dv (f' = |dv|^2 + dr . da), vectorized over all brackets (a
+   bracket the interpolation misplaced is found again by sampling the true f);
 5. Pc per approach, total Pc = 1 - prod(1 - p), fuel, element deviations,
    reward components and total reward.
 """
@@ -450,14 +451,35 @@ class Environment:
         fp = np.einsum("ij,ij->i", dv, dv) + np.einsum("ij,ij->i", dr, da)
         return f, fp
 
+    def _bracket_by_sampling(self, rows, plan, obj, seg, step_a, step_b, guess, lo, hi, seg_state, seg_t,
+                             samples: int = 65) -> np.ndarray:
+        """Sample the true f over each row's step; bracket the upward zero nearest the
+        guess in place (lo, hi, guess). Returns a mask of rows where one was found."""
+        frac = np.linspace(0.0, 1.0, samples)
+        times = step_a[rows, None] + (step_b[rows] - step_a[rows])[:, None] * frac
+        rep = np.repeat(rows, samples)
+        f, _ = self._f(plan[rep], obj[rep], seg[rep], times.ravel(), seg_state, seg_t)
+        f = f.reshape(len(rows), samples)
+        up = (f[:, :-1] < 0) & (f[:, 1:] >= 0)
+        found = up.any(axis=1)
+        centre = 0.5 * (times[:, :-1] + times[:, 1:])
+        distance = np.where(up, np.abs(centre - guess[rows, None]), np.inf)
+        j = np.argmin(distance, axis=1)
+        r = rows[found]
+        lo[r] = times[found, j[found]]
+        hi[r] = times[found, j[found] + 1]
+        guess[r] = centre[found, j[found]]
+        return found
+
     def _refine(self, cand_i, cand_f, seg_state, seg_t):
         """Exact TCA of each candidate: safeguarded Newton on f = dr . dv.
 
-        The screening kernel brackets each minimum on the interpolant; when the
-        true f does not change sign on that sub-bracket (interpolation error), the
-        whole grid step is used, and where even that does not bracket, plain
-        Newton from the guess, kept inside the step. Returns the TCA, the states
-        there and a mask of candidates that converged to a true minimum.
+        The screening kernel brackets each minimum on the interpolant. When the
+        true f does not change sign on that sub-bracket (the interpolation error
+        can move a shallow slow minimum by seconds), the true f is sampled across
+        the grid step and the upward zero nearest the guess is bracketed; when
+        there is none the candidate is dropped. Returns the TCA, the states there
+        and a mask of candidates that converged to a true minimum.
         """
         plan, obj, seg, kind = cand_i.T
         lo = cand_f[:, 0].copy()
@@ -466,48 +488,31 @@ class Environment:
         t = cand_f[:, 2].copy()
         valid = np.ones(len(t), dtype=bool)
         active = np.nonzero(kind == screening.KIND_BRACKET)[0]
-        bracketed = np.zeros(len(t), dtype=bool)
         if active.size:
-            for lo_try, hi_try in ((lo, hi), (step_a, step_b)):
-                todo = active[~bracketed[active]]
-                if todo.size == 0:
-                    break
-                f_lo, _ = self._f(plan[todo], obj[todo], seg[todo], lo_try[todo], seg_state, seg_t)
-                f_hi, _ = self._f(plan[todo], obj[todo], seg[todo], hi_try[todo], seg_state, seg_t)
-                ok = (f_lo < 0) & (f_hi >= 0)
-                lo[todo[ok]] = lo_try[todo[ok]]
-                hi[todo[ok]] = hi_try[todo[ok]]
-                bracketed[todo[ok]] = True
-            loose = active[~bracketed[active]]
-            lo[loose] = step_a[loose]
-            hi[loose] = step_b[loose]
+            f_lo, _ = self._f(plan[active], obj[active], seg[active], lo[active], seg_state, seg_t)
+            f_hi, _ = self._f(plan[active], obj[active], seg[active], hi[active], seg_state, seg_t)
+            loose = active[~((f_lo < 0) & (f_hi >= 0))]
+            if loose.size:
+                found = self._bracket_by_sampling(loose, plan, obj, seg, step_a, step_b, t, lo, hi, seg_state, seg_t)
+                valid[loose[~found]] = False
+                active = np.setdiff1d(active, loose[~found], assume_unique=True)
         t = np.clip(t, lo, hi)
         for _ in range(60):
             if active.size == 0:
                 break
             ta = t[active]
             f, fp = self._f(plan[active], obj[active], seg[active], ta, seg_state, seg_t)
-            br = bracketed[active]
-            lo_a = np.where(br & (f < 0), ta, lo[active])
-            hi_a = np.where(br & (f > 0), ta, hi[active])
+            lo_a = np.where(f < 0, ta, lo[active])
+            hi_a = np.where(f > 0, ta, hi[active])
             with np.errstate(divide="ignore", invalid="ignore"):
                 newton = ta - f / fp
             inside = (fp > 0) & (newton >= lo_a) & (newton <= hi_a)
-            fallback = np.where(br, 0.5 * (lo_a + hi_a), np.clip(newton, lo_a, hi_a))
-            fallback = np.where(np.isfinite(fallback), fallback, 0.5 * (lo_a + hi_a))
-            t_new = np.where(inside, newton, fallback)
+            t_new = np.where(inside, newton, 0.5 * (lo_a + hi_a))  # bisection when Newton leaves
             t_new = np.where(f == 0, ta, t_new)
             # converged: a Newton step below the tolerance, or a bracket narrower than it
-            done = (inside & (np.abs(newton - ta) < _TCA_TOLERANCE_S)) | (f == 0) \
-                | (br & (hi_a - lo_a < _TCA_TOLERANCE_S))
+            done = (inside & (np.abs(newton - ta) < _TCA_TOLERANCE_S)) | (f == 0) | (hi_a - lo_a < _TCA_TOLERANCE_S)
             lo[active], hi[active], t[active] = lo_a, hi_a, t_new
             active = active[~done]
-        loose = np.nonzero((kind == screening.KIND_BRACKET) & ~bracketed)[0]
-        if loose.size:
-            f, fp = self._f(plan[loose], obj[loose], seg[loose], t[loose], seg_state, seg_t)
-            scale = np.maximum(np.abs(fp), 1e-300)
-            valid[loose] = (fp > 0) & (np.abs(f / scale) < 1e-5) & (t[loose] > step_a[loose]) \
-                & (t[loose] < step_b[loose])
         p_state, o_state = self._states(plan, obj, seg, t, seg_state, seg_t)
         return t, p_state, o_state, valid
 
