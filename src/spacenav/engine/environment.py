@@ -399,7 +399,7 @@ class Environment:
             approach_speed_mps=app["speed"],
             approach_pc=pc,
             approach_kind=app["kind"],
-            plans=plan_list if plan_list is not None else None,
+            plans=plan_list,
         )
 
     def _approaches(self, prot_grid, tau, pre, post, obj_imp, seg_state, seg_t, k_start) -> dict[str, np.ndarray]:
@@ -413,7 +413,8 @@ class Environment:
         dr = o_state[:, :3] - p_state[:, :3]
         dv = o_state[:, 3:] - p_state[:, 3:]
         miss = np.linalg.norm(dr, axis=1)
-        keep = valid & (miss <= self.gate) & _first_of_duplicates(cand_i[:, 0], cand_i[:, 1], tca)
+        keep = valid & (miss <= self.gate)
+        keep[keep] = _first_of_duplicates(cand_i[keep, 0], cand_i[keep, 1], tca[keep])
         cand_i, cand_f, tca, p_state, o_state, dr, dv, miss = (
             x[keep] for x in (cand_i, cand_f, tca, p_state, o_state, dr, dv, miss))
         pc = self._pc(cand_i[:, 1], p_state, o_state, dr, _encounter_velocity(dr, dv, cand_i[:, 3]))
