@@ -206,10 +206,11 @@ class Uncertainty:
         return np.array(self.covariance)[:3, :3]
 
     def position_covariance_eci(self, r: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """(..., 3, 3) position covariance (m^2) in ECI for states r, v (..., 3)."""
+        """Position covariance (m^2) in ECI for states r, v (..., 3): (..., 3, 3), or
+        (3, 3) when it is the same for every state (given in ECI, or isotropic)."""
         cov = self.position_covariance()
-        if self.frame == "ECI":
-            return np.broadcast_to(cov, (*np.shape(r)[:-1], 3, 3)).copy()
+        if self.frame == "ECI" or np.array_equal(cov, cov[0, 0] * np.eye(3)):
+            return cov  # an isotropic covariance is the same in every frame
         return frames.covariance_rtn_to_eci(cov, r, v)
 
 

@@ -156,18 +156,12 @@ class Environment:
     def _init_uncertainty(self) -> None:
         sit = self.situation
         everyone = [("protected", sit.protected)] + [(f"objects[{k}]", o) for k, o in enumerate(sit.objects)]
-        cov = np.zeros((len(everyone), 3, 3))
-        is_rtn = np.zeros(len(everyone), dtype=bool)
-        for k, (label, obj) in enumerate(everyone):
-            unc = obj.uncertainty
-            if unc is None:
+        for label, obj in everyone:
+            if obj.uncertainty is None:
                 raise ScenarioError("is missing: Pc needs a position uncertainty (give sigma_rtn_m or covariance)",
                                     field=f"{label}.uncertainty", has_value=False)
-            cov[k] = unc.position_covariance()
-            is_rtn[k] = unc.frame == "RTN"
-        self._cov = cov
-        self._cov_is_rtn = is_rtn
-        self._cov_is_isotropic = np.array([np.array_equal(c, c[0, 0] * np.eye(3)) for c in cov])
+        #: uncertainties of the protected object (index 0) and the others (1..N)
+        self._uncertainty = [obj.uncertainty for _, obj in everyone]
         hbr = sit.model.hard_body_radius_m
         self.hard_body_radius_m = np.array(
             [hbr if hbr is not None else sit.protected.radius_m + o.radius_m for o in sit.objects])
@@ -521,19 +515,12 @@ class Environment:
         if obj.size == 0:
             return np.zeros(0)
         cov = np.empty((obj.size, 3, 3))
-        cov[:] = self._eci_covariance(0, p_state)
-        idx = obj + 1
-        for k in np.unique(idx):
-            rows = idx == k
-            cov[rows] += self._eci_covariance(k, o_state[rows])
+        cov[:] = self._uncertainty[0].position_covariance_eci(p_state[:, :3], p_state[:, 3:])
+        for k in np.unique(obj):
+            rows = obj == k
+            cov[rows] += self._uncertainty[k + 1].position_covariance_eci(o_state[rows, :3], o_state[rows, 3:])
         miss2, cov2 = project_to_encounter_plane(dr, dv, cov)
         return np.asarray(self.pc_function(miss2, cov2, self.hard_body_radius_m[obj]), dtype=float)
-
-    def _eci_covariance(self, k: int, states: np.ndarray) -> np.ndarray:
-        """Position covariance (C, 3, 3) or (3, 3) in ECI of object k (0 = protected) at states (C, 6)."""
-        if not self._cov_is_rtn[k] or self._cov_is_isotropic[k]:
-            return self._cov[k]  # an isotropic covariance is the same in every frame
-        return frames.covariance_rtn_to_eci(self._cov[k], states[:, :3], states[:, 3:])
 
     def _deviations(self, seg_state, seg_t) -> np.ndarray:
         """Final osculating elements minus the unmaneuvered ones at the end, angles wrapped."""
