@@ -51,22 +51,17 @@ ORIGINAL_THRESHOLDS: dict[str, float | None] = {
 
 # ----------------------------------------------------------------------------- checks
 
-def _number(value: Any, name: str, *, cls: type[SpaceNavError] = ScenarioError) -> float:
+def check_number(value: Any, name: str, *, cls: type[SpaceNavError] = ScenarioError) -> float:
+    """``value`` as a float; anything but a finite real number raises ``cls`` naming ``name``."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
         raise cls("must be a number", field=name, value=value)
     try:
         x = float(value)
     except OverflowError:
-        raise cls("must be a finite number (this one is too large)", field=name, value=_short(value)) from None
+        raise cls("must be a finite number (this one is too large)", field=name, value=value) from None
     if not math.isfinite(x):
         raise cls("must be finite (not NaN or inf)", field=name, value=value)
     return x
-
-
-def _short(value: Any) -> Any:
-    """A value fit for an error message (huge integers abbreviated)."""
-    text = repr(value)
-    return text if len(text) <= 40 else f"{text[:20]}...({len(text)} digits)"
 
 
 #: Epochs must lie between 1900 and 2200 (MJD2000 days), the range of a real tool.
@@ -74,23 +69,24 @@ EPOCH_RANGE_MJD2000 = (-36525.0, 73049.0)
 
 
 def _epoch(value: Any, name: str, *, cls: type[SpaceNavError] = ScenarioError) -> float:
-    x = _number(value, name, cls=cls)
+    x = check_number(value, name, cls=cls)
     if not EPOCH_RANGE_MJD2000[0] <= x <= EPOCH_RANGE_MJD2000[1]:
         raise cls("epoch must lie between 1900 and 2200 (MJD2000 -36525 to 73049)", field=name, value=value)
     return x
 
 
-def _vector(value: Any, name: str, n: int = 3, *, cls: type[SpaceNavError] = ScenarioError) -> tuple[float, ...]:
+def check_vector(value: Any, name: str, n: int = 3, *, cls: type[SpaceNavError] = ScenarioError) -> tuple[float, ...]:
+    """A list of ``n`` finite numbers as a tuple; raises ``cls`` naming ``name`` (and the index)."""
     if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
         raise cls(f"must be a list of {n} numbers", field=name, value=value)
     items = list(np.asarray(value, dtype=object).ravel()) if isinstance(value, np.ndarray) else list(value)
     if len(items) != n:
         raise cls(f"must have {n} components, got {len(items)}", field=name, value=value)
-    return tuple(_number(x, f"{name}[{k}]", cls=cls) for k, x in enumerate(items))
+    return tuple(check_number(x, f"{name}[{k}]", cls=cls) for k, x in enumerate(items))
 
 
 def _positive(value: Any, name: str, *, allow_zero: bool = False) -> float:
-    x = _number(value, name)
+    x = check_number(value, name)
     if x < 0 or (x == 0 and not allow_zero):
         raise ScenarioError("must be " + ("non-negative" if allow_zero else "positive"), field=name, value=value)
     return x
@@ -111,7 +107,7 @@ class KeplerianElements:
 
     def __post_init__(self) -> None:
         for name in ELEMENT_NAMES:
-            object.__setattr__(self, name, _number(getattr(self, name), name))
+            object.__setattr__(self, name, check_number(getattr(self, name), name))
         for name in ELEMENT_NAMES[2:]:
             if abs(getattr(self, name)) > MAX_ANGLE_RAD:
                 raise ScenarioError(f"angle must be within +-{MAX_ANGLE_RAD:g} rad (radians, not degrees?)",
@@ -133,8 +129,8 @@ class CartesianState:
     v_mps: tuple[float, float, float]
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "r_m", _vector(self.r_m, "r_m"))
-        object.__setattr__(self, "v_mps", _vector(self.v_mps, "v_mps"))
+        object.__setattr__(self, "r_m", check_vector(self.r_m, "r_m"))
+        object.__setattr__(self, "v_mps", check_vector(self.v_mps, "v_mps"))
         if np.linalg.norm(self.r_m) == 0:
             raise ScenarioError("position must not be the origin", field="r_m", value=list(self.r_m))
 
@@ -161,7 +157,7 @@ class Uncertainty:
         if self.frame not in ("RTN", "ECI"):
             raise ScenarioError("frame must be 'RTN' or 'ECI'", field="frame", value=self.frame)
         if self.sigma_rtn_m is not None:
-            sig = _vector(self.sigma_rtn_m, "sigma_rtn_m")
+            sig = check_vector(self.sigma_rtn_m, "sigma_rtn_m")
             for k, s in enumerate(sig):
                 if not 0 <= s <= MAX_SIGMA_M:
                     raise ScenarioError(f"standard deviation must be in [0, {MAX_SIGMA_M:g}] m",
@@ -177,7 +173,7 @@ class Uncertainty:
             if not isinstance(rows, Sequence) or len(rows) not in (3, 6):
                 raise ScenarioError("covariance must be a 3x3 or 6x6 matrix", field="covariance", value=rows)
             n = len(rows)
-            mat = tuple(_vector(row, f"covariance[{k}]", n) for k, row in enumerate(rows))
+            mat = tuple(check_vector(row, f"covariance[{k}]", n) for k, row in enumerate(rows))
             arr = np.array(mat)
             scale = max(np.abs(arr).max(), 1e-300)
             asym = np.abs(arr - arr.T).max()
@@ -290,7 +286,7 @@ class Requirements:
             if val is not None:
                 object.__setattr__(self, name, _positive(val, name, allow_zero=True))
         if self.maneuver_window_mjd2000 is not None:
-            w = _vector(self.maneuver_window_mjd2000, "maneuver_window_mjd2000", 2)
+            w = check_vector(self.maneuver_window_mjd2000, "maneuver_window_mjd2000", 2)
             if w[1] < w[0]:
                 raise ScenarioError("maneuver window must end after it starts", field="maneuver_window_mjd2000",
                                     value=list(w))
@@ -412,7 +408,7 @@ class Impulse:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "epoch_mjd2000", _epoch(self.epoch_mjd2000, "epoch_mjd2000", cls=PlanError))
-        object.__setattr__(self, "dv_rtn_mps", _vector(self.dv_rtn_mps, "dv_rtn_mps", cls=PlanError))
+        object.__setattr__(self, "dv_rtn_mps", check_vector(self.dv_rtn_mps, "dv_rtn_mps", cls=PlanError))
 
     @property
     def dv_norm(self) -> float:

@@ -15,13 +15,12 @@ from __future__ import annotations
 import csv
 import io
 import json
-import math
 import re
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ..errors import FormatError, PlanError, SpaceNavError
-from ..model import Impulse, ManeuverPlan
+from ..model import Impulse, ManeuverPlan, check_number, check_vector
 from .files import read_text, write_text
 from .original import read_action_table
 from .scenario import parse_json
@@ -44,19 +43,6 @@ def _build(rows: list[tuple[str, float, list[float]]], environment: Environment 
         return ManeuverPlan(tuple(Impulse(epoch, tuple(dv)) for _, epoch, dv in rows))
     except SpaceNavError as err:
         raise err.with_source(source) from None
-
-
-def _number(value: Any, field: str, source: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise PlanError("must be a finite number", field=field, value=value, source=source)
-    try:
-        x = float(value)
-    except OverflowError:
-        raise PlanError("must be a finite number (this one is too large)", field=field,
-                        value=f"{str(value)[:20]}...", source=source) from None
-    if not math.isfinite(x):
-        raise PlanError("must be a finite number", field=field, value=value, source=source)
-    return x
 
 
 _CSV_NUMBER = re.compile(r"^\s*[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*$")
@@ -86,15 +72,18 @@ def plan_from_json_data(data: Any, environment: Environment | None = None, *, so
                             field=f"{where}.{key}", value=imp[key], source=source)
         if "epoch_mjd2000" not in imp:
             raise PlanError("is missing (required)", field=f"{where}.epoch_mjd2000", source=source, has_value=False)
-        epoch = _number(imp["epoch_mjd2000"], f"{where}.epoch_mjd2000", source)
+        try:
+            epoch = check_number(imp["epoch_mjd2000"], f"{where}.epoch_mjd2000", cls=PlanError)
+        except SpaceNavError as err:
+            raise err.with_source(source) from None
         if ("dv_rtn_mps" in imp) == ("dv_eci_mps" in imp):
             raise PlanError("give exactly one of dv_rtn_mps or dv_eci_mps", field=f"{where}.dv_rtn_mps",
                             source=source, has_value=False)
         key = "dv_rtn_mps" if "dv_rtn_mps" in imp else "dv_eci_mps"
-        dv = imp[key]
-        if not isinstance(dv, list) or len(dv) != 3:
-            raise PlanError("must be a list of 3 numbers (m/s)", field=f"{where}.{key}", value=dv, source=source)
-        dv = [_number(x, f"{where}.{key}[{j}]", source) for j, x in enumerate(dv)]
+        try:
+            dv = list(check_vector(imp[key], f"{where}.{key}", 3, cls=PlanError))
+        except SpaceNavError as err:
+            raise err.with_source(source) from None
         rows.append(("rtn" if key == "dv_rtn_mps" else "eci", epoch, dv))
     return _build(rows, environment, source)
 
