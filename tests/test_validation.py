@@ -240,3 +240,13 @@ def test_env_errors_name_the_object(tmp_path):
     path.write_text("\n".join(lines) + "\n")
     with pytest.raises(SpaceNavError, match="fuel"):
         read_env(path)
+
+
+def test_env_numbers_are_strict(tmp_path):
+    lines = (Path(__file__).parent / "data" / "original" / "examples" / "test.env").read_text().splitlines()
+    lines[0] = "6600.9, 6601_1"
+    path = tmp_path / "underscore.env"
+    path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(SpaceNavError) as info:
+        read_env(path)
+    assert all(w in str(info.value) for w in (str(path), "line 1", "6601_1"))

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+import re
 from pathlib import Path
 
 from ..errors import FormatError
@@ -23,3 +25,16 @@ def write_text(path: str | Path, text: str) -> None:
         Path(path).write_text(text)
     except OSError as err:
         raise FormatError(f"cannot write file: {err.strerror}", source=str(path)) from None
+
+
+_NUMBER = re.compile(r"^\s*[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*$")
+
+
+def parse_number(text: str, *, field: str, lineno: int, source: str, allow_nan: bool = False) -> float:
+    """A decimal number from a text file (no '_' separators, no inf; 'nan' only when
+    allowed); anything else is a :class:`FormatError` naming the line, field and text."""
+    if allow_nan and text.strip().lower() == "nan":
+        return math.nan
+    if not _NUMBER.match(text):
+        raise FormatError(f"line {lineno}: not a finite number", field=field, value=text.strip(), source=source)
+    return float(text)

@@ -38,7 +38,7 @@ from ..model import (
     SpaceObject,
     Uncertainty,
 )
-from .files import read_text
+from .files import parse_number, read_text
 
 ORIGINAL_SIGMA_PROTECTED_M = 50.0
 ORIGINAL_SIGMA_OTHER_M = 300.0
@@ -46,18 +46,12 @@ ORIGINAL_MAX_DV_MPS = 10.0
 ORIGINAL_GATE_M = 2000.0
 
 
-def _floats(line: str, n: int, source: str, lineno: int, what: str) -> list[float]:
+def _floats(line: str, n: int, source: str, lineno: int, what: str, allow_nan: bool = False) -> list[float]:
     parts = [p.strip() for p in line.split(",")]
     if len(parts) != n:
         raise FormatError(f"line {lineno}: expected {n} comma-separated numbers ({what}), got {len(parts)}",
                           field=what, value=line.strip(), source=source)
-    out = []
-    for p in parts:
-        try:
-            out.append(float(p))
-        except ValueError:
-            raise FormatError(f"line {lineno}: not a number", field=what, value=p, source=source) from None
-    return out
+    return [parse_number(p, field=what, lineno=lineno, source=source, allow_nan=allow_nan) for p in parts]
 
 
 def read_env(path: str | Path) -> Situation:
@@ -146,7 +140,7 @@ def read_action_table(path: str | Path) -> list[tuple[float, np.ndarray]]:
         s = line.strip()
         if not s or s.startswith("#"):
             continue
-        vals = _floats(s, 4, source, lineno, "dVx,dVy,dVz,time to request")
+        vals = _floats(s, 4, source, lineno, "dVx,dVy,dVz,time to request", allow_nan=True)
         rows.append((lineno, vals))
     if not rows:
         raise FormatError("action table has no rows", source=source)

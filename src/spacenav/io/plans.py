@@ -15,13 +15,12 @@ from __future__ import annotations
 import csv
 import io
 import json
-import re
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ..errors import FormatError, PlanError, SpaceNavError
 from ..model import Impulse, ManeuverPlan, check_number, check_vector
-from .files import read_text, write_text
+from .files import parse_number, read_text, write_text
 from .original import read_action_table
 from .scenario import parse_json
 
@@ -43,15 +42,6 @@ def _build(rows: list[tuple[str, float, list[float]]], environment: Environment 
         return ManeuverPlan(tuple(Impulse(epoch, tuple(dv)) for _, epoch, dv in rows))
     except SpaceNavError as err:
         raise err.with_source(source) from None
-
-
-_CSV_NUMBER = re.compile(r"^\s*[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*$")
-
-
-def _csv_number(cell: str, lineno: int, name: str, source: str) -> float:
-    if not _CSV_NUMBER.match(cell):
-        raise FormatError(f"line {lineno}: not a finite number", field=name, value=cell, source=source)
-    return float(cell)
 
 
 def plan_from_json_data(data: Any, environment: Environment | None = None, *, source: str = "<json>") -> ManeuverPlan:
@@ -106,7 +96,8 @@ def plan_from_csv_text(text: str, environment: Environment | None = None, *, sou
         if len(row) != 4:
             raise FormatError(f"line {lineno}: expected 4 columns, got {len(row)}", field="row",
                               value=",".join(row), source=source)
-        vals = [_csv_number(cell, lineno, name, source) for name, cell in zip(header, row, strict=True)]
+        vals = [parse_number(cell, field=name, lineno=lineno, source=source)
+                for name, cell in zip(header, row, strict=True)]
         rows.append((frame, vals[0], vals[1:]))
     return _build(rows, environment, source)
 
