@@ -209,6 +209,20 @@ class Uncertainty:
             return cov  # an isotropic covariance is the same in every frame
         return frames.covariance_rtn_to_eci(cov, r, v)
 
+    def state_covariance_eci(self, r: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """State covariance (..., 6, 6) in ECI (m^2, m^2/s, m^2/s^2) for states r, v (..., 3).
+
+        A position-only uncertainty (sigmas or 3x3) has a zero velocity block: the
+        velocity is taken as known. RTN covariances are rotated block-wise.
+        """
+        r = np.asarray(r, dtype=float)
+        if self.covariance is not None and len(self.covariance) == 6:
+            cov = np.array(self.covariance)
+            return cov if self.frame == "ECI" else frames.covariance_rtn_to_eci(cov, r, v)
+        out = np.zeros((*r.shape[:-1], 6, 6))
+        out[..., :3, :3] = self.position_covariance_eci(r, v)
+        return out
+
 
 @dataclass(frozen=True)
 class SpaceObject:

@@ -1,51 +1,177 @@
-"""Collision probability (Pc): encounter-plane geometry and a registry of methods."""
+"""Collision probability (Pc): a registry of methods validated against published vectors.
+
+The flat entry points:
+
+- :func:`pc` — Pc of two objects from their inertial states at TCA;
+- :func:`pc_2d` — Pc from the miss vector and covariance in the encounter plane.
+
+Methods (``PC_METHODS``; each documents its source and domain of validity):
+``foster`` (the exact 2D integral, the reference), ``elrod``, ``chan``,
+``chen-bai`` (the paper's), ``max`` (maximum over covariance scaling),
+``monte-carlo`` (two-body Monte Carlo) and ``nc3d`` (Hall's 3D expected number
+of collisions, for slow encounters). ``check_2d_validity`` says when the 2D
+assumption breaks. See docs/collision-probability.md.
+"""
 
 from __future__ import annotations
 
 import numpy as np
 
 from ..errors import SpaceNavError
+from .covariance import (
+    CovarianceWarning,
+    clip_eigenvalues,
+    combined_covariance,
+    frame_to_rtn,
+    inertial_velocity,
+    remediate_2x2,
+    rtn_sigmas,
+    rtn_to_frame,
+    sigmas,
+)
 from .encounter import encounter_basis, principal_axes, project_to_encounter_plane
-from .methods import PC_METHODS, PcMethod, pc_chen_bai, pc_foster, register_pc_method
+from .maximum import DilutionPc, dilution_max_pc, frisbee_max_pc, pc_max, pc_max_alfriend
+from .methods import pc_chan, pc_chen_bai, pc_chen_bai_ntw, pc_elrod, pc_foster
+from .registry import PC_METHODS, PcMethod, register_pc_method
 
 __all__ = [
     "PC_METHODS",
+    "CovarianceWarning",
+    "DilutionPc",
     "PcMethod",
+    "clip_eigenvalues",
+    "combined_covariance",
+    "dilution_max_pc",
     "encounter_basis",
+    "frame_to_rtn",
+    "frisbee_max_pc",
+    "inertial_velocity",
     "pc",
     "pc_2d",
+    "pc_chan",
     "pc_chen_bai",
+    "pc_chen_bai_ntw",
+    "pc_elrod",
     "pc_foster",
+    "pc_max",
+    "pc_max_alfriend",
     "principal_axes",
     "project_to_encounter_plane",
     "register_pc_method",
+    "remediate_2x2",
+    "rtn_sigmas",
+    "rtn_to_frame",
+    "sigmas",
 ]
 
 
-def _method(name: str) -> PcMethod:
+def get_method(name: str) -> PcMethod:
+    """The registered method ``name``; a SpaceNavError listing the known ones otherwise."""
     try:
         return PC_METHODS[name]
-    except KeyError:
+    except (KeyError, TypeError):
         raise SpaceNavError(f"unknown Pc method (known: {', '.join(sorted(PC_METHODS))})",
                             field="method", value=name) from None
 
 
-def pc_2d(miss, cov, hbr, method: str = "foster"):
-    """Pc from the encounter-plane miss (..., 2) m, covariance (..., 2, 2) m^2, HBR (...) m."""
-    out = _method(method).function(np.asarray(miss, float), np.asarray(cov, float), np.asarray(hbr, float))
-    return float(out) if np.ndim(out) == 0 else out
+def _array(value, name: str, tail: tuple[int, ...]) -> np.ndarray:
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise SpaceNavError("must be an array of numbers", field=name, value=value) from None
+    if arr.shape[arr.ndim - len(tail):] != tail or arr.ndim < len(tail):
+        shape = "(..., " + ", ".join(map(str, tail)) + ")"
+        raise SpaceNavError(f"must have shape {shape}, got {arr.shape}", field=name, value=value)
+    if np.isnan(arr).any() or np.isinf(arr).any():
+        raise SpaceNavError("must be finite (no NaN or inf)", field=name, value=value)
+    return arr
 
 
-def pc(r1, v1, cov1, r2, v2, cov2, hbr, method: str = "foster"):
+def _covariance(value, name: str, sizes: tuple[int, ...]) -> np.ndarray:
+    arr = np.asarray(value, dtype=float) if not isinstance(value, np.ndarray) else value.astype(float)
+    size = arr.shape[-1] if arr.ndim >= 2 else None
+    if size not in sizes:
+        shapes = " or ".join(f"(..., {n}, {n})" for n in sizes)
+        raise SpaceNavError(f"must have shape {shapes}, got {arr.shape}", field=name, value=value)
+    arr = _array(arr, name, (size, size))
+    if not np.allclose(arr, np.swapaxes(arr, -1, -2), rtol=1e-9, atol=0.0):
+        raise SpaceNavError("covariance must be symmetric", field=name, value=value)
+    return arr
+
+
+def _hbr(value) -> np.ndarray:
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise SpaceNavError("hard-body radius must be a number (m)", field="hbr", value=value) from None
+    if np.isnan(arr).any() or (arr < 0).any():
+        raise SpaceNavError("hard-body radius must be >= 0 m (inf allowed)", field="hbr", value=value)
+    return arr
+
+
+def _scalar_or_array(out):
+    out = np.asarray(out, dtype=float)
+    return float(out) if out.ndim == 0 else out
+
+
+def pc_2d(miss, cov, hbr, method: str = "foster", **options):
+    """Pc in the encounter plane.
+
+    Parameters
+    ----------
+    miss : (..., 2) array, m — miss vector in the encounter plane.
+    cov : (..., 2, 2) array, m^2 — combined covariance in the same axes.
+    hbr : (...) array, m — combined hard-body radius (inf allowed: Pc 1).
+    method : an ``"encounter-plane"`` method of ``PC_METHODS``.
+    options : passed to the method (e.g. ``terms`` for ``chan``).
+
+    Returns
+    -------
+    Pc with the broadcast batch shape (a float for scalar input). A covariance
+    with a negative eigenvalue is remediated as CARA does (warning), or gives
+    NaN when it cannot be.
+    """
+    entry = get_method(method)
+    if entry.inputs != "encounter-plane":
+        raise SpaceNavError("needs both objects' states and 6x6 covariances: use spacenav.collision.pc()",
+                            field="method", value=method)
+    miss = _array(miss, "miss", (2,))
+    cov = _covariance(cov, "cov", (2,))
+    hbr = _hbr(hbr)
+    cov = remediate_2x2(cov, np.broadcast_to(hbr, np.broadcast_shapes(cov.shape[:-2], hbr.shape)))
+    return _scalar_or_array(entry.function(miss, cov, hbr, **options))
+
+
+def pc(r1, v1, cov1, r2, v2, cov2, hbr, method: str = "foster", **options):
     """Pc of two objects from their inertial states at TCA.
 
-    r, v: (..., 3) in m, m/s; cov: (..., 3, 3) position or (..., 6, 6) state
-    covariances in m^2 (same frame); hbr: combined hard-body radius (m). The
-    covariances are assumed uncorrelated and add.
+    Parameters
+    ----------
+    r1, v1, r2, v2 : (..., 3) arrays, m and m/s — states at TCA, one inertial frame.
+    cov1, cov2 : (..., 3, 3) position or (..., 6, 6) state covariances in that
+        frame (m^2, m^2/s, m^2/s^2); uncorrelated between the objects.
+    hbr : (...) array, m — combined hard-body radius.
+    method : name in ``PC_METHODS``. Encounter-plane methods project the miss
+        vector and the combined position covariance on the plane perpendicular
+        to the relative velocity; ``"states"`` methods (monte-carlo, nc3d) need
+        6x6 covariances.
+    options : passed to the method (e.g. ``seed`` for monte-carlo).
+
+    Returns
+    -------
+    Pc with the broadcast batch shape (a float for scalar input).
     """
-    c1 = np.asarray(cov1, float)[..., :3, :3]
-    c2 = np.asarray(cov2, float)[..., :3, :3]
-    dr = np.asarray(r2, float) - np.asarray(r1, float)
-    dv = np.asarray(v2, float) - np.asarray(v1, float)
-    miss, cov = project_to_encounter_plane(dr, dv, c1 + c2)
-    return pc_2d(miss, cov, hbr, method)
+    entry = get_method(method)
+    sizes = (3, 6) if entry.inputs == "encounter-plane" else (6,)
+    r1, v1, r2, v2 = (_array(a, n, (3,)) for a, n in ((r1, "r1"), (v1, "v1"), (r2, "r2"), (v2, "v2")))
+    c1, c2 = _covariance(cov1, "cov1", sizes), _covariance(cov2, "cov2", sizes)
+    hbr = _hbr(hbr)
+    if entry.inputs == "states":
+        return _scalar_or_array(entry.function(r1, v1, c1, r2, v2, c2, hbr, **options))
+    dv = v2 - v1
+    if (np.linalg.norm(dv, axis=-1) == 0).any():
+        raise SpaceNavError("zero relative velocity: no encounter plane (use a states method such as nc3d)",
+                            field="v2 - v1", value=dv)
+    miss, cov = project_to_encounter_plane(r2 - r1, dv, combined_covariance(c1, c2))
+    cov = remediate_2x2(cov, np.broadcast_to(hbr, np.broadcast_shapes(cov.shape[:-2], hbr.shape)))
+    return _scalar_or_array(entry.function(miss, cov, hbr, **options))

@@ -18,12 +18,12 @@ Pipeline for P plans (DESIGN.md sections 1 and 6):
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..collision import PC_METHODS, project_to_encounter_plane
+from ..collision import get_method, project_to_encounter_plane
 from ..core import frames, kepler, screening
 from ..errors import PlanError, ScenarioError
 from ..model import ELEMENT_NAMES, SECONDS_PER_DAY, Impulse, ManeuverPlan, Situation
@@ -130,7 +130,7 @@ class Environment:
         model = situation.model
         self.propagator = PROPAGATORS[model.propagator](situation)
         self.reward_function: RewardFunction = reward or REWARDS[model.reward]
-        self.pc_function: Callable = PC_METHODS[model.pc_method].function
+        self.pc_method = get_method(model.pc_method)
         self.gate = model.screening_distance_m
         self.duration_s = situation.duration_s
         self.object_names = tuple(o.name for o in situation.objects)
@@ -512,15 +512,29 @@ class Environment:
         return t, p_state, o_state, valid
 
     def _pc(self, obj, p_state, o_state, dr, dv):
+        """Pc of each approach with the situation's method (spacenav.collision).
+
+        Encounter-plane methods get the miss and combined covariance projected on
+        the plane perpendicular to ``dv`` (the relative velocity, or its part
+        perpendicular to the miss at a kink minimum); states methods get both
+        states and 6x6 covariances (zero velocity block for position-only ones).
+        """
         if obj.size == 0:
             return np.zeros(0)
-        cov = np.empty((obj.size, 3, 3))
-        cov[:] = self._uncertainty[0].position_covariance_eci(p_state[:, :3], p_state[:, 3:])
+        states = self.pc_method.inputs == "states"
+        covariance = "state_covariance_eci" if states else "position_covariance_eci"
+        cov_p = np.empty((obj.size, 6, 6) if states else (obj.size, 3, 3))
+        cov_o = np.empty_like(cov_p)
+        cov_p[:] = getattr(self._uncertainty[0], covariance)(p_state[:, :3], p_state[:, 3:])
         for k in np.unique(obj):
             rows = obj == k
-            cov[rows] += self._uncertainty[k + 1].position_covariance_eci(o_state[rows, :3], o_state[rows, 3:])
-        miss2, cov2 = project_to_encounter_plane(dr, dv, cov)
-        return np.asarray(self.pc_function(miss2, cov2, self.hard_body_radius_m[obj]), dtype=float)
+            cov_o[rows] = getattr(self._uncertainty[k + 1], covariance)(o_state[rows, :3], o_state[rows, 3:])
+        hbr = self.hard_body_radius_m[obj]
+        if states:
+            return np.asarray(self.pc_method.function(p_state[:, :3], p_state[:, 3:], cov_p,
+                                                      o_state[:, :3], o_state[:, 3:], cov_o, hbr), dtype=float)
+        miss2, cov2 = project_to_encounter_plane(dr, dv, cov_p + cov_o)
+        return np.asarray(self.pc_method.function(miss2, cov2, hbr), dtype=float)
 
     def _deviations(self, seg_state, seg_t) -> np.ndarray:
         """Final osculating elements minus the unmaneuvered ones at the end, angles wrapped."""
