@@ -15,11 +15,14 @@ assumption breaks. See docs/collision-probability.md.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from ..errors import SpaceNavError
 from .covariance import (
     CovarianceWarning,
+    PcWarning,
     clip_eigenvalues,
     combined_covariance,
     frame_to_rtn,
@@ -39,6 +42,7 @@ __all__ = [
     "CovarianceWarning",
     "DilutionPc",
     "PcMethod",
+    "PcWarning",
     "clip_eigenvalues",
     "combined_covariance",
     "dilution_max_pc",
@@ -87,15 +91,31 @@ def _array(value, name: str, tail: tuple[int, ...]) -> np.ndarray:
     return arr
 
 
-def _covariance(value, name: str, sizes: tuple[int, ...]) -> np.ndarray:
+def _covariance(value, name: str, sizes: tuple[int, ...], used: int) -> np.ndarray:
+    """Checked covariance; only its leading ``used`` x ``used`` block must be symmetric.
+
+    A block asymmetric by at most 1e-3 of sqrt(C_ii C_jj) (published data carry
+    such round-off) is symmetrized with a CovarianceWarning; more is an error.
+    """
     arr = np.asarray(value, dtype=float) if not isinstance(value, np.ndarray) else value.astype(float)
     size = arr.shape[-1] if arr.ndim >= 2 else None
     if size not in sizes:
         shapes = " or ".join(f"(..., {n}, {n})" for n in sizes)
         raise SpaceNavError(f"must have shape {shapes}, got {arr.shape}", field=name, value=value)
     arr = _array(arr, name, (size, size))
-    if not np.allclose(arr, np.swapaxes(arr, -1, -2), rtol=1e-9, atol=0.0):
+    block = arr[..., :used, :used]
+    diag = np.abs(np.diagonal(block, axis1=-2, axis2=-1))
+    scale = np.sqrt(diag[..., :, None] * diag[..., None, :])
+    asymmetry = np.abs(block - np.swapaxes(block, -1, -2))
+    if np.any(asymmetry > 1e-3 * scale + 1e-300):
         raise SpaceNavError("covariance must be symmetric", field=name, value=value)
+    if np.any(asymmetry > 0):
+        if np.any(asymmetry > 1e-9 * scale):
+            worst = float(np.max(asymmetry / np.maximum(scale, 1e-300)))
+            warnings.warn(f"{name}: covariance slightly asymmetric (at most {worst:.2g} of sqrt(C_ii C_jj)); "
+                          "symmetrized", CovarianceWarning, stacklevel=3)
+        arr = arr.copy()
+        arr[..., :used, :used] = 0.5 * (block + np.swapaxes(block, -1, -2))
     return arr
 
 
@@ -136,9 +156,10 @@ def pc_2d(miss, cov, hbr, method: str = "foster", **options):
         raise SpaceNavError("needs both objects' states and 6x6 covariances: use spacenav.collision.pc()",
                             field="method", value=method)
     miss = _array(miss, "miss", (2,))
-    cov = _covariance(cov, "cov", (2,))
+    cov = _covariance(cov, "cov", (2,), 2)
     hbr = _hbr(hbr)
-    cov = remediate_2x2(cov, np.broadcast_to(hbr, np.broadcast_shapes(cov.shape[:-2], hbr.shape)))
+    batch = np.broadcast_shapes(miss.shape[:-1], cov.shape[:-2], hbr.shape)
+    cov = remediate_2x2(np.broadcast_to(cov, (*batch, 2, 2)), np.broadcast_to(hbr, batch))
     return _scalar_or_array(entry.function(miss, cov, hbr, **options))
 
 
@@ -162,16 +183,20 @@ def pc(r1, v1, cov1, r2, v2, cov2, hbr, method: str = "foster", **options):
     Pc with the broadcast batch shape (a float for scalar input).
     """
     entry = get_method(method)
-    sizes = (3, 6) if entry.inputs == "encounter-plane" else (6,)
+    sizes, used = ((3, 6), 3) if entry.inputs == "encounter-plane" else ((6,), 6)
     r1, v1, r2, v2 = (_array(a, n, (3,)) for a, n in ((r1, "r1"), (v1, "v1"), (r2, "r2"), (v2, "v2")))
-    c1, c2 = _covariance(cov1, "cov1", sizes), _covariance(cov2, "cov2", sizes)
+    c1, c2 = _covariance(cov1, "cov1", sizes, used), _covariance(cov2, "cov2", sizes, used)
     hbr = _hbr(hbr)
     if entry.inputs == "states":
         return _scalar_or_array(entry.function(r1, v1, c1, r2, v2, c2, hbr, **options))
     dv = v2 - v1
-    if (np.linalg.norm(dv, axis=-1) == 0).any():
-        raise SpaceNavError("zero relative velocity: no encounter plane (use a states method such as nc3d)",
-                            field="v2 - v1", value=dv)
+    still = np.linalg.norm(dv, axis=-1) == 0
+    if np.any(still):
+        warnings.warn(f"{int(np.sum(still))} conjunction(s) with zero relative velocity: no encounter plane, "
+                      "2D Pc is NaN (use a states method such as nc3d)", PcWarning, stacklevel=2)
+        dv = np.where(still[..., None], np.array([1.0, 0.0, 0.0]), dv)
     miss, cov = project_to_encounter_plane(r2 - r1, dv, combined_covariance(c1, c2))
-    cov = remediate_2x2(cov, np.broadcast_to(hbr, np.broadcast_shapes(cov.shape[:-2], hbr.shape)))
-    return _scalar_or_array(entry.function(miss, cov, hbr, **options))
+    batch = np.broadcast_shapes(miss.shape[:-1], cov.shape[:-2], hbr.shape)
+    cov = remediate_2x2(np.broadcast_to(cov, (*batch, 2, 2)), np.broadcast_to(hbr, batch))
+    out = np.asarray(entry.function(miss, cov, hbr, **options), dtype=float)
+    return _scalar_or_array(np.where(still, np.nan, out))

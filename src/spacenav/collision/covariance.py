@@ -27,7 +27,11 @@ CLIP_FACTORS = (1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2)
 the hard-body radius (CARA: clip to (F * HBR)^2, the smallest F that works)."""
 
 
-class CovarianceWarning(UserWarning):
+class PcWarning(UserWarning):
+    """A Pc could not be computed as asked (the value is NaN, or an input was adjusted)."""
+
+
+class CovarianceWarning(PcWarning):
     """A covariance was not positive definite and has been remediated, or could not be (Pc NaN)."""
 
 
@@ -123,20 +127,22 @@ def remediate_2x2(cov: np.ndarray, hbr: np.ndarray, *, warn: bool = True) -> np.
     bad = lam_min < 0
     if not np.any(bad):
         return c
-    todo = bad.copy()
+    shape = c.shape
+    c = c.reshape(-1, 2, 2)
+    flat_hbr = np.where(np.isfinite(hbr), hbr, 0.0).reshape(-1)
+    todo = np.nonzero(bad.reshape(-1))[0]
     n_fixed = 0
-    finite_hbr = np.where(np.isfinite(hbr), hbr, 0.0)
     for factor in CLIP_FACTORS:
-        fixed, _ = clip_eigenvalues(c[todo], (factor * finite_hbr[todo]) ** 2)
+        fixed, _ = clip_eigenvalues(c[todo], (factor * flat_hbr[todo]) ** 2)
         ok = _positive_definite_2x2(fixed)
-        idx = tuple(a[ok] for a in np.nonzero(todo))
-        c[idx] = fixed[ok]
+        c[todo[ok]] = fixed[ok]
         n_fixed += int(ok.sum())
-        todo[idx] = False
-        if not np.any(todo):
+        todo = todo[~ok]
+        if todo.size == 0:
             break
-    n_failed = int(todo.sum())
+    n_failed = int(todo.size)
     c[todo] = np.nan
+    c = c.reshape(shape)
     if warn:
         message = f"{n_fixed} non-positive-definite encounter-plane covariance(s) remediated by eigenvalue clipping"
         if n_failed:

@@ -60,7 +60,10 @@ def principal_axes(miss: np.ndarray, cov: np.ndarray) -> tuple[np.ndarray, ...]:
     half_tr = 0.5 * (a + c)
     rad = np.sqrt((0.5 * (a - c)) ** 2 + b * b)
     lam1 = half_tr + rad
-    lam2 = np.maximum(half_tr - rad, 0.0)
+    # the minor eigenvalue from the determinant: half_tr - rad would cancel catastrophically
+    # for a thin ellipse (relative error ~1e-16 * aspect^2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lam2 = np.where(lam1 > 0, np.maximum(a * c - b * b, 0.0) / lam1, 0.0)
     theta = 0.5 * np.arctan2(2.0 * b, a - c)
     ct, st = np.cos(theta), np.sin(theta)
     u1 = ct * miss[..., 0] + st * miss[..., 1]

@@ -75,7 +75,7 @@ def _maximize_over_scale(pc_of_k, k_guess: np.ndarray, decades: float = 8.0, ite
         x2_new = lo + _GOLDEN * (hi - lo)
         x1, x2 = np.where(left, x1_new, x2), np.where(left, x1, x2_new)
         f_new = pc_of_k(10.0 ** np.where(left, x1, x2))
-        f1, f2 = np.where(left, f_new, f1), np.where(left, f2, f_new)
+        f1, f2 = np.where(left, f_new, f2), np.where(left, f1, f_new)
     grid_best = np.take_along_axis(values, best[..., None], axis=-1)[..., 0]
     refined = np.maximum(f1, f2)
     use_refined = refined >= grid_best
@@ -104,7 +104,7 @@ def pc_max(miss: np.ndarray, cov: np.ndarray, hbr: np.ndarray) -> np.ndarray:
     best, _ = _maximize_over_scale(lambda k: pc_foster(miss, cov * k[..., None, None], hbr),
                                    _scale_guess(miss, cov, hbr))
     dist = np.linalg.norm(miss, axis=-1)
-    inside = np.where(dist < hbr, 1.0, np.where(dist == hbr, 0.5, 0.0))
+    inside = np.where(hbr > 0, np.where(dist < hbr, 1.0, np.where(dist == hbr, 0.5, 0.0)), 0.0)
     return np.maximum(best, inside)
 
 

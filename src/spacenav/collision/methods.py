@@ -15,7 +15,7 @@ radius HBR. It fails for slow encounters (see :mod:`spacenav.collision.validity`
 from __future__ import annotations
 
 import numpy as np
-from scipy.special import erf, gammainc, gammaln
+from scipy.special import erfc, gammainc, gammaln
 
 from ..core.gaussian_disc import disc_probability_batch
 from .encounter import principal_axes
@@ -71,14 +71,21 @@ def pc_elrod(miss: np.ndarray, cov: np.ndarray, hbr: np.ndarray, *, order: int =
     th_lo, th_hi = np.arcsin(lo), np.arcsin(hi)
     half = 0.5 * (th_hi - th_lo)
     theta = (0.5 * (th_hi + th_lo))[..., None] + half[..., None] * nodes
-    x = rr[..., None] * np.sin(theta)
-    chord = rr[..., None] * np.cos(theta)
     with np.errstate(over="ignore", under="ignore", invalid="ignore"):
+        x = rr[..., None] * np.sin(theta)
+        chord = rr[..., None] * np.cos(theta)
         gauss = np.exp(-0.5 * ((x - u1[..., None]) / s1[..., None]) ** 2) / (np.sqrt(2 * np.pi) * s1[..., None])
-        inner = 0.5 * (erf((u2[..., None] + chord) / (_SQRT2 * s2[..., None]))
-                       - erf((u2[..., None] - chord) / (_SQRT2 * s2[..., None])))
+        inner = _interval_probability(np.abs(u2)[..., None], chord, s2[..., None])
         pc = half * np.sum(weights * np.nan_to_num(gauss * inner) * chord, axis=-1)
     return _exact_limits(np.clip(pc, 0.0, 1.0), miss, cov, hbr, u1, s1, s2, r)
+
+
+def _interval_probability(offset, half_width, sigma):
+    """P(|Y| <= half_width) for Y ~ N(offset, sigma^2), offset >= 0, with complementary
+    error functions so that a far interval keeps its relative accuracy."""
+    hi = (half_width - offset) / (_SQRT2 * sigma)
+    lo = (-half_width - offset) / (_SQRT2 * sigma)
+    return np.where(hi <= 0, 0.5 * (erfc(-hi) - erfc(-lo)), 1.0 - 0.5 * (erfc(-lo) + erfc(hi)))
 
 
 def _exact_limits(pc, miss, cov, hbr, u1, s1, s2, r):
@@ -174,6 +181,20 @@ def pc_chen_bai_ntw(r1, v1, r2, v2, sigma1_ntw, sigma2_ntw, hbr):
     return float(pc) if np.ndim(pc) == 0 else pc
 
 
+def domain_small_disc(max_hbr_over_s2: float, max_aspect: float, max_sigmas: float):
+    """Domain predicate: HBR <= max_hbr_over_s2 * s2, s1/s2 <= max_aspect, and the miss
+    within max_sigmas standard deviations along each principal axis."""
+
+    def inside(u1, u2, s1, s2, hbr):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return ((hbr <= max_hbr_over_s2 * s2) & (s1 <= max_aspect * s2)
+                    & (np.abs(u1) <= max_sigmas * s1) & (np.abs(u2) <= max_sigmas * s2))
+
+    return inside
+
+
+# Domains and accuracies measured on random geometries against foster
+# (tools/pc_accuracy.py; table in docs/collision-probability.md).
 register_pc_method(
     "foster", pc_foster,
     "exact 2D integral over the hard-body disc (adaptive quadrature; the reference)",
@@ -185,20 +206,23 @@ register_pc_method(
     "elrod", pc_elrod,
     "error-function integral with fixed 64-point quadrature (fast, vectorized)",
     "Elrod 2019, AAS 19-632; NASA CARA PcElrod / PcCircle",
-    validity="as foster, and HBR <= 10 x the encounter-plane minor-axis sigma",
+    validity="as foster, and HBR <= 10 x the encounter-plane minor-axis sigma (aspect ratio up to 1000)",
     accuracy=1e-8,
+    domain=domain_small_disc(10.0, 1000.0, 6.0),
 )
 register_pc_method(
     "chan", pc_chan,
     "Chan's series, equal-area isotropic approximation (terms=10 by default)",
     "Chan 2008, Spacecraft Collision Probability, eq. 5.37",
-    validity="as foster, and aspect ratio s1/s2 <= 3, HBR <= s2",
-    accuracy=0.05,
+    validity="as foster, and HBR <= 0.1 x minor-axis sigma, aspect ratio <= 10, miss within 5 sigma per axis",
+    accuracy=0.03,
+    domain=domain_small_disc(0.1, 10.0, 5.0),
 )
 register_pc_method(
     "chen-bai", pc_chen_bai,
     "closed form, first term of Chan's series (the paper's method)",
     "Chen, Bai et al. 2017, Orbital Data Applications for Space Objects, ch. 4",
-    validity="as foster, and isotropic-ish covariance (s1/s2 <= 1.5), HBR <= 0.2 s2, miss <= 3 sigma",
-    accuracy=0.1,
+    validity="as foster, and HBR <= 0.1 x minor-axis sigma, miss within 5 sigma per axis (any aspect ratio)",
+    accuracy=0.05,
+    domain=domain_small_disc(0.1, 1000.0, 5.0),
 )

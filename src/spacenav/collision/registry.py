@@ -43,6 +43,10 @@ class PcMethod:
     accuracy : documented worst relative error against ``foster`` inside
         ``validity`` (None for the reference and for methods that are not
         approximations of the 2D integral).
+    domain : for the approximations, ``domain(u1, u2, s1, s2, hbr) -> bool``
+        array: where ``accuracy`` holds, in the encounter plane's principal axes
+        (miss components u1, u2 along the major and minor axes, sigmas s1 >= s2,
+        all in m; see :func:`spacenav.collision.principal_axes`).
     """
 
     name: str
@@ -52,6 +56,7 @@ class PcMethod:
     source: str = ""
     validity: str = ""
     accuracy: float | None = None
+    domain: Callable[..., np.ndarray] | None = None
 
 
 PC_METHODS: dict[str, PcMethod] = {}
@@ -59,8 +64,8 @@ PC_METHODS: dict[str, PcMethod] = {}
 
 def register_pc_method(name: str, function: PcFunction, summary: str = "", source: str = "", *,
                        inputs: PcInputs = "encounter-plane", validity: str = "",
-                       accuracy: float | None = None) -> None:
+                       accuracy: float | None = None, domain: Callable[..., np.ndarray] | None = None) -> None:
     """Add a Pc method to the registry under ``name`` (replaces an existing one)."""
     if inputs not in ("encounter-plane", "states"):
         raise ValueError(f"inputs must be 'encounter-plane' or 'states', got {inputs!r}")
-    PC_METHODS[name] = PcMethod(name, function, inputs, summary, source, validity, accuracy)
+    PC_METHODS[name] = PcMethod(name, function, inputs, summary, source, validity, accuracy, domain)

@@ -1,0 +1,148 @@
+"""The whole Pc registry on random encounter geometries.
+
+``foster`` is checked against an independent adaptive integral (scipy's QUADPACK
+in the other variable order, written here from the definition) to 1e-8; every
+approximation is checked against ``foster`` within its documented domain and
+accuracy (``PcMethod.domain`` / ``accuracy``); every method returns valid numbers
+everywhere, broadcasts, and keeps scalars scalar. Geometries include aspect
+ratios up to 1e4, HBR from 1e-3 to 1e3 sigma and Pc down to ~1e-30.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+from scipy import integrate
+
+from spacenav.collision import PC_METHODS, pc, pc_2d, pc_foster, principal_axes
+
+SQRT2 = math.sqrt(2.0)
+SQRT_2PI = math.sqrt(2.0 * math.pi)
+ENCOUNTER_PLANE = sorted(n for n, m in PC_METHODS.items() if m.inputs == "encounter-plane")
+
+
+def reference_pc(miss, cov, hbr) -> float:
+    """Mass of N(miss, cov) in the disc |x| <= hbr, from the definition: the outer integral
+    along the minor axis (scipy.integrate.quad, epsrel 1e-12, breakpoints at the density's
+    centre, +-3 and +-8 sigma and the chord ends), the inner interval probability from
+    complementary error functions, or by quadrature of the density when the interval is narrow."""
+    lam, vec = np.linalg.eigh(np.asarray(cov, dtype=float))
+    s_minor, s_major = np.sqrt(np.maximum(lam, 0.0))
+    u_minor, u_major = vec.T @ np.asarray(miss, dtype=float)
+    r = float(hbr)
+    a_major = abs(u_major)
+
+    def outer(y):
+        half = math.sqrt(max(r * r - y * y, 0.0))
+        a, b = (-half - a_major) / s_major, (half - a_major) / s_major  # a <= b, a <= 0
+        if b - a < 0.1:  # narrow: integrate the density itself (no difference of close numbers)
+            p = integrate.quad(lambda t: math.exp(-0.5 * t * t) / SQRT_2PI, a, b, epsabs=0.0, epsrel=1e-13)[0]
+        elif b < 0:
+            p = 0.5 * (math.erfc(-b / SQRT2) - math.erfc(-a / SQRT2))
+        else:
+            p = 1.0 - 0.5 * (math.erfc(-a / SQRT2) + math.erfc(b / SQRT2))
+        z = (y - u_minor) / s_minor
+        return math.exp(-0.5 * z * z) / (SQRT_2PI * s_minor) * p
+
+    points = [u_minor + k * s_minor for k in (-8, -3, 0, 3, 8)]
+    if a_major < r:
+        points += [-math.sqrt(r * r - a_major**2), math.sqrt(r * r - a_major**2)]
+    points = sorted(p for p in points if -r < p < r)
+    with warnings.catch_warnings():  # QUADPACK flags round-off where 1e-12 is out of reach; 1e-10 is not
+        warnings.simplefilter("ignore", integrate.IntegrationWarning)
+        value, _ = integrate.quad(outer, -r, r, points=points or None, epsabs=0.0, epsrel=1e-12, limit=500)
+    return value
+
+
+def random_geometries(n: int, seed: int, max_aspect_decades: float = 4.0, axis_aligned: bool = False):
+    """n encounter-plane cases (miss (n, 2), cov (n, 2, 2), hbr (n,)): log-uniform major sigma
+    1 m-10 km, aspect ratio 1-10^max_aspect_decades, HBR 1e-3-1e3 minor sigmas, miss up to
+    8 sigma per principal axis, random orientation (or the major axis along x or y exactly,
+    so that the principal axes carry no rounding: a rotated covariance of aspect ratio A
+    fixes its minor sigma only to ~1e-16 A^2 relative, which alone moves a tail Pc by more
+    than 1e-8 at A = 1e4)."""
+    rng = np.random.default_rng(seed)
+    s1 = 10 ** rng.uniform(0, 4, n)
+    s2 = s1 / 10 ** rng.uniform(0, max_aspect_decades, n)
+    hbr = s2 * 10 ** rng.uniform(-3, 3, n)
+    z = rng.uniform(-8, 8, (n, 2))
+    angle = rng.choice([0.0, 0.5 * np.pi], n) if axis_aligned else rng.uniform(0, np.pi, n)
+    c, s = np.round(np.cos(angle), 15), np.round(np.sin(angle), 15)
+    rot = np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)
+    cov = rot @ (np.eye(2) * np.stack([s1**2, s2**2], -1)[:, None, :]) @ np.swapaxes(rot, -1, -2)
+    cov = 0.5 * (cov + np.swapaxes(cov, -1, -2))
+    miss = np.einsum("nij,nj->ni", rot, z * np.stack([s1, s2], -1))
+    return miss, cov, hbr
+
+
+@pytest.mark.parametrize(("aligned", "decades", "seed"), [(True, 4.0, 11), (False, 2.0, 12)])
+def test_foster_against_independent_integral(aligned, decades, seed):
+    miss, cov, hbr = random_geometries(400, seed=seed, max_aspect_decades=decades, axis_aligned=aligned)
+    ours = pc_2d(miss, cov, hbr, "foster")
+    ref = np.array([reference_pc(m, c, h) for m, c, h in zip(miss, cov, hbr, strict=True)])
+    resolvable = ref > 1e-280
+    rel = np.abs(ours - ref)[resolvable] / ref[resolvable]
+    assert resolvable.sum() > 300
+    assert rel.max() < 1e-8, f"worst {rel.max():.3g}"
+    assert np.all(ours[~resolvable] < 1e-270)
+    assert ref.min() < 1e-25 < 0.1 < ref.max()  # the sample spans tiny to large Pc
+
+
+@pytest.mark.parametrize("name", ENCOUNTER_PLANE)
+def test_documented_accuracy_against_foster(name):
+    method = PC_METHODS[name]
+    miss, cov, hbr = random_geometries(4000, seed=12)
+    got = pc_2d(miss, cov, hbr, name)
+    assert got.shape == hbr.shape
+    assert np.all((got >= 0) & (got <= 1)), name
+    reference = pc_foster(miss, cov, hbr)
+    if name == "max":  # an upper bound, attained at some scale factor of the covariance
+        assert np.all(got >= reference * (1 - 1e-9))
+        scales = 10.0 ** np.linspace(-3, 3, 25)
+        scanned = np.max([pc_foster(miss, cov * k, hbr) for k in scales], axis=0)
+        assert np.all(got >= scanned * (1 - 1e-9))
+        return
+    if method.accuracy is None:
+        assert name == "foster"
+        return
+    inside = method.domain(*principal_axes(miss, cov), hbr) & (reference > 1e-290)
+    assert inside.sum() > 100, "the random sample should cover the documented domain"
+    rel = np.abs(got[inside] - reference[inside]) / reference[inside]
+    assert rel.max() <= method.accuracy, f"{name}: worst {rel.max():.3g} > documented {method.accuracy}"
+
+
+@pytest.mark.parametrize("name", ENCOUNTER_PLANE)
+def test_methods_broadcast_and_keep_scalars_scalar(name):
+    miss, cov, hbr = random_geometries(6, seed=3, max_aspect_decades=1)
+    batch = pc_2d(miss, cov, hbr, name)
+    singles = [pc_2d(m, c, h, name) for m, c, h in zip(miss, cov, hbr, strict=True)]
+    assert all(isinstance(s, float) for s in singles)
+    np.testing.assert_allclose(batch, singles, rtol=1e-12, atol=1e-300)
+    # one covariance for a (2, 3) batch of misses and radii
+    grid = pc_2d(miss[:3][None, :, :] * np.array([1.0, 2.0])[:, None, None], cov[0], hbr[:3][None, :], name)
+    assert grid.shape == (2, 3)
+
+
+@pytest.mark.parametrize("name", ENCOUNTER_PLANE)
+def test_edge_cases(name):
+    cov = np.diag([100.0**2, 30.0**2])
+    assert pc_2d([0.0, 0.0], cov, 0.0, name) == 0.0
+    assert pc_2d([10.0, 0.0], cov, np.inf, name) == 1.0
+    # a known position (zero covariance): 1 inside the disc, 0 outside
+    assert pc_2d([3.0, 4.0], np.zeros((2, 2)), 5.5, name) == 1.0
+    assert pc_2d([3.0, 4.0], np.zeros((2, 2)), 4.5, name) == 0.0
+
+
+def test_states_api_broadcasts_batches():
+    r1 = np.array([7.0e6, 0.0, 0.0])
+    v1 = np.array([0.0, 7.5e3, 0.0])
+    r2 = r1 + np.array([[0.0, 0.0, 100.0], [0.0, 0.0, 300.0], [50.0, 0.0, 0.0]])
+    v2 = np.array([0.0, 0.0, 7.5e3])
+    cov = np.diag([100.0, 400.0, 50.0]) ** 2
+    batch = pc(r1, v1, cov, r2, v2, cov, 10.0)
+    assert batch.shape == (3,)
+    assert batch[0] > batch[1] > 0
+    assert batch[0] == pytest.approx(pc(r1, v1, cov, r2[0], v2, cov, 10.0), rel=1e-14)
