@@ -26,8 +26,8 @@ from spacenav.collision import (
     project_to_encounter_plane,
 )
 
+from .pc_reference import reference_pc
 from .pc_vectors import select, vectors
-from .test_pc_registry import reference_pc
 
 TWO_D = [v for v in vectors() if v.raw["input_type"] != "chen_bai_state_and_NTW_sigmas"
          and not any(k in v.name for k in ("Pc3D", "MonteCarlo", "MC_Kep", "Dilution", "Frisbee", "Pc_max", "square"))]

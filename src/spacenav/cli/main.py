@@ -13,6 +13,7 @@ import typer
 from rich.console import Console
 
 from .. import __version__
+from ..collision import PC_METHODS
 from ..engine import Environment
 from ..errors import PlanError, SpaceNavError
 from ..io.plans import read_plan
@@ -54,7 +55,7 @@ def simulate(
     plan: Annotated[Path | None, typer.Option("--plan", help="Plan file: .json, .csv or an action table")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object instead of tables")] = False,
     pc_method: Annotated[str | None, typer.Option("--pc-method", help="Override the scenario's Pc method "
-                                                  "(foster, chen-bai)")] = None,
+                                                  f"({', '.join(sorted(PC_METHODS))})")] = None,
     screening_distance_m: Annotated[float | None, typer.Option("--screening-distance-m", help="Override the "
                                                                "screening distance (m)")] = None,
 ) -> None:

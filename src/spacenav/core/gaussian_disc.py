@@ -12,8 +12,8 @@ density is narrowest, and is substituted y = R sin(theta), which removes the
 square-root singularity of the chord at the disc's edge. The integral is computed
 by globally adaptive Gauss-Kronrod (7-15) quadrature with breakpoints at the
 density's centre and +-8 sigma and at the chord where the inner probability steps
-(sqrt(R^2 - y^2) = |u1|), until the Kronrod-Gauss difference is below ``rtol``
-times the integral. The inner interval probability is evaluated without
+(sqrt(R^2 - y^2) = |u1|), until QUADPACK's error estimate is below ``rtol`` times
+the integral. The inner interval probability is evaluated without
 cancellation (complementary error functions, a Taylor form for narrow
 intervals), so tiny probabilities keep their relative accuracy.
 """
@@ -80,19 +80,35 @@ def _integrand(theta, a1, u2, s1, s2, r):
 
 @numba.njit(cache=True)
 def _kronrod(a, b, a1, u2, s1, s2, r):
-    """Gauss-Kronrod 7-15 on [a, b]: (Kronrod estimate, |Kronrod - Gauss|)."""
+    """Gauss-Kronrod 7-15 on [a, b]: (Kronrod estimate, error estimate).
+
+    The error estimate is QUADPACK's (QK15): resasc * min(1, (200 |K - G| / resasc)^1.5)
+    with resasc the integral of |f - mean f|; it tracks the true error of the Kronrod
+    rule far more closely than |K - G| itself.
+    """
     half = 0.5 * (b - a)
     mid = 0.5 * (a + b)
-    f0 = _integrand(mid, a1, u2, s1, s2, r)
-    res_k = _WGK[7] * f0
-    res_g = _WG[3] * f0
+    f = np.empty(15)
+    f[7] = _integrand(mid, a1, u2, s1, s2, r)
     for j in range(7):
         dx = half * _XGK[j]
-        fsum = _integrand(mid - dx, a1, u2, s1, s2, r) + _integrand(mid + dx, a1, u2, s1, s2, r)
-        res_k += _WGK[j] * fsum
+        f[j] = _integrand(mid - dx, a1, u2, s1, s2, r)
+        f[14 - j] = _integrand(mid + dx, a1, u2, s1, s2, r)
+    res_k = _WGK[7] * f[7]
+    res_g = _WG[3] * f[7]
+    for j in range(7):
+        res_k += _WGK[j] * (f[j] + f[14 - j])
         if j % 2 == 1:
-            res_g += _WG[j // 2] * fsum
-    return res_k * half, abs(res_k - res_g) * half
+            res_g += _WG[j // 2] * (f[j] + f[14 - j])
+    mean = 0.5 * res_k
+    resasc = _WGK[7] * abs(f[7] - mean)
+    for j in range(7):
+        resasc += _WGK[j] * (abs(f[j] - mean) + abs(f[14 - j] - mean))
+    err = abs(res_k - res_g) * half
+    resasc *= abs(half)
+    if resasc != 0.0 and err != 0.0:
+        err = resasc * min(1.0, (200.0 * err / resasc) ** 1.5)
+    return res_k * half, err
 
 
 @numba.njit(cache=True)

@@ -1,0 +1,67 @@
+"""Reference tools for the Pc tests and benchmarks: an independent integral of the 2D
+Gaussian over the disc, and random encounter-plane geometries."""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+from scipy import integrate
+
+SQRT2 = math.sqrt(2.0)
+SQRT_2PI = math.sqrt(2.0 * math.pi)
+
+
+def reference_pc(miss, cov, hbr) -> float:
+    """Mass of N(miss, cov) in the disc |x| <= hbr, from the definition: the outer integral
+    along the minor axis (scipy.integrate.quad, epsrel 1e-12, breakpoints at the density's
+    centre, +-3 and +-8 sigma and the chord ends), the inner interval probability from
+    complementary error functions, or by quadrature of the density when the interval is narrow."""
+    lam, vec = np.linalg.eigh(np.asarray(cov, dtype=float))
+    s_minor, s_major = np.sqrt(np.maximum(lam, 0.0))
+    u_minor, u_major = vec.T @ np.asarray(miss, dtype=float)
+    r = float(hbr)
+    a_major = abs(u_major)
+
+    def outer(y):
+        half = math.sqrt(max(r * r - y * y, 0.0))
+        a, b = (-half - a_major) / s_major, (half - a_major) / s_major  # a <= b, a <= 0
+        if b - a < 0.1:  # narrow: integrate the density itself (no difference of close numbers)
+            p = integrate.quad(lambda t: math.exp(-0.5 * t * t) / SQRT_2PI, a, b, epsabs=0.0, epsrel=1e-13)[0]
+        elif b < 0:
+            p = 0.5 * (math.erfc(-b / SQRT2) - math.erfc(-a / SQRT2))
+        else:
+            p = 1.0 - 0.5 * (math.erfc(-a / SQRT2) + math.erfc(b / SQRT2))
+        z = (y - u_minor) / s_minor
+        return math.exp(-0.5 * z * z) / (SQRT_2PI * s_minor) * p
+
+    points = [u_minor + k * s_minor for k in (-8, -3, 0, 3, 8)]
+    if a_major < r:
+        points += [-math.sqrt(r * r - a_major**2), math.sqrt(r * r - a_major**2)]
+    points = sorted(p for p in points if -r < p < r)
+    with warnings.catch_warnings():  # QUADPACK flags round-off where 1e-12 is out of reach; 1e-10 is not
+        warnings.simplefilter("ignore", integrate.IntegrationWarning)
+        value, _ = integrate.quad(outer, -r, r, points=points or None, epsabs=0.0, epsrel=1e-12, limit=500)
+    return value
+
+
+def random_geometries(n: int, seed: int, max_aspect_decades: float = 4.0, axis_aligned: bool = False):
+    """n encounter-plane cases (miss (n, 2), cov (n, 2, 2), hbr (n,)): log-uniform major sigma
+    1 m-10 km, aspect ratio 1-10^max_aspect_decades, HBR 1e-3-1e3 minor sigmas, miss up to
+    8 sigma per principal axis, random orientation (or the major axis along x or y exactly,
+    so that the principal axes carry no rounding: a rotated covariance of aspect ratio A
+    fixes its minor sigma only to ~1e-16 A^2 relative, which alone moves a tail Pc by more
+    than 1e-8 at A = 1e4)."""
+    rng = np.random.default_rng(seed)
+    s1 = 10 ** rng.uniform(0, 4, n)
+    s2 = s1 / 10 ** rng.uniform(0, max_aspect_decades, n)
+    hbr = s2 * 10 ** rng.uniform(-3, 3, n)
+    z = rng.uniform(-8, 8, (n, 2))
+    angle = rng.choice([0.0, 0.5 * np.pi], n) if axis_aligned else rng.uniform(0, np.pi, n)
+    c, s = np.round(np.cos(angle), 15), np.round(np.sin(angle), 15)
+    rot = np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)
+    cov = rot @ (np.eye(2) * np.stack([s1**2, s2**2], -1)[:, None, :]) @ np.swapaxes(rot, -1, -2)
+    cov = 0.5 * (cov + np.swapaxes(cov, -1, -2))
+    miss = np.einsum("nij,nj->ni", rot, z * np.stack([s1, s2], -1))
+    return miss, cov, hbr
