@@ -26,9 +26,11 @@ def reference_pc(miss, cov, hbr) -> float:
 
     def outer(y):
         half = math.sqrt(max(r * r - y * y, 0.0))
-        a, b = (-half - a_major) / s_major, (half - a_major) / s_major  # a <= b, a <= 0
-        if b - a < 0.1:  # narrow: integrate the density itself (no difference of close numbers)
-            p = integrate.quad(lambda t: math.exp(-0.5 * t * t) / SQRT_2PI, a, b, epsabs=0.0, epsrel=1e-13)[0]
+        centre, width = -a_major / s_major, half / s_major
+        a, b = centre - width, centre + width  # a <= b, a <= 0
+        if width < 0.05:  # narrow: integrate the density itself (no difference of close numbers)
+            p = width * integrate.quad(lambda t: math.exp(-0.5 * (centre + width * t) ** 2) / SQRT_2PI,
+                                       -1.0, 1.0, epsabs=0.0, epsrel=1e-13)[0]
         elif b < 0:
             p = 0.5 * (math.erfc(-b / SQRT2) - math.erfc(-a / SQRT2))
         else:

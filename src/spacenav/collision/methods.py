@@ -15,9 +15,9 @@ radius HBR. It fails for slow encounters (see :mod:`spacenav.collision.validity`
 from __future__ import annotations
 
 import numpy as np
-from scipy.special import erfc, gammainc, gammaln
+from scipy.special import gammainc, gammaln
 
-from ..core.gaussian_disc import disc_probability_batch
+from ..core.gaussian_disc import disc_probability_batch, normal_interval_ufunc
 from .encounter import principal_axes
 from .registry import register_pc_method
 
@@ -75,17 +75,9 @@ def pc_elrod(miss: np.ndarray, cov: np.ndarray, hbr: np.ndarray, *, order: int =
         x = rr[..., None] * np.sin(theta)
         chord = rr[..., None] * np.cos(theta)
         gauss = np.exp(-0.5 * ((x - u1[..., None]) / s1[..., None]) ** 2) / (np.sqrt(2 * np.pi) * s1[..., None])
-        inner = _interval_probability(np.abs(u2)[..., None], chord, s2[..., None])
+        inner = normal_interval_ufunc(-np.abs(u2)[..., None] / s2[..., None], chord / s2[..., None])
         pc = half * np.sum(weights * np.nan_to_num(gauss * inner) * chord, axis=-1)
     return _exact_limits(np.clip(pc, 0.0, 1.0), miss, cov, hbr, u1, s1, s2, r)
-
-
-def _interval_probability(offset, half_width, sigma):
-    """P(|Y| <= half_width) for Y ~ N(offset, sigma^2), offset >= 0, with complementary
-    error functions so that a far interval keeps its relative accuracy."""
-    hi = (half_width - offset) / (_SQRT2 * sigma)
-    lo = (-half_width - offset) / (_SQRT2 * sigma)
-    return np.where(hi <= 0, 0.5 * (erfc(-hi) - erfc(-lo)), 1.0 - 0.5 * (erfc(-lo) + erfc(hi)))
 
 
 def _exact_limits(pc, miss, cov, hbr, u1, s1, s2, r):

@@ -49,21 +49,33 @@ _INV_SQRT_2PI = 1.0 / math.sqrt(2.0 * math.pi)
 MAX_INTERVALS = 200
 
 
-@numba.njit(cache=True)
-def normal_interval(lo: float, hi: float) -> float:
-    """P(lo <= Z <= hi) for a standard normal Z, lo <= hi, without cancellation."""
-    h = hi - lo
-    m = 0.5 * (lo + hi)
+def _normal_interval(center: float, half_width: float) -> float:
+    """P(|Z - center| <= half_width) for a standard normal Z, half_width >= 0, without cancellation.
+
+    Narrow intervals use the Taylor series of the integral about the midpoint
+    (exact to ~1e-14 when half_width * max(1, |center|) < 0.025); wide ones
+    complementary error functions on the side of the tail.
+    """
+    h = 2.0 * half_width
+    m = center
     if h * max(1.0, abs(m)) < 0.05:
-        # Taylor series of the integral about the midpoint: h phi(m) (1 + ...)
         m2 = m * m
         return h * _INV_SQRT_2PI * math.exp(-0.5 * m2) * (
             1.0 + (m2 - 1.0) * h * h / 24.0 + (m2 * m2 - 6.0 * m2 + 3.0) * h ** 4 / 1920.0)
+    lo = center - half_width
+    hi = center + half_width
+    if lo < -8.5 and hi > 8.5:
+        return 1.0  # both tails below 1e-17
     if lo >= 0.0:
         return 0.5 * (math.erfc(lo * _SQRT_HALF) - math.erfc(hi * _SQRT_HALF))
     if hi <= 0.0:
         return 0.5 * (math.erfc(-hi * _SQRT_HALF) - math.erfc(-lo * _SQRT_HALF))
     return 1.0 - 0.5 * (math.erfc(-lo * _SQRT_HALF) + math.erfc(hi * _SQRT_HALF))
+
+
+normal_interval = numba.njit(cache=True)(_normal_interval)
+normal_interval_ufunc = numba.vectorize(["float64(float64, float64)"], cache=True)(_normal_interval)
+"""``normal_interval`` as a numpy ufunc (broadcasting arrays)."""
 
 
 @numba.njit(cache=True)
@@ -75,7 +87,7 @@ def _integrand(theta, a1, u2, s1, s2, r):
     if abs(z) > 40.0:
         return 0.0
     density = _INV_SQRT_2PI / s2 * math.exp(-0.5 * z * z)
-    return density * normal_interval((-c - a1) / s1, (c - a1) / s1) * c
+    return density * normal_interval(-a1 / s1, c / s1) * c
 
 
 @numba.njit(cache=True)
@@ -118,7 +130,7 @@ def disc_probability(u1: float, u2: float, s1: float, s2: float, r: float, rtol:
     # breakpoints in theta, sorted, inside (-pi/2, pi/2)
     cuts = np.empty(8)
     n_cuts = 0
-    for y in (u2 - 8.0 * s2, u2, u2 + 8.0 * s2):
+    for y in (u2 - 8.0 * s2, u2 + 8.0 * s2):
         if -r < y < r:
             cuts[n_cuts] = math.asin(y / r)
             n_cuts += 1
@@ -136,12 +148,24 @@ def disc_probability(u1: float, u2: float, s1: float, s2: float, r: float, rtol:
     hi = np.empty(MAX_INTERVALS)
     val = np.empty(MAX_INTERVALS)
     err = np.empty(MAX_INTERVALS)
+    # Intervals entirely beyond 8 sigma of the density's centre hold at most 6.2e-16 of
+    # probability: computed only when the rest is too small for that to be negligible.
+    y_lo = math.asin(max(-1.0, min(1.0, (u2 - 8.0 * s2) / r)))
+    y_hi = math.asin(max(-1.0, min(1.0, (u2 + 8.0 * s2) / r)))
     n = 0
+    core = 0.0
     for k in range(n_cuts + 1):
-        if edges[k + 1] > edges[k]:
-            lo[n] = edges[k]
-            hi[n] = edges[k + 1]
-            val[n], err[n] = _kronrod(lo[n], hi[n], a1, u2, s1, s2, r)
+        a, b = edges[k], edges[k + 1]
+        if b > a and not (b <= y_lo or a >= y_hi):
+            lo[n], hi[n] = a, b
+            val[n], err[n] = _kronrod(a, b, a1, u2, s1, s2, r)
+            core += val[n]
+            n += 1
+    for k in range(n_cuts + 1):
+        a, b = edges[k], edges[k + 1]
+        if b > a and (b <= y_lo or a >= y_hi) and 0.1 * rtol * core < 6.2e-16:
+            lo[n], hi[n] = a, b
+            val[n], err[n] = _kronrod(a, b, a1, u2, s1, s2, r)
             n += 1
     while True:
         total = 0.0
@@ -187,6 +211,6 @@ def disc_probability_batch(u1, u2, s1, s2, r, rtol, out):
                 out[i] = 0.0
             else:
                 chord = math.sqrt(ri * ri - u2[i] * u2[i])
-                out[i] = normal_interval((-chord - abs(u1[i])) / s1[i], (chord - abs(u1[i])) / s1[i])
+                out[i] = normal_interval(-abs(u1[i]) / s1[i], chord / s1[i])
         else:
             out[i] = min(1.0, disc_probability(u1[i], u2[i], s1[i], s2[i], ri, rtol))
