@@ -54,6 +54,8 @@ def test_every_method_broadcasts_over_batches():
     cov = np.stack([c[1] for c in CASES])
     hbr = np.array([c[2] for c in CASES])
     for name, method in PC_METHODS.items():
+        if method.inputs != "encounter-plane":
+            continue  # the states methods are tested in test_pc_monte_carlo.py and test_pc_3d.py
         batch = method.function(miss, cov, hbr)
         assert batch.shape == (len(CASES),), name
         single = [pc_2d(m, c, h, name) for m, c, h in CASES]

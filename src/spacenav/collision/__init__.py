@@ -35,21 +35,25 @@ from .covariance import (
 from .encounter import encounter_basis, principal_axes, project_to_encounter_plane
 from .maximum import DilutionPc, dilution_max_pc, frisbee_max_pc, pc_max, pc_max_alfriend
 from .methods import pc_chan, pc_chen_bai, pc_chen_bai_ntw, pc_elrod, pc_foster
+from .monte_carlo import MonteCarloPc, clopper_pearson, monte_carlo_window, pc_monte_carlo
 from .registry import PC_METHODS, PcMethod, register_pc_method
 
 __all__ = [
     "PC_METHODS",
     "CovarianceWarning",
     "DilutionPc",
+    "MonteCarloPc",
     "PcMethod",
     "PcWarning",
     "clip_eigenvalues",
+    "clopper_pearson",
     "combined_covariance",
     "dilution_max_pc",
     "encounter_basis",
     "frame_to_rtn",
     "frisbee_max_pc",
     "inertial_velocity",
+    "monte_carlo_window",
     "pc",
     "pc_2d",
     "pc_chan",
@@ -59,6 +63,7 @@ __all__ = [
     "pc_foster",
     "pc_max",
     "pc_max_alfriend",
+    "pc_monte_carlo",
     "principal_axes",
     "project_to_encounter_plane",
     "register_pc_method",
