@@ -36,15 +36,20 @@ from .encounter import encounter_basis, principal_axes, project_to_encounter_pla
 from .maximum import DilutionPc, dilution_max_pc, frisbee_max_pc, pc_max, pc_max_alfriend
 from .methods import pc_chan, pc_chen_bai, pc_chen_bai_ntw, pc_elrod, pc_foster
 from .monte_carlo import MonteCarloPc, clopper_pearson, monte_carlo_window, pc_monte_carlo
+from .nc3d import Nc3DResult, nc3d_single, pc_nc3d
 from .registry import PC_METHODS, PcMethod, register_pc_method
+from .validity import Validity2D, check_2d_validity
 
 __all__ = [
     "PC_METHODS",
     "CovarianceWarning",
     "DilutionPc",
     "MonteCarloPc",
+    "Nc3DResult",
     "PcMethod",
     "PcWarning",
+    "Validity2D",
+    "check_2d_validity",
     "clip_eigenvalues",
     "clopper_pearson",
     "combined_covariance",
@@ -54,6 +59,7 @@ __all__ = [
     "frisbee_max_pc",
     "inertial_velocity",
     "monte_carlo_window",
+    "nc3d_single",
     "pc",
     "pc_2d",
     "pc_chan",
@@ -64,6 +70,7 @@ __all__ = [
     "pc_max",
     "pc_max_alfriend",
     "pc_monte_carlo",
+    "pc_nc3d",
     "principal_axes",
     "project_to_encounter_plane",
     "register_pc_method",
