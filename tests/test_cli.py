@@ -7,6 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -122,3 +123,28 @@ def test_names_are_not_markup(tmp_path):
 def test_convert_to_an_unwritable_path_is_a_user_error(tmp_path):
     res = run("convert", str(EXAMPLES / "five_debris.toml"), str(tmp_path / "missing_dir" / "x.toml"))
     assert res.returncode == 2 and "cannot write" in res.stderr and "Traceback" not in res.stderr
+
+
+def test_simulate_warns_when_the_2d_pc_is_not_valid(tmp_path):
+    """A slow encounter (~3 m/s relative, 50 m sigmas): the short-encounter Pc is flagged,
+    on stderr for tables and in "warnings" for --json; a fast one is not."""
+    from spacenav.io.scenario import write_scenario
+    from tests.test_tca_bruteforce import crossing, protected, situation
+
+    prot, s0 = protected()
+    slow = crossing("SLOW", s0, 3000.0, offset_rtn=(40.0, 0.0, 0.0), theta=np.radians(0.02))
+    fast = crossing("FAST", s0, 9000.0, offset_rtn=(30.0, 0.0, 20.0), theta=np.radians(95))
+    path = tmp_path / "slow.toml"
+    write_scenario(situation(prot, [slow, fast], 0.2, 5000.0), path)
+    res = run("simulate", str(path), "--json")
+    assert res.returncode == 0, res.stderr
+    data = json.loads(res.stdout)
+    speeds = {c["object"]: c["relative_speed_mps"] for c in data["conjunctions"] if c["kind"] == "tca"}
+    assert speeds["SLOW"] < 20 < speeds["FAST"]
+    assert len(data["warnings"]) >= 1
+    assert all(w.startswith("SLOW at ") for w in data["warnings"])
+    tables = run("simulate", str(path))
+    assert tables.returncode == 0, tables.stderr
+    assert "warning: SLOW" in tables.stderr and "nc3d" in tables.stderr
+    quiet = run("simulate", str(path), "--json", "--pc-method", "nc3d")
+    assert json.loads(quiet.stdout)["warnings"] == []

@@ -11,6 +11,7 @@ from typing import Annotated
 
 import typer
 from rich.console import Console
+from rich.markup import escape as escape_markup
 
 from .. import __version__
 from ..collision import PC_METHODS
@@ -75,16 +76,32 @@ def simulate(
     maneuver = read_plan(plan, env) if plan is not None else None
     if maneuver is not None:
         maneuver.check(situation, source=str(plan))
-    outcome = env.evaluate(maneuver)[0]
+    batch = env.evaluate(maneuver)
+    outcome = batch[0]
     escape = [v for v in outcome.violations if "escape orbit" in v]
     if escape:
         raise PlanError(escape[0], field="impulses", value=[list(i.dv_rtn_mps) for i in maneuver.impulses],
                         source=str(plan))
+    notes = _validity_warnings(env, batch)
     if as_json:
-        print(json.dumps(outcome.to_json_dict()))
+        print(json.dumps({**outcome.to_json_dict(), "warnings": notes}))
         return
     nominal = env.evaluate(None)[0] if maneuver is not None else outcome
     print_simulation(_console(), env, maneuver, outcome, nominal)
+    for note in notes:
+        Console(stderr=True).print(f"warning: {escape_markup(note)}", style="yellow", highlight=False)
+
+
+def _validity_warnings(env: Environment, batch) -> list[str]:
+    """One sentence per close approach whose 2D Pc is not trustworthy (slow or long encounter)."""
+    if env.pc_method.inputs != "encounter-plane":
+        return []
+    notes = []
+    for conj, check in env.check_2d_validity(batch):
+        if not check.valid:
+            notes.append(f"{conj.object} at {conj.tca_mjd2000:.6f} (MJD2000): the 2D Pc ({env.pc_method.name}) "
+                         f"may be wrong: {check.reasons[0]} — use --pc-method nc3d or monte-carlo")
+    return notes
 
 
 @app.command()

@@ -184,6 +184,13 @@ def _curved_minimum(problem, t_lin: float, sigma_lin: float, half_period: float)
     return None
 
 
+def _factor_text(log_factor: float) -> str:
+    """exp(log_factor) for a message, also beyond the float range (e.g. "10^420")."""
+    if log_factor < 700.0:
+        return f"{math.exp(log_factor):.3g}"
+    return f"10^{log_factor / math.log(10.0):.0f}"
+
+
 def check_2d_validity(r1, v1, cov1, r2, v2, cov2, hbr, *, mu: float = MU_EARTH,
                       compare_nc3d: bool = False) -> Validity2D:
     """Check whether the 2D (short-encounter) Pc is valid for one conjunction.
@@ -278,7 +285,7 @@ def check_2d_validity(r1, v1, cov1, r2, v2, cov2, hbr, *, mu: float = MU_EARTH,
             measured = 0.0
     elif inaccuracy > INACCURACY_LIMIT:  # the small-HBR estimate stands in for the measured ratio
         reasons.append(f"curved and straight-line trajectories give collision numbers differing by a factor "
-                       f"{math.exp(abs(log_corr)):.3g} (estimated inaccuracy {inaccuracy:.3g} > {INACCURACY_LIMIT:g})")
+                       f"{_factor_text(abs(log_corr))} (estimated inaccuracy {inaccuracy:.3g} > {INACCURACY_LIMIT:g})")
     return Validity2D(valid=not reasons, reasons=reasons, relative_speed=speed, period_min=period_min,
                       t_linear=t_lin, sigma_t_linear=sigma_lin, t_curved=t_c, sigma_t_curved=s_c,
                       speed_curved=v_c, bounds=(ta, tb), duration_ratio=duration, offset_ratio=offset,

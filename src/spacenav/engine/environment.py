@@ -23,13 +23,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..collision import get_method, project_to_encounter_plane
+from ..collision import Validity2D, check_2d_validity, get_method, principal_axes, project_to_encounter_plane
 from ..core import frames, kepler, screening
 from ..errors import PlanError, ScenarioError
 from ..model import ELEMENT_NAMES, SECONDS_PER_DAY, Impulse, ManeuverPlan, Situation
 from ..propagation import PROPAGATORS
 from ..reward import REWARDS, RewardFunction
-from .outcome import OutcomeBatch
+from .outcome import APPROACH_KINDS, Conjunction, OutcomeBatch
 
 #: Grid step as a fraction of the shortest orbital period in the situation.
 GRID_STEPS_PER_PERIOD = 32
@@ -393,6 +393,7 @@ class Environment:
             approach_speed_mps=app["speed"],
             approach_pc=pc,
             approach_kind=app["kind"],
+            approach_states=app["states"],
             plans=plan_list,
         )
 
@@ -414,7 +415,8 @@ class Environment:
         pc = self._pc(cand_i[:, 1], p_state, o_state, dr, _encounter_velocity(dr, dv, cand_i[:, 3]))
         step = (np.searchsorted(self.t_grid, cand_f[:, 4], side="right") - 1).clip(0, self.t_grid.size - 2)
         return {"plan": cand_i[:, 0], "object": cand_i[:, 1], "kind": cand_i[:, 3], "tca": tca, "miss": miss,
-                "speed": np.linalg.norm(dv, axis=1), "pc": pc, "step": step}
+                "speed": np.linalg.norm(dv, axis=1), "pc": pc, "step": step,
+                "states": np.stack([p_state, o_state], axis=1)}
 
     def _screen(self, prot_grid, tau, pre, post, obj_imp, k_start):
         n_plans = prot_grid.shape[0]
@@ -535,6 +537,41 @@ class Environment:
                                                       o_state[:, :3], o_state[:, 3:], cov_o, hbr), dtype=float)
         miss2, cov2 = project_to_encounter_plane(dr, dv, cov_p + cov_o)
         return np.asarray(self.pc_method.function(miss2, cov2, hbr), dtype=float)
+
+    def check_2d_validity(self, batch: OutcomeBatch, plan: int = 0,
+                          min_pc: float = 1e-10) -> list[tuple[Conjunction, Validity2D]]:
+        """The 2D (short-encounter) usage check of the TCA approaches of one plan that matter.
+
+        Runs :func:`spacenav.collision.check_2d_validity` on the states at TCA with
+        both objects' 6x6 covariances (zero velocity block for position-only
+        uncertainties). Returns (conjunction, Validity2D) pairs in TCA order.
+        Skipped: boundary and impulse minima (not encounters), and approaches whose
+        small-disc 2D Pc and its curved-trajectory estimate (2D Pc times
+        exp(log_correction)) are both below ``min_pc``: far passes, where a factor
+        of 10^100 between two negligible numbers changes no decision.
+        """
+        rows = np.nonzero((batch.approach_plan == plan) & (batch.approach_kind == APPROACH_KINDS.index("tca")))[0]
+        conjunctions = {c.tca_mjd2000: c for c in batch[plan].conjunctions}
+        out = []
+        for r in rows:
+            k = int(batch.approach_object[r])
+            p_state, o_state = batch.approach_states[r]
+            cov_p = self._uncertainty[0].state_covariance_eci(p_state[:3], p_state[3:])
+            cov_o = self._uncertainty[k + 1].state_covariance_eci(o_state[:3], o_state[3:])
+            hbr = float(self.hard_body_radius_m[k])
+            result = check_2d_validity(p_state[:3], p_state[3:], cov_p, o_state[:3], o_state[3:], cov_o,
+                                       hbr, mu=self.situation.model.mu)
+            miss, cov = project_to_encounter_plane(o_state[:3] - p_state[:3], o_state[3:] - p_state[3:],
+                                                   cov_p[:3, :3] + cov_o[:3, :3])
+            u1, u2, s1, s2 = principal_axes(miss, cov)
+            with np.errstate(divide="ignore", invalid="ignore"):  # log of the small-disc Pc, no underflow
+                log_pc = np.log(hbr**2 / (2 * s1 * s2)) - 0.5 * ((u1 / s1) ** 2 + (u2 / s2) ** 2)
+            correction = result.log_correction if np.isfinite(result.log_correction) else 0.0
+            if np.isfinite(log_pc) and max(log_pc, log_pc + correction) < np.log(min_pc):
+                continue
+            tca = float(batch.start_mjd2000 + batch.approach_tca_s[r] / SECONDS_PER_DAY)
+            out.append((conjunctions[tca], result))
+        return out
 
     def _deviations(self, seg_state, seg_t) -> np.ndarray:
         """Final osculating elements minus the unmaneuvered ones at the end, angles wrapped."""

@@ -101,6 +101,7 @@ class OutcomeBatch:
     approach_speed_mps: np.ndarray  #: (C,)
     approach_pc: np.ndarray  #: (C,)
     approach_kind: np.ndarray  #: (C,) int, index into APPROACH_KINDS
+    approach_states: np.ndarray | None = None  #: (C, 2, 6) protected and object state at TCA, ECI (m, m/s)
     plans: list[ManeuverPlan] | None = None
 
     def __len__(self) -> int:
@@ -128,6 +129,8 @@ class OutcomeBatch:
             approach_speed_mps=np.concatenate([p.approach_speed_mps for p in parts]),
             approach_pc=np.concatenate([p.approach_pc for p in parts]),
             approach_kind=np.concatenate([p.approach_kind for p in parts]),
+            approach_states=None if any(p.approach_states is None for p in parts)
+            else np.concatenate([p.approach_states for p in parts]),
             plans=plans,
         )
 
