@@ -67,3 +67,51 @@ def random_geometries(n: int, seed: int, max_aspect_decades: float = 4.0, axis_a
     cov = 0.5 * (cov + np.swapaxes(cov, -1, -2))
     miss = np.einsum("nij,nj->ni", rot, z * np.stack([s1, s2], -1))
     return miss, cov, hbr
+
+
+def random_encounters(n: int, seed: int, mu: float = 3.986004418e14):
+    """n fast LEO conjunctions at TCA, as states: (r1, v1, cov1, r2, v2, cov2, hbr) arrays.
+
+    Object 1 on a random near-circular orbit (a 6,800-7,800 km, e < 0.01, any
+    inclination including retrograde and near 180 deg); object 2 at object 1's
+    position plus a miss perpendicular to the relative velocity (within ~2 sigma),
+    with a velocity turned 20-160 deg about the local vertical (relative speed
+    > 2.5 km/s): a short encounter, where the 2D model holds. Covariances: random
+    RTN sigmas 5-200 m (object 1) and 20-500 m (object 2), random correlations,
+    velocity sigmas 0.01-1 m/s; HBR 5-20 m.
+    """
+    from spacenav.core import kepler
+    from spacenav.core.frames import covariance_rtn_to_eci
+
+    rng = np.random.default_rng(seed)
+    elements = np.stack([rng.uniform(6.8e6, 7.8e6, n), rng.uniform(0, 0.01, n), np.arccos(rng.uniform(-1, 1, n)),
+                         rng.uniform(0, 2 * np.pi, n), rng.uniform(0, 2 * np.pi, n), rng.uniform(0, 2 * np.pi, n)], -1)
+    elements[: n // 10, 2] = np.pi - rng.uniform(0, 0.02, n // 10)  # near-retrograde equatorial
+    r1, v1 = kepler.elements_to_rv(elements, mu)
+    r_hat = r1 / np.linalg.norm(r1, axis=-1, keepdims=True)
+    angle = rng.uniform(np.radians(20), np.radians(160), n) * rng.choice([-1, 1], n)
+    c, s = np.cos(angle)[:, None], np.sin(angle)[:, None]
+    v_h = v1 - np.sum(v1 * r_hat, -1, keepdims=True) * r_hat
+    v2 = v_h * c + np.cross(r_hat, v_h) * s + np.sum(v1 * r_hat, -1, keepdims=True) * r_hat
+    v2 *= rng.uniform(0.97, 1.03, (n, 1))
+
+    def covariance(lo, hi):
+        sig = np.concatenate([10 ** rng.uniform(np.log10(lo), np.log10(hi), (n, 3)),
+                              10 ** rng.uniform(-2, 0, (n, 3))], -1)
+        corr = np.eye(6) + np.zeros((n, 6, 6))
+        rho = rng.uniform(-0.5, 0.5, n)
+        corr[:, 0, 1] = corr[:, 1, 0] = rho
+        return corr * sig[:, :, None] * sig[:, None, :]
+
+    cov1_rtn, cov2_rtn = covariance(5, 200), covariance(20, 500)
+    cov1 = covariance_rtn_to_eci(cov1_rtn, r1, v1)
+    cov2 = covariance_rtn_to_eci(cov2_rtn, r1, v2)
+    dv = v2 - v1
+    u = np.cross(dv, r_hat)
+    u /= np.linalg.norm(u, axis=-1, keepdims=True)
+    w = np.cross(dv / np.linalg.norm(dv, axis=-1, keepdims=True), u)
+    sigma = np.sqrt(np.einsum("ni,nij,nj->n", u, cov1[:, :3, :3] + cov2[:, :3, :3], u))
+    miss = (rng.uniform(-2, 2, (n, 1)) * u + rng.uniform(-1, 1, (n, 1)) * w) * sigma[:, None]
+    r2 = r1 + miss
+    hbr = rng.uniform(5, 20, n)
+    return r1, v1, cov1, r2, v2, cov2, hbr

@@ -15,7 +15,7 @@ import pytest
 
 from spacenav.collision import PC_METHODS, pc, pc_2d, pc_foster, principal_axes
 
-from .pc_reference import random_geometries, reference_pc
+from .pc_reference import random_encounters, random_geometries, reference_pc
 
 ENCOUNTER_PLANE = sorted(n for n, m in PC_METHODS.items() if m.inputs == "encounter-plane")
 
@@ -88,3 +88,25 @@ def test_states_api_broadcasts_batches():
     assert batch.shape == (3,)
     assert batch[0] > batch[1] > 0
     assert batch[0] == pytest.approx(pc(r1, v1, cov, r2[0], v2, cov, 10.0), rel=1e-14)
+
+
+STATES_METHODS = sorted(n for n, m in PC_METHODS.items() if m.inputs == "states")
+
+
+@pytest.mark.parametrize("name", STATES_METHODS)
+def test_states_methods_agree_with_foster_on_fast_encounters(name):
+    """Where the 2D model holds (fast LEO encounters, incl. retrograde orbits) the methods that
+    follow the motion must give the 2D answer: Monte Carlo within 5 binomial sigmas, Nc3D 1 %."""
+    r1, v1, cov1, r2, v2, cov2, hbr = random_encounters(30, seed=21)
+    reference = pc(r1, v1, cov1, r2, v2, cov2, hbr, "foster")
+    assert np.median(reference) > 1e-4 and np.any(reference > 1e-2)
+    if name == "monte-carlo":
+        trials = 20_000
+        got = pc(r1, v1, cov1, r2, v2, cov2, hbr, name, trials=trials, seed=5)
+        sigma = np.sqrt(np.maximum(reference * (1 - reference), 1.0 / trials) / trials)
+        assert np.all(np.abs(got - reference) <= 5 * sigma), np.max(np.abs(got - reference) / sigma)
+    else:
+        got = pc(r1, v1, cov1, r2, v2, cov2, hbr, name)
+        big = reference > 1e-8
+        rel = np.abs(got - reference)[big] / reference[big]
+        assert rel.max() <= 1e-2, f"{name}: worst {rel.max():.3g}"

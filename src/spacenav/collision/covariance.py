@@ -17,7 +17,7 @@ import warnings
 
 import numpy as np
 
-from ..core.frames import covariance_rtn_to_eci, rtn_basis
+from ..core.frames import covariance_eci_to_rtn, covariance_rtn_to_eci
 
 EARTH_ROTATION_RATE = 7.292115146706979e-5
 """Earth's rotation rate (rad/s, IERS conventional mean value)."""
@@ -57,14 +57,7 @@ def rtn_to_frame(cov_rtn: np.ndarray, r: np.ndarray, v: np.ndarray, *, earth_fix
 def frame_to_rtn(cov: np.ndarray, r: np.ndarray, v: np.ndarray, *, earth_fixed: bool = False) -> np.ndarray:
     """Inverse of :func:`rtn_to_frame`: covariance (..., 3, 3) or (..., 6, 6) in the RTN frame of (r, v)."""
     v_axes = inertial_velocity(r, v) if earth_fixed else v
-    q = rtn_basis(r, v_axes)
-    c = np.asarray(cov, dtype=float)
-    if c.shape[-1] == 6:
-        big = np.zeros((*q.shape[:-2], 6, 6))
-        big[..., :3, :3] = q
-        big[..., 3:, 3:] = q
-        q = big
-    return q @ c @ np.swapaxes(q, -1, -2)
+    return covariance_eci_to_rtn(cov, r, v_axes)
 
 
 def combined_covariance(cov1: np.ndarray, cov2: np.ndarray) -> np.ndarray:

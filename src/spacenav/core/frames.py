@@ -41,17 +41,29 @@ def eci_to_rtn(vec_eci: np.ndarray, r: np.ndarray, v: np.ndarray) -> np.ndarray:
     return np.einsum("...ij,...j->...i", q, np.asarray(vec_eci, dtype=float))
 
 
+def _block_rotation(q: np.ndarray, size: int) -> np.ndarray:
+    """The rotation (..., 3, 3) for a covariance of ``size`` 3 or 6 (block-diagonal for states)."""
+    if size != 6:
+        return q
+    big = np.zeros((*q.shape[:-2], 6, 6))
+    big[..., :3, :3] = q
+    big[..., 3:, 3:] = q
+    return big
+
+
 def covariance_rtn_to_eci(cov_rtn: np.ndarray, r: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Rotate a position covariance (..., 3, 3) in m^2 from RTN to ECI: ``Q^T C Q``.
 
     A (..., 6, 6) state covariance is rotated block-wise with the same rotation
     (the frame's rotation rate is neglected, as CARA does for Pc at TCA).
     """
-    q = rtn_basis(r, v)
     c = np.asarray(cov_rtn, dtype=float)
-    if c.shape[-1] == 6:
-        big = np.zeros((*q.shape[:-2], 6, 6))
-        big[..., :3, :3] = q
-        big[..., 3:, 3:] = q
-        q = big
+    q = _block_rotation(rtn_basis(r, v), c.shape[-1])
     return np.swapaxes(q, -1, -2) @ c @ q
+
+
+def covariance_eci_to_rtn(cov_eci: np.ndarray, r: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Inverse of :func:`covariance_rtn_to_eci`: ``Q C Q^T`` for (..., 3, 3) or (..., 6, 6)."""
+    c = np.asarray(cov_eci, dtype=float)
+    q = _block_rotation(rtn_basis(r, v), c.shape[-1])
+    return q @ c @ np.swapaxes(q, -1, -2)
