@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from spacenav.collision import pc
+from spacenav.collision import nc3d, pc
 from spacenav.collision.nc3d import Nc3DResult, coppola_bounds, nc3d_single, pc_nc3d
 from spacenav.collision.registry import PC_METHODS
 from spacenav.collision.validity import check_2d_validity
@@ -172,6 +172,148 @@ def test_slow_encounter_breaks_2d():
     args, _ = load_vector(vectors()["Omitron08_3DNc_Pc3D_Hall"])
     assert pc(*args, method="foster") < 1e-19
     assert nc3d_of_vector("Omitron08_3DNc_Pc3D_Hall").nc > 1e-5
+
+
+# ----------------------------------------------------------------------------- fast encounters at any inclination
+
+#: A fast LEO encounter (4.2 km/s) with object 2 at i = 179.48 deg (1 + cos i = 4.0e-5): linearised in the
+#: input frame, where the prograde equinoctial set is strongly non-linear, Nc3D was 4.907e-5 against
+#: Foster's 1.0293e-4 and a two-body Monte Carlo of 1.07e-4 (2e6 trials, 95 % interval 9.31e-5..1.22e-4).
+#: Object 1: a = 7251.0 km, e = 0.0016, i = 146.93 deg; object 2: a = 7400.9 km, e = 0.0218.
+NEAR_RETROGRADE = {
+    "r1": [2845030.960096118, -6656883.217114966, -48995.10202954197],  # m, ECI
+    "v1": [-5711.680701760332, -2471.2475803590737, 4051.627779594194],  # m/s
+    "r2": [2844311.8497512834, -6656944.289548179, -48775.05182765753],
+    "v2": [-6897.375942441831, -2947.3453027489622, 44.71412019023562],
+    "sigma1": 50.0,  # m, isotropic position sigma (velocity block zero)
+    "sigma2": 300.0,
+    "hbr": 20.302885368891857,  # m
+    "foster": 1.0293447789243948e-4,
+}
+
+
+def near_retrograde_args() -> tuple:
+    case = NEAR_RETROGRADE
+    covs = []
+    for sigma in (case["sigma1"], case["sigma2"]):
+        cov = np.zeros((6, 6))
+        cov[:3, :3] = sigma**2 * np.eye(3)
+        covs.append(cov)
+    return (np.array(case["r1"]), np.array(case["v1"]), covs[0], np.array(case["r2"]), np.array(case["v2"]), covs[1],
+            case["hbr"])
+
+
+def test_near_retrograde_equatorial_fast_encounter():
+    """i = 179.48 deg, 4.2 km/s: Nc3D equals the 2D Pc (it was a factor 2.1 low before the frame was rotated)."""
+    args = near_retrograde_args()
+    assert rel(pc(*args, method="foster"), NEAR_RETROGRADE["foster"]) < 1e-9
+    res = nc3d_single(*args)
+    assert res.converged and res.reoriented
+    assert rel(res.nc, NEAR_RETROGRADE["foster"]) < 0.01
+    check = check_2d_validity(*args)
+    assert check.valid, check.reasons
+    assert check.inaccuracy < 1e-3
+
+
+def test_working_frame_keeps_both_orbits_off_the_pole():
+    """Whatever the two orbit normals, the frame the kernels use has 1 + cos i >= RETRO_MARGIN for both."""
+    rng = np.random.default_rng(5)
+    normals = rng.normal(size=(2000, 2, 3))
+    normals[:200, 0] = [0.0, 0.0, -1.0]  # exactly retrograde equatorial ...
+    normals[:100, 1] = [-1.0, 0.0, 0.0]  # ... with the other normal on a rotated frame's pole
+    normals[100:200, 1] = [0.0, -1.0, 0.0]
+    for h1, h2 in normals:
+        r1, r2 = np.cross(h1, rng.normal(size=3)), np.cross(h2, rng.normal(size=3))
+        v1, v2 = np.cross(h1, r1), np.cross(h2, r2)  # r x v is along h
+        rot = nc3d._working_frame(r1, v1, r2, v2)
+        rot = np.eye(3) if rot is None else rot
+        assert min(nc3d._pole_margin(rot @ r1, rot @ v1), nc3d._pole_margin(rot @ r2, rot @ v2)) >= nc3d.RETRO_MARGIN
+
+
+#: Inclination bands (deg) of the sweep: prograde equatorial, prograde, polar, retrograde, retrograde equatorial.
+INCLINATION_BANDS = {"prograde equatorial": (0.01, 1.0), "prograde": (20.0, 70.0), "polar": (80.0, 100.0),
+                     "retrograde": (110.0, 170.0), "retrograde equatorial": (179.0, 179.99)}
+#: Every ordered pair of bands, twice, except the two equatorial bands with themselves (coplanar: slow).
+SWEEP = [(k, a, b) for k, (a, b) in enumerate(
+    (a, b) for _ in range(2) for a in INCLINATION_BANDS for b in INCLINATION_BANDS
+    if not (a == b and "equatorial" in a))]
+
+
+def _orbit_velocity_through(rhat: np.ndarray, inc_deg: float, rng: np.random.Generator) -> np.ndarray:
+    """Unit along-track direction at the unit position ``rhat`` of an orbit of inclination ``inc_deg``.
+
+    The orbit normal h = (sin i sin O, -sin i cos O, cos i) must satisfy h . rhat = 0, which fixes
+    the node O up to the ascending/descending choice (needs |latitude| <= min(i, 180 deg - i)).
+    """
+    inc = math.radians(inc_deg)
+    x, y, z = rhat
+    rho = math.hypot(x, y)
+    s = math.asin(-z / (math.tan(inc) * rho))
+    node = math.atan2(y, x) + (s if rng.random() < 0.5 else math.pi - s)
+    h = np.array([math.sin(inc) * math.sin(node), -math.sin(inc) * math.cos(node), math.cos(inc)])
+    return np.cross(h, rhat)
+
+
+def _random_covariance(rng: np.random.Generator) -> np.ndarray:
+    """6x6 covariance: position sigmas 20 m..2 km (isotropic or three random ones, randomly oriented), and in
+    half the cases an isotropic velocity sigma of 1 mm/s..0.1 m/s (else a zero velocity block)."""
+    if rng.random() < 0.4:
+        sigmas = np.full(3, rng.uniform(20.0, 500.0))
+    else:
+        sigmas = np.exp(rng.uniform(math.log(20.0), math.log(2000.0), 3))
+    q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    cov = np.zeros((6, 6))
+    cov[:3, :3] = q @ np.diag(sigmas**2) @ q.T
+    if rng.random() < 0.5:
+        cov[3:, 3:] = rng.uniform(1e-3, 0.1) ** 2 * np.eye(3)
+    return cov
+
+
+def random_fast_encounter(seed: int, band1: str, band2: str) -> tuple:
+    """A fast LEO conjunction at TCA: (r1, v1, C1, r2, v2, C2, HBR) in m, m/s, m^2...
+
+    Both (near-circular, e < ~0.03) orbits pass through one point at 6700-7500 km radius with
+    inclinations drawn from the two bands; the relative speed exceeds 1 km/s; object 2 is offset in
+    the encounter plane (so this is the linear TCA) by a miss of 0-3 sigma of the combined covariance
+    projected there; HBR 5-20 m.
+    """
+    rng = np.random.default_rng(seed)
+    for _ in range(1000):
+        incs = [rng.uniform(*INCLINATION_BANDS[band]) for band in (band1, band2)]
+        lat_max = min(min(i, 180.0 - i) for i in incs)
+        lat, lon = math.radians(0.9 * lat_max * rng.uniform(-1.0, 1.0)), rng.uniform(0.0, 2.0 * math.pi)
+        rhat = np.array([math.cos(lat) * math.cos(lon), math.cos(lat) * math.sin(lon), math.sin(lat)])
+        radius = rng.uniform(6.7e6, 7.5e6)
+        v1, v2 = (math.sqrt(MU_EARTH / radius) * rng.uniform(0.98, 1.02)
+                  * (math.cos(gamma) * _orbit_velocity_through(rhat, inc, rng) + math.sin(gamma) * rhat)
+                  for inc, gamma in zip(incs, rng.uniform(-0.01, 0.01, 2), strict=True))
+        if np.linalg.norm(v2 - v1) > 1e3:
+            break
+    else:
+        raise AssertionError(f"no fast encounter for bands {band1}, {band2}")
+    c1, c2 = _random_covariance(rng), _random_covariance(rng)
+    dv = v2 - v1
+    u = dv / np.linalg.norm(dv)
+    e1 = np.cross(u, rhat)
+    e1 /= np.linalg.norm(e1)
+    plane = np.stack([e1, np.cross(u, e1)])
+    z = rng.normal(size=2)
+    z *= rng.uniform(0.0, 3.0) / np.linalg.norm(z)
+    miss = plane.T @ (np.linalg.cholesky(plane @ (c1 + c2)[:3, :3] @ plane.T) @ z)
+    r1 = radius * rhat
+    return r1, v1, c1, r1 + miss, v2, c2, rng.uniform(5.0, 20.0)
+
+
+@pytest.mark.parametrize(("seed", "band1", "band2"), SWEEP)
+def test_fast_encounters_at_every_inclination(seed, band1, band2):
+    """Fast LEO encounters (> 1 km/s): the 2D model holds, so Nc3D equals Foster's Pc within 1 % and the
+    usage check passes, whatever the inclinations (retrograde equatorial ones included)."""
+    args = random_fast_encounter(seed, band1, band2)
+    res = nc3d_single(*args)
+    assert res.converged, res.message
+    assert rel(res.nc, pc(*args, method="foster")) < 0.01
+    check = check_2d_validity(*args)
+    assert check.valid, check.reasons
 
 
 # ----------------------------------------------------------------------------- the usage check

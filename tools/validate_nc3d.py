@@ -9,6 +9,9 @@ tests/data/cdm/SOURCES.md. The tolerance is the source's (RelTol 1e-3; 5e-3 agai
 Alfano's Monte Carlo; Example 2 states none, the Omitron 08 test of the same event
 uses 1e-3).
 
+Then one fast LEO encounter with a near-retrograde-equatorial orbit (no CARA value; Foster's 2D Pc and a
+Monte Carlo are the references).
+
 Table 2: the 2D-Pc usage check (``check_2d_validity``) on every distinct conjunction
 of the vectors with 6x6 covariances and on the CDMs, with the 2D Foster Pc and Nc3D
 for comparison.
@@ -28,6 +31,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from tests.test_pc_3d import (  # noqa: E402
+    NEAR_RETROGRADE,
     OMITRON08_CDM,
     OMITRON08_HBR,
     TERRA_CDM,
@@ -35,6 +39,7 @@ from tests.test_pc_3d import (  # noqa: E402
     WORLDVIEW_CDM,
     cdm_args,
     load_vector,
+    near_retrograde_args,
     sources_value,
     vectors,
 )
@@ -95,6 +100,12 @@ def main() -> None:
           "Omitron 08, Alfano 2 and both CDM values to <= 1.5e-6. Alfano 6: CARA sets the inward speed to "
           "max(0, -u.v) where the conditional velocity variance rounds to <= 0; we keep the continuous limit "
           "max(0, -nu0). AlfanoCDM07's reference is Alfano's 1e8-trial Monte Carlo, not Pc3D_Hall.")
+
+    near = nc3d_single(*near_retrograde_args())
+    print(f"\nFast LEO encounter with a near-retrograde-equatorial orbit (i = 179.48 deg, 4.2 km/s; "
+          f"tests NEAR_RETROGRADE): Nc3D {fmt(near.nc)} vs Foster {fmt(NEAR_RETROGRADE['foster'])} "
+          f"(relative difference {abs(near.nc / NEAR_RETROGRADE['foster'] - 1):.1e}; frame rotated: "
+          f"{near.reoriented}); a two-body Monte Carlo gives 1.07e-4 [9.31e-5, 1.22e-4].")
 
     print("\n2D-Pc usage check (check_2d_validity; thresholds: duration/period > 0.02, offset/period > 0.01, "
           "inaccuracy > 0.02)\n")

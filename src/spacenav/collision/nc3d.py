@@ -46,10 +46,24 @@ non-uniformly refined time grid, and for Alfano case 6 from its s^2 <= 0 branch
 (see :func:`spacenav.core.nc3d_kernels.sphere_flux`).
 
 Retrograde orbits: the prograde equinoctial set is singular at 180 deg
-inclination, so when either orbit is within 1e-6 of it (``1 + h_z/|h| < 1e-6``)
-both states are first rotated into the frame whose x, y, z axes are the
-original y, z, x axes (CARA's ``RetrogradeReorientation``; Pc does not depend
-on the frame). The Alfano (2009) test cases need this.
+inclination (``chi, psi = tan(i/2) (sin, cos) Omega`` map the orbit normal by a
+stereographic projection from that pole), and it is strongly non-linear well
+before the pole: a tilt delta (rad) of the orbit plane turns the node by
+~delta / i', i' = 180 deg - i, which the mean longitude compensates to first
+order only, so the linearisation about the peak-overlap point errs in position
+by about ``|r| delta^2 / (2 (1 + cos i))``. The kernels' tilts are those of the
+position and velocity spread and of the peak-overlap offset (sigma / |r|: 4e-5
+rad for 300 m in LEO), so at i = 179.5 deg (1 + cos i = 4e-5) the error is of the
+order of a sigma: on such a fast LEO encounter, linearising in the input frame
+gives Nc = 4.9e-5 against Foster's 1.03e-4 and a Monte Carlo 1.07e-4 (test
+``test_near_retrograde_equatorial_fast_encounter``). CARA's ``RetrogradeReorientation``
+rotates the frame only within 1e-6 of the pole (``1 + h_z/|h| < 1e-6``, i >
+179.92 deg); here both states and covariances are rotated whenever either orbit
+has ``1 + cos i < RETRO_MARGIN`` (0.25, i > 138.6 deg), into the frame whose x,
+y, z axes are the original y, z, x axes (CARA's choice), or else z, x, y. One of
+the two always leaves both orbits with ``1 + cos i >= RETRO_MARGIN``, and Pc does
+not depend on the frame. None of the CARA vectors is affected except the Alfano
+(2009) GEO cases 1-4, which CARA reorients the same way.
 """
 
 from __future__ import annotations
@@ -91,7 +105,11 @@ RATE_CUT = float(np.exp(-(math.sqrt(2.0) * erfcinv(1e-6)) ** 2 / 2.0) / math.sqr
 #: Largest relative difference, at the peak rate, between the Lebedev sum and a rule of
 #: four times its order before the finer rule is used for the whole integral.
 SPHERE_RTOL = 1e-4
-_RETRO_EPS = 1e-6
+#: Smallest ``1 + cos i`` (i the inclination) either orbit may have in the frame the kernels
+#: work in; below it the frame is rotated (module docstring). 0.25 is i = 138.6 deg, and a
+#: round value below 1 - 1/sqrt(2) = 0.29, the largest margin one of the two rotated frames
+#: can always give both orbits (:func:`_working_frame`).
+RETRO_MARGIN = 0.25
 _REORIENT = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])
 
 
@@ -110,7 +128,8 @@ class Nc3DResult:
     segment : (start, end) of the encounter segment (s): the mean-separation maxima
         bracketing TCA, or ``window_s`` when given.
     coppola : Coppola's linear-motion conjunction bounds (tau0, tau1) (s).
-    reoriented : the frame was rotated because an orbit was (near) retrograde.
+    reoriented : the frame was rotated because an orbit was retrograde, ``1 + cos i < RETRO_MARGIN``
+        (inclination above 138.6 deg; see the module docstring).
     other_encounters : (default window only) a coarse scan found a significant rate
         elsewhere in the segment, outside the integrated conjunction.
     sphere_nodes : rate-weighted mean number of sphere-rule nodes carrying more than
@@ -195,9 +214,31 @@ def coppola_bounds(dr: np.ndarray, dv: np.ndarray, cov: np.ndarray, hbr: float,
     return (centre - half) / speed, (centre + half) / speed
 
 
-def _is_retrograde(r: np.ndarray, v: np.ndarray) -> bool:
+def _pole_margin(r: np.ndarray, v: np.ndarray) -> float:
+    """``1 + cos i = 1 + h_z/|h|`` of the orbit (r, v): its distance from the prograde set's singular pole.
+
+    0 for a retrograde equatorial orbit, 1 for a polar one, 2 for a prograde equatorial one.
+    """
     h = np.cross(r, v)
-    return bool(1.0 + h[2] / np.linalg.norm(h) < _RETRO_EPS)
+    return float(1.0 + h[2] / np.linalg.norm(h))
+
+
+def _working_frame(r1: np.ndarray, v1: np.ndarray, r2: np.ndarray, v2: np.ndarray) -> np.ndarray | None:
+    """Rotation (3, 3) into the frame the kernels use, or None when the input frame will do.
+
+    None when both orbits have ``1 + cos i >= RETRO_MARGIN``; otherwise the axes
+    (y, z, x) (CARA's ``RetrogradeReorientation``) if that leaves both orbits at or
+    above the margin, else (z, x, y), which then does: an orbit that fails the margin in
+    the input frame has ``h_z < -0.75 |h|``, so ``|h_x|, |h_y| <= 0.66 |h|`` and it
+    passes on the new z axes x and y; an orbit cannot fail on both of those (that
+    needs ``h_x, h_y < -0.75 |h|``).
+    """
+    def margin(rot: np.ndarray) -> float:
+        return min(_pole_margin(rot @ r1, rot @ v1), _pole_margin(rot @ r2, rot @ v2))
+
+    if margin(np.eye(3)) >= RETRO_MARGIN:
+        return None
+    return _REORIENT if margin(_REORIENT) >= RETRO_MARGIN else _REORIENT.T
 
 
 def equinoctial_gaussian(r: np.ndarray, v: np.ndarray, cov: np.ndarray, mu: float,
@@ -317,10 +358,8 @@ def prepare(r1, v1, cov1, r2, v2, cov2, hbr: float, mu: float = MU_EARTH,
         s12 = float(sig1) * float(sig2)
         g1, g2 = np.asarray(gv1, float).copy(), np.asarray(gv2, float).copy()
     reoriented = False
-    if _is_retrograde(r1, v1) or _is_retrograde(r2, v2):
-        # axes (y, z, x), or else (z, x, y): one of them leaves both orbits far from 180 deg inclination
-        rot = next((m for m in (_REORIENT, _REORIENT.T)
-                    if not (_is_retrograde(m @ r1, m @ v1) or _is_retrograde(m @ r2, m @ v2))), _REORIENT)
+    rot = _working_frame(r1, v1, r2, v2)
+    if rot is not None:  # keep both orbits far from the prograde set's pole (module docstring)
         r1, v1, r2, v2 = rot @ r1, rot @ v1, rot @ r2, rot @ v2
         big = np.kron(np.eye(2), rot)
         c1, c2 = big @ c1 @ big.T, big @ c2 @ big.T
