@@ -33,6 +33,7 @@ from .covariance import (
     sigmas,
 )
 from .encounter import encounter_basis, principal_axes, project_to_encounter_plane
+from .inputs import check_array, check_hbr
 from .maximum import DilutionPc, dilution_max_pc, frisbee_max_pc, pc_max, pc_max_alfriend
 from .methods import pc_chan, pc_chen_bai, pc_chen_bai_ntw, pc_elrod, pc_foster
 from .monte_carlo import MonteCarloPc, clopper_pearson, monte_carlo_window, pc_monte_carlo
@@ -90,19 +91,6 @@ def get_method(name: str) -> PcMethod:
                             field="method", value=name) from None
 
 
-def _array(value, name: str, tail: tuple[int, ...]) -> np.ndarray:
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise SpaceNavError("must be an array of numbers", field=name, value=value) from None
-    if arr.shape[arr.ndim - len(tail):] != tail or arr.ndim < len(tail):
-        shape = "(..., " + ", ".join(map(str, tail)) + ")"
-        raise SpaceNavError(f"must have shape {shape}, got {arr.shape}", field=name, value=value)
-    if np.isnan(arr).any() or np.isinf(arr).any():
-        raise SpaceNavError("must be finite (no NaN or inf)", field=name, value=value)
-    return arr
-
-
 def _covariance(value, name: str, sizes: tuple[int, ...], used: int) -> np.ndarray:
     """Checked covariance; only its leading ``used`` x ``used`` block must be symmetric.
 
@@ -114,7 +102,7 @@ def _covariance(value, name: str, sizes: tuple[int, ...], used: int) -> np.ndarr
     if size not in sizes:
         shapes = " or ".join(f"(..., {n}, {n})" for n in sizes)
         raise SpaceNavError(f"must have shape {shapes}, got {arr.shape}", field=name, value=value)
-    arr = _array(arr, name, (size, size))
+    arr = check_array(arr, name, (size, size))
     block = arr[..., :used, :used]
     diag = np.abs(np.diagonal(block, axis1=-2, axis2=-1))
     scale = np.sqrt(diag[..., :, None] * diag[..., None, :])
@@ -128,16 +116,6 @@ def _covariance(value, name: str, sizes: tuple[int, ...], used: int) -> np.ndarr
                           "symmetrized", CovarianceWarning, stacklevel=3)
         arr = arr.copy()
         arr[..., :used, :used] = 0.5 * (block + np.swapaxes(block, -1, -2))
-    return arr
-
-
-def _hbr(value) -> np.ndarray:
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise SpaceNavError("hard-body radius must be a number (m)", field="hbr", value=value) from None
-    if np.isnan(arr).any() or (arr < 0).any():
-        raise SpaceNavError("hard-body radius must be >= 0 m (inf allowed)", field="hbr", value=value)
     return arr
 
 
@@ -167,9 +145,9 @@ def pc_2d(miss, cov, hbr, method: str = "foster", **options):
     if entry.inputs != "encounter-plane":
         raise SpaceNavError("needs both objects' states and 6x6 covariances: use spacenav.collision.pc()",
                             field="method", value=method)
-    miss = _array(miss, "miss", (2,))
+    miss = check_array(miss, "miss", (2,))
     cov = _covariance(cov, "cov", (2,), 2)
-    hbr = _hbr(hbr)
+    hbr = check_hbr(hbr)
     batch = np.broadcast_shapes(miss.shape[:-1], cov.shape[:-2], hbr.shape)
     cov = remediate_2x2(np.broadcast_to(cov, (*batch, 2, 2)), np.broadcast_to(hbr, batch))
     return _scalar_or_array(entry.function(miss, cov, hbr, **options))
@@ -196,9 +174,9 @@ def pc(r1, v1, cov1, r2, v2, cov2, hbr, method: str = "foster", **options):
     """
     entry = get_method(method)
     sizes, used = ((3, 6), 3) if entry.inputs == "encounter-plane" else ((6,), 6)
-    r1, v1, r2, v2 = (_array(a, n, (3,)) for a, n in ((r1, "r1"), (v1, "v1"), (r2, "r2"), (v2, "v2")))
+    r1, v1, r2, v2 = (check_array(a, n, (3,)) for a, n in ((r1, "r1"), (v1, "v1"), (r2, "r2"), (v2, "v2")))
     c1, c2 = _covariance(cov1, "cov1", sizes, used), _covariance(cov2, "cov2", sizes, used)
-    hbr = _hbr(hbr)
+    hbr = check_hbr(hbr)
     if entry.inputs == "states":
         return _scalar_or_array(entry.function(r1, v1, c1, r2, v2, c2, hbr, **options))
     dv = v2 - v1

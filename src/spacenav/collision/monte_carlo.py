@@ -59,6 +59,7 @@ from ..core import kepler
 from ..core.monte_carlo import closest_approach
 from ..errors import SpaceNavError
 from ..model import MU_EARTH
+from .inputs import check_array, check_hbr
 from .registry import register_pc_method
 
 __all__ = ["MonteCarloPc", "clopper_pearson", "monte_carlo_window", "pc_monte_carlo"]
@@ -177,19 +178,17 @@ def pc_monte_carlo(r1, v1, cov1, r2, v2, cov2, hbr, *, trials: int = 100_000,
         raise SpaceNavError("hit rule must be 'contact' or 'entry'", field="count", value=count)
     seed = _check_seed(seed)
     mu = _check_positive(mu, "mu")
-    r1 = _vector(r1, "r1")
-    v1 = _vector(v1, "v1")
-    r2 = _vector(r2, "r2")
-    v2 = _vector(v2, "v2")
-    cov1 = _covariance(cov1, "cov1")
-    cov2 = _covariance(cov2, "cov2")
-    hbr = _finite(hbr, "hbr")
-    if np.any(hbr < 0):
-        raise SpaceNavError("hard-body radius must be >= 0 (m)", field="hbr", value=_scalar_or(hbr))
+    r1 = check_array(r1, "r1", (3,))
+    v1 = check_array(v1, "v1", (3,))
+    r2 = check_array(r2, "r2", (3,))
+    v2 = check_array(v2, "v2", (3,))
+    cov1 = check_array(cov1, "cov1", (6, 6))
+    cov2 = check_array(cov2, "cov2", (6, 6))
+    hbr = check_hbr(hbr, allow_inf=False)
     fields = {"r1": r1.shape[:-1], "v1": v1.shape[:-1], "cov1": cov1.shape[:-2], "r2": r2.shape[:-1],
               "v2": v2.shape[:-1], "cov2": cov2.shape[:-2], "hbr": hbr.shape}
     if window_s is not None:
-        window_s = _finite(window_s, "window_s")
+        window_s = check_array(window_s, "window_s")
         if np.any(window_s <= 0):
             raise SpaceNavError("window half-width must be > 0 (s)", field="window_s", value=_scalar_or(window_s))
         fields["window_s"] = window_s.shape
@@ -290,31 +289,6 @@ def _scalar_or(x):
     return x.item() if x.size == 1 else x
 
 
-def _finite(x, field: str) -> np.ndarray:
-    try:
-        arr = np.asarray(x, dtype=float)
-    except (TypeError, ValueError):
-        raise SpaceNavError("must be a number or an array of numbers", field=field, value=x) from None
-    if not np.all(np.isfinite(arr)):
-        raise SpaceNavError("must be finite (found NaN or inf)", field=field, value=_scalar_or(arr))
-    return arr
-
-
-def _vector(x, field: str) -> np.ndarray:
-    arr = _finite(x, field)
-    if arr.ndim < 1 or arr.shape[-1] != 3:
-        raise SpaceNavError(f"must have shape (..., 3), got {arr.shape}", field=field, value=_scalar_or(arr))
-    return arr
-
-
-def _covariance(x, field: str) -> np.ndarray:
-    arr = _finite(x, field)
-    if arr.ndim < 2 or arr.shape[-2:] != (6, 6):
-        raise SpaceNavError(f"must be a 6x6 state covariance [r v], shape (..., 6, 6), got {arr.shape}",
-                            field=field, value=_scalar_or(arr))
-    return arr
-
-
 def _check_trials(trials) -> int:
     whole = isinstance(trials, (int, np.integer, float, np.floating)) and not isinstance(trials, bool)
     if not whole or not float(trials).is_integer():
@@ -333,7 +307,7 @@ def _check_seed(seed) -> int:
 
 
 def _check_positive(x, field: str) -> float:
-    value = _finite(x, field)
+    value = check_array(x, field)
     if value.ndim != 0 or not value > 0:
         raise SpaceNavError("must be a positive number", field=field, value=x)
     return float(value)

@@ -81,6 +81,7 @@ from ..core import nc3d_kernels as kern
 from ..core.sphere_quadrature import gauss_product_rule, sphere_rule
 from ..errors import SpaceNavError
 from ..model import MU_EARTH
+from .inputs import check_array, check_hbr
 from .registry import register_pc_method
 
 __all__ = [
@@ -630,30 +631,15 @@ def nc3d_single(r1, v1, cov1, r2, v2, cov2, hbr: float, *, mu: float = MU_EARTH,
 
 # ----------------------------------------------------------------------------- public API
 
-def _as_array(value, name: str, tail: tuple[int, ...]) -> np.ndarray:
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise SpaceNavError("must be numeric", field=name, value=value) from None
-    if arr.shape[arr.ndim - len(tail):] != tail or arr.ndim < len(tail):
-        raise SpaceNavError(f"must have shape (..., {', '.join(map(str, tail))}), got {arr.shape}",
-                            field=name, value=arr.tolist() if arr.size <= 36 else f"array{arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise SpaceNavError("must be finite", field=name, value=arr.tolist() if arr.size <= 36 else "array")
-    return arr
-
-
 def validate_states(r1, v1, cov1, r2, v2, cov2, hbr) -> tuple[tuple[int, ...], list[np.ndarray]]:
     """Check and broadcast state inputs; returns the batch shape and the arrays broadcast to it.
 
     Raises SpaceNavError naming the field for wrong shapes, non-finite values or
     a negative hard-body radius.
     """
-    arrs = [_as_array(r1, "r1", (3,)), _as_array(v1, "v1", (3,)), _as_array(cov1, "cov1", (6, 6)),
-            _as_array(r2, "r2", (3,)), _as_array(v2, "v2", (3,)), _as_array(cov2, "cov2", (6, 6)),
-            _as_array(hbr, "hbr", ())]
-    if np.any(arrs[6] < 0):
-        raise SpaceNavError("hard-body radius must be >= 0 m", field="hbr", value=np.asarray(hbr).tolist())
+    arrs = [check_array(r1, "r1", (3,)), check_array(v1, "v1", (3,)), check_array(cov1, "cov1", (6, 6)),
+            check_array(r2, "r2", (3,)), check_array(v2, "v2", (3,)), check_array(cov2, "cov2", (6, 6)),
+            check_hbr(hbr, allow_inf=False)]
     tails = (1, 1, 2, 1, 1, 2, 0)
     try:
         shape = np.broadcast_shapes(*(a.shape[:a.ndim - k] for a, k in zip(arrs, tails, strict=True)))

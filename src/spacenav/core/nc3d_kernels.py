@@ -211,6 +211,20 @@ def _wrap(angle):
 
 # ----------------------------------------------------------------------------- peak overlap point
 
+
+@numba.njit(cache=True)
+def _linearized_state(xs, jac, e_mean, e_ref, de, out):
+    """out = xs + jac @ (e_mean - e_ref), the mean-longitude difference wrapped: the
+    Cartesian state (6,) linearized about the reference elements e_ref; de is scratch (6,)."""
+    for k in range(6):
+        de[k] = e_mean[k] - e_ref[k]
+    de[5] = _wrap(de[5])
+    for i in range(6):
+        acc = xs[i]
+        for k in range(6):
+            acc += jac[i, k] * de[k]
+        out[i] = acc
+
 @numba.njit(cache=True)
 def peak_overlap(t, e10, q10, e20, q20, hbr, mu, fclip, maxiter, x1u, x2u, p1, p2, j1, j2):
     """Linearise both objects' curvilinear densities about their peak-overlap point at time t.
@@ -250,22 +264,8 @@ def peak_overlap(t, e10, q10, e20, q20, hbr, mu, fclip, maxiter, x1u, x2u, p1, p
     for it in range(maxiter + 2):
         state_and_jacobian(es1, t, mu, xs1, j1)
         state_and_jacobian(es2, t, mu, xs2, j2)
-        for k in range(6):
-            de[k] = e10[k] - es1[k]
-        de[5] = _wrap(de[5])
-        for i in range(6):
-            acc = xs1[i]
-            for k in range(6):
-                acc += j1[i, k] * de[k]
-            x1u[i] = acc
-        for k in range(6):
-            de[k] = e20[k] - es2[k]
-        de[5] = _wrap(de[5])
-        for i in range(6):
-            acc = xs2[i]
-            for k in range(6):
-                acc += j2[i, k] * de[k]
-            x2u[i] = acc
+        _linearized_state(xs1, j1, e10, es1, de, x1u)
+        _linearized_state(xs2, j2, e20, es2, de, x2u)
         _congruence(j1, q10, p1)
         _congruence(j2, q20, p2)
         if final:
