@@ -1,0 +1,137 @@
+"""Maneuver agents: ask/tell optimizers of the reward, and the one loop that runs them.
+
+    from spacenav.agents import optimize, AGENTS
+    result = optimize(Environment(situation), "ce-out-of-plane-auto", seed=0)
+    result.plan, result.outcome, result.reward
+
+Names (DESIGN.md §3; the paper's Table 3): ``baseline``, ``gs``, ``gs-ce``,
+``ce-{in-track,in-plane,out-of-plane}-{half,auto}`` and ``cmaes`` (beyond the paper).
+CE agents run twice with independent seeds and keep the better result, as the paper
+did. Every agent: several impulses (``maneuvers``), an optional computed return
+impulse (``return_impulse``), only feasible plans (window, dv per impulse, budget),
+"no maneuver" when nothing is dangerous or nothing beats doing nothing.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..engine.environment import Environment
+from ..errors import SpaceNavError
+from .base import Agent, OptimizeResult, Progress, best_of, no_danger_result, run
+from .cmaes import CmaesAgent
+from .cross_entropy import CrossEntropyAgent
+from .grid_search import BaselineAgent, GridSearchAgent
+from .space import Danger, ManeuverSpace, assess_danger, max_dv
+
+__all__ = ["AGENTS", "Agent", "AgentSpec", "CmaesAgent", "CrossEntropyAgent", "Danger", "ManeuverSpace",
+           "OptimizeResult", "assess_danger", "max_dv", "optimize", "register_agent"]
+
+
+@dataclass(frozen=True)
+class AgentSpec:
+    """A registered agent: ``runs(env, rng, maneuvers, return_impulse, danger, budget, progress)``
+    returns the OptimizeResults of its runs (the best is kept)."""
+
+    name: str
+    summary: str
+    runs: Callable[..., list[OptimizeResult]]
+
+
+AGENTS: dict[str, AgentSpec] = {}
+
+
+def register_agent(name: str, summary: str, runs: Callable[..., list[OptimizeResult]]) -> None:
+    """Add an agent to the registry (replaces an existing one)."""
+    AGENTS[name] = AgentSpec(name, summary, runs)
+
+
+def _space(env, direction, timing, maneuvers, return_impulse, danger):
+    return ManeuverSpace(env, direction, timing, maneuvers, return_impulse, danger)
+
+
+def _ce(direction: str, timing: str, repeats: int = 2):
+    def runs(env, rng, maneuvers, return_impulse, danger, budget, progress, name):
+        space = _space(env, direction, timing, maneuvers, return_impulse, danger)
+        return [run(env, CrossEntropyAgent(space, np.random.default_rng(seed)), name=name, budget=budget,
+                    progress=progress) for seed in rng.integers(0, 2**63 - 1, repeats)]
+    return runs
+
+
+def _gs(env, rng, maneuvers, return_impulse, danger, budget, progress, name):
+    space = _space(env, "in-track", "half", maneuvers, return_impulse, danger)
+    return [run(env, GridSearchAgent(space, rng), name=name, budget=budget, progress=progress)]
+
+
+def _gs_ce(env, rng, maneuvers, return_impulse, danger, budget, progress, name):
+    first = _gs(env, rng, maneuvers, return_impulse, danger, budget, progress, name)[0]
+    space = _space(env, "in-plane", "half", maneuvers, return_impulse, danger)
+    mean0 = np.zeros(space.dim)
+    if first.plan.impulses:  # start from the GS burns, in (R, T) units of dV_max
+        dv = np.array([imp.dv_rtn_mps for imp in first.plan.impulses[:maneuvers]]) / space.dv_scale
+        mean0[: 2 * len(dv)] = dv[:, :2].ravel()
+    tuned = [run(env, CrossEntropyAgent(space, np.random.default_rng(seed), mean0=mean0, sigma0=0.2), name=name,
+                 budget=budget, progress=progress) for seed in rng.integers(0, 2**63 - 1, 2)]
+    return [first, *tuned]
+
+
+def _baseline(env, rng, maneuvers, return_impulse, danger, budget, progress, name):
+    space = _space(env, "in-track", "half", 1, False, danger)
+    return [run(env, BaselineAgent(space, rng), name=name, budget=budget, progress=progress)]
+
+
+def _cmaes(env, rng, maneuvers, return_impulse, danger, budget, progress, name):
+    space = _space(env, "out-of-plane", "auto", maneuvers, return_impulse, danger)
+    return [run(env, CmaesAgent(space, rng, max_evaluations=budget or 2000), name=name, budget=budget,
+                progress=progress)]
+
+
+register_agent("baseline", BaselineAgent.summary, _baseline)
+register_agent("gs", GridSearchAgent.summary, _gs)
+register_agent("gs-ce", "grid search tuned by in-plane cross-entropy", _gs_ce)
+for _direction in ("in-track", "in-plane", "out-of-plane"):
+    for _timing in ("half", "auto"):
+        register_agent(f"ce-{_direction}-{_timing}",
+                       f"cross-entropy, {_direction} dv, "
+                       + ("half an orbit before the first dangerous conjunction" if _timing == "half"
+                          else "epoch optimized"), _ce(_direction, _timing))
+register_agent("cmaes", CmaesAgent.summary + ", out-of-plane dv, epoch optimized", _cmaes)
+
+
+def optimize(env: Environment, agent: str = "ce-out-of-plane-auto", *, seed: int = 0, maneuvers: int = 1,
+             return_impulse: bool = False, budget: int | None = None,
+             progress: Progress | None = None) -> OptimizeResult:
+    """Find the plan that maximizes the situation's reward with the agent ``agent``.
+
+    Parameters
+    ----------
+    env : the situation's Environment.
+    agent : a name in ``AGENTS``.
+    seed : seeds every random choice (same seed, same plan).
+    maneuvers : optimized impulses per plan (baseline plans one per dangerous conjunction).
+    return_impulse : append the computed return impulse (see ManeuverSpace).
+    budget : at most this many plans evaluated per run (checked between iterations).
+    progress : called after every iteration with (iteration, best reward, evaluations).
+
+    Returns
+    -------
+    OptimizeResult: the best feasible plan (never worse than no maneuver), its outcome,
+    reward, evaluations, wall time and a message.
+    """
+    start = time.perf_counter()
+    if agent not in AGENTS:
+        raise SpaceNavError(f"unknown agent (known: {', '.join(AGENTS)})", field="agent", value=agent)
+    if not isinstance(maneuvers, int) or maneuvers < 1:
+        raise SpaceNavError("must be a whole number >= 1", field="maneuvers", value=maneuvers)
+    danger = assess_danger(env)
+    if not danger.any:
+        return no_danger_result(env, agent, danger, start)
+    rng = np.random.default_rng(seed)
+    results = AGENTS[agent].runs(env, rng, maneuvers, return_impulse, danger, budget, progress, agent)
+    best = best_of(results)
+    best.wall_s = time.perf_counter() - start
+    return best

@@ -1,0 +1,160 @@
+"""The ask/tell interface of the maneuver agents and the one optimization loop.
+
+An agent proposes decision vectors (``ask``), is told their rewards (``tell``), and
+says when it is done (``stop``); ``result`` is its best (vector, reward). The loop
+:func:`optimize` is written once for every agent (pycma's ask/tell style): each
+``ask()`` batch is decoded into feasible plans and evaluated by ONE
+``Environment.evaluate`` call; the loop, not the agent, keeps the best plan seen,
+and "no maneuver" is always a candidate, so the returned plan is never worse than
+doing nothing and never breaks a hard restriction.
+"""
+
+from __future__ import annotations
+
+import time
+from abc import ABC, abstractmethod
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..engine import PlanBatch
+from ..engine.environment import Environment
+from ..engine.outcome import Outcome
+from ..model import ManeuverPlan
+from .space import Danger, ManeuverSpace, assess_danger
+
+
+class Agent(ABC):
+    """Ask/tell optimizer over normalized decision vectors of a :class:`ManeuverSpace`."""
+
+    #: a short description for tables and --help
+    summary: str = ""
+
+    def __init__(self, space: ManeuverSpace, rng: np.random.Generator) -> None:
+        self.space = space
+        self.rng = rng
+        self.best_x: np.ndarray | None = None
+        self.best_reward = -np.inf
+
+    @abstractmethod
+    def ask(self) -> np.ndarray:
+        """Decision vectors (P, dim) to evaluate next."""
+
+    def tell(self, x: np.ndarray, rewards: np.ndarray) -> None:
+        """Rewards (P,) of the vectors ``x`` (P, dim) last asked; -inf marks an infeasible plan."""
+        k = int(np.argmax(rewards))
+        if rewards[k] > self.best_reward:
+            self.best_reward = float(rewards[k])
+            self.best_x = np.array(x[k])
+
+    @abstractmethod
+    def stop(self) -> bool:
+        """True when the agent has nothing more to ask."""
+
+    def plans(self, x: np.ndarray) -> PlanBatch:
+        """The feasible plans of decision vectors ``x`` (P, dim): the space's decoding by default."""
+        return self.space.decode(x)
+
+    def score(self, outcomes, rewards: np.ndarray) -> np.ndarray:
+        """The rewards the agent learns from (default: the situation's reward, -inf if infeasible)."""
+        return rewards
+
+    @property
+    def result(self) -> tuple[np.ndarray | None, float]:
+        """(best decision vector, its reward) so far."""
+        return self.best_x, self.best_reward
+
+
+@dataclass
+class OptimizeResult:
+    """What :func:`optimize` returns.
+
+    plan : the best feasible plan found ("no maneuver" when nothing beats it).
+    outcome : its simulation.
+    reward : its total reward.
+    evaluations : plans evaluated (all agents, all iterations).
+    wall_s : wall time of the whole optimization (s).
+    message : a sentence for the user (e.g. why no maneuver is returned).
+    history : best reward after each iteration.
+    """
+
+    agent: str
+    plan: ManeuverPlan
+    outcome: Outcome
+    reward: float
+    evaluations: int
+    wall_s: float
+    message: str = ""
+    history: list[float] = field(default_factory=list)
+
+
+Progress = Callable[[int, float, int], None]
+"""progress(iteration, best reward so far, evaluations so far)."""
+
+
+def feasible_rewards(batch_outcomes) -> np.ndarray:
+    """Rewards (P,) with -inf for plans that break a hard restriction (or escape: NaN)."""
+    reward = np.array(batch_outcomes.reward, dtype=float)
+    bad = np.array([bool(v) for v in batch_outcomes.violations]) | ~np.isfinite(reward)
+    return np.where(bad, -np.inf, reward)
+
+
+def evaluate_vectors(env: Environment, agent: Agent, x: np.ndarray):
+    """Decode (P, dim) vectors and evaluate them in one call: (PlanBatch, OutcomeBatch, rewards)."""
+    plans = agent.plans(x)
+    outcomes = env.evaluate(plans)
+    return plans, outcomes, feasible_rewards(outcomes)
+
+
+def run(env: Environment, agent: Agent, *, name: str, budget: int | None = None,
+        progress: Progress | None = None, danger: Danger | None = None,
+        start: float | None = None) -> OptimizeResult:
+    """The optimization loop: ask, evaluate in one call, tell, until stop or budget.
+
+    Keeps the best feasible plan seen, with "no maneuver" as the first candidate. The
+    budget (plans evaluated) is checked between iterations, so the last ask may pass it
+    by one batch.
+    """
+    start = time.perf_counter() if start is None else start
+    nominal = env.evaluate(None)
+    best_reward = float(feasible_rewards(nominal)[0])
+    best_plan, best_outcome = ManeuverPlan(), nominal[0]
+    evaluations, iteration, history = 1, 0, []
+    while not agent.stop() and (budget is None or evaluations < budget):
+        x = agent.ask()
+        plans, outcomes, rewards = evaluate_vectors(env, agent, x)
+        agent.tell(x, agent.score(outcomes, rewards))
+        evaluations += len(x)
+        k = int(np.argmax(rewards))
+        if rewards[k] > best_reward:
+            best_reward = float(rewards[k])
+            best_plan, best_outcome = plans.plan(k), outcomes[k]
+        iteration += 1
+        history.append(best_reward)
+        if progress is not None:
+            progress(iteration, best_reward, evaluations)
+    message = "" if best_plan.impulses else "no maneuver improves on doing nothing"
+    return OptimizeResult(name, best_plan, best_outcome, best_reward, evaluations,
+                          time.perf_counter() - start, message, history)
+
+
+def no_danger_result(env: Environment, name: str, danger: Danger, start: float) -> OptimizeResult:
+    """The "no maneuver" answer for a situation without dangerous conjunctions."""
+    nominal = env.evaluate(None)
+    return OptimizeResult(name, ManeuverPlan(), nominal[0], float(nominal.reward[0]), 1,
+                          time.perf_counter() - start,
+                          f"no dangerous conjunction (every Pc and the total Pc {danger.total_pc:.3g} are at most "
+                          f"the threshold {danger.pc_threshold:g}): no maneuver")
+
+
+def best_of(results: list[OptimizeResult]) -> OptimizeResult:
+    """The result with the highest reward (evaluations and wall time summed over all)."""
+    best = max(results, key=lambda r: r.reward)
+    best.evaluations = sum(r.evaluations for r in results)
+    best.wall_s = sum(r.wall_s for r in results)
+    return best
+
+
+__all__ = ["Agent", "OptimizeResult", "PlanBatch", "assess_danger", "best_of", "evaluate_vectors",
+           "feasible_rewards", "no_danger_result", "run"]

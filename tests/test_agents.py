@@ -1,0 +1,118 @@
+"""Maneuver agents: the ask/tell loop, feasibility, determinism and the paper's behaviours."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from spacenav.agents import AGENTS, ManeuverSpace, assess_danger, optimize
+from spacenav.engine import Environment
+from spacenav.generator import generate_situation
+from spacenav.model import SECONDS_PER_DAY
+
+PAPER_NAMES = {"baseline", "gs", "gs-ce", "ce-in-track-half", "ce-in-plane-half", "ce-out-of-plane-half",
+               "ce-in-track-auto", "ce-in-plane-auto", "ce-out-of-plane-auto", "cmaes"}
+
+
+@pytest.fixture(scope="module")
+def env():
+    return Environment(generate_situation(np.random.default_rng(2), 10))
+
+
+def test_registry_has_the_papers_agents():
+    assert set(AGENTS) == PAPER_NAMES
+
+
+@pytest.mark.parametrize("name", sorted(PAPER_NAMES))
+def test_every_agent_returns_a_feasible_plan_better_than_nothing(env, name):
+    nominal = env.evaluate(None)
+    result = optimize(env, name, seed=3)
+    assert result.outcome.violations == ()
+    assert result.reward >= nominal.reward[0]
+    assert result.reward == pytest.approx(env.evaluate(result.plan).reward[0], rel=1e-9)
+    assert result.plan.impulses, "this situation is dangerous: some maneuver helps"
+    assert result.outcome.total_pc < nominal.total_pc[0]
+    assert result.evaluations > 1 and result.wall_s > 0
+
+
+def test_same_seed_same_plan(env):
+    for name in ("ce-out-of-plane-auto", "cmaes"):
+        a, b = optimize(env, name, seed=11), optimize(env, name, seed=11)
+        assert a.plan == b.plan and a.reward == b.reward
+    assert optimize(env, "ce-out-of-plane-auto", seed=12).plan != optimize(env, "ce-out-of-plane-auto", seed=11).plan
+
+
+def test_every_ask_batch_is_one_evaluate_call(env):
+    calls = []
+    original = env.evaluate
+
+    def counting(plans=None):
+        calls.append(1 if plans is None else len(plans))
+        return original(plans)
+
+    env.evaluate = counting
+    try:
+        progress = []
+        result = optimize(env, "ce-in-plane-half", seed=0, progress=lambda i, r, n: progress.append(n))
+    finally:
+        del env.evaluate
+    # one assessment, then per run (two CE runs) one nominal and one call per iteration
+    assert len(calls) == 1 + 2 + len(progress)
+    assert sum(calls) == result.evaluations + 1
+
+
+def test_hard_restrictions_are_respected():
+    sit = generate_situation(np.random.default_rng(5), 10)
+    lo = sit.start_mjd2000 + 0.01
+    hi = sit.start_mjd2000 + 0.06
+    sit = sit.with_requirements(max_dv_per_impulse_mps=0.05, fuel_budget_mps=0.08, maneuver_window_mjd2000=(lo, hi))
+    env = Environment(sit)
+    for name in ("ce-out-of-plane-auto", "gs", "cmaes"):
+        result = optimize(env, name, seed=1, maneuvers=2)
+        assert result.outcome.violations == ()
+        norms = [np.linalg.norm(i.dv_rtn_mps) for i in result.plan.impulses]
+        assert all(n <= 0.05 for n in norms) and sum(norms) <= 0.08
+        assert all(lo <= i.epoch_mjd2000 <= hi for i in result.plan.impulses)
+        assert len(result.plan.impulses) <= 2
+
+
+def test_no_dangerous_conjunction_means_no_maneuver():
+    sit = generate_situation(np.random.default_rng(2), 10)
+    sit = sit.with_requirements(thresholds={**sit.requirements.thresholds, "pc": 0.5})
+    env = Environment(sit)
+    for name in ("ce-in-track-half", "baseline", "gs-ce"):
+        result = optimize(env, name, seed=0)
+        assert result.plan.impulses == ()
+        assert "no dangerous conjunction" in result.message
+
+
+def test_half_timing_burns_half_an_orbit_before_the_first_danger(env):
+    danger = assess_danger(env)
+    space = ManeuverSpace(env, "in-track", "half", danger=danger)
+    batch = space.decode(np.array([[0.5]]))
+    lag_s = (danger.tca_mjd2000[0] - batch.epoch_mjd2000[0, 0]) * SECONDS_PER_DAY
+    assert lag_s == pytest.approx(0.5 * space.period_s, rel=1e-9)
+    # in-track: the dv is along the velocity (RTN: no normal part, radial part ~ e)
+    dv = batch.dv_rtn_mps[0, 0]
+    assert abs(dv[2]) < 1e-12 and abs(dv[0]) < 0.01 * abs(dv[1])
+    assert np.linalg.norm(dv) == pytest.approx(0.5 * space.dv_scale)
+
+
+def test_return_impulse_restores_the_orbit(env):
+    """One in-track burn and its computed return a whole number of (maneuvered) periods later:
+    a, e, i, Omega, omega come back (the original timed it with the unmaneuvered period)."""
+    space = ManeuverSpace(env, "in-track", "half", return_impulse=True)
+    batch = space.decode(np.array([[0.8]]))
+    assert batch.epoch_mjd2000.shape == (1, 2)
+    assert batch.epoch_mjd2000[0, 1] > space.danger.tca_mjd2000[-1] or batch.epoch_mjd2000[0, 1] == space.window[1]
+    with_return = env.evaluate(batch)
+    without = env.evaluate(ManeuverSpace(env, "in-track", "half").decode(np.array([[0.8]])))
+    da_with, da_without = abs(with_return.deviations[0, 0]), abs(without.deviations[0, 0])
+    assert da_without > 100 * da_with
+    assert with_return.fuel_mps[0] == pytest.approx(2 * without.fuel_mps[0], rel=1e-6)
+
+
+def test_several_maneuvers(env):
+    result = optimize(env, "ce-out-of-plane-auto", seed=2, maneuvers=3)
+    assert 1 <= len(result.plan.impulses) <= 3
+    assert result.outcome.violations == ()
