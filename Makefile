@@ -15,7 +15,7 @@ $(STAMP): pyproject.toml
 	@touch $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/spacenav simulate examples/five_debris.toml --plan examples/five_debris_plan.json
+	$(BIN)/spacenav optimize examples/five_debris.toml --agent ce-out-of-plane-auto --seed 0
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks tools

@@ -148,3 +148,36 @@ def test_simulate_warns_when_the_2d_pc_is_not_valid(tmp_path):
     assert "warning: SLOW" in tables.stderr and "nc3d" in tables.stderr
     quiet = run("simulate", str(path), "--json", "--pc-method", "nc3d")
     assert json.loads(quiet.stdout)["warnings"] == []
+
+
+def test_optimize_json_and_plan_file(tmp_path):
+    plan_path = tmp_path / "plan.json"
+    res = run("optimize", str(EXAMPLES / "five_debris.toml"), "--agent", "ce-out-of-plane-auto", "--seed", "4",
+              "--json", "--out", str(plan_path))
+    assert res.returncode == 0, res.stderr
+    data = json.loads(res.stdout)
+    assert set(data) >= {"agent", "plan", "outcome", "evaluations", "wall_s"}
+    assert data["agent"] == "ce-out-of-plane-auto" and data["evaluations"] > 100
+    assert data["plan"] and set(data["plan"][0]) == {"epoch_mjd2000", "dv_rtn_mps"}
+    nominal = json.loads(run("simulate", str(EXAMPLES / "five_debris.toml"), "--json").stdout)
+    assert data["outcome"]["reward"] > nominal["reward"]
+    # the written plan simulates to the same outcome
+    again = json.loads(run("simulate", str(EXAMPLES / "five_debris.toml"), "--plan", str(plan_path), "--json").stdout)
+    assert again["reward"] == pytest.approx(data["outcome"]["reward"], rel=1e-9)
+    tables = run("optimize", str(EXAMPLES / "five_debris.toml"), "--agent", "gs")
+    assert tables.returncode == 0 and "Maneuver plan" in tables.stdout and "Conjunctions with the plan" in tables.stdout
+    bad = run("optimize", str(EXAMPLES / "five_debris.toml"), "--agent", "guess")
+    assert bad.returncode == 2 and "guess" in bad.stderr and "ce-out-of-plane-auto" in bad.stderr
+
+
+def test_generate_is_reproducible(tmp_path):
+    a, b = tmp_path / "a", tmp_path / "b"
+    for out in (a, b):
+        res = run("generate", "--count", "3", "--objects", "4", "--seed", "9", "--out", str(out))
+        assert res.returncode == 0, res.stderr
+    files = sorted(p.name for p in a.iterdir())
+    assert len(files) == 3
+    for name in files:
+        assert (a / name).read_text() == (b / name).read_text()
+    res = run("simulate", str(a / files[0]), "--json")
+    assert res.returncode == 0 and len(json.loads(res.stdout)["conjunctions"]) >= 1

@@ -12,12 +12,16 @@ from typing import Annotated
 import typer
 from rich.console import Console
 from rich.markup import escape as escape_markup
+from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from .. import __version__
+from ..agents import AGENTS
+from ..agents import optimize as run_optimize
 from ..collision import PC_METHODS
 from ..engine import Environment
 from ..errors import PlanError, SpaceNavError
-from ..io.plans import read_plan
+from ..generator import generate_situations
+from ..io.plans import read_plan, write_plan
 from ..io.scenario import read_scenario, write_scenario
 from .render import print_simulation
 
@@ -102,6 +106,87 @@ def _validity_warnings(env: Environment, batch) -> list[str]:
             notes.append(f"{conj.object} at {conj.tca_mjd2000:.6f} (MJD2000): the 2D Pc ({env.pc_method.name}) "
                          f"may be wrong: {check.reasons[0]} — use --pc-method nc3d or monte-carlo")
     return notes
+
+
+def _load(scenario: Path, overrides: dict) -> tuple:
+    """Read a scenario, apply command-line model overrides, build its Environment."""
+    situation = read_scenario(scenario)
+    if overrides:
+        try:
+            situation = situation.with_model(**overrides)
+        except SpaceNavError as err:
+            raise err.with_source("command line") from None
+    try:
+        return situation, Environment(situation)
+    except SpaceNavError as err:
+        raise err.with_source(str(scenario)) from None
+
+
+@app.command()
+@user_errors
+def optimize(
+    scenario: Annotated[Path, typer.Argument(help="Scenario file: .toml, .json or the original's .env")],
+    agent: Annotated[str, typer.Option("--agent", help=f"Agent ({', '.join(AGENTS)})")] = "ce-out-of-plane-auto",
+    seed: Annotated[int, typer.Option("--seed", help="Seed of every random choice")] = 0,
+    maneuvers: Annotated[int, typer.Option("--maneuvers", min=1, max=10, help="Impulses per plan")] = 1,
+    return_impulse: Annotated[bool, typer.Option("--return", help="Add the impulse that brings the orbit "
+                                                 "back after the last dangerous conjunction")] = False,
+    out: Annotated[Path | None, typer.Option("--out", help="Write the plan (.json or .csv)")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object instead of tables")] = False,
+    pc_method: Annotated[str | None, typer.Option("--pc-method", help="Override the scenario's Pc method")] = None,
+) -> None:
+    """Find the maneuver plan that maximizes the situation's reward."""
+    if agent not in AGENTS:
+        raise SpaceNavError(f"unknown agent (known: {', '.join(AGENTS)})", field="--agent", value=agent)
+    _, env = _load(scenario, {"pc_method": pc_method} if pc_method else {})
+    if as_json:
+        result = run_optimize(env, agent, seed=seed, maneuvers=maneuvers, return_impulse=return_impulse)
+    else:
+        with Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.fields[info]}"),
+                      TimeElapsedColumn(), console=Console(stderr=True), transient=True) as bar:
+            task = bar.add_task(agent, total=None, info="")
+
+            def progress(iteration: int, best: float, evaluations: int) -> None:
+                bar.update(task, advance=1, info=f"iteration {iteration}, best reward {best:.4g}, "
+                                                 f"{evaluations} plans")
+
+            result = run_optimize(env, agent, seed=seed, maneuvers=maneuvers, return_impulse=return_impulse,
+                                  progress=progress)
+    if out is not None:
+        write_plan(result.plan, out)
+    if as_json:
+        print(json.dumps({
+            "agent": agent,
+            "plan": [{"epoch_mjd2000": imp.epoch_mjd2000, "dv_rtn_mps": list(imp.dv_rtn_mps)}
+                     for imp in result.plan.impulses],
+            "outcome": result.outcome.to_json_dict(),
+            "evaluations": result.evaluations,
+            "wall_s": result.wall_s,
+            "message": result.message,
+        }))
+        return
+    console = _console()
+    nominal = env.evaluate(None)[0]
+    print_simulation(console, env, result.plan if result.plan.impulses else None, result.outcome, nominal)
+    summary = f"{agent}: reward {result.reward:.6g}, {result.evaluations} plans evaluated in {result.wall_s:.2f} s"
+    console.print(summary + (f"; {escape_markup(result.message)}" if result.message else ""), highlight=False)
+    if out is not None:
+        Console(stderr=True).print(f"wrote {out}")
+
+
+@app.command()
+@user_errors
+def generate(
+    count: Annotated[int, typer.Option("--count", min=1, help="Situations to draw")] = 10,
+    objects: Annotated[int, typer.Option("--objects", min=1, max=1000, help="Objects per situation")] = 10,
+    seed: Annotated[int, typer.Option("--seed", help="Seed (same seed, same files)")] = 0,
+    out: Annotated[Path, typer.Option("--out", help="Directory for the TOML scenarios")] = Path("situations"),
+) -> None:
+    """Draw dangerous situations of the paper's experiment (Appendix A) and write them as TOML."""
+    out.mkdir(parents=True, exist_ok=True)
+    for situation in generate_situations(seed, count, objects):
+        write_scenario(situation, out / f"{situation.name}.toml")
+    Console(stderr=True).print(f"wrote {count} situations to {out}")
 
 
 @app.command()
