@@ -181,3 +181,23 @@ def test_generate_is_reproducible(tmp_path):
         assert (a / name).read_text() == (b / name).read_text()
     res = run("simulate", str(a / files[0]), "--json")
     assert res.returncode == 0 and len(json.loads(res.stdout)["conjunctions"]) >= 1
+
+
+def test_benchmark_writes_table_and_records(tmp_path):
+    common = ("benchmark", "--situations", "2", "--objects", "4", "--seed", "3", "--agents",
+              "baseline,gs,ce-in-plane-half", "--json")
+    res = run(*common, "--out", str(tmp_path))
+    assert res.returncode == 0, res.stderr
+    data = json.loads(res.stdout)
+    assert data["situations"] == 2 and set(data["agents"]) == {"baseline", "gs", "ce-in-plane-half"}
+    row = data["agents"]["ce-in-plane-half"]
+    assert set(row) == {"top10", "within_thresholds", "over_baseline", "over_gs", "pc_le_1e-4", "pc_le_2e-4",
+                        "pc_le_1e-3", "mean_wall_s", "mean_fuel_mps"}
+    assert data["agents"]["baseline"]["over_baseline"] is None and 0 <= row["top10"] <= 100
+    lines = (tmp_path / "results.jsonl").read_text().splitlines()
+    assert len(lines) == 6 and {json.loads(x)["agent"] for x in lines} == set(data["agents"])
+    assert (tmp_path / "distributions.png").stat().st_size > 10_000
+    assert (tmp_path / "table3.csv").read_text().startswith("agent,top10,")
+    # one worker or two: the same records
+    again = run(*common, "--workers", "2")
+    assert json.loads(again.stdout)["agents"]["ce-in-plane-half"]["mean_fuel_mps"] == row["mean_fuel_mps"]

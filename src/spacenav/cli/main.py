@@ -12,9 +12,10 @@ from typing import Annotated
 import typer
 from rich.console import Console
 from rich.markup import escape as escape_markup
-from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 from .. import __version__
+from .. import benchmark as bench
 from ..agents import AGENTS
 from ..agents import optimize as run_optimize
 from ..collision import PC_METHODS
@@ -187,6 +188,40 @@ def generate(
     for situation in generate_situations(seed, count, objects):
         write_scenario(situation, out / f"{situation.name}.toml")
     Console(stderr=True).print(f"wrote {count} situations to {out}")
+
+
+@app.command()
+@user_errors
+def benchmark(
+    situations: Annotated[int, typer.Option("--situations", min=1, help="Generated situations")] = 100,
+    objects: Annotated[int, typer.Option("--objects", min=1, max=1000, help="Objects per situation")] = 10,
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the situations and the agents")] = 0,
+    agents: Annotated[str | None, typer.Option("--agents", help="Comma-separated agents (default: all)")] = None,
+    workers: Annotated[int, typer.Option("--workers", min=1, help="Processes")] = 1,
+    out: Annotated[Path | None, typer.Option("--out", help="Directory for table3.md/.csv, results.jsonl "
+                                             "and distributions.png")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object instead of the table")] = False,
+) -> None:
+    """The paper's Table 3: every agent on generated dangerous situations."""
+    names = list(AGENTS) if agents is None else [a.strip() for a in agents.split(",") if a.strip()]
+    unknown = [a for a in names if a not in AGENTS]
+    if unknown or not names:
+        raise SpaceNavError(f"unknown agent (known: {', '.join(AGENTS)})", field="--agents", value=agents)
+    cases = generate_situations(seed, situations, objects)
+    with Progress(TextColumn("[bold]benchmark"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                  console=Console(stderr=True), transient=True, disable=as_json) as bar:
+        task = bar.add_task("situations", total=len(cases))
+        records = bench.run_benchmark(cases, names, seed=seed, workers=workers,
+                                      progress=lambda done: bar.update(task, completed=done))
+    table = bench.table3(records)
+    if out is not None:
+        bench.write_outputs(records, table, out)
+    if as_json:
+        print(json.dumps({"situations": situations, "agents": table}))
+        return
+    print(bench.markdown_table(table))
+    if out is not None:
+        Console(stderr=True).print(f"wrote {out}/table3.md, table3.csv, results.jsonl, distributions.png")
 
 
 @app.command()
