@@ -55,7 +55,10 @@ def generate_situation(
     Protected object (elements at ``start_mjd2000``): a ~ U(7e6, 8e6) m,
     e ~ U(0, 0.003), i ~ U(0, pi), raan, argp, M ~ U(0, 2 pi), radius ~ U(0.3, 55) m.
     The interval lasts one protected period T plus 24 h; the first conjunction is at
-    start + T, the others at epochs uniform over the whole interval.
+    start + T (the warning comes one period before the first dangerous conjunction), the
+    others at epochs uniform over the 24 h after it. (Drawing them over the whole interval,
+    as the original project's generator did, contradicts "the first": 3 of 100 situations
+    then had a conjunction within 4 minutes of the warning, which no maneuver can avoid.)
 
     Each debris object is given by its Cartesian state at its own conjunction epoch:
     position = protected position + N(0, 50 m) per axis (first conjunction) or
@@ -98,8 +101,10 @@ def generate_situation(
         radius_m=rng.uniform(0.3, 55.0), uncertainty=Uncertainty((PROTECTED_SIGMA_M,) * 3),  # RTN sigmas
     )
 
-    # conjunction epochs (s from the start): the first after one period, the others anywhere
-    t_conj = np.concatenate([[period_s], rng.uniform(0.0, duration_s, n_objects - 1)]) if n_objects else np.zeros(0)
+    # conjunction epochs (s from the start): the first after one period (the warning time), the
+    # others uniform over the 24 h after it, so that the first is the first (see the docstring)
+    t_conj = np.concatenate([[period_s], rng.uniform(period_s, duration_s, n_objects - 1)]) if n_objects \
+        else np.zeros(0)
     r0, v0 = kepler.elements_to_rv(elements, mu)
     states = kepler.propagate(np.concatenate([r0, v0])[None], t_conj[None], mu)[0]
     objects = []
