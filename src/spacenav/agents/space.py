@@ -39,7 +39,7 @@ TIMINGS = ("half", "auto")
 class Danger:
     """The unmaneuvered situation as the agents see it.
 
-    tca_mjd2000 : epochs of the dangerous conjunctions (Pc above the threshold), ascending.
+    tca_mjd2000 : epochs of the dangerous conjunctions (see :func:`assess_danger`), ascending.
     objects : their object indices.
     pc_threshold : the threshold used (the situation's Pc threshold, else 1e-4).
     total_pc : total Pc without a maneuver.
@@ -56,10 +56,20 @@ class Danger:
 
 
 def assess_danger(env: Environment) -> Danger:
-    """The dangerous conjunctions of the unmaneuvered case (one evaluate call)."""
+    """The dangerous conjunctions of the unmaneuvered case (one evaluate call).
+
+    A conjunction is dangerous when its Pc exceeds the threshold. When none does but the
+    total Pc still exceeds it (many conjunctions just below), the dangerous ones are the
+    largest contributors: removed in decreasing Pc until the rest totals at most the threshold.
+    """
     threshold = env.situation.requirements.thresholds.get("pc") or 1e-4
     batch = env.evaluate(None)
     rows = np.nonzero(batch.approach_pc > threshold)[0]
+    if rows.size == 0 and batch.total_pc[0] > threshold:
+        by_pc = np.argsort(-batch.approach_pc, kind="stable")
+        log_rest = np.cumsum(np.log1p(-np.minimum(batch.approach_pc[by_pc[::-1]], 1 - 1e-16)))[::-1]
+        rest = -np.expm1(np.append(log_rest[1:], 0.0))  # total Pc of the others after removing 0..k
+        rows = by_pc[: int(np.argmax(rest <= threshold)) + 1]
     order = np.argsort(batch.approach_tca_s[rows])
     rows = rows[order]
     tca = env.situation.start_mjd2000 + batch.approach_tca_s[rows] / SECONDS_PER_DAY
