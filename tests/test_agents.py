@@ -116,3 +116,27 @@ def test_several_maneuvers(env):
     result = optimize(env, "ce-out-of-plane-auto", seed=2, maneuvers=3)
     assert 1 <= len(result.plan.impulses) <= 3
     assert result.outcome.violations == ()
+
+
+def test_many_small_conjunctions_make_the_largest_dangerous():
+    """No single Pc above the threshold but a total above it: the largest contributors are the
+    dangerous ones, just enough for the rest to total at most the threshold."""
+    from spacenav.generator import generate_situations
+
+    sit = generate_situations(0, 26)[25]
+    env = Environment(sit)
+    batch = env.evaluate(None)
+    threshold = sit.requirements.thresholds["pc"]
+    assert batch.approach_pc.max() <= threshold < batch.total_pc[0]
+    danger = assess_danger(env)
+    tca_s = (danger.tca_mjd2000 - sit.start_mjd2000) * SECONDS_PER_DAY
+    chosen = np.any(np.abs(batch.approach_tca_s[:, None] - tca_s[None, :]) < 1e-3, axis=1)
+    rest = -np.expm1(np.sum(np.log1p(-batch.approach_pc[~chosen])))
+    assert 1 <= chosen.sum() < len(chosen) and rest <= threshold
+    smallest_chosen = batch.approach_pc[chosen].min()
+    assert np.all(batch.approach_pc[~chosen] <= smallest_chosen)
+    # one fewer would not do
+    with_back = -np.expm1(np.sum(np.log1p(-batch.approach_pc[~chosen])) + np.log1p(-smallest_chosen))
+    assert with_back > threshold
+    result = optimize(env, "ce-out-of-plane-auto", seed=1)
+    assert result.outcome.total_pc <= threshold
