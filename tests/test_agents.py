@@ -140,3 +140,24 @@ def test_many_small_conjunctions_make_the_largest_dangerous():
     assert with_back > threshold
     result = optimize(env, "ce-out-of-plane-auto", seed=1)
     assert result.outcome.total_pc <= threshold
+
+
+@pytest.mark.parametrize("maneuvers", [1, 2])
+def test_agents_beat_the_original_projects_action_tables(maneuvers):
+    """The original project's scenario test.env with its settings (Chen-Bai 50/300 m, its thresholds,
+    10 m/s per impulse): its three stored action tables (retimed to the epochs it actually burned at,
+    tests/data/original/PROVENANCE.md) score -13.12, -16.89, -11.98 in its own printout; our agents
+    must do better."""
+    from pathlib import Path
+
+    from spacenav.io.plans import read_plan
+    from spacenav.io.scenario import read_scenario
+
+    data = Path(__file__).parent / "data" / "original"
+    env = Environment(read_scenario(data / "vr" / "examples" / "test.env"))
+    tables = [env.evaluate(read_plan(data / "retimed" / f"{kind}_all_obj_act.csv", env)).reward[0]
+              for kind in ("in-plane", "in-track", "out-plane")]
+    assert max(tables) == pytest.approx(-11.98, abs=0.01)
+    for name in ("ce-out-of-plane-auto", "ce-in-plane-auto", "cmaes"):
+        result = optimize(env, name, seed=0, maneuvers=maneuvers)
+        assert result.reward > max(tables) and result.outcome.violations == ()
