@@ -201,3 +201,13 @@ def test_benchmark_writes_table_and_records(tmp_path):
     # one worker or two: the same records
     again = run(*common, "--workers", "2")
     assert json.loads(again.stdout)["agents"]["ce-in-plane-half"]["mean_fuel_mps"] == row["mean_fuel_mps"]
+
+
+def test_unusable_output_directories_are_one_line_errors(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    for args in (("generate", "--count", "1", "--out", str(blocker / "sub")),
+                 ("benchmark", "--situations", "1", "--agents", "gs", "--out", str(blocker / "sub"))):
+        res = run(*args)
+        assert res.returncode == 2 and "Traceback" not in res.stderr
+        assert "--out" in res.stderr and "cannot create the directory" in res.stderr

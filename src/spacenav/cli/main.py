@@ -109,6 +109,14 @@ def _validity_warnings(env: Environment, batch) -> list[str]:
     return notes
 
 
+def _make_directory(path: Path) -> None:
+    """Create an output directory, or say in one line why it cannot be."""
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise SpaceNavError(f"cannot create the directory: {err.strerror}", field="--out", value=str(path)) from None
+
+
 def _load(scenario: Path, overrides: dict) -> tuple:
     """Read a scenario, apply command-line model overrides, build its Environment."""
     situation = read_scenario(scenario)
@@ -184,7 +192,7 @@ def generate(
     out: Annotated[Path, typer.Option("--out", help="Directory for the TOML scenarios")] = Path("situations"),
 ) -> None:
     """Draw dangerous situations of the paper's experiment (Appendix A) and write them as TOML."""
-    out.mkdir(parents=True, exist_ok=True)
+    _make_directory(out)
     for situation in generate_situations(seed, count, objects):
         write_scenario(situation, out / f"{situation.name}.toml")
     Console(stderr=True).print(f"wrote {count} situations to {out}")
@@ -207,6 +215,8 @@ def benchmark(
     unknown = [a for a in names if a not in AGENTS]
     if unknown or not names:
         raise SpaceNavError(f"unknown agent (known: {', '.join(AGENTS)})", field="--agents", value=agents)
+    if out is not None:
+        _make_directory(out)  # before the work, not after it
     cases = generate_situations(seed, situations, objects)
     with Progress(TextColumn("[bold]benchmark"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                   console=Console(stderr=True), transient=True, disable=as_json) as bar:
@@ -215,7 +225,10 @@ def benchmark(
                                       progress=lambda done: bar.update(task, completed=done))
     table = bench.table3(records)
     if out is not None:
-        bench.write_outputs(records, table, out)
+        try:
+            bench.write_outputs(records, table, out)
+        except OSError as err:
+            raise SpaceNavError(f"cannot write the results: {err.strerror}", field="--out", value=str(out)) from None
     if as_json:
         print(json.dumps({"situations": situations, "agents": table}))
         return
