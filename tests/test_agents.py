@@ -161,3 +161,13 @@ def test_agents_beat_the_original_projects_action_tables(maneuvers):
     for name in ("ce-out-of-plane-auto", "ce-in-plane-auto", "cmaes"):
         result = optimize(env, name, seed=0, maneuvers=maneuvers)
         assert result.reward > max(tables) and result.outcome.violations == ()
+
+
+def test_baseline_targets_the_largest_contributors_too():
+    """Baseline re-plans on the same danger rule: with ten conjunctions just below the threshold
+    (total above it) it still burns, and improves the total Pc."""
+    from spacenav.generator import generate_situations
+
+    env = Environment(generate_situations(0, 26)[25])
+    result = optimize(env, "baseline", seed=0)
+    assert result.plan.impulses and result.outcome.total_pc < env.evaluate(None).total_pc[0]

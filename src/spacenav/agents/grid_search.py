@@ -14,7 +14,7 @@ import numpy as np
 from ..engine import PlanBatch
 from ..model import SECONDS_PER_DAY
 from .base import Agent
-from .space import ManeuverSpace
+from .space import ManeuverSpace, dangerous_rows
 
 GRID_POINTS = 201  #: dv values on [-dV_max, dV_max] (0.01 dV_max apart)
 
@@ -74,8 +74,7 @@ class BaselineAgent(Agent):
         lo, hi = self.space.window
         after = max(self.committed_epochs, default=lo)
         period_d = self.space.period_s / SECONDS_PER_DAY
-        rows = np.nonzero((outcomes.approach_plan == 0) & (outcomes.approach_pc > self.space.danger.pc_threshold))[0]
-        for r in rows[np.argsort(outcomes.approach_tca_s[rows])]:
+        for r in dangerous_rows(outcomes, 0, self.space.danger.pc_threshold):
             tca = sit.start_mjd2000 + outcomes.approach_tca_s[r] / SECONDS_PER_DAY
             key = (int(outcomes.approach_object[r]), round(tca, 4))
             if key in self.targets_done:

@@ -55,23 +55,30 @@ class Danger:
         return self.tca_mjd2000.size > 0 or self.total_pc > self.pc_threshold
 
 
-def assess_danger(env: Environment) -> Danger:
-    """The dangerous conjunctions of the unmaneuvered case (one evaluate call).
+def dangerous_rows(batch, plan: int, threshold: float) -> np.ndarray:
+    """Rows (approach indices, in TCA order) of the dangerous conjunctions of one plan of a batch.
 
     A conjunction is dangerous when its Pc exceeds the threshold. When none does but the
-    total Pc still exceeds it (many conjunctions just below), the dangerous ones are the
-    largest contributors: removed in decreasing Pc until the rest totals at most the threshold.
+    plan's total Pc still exceeds it (many conjunctions just below), the dangerous ones are
+    the largest contributors: removed in decreasing Pc until the rest totals at most the
+    threshold.
     """
+    mine = np.nonzero(batch.approach_plan == plan)[0]
+    pc = batch.approach_pc[mine]
+    rows = mine[pc > threshold]
+    if rows.size == 0 and batch.total_pc[plan] > threshold:
+        by_pc = np.argsort(-pc, kind="stable")
+        log_rest = np.cumsum(np.log1p(-np.minimum(pc[by_pc[::-1]], 1 - 1e-16)))[::-1]
+        rest = -np.expm1(np.append(log_rest[1:], 0.0))  # total Pc of the others after removing 0..k
+        rows = mine[by_pc[: int(np.argmax(rest <= threshold)) + 1]]
+    return rows[np.argsort(batch.approach_tca_s[rows], kind="stable")]
+
+
+def assess_danger(env: Environment) -> Danger:
+    """The dangerous conjunctions of the unmaneuvered case (one evaluate call; see :func:`dangerous_rows`)."""
     threshold = env.situation.requirements.thresholds.get("pc") or 1e-4
     batch = env.evaluate(None)
-    rows = np.nonzero(batch.approach_pc > threshold)[0]
-    if rows.size == 0 and batch.total_pc[0] > threshold:
-        by_pc = np.argsort(-batch.approach_pc, kind="stable")
-        log_rest = np.cumsum(np.log1p(-np.minimum(batch.approach_pc[by_pc[::-1]], 1 - 1e-16)))[::-1]
-        rest = -np.expm1(np.append(log_rest[1:], 0.0))  # total Pc of the others after removing 0..k
-        rows = by_pc[: int(np.argmax(rest <= threshold)) + 1]
-    order = np.argsort(batch.approach_tca_s[rows])
-    rows = rows[order]
+    rows = dangerous_rows(batch, 0, float(threshold))
     tca = env.situation.start_mjd2000 + batch.approach_tca_s[rows] / SECONDS_PER_DAY
     return Danger(tca, batch.approach_object[rows], float(threshold), float(batch.total_pc[0]))
 
