@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .agents import AGENTS, optimize
+from .agents import check_agent, optimize
 from .engine import Environment
 from .model import Situation
 
@@ -68,9 +68,8 @@ def _run_one(args: tuple[int, Situation, Sequence[str], int]) -> list[dict]:
 def run_benchmark(situations: Sequence[Situation], agents: Sequence[str], seed: int = 0, workers: int = 1,
                   progress: Callable[[int], None] | None = None) -> list[dict]:
     """One record per (situation, agent), in situation order; ``progress(done)`` after each situation."""
-    unknown = [a for a in agents if a not in AGENTS]
-    if unknown:
-        raise ValueError(f"unknown agents: {', '.join(unknown)}")
+    for agent in agents:
+        check_agent(agent)
     jobs = [(k, s, tuple(agents), seed) for k, s in enumerate(situations)]
     out: list[list[dict]] = [[] for _ in jobs]
     if workers <= 1:

@@ -29,7 +29,7 @@ from .grid_search import BaselineAgent, GridSearchAgent
 from .space import Danger, ManeuverSpace, assess_danger, max_dv
 
 __all__ = ["AGENTS", "Agent", "AgentSpec", "CmaesAgent", "CrossEntropyAgent", "Danger", "ManeuverSpace",
-           "OptimizeResult", "assess_danger", "max_dv", "optimize", "register_agent"]
+           "OptimizeResult", "assess_danger", "check_agent", "max_dv", "optimize", "register_agent"]
 
 
 @dataclass(frozen=True)
@@ -102,6 +102,12 @@ for _direction in ("in-track", "in-plane", "out-of-plane"):
 register_agent("cmaes", CmaesAgent.summary + ", out-of-plane dv, epoch optimized", _cmaes)
 
 
+def check_agent(name: str) -> None:
+    """SpaceNavError naming the value and the known agents unless ``name`` is registered."""
+    if name not in AGENTS:
+        raise SpaceNavError(f"unknown agent (known: {', '.join(AGENTS)})", field="agent", value=name)
+
+
 def optimize(env: Environment, agent: str = "ce-out-of-plane-auto", *, seed: int = 0, maneuvers: int = 1,
              return_impulse: bool = False, budget: int | None = None,
              progress: Progress | None = None) -> OptimizeResult:
@@ -123,8 +129,7 @@ def optimize(env: Environment, agent: str = "ce-out-of-plane-auto", *, seed: int
     reward, evaluations, wall time and a message.
     """
     start = time.perf_counter()
-    if agent not in AGENTS:
-        raise SpaceNavError(f"unknown agent (known: {', '.join(AGENTS)})", field="agent", value=agent)
+    check_agent(agent)
     if not isinstance(maneuvers, int) or maneuvers < 1:
         raise SpaceNavError("must be a whole number >= 1", field="maneuvers", value=maneuvers)
     danger = assess_danger(env)

@@ -16,7 +16,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 
 from .. import __version__
 from .. import benchmark as bench
-from ..agents import AGENTS
+from ..agents import AGENTS, check_agent
 from ..agents import optimize as run_optimize
 from ..collision import PC_METHODS
 from ..engine import Environment
@@ -66,18 +66,9 @@ def simulate(
                                                                "screening distance (m)")] = None,
 ) -> None:
     """Simulate a situation, without or with a maneuver plan: conjunctions and result values."""
-    situation = read_scenario(scenario)
     overrides = {k: v for k, v in (("pc_method", pc_method), ("screening_distance_m", screening_distance_m))
                  if v is not None}
-    if overrides:
-        try:
-            situation = situation.with_model(**overrides)
-        except SpaceNavError as err:
-            raise err.with_source("command line") from None
-    try:
-        env = Environment(situation)
-    except SpaceNavError as err:
-        raise err.with_source(str(scenario)) from None
+    situation, env = _load(scenario, overrides)
     maneuver = read_plan(plan, env) if plan is not None else None
     if maneuver is not None:
         maneuver.check(situation, source=str(plan))
@@ -145,8 +136,7 @@ def optimize(
     pc_method: Annotated[str | None, typer.Option("--pc-method", help="Override the scenario's Pc method")] = None,
 ) -> None:
     """Find the maneuver plan that maximizes the situation's reward."""
-    if agent not in AGENTS:
-        raise SpaceNavError(f"unknown agent (known: {', '.join(AGENTS)})", field="--agent", value=agent)
+    check_agent(agent)
     _, env = _load(scenario, {"pc_method": pc_method} if pc_method else {})
     if as_json:
         result = run_optimize(env, agent, seed=seed, maneuvers=maneuvers, return_impulse=return_impulse)
@@ -212,9 +202,8 @@ def benchmark(
 ) -> None:
     """The paper's Table 3: every agent on generated dangerous situations."""
     names = list(AGENTS) if agents is None else [a.strip() for a in agents.split(",") if a.strip()]
-    unknown = [a for a in names if a not in AGENTS]
-    if unknown or not names:
-        raise SpaceNavError(f"unknown agent (known: {', '.join(AGENTS)})", field="--agents", value=agents)
+    for name in names or [agents]:  # an empty list names no agent: report the value given
+        check_agent(name)
     if out is not None:
         _make_directory(out)  # before the work, not after it
     cases = generate_situations(seed, situations, objects)
