@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..engine import PlanBatch
+from ..engine.environment import reward_values
 from ..model import SECONDS_PER_DAY
 from .base import Agent
 from .space import ManeuverSpace, dangerous_rows
@@ -110,11 +111,8 @@ class BaselineAgent(Agent):
         """The reward with the target object's Pc alone in place of the total Pc."""
         k = self.target[0]
         mine = outcomes.approach_object == k
-        log_survive = np.bincount(outcomes.approach_plan[mine], weights=np.log1p(-np.minimum(
-            outcomes.approach_pc[mine], 1 - 1e-16)), minlength=len(outcomes))
-        values = {"pc": -np.expm1(log_survive), "fuel": outcomes.fuel_mps}
-        values.update({name: outcomes.deviations[:, j] for j, name in
-                       enumerate(("a", "e", "i", "raan", "argp", "mean_anomaly"))})
+        values = reward_values(outcomes.approach_plan[mine], outcomes.approach_pc[mine], outcomes.fuel_mps,
+                               outcomes.deviations)
         _, reward = self.env.reward_function(values, self.env.situation.requirements.thresholds)
         return np.where(np.isfinite(rewards), np.asarray(reward, dtype=float), -np.inf)
 

@@ -81,6 +81,19 @@ class PlanBatch:
 PlanInput = ManeuverPlan | Sequence[ManeuverPlan] | PlanBatch | None
 
 
+def reward_values(approach_plan: np.ndarray, approach_pc: np.ndarray, fuel_mps: np.ndarray,
+                  deviations: np.ndarray) -> dict[str, np.ndarray]:
+    """The reward function's inputs per plan: total Pc = 1 - prod(1 - p) over the plan's
+    approaches (approach_plan (C,) plan index, approach_pc (C,)), fuel (P,) m/s and the
+    element deviations (P, 6) under their names."""
+    n_plans = fuel_mps.shape[0]
+    log_survive = np.bincount(approach_plan, weights=np.log1p(-np.minimum(approach_pc, 1.0 - 1e-16)),
+                              minlength=n_plans)
+    values = {"pc": -np.expm1(log_survive) + 0.0, "fuel": fuel_mps}  # + 0.0: no negative zero
+    values.update({name: deviations[:, k] for k, name in enumerate(ELEMENT_NAMES)})
+    return values
+
+
 def _first_of_duplicates(plan: np.ndarray, obj: np.ndarray, tca: np.ndarray) -> np.ndarray:
     """Mask keeping one of several candidates that converged to the same minimum."""
     keep = np.ones(len(tca), dtype=bool)
@@ -370,12 +383,10 @@ class Environment:
         pc = app["pc"]
 
         plan_idx = app["plan"]
-        log_survive = np.bincount(plan_idx, weights=np.log1p(-np.minimum(pc, 1.0 - 1e-16)), minlength=n_plans)
-        total_pc = -np.expm1(log_survive) + 0.0  # + 0.0: no negative zero
         fuel = np.linalg.norm(dv_rtn, axis=2).sum(axis=1) if n_imp else np.zeros(n_plans)
         deviations = self._deviations(seg_state, seg_t)
-        values = {"pc": total_pc, "fuel": fuel}
-        values.update({name: deviations[:, k] for k, name in enumerate(ELEMENT_NAMES)})
+        values = reward_values(plan_idx, pc, fuel, deviations)
+        total_pc = values["pc"]
         scores, reward = self.reward_function(values, self.situation.requirements.thresholds)
         return OutcomeBatch(
             object_names=self.object_names,
