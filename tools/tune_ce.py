@@ -19,9 +19,9 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
-from spacenav.agents import ManeuverSpace, assess_danger
-from spacenav.agents.base import best_of, run
-from spacenav.agents.cross_entropy import CrossEntropyAgent
+from spacenav.agents import ManeuverSpace, assess_danger, cross_entropy_runs
+from spacenav.agents.base import best_of
+from spacenav.benchmark import within_thresholds
 from spacenav.engine import Environment
 from spacenav.generator import generate_situations
 
@@ -36,10 +36,8 @@ def one(args):
     for direction, timing in AGENTS:
         space = ManeuverSpace(env, direction, timing, 1, False, danger)
         start = time.perf_counter()
-        results = [run(env, CrossEntropyAgent(space, np.random.default_rng(seed + k), **settings), name="ce")
-                   for k in range(2)]
-        best = best_of(results)
-        within = all(v >= -1 - 1e-12 for v in best.outcome.reward_components.values())
+        best = best_of(cross_entropy_runs(env, space, (seed, seed + 1), **settings))
+        within = within_thresholds(best.outcome)
         out.append((best.reward, within, best.outcome.total_pc <= 1e-4, best.evaluations,
                     time.perf_counter() - start))
     return out

@@ -47,13 +47,18 @@ def agent_seed(seed: int, situation_index: int, agent: str) -> int:
                .generate_state(1)[0])
 
 
+def within_thresholds(outcome) -> bool:
+    """Every reward component within its threshold (a score of at least -1, DESIGN.md §3)."""
+    return all(v >= -1.0 - 1e-12 for v in outcome.reward_components.values())
+
+
 def _run_one(args: tuple[int, Situation, Sequence[str], int]) -> list[dict]:
     index, situation, agents, seed = args
     env = Environment(situation)
     records = []
     for agent in agents:
         result = optimize(env, agent, seed=agent_seed(seed, index, agent))
-        within = all(v >= -1.0 - 1e-12 for v in result.outcome.reward_components.values())
+        within = within_thresholds(result.outcome)
         records.append({
             "situation": situation.name, "index": index, "agent": agent, "reward": result.reward,
             "total_pc": result.outcome.total_pc, "fuel_mps": result.outcome.fuel_mps,

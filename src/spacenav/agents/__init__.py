@@ -29,7 +29,8 @@ from .grid_search import BaselineAgent, GridSearchAgent
 from .space import Danger, ManeuverSpace, assess_danger, max_dv
 
 __all__ = ["AGENTS", "Agent", "AgentSpec", "CmaesAgent", "CrossEntropyAgent", "Danger", "ManeuverSpace",
-           "OptimizeResult", "assess_danger", "check_agent", "max_dv", "optimize", "register_agent"]
+           "OptimizeResult", "assess_danger", "check_agent", "cross_entropy_runs", "max_dv", "optimize",
+           "register_agent"]
 
 
 @dataclass(frozen=True)
@@ -54,11 +55,20 @@ def _space(env, direction, timing, maneuvers, return_impulse, danger):
     return ManeuverSpace(env, direction, timing, maneuvers, return_impulse, danger)
 
 
+def cross_entropy_runs(env: Environment, space: ManeuverSpace, seeds, *, name: str = "ce",
+                       budget: int | None = None, progress: Progress | None = None,
+                       **settings) -> list[OptimizeResult]:
+    """One CE run per seed on ``space`` (the paper keeps the better of two); ``settings`` go to
+    :class:`CrossEntropyAgent` (population, learning_rate, mean0, ...)."""
+    return [run(env, CrossEntropyAgent(space, np.random.default_rng(int(seed)), **settings), name=name,
+                budget=budget, progress=progress) for seed in seeds]
+
+
 def _ce(direction: str, timing: str, repeats: int = 2):
     def runs(env, rng, maneuvers, return_impulse, danger, budget, progress, name):
         space = _space(env, direction, timing, maneuvers, return_impulse, danger)
-        return [run(env, CrossEntropyAgent(space, np.random.default_rng(seed)), name=name, budget=budget,
-                    progress=progress) for seed in rng.integers(0, 2**63 - 1, repeats)]
+        return cross_entropy_runs(env, space, rng.integers(0, 2**63 - 1, repeats), name=name, budget=budget,
+                                  progress=progress)
     return runs
 
 
@@ -74,8 +84,8 @@ def _gs_ce(env, rng, maneuvers, return_impulse, danger, budget, progress, name):
     if first.plan.impulses:  # start from the GS burns, in (R, T) units of dV_max
         dv = np.array([imp.dv_rtn_mps for imp in first.plan.impulses[:maneuvers]]) / space.dv_scale
         mean0[: 2 * len(dv)] = dv[:, :2].ravel()
-    tuned = [run(env, CrossEntropyAgent(space, np.random.default_rng(seed), mean0=mean0, sigma0=0.2), name=name,
-                 budget=budget, progress=progress) for seed in rng.integers(0, 2**63 - 1, 2)]
+    tuned = cross_entropy_runs(env, space, rng.integers(0, 2**63 - 1, 2), name=name, budget=budget,
+                               progress=progress, mean0=mean0, sigma0=0.2)
     return [first, *tuned]
 
 
