@@ -226,9 +226,7 @@ class ManeuverSpace:
         dangerous conjunction (or at the end of the window when that is too late)."""
         env = self.env
         sit = env.situation
-        batch = PlanBatch(epochs, dv)
-        tau, dv_rtn = env._check_batch(batch)
-        _, _, _, post = env._segments(tau, dv_rtn)
+        _, _, post = env.burn_states(PlanBatch(epochs, dv))
         final = post[:, -1]
         a = kepler.rv_to_elements(final[:, :3], final[:, 3:], sit.model.mu)[:, 0]
         period_d = np.where(a > 0, kepler.orbital_period(np.abs(a), sit.model.mu), np.inf) / SECONDS_PER_DAY

@@ -329,12 +329,20 @@ class Environment:
             t_state = t
         return ManeuverPlan(tuple(out))
 
+    def burn_states(self, plans: PlanInput) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Protected states just before and just after each burn, ECI (m, m/s).
+
+        Returns (dv_rtn (P, M, 3) m/s as checked, pre (P, M, 6), post (P, M, 6)).
+        """
+        batch, _ = self.as_plan_batch(plans)
+        tau, dv_rtn = self._check_batch(batch)
+        _, _, pre, post = self._segments(tau, dv_rtn)
+        return dv_rtn, pre, post
+
     def impulses_eci(self, plan: ManeuverPlan) -> list[np.ndarray]:
         """The plan's dv vectors (m/s) in ECI, each rotated with its pre-burn state."""
-        batch, _ = self.as_plan_batch([plan])
-        tau, dv_rtn = self._check_batch(batch)
-        _, _, pre, _ = self._segments(tau, dv_rtn)
-        return [frames.rtn_to_eci(dv_rtn[0, j], pre[0, j, :3], pre[0, j, 3:]) for j in range(tau.shape[1])]
+        dv_rtn, pre, _ = self.burn_states([plan])
+        return [frames.rtn_to_eci(dv_rtn[0, j], pre[0, j, :3], pre[0, j, 3:]) for j in range(dv_rtn.shape[1])]
 
     # ------------------------------------------------------------------ evaluate
 
