@@ -33,7 +33,7 @@ from .covariance import (
     sigmas,
 )
 from .encounter import encounter_basis, principal_axes, project_to_encounter_plane
-from .inputs import check_array, check_hbr
+from .inputs import check_array, check_hbr, scalar_or_array
 from .maximum import DilutionPc, dilution_max_pc, frisbee_max_pc, pc_max, pc_max_alfriend
 from .methods import pc_chan, pc_chen_bai, pc_chen_bai_ntw, pc_elrod, pc_foster
 from .monte_carlo import MonteCarloPc, clopper_pearson, monte_carlo_window, pc_monte_carlo
@@ -119,11 +119,6 @@ def _covariance(value, name: str, sizes: tuple[int, ...], used: int) -> np.ndarr
     return arr
 
 
-def _scalar_or_array(out):
-    out = np.asarray(out, dtype=float)
-    return float(out) if out.ndim == 0 else out
-
-
 def pc_2d(miss, cov, hbr, method: str = "foster", **options):
     """Pc in the encounter plane.
 
@@ -150,7 +145,7 @@ def pc_2d(miss, cov, hbr, method: str = "foster", **options):
     hbr = check_hbr(hbr)
     batch = np.broadcast_shapes(miss.shape[:-1], cov.shape[:-2], hbr.shape)
     cov = remediate_2x2(np.broadcast_to(cov, (*batch, 2, 2)), np.broadcast_to(hbr, batch))
-    return _scalar_or_array(entry.function(miss, cov, hbr, **options))
+    return scalar_or_array(entry.function(miss, cov, hbr, **options))
 
 
 def pc(r1, v1, cov1, r2, v2, cov2, hbr, method: str = "foster", **options):
@@ -178,7 +173,7 @@ def pc(r1, v1, cov1, r2, v2, cov2, hbr, method: str = "foster", **options):
     c1, c2 = _covariance(cov1, "cov1", sizes, used), _covariance(cov2, "cov2", sizes, used)
     hbr = check_hbr(hbr)
     if entry.inputs == "states":
-        return _scalar_or_array(entry.function(r1, v1, c1, r2, v2, c2, hbr, **options))
+        return scalar_or_array(entry.function(r1, v1, c1, r2, v2, c2, hbr, **options))
     dv = v2 - v1
     still = np.linalg.norm(dv, axis=-1) == 0
     if np.any(still):
@@ -189,4 +184,4 @@ def pc(r1, v1, cov1, r2, v2, cov2, hbr, method: str = "foster", **options):
     batch = np.broadcast_shapes(miss.shape[:-1], cov.shape[:-2], hbr.shape)
     cov = remediate_2x2(np.broadcast_to(cov, (*batch, 2, 2)), np.broadcast_to(hbr, batch))
     out = np.asarray(entry.function(miss, cov, hbr, **options), dtype=float)
-    return _scalar_or_array(np.where(still, np.nan, out))
+    return scalar_or_array(np.where(still, np.nan, out))

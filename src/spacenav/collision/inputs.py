@@ -1,4 +1,4 @@
-"""Checks of the numeric inputs shared by every Pc entry point (one implementation)."""
+"""Checks of the numeric inputs shared by every Pc entry point, and the shape of their results."""
 
 from __future__ import annotations
 
@@ -34,3 +34,9 @@ def check_hbr(value, *, allow_inf: bool = True) -> np.ndarray:
         limit = ">= 0 m (inf allowed)" if allow_inf else "finite and >= 0 m"
         raise SpaceNavError(f"hard-body radius must be {limit}", field="hbr", value=value)
     return arr
+
+
+def scalar_or_array(out) -> float | np.ndarray:
+    """A result as a float for scalar input (0-d), else the float array itself."""
+    out = np.asarray(out, dtype=float)
+    return float(out) if out.ndim == 0 else out

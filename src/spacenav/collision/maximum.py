@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .encounter import project_to_encounter_plane
+from .inputs import scalar_or_array
 from .methods import pc_foster
 from .registry import register_pc_method
 
@@ -207,7 +208,7 @@ def frisbee_max_pc(r1, v1, cov1, r2, v2, cov2, hbr):
         v_c = np.where(ka > 1, dist2 * (ka**2 - 1) / ka**2, 0.0)
     added = np.nan_to_num(v_c)[..., None, None] * unit[..., :, None] * unit[..., None, :]
     out = pc_foster(miss, known + np.nan_to_num(added), hbr)
-    return float(out) if np.ndim(out) == 0 else out
+    return scalar_or_array(out)
 
 
 register_pc_method(

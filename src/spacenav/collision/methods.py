@@ -19,6 +19,7 @@ from scipy.special import gammainc, gammaln
 
 from ..core.gaussian_disc import disc_probability_batch, normal_interval_ufunc
 from .encounter import principal_axes
+from .inputs import scalar_or_array
 from .registry import register_pc_method
 
 _SQRT2 = np.sqrt(2.0)
@@ -170,7 +171,7 @@ def pc_chen_bai_ntw(r1, v1, r2, v2, sigma1_ntw, sigma2_ntw, hbr):
                  + s2[..., 1] ** 2 * sin2_psi + ((nu - cos_psi) * s2[..., 2]) ** 2) / geometry
         pc = np.exp(-0.5 * (mu_x**2 / var_x + mu_y**2 / var_y)) * -np.expm1(-(hbr**2) / (2 * np.sqrt(var_x * var_y)))
     pc = np.where(sin2_psi > 0, pc, np.nan)
-    return float(pc) if np.ndim(pc) == 0 else pc
+    return scalar_or_array(pc)
 
 
 def domain_small_disc(max_hbr_over_s2: float, max_aspect: float, max_sigmas: float):

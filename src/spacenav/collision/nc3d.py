@@ -81,7 +81,7 @@ from ..core import nc3d_kernels as kern
 from ..core.sphere_quadrature import gauss_product_rule, sphere_rule
 from ..errors import SpaceNavError
 from ..model import MU_EARTH
-from .inputs import check_array, check_hbr
+from .inputs import check_array, check_hbr, scalar_or_array
 from .registry import register_pc_method
 
 __all__ = [
@@ -710,7 +710,7 @@ def pc_nc3d(r1, v1, cov1, r2, v2, cov2, hbr, *, mu: float = MU_EARTH,
                           window_s=window_s, rtol=rtol, n_initial=n_initial, lebedev_order=lebedev_order,
                           cross_correlation=cross_correlation)
         out[idx] = res.pc
-    return float(out) if out.ndim == 0 else out
+    return scalar_or_array(out)
 
 
 register_pc_method(
