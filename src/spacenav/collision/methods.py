@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.special import gammainc, gammaln
 
-from ..core.gaussian_disc import disc_probability_batch, normal_interval_ufunc
+from ..core.gaussian_disc import disc_probability_batch, normal_interval_array
 from .encounter import principal_axes
 from .inputs import scalar_or_array
 from .registry import register_pc_method
@@ -76,7 +76,7 @@ def pc_elrod(miss: np.ndarray, cov: np.ndarray, hbr: np.ndarray, *, order: int =
         x = rr[..., None] * np.sin(theta)
         chord = rr[..., None] * np.cos(theta)
         gauss = np.exp(-0.5 * ((x - u1[..., None]) / s1[..., None]) ** 2) / (np.sqrt(2 * np.pi) * s1[..., None])
-        inner = normal_interval_ufunc(-np.abs(u2)[..., None] / s2[..., None], chord / s2[..., None])
+        inner = normal_interval_array(-np.abs(u2)[..., None] / s2[..., None], chord / s2[..., None])
         pc = half * np.sum(weights * np.nan_to_num(gauss * inner) * chord, axis=-1)
     return _exact_limits(np.clip(pc, 0.0, 1.0), miss, cov, hbr, u1, s1, s2, r)
 

@@ -53,7 +53,6 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
-from scipy.stats import beta
 
 from ..core import kepler
 from ..core.monte_carlo import closest_approach
@@ -96,6 +95,8 @@ class MonteCarloPc:
 
 def clopper_pearson(hits, trials, confidence: float = 0.95) -> tuple[np.ndarray, np.ndarray]:
     """Exact (Clopper-Pearson) binomial interval of hits / trials at ``confidence``."""
+    from scipy.stats import beta  # imported here: scipy.stats costs ~0.35 s at every start-up otherwise
+
     k = np.asarray(hits, dtype=float)
     n = np.asarray(trials, dtype=float)
     alpha = 1.0 - confidence

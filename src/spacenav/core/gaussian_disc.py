@@ -74,8 +74,20 @@ def _normal_interval(center: float, half_width: float) -> float:
 
 
 normal_interval = numba.njit(cache=True)(_normal_interval)
-normal_interval_ufunc = numba.vectorize(["float64(float64, float64)"], cache=True)(_normal_interval)
-"""``normal_interval`` as a numpy ufunc (broadcasting arrays)."""
+
+
+@numba.njit(cache=True)
+def _normal_interval_many(center, half_width, out):
+    for i in range(center.shape[0]):
+        out[i] = normal_interval(center[i], half_width[i])
+
+
+def normal_interval_array(center: np.ndarray, half_width: np.ndarray) -> np.ndarray:
+    """``normal_interval`` over broadcasting arrays (compiled on first use, not at import)."""
+    center, half_width = np.broadcast_arrays(np.asarray(center, dtype=float), np.asarray(half_width, dtype=float))
+    out = np.empty(center.size)
+    _normal_interval_many(np.ascontiguousarray(center).ravel(), np.ascontiguousarray(half_width).ravel(), out)
+    return out.reshape(center.shape)
 
 
 @numba.njit(cache=True)
