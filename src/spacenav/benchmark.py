@@ -25,6 +25,7 @@ import numpy as np
 
 from .agents import check_agent, optimize
 from .engine import Environment
+from .io.plans import plan_to_json_data
 from .model import Situation
 
 PAPER_TABLE3 = {  # the paper's Table 3 (percent)
@@ -64,8 +65,7 @@ def _run_one(args: tuple[int, Situation, Sequence[str], int]) -> list[dict]:
             "total_pc": result.outcome.total_pc, "fuel_mps": result.outcome.fuel_mps,
             "within_thresholds": within, "wall_s": result.wall_s, "evaluations": result.evaluations,
             "impulses": len(result.plan.impulses),
-            "plan": [{"epoch_mjd2000": i.epoch_mjd2000, "dv_rtn_mps": list(i.dv_rtn_mps)}
-                     for i in result.plan.impulses],
+            "plan": plan_to_json_data(result.plan),
         })
     return records
 

@@ -22,7 +22,7 @@ from ..collision import PC_METHODS
 from ..engine import Environment
 from ..errors import PlanError, SpaceNavError
 from ..generator import generate_situations
-from ..io.plans import read_plan, write_plan
+from ..io.plans import plan_to_json_data, read_plan, write_plan
 from ..io.scenario import read_scenario, write_scenario
 from .render import print_simulation
 
@@ -156,8 +156,7 @@ def optimize(
     if as_json:
         print(json.dumps({
             "agent": agent,
-            "plan": [{"epoch_mjd2000": imp.epoch_mjd2000, "dv_rtn_mps": list(imp.dv_rtn_mps)}
-                     for imp in result.plan.impulses],
+            "plan": plan_to_json_data(result.plan),
             "outcome": result.outcome.to_json_dict(),
             "evaluations": result.evaluations,
             "wall_s": result.wall_s,
