@@ -171,3 +171,56 @@ def test_baseline_targets_the_largest_contributors_too():
     env = Environment(generate_situations(0, 26)[25])
     result = optimize(env, "baseline", seed=0)
     assert result.plan.impulses and result.outcome.total_pc < env.evaluate(None).total_pc[0]
+
+
+class _QuadraticSpace:
+    """A stand-in ManeuverSpace: two normalized variables, a known optimum (no engine)."""
+
+    dim, maneuvers, timing, direction = 2, 1, "half", "in-plane"
+
+    def initial(self):
+        return np.zeros(2)
+
+    def bounds(self):
+        return np.full(2, -1.0), np.full(2, 1.0)
+
+
+def _ridge(x):
+    """A narrow ridge at 45 degrees (condition number 100), maximum 0 at (0.4, 0.4)."""
+    u = (x[:, 0] + x[:, 1] - 0.8) / np.sqrt(2)
+    w = (x[:, 0] - x[:, 1]) / np.sqrt(2)
+    return -(u**2 + 100.0 * w**2)
+
+
+def _minimize_ridge(covariance, seed):
+    from spacenav.agents import CrossEntropyAgent
+
+    # an elite of 15 % (14 of 96): enough samples for a stable 2x2 covariance estimate
+    agent = CrossEntropyAgent(_QuadraticSpace(), np.random.default_rng(seed), covariance=covariance,
+                              elite_fraction=0.15)
+    while not agent.stop():
+        x = agent.ask()
+        agent.tell(x, _ridge(x))
+    return agent.result
+
+
+def test_full_covariance_cross_entropy_follows_a_correlated_ridge():
+    # the elite's covariance aligns the samples with the ridge, so CE reaches the optimum
+    # that a diagonal Gaussian (sigma per axis, as the paper's CE) approaches only slowly
+    stalled = 0
+    for seed in range(5):
+        x_full, reward_full = _minimize_ridge("full", seed)
+        np.testing.assert_allclose(x_full, [0.4, 0.4], atol=2e-3)
+        x_diagonal, reward_diagonal = _minimize_ridge("diagonal", seed)
+        assert reward_full >= reward_diagonal
+        stalled += np.max(np.abs(x_diagonal - 0.4)) > 5e-3
+    assert stalled >= 3
+
+
+def test_cross_entropy_is_deterministic_and_checks_its_covariance():
+    from spacenav.agents import CrossEntropyAgent
+
+    a, b = _minimize_ridge("full", 5), _minimize_ridge("full", 5)
+    np.testing.assert_array_equal(a[0], b[0])
+    with pytest.raises(ValueError, match="covariance"):
+        CrossEntropyAgent(_QuadraticSpace(), np.random.default_rng(0), covariance="spherical")

@@ -2,7 +2,8 @@
 
 ``run_benchmark(situations, agents, seed, workers)`` optimizes each situation with each
 agent and returns one record per (situation, agent); ``table3(records)`` computes the
-paper's columns (DESIGN.md §3), in percent:
+paper's columns (DESIGN.md §3), in percent (``report_markdown`` prints them, with the paper's
+agents alone beside the paper's rows when agents beyond the paper's ran too):
 
 - ``top10``: the agent's reward is within 10 % of the best agent's on that situation;
 - ``within_thresholds``: every reward component within its threshold;
@@ -141,11 +142,31 @@ def markdown_table(table: dict[str, dict[str, float]], with_paper: bool = True) 
     return "\n".join(lines)
 
 
+def paper_records(records: Sequence[dict]) -> list[dict]:
+    """The records of the paper's nine agents only: *top 10 %* is relative to the field, so the
+    comparison with the paper's Table 3 is made against the same field as the paper's."""
+    return [r for r in records if r["agent"] in PAPER_TABLE3]
+
+
+def report_markdown(records: Sequence[dict]) -> str:
+    """Table 3 of every agent run and, when agents beyond the paper's ran too, Table 3 of the
+    paper's agents alone with the paper's rows beside them."""
+    table = table3(records)
+    extra = [a for a in table if a not in PAPER_TABLE3]
+    ours = paper_records(records)
+    if not extra or not ours:
+        return markdown_table(table)
+    return ("All agents (top 10 % relative to the best of all of them):\n\n" + markdown_table(table, with_paper=False)
+            + "\n\nThe paper's agents alone (top 10 % relative to the best of them), the paper's rows in italics:\n\n"
+            + markdown_table(table3(ours)))
+
+
 def write_outputs(records: Sequence[dict], table: dict, out: Path) -> list[Path]:
-    """table3.md, table3.csv, results.jsonl and distributions.png in ``out``; returns the paths."""
+    """table3.md (:func:`report_markdown`), table3.csv (``table``), results.jsonl and
+    distributions.png in ``out``; returns the paths."""
     out.mkdir(parents=True, exist_ok=True)
     paths = [out / "table3.md", out / "table3.csv", out / "results.jsonl", out / "distributions.png"]
-    paths[0].write_text(markdown_table(table) + "\n")
+    paths[0].write_text(report_markdown(records) + "\n")
     with paths[1].open("w") as f:
         f.write("agent," + ",".join(COLUMNS) + ",mean_wall_s,mean_fuel_mps\n")
         for agent, row in table.items():

@@ -85,7 +85,7 @@ def _gs_ce(env, rng, maneuvers, return_impulse, danger, budget, progress, name):
         dv = np.array([imp.dv_rtn_mps for imp in first.plan.impulses[:maneuvers]]) / space.dv_scale
         mean0[: 2 * len(dv)] = dv[:, :2].ravel()
     tuned = cross_entropy_runs(env, space, rng.integers(0, 2**63 - 1, 2), name=name, budget=budget,
-                               progress=progress, mean0=mean0, sigma0=0.2)
+                               progress=progress, mean0=mean0)
     return [first, *tuned]
 
 

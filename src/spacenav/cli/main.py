@@ -220,7 +220,7 @@ def benchmark(
     if as_json:
         print(json.dumps({"situations": situations, "agents": table}))
         return
-    print(bench.markdown_table(table))
+    print(bench.report_markdown(records))
     if out is not None:
         Console(stderr=True).print(f"wrote {out}/table3.md, table3.csv, results.jsonl, distributions.png")
 
