@@ -227,6 +227,51 @@ def benchmark(
 
 @app.command()
 @user_errors
+def cdm(
+    files: Annotated[list[Path], typer.Argument(help="CCSDS CDM files (KVN or XML)")],
+    method: Annotated[str, typer.Option("--method", help=f"Pc method ({', '.join(sorted(PC_METHODS))})")] = "foster",
+    hbr: Annotated[float | None, typer.Option("--hbr", min=0.0, help="Hard-body radius (m) for CDMs that give none "
+                                              "(no HBR or Exclusion Volume Radius comment)")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object instead of tables")] = False,
+) -> None:
+    """Our Pc of each CDM's conjunction beside the CDM's own numbers; bad files are reported and skipped."""
+    from ..collision import get_method
+    from ..io.cdm import CdmWarning, assess, read_cdm
+
+    get_method(method)  # an unknown method is a usage error before any file is read
+    results, errors = [], []
+    for path in files:
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", CdmWarning)  # kept in the conjunction's warnings
+                results.append(assess(read_cdm(path), method, hbr))
+        except SpaceNavError as err:
+            errors.append({"file": str(path), "message": str(err)})
+    if as_json:
+        print(json.dumps({"conjunctions": [a.as_json() for a in results], "errors": errors}))
+    else:
+        from .render import print_cdm_assessments
+
+        print_cdm_assessments(_console(), results)
+        err_console = Console(stderr=True)
+        for a in results:
+            notes = a.conjunction.warnings
+            if notes:
+                more = f" (and {len(notes) - 2} more)" if len(notes) > 2 else ""
+                err_console.print(f"warning: {escape_markup(a.conjunction.file)}: {escape_markup('; '.join(notes[:2]))}"
+                                  f"{more}", style="yellow", highlight=False)
+            if not a.valid_2d and get_method(method).inputs == "encounter-plane":
+                err_console.print(f"warning: {escape_markup(a.conjunction.file)}: the 2D Pc may be wrong: "
+                                  f"{escape_markup(a.reasons_2d[0])} — use --method nc3d", style="yellow",
+                                  highlight=False)
+        for e in errors:
+            print(f"spacenav: error: {e['message']}", file=sys.stderr)
+    if errors:
+        raise typer.Exit(1)
+
+
+@app.command()
+@user_errors
 def convert(
     source: Annotated[Path, typer.Argument(help="Scenario to read: .toml, .json or .env")],
     target: Annotated[Path, typer.Argument(help="Scenario to write: .toml or .json")],

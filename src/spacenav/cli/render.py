@@ -98,3 +98,20 @@ def print_simulation(console: Console, environment: Environment, plan: ManeuverP
     console.print(result_table(sit, rows))
     for v in outcome.violations:
         console.print(f"[bold yellow]warning:[/] the plan breaks a restriction: {escape(v)}")
+
+
+def print_cdm_assessments(console: Console, assessments) -> None:
+    """One table per CDM conjunction: TCA, miss distance, relative speed, HBR, our Pc beside the CDM's."""
+    for a in assessments:
+        c = a.conjunction
+        table = Table(title=escape(c.file), title_justify="left",
+                      caption=f"HBR from {escape(a.hbr_source)}", caption_justify="left")
+        for head in ("primary", "secondary", "TCA (UTC)", "miss (m)", "rel. speed (m/s)", "HBR (m)",
+                     f"Pc ({a.method})", "CDM Pc", "2D Pc valid"):
+            left = head in ("primary", "secondary", "TCA (UTC)")
+            table.add_column(head, justify="left" if left else "right", no_wrap=head == "TCA (UTC)")
+        cdm_pc = "-" if c.cdm_pc is None else f"{c.cdm_pc:.4g}" + (f" ({c.cdm_pc_method})" if c.cdm_pc_method else "")
+        speed = "-" if c.relative_speed_mps != c.relative_speed_mps else f"{c.relative_speed_mps:.4g}"
+        table.add_row(escape(c.primary.label), escape(c.secondary.label), c.tca_utc, f"{c.miss_distance_m:.1f}",
+                      speed, f"{a.hbr_m:.4g}", f"{a.pc:.4g}", cdm_pc, "yes" if a.valid_2d else "[yellow]no[/yellow]")
+        console.print(table)

@@ -1,0 +1,431 @@
+"""CCSDS Conjunction Data Messages (CDM, CCSDS 508.0-B-1) in KVN and XML.
+
+    from spacenav.io.cdm import read_cdm, situation_from_cdms
+    conjunction = read_cdm("terra.cdm")          # one Conjunction per file
+    situation = situation_from_cdms([c1, c2, c3])  # one primary, its secondaries
+
+Parsing is done by ``ccsds-ndm-py`` (mandatory keywords, numbers, structure, XML schema
+types). What it does not check is done here, on the KVN text: the units in brackets of the
+values SpaceNav uses (state vector km and km/s, covariance m**2 / m**2/s / m**2/s**2, miss
+distance m, relative speed m/s) must be the standard's; a wrong unit on a value we do not use
+is a warning; optional keywords written ``NaN`` (CARA's synthetic files) are dropped with a
+warning. The hard-body radius is not a CDM v1 keyword: it is read from the comments,
+``COMMENT HBR = 15 [m]`` (CARA: the combined radius) or ``Exclusion Volume Radius = 5 [m]``
+(CSpOC: per object, summed).
+
+States are converted to EME2000 (the engine's ECI): EME2000/GCRF/ICRF as given, ITRF through
+:func:`spacenav.core.frames.itrf_to_eme2000`. Each object's RTN covariance is turned into an
+EME2000 6x6 covariance with the RTN frame of its inertial state (for ITRF that is v + w x r:
+DESIGN.md §2; ~16 % of Pc otherwise on real cases).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import warnings
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from datetime import UTC, datetime
+from pathlib import Path
+
+import numpy as np
+
+from ..core import frames
+from ..epochs import datetime_to_mjd2000
+from ..errors import FormatError, ScenarioError
+
+INERTIAL_FRAMES = ("EME2000", "J2000", "GCRF", "ICRF")
+EARTH_FIXED_FRAMES = ("ITRF", "ITRF2000", "ITRF-93", "ITRF-97", "ITRF2008", "ITRF2014", "ITRF2020")
+
+_STATE_UNITS = {"X": "km", "Y": "km", "Z": "km", "X_DOT": "km/s", "Y_DOT": "km/s", "Z_DOT": "km/s"}
+_COVARIANCE_ROWS = ("R", "T", "N", "RDOT", "TDOT", "NDOT")
+#: units of the values SpaceNav uses: a mismatch is an error
+USED_UNITS = {
+    "MISS_DISTANCE": "m", "RELATIVE_SPEED": "m/s", **_STATE_UNITS,
+    **{f"C{a}_{b}": ("m**2", "m**2/s", "m**2/s**2")[("DOT" in a) + ("DOT" in b)]
+       for i, a in enumerate(_COVARIANCE_ROWS) for b in _COVARIANCE_ROWS[: i + 1]},
+}
+#: units of values SpaceNav does not use: a mismatch is a warning
+OTHER_UNITS = {
+    "RELATIVE_POSITION_R": "m", "RELATIVE_POSITION_T": "m", "RELATIVE_POSITION_N": "m",
+    "RELATIVE_VELOCITY_R": "m/s", "RELATIVE_VELOCITY_T": "m/s", "RELATIVE_VELOCITY_N": "m/s",
+}
+_UNIT_ALIASES = {"m**2/s**2": ("m**2/s**2", "m^2/s^2"), "m**2/s": ("m**2/s", "m^2/s"), "m**2": ("m**2", "m^2")}
+_KVN_LINE = re.compile(r"^\s*([A-Z0-9_]+)\s*=\s*(.*?)\s*(?:\[([^\]]*)\])?\s*$")
+_HBR = re.compile(r"\bHBR\s*=\s*([-+0-9.eE]+)\s*(?:\[?\s*(m|km)\s*\]?)?", re.IGNORECASE)
+_EXCLUSION = re.compile(r"Exclusion\s+Volume\s+Radius\s*=\s*([-+0-9.eE]+)\s*(?:\[?\s*(m|km)\s*\]?)?", re.IGNORECASE)
+
+
+class CdmWarning(UserWarning):
+    """A CDM was read, but something in it was not as the standard says (and not used)."""
+
+
+@dataclass(frozen=True)
+class CdmObject:
+    """One of the two objects of a CDM, at TCA.
+
+    r_m, v_mps : (3,) state in the CDM's frame ``ref_frame`` (m, m/s).
+    r_eci_m, v_eci_mps : (3,) the same state in EME2000 (m, m/s).
+    covariance_rtn : (6, 6) state covariance in the object's RTN frame (m^2, m^2/s, m^2/s^2).
+    covariance_eci : (6, 6) the same in EME2000 axes.
+    exclusion_radius_m : the object's radius from an ``Exclusion Volume Radius`` comment.
+    area_pc_m2 : AREA_PC, the object's area for the Pc (m^2), when given.
+    """
+
+    designator: str
+    name: str
+    ref_frame: str
+    r_m: np.ndarray
+    v_mps: np.ndarray
+    r_eci_m: np.ndarray
+    v_eci_mps: np.ndarray
+    covariance_rtn: np.ndarray
+    covariance_eci: np.ndarray
+    exclusion_radius_m: float | None = None
+    area_pc_m2: float | None = None
+
+    @property
+    def label(self) -> str:
+        """Name and designator, e.g. ``TERRA (25994)``."""
+        designator = self.designator.lstrip("0") or self.designator
+        return f"{self.name} ({designator})" if self.name else designator
+
+
+@dataclass(frozen=True)
+class Conjunction:
+    """What one CDM says: the two objects at TCA and the originator's numbers."""
+
+    file: str
+    message_id: str
+    creation_date_utc: str
+    tca_utc: str
+    tca_mjd2000: float
+    miss_distance_m: float
+    relative_speed_mps: float
+    cdm_pc: float | None
+    cdm_pc_method: str | None
+    hbr_comment_m: float | None
+    primary: CdmObject
+    secondary: CdmObject
+    warnings: tuple[str, ...] = field(default=())
+
+    def hbr_m(self, given: float | None = None) -> tuple[float | None, str]:
+        """The hard-body radius (m) and where it comes from, in this order: the CDM's ``HBR``
+        comment (CARA), the sum of the objects' ``Exclusion Volume Radius`` comments (CSpOC),
+        ``given`` (the user's ``--hbr``), the sum of the objects' radii sqrt(AREA_PC / pi);
+        (None, "") when none is known."""
+        if self.hbr_comment_m is not None:
+            return self.hbr_comment_m, "COMMENT HBR"
+        radii = [o.exclusion_radius_m for o in (self.primary, self.secondary)]
+        if all(r is not None for r in radii):
+            return float(sum(radii)), "Exclusion Volume Radius comments"
+        if given is not None:
+            return float(given), "--hbr"
+        areas = [o.area_pc_m2 for o in (self.primary, self.secondary)]
+        if all(a is not None and a >= 0 for a in areas):
+            return float(sum(math.sqrt(a / math.pi) for a in areas)), "AREA_PC of both objects"
+        return None, ""
+
+
+# ----------------------------------------------------------------------------- reading
+
+def read_cdm(path: str | Path) -> Conjunction:
+    """Read one CDM file (KVN or XML) into a :class:`Conjunction`.
+
+    Raises
+    ------
+    FormatError naming the file and the keyword, line or value when the message is not a
+    valid CDM (truncated, a mandatory keyword missing, a wrong unit on a value SpaceNav uses,
+    a number that is not one, a covariance that is not positive semi-definite).
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as err:
+        raise FormatError(f"cannot read the file: {err.strerror}", source=str(path), has_value=False) from None
+    except UnicodeDecodeError:
+        raise FormatError("is not a text file (UTF-8)", source=str(path), has_value=False) from None
+    return parse_cdm(text, source=str(path))
+
+
+def parse_cdm(text: str, source: str = "<cdm>") -> Conjunction:
+    """Parse the text of one CDM (KVN or XML); see :func:`read_cdm`."""
+    import ccsds_ndm
+
+    notes: list[str] = []
+    is_xml = text.lstrip().startswith("<")
+    if not is_xml:
+        text = _check_kvn(text, source, notes)
+    try:
+        cdm = ccsds_ndm.Cdm.from_str(text)
+    except (ValueError, ccsds_ndm.NdmError) as err:
+        raise FormatError(f"is not a valid CDM: {_library_message(err)}", source=source, has_value=False) from None
+    comments = _comment_lines(text, is_xml)
+    try:
+        return _conjunction(cdm, source, comments, notes)
+    except (AttributeError, TypeError, IndexError) as err:  # a structure the library accepted but is incomplete
+        raise FormatError(f"is not a complete CDM ({err})", source=source, has_value=False) from None
+
+
+def _library_message(err: Exception) -> str:
+    message = " ".join(str(err).split())
+    return message[:400]
+
+
+def _check_kvn(text: str, source: str, notes: list[str]) -> str:
+    """Unit checks and NaN removal on KVN text (what the parser does not check); returns the
+    text to parse."""
+    kept = []
+    for number, line in enumerate(text.splitlines(), 1):
+        m = _KVN_LINE.match(line)
+        if not m or m.group(1) == "COMMENT" or line.lstrip().startswith("COMMENT"):
+            kept.append(line)
+            continue
+        key, value, unit = m.group(1), m.group(2).strip(), m.group(3)
+        if value.lower() == "nan":
+            if key in USED_UNITS or key in ("TCA", "OBJECT", "OBJECT_DESIGNATOR", "REF_FRAME"):
+                raise FormatError(f"line {number}: {key} is NaN", source=source, field=key, value=value)
+            notes.append(f"line {number}: optional keyword {key} = NaN ignored")
+            continue
+        expected = USED_UNITS.get(key) or OTHER_UNITS.get(key)
+        if expected is not None and unit is not None and unit.strip() not in _UNIT_ALIASES.get(expected, (expected,)):
+            message = f"line {number}: {key} is in [{unit.strip()}], the standard says [{expected}]"
+            if key in USED_UNITS:
+                raise FormatError(message, source=source, field=key, value=f"{value} [{unit.strip()}]")
+            notes.append(message + " (not used)")
+        kept.append(line)
+    return "\n".join(kept) + "\n"
+
+
+def _comment_lines(text: str, is_xml: bool) -> list[str]:
+    if is_xml:
+        return re.findall(r"<COMMENT>(.*?)</COMMENT>", text, flags=re.IGNORECASE | re.DOTALL)
+    return [line.strip()[len("COMMENT"):] for line in text.splitlines() if line.strip().startswith("COMMENT")]
+
+
+def _radius(match: re.Match | None) -> float | None:
+    if match is None:
+        return None
+    value = float(match.group(1))
+    return value * 1e3 if (match.group(2) or "m").lower() == "km" else value
+
+
+def _conjunction(cdm, source: str, comments: list[str], notes: list[str]) -> Conjunction:
+    rel = cdm.body.relative_metadata_data
+    tca_text = str(rel.tca)
+    tca = _parse_epoch(tca_text, source, "TCA")
+    segments = list(cdm.body.segments)
+    if len(segments) != 2:
+        raise FormatError(f"a CDM has two objects, this one {len(segments)}", source=source, field="OBJECT",
+                          value=len(segments))
+    hbr = None
+    exclusion: list[float] = []
+    for line in comments:
+        if hbr is None:
+            hbr = _radius(_HBR.search(line))
+        r = _radius(_EXCLUSION.search(line))
+        if r is not None:
+            exclusion.append(r)
+    objects = [_object(seg, k, tca, source, exclusion[k] if len(exclusion) == 2 else None)
+               for k, seg in enumerate(segments)]
+    pc = rel.collision_probability
+    method = rel.collision_probability_method
+    if notes:
+        shown = "; ".join(notes[:3]) + (f"; and {len(notes) - 3} more" if len(notes) > 3 else "")
+        warnings.warn(f"{source}: {shown}", CdmWarning, stacklevel=4)
+    return Conjunction(
+        file=source, message_id=str(cdm.header.message_id), creation_date_utc=str(cdm.header.creation_date),
+        tca_utc=tca_text, tca_mjd2000=tca, miss_distance_m=float(rel.miss_distance),
+        relative_speed_mps=float(rel.relative_speed) if rel.relative_speed is not None else math.nan,
+        cdm_pc=None if pc is None else float(pc), cdm_pc_method=None if method is None else str(method),
+        hbr_comment_m=hbr, primary=objects[0], secondary=objects[1], warnings=tuple(notes))
+
+
+def _object(segment, k: int, tca_mjd2000: float, source: str, exclusion_m: float | None) -> CdmObject:
+    meta, data = segment.metadata, segment.data
+    label = f"OBJECT{k + 1}"
+    frame = str(meta.ref_frame).split(".")[-1].upper()
+    state = np.asarray(data.state_vector_numpy, dtype=float) * 1e3  # km, km/s -> m, m/s
+    if state.shape != (6,) or not np.all(np.isfinite(state)):
+        raise FormatError("state vector must be six finite numbers", source=source, field=f"{label}.X..Z_DOT",
+                          value=state.tolist())
+    cov = np.asarray(data.covariance_matrix_numpy, dtype=float)[:6, :6]
+    if not np.all(np.isfinite(cov)):
+        raise FormatError("covariance must be finite", source=source, field=f"{label} covariance", value="NaN")
+    r, v = state[:3], state[3:]
+    if frame in INERTIAL_FRAMES:
+        r_eci, v_eci = r, v
+    elif frame in EARTH_FIXED_FRAMES:
+        r_eci, v_eci = frames.itrf_to_eme2000(r, v, tca_mjd2000)
+    else:
+        raise FormatError(f"reference frame not supported (known: {', '.join(INERTIAL_FRAMES + EARTH_FIXED_FRAMES)})",
+                          source=source, field=f"{label}.REF_FRAME", value=frame)
+    lowest = float(np.linalg.eigvalsh(cov[:3, :3])[0])
+    scale = float(np.abs(cov[:3, :3]).max())
+    if lowest < -1e-6 * scale:
+        raise FormatError(f"position covariance is not positive semi-definite (smallest eigenvalue {lowest:.6g} m^2)",
+                          source=source, field=f"{label}.CR_R..CN_N", value=np.round(cov[:3, :3], 6).tolist())
+    return CdmObject(
+        designator=str(meta.object_designator), name=str(meta.object_name or "").strip(), ref_frame=frame,
+        r_m=r, v_mps=v, r_eci_m=np.asarray(r_eci), v_eci_mps=np.asarray(v_eci), covariance_rtn=cov,
+        covariance_eci=frames.covariance_rtn_to_eci(cov, np.asarray(r_eci), np.asarray(v_eci)),
+        exclusion_radius_m=exclusion_m, area_pc_m2=_area_pc(data))
+
+
+def _area_pc(data) -> float | None:
+    extra = getattr(data, "additional_parameters", None)
+    area = getattr(extra, "area_pc", None) if extra is not None else None
+    return None if area is None or not math.isfinite(float(area)) else float(area)
+
+
+def _parse_epoch(text: str, source: str, field: str) -> float:
+    """CCSDS epoch (``YYYY-MM-DDThh:mm:ss.d`` or day-of-year ``YYYY-DDDThh:mm:ss.d``, UTC) -> MJD2000."""
+    value = text.strip().rstrip("Z")
+    for fmt in ("%Y-%m-%dT%H:%M:%S.%f", "%Y-%m-%dT%H:%M:%S", "%Y-%jT%H:%M:%S.%f", "%Y-%jT%H:%M:%S"):
+        try:
+            return datetime_to_mjd2000(datetime.strptime(value, fmt).replace(tzinfo=UTC))
+        except ValueError:
+            continue
+    raise FormatError("is not a CCSDS epoch (YYYY-MM-DDThh:mm:ss[.d] or YYYY-DDDThh:mm:ss[.d])", source=source,
+                      field=field, value=text)
+
+
+# ----------------------------------------------------------------------------- situations
+
+def newest_per_secondary(conjunctions: Sequence[Conjunction]) -> list[Conjunction]:
+    """One CDM per secondary object: the newest (latest creation date, then latest file order)."""
+    best: dict[str, tuple[tuple[str, int], Conjunction]] = {}
+    for order, c in enumerate(conjunctions):
+        key = (c.creation_date_utc, order)
+        previous = best.get(c.secondary.designator)
+        if previous is None or key > previous[0]:
+            best[c.secondary.designator] = (key, c)
+    return sorted((c for _, c in best.values()), key=lambda c: c.tca_mjd2000)
+
+
+def check_one_primary(conjunctions: Sequence[Conjunction]) -> None:
+    """ScenarioError naming the file when the CDMs do not share their primary object."""
+    if not conjunctions:
+        raise ScenarioError("no CDM given", field="cdm", has_value=False)
+    first = conjunctions[0].primary.designator
+    for c in conjunctions[1:]:
+        if c.primary.designator != first:
+            raise ScenarioError(f"all CDMs of one situation must have the same primary object "
+                                f"({conjunctions[0].primary.label} in {conjunctions[0].file})",
+                                source=c.file, field="OBJECT1.OBJECT_DESIGNATOR", value=c.primary.designator)
+
+
+def situation_from_cdms(conjunctions: Sequence[Conjunction], *, hbr_m: float | None = None, lead_days: float = 1.0,
+                        requirements=None, pc_method: str = "foster", name: str = ""):
+    """One :class:`~spacenav.model.Situation` from the CDMs of one primary object.
+
+    Several CDMs of one secondary: the newest is used. The primary's state is the one of the
+    CDM with the earliest TCA; the situation starts ``lead_days`` before that TCA and ends one
+    orbital period after the latest TCA. Each secondary is placed so that, with the situation's
+    propagator, its position and velocity *relative to the primary* at its TCA are the CDM's,
+    in the primary's RTN axes (the primary's own state in the other CDMs can differ from the
+    propagated one by orbit-determination and force-model differences; the relative geometry
+    is what the Pc depends on). Pc needs only the sum of the two covariances, so each secondary carries the
+    combined EME2000 covariance of its CDM and the primary none, and each secondary's radius is
+    its CDM's hard-body radius (see :meth:`Conjunction.hbr_m`).
+
+    Raises
+    ------
+    ScenarioError naming the file when the primaries differ or a CDM has no hard-body radius.
+    """
+    from ..model import (
+        CartesianState,
+        ModelSettings,
+        Requirements,
+        Situation,
+        SpaceObject,
+        Uncertainty,
+    )
+    from ..propagation import KeplerPropagator
+
+    check_one_primary(conjunctions)
+    chosen = newest_per_secondary(conjunctions)
+    first = chosen[0]
+    settings = ModelSettings(pc_method=pc_method,
+                             screening_distance_m=max(2000.0, 1.5 * max(c.miss_distance_m for c in chosen) + 1000.0))
+    p = first.primary
+    protected = SpaceObject(p.label, first.tca_mjd2000, CartesianState(tuple(p.r_eci_m), tuple(p.v_eci_mps)),
+                            radius_m=0.0, uncertainty=Uncertainty(sigma_rtn_m=(0.0, 0.0, 0.0)))
+    mu = settings.mu
+    start = first.tca_mjd2000 - float(lead_days)
+    end_tca = max(c.tca_mjd2000 for c in chosen)
+    period_days = 2 * math.pi * math.sqrt(_semi_major_axis(p.r_eci_m, p.v_eci_mps, mu) ** 3 / mu) / 86400.0
+    probe = Situation(protected, (), start, end_tca + period_days, model=settings)
+    propagator = KeplerPropagator(probe)
+    state0 = np.concatenate([p.r_eci_m, p.v_eci_mps])
+    objects = []
+    for c in chosen:
+        hbr, _ = c.hbr_m(hbr_m)
+        if hbr is None:
+            raise ScenarioError("no hard-body radius: the CDM has no HBR or Exclusion Volume Radius comment and no "
+                                "AREA_PC; give one (--hbr)", source=c.file, field="HBR", has_value=False)
+        dt = (c.tca_mjd2000 - first.tca_mjd2000) * 86400.0
+        primary_at_tca = propagator.propagate(state0[None], np.array([[dt]]))[0, 0]
+        # the CDM's local picture (secondary and covariance around the primary), turned from the CDM
+        # primary's RTN axes into the propagated primary's: a rigid rotation, so the secondary stays
+        # on a valid orbit and the relative geometry at TCA is the CDM's
+        turn = (frames.rtn_basis(primary_at_tca[:3], primary_at_tca[3:]).T
+                @ frames.rtn_basis(c.primary.r_eci_m, c.primary.v_eci_mps))
+        rel_r = turn @ (c.secondary.r_eci_m - c.primary.r_eci_m)
+        rel_v = turn @ (c.secondary.v_eci_mps - c.primary.v_eci_mps)
+        six = np.kron(np.eye(2), turn)
+        combined = six @ (c.primary.covariance_eci + c.secondary.covariance_eci) @ six.T
+        objects.append(SpaceObject(
+            c.secondary.label, c.tca_mjd2000,
+            CartesianState(tuple(primary_at_tca[:3] + rel_r), tuple(primary_at_tca[3:] + rel_v)), radius_m=hbr,
+            uncertainty=Uncertainty(covariance=tuple(map(tuple, 0.5 * (combined + combined.T))), frame="ECI")))
+    return Situation(protected, tuple(objects), start, end_tca + period_days,
+                     requirements=requirements if requirements is not None else Requirements(), model=settings,
+                     name=name or f"{p.label}: {len(objects)} CDM conjunction(s)")
+
+
+def _semi_major_axis(r: np.ndarray, v: np.ndarray, mu: float) -> float:
+    energy = 0.5 * float(v @ v) - mu / float(np.linalg.norm(r))
+    return -mu / (2.0 * energy)
+
+
+@dataclass(frozen=True)
+class Assessment:
+    """Our Pc of one CDM's conjunction, beside the CDM's own numbers."""
+
+    conjunction: Conjunction
+    method: str
+    hbr_m: float
+    hbr_source: str
+    pc: float
+    valid_2d: bool
+    reasons_2d: tuple[str, ...]
+
+    def as_json(self) -> dict:
+        c = self.conjunction
+        return {"file": c.file, "primary": c.primary.label, "object": c.secondary.label, "tca_utc": c.tca_utc,
+                "miss_distance_m": c.miss_distance_m, "relative_speed_mps": c.relative_speed_mps,
+                "hbr_m": self.hbr_m, "hbr_source": self.hbr_source, "method": self.method, "pc": self.pc,
+                "cdm_pc": c.cdm_pc, "cdm_pc_method": c.cdm_pc_method, "pc_2d_valid": self.valid_2d,
+                "pc_2d_reasons": list(self.reasons_2d), "warnings": list(c.warnings)}
+
+
+def assess(conjunction: Conjunction, method: str = "foster", hbr_m: float | None = None) -> Assessment:
+    """Our Pc (``method`` of :data:`spacenav.collision.PC_METHODS`) of one conjunction, with the
+    hard-body radius of :meth:`Conjunction.hbr_m` and CARA's 2D-validity check of the encounter.
+
+    Raises ScenarioError naming the file when no hard-body radius is known.
+    """
+    from ..collision import check_2d_validity, pc
+
+    hbr, origin = conjunction.hbr_m(hbr_m)
+    if hbr is None:
+        raise ScenarioError("no hard-body radius: the CDM has no HBR or Exclusion Volume Radius comment and no "
+                            "AREA_PC; give one (--hbr)", source=conjunction.file, field="HBR", has_value=False)
+    p, s = conjunction.primary, conjunction.secondary
+    value = float(pc(p.r_eci_m, p.v_eci_mps, p.covariance_eci, s.r_eci_m, s.v_eci_mps, s.covariance_eci, hbr,
+                     method=method))
+    validity = check_2d_validity(p.r_eci_m, p.v_eci_mps, p.covariance_eci, s.r_eci_m, s.v_eci_mps, s.covariance_eci,
+                                 max(hbr, 1e-3))
+    return Assessment(conjunction, method, hbr, origin, value, bool(validity.valid), tuple(validity.reasons))

@@ -1,0 +1,243 @@
+"""CCSDS CDM input: the seven reference CDMs, their known Pc, bad messages, situations from CDMs.
+
+Expected values come from tests/data/cdm/SOURCES.md (CARA's spreadsheet and CDMs, Orekit's tests).
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from spacenav.cli.main import app
+from spacenav.engine import Environment
+from spacenav.errors import FormatError, ScenarioError
+from spacenav.io.cdm import CdmWarning, assess, parse_cdm, read_cdm, situation_from_cdms
+
+DATA = Path(__file__).parent / "data" / "cdm"
+TERRA = DATA / "cara_000025994_conj_000037558_20210324_151047_20210323_154356.cdm"
+WORLDVIEW = DATA / "cara_000035946_conj_000030648_20221210_140311_20221206_003234.cdm"
+ALFANO = DATA / "cara_AlfanoTestCase01.cdm"
+OMITRON08 = DATA / "cara_OmitronTestCase_Test08_3DNc.cdm"
+ION = DATA / "orekit_ION_SCV8_vs_STARLINK_1233.txt"
+EXAMPLE1 = DATA / "orekit_CDMExample1.txt"
+EXAMPLE2 = DATA / "orekit_CDMExample2.txt"
+ALL = (TERRA, WORLDVIEW, ALFANO, OMITRON08, ION, EXAMPLE1, EXAMPLE2)
+
+
+def _read(path):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", CdmWarning)
+        return read_cdm(path)
+
+
+@pytest.mark.parametrize("path", ALL, ids=lambda p: p.name[:30])
+def test_every_reference_cdm_parses(path):
+    c = _read(path)
+    assert c.primary.designator and c.secondary.designator
+    assert c.miss_distance_m >= 0
+    # the miss distance written in the CDM is the distance between the two states (to its rounding)
+    assert np.linalg.norm(c.secondary.r_eci_m - c.primary.r_eci_m) == pytest.approx(c.miss_distance_m, abs=1.0)
+    for obj in (c.primary, c.secondary):
+        assert obj.covariance_eci.shape == (6, 6)
+        cov = obj.covariance_eci
+        np.testing.assert_allclose(cov, cov.T, atol=1e-9 * np.abs(cov).max())
+
+
+def test_terra_pc_matches_the_cdm_and_caras_spreadsheet():
+    a = assess(_read(TERRA))
+    assert a.hbr_m == 15.0 and a.hbr_source == "COMMENT HBR"
+    assert a.pc == pytest.approx(2.117e-2, rel=5e-4)  # the CDM's COLLISION_PROBABILITY (4 digits)
+    assert a.pc == pytest.approx(0.021173811560368256, rel=1e-6)  # CARA Pc2D
+    assert a.valid_2d
+
+
+def test_ion_vs_starlink_itrf_matches_orekit():
+    # Orekit's test (Laas 2015 with radii 5 + 5 m, its ITRF frames) gives 0.0034965176443840897; the CDM
+    # says 0.004450713 because CSpOC integrates the Gaussian over the square circumscribing the hard-body
+    # disc (Orekit's test notes): that is ~4/pi = 1.27 times the disc's probability for a small disc, and
+    # 0.004450713 / 0.0034965 = 1.273. Our ITRF -> EME2000 conversion (no EOP) rotates both objects alike,
+    # so the relative geometry, and the Pc, are exact; the RTN frames use v + w x r (DESIGN.md §2).
+    c = _read(ION)
+    assert c.primary.ref_frame == "ITRF"
+    a = assess(c)
+    assert a.hbr_m == 10.0 and "Exclusion Volume Radius" in a.hbr_source
+    assert a.pc == pytest.approx(0.0034965176443840897, rel=1e-6)
+    assert c.cdm_pc / a.pc == pytest.approx(4 / np.pi, rel=0.01)
+
+
+def test_alfano_case_1_as_a_cdm():
+    c = _read(ALFANO)
+    assert c.warnings  # NaN optional keywords dropped, [m] on relative velocities (not used) reported
+    a = assess(c)
+    assert a.pc == pytest.approx(0.146749549, abs=1e-6)  # Orekit's AbsTol; the CDM rounds the states
+    assert not a.valid_2d  # a slow GEO encounter: the 2D Pc is flagged
+
+
+def test_slow_encounters_are_flagged_and_fast_ones_not():
+    assert not assess(_read(WORLDVIEW)).valid_2d
+    omitron = assess(_read(OMITRON08), hbr_m=20.0)  # no HBR comment: CARA runs it with 20 m
+    assert omitron.hbr_source == "--hbr"
+    assert omitron.pc == pytest.approx(2.2660816e-20, rel=1e-3)
+    assert not omitron.valid_2d
+    assert assess(_read(TERRA)).valid_2d and assess(_read(ION)).valid_2d
+
+
+def test_worldview_pc_matches_the_cdm():
+    a = assess(_read(WORLDVIEW))
+    assert a.pc == pytest.approx(4.454537276414265e-23, rel=1e-5)
+
+
+def test_hbr_order_comment_then_given_then_area():
+    example2 = _read(EXAMPLE2)  # no HBR comment, AREA_PC 5.2 and 0.9 m^2
+    assert example2.hbr_m(7.0) == (7.0, "--hbr")
+    hbr, source = example2.hbr_m(None)
+    assert source == "AREA_PC of both objects"
+    assert hbr == pytest.approx(np.sqrt(5.2 / np.pi) + np.sqrt(0.9 / np.pi))
+    assert _read(TERRA).hbr_m(7.0) == (15.0, "COMMENT HBR")  # the CDM's own HBR comes first
+    with pytest.raises(ScenarioError, match="hard-body radius"):
+        assess(_read(EXAMPLE1))  # minimal example: no comment, no AREA_PC
+
+
+def test_xml_cdm_gives_the_same_numbers():
+    import ccsds_ndm
+
+    xml = ccsds_ndm.Cdm.from_str(TERRA.read_text()).to_str("xml")
+    assert xml.lstrip().startswith("<")
+    a_xml, a_kvn = assess(parse_cdm(xml, "terra.xml")), assess(_read(TERRA))
+    assert a_xml.pc == pytest.approx(a_kvn.pc, rel=1e-12)
+    assert a_xml.hbr_m == 15.0
+
+
+# ----------------------------------------------------------------------------- bad messages
+
+def _bad(text: str, tmp_path: Path, name: str = "bad.cdm") -> str:
+    path = tmp_path / name
+    path.write_text(text)
+    with pytest.raises(FormatError) as err:
+        read_cdm(path)
+    message = str(err.value)
+    assert str(path) in message
+    return message
+
+
+def test_truncated_cdm_names_the_file_and_the_missing_keyword(tmp_path):
+    lines = TERRA.read_text().splitlines()
+    message = _bad("\n".join(lines[: len(lines) - 20]) + "\n", tmp_path)
+    assert "Missing required field" in message and "C" in message
+
+
+def test_missing_mandatory_keyword(tmp_path):
+    text = re.sub(r"^TCA\s*=.*$", "", TERRA.read_text(), count=1, flags=re.MULTILINE)
+    assert "TCA" in _bad(text, tmp_path)
+
+
+def test_wrong_unit_on_a_used_value(tmp_path):
+    text = TERRA.read_text()
+    line = next(ln for ln in text.splitlines() if ln.startswith("X_DOT"))
+    message = _bad(text.replace(line, line.replace("[km/s]", "[km]"), 1), tmp_path)
+    assert "X_DOT" in message and "[km]" in message and "[km/s]" in message and "line" in message
+
+
+def test_garbage_number_names_the_line(tmp_path):
+    text = TERRA.read_text()
+    line = next(ln for ln in text.splitlines() if ln.startswith("X "))
+    message = _bad(text.replace(line, "X = abc [km]", 1), tmp_path)
+    assert "line" in message
+
+
+def test_not_positive_semidefinite_covariance(tmp_path):
+    text = TERRA.read_text()
+    line = next(ln for ln in text.splitlines() if ln.startswith("CT_R"))
+    value = float(line.split("=")[1].split("[")[0])
+    cr_r = float(next(ln for ln in text.splitlines() if ln.startswith("CR_R")).split("=")[1].split("[")[0])
+    ct_t = float(next(ln for ln in text.splitlines() if ln.startswith("CT_T")).split("=")[1].split("[")[0])
+    bad = line.replace(line.split("=")[1].split("[")[0].strip(), f"{10 * np.sqrt(cr_r * ct_t) + abs(value):.6e}")
+    message = _bad(text.replace(line, bad, 1), tmp_path)
+    assert "positive semi-definite" in message and "OBJECT1" in message
+
+
+def test_not_a_cdm_at_all(tmp_path):
+    assert "not a valid CDM" in _bad("hello\n", tmp_path)
+
+
+def test_cli_reports_good_files_and_errors_with_status_1(tmp_path):
+    bad = tmp_path / "truncated.cdm"
+    bad.write_text("\n".join(TERRA.read_text().splitlines()[:30]) + "\n")
+    result = CliRunner().invoke(app, ["cdm", str(TERRA), str(bad), str(ION), "--json"])
+    assert result.exit_code == 1
+    data = json.loads(result.stdout)
+    assert [c["object"] for c in data["conjunctions"]] == ["IRIDIUM 33 DEB (37558)", "STARLINK-1233 (45214)"]
+    assert set(data["conjunctions"][0]) >= {"file", "primary", "object", "tca_utc", "miss_distance_m",
+                                            "relative_speed_mps", "hbr_m", "pc", "cdm_pc"}
+    assert data["conjunctions"][0]["pc"] == pytest.approx(0.021173811560368256, rel=1e-6)
+    assert len(data["errors"]) == 1 and data["errors"][0]["file"] == str(bad)
+    assert str(bad) in data["errors"][0]["message"]
+
+
+def test_cli_table_output():
+    result = CliRunner().invoke(app, ["cdm", str(TERRA), str(ION)])
+    assert result.exit_code == 0, result.output
+    assert "0.02117" in result.stdout and "0.003497" in result.stdout and "0.004451" in result.stdout
+
+
+# ----------------------------------------------------------------------------- situations
+
+def _variant(text: str, *, designator: str | None = None, name: str | None = None, tca: str | None = None,
+             creation: str | None = None, primary: str | None = None) -> str:
+    """The TERRA CDM with some keywords changed (a synthetic series of CDMs of one primary)."""
+    if tca:
+        text = re.sub(r"^TCA\s*=.*$", f"TCA = {tca}", text, count=1, flags=re.MULTILINE)
+    if creation:
+        text = re.sub(r"^CREATION_DATE\s*=.*$", f"CREATION_DATE = {creation}", text, count=1, flags=re.MULTILINE)
+    designators = list(re.finditer(r"^OBJECT_DESIGNATOR\s*=.*$", text, flags=re.MULTILINE))
+    if designator:
+        d = designators[1]
+        text = text[: d.start()] + f"OBJECT_DESIGNATOR = {designator}" + text[d.end():]
+    if primary:
+        d = designators[0]
+        text = text[: d.start()] + f"OBJECT_DESIGNATOR = {primary}" + text[d.end():]
+    if name:
+        names = list(re.finditer(r"^OBJECT_NAME\s*=.*$", text, flags=re.MULTILINE))
+        text = text[: names[1].start()] + f"OBJECT_NAME = {name}" + text[names[1].end():]
+    return text
+
+
+def test_situation_from_several_cdms_reproduces_each_conjunction():
+    text = TERRA.read_text()
+    single = assess(_read(TERRA))
+    cdms = [
+        parse_cdm(text, "a.cdm"),
+        parse_cdm(_variant(text, designator="90001", name="DEB A", tca="2021-03-24T21:40:00.000"), "b.cdm"),
+        # two CDMs of one secondary: the newer one (later creation date, other TCA) is used
+        parse_cdm(_variant(text, designator="90002", name="DEB B", tca="2021-03-25T02:00:00.000",
+                           creation="2021-03-22T00:00:00.000"), "c-old.cdm"),
+        parse_cdm(_variant(text, designator="90002", name="DEB B", tca="2021-03-25T03:30:00.000",
+                           creation="2021-03-23T20:00:00.000"), "c-new.cdm"),
+    ]
+    situation = situation_from_cdms(cdms, lead_days=0.5)
+    assert [o.name for o in situation.objects] == ["IRIDIUM 33 DEB (37558)", "DEB A (90001)", "DEB B (90002)"]
+    assert situation.start_mjd2000 == pytest.approx(cdms[0].tca_mjd2000 - 0.5)
+    outcome = Environment(situation).evaluate(None)[0]
+    by_object = {}
+    for conj in outcome.conjunctions:
+        by_object.setdefault(conj.object, []).append(conj)
+    for name, tca in (("IRIDIUM 33 DEB (37558)", cdms[0].tca_mjd2000), ("DEB A (90001)", cdms[1].tca_mjd2000),
+                      ("DEB B (90002)", cdms[3].tca_mjd2000)):
+        conj = min(by_object[name], key=lambda c: abs(c.tca_mjd2000 - tca))
+        assert abs(conj.tca_mjd2000 - tca) * 86400 < 1e-3  # TCA kept to 1 ms
+        assert conj.miss_distance_m == pytest.approx(107.5, abs=0.5)
+        assert conj.pc == pytest.approx(single.pc, rel=1e-4)
+
+
+def test_situation_needs_one_primary():
+    text = TERRA.read_text()
+    cdms = [parse_cdm(text, "a.cdm"), parse_cdm(_variant(text, primary="12345", designator="90001"), "other.cdm")]
+    with pytest.raises(ScenarioError, match="same primary") as err:
+        situation_from_cdms(cdms)
+    assert "other.cdm" in str(err.value) and "12345" in str(err.value)
