@@ -241,3 +241,81 @@ def test_situation_needs_one_primary():
     with pytest.raises(ScenarioError, match="same primary") as err:
         situation_from_cdms(cdms)
     assert "other.cdm" in str(err.value) and "12345" in str(err.value)
+
+
+# ----------------------------------------------------------------------------- plans out
+
+def test_cdm_optimize_writes_opm_and_oem_that_read_back(tmp_path):
+    import ccsds_ndm
+
+    opm, oem = tmp_path / "plan.opm", tmp_path / "trajectory.oem"
+    result = CliRunner().invoke(app, ["cdm", str(TERRA), "--optimize", "--earliest", "2021-03-24T06:00:00",
+                                      "--opm", str(opm), "--oem", str(oem), "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    assert data["outcome_without_maneuver"]["total_pc"] == pytest.approx(0.021173811560368256, rel=1e-5)
+    assert data["outcome"]["total_pc"] < 1e-4
+    (burn,) = data["plan"]
+    tca = _read(TERRA).tca_mjd2000
+    earliest = 7753.25  # 2021-03-24T06:00:00 in MJD2000
+    assert earliest <= burn["epoch_mjd2000"] < tca  # after the earliest execution time, before the TCA
+
+    message = ccsds_ndm.from_file(str(opm))
+    (man,) = message.segment.data.maneuver_parameters
+    np.testing.assert_allclose([man.man_dv_1, man.man_dv_2, man.man_dv_3], np.array(burn["dv_rtn_mps"]) / 1e3,
+                               rtol=1e-12)
+    assert str(man.man_ref_frame).split(".")[-1] == "RTN" and man.man_duration == 0
+    dv = np.linalg.norm(burn["dv_rtn_mps"])
+    assert man.man_delta_mass == pytest.approx(-1000.0 * (1 - np.exp(-dv / (220.0 * 9.80665))), rel=1e-12)
+
+    trajectory = ccsds_ndm.from_file(str(oem)).segments[0].data
+    states = np.asarray(trajectory.state_vector_numpy) * 1e3
+    assert states.shape[1] == 6 and len(states) > 100
+    # the OEM is the maneuvered trajectory: before the burn the unmaneuvered orbit, after it the
+    # post-burn one, sampled every 60 s from the situation start (km -> m, microsecond epochs)
+    from spacenav.engine import Environment
+    from spacenav.epochs import iso_to_mjd2000
+    from spacenav.io.ccsds_plan import protected_trajectory
+    from spacenav.io.cdm import situation_from_cdms
+    from spacenav.io.plans import plan_from_json_data
+
+    situation = situation_from_cdms([_read(TERRA)])
+    env = Environment(situation)
+    plan = plan_from_json_data(data["plan"])
+    epochs = np.array([iso_to_mjd2000(str(e)) for e in trajectory.state_vector_epochs])
+    expected = protected_trajectory(env, plan, (epochs - situation.start_mjd2000) * 86400.0)
+    at_burn = np.abs(epochs - burn["epoch_mjd2000"]) * 86400.0 < 1e-3  # written post-burn; read back 1 us early
+    assert at_burn.sum() == 1
+    np.testing.assert_allclose(states[~at_burn], expected[~at_burn], rtol=0, atol=1e-3)
+    after = epochs > burn["epoch_mjd2000"]
+    unmaneuvered = protected_trajectory(env, plan_from_json_data([]), (epochs - situation.start_mjd2000) * 86400.0)
+    assert np.all(np.linalg.norm(states[~after, :3] - unmaneuvered[~after, :3], axis=1) < 1e-2)
+    assert np.linalg.norm(states[after][-1, :3] - unmaneuvered[after][-1, :3]) > 100.0  # the burn moved it
+
+
+def test_opm_in_xml_reads_back():
+    import tempfile
+
+    import ccsds_ndm
+
+    from spacenav.engine import Environment
+    from spacenav.io.ccsds_plan import write_opm
+    from spacenav.io.cdm import situation_from_cdms
+    from spacenav.model import Impulse, ManeuverPlan
+
+    env = Environment(situation_from_cdms([_read(TERRA)]))
+    plan = ManeuverPlan((Impulse(env.situation.start_mjd2000 + 0.1, (0.01, -0.02, 0.03)),
+                         Impulse(env.situation.start_mjd2000 + 0.2, (0.0, 0.05, 0.0))))
+    with tempfile.TemporaryDirectory() as tmp:
+        path = write_opm(Path(tmp) / "plan.xml", env, plan, mass_kg=500.0, isp_s=300.0)
+        assert path.read_text().lstrip().startswith("<")
+        blocks = ccsds_ndm.from_file(str(path)).segment.data.maneuver_parameters
+    assert len(blocks) == 2
+    np.testing.assert_allclose([blocks[1].man_dv_1, blocks[1].man_dv_2, blocks[1].man_dv_3], [0.0, 5e-5, 0.0])
+    assert blocks[0].man_delta_mass < 0 and blocks[1].man_delta_mass < 0
+
+
+def test_cdm_optimize_rejects_an_earliest_epoch_after_the_tca():
+    result = CliRunner().invoke(app, ["cdm", str(TERRA), "--optimize", "--earliest", "2021-03-25T00:00:00"])
+    assert result.exit_code == 2
+    assert "--earliest" in result.stderr and "2021-03-25T00:00:00" in result.stderr

@@ -29,3 +29,35 @@ def datetime_to_mjd2000(dt: datetime) -> float:
     if dt.tzinfo is None:
         dt = dt.replace(tzinfo=UTC)
     return (dt - MJD2000_ORIGIN).total_seconds() / 86400.0
+
+
+ISO_FORMATS = ("%Y-%m-%dT%H:%M:%S.%f", "%Y-%m-%dT%H:%M:%S", "%Y-%m-%d", "%Y-%jT%H:%M:%S.%f", "%Y-%jT%H:%M:%S")
+
+
+def iso_to_mjd2000(text: str) -> float | None:
+    """MJD2000 of a UTC date ``YYYY-MM-DDThh:mm:ss[.f][Z]`` or day-of-year ``YYYY-DDDThh:mm:ss[.f]``
+    (CCSDS), None when ``text`` is neither."""
+    value = text.strip().rstrip("Z")
+    for fmt in ISO_FORMATS:
+        try:
+            return datetime_to_mjd2000(datetime.strptime(value, fmt).replace(tzinfo=UTC))
+        except ValueError:
+            continue
+    return None
+
+
+def parse_epoch(text: str, field: str) -> float:
+    """An epoch given by a user: UTC (see :func:`iso_to_mjd2000`) or MJD2000 days; SpaceNavError
+    naming ``field`` otherwise."""
+    from .errors import SpaceNavError
+
+    mjd = iso_to_mjd2000(text)
+    if mjd is None:
+        try:
+            mjd = float(text)
+        except ValueError:
+            raise SpaceNavError("is not an epoch (UTC YYYY-MM-DDThh:mm:ss[.f] or MJD2000 days)", field=field,
+                                value=text) from None
+    if not -36525.0 <= mjd <= 73050.0:
+        raise SpaceNavError("epoch must lie between 1900 and 2200", field=field, value=text)
+    return mjd

@@ -138,19 +138,7 @@ def optimize(
     """Find the maneuver plan that maximizes the situation's reward."""
     check_agent(agent)
     _, env = _load(scenario, {"pc_method": pc_method} if pc_method else {})
-    if as_json:
-        result = run_optimize(env, agent, seed=seed, maneuvers=maneuvers, return_impulse=return_impulse)
-    else:
-        with Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.fields[info]}"),
-                      TimeElapsedColumn(), console=Console(stderr=True), transient=True) as bar:
-            task = bar.add_task(agent, total=None, info="")
-
-            def progress(iteration: int, best: float, evaluations: int) -> None:
-                bar.update(task, advance=1, info=f"iteration {iteration}, best reward {best:.4g}, "
-                                                 f"{evaluations} plans")
-
-            result = run_optimize(env, agent, seed=seed, maneuvers=maneuvers, return_impulse=return_impulse,
-                                  progress=progress)
+    result = _run_agent(env, agent, seed, maneuvers, return_impulse, quiet=as_json)
     if out is not None:
         write_plan(result.plan, out)
     if as_json:
@@ -170,6 +158,21 @@ def optimize(
     console.print(summary + (f"; {escape_markup(result.message)}" if result.message else ""), highlight=False)
     if out is not None:
         Console(stderr=True).print(f"wrote {out}")
+
+
+def _run_agent(env: Environment, agent: str, seed: int, maneuvers: int, return_impulse: bool, quiet: bool):
+    """Optimize with a rich progress bar on stderr (iteration, best reward), none when ``quiet``."""
+    if quiet:
+        return run_optimize(env, agent, seed=seed, maneuvers=maneuvers, return_impulse=return_impulse)
+    with Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.fields[info]}"),
+                  TimeElapsedColumn(), console=Console(stderr=True), transient=True) as bar:
+        task = bar.add_task(agent, total=None, info="")
+
+        def progress(iteration: int, best: float, evaluations: int) -> None:
+            bar.update(task, advance=1, info=f"iteration {iteration}, best reward {best:.4g}, {evaluations} plans")
+
+        return run_optimize(env, agent, seed=seed, maneuvers=maneuvers, return_impulse=return_impulse,
+                            progress=progress)
 
 
 @app.command()
@@ -233,8 +236,22 @@ def cdm(
     hbr: Annotated[float | None, typer.Option("--hbr", min=0.0, help="Hard-body radius (m) for CDMs that give none "
                                               "(no HBR or Exclusion Volume Radius comment)")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object instead of tables")] = False,
+    plan_it: Annotated[bool, typer.Option("--optimize", help="Plan the avoidance of the situation the CDMs "
+                                          "describe (one primary; the newest CDM per secondary)")] = False,
+    agent: Annotated[str, typer.Option("--agent", help=f"Agent ({', '.join(AGENTS)})")] = "ce-out-of-plane-auto",
+    seed: Annotated[int, typer.Option("--seed", help="Seed of every random choice")] = 0,
+    earliest: Annotated[str | None, typer.Option("--earliest", help="Earliest maneuver epoch: UTC "
+                                                 "(2021-03-24T06:00:00) or MJD2000 days (default: the start)")] = None,
+    lead_days: Annotated[float, typer.Option("--lead-days", min=0.01, help="The situation starts this long "
+                                             "before the earliest TCA (days)")] = 1.0,
+    opm: Annotated[Path | None, typer.Option("--opm", help="Write the plan as a CCSDS OPM (.xml: XML)")] = None,
+    oem: Annotated[Path | None, typer.Option("--oem", help="Write the maneuvered trajectory as a CCSDS OEM")] = None,
+    mass_kg: Annotated[float, typer.Option("--mass", min=0.001, help="Spacecraft mass for MAN_DELTA_MASS "
+                                           "(kg)")] = 1000.0,
+    isp_s: Annotated[float, typer.Option("--isp", min=1.0, help="Specific impulse for MAN_DELTA_MASS (s)")] = 220.0,
 ) -> None:
-    """Our Pc of each CDM's conjunction beside the CDM's own numbers; bad files are reported and skipped."""
+    """Our Pc of each CDM's conjunction beside the CDM's own numbers; bad files are reported and skipped.
+    With --optimize: the maneuver plan for the situation they describe (and --opm / --oem files)."""
     from ..collision import get_method
     from ..io.cdm import CdmWarning, assess, read_cdm
 
@@ -248,26 +265,73 @@ def cdm(
         except SpaceNavError as err:
             errors.append({"file": str(path), "message": str(err)})
     if as_json:
-        print(json.dumps({"conjunctions": [a.as_json() for a in results], "errors": errors}))
-    else:
-        from .render import print_cdm_assessments
+        out = {"conjunctions": [a.as_json() for a in results], "errors": errors}
+        if plan_it and results:
+            out.update(_plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, mass_kg, isp_s,
+                                       True, method))
+        print(json.dumps(out))
+        if errors:
+            raise typer.Exit(1)
+        return
+    from .render import print_cdm_assessments
 
-        print_cdm_assessments(_console(), results)
-        err_console = Console(stderr=True)
-        for a in results:
-            notes = a.conjunction.warnings
-            if notes:
-                more = f" (and {len(notes) - 2} more)" if len(notes) > 2 else ""
-                err_console.print(f"warning: {escape_markup(a.conjunction.file)}: {escape_markup('; '.join(notes[:2]))}"
-                                  f"{more}", style="yellow", highlight=False)
-            if not a.valid_2d and get_method(method).inputs == "encounter-plane":
-                err_console.print(f"warning: {escape_markup(a.conjunction.file)}: the 2D Pc may be wrong: "
-                                  f"{escape_markup(a.reasons_2d[0])} — use --method nc3d", style="yellow",
-                                  highlight=False)
-        for e in errors:
-            print(f"spacenav: error: {e['message']}", file=sys.stderr)
+    print_cdm_assessments(_console(), results)
+    err_console = Console(stderr=True)
+    for a in results:
+        notes = a.conjunction.warnings
+        if notes:
+            more = f" (and {len(notes) - 2} more)" if len(notes) > 2 else ""
+            err_console.print(f"warning: {escape_markup(a.conjunction.file)}: {escape_markup('; '.join(notes[:2]))}"
+                              f"{more}", style="yellow", highlight=False)
+        if not a.valid_2d and get_method(method).inputs == "encounter-plane":
+            err_console.print(f"warning: {escape_markup(a.conjunction.file)}: the 2D Pc may be wrong: "
+                              f"{escape_markup(a.reasons_2d[0])} — use --method nc3d", style="yellow",
+                              highlight=False)
+    for e in errors:
+        print(f"spacenav: error: {e['message']}", file=sys.stderr)
+    if plan_it and results:
+        _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, mass_kg, isp_s, False, method)
     if errors:
         raise typer.Exit(1)
+
+
+def _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, mass_kg, isp_s, quiet,
+                    method) -> dict:
+    """Optimize the situation of the CDMs; print it (unless ``quiet``) and write OPM / OEM; the JSON fields."""
+    from ..epochs import parse_epoch
+    from ..io.ccsds_plan import write_oem, write_opm
+    from ..io.cdm import situation_from_cdms
+
+    check_agent(agent)
+    conjunctions = [a.conjunction for a in results]
+    situation = situation_from_cdms(conjunctions, hbr_m=hbr, lead_days=lead_days, pc_method=method)
+    first_tca = min(c.tca_mjd2000 for c in conjunctions)
+    start = situation.start_mjd2000 if earliest is None else parse_epoch(earliest, "--earliest")
+    if not situation.start_mjd2000 <= start < first_tca:
+        raise SpaceNavError(f"the earliest maneuver epoch must lie between the situation start "
+                            f"{situation.start_mjd2000:.6f} and the first TCA {first_tca:.6f} (MJD2000; "
+                            f"see --lead-days)", field="--earliest", value=earliest)
+    window = (start, first_tca - 1.0 / 86400.0)  # every burn before every TCA
+    situation = situation.with_requirements(maneuver_window_mjd2000=window)
+    env = Environment(situation)
+    result = _run_agent(env, agent, seed, 1, False, quiet=quiet)
+    written = []
+    if opm is not None:
+        written.append(str(write_opm(opm, env, result.plan, mass_kg=mass_kg, isp_s=isp_s)))
+    if oem is not None:
+        written.append(str(write_oem(oem, env, result.plan)))
+    nominal = env.evaluate(None)[0]
+    if not quiet:
+        console = _console()
+        print_simulation(console, env, result.plan if result.plan.impulses else None, result.outcome, nominal)
+        console.print(f"{agent}: reward {result.reward:.6g}, {result.evaluations} plans evaluated in "
+                      f"{result.wall_s:.2f} s" + (f"; {escape_markup(result.message)}" if result.message else ""),
+                      highlight=False)
+        for path in written:
+            Console(stderr=True).print(f"wrote {path}")
+    return {"agent": agent, "plan": plan_to_json_data(result.plan), "outcome": result.outcome.to_json_dict(),
+            "outcome_without_maneuver": nominal.to_json_dict(), "evaluations": result.evaluations,
+            "wall_s": result.wall_s, "written": written}
 
 
 @app.command()

@@ -26,13 +26,12 @@ import re
 import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
 
 from ..core import frames
-from ..epochs import datetime_to_mjd2000
+from ..epochs import iso_to_mjd2000
 from ..errors import FormatError, ScenarioError
 
 INERTIAL_FRAMES = ("EME2000", "J2000", "GCRF", "ICRF")
@@ -281,14 +280,11 @@ def _area_pc(data) -> float | None:
 
 def _parse_epoch(text: str, source: str, field: str) -> float:
     """CCSDS epoch (``YYYY-MM-DDThh:mm:ss.d`` or day-of-year ``YYYY-DDDThh:mm:ss.d``, UTC) -> MJD2000."""
-    value = text.strip().rstrip("Z")
-    for fmt in ("%Y-%m-%dT%H:%M:%S.%f", "%Y-%m-%dT%H:%M:%S", "%Y-%jT%H:%M:%S.%f", "%Y-%jT%H:%M:%S"):
-        try:
-            return datetime_to_mjd2000(datetime.strptime(value, fmt).replace(tzinfo=UTC))
-        except ValueError:
-            continue
-    raise FormatError("is not a CCSDS epoch (YYYY-MM-DDThh:mm:ss[.d] or YYYY-DDDThh:mm:ss[.d])", source=source,
-                      field=field, value=text)
+    mjd = iso_to_mjd2000(text)
+    if mjd is None:
+        raise FormatError("is not a CCSDS epoch (YYYY-MM-DDThh:mm:ss[.d] or YYYY-DDDThh:mm:ss[.d])", source=source,
+                          field=field, value=text)
+    return mjd
 
 
 # ----------------------------------------------------------------------------- situations
