@@ -104,3 +104,145 @@ def itrf_to_eme2000(r: np.ndarray, v: np.ndarray, mjd2000_utc: float | np.ndarra
     w_cross_r = EARTH_ROTATION_RATE * np.stack([-r[..., 1], r[..., 0], np.zeros_like(r[..., 0])], axis=-1)
     return (np.einsum("...ij,...j->...i", to_j2000, r),
             np.einsum("...ij,...j->...i", to_j2000, v + w_cross_r))
+
+
+# ----------------------------------------------------------------------------- inertial frames
+#
+# EME2000 (J2000 mean equator and equinox) from the frames SGP4 and Earth-fixed
+# data use, with the IAU-76/FK5 theory (IAU-76 precession, IAU-80 nutation,
+# GMST-82), as in Vallado et al., "Revisiting Spacetrack Report #3" (AIAA 2006-6753)
+# and Vallado's teme2eci / ecef2eci, through pyerfa (no data files, no network).
+# EME2000 and GCRF differ by the frame bias (~23 mas, ~0.8 m at 7000 km), which
+# DESIGN.md lets us ignore ("EME2000/J2000/GCRF treated alike").
+
+TT_MINUS_UTC_S = 69.184
+"""TT - UTC (s): 37 leap seconds + 32.184 s, valid from 2017-01-01 until the next leap second.
+
+Only the slowly varying precession and nutation depend on TT: an error of a
+minute in TT moves positions by well under a millimetre."""
+
+OMEGA_EARTH = 7.292115e-5
+"""Earth's rotation rate (rad/s) used for Earth-fixed velocities (IERS conventional value)."""
+
+_JD2000 = 2451545.0
+
+
+def _split_jd(jd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two-part Julian date (J2000.0, remainder) for erfa's precision."""
+    return np.full(jd.shape, _JD2000), jd - _JD2000
+
+
+def _rot3(angle: np.ndarray) -> np.ndarray:
+    """Frame rotation R3(angle) (..., 3, 3): coordinates in a frame turned by +angle about z."""
+    c, s = np.cos(angle), np.sin(angle)
+    out = np.zeros((*np.shape(angle), 3, 3))
+    out[..., 0, 0] = c
+    out[..., 0, 1] = s
+    out[..., 1, 0] = -s
+    out[..., 1, 1] = c
+    out[..., 2, 2] = 1.0
+    return out
+
+
+def _tod_to_eme2000(jd_tt: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(M, dpsi, epsa): M (..., 3, 3) rotates true-of-date coordinates to EME2000,
+    ``M = P76^T N80^T``; dpsi nutation in longitude and epsa mean obliquity (rad)."""
+    import erfa
+
+    d1, d2 = _split_jd(jd_tt)
+    prec = erfa.pmat76(d1, d2)  # EME2000 -> mean of date
+    dpsi, deps = erfa.nut80(d1, d2)
+    epsa = erfa.obl80(d1, d2)
+    nut = erfa.numat(epsa, dpsi, deps)  # mean of date -> true of date
+    return np.swapaxes(prec, -1, -2) @ np.swapaxes(nut, -1, -2), dpsi, epsa
+
+
+def _apply(m: np.ndarray, x: np.ndarray) -> np.ndarray:
+    return np.einsum("...ij,...j->...i", m, x)
+
+
+def teme_to_eme2000_matrix(jd_tt: np.ndarray | float) -> np.ndarray:
+    """Rotation (..., 3, 3) from TEME (SGP4's frame) to EME2000 at TT Julian dates (...,).
+
+    ``M = P76^T N80^T R3(-eqe)`` with the equation of the equinoxes
+    ``eqe = dpsi cos(eps_mean)`` without the kinematic terms, as TEME is defined
+    (Vallado et al. 2006, teme2eci with no EOP nutation corrections).
+    """
+    jd = np.asarray(jd_tt, dtype=float)
+    tod, dpsi, epsa = _tod_to_eme2000(jd)
+    return tod @ _rot3(-dpsi * np.cos(epsa))
+
+
+def teme_to_eme2000(r: np.ndarray, v: np.ndarray, jd_tt: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+    """TEME states (SGP4's output frame) to EME2000.
+
+    Parameters
+    ----------
+    r, v : (..., 3) position (m) and velocity (m/s) in TEME of date.
+    jd_tt : Julian date(s) in TT, broadcastable to ``r.shape[:-1]``. From UTC use
+        ``jd_utc + TT_MINUS_UTC_S / 86400``; precession and nutation change so slowly
+        that a TT error of a minute moves positions by less than a millimetre.
+
+    Returns
+    -------
+    (r, v) : (..., 3) each, EME2000, m and m/s. The rotation rate of TEME with respect
+    to EME2000 (precession-nutation, ~1e-11 rad/s) is neglected in v (< 1e-7 m/s).
+
+    Notes
+    -----
+    IAU-76 precession, IAU-80 nutation (106 terms) and the IAU-82 equation of the
+    equinoxes without kinematic terms (Vallado et al., AIAA 2006-6753, teme2eci).
+    Reproduces Vallado's example (2004-04-06 07:51:28.386009 UTC) to his printed
+    0.1 m. The rotation is ~0.37 deg in 2026 (mostly precession since J2000), i.e.
+    ~44 km at LEO radius: never skip it when comparing with inertial data. Distances
+    and relative speeds between objects at the same instant do not change.
+    """
+    r = np.asarray(r, dtype=float)
+    v = np.asarray(v, dtype=float)
+    jd = np.broadcast_to(np.asarray(jd_tt, dtype=float), np.broadcast_shapes(r.shape[:-1], v.shape[:-1]))
+    m = teme_to_eme2000_matrix(jd)
+    return _apply(m, r), _apply(m, v)
+
+
+def itrf_to_eme2000(r: np.ndarray, v: np.ndarray, jd_utc: np.ndarray | float, *,
+                    ut1_minus_utc_s: float = 0.0,
+                    tt_minus_utc_s: float = TT_MINUS_UTC_S) -> tuple[np.ndarray, np.ndarray]:
+    """Earth-fixed (ITRF) states to EME2000 (IAU-76/FK5 reduction without EOP data).
+
+    Parameters
+    ----------
+    r, v : (..., 3) position (m) and velocity (m/s) in ITRF (velocity relative to the
+        rotating Earth).
+    jd_utc : UTC Julian date(s), broadcastable to ``r.shape[:-1]``.
+    ut1_minus_utc_s : UT1 - UTC (s). Default 0: no Earth-orientation data ships
+        offline.
+    tt_minus_utc_s : TT - UTC (s), default :data:`TT_MINUS_UTC_S`.
+
+    Returns
+    -------
+    (r, v) : (..., 3) each, EME2000, m and m/s; ``v`` is the inertial velocity
+    ``v_itrf + omega x r`` (omega = :data:`OMEGA_EARTH` about the pole) rotated along.
+
+    Notes
+    -----
+    ``r_eme = P76^T N80^T R3(-GAST) W r_itrf`` with GAST = GMST-82 + the IAU-94
+    equation of the equinoxes (erfa ``gst94``, with kinematic terms) and polar motion
+    ``W`` taken as identity. Errors this implies with the defaults: |UT1 - UTC| is
+    kept below 0.9 s, so the Earth-rotation angle may be off by up to 6.6e-5 rad,
+    i.e. ~0.4 km worst case at LEO radius (0.26 km for Vallado's example, where
+    UT1 - UTC = -0.44 s), plus ~15 m for the neglected polar motion (~0.3"). This
+    is a rotation of everything about the pole at the same instant: relative
+    geometry between objects converted at the same epoch (miss vector, relative
+    speed, encounter plane) is preserved. Pass ``ut1_minus_utc_s`` when it is known.
+    """
+    import erfa
+
+    r = np.asarray(r, dtype=float)
+    v = np.asarray(v, dtype=float)
+    jd = np.broadcast_to(np.asarray(jd_utc, dtype=float), np.broadcast_shapes(r.shape[:-1], v.shape[:-1]))
+    jd_tt = jd + tt_minus_utc_s / 86400.0
+    gast = erfa.gst94(*_split_jd(jd + ut1_minus_utc_s / 86400.0))  # GMST-82 + eqeq94 (rad)
+    tod, _, _ = _tod_to_eme2000(jd_tt)
+    m = tod @ _rot3(-np.asarray(gast))
+    v_inertial = v + np.cross(np.array([0.0, 0.0, OMEGA_EARTH]), r)
+    return _apply(m, r), _apply(m, v_inertial)
