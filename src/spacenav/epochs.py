@@ -9,6 +9,7 @@ from __future__ import annotations
 from datetime import UTC, datetime, timedelta
 
 MJD2000_ORIGIN = datetime(2000, 1, 1, tzinfo=UTC)
+JD_MJD2000 = 2451544.5  #: Julian date of MJD2000 = 0
 
 
 def mjd2000_to_datetime(mjd2000: float) -> datetime:

@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core import frames
-from ..epochs import iso_to_mjd2000
+from ..epochs import JD_MJD2000, iso_to_mjd2000
 from ..errors import FormatError, ScenarioError
 
 INERTIAL_FRAMES = ("EME2000", "J2000", "GCRF", "ICRF")
@@ -256,7 +256,7 @@ def _object(segment, k: int, tca_mjd2000: float, source: str, exclusion_m: float
     if frame in INERTIAL_FRAMES:
         r_eci, v_eci = r, v
     elif frame in EARTH_FIXED_FRAMES:
-        r_eci, v_eci = frames.itrf_to_eme2000(r, v, tca_mjd2000)
+        r_eci, v_eci = frames.itrf_to_eme2000(r, v, tca_mjd2000 + JD_MJD2000)
     else:
         raise FormatError(f"reference frame not supported (known: {', '.join(INERTIAL_FRAMES + EARTH_FIXED_FRAMES)})",
                           source=source, field=f"{label}.REF_FRAME", value=frame)
