@@ -319,3 +319,15 @@ def test_cdm_optimize_rejects_an_earliest_epoch_after_the_tca():
     result = CliRunner().invoke(app, ["cdm", str(TERRA), "--optimize", "--earliest", "2021-03-25T00:00:00"])
     assert result.exit_code == 2
     assert "--earliest" in result.stderr and "2021-03-25T00:00:00" in result.stderr
+
+
+def test_slow_encounters_with_the_3d_method_match_caras_nc3d():
+    # SOURCES.md: CARA's Nc3D 1.521114715408984e-4 (WORLDVIEW 2) and Pc3D_Hall 1.9271201e-05 (Omitron 08,
+    # HBR 20 m), RelTol 1e-3; our residual (~8e-4) is CARA's trapezoid time integration (collision-probability.md)
+    result = CliRunner().invoke(app, ["cdm", str(WORLDVIEW), str(OMITRON08), "--method", "nc3d", "--hbr", "20",
+                                      "--json"])
+    assert result.exit_code == 0, result.output
+    worldview, omitron = json.loads(result.stdout)["conjunctions"]
+    assert worldview["pc"] == pytest.approx(1.521114715408984e-4, rel=1e-3)
+    assert omitron["pc"] == pytest.approx(1.9271201e-05, rel=1e-3)
+    assert not worldview["pc_2d_valid"] and not omitron["pc_2d_valid"]
