@@ -366,8 +366,7 @@ def _satrec_from_omm(rec: Mapping[str, Any], err: Callable[..., ScenarioError]) 
     bstar = _number(rec, "BSTAR", err)
     ndot = _number(rec, "MEAN_MOTION_DOT", err)
     nddot = _number(rec, "MEAN_MOTION_DDOT", err)
-    delta = epoch - _SGP4_EPOCH0
-    epoch_days = delta.days + (delta.seconds + delta.microseconds * 1e-6) / 86400.0
+    epoch_days = (epoch - _SGP4_EPOCH0).total_seconds() / 86400.0  # exactly as sgp4.omm.initialize
     sat = Satrec()
     sat.sgp4init(WGS72, "i", norad if norad <= MAX_SGP4_SATNUM else 0, epoch_days, bstar, ndot / _NDOT_UNITS,
                  nddot / _NDDOT_UNITS, ecc, argp * _DEG, incl * _DEG, mean_anomaly * _DEG,
@@ -505,8 +504,8 @@ class _XmlRecord(dict):
 
     def place_of(self, key: str) -> str | None:
         m = re.compile(rf"<(?:[\w.-]+:)?{re.escape(key)}[\s>]").search(self._text, self._pos)
-        end = self._text.find("segment>", self._pos + 1)
-        if m is None or (end >= 0 and m.start() > end):
+        close = re.compile(r"</(?:[\w.-]+:)?segment>").search(self._text, self._pos)
+        if m is None or (close is not None and m.start() > close.start()):
             return None
         return f"{self._source}:{self._line_of(m.start())} (OMM #{self._k})"
 
