@@ -666,3 +666,48 @@ def screen(catalog: Catalog, protected_index: int, start_mjd2000: float, days: f
                         start_mjd2000=float(start_mjd2000), days=float(days), threshold_m=dist, step_s=h,
                         approaches=approaches, skipped=skipped, colocated=colocated, n_objects=n_obj,
                         n_after_radial=len(cand), n_windows=len(starts), timings_s=timings)
+
+
+# ----------------------------------------------------------------------------- situations
+
+#: Default position uncertainty of catalog objects, which carry no covariance (RTN sigmas, m):
+#: the order of a fresh TLE's error in LEO (a few hundred metres radially and cross-track, about a
+#: kilometre along-track). Used for every object, the protected one included; override per run.
+DEFAULT_SIGMA_RTN_M = (200.0, 1000.0, 200.0)
+#: Default hard-body radius (m): catalogs carry no sizes.
+DEFAULT_HBR_M = 10.0
+
+
+def situation_from_screen(result: ScreenResult, *, sigma_rtn_m: tuple[float, float, float] = DEFAULT_SIGMA_RTN_M,
+                          hbr_m: float = DEFAULT_HBR_M, lead_days: float | None = None, requirements=None):
+    """The :class:`~spacenav.model.Situation` of the objects that came within the threshold.
+
+    One secondary per object, at its closest approach of the window, placed by
+    :func:`spacenav.io.cdm.situation_from_encounters` (relative geometry at TCA exact); the
+    situation starts at the screening start (or ``lead_days`` before the first TCA). Both objects
+    get the RTN sigmas ``sigma_rtn_m`` (catalogs carry no covariance) and the pair the hard-body
+    radius ``hbr_m``.
+    """
+    from .core import frames
+    from .io.cdm import Encounter, situation_from_encounters
+
+    closest: dict[int, Approach] = {}
+    for a in result.approaches:
+        if a.norad not in closest or a.miss_m < closest[a.norad].miss_m:
+            closest[a.norad] = a
+    if not closest:
+        raise ScenarioError(f"no object comes within {result.threshold_m:g} m: no situation to write",
+                            field="approaches", has_value=False)
+    cov_rtn = np.zeros((6, 6))
+    cov_rtn[:3, :3] = np.diag(np.square(np.asarray(sigma_rtn_m, dtype=float)))
+    encounters = []
+    for a in sorted(closest.values(), key=lambda a: a.tca_mjd2000):
+        combined = (frames.covariance_rtn_to_eci(cov_rtn, a.r_protected_m, a.v_protected_m_s)
+                    + frames.covariance_rtn_to_eci(cov_rtn, a.r_object_m, a.v_object_m_s))
+        encounters.append(Encounter(f"{a.name} ({a.norad})", a.tca_mjd2000, a.r_protected_m, a.v_protected_m_s,
+                                    a.r_object_m, a.v_object_m_s, combined, float(hbr_m)))
+    first_tca = encounters[0].tca_mjd2000
+    lead = (first_tca - result.start_mjd2000) if lead_days is None else float(lead_days)
+    return situation_from_encounters(f"{result.protected_name} ({result.protected_norad})", encounters,
+                                     lead_days=max(lead, 1e-3), requirements=requirements,
+                                     name=f"screen of {result.protected_name} ({result.protected_norad})")

@@ -20,6 +20,7 @@ from ..agents import AGENTS, check_agent
 from ..agents import optimize as run_optimize
 from ..collision import PC_METHODS
 from ..engine import Environment
+from ..epochs import mjd2000_to_iso as mjd2000_iso
 from ..errors import PlanError, SpaceNavError
 from ..generator import generate_situations
 from ..io.plans import plan_to_json_data, read_plan, write_plan
@@ -332,6 +333,83 @@ def _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, ma
     return {"agent": agent, "plan": plan_to_json_data(result.plan), "outcome": result.outcome.to_json_dict(),
             "outcome_without_maneuver": nominal.to_json_dict(), "evaluations": result.evaluations,
             "wall_s": result.wall_s, "written": written}
+
+
+@app.command()
+@user_errors
+def screen(
+    catalog: Annotated[Path, typer.Option("--catalog", help="TLE file or OMM catalog (CelesTrak CSV, JSON, XML)")],
+    protected: Annotated[int, typer.Option("--protected", help="NORAD catalog number of the protected object")],
+    start: Annotated[str | None, typer.Option("--start", help="Start: UTC (2026-07-10T00:00:00) or MJD2000 days "
+                                              "(default: the protected object's element epoch)")] = None,
+    days: Annotated[float, typer.Option("--days", min=1e-4, max=30.0, help="Length of the screening (days)")] = 1.0,
+    threshold_km: Annotated[float, typer.Option("--threshold-km", min=1e-3, help="Report approaches closer than "
+                                                "this (km)")] = 10.0,
+    out: Annotated[Path | None, typer.Option("--out", help="Write the situation of the objects within the "
+                                             "threshold (.toml or .json)")] = None,
+    sigma_rtn_m: Annotated[str, typer.Option("--sigma-rtn-m", help="R,T,N position sigmas (m) given to every object "
+                                             "in the situation (catalogs carry no covariance)")] = "200,1000,200",
+    hbr: Annotated[float, typer.Option("--hbr", min=0.0, help="Hard-body radius (m) in the situation")] = 10.0,
+    workers: Annotated[int, typer.Option("--workers", min=1, help="Processes")] = 1,
+    as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object instead of the table")] = False,
+) -> None:
+    """Screen one catalog object against all the others: every approach within the threshold, its
+    true TCA and miss distance (SGP4)."""
+    from ..catalog import load_catalog
+    from ..epochs import parse_epoch
+    from ..screening import screen as run_screen
+    from ..screening import situation_from_screen
+
+    try:
+        sigmas = tuple(float(x) for x in sigma_rtn_m.split(","))
+        if len(sigmas) != 3 or not all(0 <= x < 1e8 for x in sigmas):
+            raise ValueError
+    except ValueError:
+        raise SpaceNavError("must be three non-negative numbers R,T,N (m)", field="--sigma-rtn-m",
+                            value=sigma_rtn_m) from None
+    objects = load_catalog(catalog)
+    index = objects.index_of(protected)
+    start_mjd = float(objects.epoch_mjd2000[index]) if start is None else parse_epoch(start, "--start")
+    if out is not None and out.suffix.lower() not in (".toml", ".json"):
+        raise SpaceNavError("the situation is written as .toml or .json", field="--out", value=str(out))
+    with Console(stderr=True).status("screening", spinner="dots") if not as_json else _nullcontext():
+        result = run_screen(objects, index, start_mjd, days, threshold_m=threshold_km * 1e3, workers=workers)
+    if out is not None and result.approaches:
+        write_scenario(situation_from_screen(result, sigma_rtn_m=sigmas, hbr_m=hbr), out)
+    approaches = [{"norad": a.norad, "name": a.name, "tca_utc": a.tca_utc, "miss_distance_m": a.miss_m,
+                   "relative_speed_mps": a.rel_speed_m_s} for a in result.approaches]
+    if as_json:
+        print(json.dumps({"protected": {"norad": result.protected_norad, "name": result.protected_name},
+                          "start_mjd2000": result.start_mjd2000, "days": result.days,
+                          "threshold_m": result.threshold_m, "approaches": approaches,
+                          "skipped": [{"norad": k.norad, "name": k.name, "message": k.message} for k in result.skipped],
+                          "colocated": [{"norad": c.norad, "name": c.name} for c in result.colocated],
+                          "objects": result.n_objects,
+                          "written": str(out) if out is not None and approaches else None}))
+        return
+    from rich.table import Table
+
+    table = Table(title=f"{escape_markup(result.protected_name)} ({result.protected_norad}): approaches within "
+                        f"{threshold_km:g} km, {days:g} day(s) from {mjd2000_iso(result.start_mjd2000)}",
+                  title_justify="left")
+    for head in ("#", "NORAD", "name", "TCA (UTC)", "miss (m)", "rel. speed (m/s)"):
+        table.add_column(head, justify="left" if head in ("name", "TCA (UTC)") else "right")
+    for k, a in enumerate(approaches, 1):
+        table.add_row(str(k), str(a["norad"]), escape_markup(a["name"]), a["tca_utc"], f"{a['miss_distance_m']:.1f}",
+                      f"{a['relative_speed_mps']:.1f}")
+    console = _console()
+    console.print(table)
+    console.print(f"{result.n_objects} objects, {result.n_after_radial} after the perigee/apogee filter, "
+                  f"{len(result.colocated)} co-located, {len(result.skipped)} not propagated (SGP4 errors)",
+                  highlight=False)
+    if out is not None:
+        Console(stderr=True).print(f"wrote {out}" if approaches else f"no approach: {out} not written")
+
+
+def _nullcontext():
+    import contextlib
+
+    return contextlib.nullcontext()
 
 
 @app.command()

@@ -312,73 +312,97 @@ def check_one_primary(conjunctions: Sequence[Conjunction]) -> None:
                                 source=c.file, field="OBJECT1.OBJECT_DESIGNATOR", value=c.primary.designator)
 
 
+@dataclass(frozen=True)
+class Encounter:
+    """One conjunction as a situation needs it: both EME2000 states at TCA (m, m/s), the combined
+    6x6 EME2000 covariance (m^2, m^2/s, m^2/s^2) and the hard-body radius (m)."""
+
+    name: str
+    tca_mjd2000: float
+    r_primary_m: np.ndarray
+    v_primary_mps: np.ndarray
+    r_secondary_m: np.ndarray
+    v_secondary_mps: np.ndarray
+    covariance_eci: np.ndarray
+    hbr_m: float
+
+
+def situation_from_encounters(primary_name: str, encounters: Sequence[Encounter], *, lead_days: float = 1.0,
+                              requirements=None, pc_method: str = "foster", name: str = ""):
+    """A :class:`~spacenav.model.Situation` that reproduces the geometry of each encounter.
+
+    The primary's state is the one of the earliest encounter; the situation starts ``lead_days``
+    before that TCA and ends one orbital period after the latest. Each secondary is placed so that,
+    with the situation's propagator, its position and velocity *relative to the primary* at its
+    TCA are the encounter's, in the primary's RTN axes (the primary's state of the other encounters
+    can differ from the propagated one by orbit-determination and force-model differences; the
+    relative geometry is what the Pc depends on). Pc needs only the sum of the two covariances, so
+    each secondary carries the combined covariance and the primary none, and each secondary's
+    radius is its encounter's hard-body radius.
+    """
+    from ..model import CartesianState, ModelSettings, Requirements, Situation, SpaceObject, Uncertainty
+    from ..propagation import KeplerPropagator
+
+    if not encounters:
+        raise ScenarioError("no conjunction to build a situation from", field="encounters", has_value=False)
+    chosen = sorted(encounters, key=lambda e: e.tca_mjd2000)
+    first = chosen[0]
+    miss = max(float(np.linalg.norm(e.r_secondary_m - e.r_primary_m)) for e in chosen)
+    settings = ModelSettings(pc_method=pc_method, screening_distance_m=max(2000.0, 1.5 * miss + 1000.0))
+    protected = SpaceObject(primary_name, first.tca_mjd2000,
+                            CartesianState(tuple(first.r_primary_m), tuple(first.v_primary_mps)), radius_m=0.0,
+                            uncertainty=Uncertainty(sigma_rtn_m=(0.0, 0.0, 0.0)))
+    mu = settings.mu
+    start = first.tca_mjd2000 - float(lead_days)
+    period_days = 2 * math.pi * math.sqrt(_semi_major_axis(first.r_primary_m, first.v_primary_mps, mu) ** 3 / mu)
+    end = chosen[-1].tca_mjd2000 + period_days / 86400.0
+    propagator = KeplerPropagator(Situation(protected, (), start, end, model=settings))
+    state0 = np.concatenate([first.r_primary_m, first.v_primary_mps])
+    objects = []
+    for e in chosen:
+        dt = (e.tca_mjd2000 - first.tca_mjd2000) * 86400.0
+        primary_at_tca = propagator.propagate(state0[None], np.array([[dt]]))[0, 0]
+        # the encounter's local picture (secondary and covariance around the primary), turned from the
+        # given primary's RTN axes into the propagated primary's: a rigid rotation, so the secondary
+        # stays on a valid orbit and the relative geometry at TCA is the encounter's
+        turn = (frames.rtn_basis(primary_at_tca[:3], primary_at_tca[3:]).T
+                @ frames.rtn_basis(e.r_primary_m, e.v_primary_mps))
+        rel_r = turn @ (e.r_secondary_m - e.r_primary_m)
+        rel_v = turn @ (e.v_secondary_mps - e.v_primary_mps)
+        six = np.kron(np.eye(2), turn)
+        combined = six @ e.covariance_eci @ six.T
+        objects.append(SpaceObject(
+            e.name, e.tca_mjd2000,
+            CartesianState(tuple(primary_at_tca[:3] + rel_r), tuple(primary_at_tca[3:] + rel_v)), radius_m=e.hbr_m,
+            uncertainty=Uncertainty(covariance=tuple(map(tuple, 0.5 * (combined + combined.T))), frame="ECI")))
+    return Situation(protected, tuple(objects), start, end,
+                     requirements=requirements if requirements is not None else Requirements(), model=settings,
+                     name=name or f"{primary_name}: {len(objects)} conjunction(s)")
+
+
 def situation_from_cdms(conjunctions: Sequence[Conjunction], *, hbr_m: float | None = None, lead_days: float = 1.0,
                         requirements=None, pc_method: str = "foster", name: str = ""):
-    """One :class:`~spacenav.model.Situation` from the CDMs of one primary object.
-
-    Several CDMs of one secondary: the newest is used. The primary's state is the one of the
-    CDM with the earliest TCA; the situation starts ``lead_days`` before that TCA and ends one
-    orbital period after the latest TCA. Each secondary is placed so that, with the situation's
-    propagator, its position and velocity *relative to the primary* at its TCA are the CDM's,
-    in the primary's RTN axes (the primary's own state in the other CDMs can differ from the
-    propagated one by orbit-determination and force-model differences; the relative geometry
-    is what the Pc depends on). Pc needs only the sum of the two covariances, so each secondary carries the
-    combined EME2000 covariance of its CDM and the primary none, and each secondary's radius is
-    its CDM's hard-body radius (see :meth:`Conjunction.hbr_m`).
+    """One :class:`~spacenav.model.Situation` from the CDMs of one primary object
+    (:func:`situation_from_encounters`; several CDMs of one secondary: the newest is used).
 
     Raises
     ------
     ScenarioError naming the file when the primaries differ or a CDM has no hard-body radius.
     """
-    from ..model import (
-        CartesianState,
-        ModelSettings,
-        Requirements,
-        Situation,
-        SpaceObject,
-        Uncertainty,
-    )
-    from ..propagation import KeplerPropagator
-
     check_one_primary(conjunctions)
-    chosen = newest_per_secondary(conjunctions)
-    first = chosen[0]
-    settings = ModelSettings(pc_method=pc_method,
-                             screening_distance_m=max(2000.0, 1.5 * max(c.miss_distance_m for c in chosen) + 1000.0))
-    p = first.primary
-    protected = SpaceObject(p.label, first.tca_mjd2000, CartesianState(tuple(p.r_eci_m), tuple(p.v_eci_mps)),
-                            radius_m=0.0, uncertainty=Uncertainty(sigma_rtn_m=(0.0, 0.0, 0.0)))
-    mu = settings.mu
-    start = first.tca_mjd2000 - float(lead_days)
-    end_tca = max(c.tca_mjd2000 for c in chosen)
-    period_days = 2 * math.pi * math.sqrt(_semi_major_axis(p.r_eci_m, p.v_eci_mps, mu) ** 3 / mu) / 86400.0
-    probe = Situation(protected, (), start, end_tca + period_days, model=settings)
-    propagator = KeplerPropagator(probe)
-    state0 = np.concatenate([p.r_eci_m, p.v_eci_mps])
-    objects = []
-    for c in chosen:
+    encounters = []
+    for c in newest_per_secondary(conjunctions):
         hbr, _ = c.hbr_m(hbr_m)
         if hbr is None:
             raise ScenarioError("no hard-body radius: the CDM has no HBR or Exclusion Volume Radius comment and no "
                                 "AREA_PC; give one (--hbr)", source=c.file, field="HBR", has_value=False)
-        dt = (c.tca_mjd2000 - first.tca_mjd2000) * 86400.0
-        primary_at_tca = propagator.propagate(state0[None], np.array([[dt]]))[0, 0]
-        # the CDM's local picture (secondary and covariance around the primary), turned from the CDM
-        # primary's RTN axes into the propagated primary's: a rigid rotation, so the secondary stays
-        # on a valid orbit and the relative geometry at TCA is the CDM's
-        turn = (frames.rtn_basis(primary_at_tca[:3], primary_at_tca[3:]).T
-                @ frames.rtn_basis(c.primary.r_eci_m, c.primary.v_eci_mps))
-        rel_r = turn @ (c.secondary.r_eci_m - c.primary.r_eci_m)
-        rel_v = turn @ (c.secondary.v_eci_mps - c.primary.v_eci_mps)
-        six = np.kron(np.eye(2), turn)
-        combined = six @ (c.primary.covariance_eci + c.secondary.covariance_eci) @ six.T
-        objects.append(SpaceObject(
-            c.secondary.label, c.tca_mjd2000,
-            CartesianState(tuple(primary_at_tca[:3] + rel_r), tuple(primary_at_tca[3:] + rel_v)), radius_m=hbr,
-            uncertainty=Uncertainty(covariance=tuple(map(tuple, 0.5 * (combined + combined.T))), frame="ECI")))
-    return Situation(protected, tuple(objects), start, end_tca + period_days,
-                     requirements=requirements if requirements is not None else Requirements(), model=settings,
-                     name=name or f"{p.label}: {len(objects)} CDM conjunction(s)")
+        encounters.append(Encounter(c.secondary.label, c.tca_mjd2000, c.primary.r_eci_m, c.primary.v_eci_mps,
+                                    c.secondary.r_eci_m, c.secondary.v_eci_mps,
+                                    c.primary.covariance_eci + c.secondary.covariance_eci, hbr))
+    return situation_from_encounters(conjunctions[0].primary.label, encounters, lead_days=lead_days,
+                                     requirements=requirements, pc_method=pc_method,
+                                     name=name or f"{conjunctions[0].primary.label}: {len(encounters)} CDM "
+                                                  "conjunction(s)")
 
 
 def _semi_major_axis(r: np.ndarray, v: np.ndarray, mu: float) -> float:

@@ -1,0 +1,65 @@
+"""`spacenav screen`: the command over the real CelesTrak catalog, its JSON, and the situation it writes."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from spacenav.catalog import load_catalog
+from spacenav.cli.main import app
+from spacenav.engine import Environment
+from spacenav.io.scenario import read_scenario
+from spacenav.screening import screen
+
+CATALOG = Path(__file__).parent / "data" / "catalog" / "celestrak_active_omm_2026-07-10.csv"
+
+
+@pytest.fixture(scope="module")
+def iss_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("screen") / "iss.toml"
+    result = CliRunner().invoke(app, ["screen", "--catalog", str(CATALOG), "--protected", "25544", "--days", "1",
+                                      "--threshold-km", "10", "--out", str(out), "--json"])
+    assert result.exit_code == 0, result.output
+    return json.loads(result.stdout), out
+
+
+def test_screen_json_lists_the_libraries_approaches(iss_run):
+    data, _ = iss_run
+    assert data["protected"] == {"norad": 25544, "name": "ISS (ZARYA)"}
+    catalog = load_catalog(CATALOG)
+    index = catalog.index_of(25544)
+    direct = screen(catalog, index, float(catalog.epoch_mjd2000[index]), 1.0, threshold_m=10_000.0)
+    assert [a["norad"] for a in data["approaches"]] == [a.norad for a in direct.approaches]
+    assert data["approaches"], "the ISS has an approach under 10 km in this catalog's day"
+    for row, a in zip(data["approaches"], direct.approaches, strict=True):
+        assert set(row) == {"norad", "name", "tca_utc", "miss_distance_m", "relative_speed_mps"}
+        assert row["miss_distance_m"] == pytest.approx(a.miss_m) and row["miss_distance_m"] < 10_000.0
+    assert len(data["colocated"]) == 10  # the ISS modules and docked vehicles share its elements
+
+
+def test_written_situation_reproduces_each_approach(iss_run):
+    data, out = iss_run
+    situation = read_scenario(out)
+    outcome = Environment(situation).evaluate(None)[0]
+    for row in data["approaches"]:
+        name = f"{row['name']} ({row['norad']})"
+        conj = min((c for c in outcome.conjunctions if c.object == name),
+                   key=lambda c: abs(c.miss_distance_m - row["miss_distance_m"]))
+        assert conj.miss_distance_m == pytest.approx(row["miss_distance_m"], abs=0.1)
+        assert conj.relative_speed_mps == pytest.approx(row["relative_speed_mps"], abs=0.01)
+    assert all(o.uncertainty is not None for o in situation.objects)
+
+
+def test_unknown_protected_object_is_a_one_line_error():
+    result = CliRunner().invoke(app, ["screen", "--catalog", str(CATALOG), "--protected", "99999999"])
+    assert result.exit_code == 2
+    assert "99999999" in result.stderr and "\n" not in result.stderr.strip()
+
+
+def test_bad_sigma_option():
+    result = CliRunner().invoke(app, ["screen", "--catalog", str(CATALOG), "--protected", "25544",
+                                      "--sigma-rtn-m", "1,2"])
+    assert result.exit_code == 2 and "--sigma-rtn-m" in result.stderr
