@@ -36,6 +36,7 @@ from typing import Any, Literal
 import numpy as np
 from sgp4.api import WGS72, Satrec, SatrecArray
 
+from .epochs import JD_MJD2000
 from .errors import ScenarioError
 
 __all__ = ["MAX_SGP4_SATNUM", "OMM_FIELDS", "Catalog", "load_catalog"]
@@ -43,7 +44,6 @@ __all__ = ["MAX_SGP4_SATNUM", "OMM_FIELDS", "Catalog", "load_catalog"]
 MAX_SGP4_SATNUM = 339999
 """Largest satellite number sgp4 accepts (Alpha-5 ``Z9999``)."""
 
-JD_MJD2000 = 2451544.5  #: Julian date of MJD2000 = 0 (2000-01-01 00:00)
 _SGP4_EPOCH0 = datetime(1949, 12, 31, tzinfo=UTC)  # origin of sgp4init's epoch (days)
 _DEG = math.pi / 180.0
 _NDOT_UNITS = 1036800.0 / math.pi  # rev/day^2 -> rad/min^2 (halved, as in SGP4.cpp)

@@ -74,9 +74,9 @@ from typing import Any
 import numpy as np
 from sgp4.api import SGP4_ERRORS, SatrecArray
 
-from .catalog import JD_MJD2000, Catalog
+from .catalog import Catalog
 from .core.frames import TT_MINUS_UTC_S, teme_to_eme2000
-from .epochs import mjd2000_to_iso
+from .epochs import JD_MJD2000, mjd2000_to_iso
 from .errors import ScenarioError
 
 __all__ = ["DEFAULT_STEP_S", "Approach", "ColocatedObject", "ScreenResult", "SkippedObject", "screen"]

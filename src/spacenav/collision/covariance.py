@@ -17,10 +17,8 @@ import warnings
 
 import numpy as np
 
+from ..core.frames import OMEGA_EARTH as EARTH_ROTATION_RATE  # Earth's rotation rate (rad/s, IERS)
 from ..core.frames import covariance_eci_to_rtn, covariance_rtn_to_eci
-
-EARTH_ROTATION_RATE = 7.292115146706979e-5
-"""Earth's rotation rate (rad/s, IERS conventional mean value)."""
 
 CLIP_FACTORS = (1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2)
 """Eigenvalue floors tried for a 2x2 encounter-plane covariance, as fractions of

@@ -84,7 +84,7 @@ TT_MINUS_UTC_S = 69.184
 Only the slowly varying precession and nutation depend on TT: an error of a
 minute in TT moves positions by well under a millimetre."""
 
-OMEGA_EARTH = 7.292115e-5
+OMEGA_EARTH = 7.292115146706979e-5
 """Earth's rotation rate (rad/s) used for Earth-fixed velocities (IERS conventional value)."""
 
 _JD2000 = 2451545.0
