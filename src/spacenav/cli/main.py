@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import json
 import sys
@@ -152,13 +153,17 @@ def optimize(
             "message": result.message,
         }))
         return
+    _print_result(env, agent, result, env.evaluate(None)[0])
+    if out is not None:
+        Console(stderr=True).print(f"wrote {out}")
+
+
+def _print_result(env: Environment, agent: str, result, nominal) -> None:
+    """The plan, the before/after tables and result values, and a one-line summary of the run."""
     console = _console()
-    nominal = env.evaluate(None)[0]
     print_simulation(console, env, result.plan if result.plan.impulses else None, result.outcome, nominal)
     summary = f"{agent}: reward {result.reward:.6g}, {result.evaluations} plans evaluated in {result.wall_s:.2f} s"
     console.print(summary + (f"; {escape_markup(result.message)}" if result.message else ""), highlight=False)
-    if out is not None:
-        Console(stderr=True).print(f"wrote {out}")
 
 
 def _run_agent(env: Environment, agent: str, seed: int, maneuvers: int, return_impulse: bool, quiet: bool):
@@ -323,11 +328,7 @@ def _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, ma
         written.append(str(write_oem(oem, env, result.plan)))
     nominal = env.evaluate(None)[0]
     if not quiet:
-        console = _console()
-        print_simulation(console, env, result.plan if result.plan.impulses else None, result.outcome, nominal)
-        console.print(f"{agent}: reward {result.reward:.6g}, {result.evaluations} plans evaluated in "
-                      f"{result.wall_s:.2f} s" + (f"; {escape_markup(result.message)}" if result.message else ""),
-                      highlight=False)
+        _print_result(env, agent, result, nominal)
         for path in written:
             Console(stderr=True).print(f"wrote {path}")
     return {"agent": agent, "plan": plan_to_json_data(result.plan), "outcome": result.outcome.to_json_dict(),
@@ -372,7 +373,7 @@ def screen(
     start_mjd = float(objects.epoch_mjd2000[index]) if start is None else parse_epoch(start, "--start")
     if out is not None and out.suffix.lower() not in (".toml", ".json"):
         raise SpaceNavError("the situation is written as .toml or .json", field="--out", value=str(out))
-    with Console(stderr=True).status("screening", spinner="dots") if not as_json else _nullcontext():
+    with Console(stderr=True).status("screening", spinner="dots") if not as_json else contextlib.nullcontext():
         result = run_screen(objects, index, start_mjd, days, threshold_m=threshold_km * 1e3, workers=workers)
     if out is not None and result.approaches:
         write_scenario(situation_from_screen(result, sigma_rtn_m=sigmas, hbr_m=hbr), out)
@@ -404,12 +405,6 @@ def screen(
                   highlight=False)
     if out is not None:
         Console(stderr=True).print(f"wrote {out}" if approaches else f"no approach: {out} not written")
-
-
-def _nullcontext():
-    import contextlib
-
-    return contextlib.nullcontext()
 
 
 @app.command()

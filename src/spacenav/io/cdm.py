@@ -126,6 +126,14 @@ class Conjunction:
             return float(sum(math.sqrt(a / math.pi) for a in areas)), "AREA_PC of both objects"
         return None, ""
 
+    def required_hbr_m(self, given: float | None = None) -> tuple[float, str]:
+        """:meth:`hbr_m`, or a ScenarioError naming the file when no hard-body radius is known."""
+        hbr, origin = self.hbr_m(given)
+        if hbr is None:
+            raise ScenarioError("no hard-body radius: the CDM has no HBR or Exclusion Volume Radius comment and no "
+                                "AREA_PC; give one (--hbr)", source=self.file, field="HBR", has_value=False)
+        return hbr, origin
+
 
 # ----------------------------------------------------------------------------- reading
 
@@ -340,8 +348,8 @@ def situation_from_encounters(primary_name: str, encounters: Sequence[Encounter]
     each secondary carries the combined covariance and the primary none, and each secondary's
     radius is its encounter's hard-body radius.
     """
+    from ..core import kepler
     from ..model import CartesianState, ModelSettings, Requirements, Situation, SpaceObject, Uncertainty
-    from ..propagation import KeplerPropagator
 
     if not encounters:
         raise ScenarioError("no conjunction to build a situation from", field="encounters", has_value=False)
@@ -354,14 +362,14 @@ def situation_from_encounters(primary_name: str, encounters: Sequence[Encounter]
                             uncertainty=Uncertainty(sigma_rtn_m=(0.0, 0.0, 0.0)))
     mu = settings.mu
     start = first.tca_mjd2000 - float(lead_days)
-    period_days = 2 * math.pi * math.sqrt(_semi_major_axis(first.r_primary_m, first.v_primary_mps, mu) ** 3 / mu)
-    end = chosen[-1].tca_mjd2000 + period_days / 86400.0
-    propagator = KeplerPropagator(Situation(protected, (), start, end, model=settings))
+    a = kepler.rv_to_elements(first.r_primary_m[None], first.v_primary_mps[None], mu)[0, 0]
+    end = chosen[-1].tca_mjd2000 + float(kepler.orbital_period(a, mu)) / 86400.0
+    # the primary at every TCA with the situation's (two-body) propagator
     state0 = np.concatenate([first.r_primary_m, first.v_primary_mps])
+    dt = np.array([(e.tca_mjd2000 - first.tca_mjd2000) * 86400.0 for e in chosen])
+    primary_states = kepler.propagate(state0[None], dt[None], mu)[0]
     objects = []
-    for e in chosen:
-        dt = (e.tca_mjd2000 - first.tca_mjd2000) * 86400.0
-        primary_at_tca = propagator.propagate(state0[None], np.array([[dt]]))[0, 0]
+    for e, primary_at_tca in zip(chosen, primary_states, strict=True):
         # the encounter's local picture (secondary and covariance around the primary), turned from the
         # given primary's RTN axes into the propagated primary's: a rigid rotation, so the secondary
         # stays on a valid orbit and the relative geometry at TCA is the encounter's
@@ -392,10 +400,7 @@ def situation_from_cdms(conjunctions: Sequence[Conjunction], *, hbr_m: float | N
     check_one_primary(conjunctions)
     encounters = []
     for c in newest_per_secondary(conjunctions):
-        hbr, _ = c.hbr_m(hbr_m)
-        if hbr is None:
-            raise ScenarioError("no hard-body radius: the CDM has no HBR or Exclusion Volume Radius comment and no "
-                                "AREA_PC; give one (--hbr)", source=c.file, field="HBR", has_value=False)
+        hbr, _ = c.required_hbr_m(hbr_m)
         encounters.append(Encounter(c.secondary.label, c.tca_mjd2000, c.primary.r_eci_m, c.primary.v_eci_mps,
                                     c.secondary.r_eci_m, c.secondary.v_eci_mps,
                                     c.primary.covariance_eci + c.secondary.covariance_eci, hbr))
@@ -403,11 +408,6 @@ def situation_from_cdms(conjunctions: Sequence[Conjunction], *, hbr_m: float | N
                                      requirements=requirements, pc_method=pc_method,
                                      name=name or f"{conjunctions[0].primary.label}: {len(encounters)} CDM "
                                                   "conjunction(s)")
-
-
-def _semi_major_axis(r: np.ndarray, v: np.ndarray, mu: float) -> float:
-    energy = 0.5 * float(v @ v) - mu / float(np.linalg.norm(r))
-    return -mu / (2.0 * energy)
 
 
 @dataclass(frozen=True)
@@ -439,10 +439,7 @@ def assess(conjunction: Conjunction, method: str = "foster", hbr_m: float | None
     """
     from ..collision import check_2d_validity, pc
 
-    hbr, origin = conjunction.hbr_m(hbr_m)
-    if hbr is None:
-        raise ScenarioError("no hard-body radius: the CDM has no HBR or Exclusion Volume Radius comment and no "
-                            "AREA_PC; give one (--hbr)", source=conjunction.file, field="HBR", has_value=False)
+    hbr, origin = conjunction.required_hbr_m(hbr_m)
     p, s = conjunction.primary, conjunction.secondary
     value = float(pc(p.r_eci_m, p.v_eci_mps, p.covariance_eci, s.r_eci_m, s.v_eci_mps, s.covariance_eci, hbr,
                      method=method))
