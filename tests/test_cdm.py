@@ -275,7 +275,6 @@ def test_cdm_optimize_writes_opm_and_oem_that_read_back(tmp_path):
     # post-burn one, sampled every 60 s from the situation start (km -> m, microsecond epochs)
     from spacenav.engine import Environment
     from spacenav.epochs import iso_to_mjd2000
-    from spacenav.io.ccsds_plan import protected_trajectory
     from spacenav.io.cdm import situation_from_cdms
     from spacenav.io.plans import plan_from_json_data
 
@@ -283,12 +282,12 @@ def test_cdm_optimize_writes_opm_and_oem_that_read_back(tmp_path):
     env = Environment(situation)
     plan = plan_from_json_data(data["plan"])
     epochs = np.array([iso_to_mjd2000(str(e)) for e in trajectory.state_vector_epochs])
-    expected = protected_trajectory(env, plan, (epochs - situation.start_mjd2000) * 86400.0)
+    expected = env.protected_states(plan, (epochs - situation.start_mjd2000) * 86400.0)
     at_burn = np.abs(epochs - burn["epoch_mjd2000"]) * 86400.0 < 1e-3  # written post-burn; read back 1 us early
     assert at_burn.sum() == 1
     np.testing.assert_allclose(states[~at_burn], expected[~at_burn], rtol=0, atol=1e-3)
     after = epochs > burn["epoch_mjd2000"]
-    unmaneuvered = protected_trajectory(env, plan_from_json_data([]), (epochs - situation.start_mjd2000) * 86400.0)
+    unmaneuvered = env.protected_states(None, (epochs - situation.start_mjd2000) * 86400.0)
     assert np.all(np.linalg.norm(states[~after, :3] - unmaneuvered[~after, :3], axis=1) < 1e-2)
     assert np.linalg.norm(states[after][-1, :3] - unmaneuvered[after][-1, :3]) > 100.0  # the burn moved it
 

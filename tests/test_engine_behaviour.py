@@ -91,7 +91,7 @@ def test_in_track_burn_deviation_matches_vis_viva():
     env = Environment(sit)
     dv = 0.1
     out = env.evaluate(ManeuverPlan((Impulse(9500.3, (0.0, dv, 0.0)),)))[0]
-    state = env.propagator.propagate(env.propagator.protected_state0[None], np.array([[0.3 * DAY]]))[0, 0]
+    state = env.protected_states(None, np.array([0.3 * DAY]))[0]
     r = np.linalg.norm(state[:3])
     v = np.linalg.norm(state[3:])
     a = 1.0 / (2.0 / r - v * v / MU)

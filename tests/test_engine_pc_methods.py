@@ -61,7 +61,7 @@ def test_engine_pc_equals_the_direct_call(situation, foster_outcome):
             continue
         k = env.object_names.index(conj.object)
         t = np.array([(conj.tca_mjd2000 - situation.start_mjd2000) * 86400.0])
-        p_state = env.propagator.propagate(env.propagator.protected_state0[None], t[None])[0, 0]
+        p_state = env.protected_states(None, t)[0]
         o_state = env.propagator.object_states_at(np.array([k]), t)[0]
         unc_p = situation.protected.uncertainty
         unc_o = situation.objects[k].uncertainty

@@ -29,7 +29,7 @@ import re
 import xml.etree.ElementTree as ET
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
-from datetime import UTC, datetime
+from datetime import UTC, datetime, timedelta
 from pathlib import Path
 from typing import Any, Literal
 
@@ -39,7 +39,8 @@ from sgp4.api import WGS72, Satrec, SatrecArray
 from .epochs import JD_MJD2000
 from .errors import ScenarioError
 
-__all__ = ["MAX_SGP4_SATNUM", "OMM_FIELDS", "Catalog", "load_catalog"]
+__all__ = ["MAX_SGP4_SATNUM", "OMM_FIELDS", "Catalog", "load_catalog", "omm_record", "satrec_from_omm",
+           "satrec_from_tle"]
 
 MAX_SGP4_SATNUM = 339999
 """Largest satellite number sgp4 accepts (Alpha-5 ``Z9999``)."""
@@ -227,6 +228,53 @@ def load_catalog(path: str | Path, *, fmt: str | None = None,
         ids = [ids[i] for i in keep]
         names = [names[i] for i in keep]
     return Catalog.from_satrecs(sats, ids, names, source=source)
+
+
+def satrec_from_omm(record: Mapping[str, Any], source: str | None = None) -> tuple[Satrec, int, str]:
+    """``(satrec, norad, name)`` of one OMM record (the keys of :data:`OMM_FIELDS`, as in
+    CelesTrak's CSV: angles in degrees, MEAN_MOTION in rev/day, EPOCH ISO UTC).
+
+    Raises :class:`ScenarioError` naming ``source``, the key and the value.
+    """
+    def err(reason: str, key: str, value: Any, has_value: bool = True) -> ScenarioError:
+        return ScenarioError(reason, field=key, value=value, source=source, has_value=has_value)
+
+    if not isinstance(record, Mapping):
+        raise ScenarioError("must be a table of OMM keywords", field="omm", value=record, source=source)
+    return _satrec_from_omm(record, err)
+
+
+def satrec_from_tle(line1: str, line2: str, source: str | None = None) -> Satrec:
+    """The ``Satrec`` of a two-line element set, after the checks of the TLE reader
+    (lengths, columns, checksums, matching satellite numbers)."""
+    for number, line in ((1, line1), (2, line2)):
+        if not isinstance(line, str):
+            raise ScenarioError("must be a string", field=f"line {number}", value=line, source=source)
+    sats, _, _, _ = _read_tle(f"{line1.rstrip()}\n{line2.rstrip()}\n", source or "TLE")
+    return sats[0]
+
+
+def omm_record(satrec: Satrec, norad: int, name: str = "") -> dict[str, Any]:
+    """The OMM keywords (:data:`OMM_FIELDS` and OBJECT_NAME) of an initialized ``Satrec``.
+
+    :func:`satrec_from_omm` of the record rebuilds the element set (the epoch is kept to the
+    microsecond: positions agree to a few millimetres).
+    """
+    epoch = _SGP4_EPOCH0 + timedelta(days=satrec.jdsatepoch - 2433281.5) + timedelta(days=satrec.jdsatepochF)
+    return {
+        "OBJECT_NAME": name,
+        "NORAD_CAT_ID": int(norad),
+        "EPOCH": epoch.strftime("%Y-%m-%dT%H:%M:%S.%f"),
+        "MEAN_MOTION": satrec.no_kozai * 720.0 / math.pi,
+        "ECCENTRICITY": satrec.ecco,
+        "INCLINATION": satrec.inclo / _DEG,
+        "RA_OF_ASC_NODE": satrec.nodeo / _DEG,
+        "ARG_OF_PERICENTER": satrec.argpo / _DEG,
+        "MEAN_ANOMALY": satrec.mo / _DEG,
+        "BSTAR": satrec.bstar,
+        "MEAN_MOTION_DOT": satrec.ndot * _NDOT_UNITS,
+        "MEAN_MOTION_DDOT": satrec.nddot * _NDDOT_UNITS,
+    }
 
 
 def _detect_format(source: str, text: str) -> str:

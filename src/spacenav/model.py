@@ -139,6 +139,78 @@ class CartesianState:
 
 
 @dataclass(frozen=True)
+class MeanElements:
+    """SGP4 mean elements (TEME, WGS-72) of a TLE or of a CCSDS OMM / CelesTrak GP record.
+
+    Give either ``omm``, a table of the OMM keywords of :data:`spacenav.catalog.OMM_FIELDS`
+    (EPOCH ISO UTC, MEAN_MOTION rev/day, angles in degrees, BSTAR 1/earth radii,
+    MEAN_MOTION_DOT rev/day^2, MEAN_MOTION_DDOT rev/day^3, NORAD_CAT_ID), or ``tle``, the two
+    lines. The elements are checked and the ``sgp4`` element set built once, when the
+    object is made. With the "sgp4" propagator the object moves by SGP4; other propagators
+    start from its osculating EME2000 state at the element epoch.
+    """
+
+    omm: Mapping[str, Any] | None = None
+    tle: tuple[str, str] | None = None
+    _satrec: Any = field(default=None, init=False, repr=False, compare=False)
+    _norad: int = field(default=0, init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        from .catalog import satrec_from_omm, satrec_from_tle
+
+        if (self.omm is None) == (self.tle is None):
+            raise ScenarioError("give exactly one of 'omm' (OMM keywords) or 'tle' (two lines)", field="omm",
+                                has_value=False)
+        if self.tle is not None:
+            lines = self.tle
+            if isinstance(lines, (str, bytes)) or not isinstance(lines, Sequence) or len(lines) != 2:
+                raise ScenarioError("must be the two lines of a TLE", field="tle", value=lines)
+            try:
+                sat = satrec_from_tle(lines[0], lines[1])
+            except SpaceNavError as err:
+                raise err.within("tle") from None
+            object.__setattr__(self, "tle", (lines[0].rstrip(), lines[1].rstrip()))
+            norad = int(sat.satnum)
+        else:
+            try:
+                sat, norad, _ = satrec_from_omm(self.omm)
+            except SpaceNavError as err:
+                raise err.within("omm") from None
+            object.__setattr__(self, "omm", dict(self.omm))
+        object.__setattr__(self, "_satrec", sat)
+        object.__setattr__(self, "_norad", norad)
+
+    @classmethod
+    def from_satrec(cls, satrec: Any, norad: int, name: str = "") -> MeanElements:
+        """Mean elements of an initialized ``sgp4`` element set (kept as OMM keywords)."""
+        from .catalog import omm_record
+
+        return cls(omm=omm_record(satrec, norad, name))
+
+    def satrec(self) -> Any:
+        """The ``sgp4.api.Satrec`` of these elements."""
+        return self._satrec
+
+    @property
+    def norad(self) -> int:
+        """NORAD catalog number."""
+        return self._norad
+
+    @property
+    def epoch_mjd2000(self) -> float:
+        """Element epoch, MJD2000 days (UTC)."""
+        from .epochs import JD_MJD2000
+
+        return (self._satrec.jdsatepoch - JD_MJD2000) + self._satrec.jdsatepochF
+
+    def eme2000_state(self) -> np.ndarray:
+        """(6,) osculating EME2000 state (m, m/s) at the element epoch."""
+        from .propagation.sgp4 import sgp4_eme2000
+
+        return sgp4_eme2000([self._satrec], self.epoch_mjd2000, np.zeros(1), names=["elements"])[0, 0]
+
+
+@dataclass(frozen=True)
 class Uncertainty:
     """Position (or state) uncertainty of an object at its epoch.
 
@@ -230,27 +302,46 @@ class SpaceObject:
 
     name: str
     epoch_mjd2000: float
-    state: KeplerianElements | CartesianState
+    state: KeplerianElements | CartesianState | MeanElements
     radius_m: float = 0.0
     uncertainty: Uncertainty | None = None
+    #: NORAD catalog number, when known (mean elements carry their own)
+    norad: int | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name.strip():
             raise ScenarioError("name must be a non-empty string", field="name", value=self.name)
         object.__setattr__(self, "epoch_mjd2000", _epoch(self.epoch_mjd2000, "epoch_mjd2000"))
         object.__setattr__(self, "radius_m", _positive(self.radius_m, "radius_m", allow_zero=True))
-        if not isinstance(self.state, (KeplerianElements, CartesianState)):
-            raise ScenarioError("state must be Keplerian elements or a Cartesian state", field="state",
-                                value=self.state)
+        if not isinstance(self.state, (KeplerianElements, CartesianState, MeanElements)):
+            raise ScenarioError("state must be Keplerian elements, a Cartesian state or SGP4 mean elements",
+                                field="state", value=self.state)
+        if isinstance(self.state, MeanElements):
+            if abs(self.epoch_mjd2000 - self.state.epoch_mjd2000) > 1e-8:
+                raise ScenarioError(f"must be the epoch of the mean elements ({self.state.epoch_mjd2000!r})",
+                                    field="epoch_mjd2000", value=self.epoch_mjd2000)
+            if self.norad is None:
+                object.__setattr__(self, "norad", self.state.norad)
+        if self.norad is not None:
+            if isinstance(self.norad, bool) or not isinstance(self.norad, (int, np.integer)) or self.norad <= 0:
+                raise ScenarioError("must be a positive integer (NORAD catalog number)", field="norad",
+                                    value=self.norad)
+            object.__setattr__(self, "norad", int(self.norad))
         if self.uncertainty is not None and not isinstance(self.uncertainty, Uncertainty):
             raise ScenarioError("uncertainty must be an Uncertainty", field="uncertainty", value=self.uncertainty)
+
+    @classmethod
+    def from_mean_elements(cls, name: str, elements: MeanElements, radius_m: float = 0.0,
+                           uncertainty: Uncertainty | None = None) -> SpaceObject:
+        """An object given by SGP4 mean elements, at their epoch and with their NORAD id."""
+        return cls(name, elements.epoch_mjd2000, elements, radius_m, uncertainty, elements.norad)
 
     def state_vector(self, mu: float) -> np.ndarray:
         """(6,) ECI state (m, m/s) at the object's own epoch; checks the orbit is elliptic."""
         if isinstance(self.state, KeplerianElements):
             r, v = kepler.elements_to_rv(self.state.as_array(), mu)
             return np.concatenate([r, v])
-        sv = self.state.as_array()
+        sv = self.state.eme2000_state() if isinstance(self.state, MeanElements) else self.state.as_array()
         energy = 0.5 * sv[3:] @ sv[3:] - mu / np.linalg.norm(sv[:3])
         velocity = [float(x) for x in sv[3:]]
         if energy >= 0:

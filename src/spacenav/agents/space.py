@@ -177,7 +177,7 @@ class ManeuverSpace:
         dv = np.zeros((p, m, 3))
         if self.direction == "in-track":
             dt = (epochs - self.env.situation.start_mjd2000) * SECONDS_PER_DAY
-            state = self.env.propagator.propagate(self.env.propagator.protected_state0[None],
+            state = self.env.propagator.propagate(self.env.propagator.protected_state0[None], np.zeros(1),
                                                   dt.reshape(1, -1))[0].reshape(p, m, 6)
             v_rtn = frames.eci_to_rtn(state[..., 3:], state[..., :3], state[..., 3:])
             v_hat = v_rtn / np.linalg.norm(v_rtn, axis=-1, keepdims=True)

@@ -151,9 +151,9 @@ class Environment:
         self._init_grid()
         self.n_objects = len(situation.objects)
         self.object_grid = self.propagator.object_states(self.t_grid)
-        self.nominal_grid = self.propagator.propagate(self.propagator.protected_state0[None],
+        self.nominal_grid = self.propagator.propagate(self.propagator.protected_state0[None], np.zeros(1),
                                                       self.t_grid[None])[0]
-        nominal_end = self.propagator.propagate(self.propagator.protected_state0[None],
+        nominal_end = self.propagator.propagate(self.propagator.protected_state0[None], np.zeros(1),
                                                 np.array([[self.duration_s]]))[0, 0]
         #: approaches of the unmaneuvered trajectory (reused before each plan's first burn)
         self._nominal: dict[str, np.ndarray] | None = None
@@ -259,7 +259,7 @@ class Environment:
         pre = np.empty((n_plans, n_imp, 6))
         post = np.empty((n_plans, n_imp, 6))
         for j in range(n_imp):
-            state = self.propagator.propagate(seg_state[:, j], (tau[:, j] - seg_t[:, j])[:, None])[:, 0]
+            state = self.propagator.propagate(seg_state[:, j], seg_t[:, j], tau[:, j, None])[:, 0]
             pre[:, j] = state
             dv_eci = frames.rtn_to_eci(dv_rtn[:, j], state[:, :3], state[:, 3:])
             post[:, j] = state
@@ -280,13 +280,12 @@ class Environment:
             return np.broadcast_to(self.nominal_grid, (n_plans, *self.nominal_grid.shape))
         grid = None
         for s in range(1, n_seg):
-            dt = self.t_grid[None, :] - seg_t[:, s, None]
-            dt = np.where(dt >= 0.0, dt, np.nan)
-            states = self.propagator.propagate(seg_state[:, s], dt)
+            t = np.where(self.t_grid[None, :] >= seg_t[:, s, None], self.t_grid[None, :], np.nan)
+            states = self.propagator.propagate(seg_state[:, s], seg_t[:, s], t)
             if grid is None:
                 grid = states
             else:
-                np.copyto(grid, states, where=~np.isnan(dt)[..., None])
+                np.copyto(grid, states, where=~np.isnan(t)[..., None])
         rows = np.arange(n_plans)
         first = np.minimum(k_start, self.t_grid.size - 1)
         before = self.t_grid[first] < seg_t[:, 1]
@@ -316,7 +315,7 @@ class Environment:
             if t < t_state:
                 raise PlanError("impulses must be in time order", field=f"impulses[{k}].epoch_mjd2000",
                                 value=float(epoch))
-            pre = self.propagator.propagate(state[None], np.array([[t - t_state]]))[0, 0]
+            pre = self.propagator.propagate(state[None], np.array([t_state]), np.array([[t]]))[0, 0]
             if frame == "eci":
                 dv_eci = np.asarray(dv, dtype=float)
                 dv_rtn = frames.eci_to_rtn(dv_eci, pre[:3], pre[3:])
@@ -338,6 +337,25 @@ class Environment:
         tau, dv_rtn = self._check_batch(batch)
         _, _, pre, post = self._segments(tau, dv_rtn)
         return dv_rtn, pre, post
+
+    def protected_states(self, plan: ManeuverPlan | None, t_s: np.ndarray) -> np.ndarray:
+        """Protected object's ECI states (T, 6) (m, m/s) at times t (T,) s from the situation start,
+        the plan's impulses applied (a state exactly at a burn is the post-burn one); ``None`` or an
+        empty plan gives the unmaneuvered trajectory."""
+        t_s = np.asarray(t_s, dtype=float)
+        prop = self.propagator
+        if plan is None or not plan.impulses:
+            return prop.propagate(prop.protected_state0[None], np.zeros(1), t_s[None])[0]
+        _, _, post = self.burn_states([plan])
+        burn_t = np.array([(i.epoch_mjd2000 - self.situation.start_mjd2000) * SECONDS_PER_DAY
+                           for i in plan.impulses])
+        out = np.empty((t_s.size, 6))
+        segment = np.searchsorted(burn_t, t_s, side="right") - 1  # -1: before the first burn
+        for k in np.unique(segment):
+            rows = segment == k
+            start_state, start_t = (prop.protected_state0, 0.0) if k < 0 else (post[0, k], burn_t[k])
+            out[rows] = prop.propagate(start_state[None], np.array([start_t]), t_s[rows][None])[0]
+        return out
 
     def impulses_eci(self, plan: ManeuverPlan) -> list[np.ndarray]:
         """The plan's dv vectors (m/s) in ECI, each rotated with its pre-burn state."""
@@ -453,7 +471,7 @@ class Environment:
             capacity = count
 
     def _states(self, plan, obj, seg, t, seg_state, seg_t):
-        p_state = self.propagator.propagate(seg_state[plan, seg], (t - seg_t[plan, seg])[:, None])[:, 0]
+        p_state = self.propagator.propagate(seg_state[plan, seg], seg_t[plan, seg], t[:, None])[:, 0]
         o_state = self.propagator.object_states_at(obj, t)
         return p_state, o_state
 
@@ -594,7 +612,8 @@ class Environment:
 
     def _deviations(self, seg_state, seg_t) -> np.ndarray:
         """Final osculating elements minus the unmaneuvered ones at the end, angles wrapped."""
-        final = self.propagator.propagate(seg_state[:, -1], (self.duration_s - seg_t[:, -1])[:, None])[:, 0]
+        final = self.propagator.propagate(seg_state[:, -1], seg_t[:, -1],
+                                          np.full((seg_t.shape[0], 1), self.duration_s))[:, 0]
         elements = kepler.rv_to_elements(final[:, :3], final[:, 3:], self.situation.model.mu)
         dev = elements - self._nominal_end_elements
         dev[:, 3:] = kepler.wrap_angle(dev[:, 3:])

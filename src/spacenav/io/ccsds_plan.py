@@ -88,27 +88,6 @@ def write_opm(path: str | Path, environment: Environment, plan: ManeuverPlan, *,
     return path
 
 
-def protected_trajectory(environment: Environment, plan: ManeuverPlan, t_s: np.ndarray) -> np.ndarray:
-    """Protected object's ECI states (T, 6) (m, m/s) at times t (T,) s from the situation start,
-    the plan's impulses applied (a state exactly at a burn is the post-burn one)."""
-    t_s = np.asarray(t_s, dtype=float)
-    prop = environment.propagator
-    if not plan.impulses:
-        return prop.propagate(prop.protected_state0[None], t_s[None])[0]
-    _, _, post = environment.burn_states([plan])
-    burn_t = np.array([(i.epoch_mjd2000 - environment.situation.start_mjd2000) * SECONDS_PER_DAY
-                       for i in plan.impulses])
-    order = np.argsort(burn_t, kind="stable")
-    burn_t, post = burn_t[order], post[0][order]
-    out = np.empty((t_s.size, 6))
-    segment = np.searchsorted(burn_t, t_s, side="right") - 1  # -1: before the first burn
-    for k in np.unique(segment):
-        rows = segment == k
-        start_state, start_t = (prop.protected_state0, 0.0) if k < 0 else (post[k], burn_t[k])
-        out[rows] = prop.propagate(start_state[None], (t_s[rows] - start_t)[None])[0]
-    return out
-
-
 def write_oem(path: str | Path, environment: Environment, plan: ManeuverPlan, *, step_s: float = 60.0,
               object_name: str | None = None, object_id: str = "UNKNOWN") -> Path:
     """Write the maneuvered trajectory of the protected object as an OEM (KVN, or XML for ``.xml``),
@@ -122,7 +101,7 @@ def write_oem(path: str | Path, environment: Environment, plan: ManeuverPlan, *,
     duration = situation.duration_s
     burns = [(i.epoch_mjd2000 - situation.start_mjd2000) * SECONDS_PER_DAY for i in plan.impulses]
     t = np.unique(np.concatenate([np.arange(0.0, duration, step_s), [duration], burns]))
-    states = protected_trajectory(environment, plan, t) / 1e3
+    states = environment.protected_states(plan, t) / 1e3
     epochs = situation.start_mjd2000 + t / SECONDS_PER_DAY
     vectors = [ccsds_ndm.StateVectorAcc(_epoch(e), *map(float, s)) for e, s in zip(epochs, states, strict=True)]
     meta = ccsds_ndm.OemMetadata(object_name=object_name or situation.protected.name, object_id=object_id,

@@ -5,13 +5,13 @@ answers three questions in batch form, with times in seconds from the
 situation's start:
 
 - :meth:`Propagator.propagate`: states of a batch of (maneuvered) protected-object
-  states, each given at its own time, at later or earlier times;
+  states, each given at its own time, at other times;
 - :meth:`Propagator.object_states`: every other object on a shared time grid;
 - :meth:`Propagator.object_states_at`: chosen objects at chosen times.
 
-The engine only talks to this interface, so J2, SGP4 (objects from TLEs) or
-numerical propagators plug in by registering a subclass; the engine does not
-change.
+The engine only talks to this interface, so J2, SGP4 (objects from TLEs, see
+:mod:`spacenav.propagation.sgp4`) or numerical propagators plug in by registering a
+subclass; the engine does not change.
 """
 
 from __future__ import annotations
@@ -41,11 +41,15 @@ class Propagator:
 
     def _state_at_start(self, obj, start_mjd2000: float) -> np.ndarray:
         state = obj.state_vector(self.mu)
-        dt = (start_mjd2000 - obj.epoch_mjd2000) * SECONDS_PER_DAY
-        return self.propagate(state[None, :], np.array([[dt]]))[0, 0]
+        t0 = (obj.epoch_mjd2000 - start_mjd2000) * SECONDS_PER_DAY
+        return self._two_body(state[None, :], np.array([t0]), np.zeros((1, 1)))[0, 0]
 
-    def propagate(self, states: np.ndarray, dt: np.ndarray) -> np.ndarray:
-        """States (B, 6) given at their own times, evaluated dt (B, T) s later -> (B, T, 6)."""
+    def _two_body(self, states: np.ndarray, t0: np.ndarray, t: np.ndarray) -> np.ndarray:
+        return kepler.propagate(states, np.asarray(t, float) - np.asarray(t0, float)[:, None], self.mu)
+
+    def propagate(self, states: np.ndarray, t0: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """Protected-object states (B, 6) given at times t0 (B,), evaluated at times t (B, T)
+        -> (B, T, 6); times in s from the situation start, NaN in t gives NaN rows."""
         raise NotImplementedError
 
     def acceleration(self, states: np.ndarray) -> np.ndarray:
@@ -56,12 +60,12 @@ class Propagator:
         """All objects at times t (T,) s from start -> (N, T, 6)."""
         t = np.asarray(t, dtype=float)
         n = self.object_states0.shape[0]
-        return self.propagate(self.object_states0, np.broadcast_to(t, (n, t.size)))
+        return self._two_body(self.object_states0, np.zeros(n), np.broadcast_to(t, (n, t.size)))
 
     def object_states_at(self, index: np.ndarray, t: np.ndarray) -> np.ndarray:
         """Objects ``index`` (C,) at times ``t`` (C,) s from start -> (C, 6)."""
         index = np.asarray(index, dtype=np.intp)
-        return self.propagate(self.object_states0[index], np.asarray(t, float)[:, None])[:, 0]
+        return self._two_body(self.object_states0[index], np.zeros(index.size), np.asarray(t, float)[:, None])[:, 0]
 
 
 class KeplerPropagator(Propagator):
@@ -69,14 +73,20 @@ class KeplerPropagator(Propagator):
 
     name = "kepler"
 
-    def propagate(self, states: np.ndarray, dt: np.ndarray) -> np.ndarray:
-        return kepler.propagate(states, dt, self.mu)
+    def propagate(self, states: np.ndarray, t0: np.ndarray, t: np.ndarray) -> np.ndarray:
+        return self._two_body(states, t0, t)
 
     def acceleration(self, states: np.ndarray) -> np.ndarray:
         return kepler.two_body_acceleration(np.asarray(states)[..., :3], self.mu)
 
 
-PROPAGATORS: dict[str, Callable[[Situation], Propagator]] = {"kepler": KeplerPropagator}
+def _sgp4(situation: Situation) -> Propagator:
+    from .sgp4 import SGP4Propagator
+
+    return SGP4Propagator(situation)
+
+
+PROPAGATORS: dict[str, Callable[[Situation], Propagator]] = {"kepler": KeplerPropagator, "sgp4": _sgp4}
 
 
 def register_propagator(name: str, factory: Callable[[Situation], Propagator]) -> None:

@@ -1,0 +1,158 @@
+"""SGP4 propagation of objects given by mean elements (TLE / OMM), as an engine plug-in.
+
+Model ``"sgp4"`` (``ModelSettings(propagator="sgp4")``):
+
+- every object given by :class:`~spacenav.model.MeanElements` moves by SGP4 (the
+  ``sgp4`` library's C++ kernel, vectorized with ``SatrecArray``), its TEME states
+  rotated to EME2000 at each instant (:func:`spacenav.core.frames.teme_to_eme2000`,
+  TT = UTC + 69.184 s); objects given by a state or Keplerian elements move by two-body
+  motion from that state, as with ``"kepler"``;
+- the protected object, when it has mean elements, follows its SGP4 trajectory
+  ``s_ref(t)`` until its first burn; after a burn its state is
+  ``s_ref(t) + [K(s, t0 -> t) - K(s_ref(t0), t0 -> t)]``, ``s`` being the state at the
+  segment start ``t0`` (the post-burn state) and ``K`` two-body propagation: the
+  reference trajectory keeps SGP4's perturbations, the maneuver's effect (the
+  difference) is carried by two-body dynamics. Without a burn the difference is exactly
+  zero and the trajectory is SGP4's. The neglected part is the perturbations' effect on
+  the *difference* (mostly J2 acting on the change in semi-major axis), of the order of
+  1e-3 of the deviation per day (``docs/propagation.md`` measures it against a numerical
+  J2 integration).
+
+Accelerations (used only as the derivative in the TCA Newton iteration; the TCA itself
+is the root of the range rate computed from the states above) are two-body.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from sgp4.api import SGP4_ERRORS, SatrecArray
+
+from ..core.frames import TT_MINUS_UTC_S, teme_to_eme2000_matrix
+from ..epochs import JD_MJD2000, mjd2000_to_iso
+from ..errors import ScenarioError
+from ..model import SECONDS_PER_DAY, MeanElements, Situation
+from . import KeplerPropagator
+
+__all__ = ["SGP4Propagator", "sgp4_eme2000"]
+
+
+def sgp4_eme2000(satrecs: Sequence[Any], start_mjd2000: float, t_s: np.ndarray,
+                 names: Sequence[str] | None = None) -> np.ndarray:
+    """EME2000 states of N element sets at T times.
+
+    Parameters
+    ----------
+    satrecs : N initialized ``sgp4.api.Satrec``.
+    start_mjd2000 : time origin, MJD2000 days (UTC).
+    t_s : (T,) seconds after ``start_mjd2000``.
+    names : N names for error messages.
+
+    Returns
+    -------
+    (N, T, 6) positions (m) and velocities (m/s), EME2000.
+
+    Raises
+    ------
+    ScenarioError naming the object, the epoch and SGP4's message when SGP4 cannot
+    propagate an object to one of the times (e.g. it has decayed).
+    """
+    t_s = np.asarray(t_s, dtype=float)
+    day0 = math.floor(start_mjd2000)
+    jd0 = JD_MJD2000 + day0
+    fr = (start_mjd2000 - day0) + t_s / SECONDS_PER_DAY
+    err, r, v = SatrecArray(list(satrecs)).sgp4(np.full(t_s.shape, jd0), fr)
+    if err.any():
+        n, k = (int(x) for x in np.argwhere(err != 0)[0])
+        code = int(err[n, k])
+        label = names[n] if names is not None else f"element set {n}"
+        raise ScenarioError(f"SGP4 cannot propagate {label} to {mjd2000_to_iso(start_mjd2000 + t_s[k] / 86400.0)}: "
+                            f"error {code} ({SGP4_ERRORS.get(code, 'unknown')})", field="state", value=label)
+    m = teme_to_eme2000_matrix(jd0 + fr + TT_MINUS_UTC_S / SECONDS_PER_DAY)  # (T, 3, 3)
+    out = np.empty((*r.shape[:2], 6))
+    out[..., :3] = np.einsum("tij,ntj->nti", m, r) * 1000.0
+    out[..., 3:] = np.einsum("tij,ntj->nti", m, v) * 1000.0
+    return out
+
+
+class SGP4Propagator(KeplerPropagator):
+    """SGP4 for objects with mean elements, two-body for the others and for the maneuver's
+    effect on the protected object (see the module text)."""
+
+    name = "sgp4"
+
+    def __init__(self, situation: Situation) -> None:
+        self.situation = situation
+        self.mu = situation.model.mu
+        self.start_mjd2000 = situation.start_mjd2000
+        prot = situation.protected
+        self._protected_satrec = prot.state.satrec() if isinstance(prot.state, MeanElements) else None
+        objs = situation.objects
+        self._sgp4_rows = np.array([k for k, o in enumerate(objs) if isinstance(o.state, MeanElements)], dtype=np.intp)
+        self._satrecs = [objs[k].state.satrec() for k in self._sgp4_rows]
+        self._names = [f"objects[{k}] ({objs[k].name})" for k in self._sgp4_rows]
+        start = situation.start_mjd2000
+        # two-body states at the start for the objects without mean elements (rows of the others unused)
+        self.object_states0 = np.zeros((len(objs), 6))
+        for k, o in enumerate(objs):
+            if not isinstance(o.state, MeanElements):
+                self.object_states0[k] = self._state_at_start(o, start)
+        if self._satrecs:
+            self.object_states0[self._sgp4_rows] = self._sgp4_objects(np.zeros(1))[:, 0]
+        if self._protected_satrec is not None:
+            self.protected_state0 = self._reference(np.zeros(1))[0]
+        else:
+            self.protected_state0 = self._state_at_start(prot, start)
+
+    # ------------------------------------------------------------------ SGP4 evaluations
+
+    def _sgp4_objects(self, t: np.ndarray) -> np.ndarray:
+        return sgp4_eme2000(self._satrecs, self.start_mjd2000, t, self._names)
+
+    def _reference(self, t: np.ndarray) -> np.ndarray:
+        """Unmaneuvered SGP4 states of the protected object at times t (any shape; NaN -> NaN)."""
+        t = np.asarray(t, dtype=float)
+        out = np.full((*t.shape, 6), np.nan)
+        finite = np.isfinite(t)
+        times, inverse = np.unique(t[finite], return_inverse=True)
+        if times.size:
+            states = sgp4_eme2000([self._protected_satrec], self.start_mjd2000, times,
+                                  [f"the protected object ({self.situation.protected.name})"])[0]
+            out[finite] = states[inverse]
+        return out
+
+    # ------------------------------------------------------------------ the interface
+
+    def propagate(self, states: np.ndarray, t0: np.ndarray, t: np.ndarray) -> np.ndarray:
+        if self._protected_satrec is None:
+            return self._two_body(states, t0, t)
+        states = np.asarray(states, dtype=float)
+        t0 = np.asarray(t0, dtype=float)
+        ref0 = self._reference(t0)
+        moved = states - ref0
+        out = self._reference(np.asarray(t, dtype=float))
+        rows = np.nonzero(np.any(moved != 0.0, axis=1))[0]  # segments off the reference (after a burn)
+        if rows.size:
+            out[rows] += (self._two_body(states[rows], t0[rows], np.asarray(t, float)[rows])
+                          - self._two_body(ref0[rows], t0[rows], np.asarray(t, float)[rows]))
+        return out
+
+    def object_states(self, t: np.ndarray) -> np.ndarray:
+        t = np.asarray(t, dtype=float)
+        out = super().object_states(t)
+        if self._satrecs:
+            out[self._sgp4_rows] = self._sgp4_objects(t)
+        return out
+
+    def object_states_at(self, index: np.ndarray, t: np.ndarray) -> np.ndarray:
+        index = np.asarray(index, dtype=np.intp)
+        t = np.asarray(t, dtype=float)
+        out = super().object_states_at(index, t)
+        for j, k in enumerate(self._sgp4_rows):
+            rows = np.nonzero(index == k)[0]
+            if rows.size:
+                out[rows] = sgp4_eme2000([self._satrecs[j]], self.start_mjd2000, t[rows], [self._names[j]])[0]
+        return out
