@@ -250,7 +250,11 @@ def satrec_from_tle(line1: str, line2: str, source: str | None = None) -> Satrec
     for number, line in ((1, line1), (2, line2)):
         if not isinstance(line, str):
             raise ScenarioError("must be a string", field=f"line {number}", value=line, source=source)
-    sats, _, _, _ = _read_tle(f"{line1.rstrip()}\n{line2.rstrip()}\n", source or "TLE")
+    try:
+        sats, _, _, _ = _read_tle(f"{line1.rstrip()}\n{line2.rstrip()}\n", "TLE")
+    except ScenarioError as err:  # the reader names a place in its text: name the caller's source instead
+        raise ScenarioError(err.reason, field=err.field, value=err.value, source=source,
+                            has_value=err.has_value) from None
     return sats[0]
 
 

@@ -678,36 +678,38 @@ DEFAULT_SIGMA_RTN_M = (200.0, 1000.0, 200.0)
 DEFAULT_HBR_M = 10.0
 
 
-def situation_from_screen(result: ScreenResult, *, sigma_rtn_m: tuple[float, float, float] = DEFAULT_SIGMA_RTN_M,
+def situation_from_screen(result: ScreenResult, catalog: Catalog, *,
+                          sigma_rtn_m: tuple[float, float, float] = DEFAULT_SIGMA_RTN_M,
                           hbr_m: float = DEFAULT_HBR_M, lead_days: float | None = None, requirements=None):
-    """The :class:`~spacenav.model.Situation` of the objects that came within the threshold.
+    """The SGP4 :class:`~spacenav.model.Situation` of the objects that came within the threshold.
 
-    One secondary per object, at its closest approach of the window, placed by
-    :func:`spacenav.io.cdm.situation_from_encounters` (relative geometry at TCA exact); the
-    situation starts at the screening start (or ``lead_days`` before the first TCA). Both objects
-    get the RTN sigmas ``sigma_rtn_m`` (catalogs carry no covariance) and the pair the hard-body
-    radius ``hbr_m``.
+    The protected object and every object with an approach in ``result`` keep their mean
+    elements from ``catalog`` (the catalog that was screened) and move by SGP4
+    (``propagator = "sgp4"``, :mod:`spacenav.propagation.sgp4`), so the engine finds the
+    screening's approaches again, and a maneuver's new ones. The situation covers the screening
+    window (or starts ``lead_days`` before the first TCA); its screening distance is the
+    screening threshold. Every object, the protected one included, gets the RTN sigmas
+    ``sigma_rtn_m`` (catalogs carry no covariance) and each pair the hard-body radius ``hbr_m``.
     """
-    from .core import frames
-    from .io.cdm import Encounter, situation_from_encounters
+    from .model import MeanElements, ModelSettings, Requirements, Situation, SpaceObject, Uncertainty
 
-    closest: dict[int, Approach] = {}
-    for a in result.approaches:
-        if a.norad not in closest or a.miss_m < closest[a.norad].miss_m:
-            closest[a.norad] = a
-    if not closest:
+    if not result.approaches:
         raise ScenarioError(f"no object comes within {result.threshold_m:g} m: no situation to write",
                             field="approaches", has_value=False)
-    cov_rtn = np.zeros((6, 6))
-    cov_rtn[:3, :3] = np.diag(np.square(np.asarray(sigma_rtn_m, dtype=float)))
-    encounters = []
-    for a in sorted(closest.values(), key=lambda a: a.tca_mjd2000):
-        combined = (frames.covariance_rtn_to_eci(cov_rtn, a.r_protected_m, a.v_protected_m_s)
-                    + frames.covariance_rtn_to_eci(cov_rtn, a.r_object_m, a.v_object_m_s))
-        encounters.append(Encounter(f"{a.name} ({a.norad})", a.tca_mjd2000, a.r_protected_m, a.v_protected_m_s,
-                                    a.r_object_m, a.v_object_m_s, combined, float(hbr_m)))
-    first_tca = encounters[0].tca_mjd2000
-    lead = (first_tca - result.start_mjd2000) if lead_days is None else float(lead_days)
-    return situation_from_encounters(f"{result.protected_name} ({result.protected_norad})", encounters,
-                                     lead_days=max(lead, 1e-3), requirements=requirements,
-                                     name=f"screen of {result.protected_name} ({result.protected_norad})")
+    first_tca = {}
+    for a in result.approaches:
+        first_tca.setdefault(a.index, a.tca_mjd2000)
+    uncertainty = Uncertainty(sigma_rtn_m=tuple(float(x) for x in sigma_rtn_m))
+
+    def member(i: int) -> SpaceObject:
+        elements = MeanElements.from_satrec(catalog.satrecs[i], int(catalog.norad[i]), catalog.names[i])
+        return SpaceObject.from_mean_elements(f"{catalog.names[i] or 'object'} ({int(catalog.norad[i])})",
+                                              elements, uncertainty=uncertainty)
+
+    objects = tuple(member(i) for i in sorted(first_tca, key=first_tca.get))
+    start = result.start_mjd2000 if lead_days is None else min(first_tca.values()) - float(lead_days)
+    end = result.start_mjd2000 + result.days
+    model = ModelSettings(propagator="sgp4", screening_distance_m=result.threshold_m, hard_body_radius_m=float(hbr_m))
+    return Situation(member(result.protected_index), objects, start, end,
+                     requirements=requirements if requirements is not None else Requirements(), model=model,
+                     name=f"screen of {result.protected_name} ({result.protected_norad})")

@@ -376,7 +376,7 @@ def screen(
     with Console(stderr=True).status("screening", spinner="dots") if not as_json else contextlib.nullcontext():
         result = run_screen(objects, index, start_mjd, days, threshold_m=threshold_km * 1e3, workers=workers)
     if out is not None and result.approaches:
-        write_scenario(situation_from_screen(result, sigma_rtn_m=sigmas, hbr_m=hbr), out)
+        write_scenario(situation_from_screen(result, objects, sigma_rtn_m=sigmas, hbr_m=hbr), out)
     approaches = [{"norad": a.norad, "name": a.name, "tca_utc": a.tca_utc, "miss_distance_m": a.miss_m,
                    "relative_speed_mps": a.rel_speed_m_s} for a in result.approaches]
     if as_json:

@@ -21,6 +21,7 @@ from ..model import (
     ELEMENT_NAMES,
     CartesianState,
     KeplerianElements,
+    MeanElements,
     ModelSettings,
     Requirements,
     Situation,
@@ -32,7 +33,7 @@ from .files import read_text, write_text
 SCHEMA_VERSION = 1
 
 _TOP = {"schema_version", "name", "start_mjd2000", "end_mjd2000", "model", "requirements", "protected", "objects"}
-_OBJECT = {"name", "epoch_mjd2000", "radius_m", "elements", "r_m", "v_mps", "uncertainty"}
+_OBJECT = {"name", "epoch_mjd2000", "radius_m", "elements", "r_m", "v_mps", "omm", "tle", "norad", "uncertainty"}
 _UNCERTAINTY = {"sigma_rtn_m", "covariance", "frame"}
 _MODEL = {"propagator", "pc_method", "screening_distance_m", "mu", "hard_body_radius_m", "reward", "grid_step_s"}
 _REQUIREMENTS = {"thresholds", "max_dv_per_impulse_mps", "fuel_budget_mps", "maneuver_window_mjd2000"}
@@ -62,12 +63,23 @@ def _object_from_dict(data: Any, where: str) -> SpaceObject:
     data = _table(data, where)
     _check_keys(data, _OBJECT, where)
     name = _require(data, "name", where)
-    epoch = _require(data, "epoch_mjd2000", where)
     has_el = "elements" in data
     has_rv = "r_m" in data or "v_mps" in data
-    if has_el == has_rv:
-        raise ScenarioError("give the state as either 'elements' or 'r_m' + 'v_mps'", field=f"{where}.elements",
-                            value=data.get("elements"), has_value=has_el)
+    has_mean = "omm" in data or "tle" in data
+    if has_el + has_rv + has_mean != 1 or ("omm" in data and "tle" in data):
+        raise ScenarioError("give the state as one of 'elements', 'r_m' + 'v_mps', 'omm' or 'tle'",
+                            field=f"{where}.elements", value=data.get("elements"), has_value=has_el)
+    if has_mean:
+        try:
+            if "omm" in data:
+                state = MeanElements(omm=dict(_table(data["omm"], f"{where}.omm")))
+            else:
+                state = MeanElements(tle=data["tle"])
+        except SpaceNavError as err:
+            raise err.within(where) from None
+        epoch = data.get("epoch_mjd2000", state.epoch_mjd2000)
+    else:
+        epoch = _require(data, "epoch_mjd2000", where)
     if has_el:
         el = _table(data["elements"], f"{where}.elements")
         _check_keys(el, set(ELEMENT_NAMES), f"{where}.elements")
@@ -77,7 +89,7 @@ def _object_from_dict(data: Any, where: str) -> SpaceObject:
             state = KeplerianElements(**{k: el[k] for k in ELEMENT_NAMES})
         except SpaceNavError as err:
             raise err.within(f"{where}.elements") from None
-    else:
+    elif has_rv:
         try:
             state = CartesianState(_require(data, "r_m", where), _require(data, "v_mps", where))
         except SpaceNavError as err:
@@ -92,7 +104,7 @@ def _object_from_dict(data: Any, where: str) -> SpaceObject:
         except SpaceNavError as err:
             raise err.within(f"{where}.uncertainty") from None
     try:
-        return SpaceObject(name, epoch, state, data.get("radius_m", 0.0), unc)
+        return SpaceObject(name, epoch, state, data.get("radius_m", 0.0), unc, data.get("norad"))
     except SpaceNavError as err:
         raise err.within(where) from None
 
@@ -137,8 +149,15 @@ def situation_from_dict(data: Any, *, source: str | None = None) -> Situation:
 
 def _object_to_dict(obj: SpaceObject) -> dict[str, Any]:
     out: dict[str, Any] = {"name": obj.name, "epoch_mjd2000": obj.epoch_mjd2000, "radius_m": obj.radius_m}
+    if obj.norad is not None:
+        out["norad"] = obj.norad
     if isinstance(obj.state, KeplerianElements):
         out["elements"] = {k: getattr(obj.state, k) for k in ELEMENT_NAMES}
+    elif isinstance(obj.state, MeanElements):
+        if obj.state.tle is not None:
+            out["tle"] = list(obj.state.tle)
+        else:
+            out["omm"] = dict(obj.state.omm)
     else:
         out["r_m"] = list(obj.state.r_m)
         out["v_mps"] = list(obj.state.v_mps)

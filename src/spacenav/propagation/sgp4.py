@@ -8,15 +8,18 @@ Model ``"sgp4"`` (``ModelSettings(propagator="sgp4")``):
   TT = UTC + 69.184 s); objects given by a state or Keplerian elements move by two-body
   motion from that state, as with ``"kepler"``;
 - the protected object, when it has mean elements, follows its SGP4 trajectory
-  ``s_ref(t)`` until its first burn; after a burn its state is
-  ``s_ref(t) + [K(s, t0 -> t) - K(s_ref(t0), t0 -> t)]``, ``s`` being the state at the
-  segment start ``t0`` (the post-burn state) and ``K`` two-body propagation: the
-  reference trajectory keeps SGP4's perturbations, the maneuver's effect (the
-  difference) is carried by two-body dynamics. Without a burn the difference is exactly
-  zero and the trajectory is SGP4's. The neglected part is the perturbations' effect on
-  the *difference* (mostly J2 acting on the change in semi-major axis), of the order of
-  1e-3 of the deviation per day (``docs/propagation.md`` measures it against a numerical
-  J2 integration).
+  ``s_ref(t)`` until its first burn; after a burn its state is the SGP4 reference plus the
+  burn's effect computed with two-body dynamics (:func:`add_two_body_deviation`):
+  ``s_ref(t) + Q_ref(t)^T Q_K(t) [K(s, t0 -> t) - K(s_ref(t0), t0 -> t)]``, ``s`` being the
+  state at the segment start ``t0`` (post-burn), ``K`` two-body propagation and ``Q`` the
+  RTN axes of the SGP4 reference and of its two-body twin ``K(s_ref(t0))``. The deviation
+  is thus kept in the orbit's local frame, which matters: the two-body twin's orbit plane
+  does not regress with J2 (4 deg/day at 53 deg inclination), so the deviation taken in
+  inertial axes turns away from the true one (12 % of a along-track drift after a day).
+  Without a burn the deviation is exactly zero and the trajectory is SGP4's. Measured
+  against a numerical J2 integration (``tests/test_sgp4_propagator.py``): after 0.1 m/s
+  along-track, 0.15-0.6 % of the deviation at 1 to 24 h (69-153 m of 26 km after a
+  day); radial and normal burns 1-26 m after a day.
 
 Accelerations (used only as the derivative in the TCA Newton iteration; the TCA itself
 is the root of the range rate computed from the states above) are two-body.
@@ -31,13 +34,14 @@ from typing import Any
 import numpy as np
 from sgp4.api import SGP4_ERRORS, SatrecArray
 
+from ..core import frames
 from ..core.frames import TT_MINUS_UTC_S, teme_to_eme2000_matrix
 from ..epochs import JD_MJD2000, mjd2000_to_iso
 from ..errors import ScenarioError
 from ..model import SECONDS_PER_DAY, MeanElements, Situation
 from . import KeplerPropagator
 
-__all__ = ["SGP4Propagator", "sgp4_eme2000"]
+__all__ = ["SGP4Propagator", "add_two_body_deviation", "sgp4_eme2000"]
 
 
 def sgp4_eme2000(satrecs: Sequence[Any], start_mjd2000: float, t_s: np.ndarray,
@@ -75,6 +79,30 @@ def sgp4_eme2000(satrecs: Sequence[Any], start_mjd2000: float, t_s: np.ndarray,
     out = np.empty((*r.shape[:2], 6))
     out[..., :3] = np.einsum("tij,ntj->nti", m, r) * 1000.0
     out[..., 3:] = np.einsum("tij,ntj->nti", m, v) * 1000.0
+    return out
+
+
+def add_two_body_deviation(reference: np.ndarray, twin: np.ndarray, maneuvered_twin: np.ndarray) -> np.ndarray:
+    """A reference trajectory moved by the deviation that two-body dynamics predicts.
+
+    Parameters
+    ----------
+    reference : (..., 6) states (m, m/s) of the unmaneuvered reference (e.g. SGP4), ECI.
+    twin : (..., 6) two-body propagation of the reference's state at the segment start.
+    maneuvered_twin : (..., 6) two-body propagation of the maneuvered state at the segment start.
+
+    Returns
+    -------
+    (..., 6) ``reference + Q_ref^T Q_twin (maneuvered_twin - twin)``, position and velocity
+    deviation each rotated from the twin's RTN axes to the reference's
+    (:func:`spacenav.core.frames.rtn_basis`).
+    """
+    turn = np.swapaxes(frames.rtn_basis(reference[..., :3], reference[..., 3:]), -1, -2) \
+        @ frames.rtn_basis(twin[..., :3], twin[..., 3:])
+    deviation = maneuvered_twin - twin
+    out = np.array(reference, dtype=float, copy=True)
+    out[..., :3] += np.einsum("...ij,...j->...i", turn, deviation[..., :3])
+    out[..., 3:] += np.einsum("...ij,...j->...i", turn, deviation[..., 3:])
     return out
 
 
@@ -136,8 +164,9 @@ class SGP4Propagator(KeplerPropagator):
         out = self._reference(np.asarray(t, dtype=float))
         rows = np.nonzero(np.any(moved != 0.0, axis=1))[0]  # segments off the reference (after a burn)
         if rows.size:
-            out[rows] += (self._two_body(states[rows], t0[rows], np.asarray(t, float)[rows])
-                          - self._two_body(ref0[rows], t0[rows], np.asarray(t, float)[rows]))
+            t = np.asarray(t, dtype=float)[rows]
+            out[rows] = add_two_body_deviation(out[rows], self._two_body(ref0[rows], t0[rows], t),
+                                               self._two_body(states[rows], t0[rows], t))
         return out
 
     def object_states(self, t: np.ndarray) -> np.ndarray:
