@@ -517,7 +517,8 @@ def _window_minima(p_sat: Any, s_sat: Any, jd0: float, fr0: float, ta: float, tb
 
 
 def screen(catalog: Catalog, protected_index: int, start_mjd2000: float, days: float,
-           threshold_m: float = 10_000.0, step_s: float | None = None, workers: int = 1) -> ScreenResult:
+           threshold_m: float = 10_000.0, step_s: float | None = None, workers: int = 1,
+           protected_motion: Any = None) -> ScreenResult:
     """Every close approach of one catalog object with all the others.
 
     Parameters
@@ -533,6 +534,10 @@ def screen(catalog: Catalog, protected_index: int, start_mjd2000: float, days: f
         speed.
     workers : processes for the coarse stage (forked; 1 = this process; where the
         platform cannot fork, the screen runs in this process).
+    protected_motion : the protected object's trajectory when it is not the catalog's
+        element set, e.g. after a maneuver (:class:`spacenav.rescreen.ManeuveredSatrec`):
+        any object with ``Satrec.sgp4_array``'s signature and units (TEME, km, km/s).
+        The protected object's catalog entry is still left out of the screen.
 
     Returns
     -------
@@ -570,7 +575,7 @@ def screen(catalog: Catalog, protected_index: int, start_mjd2000: float, days: f
     day0 = math.floor(start_mjd2000)
     jd0 = JD_MJD2000 + day0
     fr0 = float(start_mjd2000) - day0
-    p_sat = catalog.satrecs[pi]
+    p_sat = catalog.satrecs[pi] if protected_motion is None else protected_motion
     p_norad = int(catalog.norad[pi])
 
     # protected object: radius range, velocity inconsistency, grid states

@@ -26,7 +26,7 @@ from ..errors import PlanError, SpaceNavError
 from ..generator import generate_situations
 from ..io.plans import plan_to_json_data, read_plan, write_plan
 from ..io.scenario import read_scenario, write_scenario
-from .render import print_simulation
+from .render import print_rescreen, print_simulation
 
 app = typer.Typer(
     name="spacenav",
@@ -124,6 +124,13 @@ def _load(scenario: Path, overrides: dict) -> tuple:
         raise err.with_source(str(scenario)) from None
 
 
+CATALOG_OPTION = typer.Option("--catalog", help="Re-screen the plan against this TLE/OMM catalog (the protected "
+                              "object must be in it, by its NORAD id)")
+RESCREEN_KM_OPTION = typer.Option("--rescreen-km", min=0.01, help="Screening distance of the re-screen (km)")
+MAX_ROUNDS_OPTION = typer.Option("--max-rounds", min=1, max=10, help="Most plans made while re-screening finds new "
+                                 "dangerous objects")
+
+
 @app.command()
 @user_errors
 def optimize(
@@ -136,11 +143,16 @@ def optimize(
     out: Annotated[Path | None, typer.Option("--out", help="Write the plan (.json or .csv)")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object instead of tables")] = False,
     pc_method: Annotated[str | None, typer.Option("--pc-method", help="Override the scenario's Pc method")] = None,
+    catalog: Annotated[Path | None, CATALOG_OPTION] = None,
+    rescreen_km: Annotated[float, RESCREEN_KM_OPTION] = 10.0,
+    max_rounds: Annotated[int, MAX_ROUNDS_OPTION] = 3,
 ) -> None:
-    """Find the maneuver plan that maximizes the situation's reward."""
+    """Find the maneuver plan that maximizes the situation's reward (with --catalog: re-screened
+    against the whole catalog, planning again while it meets a dangerous object outside the situation)."""
     check_agent(agent)
     _, env = _load(scenario, {"pc_method": pc_method} if pc_method else {})
-    result = _run_agent(env, agent, seed, maneuvers, return_impulse, quiet=as_json)
+    env, result, rescreened = _plan(env, agent, seed, maneuvers, return_impulse, as_json, catalog, rescreen_km,
+                                    max_rounds)
     if out is not None:
         write_plan(result.plan, out)
     if as_json:
@@ -151,17 +163,59 @@ def optimize(
             "evaluations": result.evaluations,
             "wall_s": result.wall_s,
             "message": result.message,
+            "rescreen": None if rescreened is None else rescreened.to_dict(),
         }))
         return
-    _print_result(env, agent, result, env.evaluate(None)[0])
+    _print_result(env, agent, result, env.evaluate(None)[0], rescreened)
     if out is not None:
         Console(stderr=True).print(f"wrote {out}")
 
 
-def _print_result(env: Environment, agent: str, result, nominal) -> None:
-    """The plan, the before/after tables and result values, and a one-line summary of the run."""
+def _plan(env: Environment, agent: str, seed: int, maneuvers: int, return_impulse: bool, quiet: bool,
+          catalog: Path | None, rescreen_km: float, max_rounds: int):
+    """Optimize; with a catalog, re-screen and plan again (spacenav.rescreen). Returns (env, result,
+    rescreened or None), env being the final situation's."""
+    if catalog is None:
+        if not quiet:
+            Console(stderr=True).print("note: the plan is not re-screened against a catalog (give --catalog)",
+                                       style="dim", highlight=False)
+        return env, _run_agent(env, agent, seed, maneuvers, return_impulse, quiet=quiet), None
+    from ..catalog import load_catalog
+    from ..rescreen import optimize_rescreened
+
+    objects = load_catalog(catalog)
+    err = Console(stderr=True)
+
+    def on_round(k: int, report, added: list[str]) -> None:
+        if quiet:
+            return
+        bad = report.new_dangerous
+        if not bad:
+            err.print(f"re-screen {k}: no dangerous approach with an object outside the situation", highlight=False)
+            return
+        worst = max(bad, key=lambda a: a.pc)
+        text = (f"re-screen {k}: the plan meets {len({a.norad for a in bad})} dangerous object(s) outside the "
+                f"situation (worst {worst.name} ({worst.norad}), Pc {worst.pc:.3g}"
+                f"{', created by the maneuver' if worst.created else ''})")
+        err.print(escape_markup(text + (f"; added {len(added)} object(s), planning again" if added else
+                                        f"; stopping after {k} round(s)")), style="yellow", highlight=False)
+
+    out = optimize_rescreened(env, objects, lambda e: _run_agent(e, agent, seed, maneuvers, return_impulse, quiet),
+                              threshold_m=rescreen_km * 1e3, max_rounds=max_rounds, on_round=on_round)
+    return out.environment, out.result, out
+
+
+def _print_result(env: Environment, agent: str, result, nominal, rescreened=None) -> None:
+    """The plan, the before/after tables and result values, the re-screen, and a one-line summary."""
     console = _console()
     print_simulation(console, env, result.plan if result.plan.impulses else None, result.outcome, nominal)
+    if rescreened is not None:
+        print_rescreen(console, rescreened)
+        left = rescreened.report.new_dangerous
+        if left:
+            Console(stderr=True).print(f"warning: after {len(rescreened.reports)} round(s) the plan still meets "
+                                       f"{len(left)} dangerous approach(es) with objects outside the situation "
+                                       "(see the re-screen table; --max-rounds)", style="yellow", highlight=False)
     summary = f"{agent}: reward {result.reward:.6g}, {result.evaluations} plans evaluated in {result.wall_s:.2f} s"
     console.print(summary + (f"; {escape_markup(result.message)}" if result.message else ""), highlight=False)
 
@@ -255,6 +309,9 @@ def cdm(
     mass_kg: Annotated[float, typer.Option("--mass", min=0.001, help="Spacecraft mass for MAN_DELTA_MASS "
                                            "(kg)")] = 1000.0,
     isp_s: Annotated[float, typer.Option("--isp", min=1.0, help="Specific impulse for MAN_DELTA_MASS (s)")] = 220.0,
+    catalog: Annotated[Path | None, CATALOG_OPTION] = None,
+    rescreen_km: Annotated[float, RESCREEN_KM_OPTION] = 10.0,
+    max_rounds: Annotated[int, MAX_ROUNDS_OPTION] = 3,
 ) -> None:
     """Our Pc of each CDM's conjunction beside the CDM's own numbers; bad files are reported and skipped.
     With --optimize: the maneuver plan for the situation they describe (and --opm / --oem files)."""
@@ -274,7 +331,7 @@ def cdm(
         out = {"conjunctions": [a.as_json() for a in results], "errors": errors}
         if plan_it and results:
             out.update(_plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, mass_kg, isp_s,
-                                       True, method))
+                                       True, method, catalog, rescreen_km, max_rounds))
         print(json.dumps(out))
         if errors:
             raise typer.Exit(1)
@@ -296,13 +353,14 @@ def cdm(
     for e in errors:
         print(f"spacenav: error: {e['message']}", file=sys.stderr)
     if plan_it and results:
-        _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, mass_kg, isp_s, False, method)
+        _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, mass_kg, isp_s, False, method,
+                        catalog, rescreen_km, max_rounds)
     if errors:
         raise typer.Exit(1)
 
 
 def _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, mass_kg, isp_s, quiet,
-                    method) -> dict:
+                    method, catalog, rescreen_km, max_rounds) -> dict:
     """Optimize the situation of the CDMs; print it (unless ``quiet``) and write OPM / OEM; the JSON fields."""
     from ..epochs import parse_epoch
     from ..io.ccsds_plan import write_oem, write_opm
@@ -319,8 +377,8 @@ def _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, ma
                             f"see --lead-days)", field="--earliest", value=earliest)
     window = (start, first_tca - 1.0 / 86400.0)  # every burn before every TCA
     situation = situation.with_requirements(maneuver_window_mjd2000=window)
-    env = Environment(situation)
-    result = _run_agent(env, agent, seed, 1, False, quiet=quiet)
+    env, result, rescreened = _plan(Environment(situation), agent, seed, 1, False, quiet, catalog, rescreen_km,
+                                    max_rounds)
     written = []
     if opm is not None:
         written.append(str(write_opm(opm, env, result.plan, mass_kg=mass_kg, isp_s=isp_s)))
@@ -328,12 +386,13 @@ def _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, ma
         written.append(str(write_oem(oem, env, result.plan)))
     nominal = env.evaluate(None)[0]
     if not quiet:
-        _print_result(env, agent, result, nominal)
+        _print_result(env, agent, result, nominal, rescreened)
         for path in written:
             Console(stderr=True).print(f"wrote {path}")
     return {"agent": agent, "plan": plan_to_json_data(result.plan), "outcome": result.outcome.to_json_dict(),
             "outcome_without_maneuver": nominal.to_json_dict(), "evaluations": result.evaluations,
-            "wall_s": result.wall_s, "written": written}
+            "wall_s": result.wall_s, "written": written,
+            "rescreen": None if rescreened is None else rescreened.to_dict()}
 
 
 @app.command()

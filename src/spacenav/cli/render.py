@@ -115,3 +115,23 @@ def print_cdm_assessments(console: Console, assessments) -> None:
         table.add_row(escape(c.primary.label), escape(c.secondary.label), c.tca_utc, f"{c.miss_distance_m:.1f}",
                       speed, f"{a.hbr_m:.4g}", f"{a.pc:.4g}", cdm_pc, "yes" if a.valid_2d else "[yellow]no[/yellow]")
         console.print(table)
+
+
+def print_rescreen(console: Console, rescreened) -> None:
+    """The last re-screen of a plan against a catalog: each approach within the screening
+    distance, its Pc with and without the maneuver, and whether the situation holds the object."""
+    report = rescreened.report
+    table = Table(title=f"Re-screen of the plan against {escape(str(report.catalog))} ({report.n_objects} objects, "
+                        f"approaches within {report.threshold_m / 1e3:g} km)", title_justify="left")
+    for head in ("NORAD", "name", "TCA (UTC)", "miss (m)", "rel. speed (m/s)", "Pc", "Pc without maneuver",
+                 "in situation"):
+        table.add_column(head, justify="left" if head in ("name", "TCA (UTC)") else "right",
+                         no_wrap=head == "TCA (UTC)")
+    for a in sorted(report.approaches, key=lambda a: -a.pc)[:20]:
+        style = "red" if a.dangerous and not a.in_situation else ("yellow" if a.dangerous else "")
+        pc = f"[{style}]{a.pc:.3g}[/{style}]" if style else f"{a.pc:.3g}"
+        table.add_row(str(a.norad), escape(a.name), a.tca_utc, f"{a.miss_m:.1f}", f"{a.rel_speed_m_s:.1f}", pc,
+                      f"{a.nominal_pc:.3g}", "yes" if a.in_situation else "no")
+    if len(report.approaches) > 20:
+        table.caption = f"the 20 highest Pc of {len(report.approaches)} approaches"
+    console.print(table)

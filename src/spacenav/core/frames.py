@@ -6,6 +6,7 @@ momentum r x v, T = N x R completes the right-handed triad.
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 
@@ -27,6 +28,52 @@ def rtn_basis(r: np.ndarray, v: np.ndarray) -> np.ndarray:
     n_hat = h / np.linalg.norm(h, axis=-1, keepdims=True)
     t_hat = np.cross(n_hat, r_hat)
     return np.stack([r_hat, t_hat, n_hat], axis=-2)
+
+
+@numba.njit(cache=True)
+def _rtn_rows(s: np.ndarray, q: np.ndarray) -> None:
+    """Rows R, T, N of the RTN frame of state s (6,) into q (3, 3)."""
+    r0, r1, r2 = s[0], s[1], s[2]
+    h0 = r1 * s[5] - r2 * s[4]
+    h1 = r2 * s[3] - r0 * s[5]
+    h2 = r0 * s[4] - r1 * s[3]
+    rn = np.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
+    hn = np.sqrt(h0 * h0 + h1 * h1 + h2 * h2)
+    q[0, 0], q[0, 1], q[0, 2] = r0 / rn, r1 / rn, r2 / rn
+    q[2, 0], q[2, 1], q[2, 2] = h0 / hn, h1 / hn, h2 / hn
+    q[1, 0] = q[2, 1] * q[0, 2] - q[2, 2] * q[0, 1]
+    q[1, 1] = q[2, 2] * q[0, 0] - q[2, 0] * q[0, 2]
+    q[1, 2] = q[2, 0] * q[0, 1] - q[2, 1] * q[0, 0]
+
+
+@numba.njit(cache=True)
+def _carry_deviation(reference: np.ndarray, twin: np.ndarray, moved: np.ndarray, out: np.ndarray) -> None:
+    qa = np.empty((3, 3))
+    qb = np.empty((3, 3))
+    local = np.empty(3)
+    for k in range(reference.shape[0]):
+        _rtn_rows(reference[k], qa)
+        _rtn_rows(twin[k], qb)
+        for block in (0, 3):
+            for i in range(3):
+                local[i] = (qb[i, 0] * (moved[k, block] - twin[k, block])
+                            + qb[i, 1] * (moved[k, block + 1] - twin[k, block + 1])
+                            + qb[i, 2] * (moved[k, block + 2] - twin[k, block + 2]))
+            for i in range(3):
+                out[k, block + i] = reference[k, block + i] + (qa[0, i] * local[0] + qa[1, i] * local[1]
+                                                               + qa[2, i] * local[2])
+
+
+def carry_deviation(reference: np.ndarray, twin: np.ndarray, moved: np.ndarray) -> np.ndarray:
+    """``reference + Q_ref^T Q_twin (moved - twin)`` for states (..., 6) (m, m/s): the deviation of
+    ``moved`` from ``twin``, taken in the twin's RTN axes, put on ``reference`` in its own RTN axes
+    (position and velocity each rotated; NaN rows stay NaN)."""
+    shape = np.broadcast_shapes(np.shape(reference), np.shape(twin), np.shape(moved))
+    flat = [np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=float), shape)).reshape(-1, 6)
+            for x in (reference, twin, moved)]
+    out = np.empty_like(flat[0])
+    _carry_deviation(flat[0], flat[1], flat[2], out)
+    return out.reshape(shape)
 
 
 def rtn_to_eci(vec_rtn: np.ndarray, r: np.ndarray, v: np.ndarray) -> np.ndarray:

@@ -85,6 +85,12 @@ class CdmObject:
     area_pc_m2: float | None = None
 
     @property
+    def norad(self) -> int | None:
+        """The designator as a NORAD catalog number, None when it is not one (e.g. ``UNKNOWN``)."""
+        text = self.designator.strip()
+        return int(text) if text.isdigit() and int(text) > 0 else None
+
+    @property
     def label(self) -> str:
         """Name and designator, e.g. ``TERRA (25994)``."""
         designator = self.designator.lstrip("0") or self.designator
@@ -333,10 +339,47 @@ class Encounter:
     v_secondary_mps: np.ndarray
     covariance_eci: np.ndarray
     hbr_m: float
+    norad: int | None = None
+
+
+def objects_around(primary_states: np.ndarray, encounters: Sequence[Encounter], radius_m: float | None = None
+                   ) -> list:
+    """The secondaries of ``encounters`` as :class:`~spacenav.model.SpaceObject`, each placed at
+    its TCA around the primary state of a situation's own trajectory.
+
+    Parameters
+    ----------
+    primary_states : (E, 6) the situation's primary at each encounter's TCA (m, m/s, ECI).
+    encounters : E encounters.
+    radius_m : each secondary's radius; default its encounter's hard-body radius.
+
+    Each secondary carries its encounter's covariance (Pc needs only the pair's sum).
+    The encounter's local picture (secondary and covariance around its own primary state) is
+    turned from that state's RTN axes into the situation primary's: a rigid rotation, so the
+    secondary stays on a valid orbit and the relative geometry at TCA is the encounter's.
+    """
+    from ..model import CartesianState, SpaceObject, Uncertainty
+
+    objects = []
+    for e, primary_at_tca in zip(encounters, primary_states, strict=True):
+        turn = (frames.rtn_basis(primary_at_tca[:3], primary_at_tca[3:]).T
+                @ frames.rtn_basis(e.r_primary_m, e.v_primary_mps))
+        rel_r = turn @ (e.r_secondary_m - e.r_primary_m)
+        rel_v = turn @ (e.v_secondary_mps - e.v_primary_mps)
+        six = np.kron(np.eye(2), turn)
+        combined = six @ e.covariance_eci @ six.T
+        objects.append(SpaceObject(
+            e.name, e.tca_mjd2000,
+            CartesianState(tuple(primary_at_tca[:3] + rel_r), tuple(primary_at_tca[3:] + rel_v)),
+            radius_m=e.hbr_m if radius_m is None else radius_m,
+            uncertainty=Uncertainty(covariance=tuple(map(tuple, 0.5 * (combined + combined.T))), frame="ECI"),
+            norad=e.norad))
+    return objects
 
 
 def situation_from_encounters(primary_name: str, encounters: Sequence[Encounter], *, lead_days: float = 1.0,
-                              requirements=None, pc_method: str = "foster", name: str = ""):
+                              requirements=None, pc_method: str = "foster", name: str = "",
+                              primary_norad: int | None = None):
     """A :class:`~spacenav.model.Situation` that reproduces the geometry of each encounter.
 
     The primary's state is the one of the earliest encounter; the situation starts ``lead_days``
@@ -359,7 +402,7 @@ def situation_from_encounters(primary_name: str, encounters: Sequence[Encounter]
     settings = ModelSettings(pc_method=pc_method, screening_distance_m=max(2000.0, 1.5 * miss + 1000.0))
     protected = SpaceObject(primary_name, first.tca_mjd2000,
                             CartesianState(tuple(first.r_primary_m), tuple(first.v_primary_mps)), radius_m=0.0,
-                            uncertainty=Uncertainty(sigma_rtn_m=(0.0, 0.0, 0.0)))
+                            uncertainty=Uncertainty(sigma_rtn_m=(0.0, 0.0, 0.0)), norad=primary_norad)
     mu = settings.mu
     start = first.tca_mjd2000 - float(lead_days)
     a = kepler.rv_to_elements(first.r_primary_m[None], first.v_primary_mps[None], mu)[0, 0]
@@ -368,21 +411,7 @@ def situation_from_encounters(primary_name: str, encounters: Sequence[Encounter]
     state0 = np.concatenate([first.r_primary_m, first.v_primary_mps])
     dt = np.array([(e.tca_mjd2000 - first.tca_mjd2000) * 86400.0 for e in chosen])
     primary_states = kepler.propagate(state0[None], dt[None], mu)[0]
-    objects = []
-    for e, primary_at_tca in zip(chosen, primary_states, strict=True):
-        # the encounter's local picture (secondary and covariance around the primary), turned from the
-        # given primary's RTN axes into the propagated primary's: a rigid rotation, so the secondary
-        # stays on a valid orbit and the relative geometry at TCA is the encounter's
-        turn = (frames.rtn_basis(primary_at_tca[:3], primary_at_tca[3:]).T
-                @ frames.rtn_basis(e.r_primary_m, e.v_primary_mps))
-        rel_r = turn @ (e.r_secondary_m - e.r_primary_m)
-        rel_v = turn @ (e.v_secondary_mps - e.v_primary_mps)
-        six = np.kron(np.eye(2), turn)
-        combined = six @ e.covariance_eci @ six.T
-        objects.append(SpaceObject(
-            e.name, e.tca_mjd2000,
-            CartesianState(tuple(primary_at_tca[:3] + rel_r), tuple(primary_at_tca[3:] + rel_v)), radius_m=e.hbr_m,
-            uncertainty=Uncertainty(covariance=tuple(map(tuple, 0.5 * (combined + combined.T))), frame="ECI")))
+    objects = objects_around(primary_states, chosen)
     return Situation(protected, tuple(objects), start, end,
                      requirements=requirements if requirements is not None else Requirements(), model=settings,
                      name=name or f"{primary_name}: {len(objects)} conjunction(s)")
@@ -403,9 +432,11 @@ def situation_from_cdms(conjunctions: Sequence[Conjunction], *, hbr_m: float | N
         hbr, _ = c.required_hbr_m(hbr_m)
         encounters.append(Encounter(c.secondary.label, c.tca_mjd2000, c.primary.r_eci_m, c.primary.v_eci_mps,
                                     c.secondary.r_eci_m, c.secondary.v_eci_mps,
-                                    c.primary.covariance_eci + c.secondary.covariance_eci, hbr))
+                                    c.primary.covariance_eci + c.secondary.covariance_eci, hbr,
+                                    c.secondary.norad))
     return situation_from_encounters(conjunctions[0].primary.label, encounters, lead_days=lead_days,
                                      requirements=requirements, pc_method=pc_method,
+                                     primary_norad=conjunctions[0].primary.norad,
                                      name=name or f"{conjunctions[0].primary.label}: {len(encounters)} CDM "
                                                   "conjunction(s)")
 

@@ -97,13 +97,7 @@ def add_two_body_deviation(reference: np.ndarray, twin: np.ndarray, maneuvered_t
     deviation each rotated from the twin's RTN axes to the reference's
     (:func:`spacenav.core.frames.rtn_basis`).
     """
-    turn = np.swapaxes(frames.rtn_basis(reference[..., :3], reference[..., 3:]), -1, -2) \
-        @ frames.rtn_basis(twin[..., :3], twin[..., 3:])
-    deviation = maneuvered_twin - twin
-    out = np.array(reference, dtype=float, copy=True)
-    out[..., :3] += np.einsum("...ij,...j->...i", turn, deviation[..., :3])
-    out[..., 3:] += np.einsum("...ij,...j->...i", turn, deviation[..., 3:])
-    return out
+    return frames.carry_deviation(reference, twin, maneuvered_twin)
 
 
 class SGP4Propagator(KeplerPropagator):

@@ -1,0 +1,339 @@
+"""Re-screening of maneuver plans against a whole catalog, and planning until no new danger.
+
+A maneuver that avoids the known conjunctions can fly into an object nobody warned about. So
+before a plan is returned, the maneuvered trajectory is screened against every object of a
+catalog (:func:`rescreen_plan`), and :func:`optimize_rescreened` plans in rounds: when the
+plan meets a catalog object that is not in the situation with a Pc above the threshold, every
+catalog object the plan (or the unmaneuvered orbit) comes within the screening distance of is
+added to the situation, where its Pc enters the reward, and the agent plans again. The rounds
+stop when the re-screen finds no dangerous conjunction outside the situation, or after
+``max_rounds``; the last re-screen is reported either way.
+
+The maneuvered trajectory in the catalog's own dynamics is the protected object's SGP4
+trajectory (its catalog element set) plus the plan's deviation as the situation's propagator
+computes it, turned into the SGP4 trajectory's RTN axes
+(:func:`spacenav.propagation.sgp4.add_two_body_deviation`; for an "sgp4" situation built from
+the same elements this is the situation's own trajectory). The protected object's catalog
+entry is thus needed (its NORAD id), and its epoch must be near the situation's.
+
+Pc of a re-screened approach: every catalog object, the protected one included, gets the RTN
+sigmas ``sigma_rtn_m`` (TLE-level accuracy, :data:`spacenav.screening.DEFAULT_SIGMA_RTN_M`)
+and the pair the hard-body radius ``hbr_m``; the method is the situation's.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .catalog import Catalog
+from .core import frames
+from .core.frames import TT_MINUS_UTC_S, teme_to_eme2000_matrix
+from .epochs import JD_MJD2000
+from .errors import ScenarioError
+from .model import SECONDS_PER_DAY, ManeuverPlan, MeanElements, Situation, SpaceObject, Uncertainty
+from .propagation.sgp4 import add_two_body_deviation, sgp4_eme2000
+from .screening import DEFAULT_HBR_M, DEFAULT_SIGMA_RTN_M, Approach, screen
+
+__all__ = ["ManeuveredSatrec", "RescreenApproach", "RescreenReport", "RescreenedPlan", "optimize_rescreened",
+           "rescreen_plan"]
+
+#: Largest gap (days) between the protected object's catalog epoch and the situation.
+MAX_ELEMENT_AGE_DAYS = 30.0
+#: Default screening distance of the re-screen (m).
+DEFAULT_RESCREEN_DISTANCE_M = 10_000.0
+
+
+class ManeuveredSatrec:
+    """The protected object's catalog trajectory with a plan's deviation, in ``Satrec``'s form.
+
+    ``sgp4_array(jd, fr)`` and ``sgp4(jd, fr)`` return ``(error, r, v)`` in TEME (km, km/s) like
+    ``sgp4.api.Satrec``, so :func:`spacenav.screening.screen` takes it as ``protected_motion``.
+    States: ``s_sgp4(t) + Q_sgp4^T Q_env (s_env,plan(t) - s_env,none(t))`` (module text).
+    """
+
+    def __init__(self, satrec: Any, environment: Any, plan: ManeuverPlan) -> None:
+        self.satrec = satrec
+        self.environment = environment
+        self.plan = plan
+        self.start_mjd2000 = environment.situation.start_mjd2000
+
+    def states_eme2000(self, t_s: np.ndarray) -> np.ndarray:
+        """(T, 6) EME2000 states (m, m/s) at t (T,) s from the situation start."""
+        t_s = np.asarray(t_s, dtype=float)
+        reference = sgp4_eme2000([self.satrec], self.start_mjd2000, t_s, ["the protected object"])[0]
+        if not self.plan.impulses:
+            return reference
+        env = self.environment
+        return add_two_body_deviation(reference, env.protected_states(None, t_s), env.protected_states(self.plan, t_s))
+
+    def sgp4_array(self, jd: np.ndarray, fr: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        jd = np.asarray(jd, dtype=float)
+        fr = np.asarray(fr, dtype=float)
+        t_s = ((jd - JD_MJD2000 - self.start_mjd2000) + fr) * SECONDS_PER_DAY
+        states = self.states_eme2000(t_s.ravel())
+        m = teme_to_eme2000_matrix((jd + fr).ravel() + TT_MINUS_UTC_S / SECONDS_PER_DAY)
+        r = np.einsum("tji,tj->ti", m, states[:, :3]) / 1000.0  # EME2000 -> TEME: the transpose
+        v = np.einsum("tji,tj->ti", m, states[:, 3:]) / 1000.0
+        return np.zeros(t_s.size, dtype=np.int32), r.reshape(*jd.shape, 3), v.reshape(*jd.shape, 3)
+
+    def sgp4(self, jd: float, fr: float) -> tuple[int, tuple, tuple]:
+        err, r, v = self.sgp4_array(np.array([jd]), np.array([fr]))
+        return int(err[0]), tuple(r[0]), tuple(v[0])
+
+
+@dataclass(frozen=True)
+class RescreenApproach:
+    """A close approach of the maneuvered trajectory with a catalog object.
+
+    nominal_pc : the largest Pc of this object's approaches without the maneuver (0: none
+        within the screening distance).
+    in_situation : the object is one of the situation's objects (its Pc is in the plan's reward).
+    dangerous : pc above the situation's Pc threshold.
+    created : dangerous, but not without the maneuver: the plan created it.
+    """
+
+    norad: int
+    name: str
+    tca_mjd2000: float
+    tca_utc: str
+    miss_m: float
+    rel_speed_m_s: float
+    pc: float
+    nominal_pc: float
+    in_situation: bool
+    dangerous: bool
+    created: bool
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"norad": self.norad, "name": self.name, "tca_utc": self.tca_utc, "miss_distance_m": self.miss_m,
+                "relative_speed_mps": self.rel_speed_m_s, "pc": self.pc, "pc_without_maneuver": self.nominal_pc,
+                "in_situation": self.in_situation, "dangerous": self.dangerous, "created_by_maneuver": self.created}
+
+
+@dataclass
+class RescreenReport:
+    """The re-screen of one plan against a catalog."""
+
+    catalog: str | None
+    protected_norad: int
+    n_objects: int
+    threshold_m: float
+    pc_threshold: float
+    approaches: list[RescreenApproach]
+    nominal: list[Approach] = field(repr=False)
+    maneuvered: list[Approach] = field(repr=False)
+
+    @property
+    def new_dangerous(self) -> list[RescreenApproach]:
+        """Dangerous approaches with objects the situation does not hold."""
+        return [a for a in self.approaches if a.dangerous and not a.in_situation]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"catalog": self.catalog, "protected_norad": self.protected_norad, "objects": self.n_objects,
+                "threshold_m": self.threshold_m, "pc_threshold": self.pc_threshold,
+                "approaches": [a.to_dict() for a in self.approaches],
+                "new_dangerous": len(self.new_dangerous)}
+
+
+def _protected_index(situation: Situation, catalog: Catalog, protected_norad: int | None) -> int:
+    norad = protected_norad if protected_norad is not None else situation.protected.norad
+    if norad is None:
+        raise ScenarioError("the protected object has no NORAD id: re-screening needs its catalog entry "
+                            "(give 'norad' in the scenario's protected table)", field="protected.norad",
+                            has_value=False)
+    index = catalog.index_of(norad)
+    age = abs(float(catalog.epoch_mjd2000[index]) - situation.start_mjd2000)
+    if age > MAX_ELEMENT_AGE_DAYS:
+        raise ScenarioError(f"the catalog's elements of the protected object ({norad}) are {age:.1f} days from the "
+                            f"situation start (at most {MAX_ELEMENT_AGE_DAYS:g}): re-screen with a catalog of the "
+                            "situation's days", field="catalog", value=catalog.source)
+    return index
+
+
+def _pc(approach: Approach, sigma_rtn_m: Sequence[float], hbr_m: float, method: str) -> float:
+    from .collision import pc
+
+    cov = np.diag(np.square(np.asarray(sigma_rtn_m, dtype=float)))
+    c1 = frames.covariance_rtn_to_eci(cov, approach.r_protected_m, approach.v_protected_m_s)
+    c2 = frames.covariance_rtn_to_eci(cov, approach.r_object_m, approach.v_object_m_s)
+    return float(pc(approach.r_protected_m, approach.v_protected_m_s, c1, approach.r_object_m,
+                    approach.v_object_m_s, c2, hbr_m, method=method))
+
+
+def rescreen_plan(environment: Any, plan: ManeuverPlan, catalog: Catalog, *, protected_norad: int | None = None,
+                  threshold_m: float = DEFAULT_RESCREEN_DISTANCE_M,
+                  sigma_rtn_m: Sequence[float] = DEFAULT_SIGMA_RTN_M, hbr_m: float = DEFAULT_HBR_M,
+                  workers: int = 1) -> RescreenReport:
+    """Screen the protected object's trajectory with ``plan`` (and without it) against ``catalog``
+    over the situation's interval.
+
+    Parameters
+    ----------
+    environment : the :class:`~spacenav.engine.Environment` of the situation the plan is for.
+    plan : the plan to check.
+    catalog : every object to screen against (the protected object must be in it).
+    protected_norad : the protected object's NORAD id; default the situation's ``protected.norad``.
+    threshold_m : screening distance (m).
+    sigma_rtn_m, hbr_m : uncertainty of every catalog object and the pair's hard-body radius.
+    workers : processes for the screening's coarse stage.
+
+    Raises
+    ------
+    ScenarioError when the protected object is not in the catalog (or has no NORAD id), or its
+    catalog epoch is more than 30 days from the situation.
+    """
+    situation = environment.situation
+    index = _protected_index(situation, catalog, protected_norad)
+    days = situation.duration_s / SECONDS_PER_DAY
+    start = situation.start_mjd2000
+    nominal = screen(catalog, index, start, days, threshold_m=threshold_m, workers=workers).approaches
+    maneuvered = nominal if not plan.impulses else screen(
+        catalog, index, start, days, threshold_m=threshold_m, workers=workers,
+        protected_motion=ManeuveredSatrec(catalog.satrecs[index], environment, plan)).approaches
+    method = situation.model.pc_method
+    threshold = situation.requirements.thresholds.get("pc") or 1e-4
+    known = {o.norad for o in situation.objects if o.norad is not None}
+    nominal_pc: dict[int, float] = {}
+    for a in nominal:
+        nominal_pc[a.norad] = max(nominal_pc.get(a.norad, 0.0), _pc(a, sigma_rtn_m, hbr_m, method))
+    rows = []
+    for a in maneuvered:
+        p = _pc(a, sigma_rtn_m, hbr_m, method)
+        before = nominal_pc.get(a.norad, 0.0)
+        rows.append(RescreenApproach(a.norad, a.name, a.tca_mjd2000, a.tca_utc, a.miss_m, a.rel_speed_m_s, p, before,
+                                     a.norad in known, p > threshold, p > threshold and before <= threshold))
+    return RescreenReport(catalog.source, int(catalog.norad[index]), len(catalog), float(threshold_m),
+                          float(threshold), rows, nominal, maneuvered)
+
+
+def add_catalog_objects(environment: Any, catalog: Catalog, approaches: Sequence[Approach],
+                        sigma_rtn_m: Sequence[float] = DEFAULT_SIGMA_RTN_M, hbr_m: float = DEFAULT_HBR_M,
+                        protected_norad: int | None = None) -> Situation:
+    """The situation with the catalog objects of ``approaches`` added (one per object, at its
+    closest approach; objects it already holds are left as they are).
+
+    In an "sgp4" situation whose protected object has mean elements, each object keeps its
+    catalog elements. Otherwise each is placed, like a CDM's secondary, by its SGP4 state relative
+    to the protected object's unmaneuvered SGP4 state at the approach's TCA, turned into the
+    situation trajectory's RTN axes (:func:`spacenav.io.cdm.objects_around`). Each gets the RTN
+    sigmas ``sigma_rtn_m`` and a radius that makes the pair's hard-body radius ``hbr_m``.
+    """
+    from .io.cdm import Encounter, objects_around
+
+    situation = environment.situation
+    known = {o.norad for o in situation.objects if o.norad is not None}
+    names = {situation.protected.name, *(o.name for o in situation.objects)}
+    closest: dict[int, Approach] = {}
+    for a in approaches:
+        if a.norad not in known and (a.norad not in closest or a.miss_m < closest[a.norad].miss_m):
+            closest[a.norad] = a
+    if not closest:
+        return situation
+    chosen = sorted(closest.values(), key=lambda a: a.tca_mjd2000)
+    radius = 0.0 if situation.model.hard_body_radius_m is not None else max(hbr_m - situation.protected.radius_m, 0.0)
+    sigma = Uncertainty(sigma_rtn_m=tuple(float(x) for x in sigma_rtn_m))
+
+    def unique(name: str) -> str:
+        label, k = name, 2
+        while label in names:
+            label, k = f"{name} #{k}", k + 1
+        names.add(label)
+        return label
+
+    sgp4_situation = situation.model.propagator == "sgp4" and isinstance(situation.protected.state, MeanElements)
+    added: list[SpaceObject] = []
+    if sgp4_situation:
+        for a in chosen:
+            elements = MeanElements.from_satrec(catalog.satrecs[a.index], a.norad, a.name)
+            added.append(SpaceObject.from_mean_elements(unique(f"{a.name or 'object'} ({a.norad})"), elements,
+                                                        radius, sigma))
+    else:
+        index = _protected_index(situation, catalog, protected_norad)
+        t = np.array([(a.tca_mjd2000 - situation.start_mjd2000) * SECONDS_PER_DAY for a in chosen])
+        protected_sgp4 = sgp4_eme2000([catalog.satrecs[index]], situation.start_mjd2000, t)[0]
+        objects_sgp4 = [sgp4_eme2000([catalog.satrecs[a.index]], situation.start_mjd2000, t[k:k + 1])[0, 0]
+                        for k, a in enumerate(chosen)]
+        cov = np.zeros((6, 6))
+        cov[:3, :3] = np.diag(np.square(np.asarray(sigma_rtn_m, dtype=float)))
+        encounters = []
+        for k, a in enumerate(chosen):
+            p, o = protected_sgp4[k], objects_sgp4[k]
+            own = frames.covariance_rtn_to_eci(cov, o[:3], o[3:])
+            if situation.protected.uncertainty is not None and not np.any(
+                    situation.protected.uncertainty.position_covariance()):
+                own = own + frames.covariance_rtn_to_eci(cov, p[:3], p[3:])  # the situation's protected has none
+            encounters.append(Encounter(unique(f"{a.name or 'object'} ({a.norad})"), a.tca_mjd2000, p[:3], p[3:],
+                                        o[:3], o[3:], own, hbr_m, a.norad))
+        added = objects_around(environment.protected_states(None, t), encounters, radius_m=radius)
+    return Situation(situation.protected, (*situation.objects, *added), situation.start_mjd2000,
+                     situation.end_mjd2000, situation.requirements, situation.model, situation.name)
+
+
+@dataclass
+class RescreenedPlan:
+    """The outcome of :func:`optimize_rescreened`.
+
+    environment : the Environment of the final situation (with the added objects).
+    result : the agent's result on it.
+    reports : the re-screen of each round's plan (the last one is the returned plan's).
+    added : names of the catalog objects added to the situation, per round.
+    """
+
+    environment: Any
+    result: Any
+    reports: list[RescreenReport]
+    added: list[list[str]]
+
+    @property
+    def report(self) -> RescreenReport:
+        return self.reports[-1]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {**self.report.to_dict(), "rounds": len(self.reports), "added_objects": self.added}
+
+
+def optimize_rescreened(environment: Any, catalog: Catalog, optimize: Callable[[Any], Any], *,
+                        protected_norad: int | None = None, threshold_m: float = DEFAULT_RESCREEN_DISTANCE_M,
+                        sigma_rtn_m: Sequence[float] = DEFAULT_SIGMA_RTN_M, hbr_m: float = DEFAULT_HBR_M,
+                        max_rounds: int = 3, workers: int = 1,
+                        on_round: Callable[[int, RescreenReport, list[str]], None] | None = None) -> RescreenedPlan:
+    """Plan, re-screen the plan against ``catalog``, and plan again with the objects it meets
+    until no dangerous conjunction outside the situation remains (at most ``max_rounds`` plans).
+
+    Parameters
+    ----------
+    environment : Environment of the starting situation.
+    catalog : the catalog to re-screen against.
+    optimize : ``optimize(environment) -> result`` with ``result.plan`` (e.g. a closure over
+        :func:`spacenav.agents.optimize` with the agent, seed and options).
+    on_round : called after each re-screen with (round, report, names added).
+    Other parameters as :func:`rescreen_plan`.
+    """
+    from .engine import Environment
+
+    if not isinstance(max_rounds, int) or max_rounds < 1:
+        raise ScenarioError("must be a positive integer", field="max_rounds", value=max_rounds)
+    reports: list[RescreenReport] = []
+    added: list[list[str]] = []
+    env = environment
+    while True:
+        result = optimize(env)
+        report = rescreen_plan(env, result.plan, catalog, protected_norad=protected_norad, threshold_m=threshold_m,
+                               sigma_rtn_m=sigma_rtn_m, hbr_m=hbr_m, workers=workers)
+        reports.append(report)
+        if not report.new_dangerous or len(reports) >= max_rounds:
+            if on_round is not None:
+                on_round(len(reports), report, [])
+            return RescreenedPlan(env, result, reports, added)
+        before = {o.name for o in env.situation.objects}
+        situation = add_catalog_objects(env, catalog, report.nominal + report.maneuvered, sigma_rtn_m, hbr_m,
+                                        protected_norad)
+        names = [o.name for o in situation.objects if o.name not in before]
+        added.append(names)
+        if on_round is not None:
+            on_round(len(reports), report, names)
+        env = Environment(situation, env.reward_function)
