@@ -1,0 +1,246 @@
+"""Re-screening plans against a catalog (spacenav.rescreen, ``--catalog``).
+
+The catalog: a real Starlink element set (NORAD 44714, from the CelesTrak file), a threat planted
+on it (``tests/sgp4_synth.plant``: SGP4 itself puts it at a chosen miss distance at the distance
+minimum, so TCA and miss are known by construction), 100 random debris, and for the re-screen a
+trap planted on the *maneuvered* trajectory of a plan.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from spacenav.agents import optimize
+from spacenav.catalog import Catalog, load_catalog, omm_record
+from spacenav.cli.main import app
+from spacenav.engine import Environment
+from spacenav.epochs import JD_MJD2000, mjd2000_to_iso
+from spacenav.errors import ScenarioError
+from spacenav.io.cdm import read_cdm, situation_from_cdms
+from spacenav.io.scenario import write_scenario
+from spacenav.model import Impulse, ManeuverPlan
+from spacenav.propagation.sgp4 import sgp4_eme2000
+from spacenav.rescreen import ManeuveredSatrec, add_catalog_objects, rescreen_plan
+from spacenav.screening import screen, situation_from_screen
+
+from .sgp4_synth import plant, random_debris
+
+DATA = Path(__file__).parent / "data"
+PROTECTED = 44714
+THREAT, TRAP = 90001, 90002
+
+
+def _jd(mjd: float) -> tuple[float, float]:
+    day = math.floor(mjd)
+    return JD_MJD2000 + day, mjd - day
+
+
+def _catalog(sats, ids, names) -> Catalog:
+    return Catalog.from_satrecs(sats, ids, names, source="synthetic.csv")
+
+
+@pytest.fixture(scope="module")
+def world():
+    full = load_catalog(DATA / "catalog" / "celestrak_active_omm_2026-07-10.csv")
+    index = full.index_of(PROTECTED)
+    protected = full.satrecs[index]
+    start = float(full.epoch_mjd2000[index])
+    rng = np.random.default_rng(1)
+    tca = start + 0.5
+    threat, residual = plant(protected, *_jd(tca), 150.0, 60.0, rng)
+    assert residual < 0.01
+    debris = random_debris(100, JD_MJD2000 + math.floor(start), rng)
+    catalog = _catalog([protected, threat, *debris], [PROTECTED, THREAT, *range(90100, 90200)],
+                       ["STARLINK-1008", "THREAT A", *[f"DEB {k}" for k in range(100)]])
+    situation = situation_from_screen(screen(catalog, 0, start, 1.0, threshold_m=10e3), catalog)
+    return {"catalog": catalog, "start": start, "tca": tca, "situation": situation}
+
+
+def _with_trap(world, env, plan, at_mjd, miss_m, cross_deg=90.0):
+    trap, residual = plant(ManeuveredSatrec(world["catalog"].satrecs[0], env, plan), *_jd(at_mjd), miss_m, cross_deg,
+                           np.random.default_rng(7))
+    assert residual < 0.01
+    return world["catalog"].concatenate(_catalog([trap], [TRAP], ["TRAP B"]))
+
+
+def test_maneuvered_trajectory_of_an_sgp4_situation_is_the_engines(world):
+    env = Environment(world["situation"])
+    plan = ManeuverPlan((Impulse(world["start"] + 0.1, (0.0, 0.5, 0.0)),))
+    motion = ManeuveredSatrec(world["catalog"].satrecs[0], env, plan)
+    t = np.linspace(0.0, env.duration_s, 9)
+    np.testing.assert_allclose(motion.states_eme2000(t), env.protected_states(plan, t), rtol=0, atol=1e-6)
+
+
+def test_rescreen_finds_the_object_the_maneuver_flies_into(world):
+    env = Environment(world["situation"])
+    plan = ManeuverPlan((Impulse(world["start"] + 0.1, (0.0, 0.5, 0.0)),))  # ~65 km along-track after 0.5 day
+    meet = world["start"] + 0.6
+    catalog = _with_trap(world, env, plan, meet, 200.0)
+    report = rescreen_plan(env, plan, catalog)
+    trap = [a for a in report.approaches if a.norad == TRAP]
+    hit = min(trap, key=lambda a: abs(a.tca_mjd2000 - meet))
+    assert abs(hit.tca_mjd2000 - meet) * 86400.0 < 1e-3  # the planted TCA
+    assert hit.miss_m == pytest.approx(200.0, abs=0.5)  # the planted miss distance
+    assert hit.dangerous and hit.created and not hit.in_situation
+    assert hit.nominal_pc <= report.pc_threshold
+    assert report.new_dangerous and all(a.norad == TRAP for a in report.new_dangerous)
+    # the known threat is in the situation, and the re-screen agrees with the engine about it
+    outcome = env.evaluate([plan])[0]
+    for a in (a for a in report.approaches if a.norad == THREAT):
+        conj = min((c for c in outcome.conjunctions if c.object == f"THREAT A ({THREAT})"),
+                   key=lambda c: abs(c.tca_mjd2000 - a.tca_mjd2000))
+        assert a.in_situation
+        assert abs(conj.tca_mjd2000 - a.tca_mjd2000) * 86400.0 < 1e-3
+        assert conj.miss_distance_m == pytest.approx(a.miss_m, abs=0.01)
+    # without the maneuver nothing new is met
+    assert not rescreen_plan(env, ManeuverPlan(), catalog).new_dangerous
+
+
+def test_added_object_in_a_two_body_situation_keeps_the_rescreened_geometry(world):
+    """A CDM-like two-body situation (protected placed from SGP4 at the threat's TCA): the trap added
+    by add_catalog_objects is met by the engine with the re-screen's miss distance."""
+    from spacenav.io.cdm import Encounter, situation_from_encounters
+
+    catalog = world["catalog"]
+    tca = (world["tca"] - world["start"]) * 86400.0
+    p, a = (sgp4_eme2000([catalog.satrecs[k]], world["start"], np.array([tca]))[0, 0] for k in (0, 1))
+    cov = np.diag([1e4, 1e6, 1e4, 0, 0, 0]).astype(float)
+    threat = Encounter(f"THREAT A ({THREAT})", world["tca"], p[:3], p[3:], a[:3], a[3:], cov, 10.0, THREAT)
+    situation = situation_from_encounters("STARLINK-1008", [threat], lead_days=0.45, primary_norad=PROTECTED)
+    env = Environment(situation)
+    plan = ManeuverPlan((Impulse(situation.start_mjd2000 + 0.05, (0.0, 0.3, 0.0)),))
+    meet = world["tca"] + 0.04  # the situation ends one period after the threat's TCA
+    assert meet < situation.end_mjd2000
+    trapped = _with_trap(world, env, plan, meet, 300.0)
+    report = rescreen_plan(env, plan, trapped)
+    hit = min((a for a in report.approaches if a.norad == TRAP), key=lambda a: abs(a.tca_mjd2000 - meet))
+    assert hit.miss_m == pytest.approx(300.0, abs=0.5)
+    bigger = add_catalog_objects(env, trapped, [x for x in report.maneuvered if x.norad == TRAP])
+    assert [o.norad for o in bigger.objects] == [THREAT, TRAP]
+    # the object is placed at its closest approach; the engine meets it there as the re-screen did
+    closest = min((x for x in report.maneuvered if x.norad == TRAP), key=lambda x: x.miss_m)
+    outcome = Environment(bigger).evaluate([plan])[0]
+    conj = min((c for c in outcome.conjunctions if c.object == f"TRAP B ({TRAP})"),
+               key=lambda c: abs(c.tca_mjd2000 - closest.tca_mjd2000))
+    assert abs(conj.tca_mjd2000 - closest.tca_mjd2000) * 86400.0 < 0.1
+    assert conj.miss_distance_m == pytest.approx(closest.miss_m, abs=20.0)  # the deviation model's accuracy
+
+
+def test_rescreen_needs_the_protected_object_in_a_catalog_of_its_days(world):
+    env = Environment(world["situation"])
+    others = world["catalog"].subset(range(1, 50))
+    with pytest.raises(ScenarioError, match="no object with this NORAD id"):
+        rescreen_plan(env, ManeuverPlan(), others)
+    old = load_catalog(DATA / "catalog" / "stations.tle")  # 2017 elements, given the protected object's id
+    stale = _catalog(old.satrecs[:5], [PROTECTED, *old.norad[1:5]], old.names[:5])
+    with pytest.raises(ScenarioError, match="days from the situation start"):
+        rescreen_plan(env, ManeuverPlan(), stale)
+    from spacenav.io.cdm import Encounter, situation_from_encounters
+
+    cov = np.diag([1e4, 1e6, 1e4, 0, 0, 0]).astype(float)
+    state = world["situation"].protected.state_vector(3.986004418e14)
+    anonymous = situation_from_encounters("X", [Encounter("Y", world["tca"], state[:3], state[3:], state[:3] + 100.0,
+                                                          state[3:] * 0.99, cov, 10.0)])
+    assert anonymous.protected.norad is None
+    with pytest.raises(ScenarioError, match="has no NORAD id"):
+        rescreen_plan(Environment(anonymous), ManeuverPlan(), world["catalog"])
+
+
+# ----------------------------------------------------------------------------- the command line
+
+
+def _write_catalog(catalog: Catalog, path: Path) -> Path:
+    rows = [omm_record(s, n, name) for s, n, name in zip(catalog.satrecs, catalog.norad, catalog.names, strict=True)]
+    with path.open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    return path
+
+
+def test_optimize_with_catalog_plans_again_until_no_new_danger(world, tmp_path):
+    """Round 1 is the plan without the trap (same seed, same situation); the trap sits on its
+    trajectory, so round 2 plans with the trap in the situation and avoids both."""
+    situation = world["situation"]
+    env = Environment(situation)
+    first = optimize(env, "ce-out-of-plane-auto", seed=0)
+    catalog = _with_trap(world, env, first.plan, world["tca"] + 0.2, 100.0)
+    scenario = tmp_path / "situation.toml"
+    write_scenario(situation, scenario)
+    result = CliRunner().invoke(app, ["optimize", str(scenario), "--catalog", str(_write_catalog(catalog, tmp_path /
+                                      "catalog.csv")), "--seed", "0", "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    rescreen = data["rescreen"]
+    assert rescreen["rounds"] == 2
+    assert rescreen["added_objects"] == [[f"TRAP B ({TRAP})"]]
+    assert rescreen["new_dangerous"] == 0
+    assert data["outcome"]["total_pc"] <= 1e-4
+    trap_pcs = [c["pc"] for c in data["outcome"]["conjunctions"] if c["object"] == f"TRAP B ({TRAP})"]
+    assert trap_pcs and max(trap_pcs) <= 1e-4  # the trap is in the final reward, and avoided
+    assert all(a["in_situation"] or not a["dangerous"] for a in rescreen["approaches"])
+    assert data["plan"] != [{"epoch_mjd2000": i.epoch_mjd2000, "dv_rtn_mps": list(i.dv_rtn_mps)}
+                            for i in first.plan.impulses]
+
+
+def test_optimize_without_catalog_says_it_did_not_rescreen(world, tmp_path):
+    scenario = tmp_path / "situation.toml"
+    write_scenario(world["situation"], scenario)
+    result = CliRunner().invoke(app, ["optimize", str(scenario), "--agent", "gs"])
+    assert result.exit_code == 0, result.output
+    assert "not re-screened against a catalog" in result.stderr
+
+
+def _cdm_from_catalog(catalog: Catalog, tca_mjd: float, start: float) -> str:
+    """The TERRA CDM text with the states, designators and TCA of the catalog's protected object
+    and threat at their planted TCA (EME2000, km)."""
+    text = (DATA / "cdm" / "cara_000025994_conj_000037558_20210324_151047_20210323_154356.cdm").read_text()
+    t = np.array([(tca_mjd - start) * 86400.0])
+    states = [sgp4_eme2000([catalog.satrecs[k]], start, t)[0, 0] / 1e3 for k in (0, 1)]
+    text = re.sub(r"^TCA\s*=.*$", f"TCA = {mjd2000_to_iso(tca_mjd, digits=6)[:-1]}", text, count=1, flags=re.M)
+    text = re.sub(r"^CREATION_DATE\s*=.*$", f"CREATION_DATE = {mjd2000_to_iso(start, digits=3)[:-1]}", text,
+                  count=1, flags=re.M)
+    miss = np.linalg.norm(states[1][:3] - states[0][:3]) * 1e3
+    speed = np.linalg.norm(states[1][3:] - states[0][3:]) * 1e3
+    text = re.sub(r"^MISS_DISTANCE\s*=.*$", f"MISS_DISTANCE = {miss:.3f} [m]", text, count=1, flags=re.M)
+    text = re.sub(r"^RELATIVE_SPEED\s*=.*$", f"RELATIVE_SPEED = {speed:.3f} [m/s]", text, count=1, flags=re.M)
+    for key, k in (("OBJECT_DESIGNATOR", None), ("X", 0), ("Y", 1), ("Z", 2), ("X_DOT", 3), ("Y_DOT", 4),
+                   ("Z_DOT", 5)):
+        hits = list(re.finditer(rf"^{key}\s*=.*$", text, flags=re.M))
+        assert len(hits) == 2, key
+        for obj in (1, 0):  # the second object first: positions of the first stay valid
+            value = (f"{PROTECTED if obj == 0 else THREAT}" if k is None else
+                     f"{states[obj][k]:.15e} [{'km/s' if k >= 3 else 'km'}]")
+            text = text[:hits[obj].start()] + f"{key} = {value}" + text[hits[obj].end():]
+    return text
+
+
+def test_cdm_optimize_with_catalog(world, tmp_path):
+    cdm_path = tmp_path / "starlink.cdm"
+    cdm_path.write_text(_cdm_from_catalog(world["catalog"], world["tca"], world["start"]))
+    conj = read_cdm(cdm_path)
+    assert conj.primary.norad == PROTECTED and conj.secondary.norad == THREAT
+    assert conj.miss_distance_m == pytest.approx(150.0, abs=0.5)
+    catalog_path = _write_catalog(world["catalog"], tmp_path / "catalog.csv")
+    result = CliRunner().invoke(app, ["cdm", str(cdm_path), "--optimize", "--catalog", str(catalog_path), "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    rescreen = data["rescreen"]
+    assert rescreen["protected_norad"] == PROTECTED and rescreen["objects"] == len(world["catalog"])
+    threat = [a for a in rescreen["approaches"] if a["norad"] == THREAT]
+    assert threat and all(a["in_situation"] for a in threat)
+    # the engine's two-body CDM situation and the SGP4 re-screen agree about the threat after the burn
+    situation = situation_from_cdms([conj])
+    env = Environment(situation)
+    engine_miss = min(c["miss_distance_m"] for c in data["outcome"]["conjunctions"])
+    closest = min(threat, key=lambda a: a["miss_distance_m"])
+    assert closest["miss_distance_m"] == pytest.approx(engine_miss, abs=20.0)
+    assert env.situation.protected.norad == PROTECTED
