@@ -111,3 +111,44 @@ def plant(p: Satrec, jd: float, fr: float, miss_m: float, cross_deg: float, rng:
     resid_pos = abs(np.linalg.norm(dr) - miss_m / 1000.0) * 1000.0
     resid_perp = abs(dr @ w) / np.linalg.norm(w) * 1000.0  # m along the relative velocity
     return s, max(resid_pos, resid_perp)
+
+
+def cdm_from_states(template: str, tca_mjd2000: float, creation_mjd2000: float,
+                    states_km: tuple[np.ndarray, np.ndarray], designators: tuple[str, str],
+                    names: tuple[str, str] = ("PRIMARY", "SECONDARY"),
+                    sigma_rtn_m: tuple[float, float, float] | None = None) -> str:
+    """A CDM (KVN) text: ``template`` (a real CDM, EME2000) with the TCA, creation date, both
+    objects' designators, names and EME2000 states (km, km/s) replaced, MISS_DISTANCE and
+    RELATIVE_SPEED recomputed and the template's COLLISION_PROBABILITY lines dropped. With
+    ``sigma_rtn_m`` both covariances become diagonal RTN position sigmas (m), velocity terms 0;
+    otherwise they stay the template's."""
+    import re
+
+    from spacenav.epochs import mjd2000_to_iso
+
+    text = re.sub(r"^COLLISION_PROBABILITY.*\n", "", template, flags=re.M)
+    text = re.sub(r"^TCA\s*=.*$", f"TCA = {mjd2000_to_iso(tca_mjd2000, digits=6)[:-1]}", text, count=1, flags=re.M)
+    text = re.sub(r"^CREATION_DATE\s*=.*$", f"CREATION_DATE = {mjd2000_to_iso(creation_mjd2000)[:-1]}", text,
+                  count=1, flags=re.M)
+    p, s = (np.asarray(x, dtype=float) for x in states_km)
+    text = re.sub(r"^MISS_DISTANCE\s*=.*$", f"MISS_DISTANCE = {np.linalg.norm(s[:3] - p[:3]) * 1e3:.3f} [m]", text,
+                  count=1, flags=re.M)
+    text = re.sub(r"^RELATIVE_SPEED\s*=.*$", f"RELATIVE_SPEED = {np.linalg.norm(s[3:] - p[3:]) * 1e3:.3f} [m/s]",
+                  text, count=1, flags=re.M)
+    for key, k in (("OBJECT_DESIGNATOR", None), ("OBJECT_NAME", None), ("X", 0), ("Y", 1), ("Z", 2), ("X_DOT", 3),
+                   ("Y_DOT", 4), ("Z_DOT", 5)):
+        hits = list(re.finditer(rf"^{key}\s*=.*$", text, flags=re.M))
+        assert len(hits) == 2, key
+        for obj in (1, 0):  # the second object first: the first one's offsets stay valid
+            state = (p, s)[obj]
+            if k is None:
+                value = (designators if key == "OBJECT_DESIGNATOR" else names)[obj]
+            else:
+                value = f"{state[k]:.15e} [{'km/s' if k >= 3 else 'km'}]"
+            text = text[:hits[obj].start()] + f"{key} = {value}" + text[hits[obj].end():]
+    if sigma_rtn_m is not None:
+        variances = {"CR_R": sigma_rtn_m[0] ** 2, "CT_T": sigma_rtn_m[1] ** 2, "CN_N": sigma_rtn_m[2] ** 2}
+
+        text = re.sub(r"^(C[RTN](DOT)?_[RTN](DOT)?)\s*=\s*\S+\s*(\[.*\])$",
+                      lambda m: f"{m.group(1)} = {variances.get(m.group(1), 0.0):.6e} {m.group(4)}", text, flags=re.M)
+    return text

@@ -11,7 +11,6 @@ from __future__ import annotations
 import csv
 import json
 import math
-import re
 from pathlib import Path
 
 import numpy as np
@@ -22,16 +21,17 @@ from spacenav.agents import optimize
 from spacenav.catalog import Catalog, load_catalog, omm_record
 from spacenav.cli.main import app
 from spacenav.engine import Environment
-from spacenav.epochs import JD_MJD2000, mjd2000_to_iso
+from spacenav.epochs import JD_MJD2000, iso_to_mjd2000
 from spacenav.errors import ScenarioError
 from spacenav.io.cdm import read_cdm, situation_from_cdms
+from spacenav.io.plans import plan_from_json_data
 from spacenav.io.scenario import write_scenario
 from spacenav.model import Impulse, ManeuverPlan
 from spacenav.propagation.sgp4 import sgp4_eme2000
 from spacenav.rescreen import ManeuveredSatrec, add_catalog_objects, rescreen_plan
 from spacenav.screening import screen, situation_from_screen
 
-from .sgp4_synth import plant, random_debris
+from .sgp4_synth import cdm_from_states, plant, random_debris
 
 DATA = Path(__file__).parent / "data"
 PROTECTED = 44714
@@ -89,19 +89,19 @@ def test_rescreen_finds_the_object_the_maneuver_flies_into(world):
     hit = min(trap, key=lambda a: abs(a.tca_mjd2000 - meet))
     assert abs(hit.tca_mjd2000 - meet) * 86400.0 < 1e-3  # the planted TCA
     assert hit.miss_m == pytest.approx(200.0, abs=0.5)  # the planted miss distance
-    assert hit.dangerous and hit.created and not hit.in_situation
+    assert hit.dangerous and hit.created and not hit.in_situation and not hit.modelled and not hit.counted
     assert hit.nominal_pc <= report.pc_threshold
-    assert report.new_dangerous and all(a.norad == TRAP for a in report.new_dangerous)
+    assert report.uncounted_dangerous and all(a.norad == TRAP for a in report.uncounted_dangerous)
     # the known threat is in the situation, and the re-screen agrees with the engine about it
     outcome = env.evaluate([plan])[0]
     for a in (a for a in report.approaches if a.norad == THREAT):
         conj = min((c for c in outcome.conjunctions if c.object == f"THREAT A ({THREAT})"),
                    key=lambda c: abs(c.tca_mjd2000 - a.tca_mjd2000))
-        assert a.in_situation
+        assert a.in_situation and a.modelled and a.counted
         assert abs(conj.tca_mjd2000 - a.tca_mjd2000) * 86400.0 < 1e-3
         assert conj.miss_distance_m == pytest.approx(a.miss_m, abs=0.01)
     # without the maneuver nothing new is met
-    assert not rescreen_plan(env, ManeuverPlan(), catalog).new_dangerous
+    assert not rescreen_plan(env, ManeuverPlan(), catalog).uncounted_dangerous
 
 
 def test_added_object_in_a_two_body_situation_keeps_the_rescreened_geometry(world):
@@ -123,10 +123,13 @@ def test_added_object_in_a_two_body_situation_keeps_the_rescreened_geometry(worl
     report = rescreen_plan(env, plan, trapped)
     hit = min((a for a in report.approaches if a.norad == TRAP), key=lambda a: abs(a.tca_mjd2000 - meet))
     assert hit.miss_m == pytest.approx(300.0, abs=0.5)
-    bigger = add_catalog_objects(env, trapped, [x for x in report.maneuvered if x.norad == TRAP])
+    closest = min((x for x in report.approaches if x.norad == TRAP), key=lambda x: x.miss_m)
+    assert not closest.modelled
+    bigger = add_catalog_objects(env, trapped, [closest])
     assert [o.norad for o in bigger.objects] == [THREAT, TRAP]
-    # the object is placed at its closest approach; the engine meets it there as the re-screen did
-    closest = min((x for x in report.maneuvered if x.norad == TRAP), key=lambda x: x.miss_m)
+    # placed at that approach: the engine meets it there as the re-screen did
+    assert [a.counted for a in rescreen_plan(Environment(bigger), plan, trapped).approaches
+            if a.norad == TRAP and a.tca_mjd2000 == closest.tca_mjd2000] == [True]
     outcome = Environment(bigger).evaluate([plan])[0]
     conj = min((c for c in outcome.conjunctions if c.object == f"TRAP B ({TRAP})"),
                key=lambda c: abs(c.tca_mjd2000 - closest.tca_mjd2000))
@@ -182,11 +185,11 @@ def test_optimize_with_catalog_plans_again_until_no_new_danger(world, tmp_path):
     rescreen = data["rescreen"]
     assert rescreen["rounds"] == 2
     assert rescreen["added_objects"] == [[f"TRAP B ({TRAP})"]]
-    assert rescreen["new_dangerous"] == 0
+    assert rescreen["uncounted_dangerous"] == 0
     assert data["outcome"]["total_pc"] <= 1e-4
     trap_pcs = [c["pc"] for c in data["outcome"]["conjunctions"] if c["object"] == f"TRAP B ({TRAP})"]
     assert trap_pcs and max(trap_pcs) <= 1e-4  # the trap is in the final reward, and avoided
-    assert all(a["in_situation"] or not a["dangerous"] for a in rescreen["approaches"])
+    assert all(a["counted"] or not a["dangerous"] for a in rescreen["approaches"])
     assert data["plan"] != [{"epoch_mjd2000": i.epoch_mjd2000, "dv_rtn_mps": list(i.dv_rtn_mps)}
                             for i in first.plan.impulses]
 
@@ -200,27 +203,12 @@ def test_optimize_without_catalog_says_it_did_not_rescreen(world, tmp_path):
 
 
 def _cdm_from_catalog(catalog: Catalog, tca_mjd: float, start: float) -> str:
-    """The TERRA CDM text with the states, designators and TCA of the catalog's protected object
-    and threat at their planted TCA (EME2000, km)."""
-    text = (DATA / "cdm" / "cara_000025994_conj_000037558_20210324_151047_20210323_154356.cdm").read_text()
+    """The TERRA CDM with the catalog's protected object and threat at their planted TCA."""
     t = np.array([(tca_mjd - start) * 86400.0])
-    states = [sgp4_eme2000([catalog.satrecs[k]], start, t)[0, 0] / 1e3 for k in (0, 1)]
-    text = re.sub(r"^TCA\s*=.*$", f"TCA = {mjd2000_to_iso(tca_mjd, digits=6)[:-1]}", text, count=1, flags=re.M)
-    text = re.sub(r"^CREATION_DATE\s*=.*$", f"CREATION_DATE = {mjd2000_to_iso(start, digits=3)[:-1]}", text,
-                  count=1, flags=re.M)
-    miss = np.linalg.norm(states[1][:3] - states[0][:3]) * 1e3
-    speed = np.linalg.norm(states[1][3:] - states[0][3:]) * 1e3
-    text = re.sub(r"^MISS_DISTANCE\s*=.*$", f"MISS_DISTANCE = {miss:.3f} [m]", text, count=1, flags=re.M)
-    text = re.sub(r"^RELATIVE_SPEED\s*=.*$", f"RELATIVE_SPEED = {speed:.3f} [m/s]", text, count=1, flags=re.M)
-    for key, k in (("OBJECT_DESIGNATOR", None), ("X", 0), ("Y", 1), ("Z", 2), ("X_DOT", 3), ("Y_DOT", 4),
-                   ("Z_DOT", 5)):
-        hits = list(re.finditer(rf"^{key}\s*=.*$", text, flags=re.M))
-        assert len(hits) == 2, key
-        for obj in (1, 0):  # the second object first: positions of the first stay valid
-            value = (f"{PROTECTED if obj == 0 else THREAT}" if k is None else
-                     f"{states[obj][k]:.15e} [{'km/s' if k >= 3 else 'km'}]")
-            text = text[:hits[obj].start()] + f"{key} = {value}" + text[hits[obj].end():]
-    return text
+    states = tuple(sgp4_eme2000([catalog.satrecs[k]], start, t)[0, 0] / 1e3 for k in (0, 1))
+    template = (DATA / "cdm" / "cara_000025994_conj_000037558_20210324_151047_20210323_154356.cdm").read_text()
+    return cdm_from_states(template, tca_mjd, start, states, (str(PROTECTED), str(THREAT)),
+                           ("STARLINK-1008", "THREAT A"), (200.0, 1000.0, 200.0))
 
 
 def test_cdm_optimize_with_catalog(world, tmp_path):
@@ -237,10 +225,15 @@ def test_cdm_optimize_with_catalog(world, tmp_path):
     assert rescreen["protected_norad"] == PROTECTED and rescreen["objects"] == len(world["catalog"])
     threat = [a for a in rescreen["approaches"] if a["norad"] == THREAT]
     assert threat and all(a["in_situation"] for a in threat)
-    # the engine's two-body CDM situation and the SGP4 re-screen agree about the threat after the burn
+    # near the CDM's TCA the two-body CDM situation (plus the burn) and the SGP4 re-screen (plus the
+    # same burn, turned into SGP4's RTN axes) see the same geometry
+    own_pass = min(threat, key=lambda a: abs(iso_to_mjd2000(a["tca_utc"]) - conj.tca_mjd2000))
     situation = situation_from_cdms([conj])
     env = Environment(situation)
-    engine_miss = min(c["miss_distance_m"] for c in data["outcome"]["conjunctions"])
-    closest = min(threat, key=lambda a: a["miss_distance_m"])
-    assert closest["miss_distance_m"] == pytest.approx(engine_miss, abs=20.0)
-    assert env.situation.protected.norad == PROTECTED
+    plan = plan_from_json_data(data["plan"])
+    assert plan.impulses, "the CDM's Pc is above the threshold: a maneuver is planned"
+    t = np.array([(iso_to_mjd2000(own_pass["tca_utc"]) - situation.start_mjd2000) * 86400.0])
+    distance = np.linalg.norm(env.propagator.object_states_at(np.array([0]), t)[0, :3]
+                              - env.protected_states(plan, t)[0, :3])
+    assert distance == pytest.approx(own_pass["miss_distance_m"], abs=20.0)
+    assert own_pass["miss_distance_m"] > 1000.0  # the burn moved it away (150 m before)

@@ -3,11 +3,21 @@
 A maneuver that avoids the known conjunctions can fly into an object nobody warned about. So
 before a plan is returned, the maneuvered trajectory is screened against every object of a
 catalog (:func:`rescreen_plan`), and :func:`optimize_rescreened` plans in rounds: when the
-plan meets a catalog object that is not in the situation with a Pc above the threshold, every
-catalog object the plan (or the unmaneuvered orbit) comes within the screening distance of is
-added to the situation, where its Pc enters the reward, and the agent plans again. The rounds
-stop when the re-screen finds no dangerous conjunction outside the situation, or after
+re-screen finds a dangerous approach (Pc above the situation's threshold) whose Pc is not in the
+plan's reward, every approach of the plan that is not counted and whose Pc exceeds 1 % of the
+threshold goes into the situation, where its Pc enters the reward, and the agent plans again.
+The rounds stop when every dangerous approach is counted, when nothing changed, or after
 ``max_rounds``; the last re-screen is reported either way.
+
+An approach is *modelled* when the situation reproduces it: in the situation's own dynamics with
+the plan, an object of the same NORAD id is at the re-screened miss distance at its TCA (within
+100 m or 5 %); it is *counted* when it is also among the situation's conjunctions (inside its
+screening distance). In an "sgp4" situation (objects from the catalog) every pass of every object
+it holds is modelled. In a two-body situation (CDM secondaries placed at their TCA) the passes
+near each placement's TCA are; a later pass of the same object, where two-body motion has
+drifted from SGP4's by kilometres, is not. Uncounted approaches are added as new objects (an
+"sgp4" situation: the catalog elements; a two-body one: a placement at that TCA, like a CDM
+secondary) or, when modelled but beyond the screening distance, by widening that distance.
 
 The maneuvered trajectory in the catalog's own dynamics is the protected object's SGP4
 trajectory (its catalog element set) plus the plan's deviation as the situation's propagator
@@ -24,7 +34,7 @@ and the pair the hard-body radius ``hbr_m``; the method is the situation's.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -45,6 +55,15 @@ __all__ = ["ManeuveredSatrec", "RescreenApproach", "RescreenReport", "Rescreened
 MAX_ELEMENT_AGE_DAYS = 30.0
 #: Default screening distance of the re-screen (m).
 DEFAULT_RESCREEN_DISTANCE_M = 10_000.0
+#: A re-screened approach is modelled when, in the situation's dynamics, an object of the same NORAD
+#: id is at the re-screened miss distance at its TCA, within MATCH_M or MATCH_FRACTION of it ...
+MATCH_M = 100.0
+MATCH_FRACTION = 0.05
+#: ... and counted (its Pc is in the reward) when the situation's outcome has that conjunction
+#: within this many seconds of its TCA (not, e.g., beyond the situation's screening distance).
+MATCH_S = 1.0
+#: Unmodelled approaches whose Pc exceeds this fraction of the threshold are added to the situation.
+ADD_FRACTION = 0.01
 
 
 class ManeuveredSatrec:
@@ -89,13 +108,19 @@ class ManeuveredSatrec:
 class RescreenApproach:
     """A close approach of the maneuvered trajectory with a catalog object.
 
+    index : the object's position in the catalog.
     nominal_pc : the largest Pc of this object's approaches without the maneuver (0: none
         within the screening distance).
-    in_situation : the object is one of the situation's objects (its Pc is in the plan's reward).
+    in_situation : the situation holds an object with this NORAD id.
+    modelled : the situation reproduces this approach (same miss distance at the TCA in its own
+        dynamics).
+    counted : modelled and among the situation's conjunctions of the plan: its Pc is in the
+        reward (a modelled approach beyond the situation's screening distance is not counted).
     dangerous : pc above the situation's Pc threshold.
     created : dangerous, but not without the maneuver: the plan created it.
     """
 
+    index: int
     norad: int
     name: str
     tca_mjd2000: float
@@ -105,18 +130,26 @@ class RescreenApproach:
     pc: float
     nominal_pc: float
     in_situation: bool
+    modelled: bool
+    counted: bool
     dangerous: bool
     created: bool
 
     def to_dict(self) -> dict[str, Any]:
         return {"norad": self.norad, "name": self.name, "tca_utc": self.tca_utc, "miss_distance_m": self.miss_m,
                 "relative_speed_mps": self.rel_speed_m_s, "pc": self.pc, "pc_without_maneuver": self.nominal_pc,
-                "in_situation": self.in_situation, "dangerous": self.dangerous, "created_by_maneuver": self.created}
+                "in_situation": self.in_situation, "modelled": self.modelled, "counted": self.counted,
+                "dangerous": self.dangerous,
+                "created_by_maneuver": self.created}
 
 
 @dataclass
 class RescreenReport:
-    """The re-screen of one plan against a catalog."""
+    """The re-screen of one plan against a catalog.
+
+    total_pc : 1 - prod(1 - pc) over the re-screened approaches (catalog dynamics, the
+        re-screen's uncertainties), beside the situation's own total.
+    """
 
     catalog: str | None
     protected_norad: int
@@ -128,15 +161,19 @@ class RescreenReport:
     maneuvered: list[Approach] = field(repr=False)
 
     @property
-    def new_dangerous(self) -> list[RescreenApproach]:
-        """Dangerous approaches with objects the situation does not hold."""
-        return [a for a in self.approaches if a.dangerous and not a.in_situation]
+    def uncounted_dangerous(self) -> list[RescreenApproach]:
+        """Dangerous approaches whose Pc is not in the plan's reward."""
+        return [a for a in self.approaches if a.dangerous and not a.counted]
+
+    @property
+    def total_pc(self) -> float:
+        return float(1.0 - np.prod([1.0 - a.pc for a in self.approaches]))
 
     def to_dict(self) -> dict[str, Any]:
         return {"catalog": self.catalog, "protected_norad": self.protected_norad, "objects": self.n_objects,
-                "threshold_m": self.threshold_m, "pc_threshold": self.pc_threshold,
+                "threshold_m": self.threshold_m, "pc_threshold": self.pc_threshold, "total_pc": self.total_pc,
                 "approaches": [a.to_dict() for a in self.approaches],
-                "new_dangerous": len(self.new_dangerous)}
+                "uncounted_dangerous": len(self.uncounted_dangerous)}
 
 
 def _protected_index(situation: Situation, catalog: Catalog, protected_norad: int | None) -> int:
@@ -196,44 +233,69 @@ def rescreen_plan(environment: Any, plan: ManeuverPlan, catalog: Catalog, *, pro
         protected_motion=ManeuveredSatrec(catalog.satrecs[index], environment, plan)).approaches
     method = situation.model.pc_method
     threshold = situation.requirements.thresholds.get("pc") or 1e-4
-    known = {o.norad for o in situation.objects if o.norad is not None}
+    modelled = _modelled(environment, plan, maneuvered)
+    norad_of = {o.name: o.norad for o in situation.objects if o.norad is not None}
+    counted_tcas: dict[int, list[float]] = {}
+    for c in environment.evaluate([plan])[0].conjunctions:
+        if c.object in norad_of:
+            counted_tcas.setdefault(norad_of[c.object], []).append(c.tca_mjd2000)
     nominal_pc: dict[int, float] = {}
     for a in nominal:
         nominal_pc[a.norad] = max(nominal_pc.get(a.norad, 0.0), _pc(a, sigma_rtn_m, hbr_m, method))
     rows = []
-    for a in maneuvered:
+    for a, same in zip(maneuvered, modelled, strict=True):
         p = _pc(a, sigma_rtn_m, hbr_m, method)
         before = nominal_pc.get(a.norad, 0.0)
-        rows.append(RescreenApproach(a.norad, a.name, a.tca_mjd2000, a.tca_utc, a.miss_m, a.rel_speed_m_s, p, before,
-                                     a.norad in known, p > threshold, p > threshold and before <= threshold))
+        counted = same and any(abs(t - a.tca_mjd2000) * SECONDS_PER_DAY < MATCH_S
+                               for t in counted_tcas.get(a.norad, ()))
+        rows.append(RescreenApproach(a.index, a.norad, a.name, a.tca_mjd2000, a.tca_utc, a.miss_m, a.rel_speed_m_s,
+                                     p, before, a.norad in norad_of.values(), same, counted, p > threshold,
+                                     p > threshold and before <= threshold))
     return RescreenReport(catalog.source, int(catalog.norad[index]), len(catalog), float(threshold_m),
                           float(threshold), rows, nominal, maneuvered)
 
 
-def add_catalog_objects(environment: Any, catalog: Catalog, approaches: Sequence[Approach],
+def _modelled(environment: Any, plan: ManeuverPlan, approaches: Sequence[Approach]) -> list[bool]:
+    """Per approach: the situation holds the object and, in the situation's own dynamics with
+    ``plan``, one of its objects with that NORAD id is at the approach's miss distance (within
+    :data:`MATCH_M` or :data:`MATCH_FRACTION` of it) at the approach's TCA."""
+    situation = environment.situation
+    rows = {n: [k for k, o in enumerate(situation.objects) if o.norad == n] for n in {a.norad for a in approaches}}
+    pairs = [(j, k) for j, a in enumerate(approaches) for k in rows[a.norad]]
+    out = [False] * len(approaches)
+    if not pairs:
+        return out
+    t = np.array([(approaches[j].tca_mjd2000 - situation.start_mjd2000) * SECONDS_PER_DAY for j, _ in pairs])
+    protected = environment.protected_states(plan, t)
+    objects = environment.propagator.object_states_at(np.array([k for _, k in pairs]), t)
+    distance = np.linalg.norm(objects[:, :3] - protected[:, :3], axis=1)
+    for (j, _), d in zip(pairs, distance, strict=True):
+        miss = approaches[j].miss_m
+        out[j] = out[j] or bool(abs(d - miss) <= max(MATCH_M, MATCH_FRACTION * miss))
+    return out
+
+
+def add_catalog_objects(environment: Any, catalog: Catalog, approaches: Sequence[RescreenApproach],
                         sigma_rtn_m: Sequence[float] = DEFAULT_SIGMA_RTN_M, hbr_m: float = DEFAULT_HBR_M,
                         protected_norad: int | None = None) -> Situation:
-    """The situation with the catalog objects of ``approaches`` added (one per object, at its
-    closest approach; objects it already holds are left as they are).
+    """The situation with the catalog objects of ``approaches`` added.
 
-    In an "sgp4" situation whose protected object has mean elements, each object keeps its
-    catalog elements. Otherwise each is placed, like a CDM's secondary, by its SGP4 state relative
-    to the protected object's unmaneuvered SGP4 state at the approach's TCA, turned into the
-    situation trajectory's RTN axes (:func:`spacenav.io.cdm.objects_around`). Each gets the RTN
-    sigmas ``sigma_rtn_m`` and a radius that makes the pair's hard-body radius ``hbr_m``.
+    In an "sgp4" situation whose protected object has mean elements, each object it does not
+    hold yet is added once, with its catalog elements (every pass of it is then modelled).
+    Otherwise each approach gets an object placed, like a CDM's secondary, by its SGP4 state
+    relative to the protected object's unmaneuvered SGP4 state at the approach's TCA, turned into
+    the situation trajectory's RTN axes (:func:`spacenav.io.cdm.objects_around`); a second pass
+    of one object is a second placement ("NAME (NORAD) #2"). Each gets the RTN sigmas
+    ``sigma_rtn_m`` (and, when the situation's protected object has no covariance, the protected
+    object's share too) and a radius that makes the pair's hard-body radius ``hbr_m``. The
+    situation's screening distance grows to 1.5 x the largest added miss distance + 1 km (as
+    for CDMs) when it is smaller.
     """
     from .io.cdm import Encounter, objects_around
 
     situation = environment.situation
     known = {o.norad for o in situation.objects if o.norad is not None}
     names = {situation.protected.name, *(o.name for o in situation.objects)}
-    closest: dict[int, Approach] = {}
-    for a in approaches:
-        if a.norad not in known and (a.norad not in closest or a.miss_m < closest[a.norad].miss_m):
-            closest[a.norad] = a
-    if not closest:
-        return situation
-    chosen = sorted(closest.values(), key=lambda a: a.tca_mjd2000)
     radius = 0.0 if situation.model.hard_body_radius_m is not None else max(hbr_m - situation.protected.radius_m, 0.0)
     sigma = Uncertainty(sigma_rtn_m=tuple(float(x) for x in sigma_rtn_m))
 
@@ -244,33 +306,39 @@ def add_catalog_objects(environment: Any, catalog: Catalog, approaches: Sequence
         names.add(label)
         return label
 
-    sgp4_situation = situation.model.propagator == "sgp4" and isinstance(situation.protected.state, MeanElements)
     added: list[SpaceObject] = []
-    if sgp4_situation:
-        for a in chosen:
+    if situation.model.propagator == "sgp4" and isinstance(situation.protected.state, MeanElements):
+        for a in sorted(approaches, key=lambda a: a.tca_mjd2000):
+            if a.norad in known:
+                continue
+            known.add(a.norad)
             elements = MeanElements.from_satrec(catalog.satrecs[a.index], a.norad, a.name)
             added.append(SpaceObject.from_mean_elements(unique(f"{a.name or 'object'} ({a.norad})"), elements,
                                                         radius, sigma))
-    else:
+    elif approaches:
+        chosen = sorted(approaches, key=lambda a: a.tca_mjd2000)
         index = _protected_index(situation, catalog, protected_norad)
         t = np.array([(a.tca_mjd2000 - situation.start_mjd2000) * SECONDS_PER_DAY for a in chosen])
         protected_sgp4 = sgp4_eme2000([catalog.satrecs[index]], situation.start_mjd2000, t)[0]
-        objects_sgp4 = [sgp4_eme2000([catalog.satrecs[a.index]], situation.start_mjd2000, t[k:k + 1])[0, 0]
-                        for k, a in enumerate(chosen)]
         cov = np.zeros((6, 6))
         cov[:3, :3] = np.diag(np.square(np.asarray(sigma_rtn_m, dtype=float)))
+        protected_has_none = situation.protected.uncertainty is not None and not np.any(
+            situation.protected.uncertainty.position_covariance())
         encounters = []
         for k, a in enumerate(chosen):
-            p, o = protected_sgp4[k], objects_sgp4[k]
+            p = protected_sgp4[k]
+            o = sgp4_eme2000([catalog.satrecs[a.index]], situation.start_mjd2000, t[k:k + 1])[0, 0]
             own = frames.covariance_rtn_to_eci(cov, o[:3], o[3:])
-            if situation.protected.uncertainty is not None and not np.any(
-                    situation.protected.uncertainty.position_covariance()):
-                own = own + frames.covariance_rtn_to_eci(cov, p[:3], p[3:])  # the situation's protected has none
+            if protected_has_none:  # a CDM situation: each secondary carries the pair's covariance
+                own = own + frames.covariance_rtn_to_eci(cov, p[:3], p[3:])
             encounters.append(Encounter(unique(f"{a.name or 'object'} ({a.norad})"), a.tca_mjd2000, p[:3], p[3:],
                                         o[:3], o[3:], own, hbr_m, a.norad))
         added = objects_around(environment.protected_states(None, t), encounters, radius_m=radius)
+    # the situation must see each added approach: widen its screening distance as for CDMs
+    gate = max([situation.model.screening_distance_m, *(1.5 * a.miss_m + 1000.0 for a in approaches)])
     return Situation(situation.protected, (*situation.objects, *added), situation.start_mjd2000,
-                     situation.end_mjd2000, situation.requirements, situation.model, situation.name)
+                     situation.end_mjd2000, situation.requirements,
+                     replace(situation.model, screening_distance_m=gate), situation.name)
 
 
 @dataclass
@@ -301,8 +369,8 @@ def optimize_rescreened(environment: Any, catalog: Catalog, optimize: Callable[[
                         sigma_rtn_m: Sequence[float] = DEFAULT_SIGMA_RTN_M, hbr_m: float = DEFAULT_HBR_M,
                         max_rounds: int = 3, workers: int = 1,
                         on_round: Callable[[int, RescreenReport, list[str]], None] | None = None) -> RescreenedPlan:
-    """Plan, re-screen the plan against ``catalog``, and plan again with the objects it meets
-    until no dangerous conjunction outside the situation remains (at most ``max_rounds`` plans).
+    """Plan, re-screen the plan against ``catalog``, and plan again with the approaches the
+    situation did not model until no dangerous one is left (at most ``max_rounds`` plans).
 
     Parameters
     ----------
@@ -325,15 +393,21 @@ def optimize_rescreened(environment: Any, catalog: Catalog, optimize: Callable[[
         report = rescreen_plan(env, result.plan, catalog, protected_norad=protected_norad, threshold_m=threshold_m,
                                sigma_rtn_m=sigma_rtn_m, hbr_m=hbr_m, workers=workers)
         reports.append(report)
-        if not report.new_dangerous or len(reports) >= max_rounds:
-            if on_round is not None:
-                on_round(len(reports), report, [])
-            return RescreenedPlan(env, result, reports, added)
-        before = {o.name for o in env.situation.objects}
-        situation = add_catalog_objects(env, catalog, report.nominal + report.maneuvered, sigma_rtn_m, hbr_m,
-                                        protected_norad)
-        names = [o.name for o in situation.objects if o.name not in before]
-        added.append(names)
+        names: list[str] = []
+        situation = env.situation
+        if report.uncounted_dangerous and len(reports) < max_rounds:
+            significant = [a for a in report.approaches if not a.counted and a.pc > ADD_FRACTION * report.pc_threshold]
+            situation = add_catalog_objects(env, catalog, [a for a in significant if not a.modelled], sigma_rtn_m,
+                                            hbr_m, protected_norad)
+            names = [o.name for o in situation.objects if o.name not in {o.name for o in env.situation.objects}]
+            beyond = [a.miss_m for a in significant if a.modelled]  # modelled, but beyond the screening distance
+            gate = max([situation.model.screening_distance_m, *(1.5 * m + 1000.0 for m in beyond)])
+            if gate > situation.model.screening_distance_m:
+                situation = situation.with_model(screening_distance_m=gate)
+                names.append(f"(screening distance {gate:.0f} m)")
         if on_round is not None:
             on_round(len(reports), report, names)
+        if situation is env.situation:
+            return RescreenedPlan(env, result, reports, added)
+        added.append(names)
         env = Environment(situation, env.reward_function)

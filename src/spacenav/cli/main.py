@@ -189,15 +189,16 @@ def _plan(env: Environment, agent: str, seed: int, maneuvers: int, return_impuls
     def on_round(k: int, report, added: list[str]) -> None:
         if quiet:
             return
-        bad = report.new_dangerous
+        bad = report.uncounted_dangerous
         if not bad:
-            err.print(f"re-screen {k}: no dangerous approach with an object outside the situation", highlight=False)
+            err.print(f"re-screen {k}: every dangerous approach is counted in the reward (re-screened total Pc "
+                      f"{report.total_pc:.3g})", highlight=False)
             return
         worst = max(bad, key=lambda a: a.pc)
-        text = (f"re-screen {k}: the plan meets {len({a.norad for a in bad})} dangerous object(s) outside the "
-                f"situation (worst {worst.name} ({worst.norad}), Pc {worst.pc:.3g}"
+        text = (f"re-screen {k}: {len(bad)} dangerous approach(es) not counted in the reward (worst "
+                f"{worst.name} ({worst.norad}) at {worst.tca_utc}, Pc {worst.pc:.3g}"
                 f"{', created by the maneuver' if worst.created else ''})")
-        err.print(escape_markup(text + (f"; added {len(added)} object(s), planning again" if added else
+        err.print(escape_markup(text + (f"; added {', '.join(added)}; planning again" if added else
                                         f"; stopping after {k} round(s)")), style="yellow", highlight=False)
 
     out = optimize_rescreened(env, objects, lambda e: _run_agent(e, agent, seed, maneuvers, return_impulse, quiet),
@@ -211,11 +212,11 @@ def _print_result(env: Environment, agent: str, result, nominal, rescreened=None
     print_simulation(console, env, result.plan if result.plan.impulses else None, result.outcome, nominal)
     if rescreened is not None:
         print_rescreen(console, rescreened)
-        left = rescreened.report.new_dangerous
+        left = rescreened.report.uncounted_dangerous
         if left:
-            Console(stderr=True).print(f"warning: after {len(rescreened.reports)} round(s) the plan still meets "
-                                       f"{len(left)} dangerous approach(es) with objects outside the situation "
-                                       "(see the re-screen table; --max-rounds)", style="yellow", highlight=False)
+            Console(stderr=True).print(f"warning: after {len(rescreened.reports)} round(s) the plan still has "
+                                       f"{len(left)} dangerous approach(es) not counted in its reward (see the "
+                                       "re-screen table; --max-rounds)", style="yellow", highlight=False)
     summary = f"{agent}: reward {result.reward:.6g}, {result.evaluations} plans evaluated in {result.wall_s:.2f} s"
     console.print(summary + (f"; {escape_markup(result.message)}" if result.message else ""), highlight=False)
 

@@ -124,14 +124,16 @@ def print_rescreen(console: Console, rescreened) -> None:
     table = Table(title=f"Re-screen of the plan against {escape(str(report.catalog))} ({report.n_objects} objects, "
                         f"approaches within {report.threshold_m / 1e3:g} km)", title_justify="left")
     for head in ("NORAD", "name", "TCA (UTC)", "miss (m)", "rel. speed (m/s)", "Pc", "Pc without maneuver",
-                 "in situation"):
+                 "in reward"):
         table.add_column(head, justify="left" if head in ("name", "TCA (UTC)") else "right",
                          no_wrap=head == "TCA (UTC)")
-    for a in sorted(report.approaches, key=lambda a: -a.pc)[:20]:
-        style = "red" if a.dangerous and not a.in_situation else ("yellow" if a.dangerous else "")
+    for a in sorted(report.approaches, key=lambda a: -a.pc)[:10]:
+        style = "red" if a.dangerous and not a.counted else ("yellow" if a.dangerous else "")
         pc = f"[{style}]{a.pc:.3g}[/{style}]" if style else f"{a.pc:.3g}"
         table.add_row(str(a.norad), escape(a.name), a.tca_utc, f"{a.miss_m:.1f}", f"{a.rel_speed_m_s:.1f}", pc,
-                      f"{a.nominal_pc:.3g}", "yes" if a.in_situation else "no")
-    if len(report.approaches) > 20:
-        table.caption = f"the 20 highest Pc of {len(report.approaches)} approaches"
+                      f"{a.nominal_pc:.3g}", "yes" if a.counted else ("beyond gate" if a.modelled else "no"))
+    shown = f"the 10 highest Pc of {len(report.approaches)} approaches; " if len(report.approaches) > 10 else ""
+    table.caption = (f"{shown}re-screened total Pc {report.total_pc:.3g} (TLE-level sigmas); in reward: the "
+                     "situation reproduces this approach and counts its Pc")
+    table.caption_justify = "left"
     console.print(table)
