@@ -8,8 +8,9 @@ tests/data/catalog) with a threat planted on it 0.5 day after its element epoch 
 
 OUT_DIR/catalog.csv: the real catalog (15,985 objects) plus the threat (NORAD 90001) and a trap
 (NORAD 90002, "TRAP B"): an object planted 100 m from the trajectory the plan of
-``spacenav cdm threat.cdm --optimize`` (ce-out-of-plane-auto, seed 0, no catalog) flies, 0.2 day
-after the threat. Re-screening that plan against the catalog must find the trap.
+``spacenav cdm threat.cdm --optimize`` (ce-out-of-plane-auto, seed 0, no catalog) flies, 0.03 day
+(43 min) after the threat, inside the situation (which ends one orbit after the TCA).
+Re-screening that plan against the catalog must find the trap.
 """
 
 from __future__ import annotations
@@ -68,7 +69,7 @@ def main() -> None:
         raise SystemExit(run.output)
     plan = plan_from_json_data(json.loads(run.stdout)["plan"])
     env = Environment(situation_from_cdms([read_cdm(cdm)]))
-    trap, _ = plant(ManeuveredSatrec(protected, env, plan), *_jd(tca + 0.2), 100.0, 90.0, np.random.default_rng(7))
+    trap, _ = plant(ManeuveredSatrec(protected, env, plan), *_jd(tca + 0.03), 100.0, 90.0, np.random.default_rng(7))
 
     extra = Catalog.from_satrecs([threat, trap], [THREAT, TRAP], ["THREAT A", "TRAP B"])
     full = catalog.concatenate(extra)

@@ -265,19 +265,23 @@ def omm_record(satrec: Satrec, norad: int, name: str = "") -> dict[str, Any]:
     microsecond: positions agree to a few millimetres).
     """
     epoch = _SGP4_EPOCH0 + timedelta(days=satrec.jdsatepoch - 2433281.5) + timedelta(days=satrec.jdsatepochF)
+
+    def number(x: float) -> float:  # 15 digits: the unit conversions' last-bit noise goes, the file's digits stay
+        return float(f"{x:.15g}")
+
     return {
         "OBJECT_NAME": name,
         "NORAD_CAT_ID": int(norad),
         "EPOCH": epoch.strftime("%Y-%m-%dT%H:%M:%S.%f"),
-        "MEAN_MOTION": satrec.no_kozai * 720.0 / math.pi,
-        "ECCENTRICITY": satrec.ecco,
-        "INCLINATION": satrec.inclo / _DEG,
-        "RA_OF_ASC_NODE": satrec.nodeo / _DEG,
-        "ARG_OF_PERICENTER": satrec.argpo / _DEG,
-        "MEAN_ANOMALY": satrec.mo / _DEG,
-        "BSTAR": satrec.bstar,
-        "MEAN_MOTION_DOT": satrec.ndot * _NDOT_UNITS,
-        "MEAN_MOTION_DDOT": satrec.nddot * _NDDOT_UNITS,
+        "MEAN_MOTION": number(satrec.no_kozai * 720.0 / math.pi),
+        "ECCENTRICITY": number(satrec.ecco),
+        "INCLINATION": number(satrec.inclo / _DEG),
+        "RA_OF_ASC_NODE": number(satrec.nodeo / _DEG),
+        "ARG_OF_PERICENTER": number(satrec.argpo / _DEG),
+        "MEAN_ANOMALY": number(satrec.mo / _DEG),
+        "BSTAR": number(satrec.bstar),
+        "MEAN_MOTION_DOT": number(satrec.ndot * _NDOT_UNITS),
+        "MEAN_MOTION_DDOT": number(satrec.nddot * _NDDOT_UNITS),
     }
 
 

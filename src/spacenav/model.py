@@ -307,6 +307,9 @@ class SpaceObject:
     uncertainty: Uncertainty | None = None
     #: NORAD catalog number, when known (mean elements carry their own)
     norad: int | None = None
+    #: (start, end) MJD2000: approaches with this object count only inside this window; for an
+    #: object placed for one conjunction (a CDM secondary), whose state is valid near its TCA only
+    pass_window_mjd2000: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name.strip():
@@ -329,6 +332,12 @@ class SpaceObject:
             object.__setattr__(self, "norad", int(self.norad))
         if self.uncertainty is not None and not isinstance(self.uncertainty, Uncertainty):
             raise ScenarioError("uncertainty must be an Uncertainty", field="uncertainty", value=self.uncertainty)
+        if self.pass_window_mjd2000 is not None:
+            w = check_vector(self.pass_window_mjd2000, "pass_window_mjd2000", 2)
+            if w[1] < w[0]:
+                raise ScenarioError("pass window must end after it starts", field="pass_window_mjd2000",
+                                    value=list(w))
+            object.__setattr__(self, "pass_window_mjd2000", w)
 
     @classmethod
     def from_mean_elements(cls, name: str, elements: MeanElements, radius_m: float = 0.0,

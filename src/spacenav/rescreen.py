@@ -62,6 +62,9 @@ MATCH_FRACTION = 0.05
 #: ... and counted (its Pc is in the reward) when the situation's outcome has that conjunction
 #: within this many seconds of its TCA (not, e.g., beyond the situation's screening distance).
 MATCH_S = 1.0
+#: An unmaneuvered approach within this many seconds of a maneuvered one is the same pass (a burn of
+#: a few m/s moves a TCA by seconds to a minute; passes of one object are most of an orbit apart).
+SAME_PASS_S = 600.0
 #: Unmodelled approaches whose Pc exceeds this fraction of the threshold are added to the situation.
 ADD_FRACTION = 0.01
 
@@ -109,8 +112,8 @@ class RescreenApproach:
     """A close approach of the maneuvered trajectory with a catalog object.
 
     index : the object's position in the catalog.
-    nominal_pc : the largest Pc of this object's approaches without the maneuver (0: none
-        within the screening distance).
+    nominal_pc : Pc of the same pass without the maneuver (the unmaneuvered approach of this object
+        within :data:`SAME_PASS_S` of the TCA; 0 when there is none within the screening distance).
     in_situation : the situation holds an object with this NORAD id.
     modelled : the situation reproduces this approach (same miss distance at the TCA in its own
         dynamics).
@@ -239,13 +242,14 @@ def rescreen_plan(environment: Any, plan: ManeuverPlan, catalog: Catalog, *, pro
     for c in environment.evaluate([plan])[0].conjunctions:
         if c.object in norad_of:
             counted_tcas.setdefault(norad_of[c.object], []).append(c.tca_mjd2000)
-    nominal_pc: dict[int, float] = {}
+    nominal_passes: dict[int, list[tuple[float, float]]] = {}
     for a in nominal:
-        nominal_pc[a.norad] = max(nominal_pc.get(a.norad, 0.0), _pc(a, sigma_rtn_m, hbr_m, method))
+        nominal_passes.setdefault(a.norad, []).append((a.tca_mjd2000, _pc(a, sigma_rtn_m, hbr_m, method)))
     rows = []
     for a, same in zip(maneuvered, modelled, strict=True):
         p = _pc(a, sigma_rtn_m, hbr_m, method)
-        before = nominal_pc.get(a.norad, 0.0)
+        before = max((pc for t, pc in nominal_passes.get(a.norad, ()) if abs(t - a.tca_mjd2000) * SECONDS_PER_DAY
+                      < SAME_PASS_S), default=0.0)
         counted = same and any(abs(t - a.tca_mjd2000) * SECONDS_PER_DAY < MATCH_S
                                for t in counted_tcas.get(a.norad, ()))
         rows.append(RescreenApproach(a.index, a.norad, a.name, a.tca_mjd2000, a.tca_utc, a.miss_m, a.rel_speed_m_s,
@@ -261,7 +265,12 @@ def _modelled(environment: Any, plan: ManeuverPlan, approaches: Sequence[Approac
     :data:`MATCH_M` or :data:`MATCH_FRACTION` of it) at the approach's TCA."""
     situation = environment.situation
     rows = {n: [k for k, o in enumerate(situation.objects) if o.norad == n] for n in {a.norad for a in approaches}}
-    pairs = [(j, k) for j, a in enumerate(approaches) for k in rows[a.norad]]
+
+    def counts_then(k: int, a: Approach) -> bool:  # inside the object's pass window, if it has one
+        w = situation.objects[k].pass_window_mjd2000
+        return w is None or w[0] <= a.tca_mjd2000 <= w[1]
+
+    pairs = [(j, k) for j, a in enumerate(approaches) for k in rows[a.norad] if counts_then(k, a)]
     out = [False] * len(approaches)
     if not pairs:
         return out
@@ -333,7 +342,8 @@ def add_catalog_objects(environment: Any, catalog: Catalog, approaches: Sequence
                 own = own + frames.covariance_rtn_to_eci(cov, p[:3], p[3:])
             encounters.append(Encounter(unique(f"{a.name or 'object'} ({a.norad})"), a.tca_mjd2000, p[:3], p[3:],
                                         o[:3], o[3:], own, hbr_m, a.norad))
-        added = objects_around(environment.protected_states(None, t), encounters, radius_m=radius)
+        added = objects_around(environment.protected_states(None, t), encounters, radius_m=radius,
+                               mu=situation.model.mu)
     # the situation must see each added approach: widen its screening distance as for CDMs
     gate = max([situation.model.screening_distance_m, *(1.5 * a.miss_m + 1000.0 for a in approaches)])
     return Situation(situation.protected, (*situation.objects, *added), situation.start_mjd2000,

@@ -123,7 +123,7 @@ def print_rescreen(console: Console, rescreened) -> None:
     report = rescreened.report
     table = Table(title=f"Re-screen of the plan against {escape(str(report.catalog))} ({report.n_objects} objects, "
                         f"approaches within {report.threshold_m / 1e3:g} km)", title_justify="left")
-    for head in ("NORAD", "name", "TCA (UTC)", "miss (m)", "rel. speed (m/s)", "Pc", "Pc without maneuver",
+    for head in ("NORAD", "name", "TCA (UTC)", "miss (m)", "rel. speed (m/s)", "Pc", "Pc of the pass unmaneuvered",
                  "in reward"):
         table.add_column(head, justify="left" if head in ("name", "TCA (UTC)") else "right",
                          no_wrap=head == "TCA (UTC)")

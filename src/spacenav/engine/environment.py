@@ -147,6 +147,11 @@ class Environment:
         self.gate = model.screening_distance_m
         self.duration_s = situation.duration_s
         self.object_names = tuple(o.name for o in situation.objects)
+        #: per object, the window (s from start) in which its approaches count (pass_window_mjd2000)
+        self._window_s = np.array([((o.pass_window_mjd2000[0] - situation.start_mjd2000) * SECONDS_PER_DAY,
+                                    (o.pass_window_mjd2000[1] - situation.start_mjd2000) * SECONDS_PER_DAY)
+                                   if o.pass_window_mjd2000 is not None else (-np.inf, np.inf)
+                                   for o in situation.objects]).reshape(-1, 2)
         self._init_uncertainty()
         self._init_grid()
         self.n_objects = len(situation.objects)
@@ -445,7 +450,8 @@ class Environment:
         dr = o_state[:, :3] - p_state[:, :3]
         dv = o_state[:, 3:] - p_state[:, 3:]
         miss = np.linalg.norm(dr, axis=1)
-        keep = valid & (miss <= self.gate)
+        window = self._window_s[cand_i[:, 1]]
+        keep = valid & (miss <= self.gate) & (tca >= window[:, 0]) & (tca <= window[:, 1])
         keep[keep] = _first_of_duplicates(cand_i[keep, 0], cand_i[keep, 1], tca[keep])
         cand_i, cand_f, tca, p_state, o_state, dr, dv, miss = (
             x[keep] for x in (cand_i, cand_f, tca, p_state, o_state, dr, dv, miss))

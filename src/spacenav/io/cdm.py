@@ -342,8 +342,8 @@ class Encounter:
     norad: int | None = None
 
 
-def objects_around(primary_states: np.ndarray, encounters: Sequence[Encounter], radius_m: float | None = None
-                   ) -> list:
+def objects_around(primary_states: np.ndarray, encounters: Sequence[Encounter], radius_m: float | None = None,
+                   mu: float = 3.986004418e14) -> list:
     """The secondaries of ``encounters`` as :class:`~spacenav.model.SpaceObject`, each placed at
     its TCA around the primary state of a situation's own trajectory.
 
@@ -353,15 +353,22 @@ def objects_around(primary_states: np.ndarray, encounters: Sequence[Encounter], 
     encounters : E encounters.
     radius_m : each secondary's radius; default its encounter's hard-body radius.
 
-    Each secondary carries its encounter's covariance (Pc needs only the pair's sum).
+    Each secondary carries its encounter's covariance (Pc needs only the pair's sum), and counts
+    only during its own pass: half an orbital period (of the primary, gravitational parameter
+    ``mu``) either side of its TCA (``pass_window_mjd2000``). Its state is the encounter's, valid
+    near the TCA; two-body motion would otherwise bring it back every orbit at a miss distance
+    that the real (perturbed) motion does not keep.
     The encounter's local picture (secondary and covariance around its own primary state) is
     turned from that state's RTN axes into the situation primary's: a rigid rotation, so the
     secondary stays on a valid orbit and the relative geometry at TCA is the encounter's.
     """
+    from ..core import kepler
     from ..model import CartesianState, SpaceObject, Uncertainty
 
     objects = []
     for e, primary_at_tca in zip(encounters, primary_states, strict=True):
+        a = kepler.rv_to_elements(primary_at_tca[None, :3], primary_at_tca[None, 3:], mu)[0, 0]
+        half = 0.5 * float(kepler.orbital_period(a, mu)) / 86400.0
         turn = (frames.rtn_basis(primary_at_tca[:3], primary_at_tca[3:]).T
                 @ frames.rtn_basis(e.r_primary_m, e.v_primary_mps))
         rel_r = turn @ (e.r_secondary_m - e.r_primary_m)
@@ -373,7 +380,7 @@ def objects_around(primary_states: np.ndarray, encounters: Sequence[Encounter], 
             CartesianState(tuple(primary_at_tca[:3] + rel_r), tuple(primary_at_tca[3:] + rel_v)),
             radius_m=e.hbr_m if radius_m is None else radius_m,
             uncertainty=Uncertainty(covariance=tuple(map(tuple, 0.5 * (combined + combined.T))), frame="ECI"),
-            norad=e.norad))
+            norad=e.norad, pass_window_mjd2000=(e.tca_mjd2000 - half, e.tca_mjd2000 + half)))
     return objects
 
 
@@ -411,7 +418,7 @@ def situation_from_encounters(primary_name: str, encounters: Sequence[Encounter]
     state0 = np.concatenate([first.r_primary_m, first.v_primary_mps])
     dt = np.array([(e.tca_mjd2000 - first.tca_mjd2000) * 86400.0 for e in chosen])
     primary_states = kepler.propagate(state0[None], dt[None], mu)[0]
-    objects = objects_around(primary_states, chosen)
+    objects = objects_around(primary_states, chosen, mu=mu)
     return Situation(protected, tuple(objects), start, end,
                      requirements=requirements if requirements is not None else Requirements(), model=settings,
                      name=name or f"{primary_name}: {len(objects)} conjunction(s)")

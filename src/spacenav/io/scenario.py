@@ -33,7 +33,8 @@ from .files import read_text, write_text
 SCHEMA_VERSION = 1
 
 _TOP = {"schema_version", "name", "start_mjd2000", "end_mjd2000", "model", "requirements", "protected", "objects"}
-_OBJECT = {"name", "epoch_mjd2000", "radius_m", "elements", "r_m", "v_mps", "omm", "tle", "norad", "uncertainty"}
+_OBJECT = {"name", "epoch_mjd2000", "radius_m", "elements", "r_m", "v_mps", "omm", "tle", "norad", "uncertainty",
+           "pass_window_mjd2000"}
 _UNCERTAINTY = {"sigma_rtn_m", "covariance", "frame"}
 _MODEL = {"propagator", "pc_method", "screening_distance_m", "mu", "hard_body_radius_m", "reward", "grid_step_s"}
 _REQUIREMENTS = {"thresholds", "max_dv_per_impulse_mps", "fuel_budget_mps", "maneuver_window_mjd2000"}
@@ -104,7 +105,8 @@ def _object_from_dict(data: Any, where: str) -> SpaceObject:
         except SpaceNavError as err:
             raise err.within(f"{where}.uncertainty") from None
     try:
-        return SpaceObject(name, epoch, state, data.get("radius_m", 0.0), unc, data.get("norad"))
+        return SpaceObject(name, epoch, state, data.get("radius_m", 0.0), unc, data.get("norad"),
+                           data.get("pass_window_mjd2000"))
     except SpaceNavError as err:
         raise err.within(where) from None
 
@@ -151,6 +153,8 @@ def _object_to_dict(obj: SpaceObject) -> dict[str, Any]:
     out: dict[str, Any] = {"name": obj.name, "epoch_mjd2000": obj.epoch_mjd2000, "radius_m": obj.radius_m}
     if obj.norad is not None:
         out["norad"] = obj.norad
+    if obj.pass_window_mjd2000 is not None:
+        out["pass_window_mjd2000"] = list(obj.pass_window_mjd2000)
     if isinstance(obj.state, KeplerianElements):
         out["elements"] = {k: getattr(obj.state, k) for k in ELEMENT_NAMES}
     elif isinstance(obj.state, MeanElements):
