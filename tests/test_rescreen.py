@@ -237,3 +237,32 @@ def test_cdm_optimize_with_catalog(world, tmp_path):
                               - env.protected_states(plan, t)[0, :3])
     assert distance == pytest.approx(own_pass["miss_distance_m"], abs=20.0)
     assert own_pass["miss_distance_m"] > 1000.0  # the burn moved it away (150 m before)
+
+
+def test_cdm_secondary_counts_only_in_its_own_pass(world, tmp_path):
+    """Two-body motion brings a CDM secondary back half an orbit after its TCA at about a kilometre;
+    SGP4 (the catalog's dynamics) does not: the secondary counts only within a quarter orbit."""
+    from dataclasses import replace
+
+    cdm_path = tmp_path / "starlink.cdm"
+    cdm_path.write_text(_cdm_from_catalog(world["catalog"], world["tca"], world["start"]))
+    conj = read_cdm(cdm_path)
+    situation = situation_from_cdms([conj])
+    from spacenav.core import kepler
+
+    state = situation.protected.state_vector(situation.model.mu)
+    period = float(kepler.orbital_period(kepler.rv_to_elements(state[None, :3], state[None, 3:],
+                                                               situation.model.mu)[0, 0], situation.model.mu))
+    lo, hi = situation.objects[0].pass_window_mjd2000
+    assert (hi - lo) * 86400.0 == pytest.approx(0.5 * period, rel=1e-6)  # a quarter orbit either side
+    windowed = Environment(situation).evaluate(None)[0].conjunctions
+    assert [c.tca_mjd2000 for c in windowed] == [pytest.approx(conj.tca_mjd2000, abs=1e-8)]
+    free = replace(situation, objects=(replace(situation.objects[0], pass_window_mjd2000=None),))
+    invented = [c for c in Environment(free).evaluate(None)[0].conjunctions
+                if abs(c.tca_mjd2000 - conj.tca_mjd2000) * 86400.0 > 0.25 * period]
+    assert invented and min(c.miss_distance_m for c in invented) < 2000.0
+    truth = screen(world["catalog"], 0, situation.start_mjd2000, situation.duration_s / 86400.0,
+                   threshold_m=10e3).approaches
+    for c in invented:  # SGP4: that pass is far, or not within 10 km at all
+        near = [a for a in truth if a.norad == THREAT and abs(a.tca_mjd2000 - c.tca_mjd2000) * 86400.0 < 600.0]
+        assert all(a.miss_m > 3 * c.miss_distance_m for a in near)

@@ -354,10 +354,12 @@ def objects_around(primary_states: np.ndarray, encounters: Sequence[Encounter], 
     radius_m : each secondary's radius; default its encounter's hard-body radius.
 
     Each secondary carries its encounter's covariance (Pc needs only the pair's sum), and counts
-    only during its own pass: half an orbital period (of the primary, gravitational parameter
+    only during its own pass: a quarter of the primary's orbital period (gravitational parameter
     ``mu``) either side of its TCA (``pass_window_mjd2000``). Its state is the encounter's, valid
-    near the TCA; two-body motion would otherwise bring it back every orbit at a miss distance
-    that the real (perturbed) motion does not keep.
+    near the TCA; two-body motion would otherwise bring it back at the other crossing of the two
+    orbits half an orbit later, and every orbit, at miss distances that the real (perturbed)
+    motion does not keep (tests/test_rescreen.py: 1.0 and 1.3 km half an orbit before and after
+    the TCA in two-body motion, where SGP4 puts the object beyond 10 km and at 6.7 km).
     The encounter's local picture (secondary and covariance around its own primary state) is
     turned from that state's RTN axes into the situation primary's: a rigid rotation, so the
     secondary stays on a valid orbit and the relative geometry at TCA is the encounter's.
@@ -368,7 +370,7 @@ def objects_around(primary_states: np.ndarray, encounters: Sequence[Encounter], 
     objects = []
     for e, primary_at_tca in zip(encounters, primary_states, strict=True):
         a = kepler.rv_to_elements(primary_at_tca[None, :3], primary_at_tca[None, 3:], mu)[0, 0]
-        half = 0.5 * float(kepler.orbital_period(a, mu)) / 86400.0
+        quarter = 0.25 * float(kepler.orbital_period(a, mu)) / 86400.0
         turn = (frames.rtn_basis(primary_at_tca[:3], primary_at_tca[3:]).T
                 @ frames.rtn_basis(e.r_primary_m, e.v_primary_mps))
         rel_r = turn @ (e.r_secondary_m - e.r_primary_m)
@@ -380,7 +382,7 @@ def objects_around(primary_states: np.ndarray, encounters: Sequence[Encounter], 
             CartesianState(tuple(primary_at_tca[:3] + rel_r), tuple(primary_at_tca[3:] + rel_v)),
             radius_m=e.hbr_m if radius_m is None else radius_m,
             uncertainty=Uncertainty(covariance=tuple(map(tuple, 0.5 * (combined + combined.T))), frame="ECI"),
-            norad=e.norad, pass_window_mjd2000=(e.tca_mjd2000 - half, e.tca_mjd2000 + half)))
+            norad=e.norad, pass_window_mjd2000=(e.tca_mjd2000 - quarter, e.tca_mjd2000 + quarter)))
     return objects
 
 
