@@ -110,6 +110,7 @@ def cdm_run(paths: list[Path], catalog: Catalog, agent: str, out: Path) -> dict[
     times["OPM + OEM"] = time.perf_counter() - t
     times["total"] = time.perf_counter() - t0
     times["rounds"] = len(rescreened.reports)
+    times["added"] = "; ".join(", ".join(names) for names in rescreened.added) or "-"
     times["re-screened approaches"] = len(rescreened.report.approaches)
     times["uncounted dangerous"] = len(rescreened.report.uncounted_dangerous)
     times["re-screened total Pc"] = rescreened.report.total_pc
@@ -137,8 +138,9 @@ def main() -> None:
                    key=lambda r: r["total"])
     print(f"2. 5 CDMs -> re-screened OPM plan ({args.agent}, catalog {len(full)} objects, best of {args.repeat}):")
     for key, value in best.items():
-        print(f"   {key:24s} {value:.3g}" + (" s" if key in ("read CDMs", "situation", "optimize + re-screen",
-                                                           "OPM + OEM", "total") else ""))
+        text = value if isinstance(value, str) else f"{value:.3g}"
+        print(f"   {key:24s} {text}" + (" s" if key in ("read CDMs", "situation", "optimize + re-screen",
+                                                      "OPM + OEM", "total") else ""))
 
 
 if __name__ == "__main__":

@@ -207,7 +207,7 @@ def _pc(approach: Approach, sigma_rtn_m: Sequence[float], hbr_m: float, method: 
 def rescreen_plan(environment: Any, plan: ManeuverPlan, catalog: Catalog, *, protected_norad: int | None = None,
                   threshold_m: float = DEFAULT_RESCREEN_DISTANCE_M,
                   sigma_rtn_m: Sequence[float] = DEFAULT_SIGMA_RTN_M, hbr_m: float = DEFAULT_HBR_M,
-                  workers: int = 1) -> RescreenReport:
+                  workers: int = 1, nominal: Sequence[Approach] | None = None) -> RescreenReport:
     """Screen the protected object's trajectory with ``plan`` (and without it) against ``catalog``
     over the situation's interval.
 
@@ -220,6 +220,8 @@ def rescreen_plan(environment: Any, plan: ManeuverPlan, catalog: Catalog, *, pro
     threshold_m : screening distance (m).
     sigma_rtn_m, hbr_m : uncertainty of every catalog object and the pair's hard-body radius.
     workers : processes for the screening's coarse stage.
+    nominal : the unmaneuvered orbit's approaches when already screened (same catalog, interval
+        and distance: :attr:`RescreenReport.nominal` of an earlier re-screen of this situation).
 
     Raises
     ------
@@ -230,10 +232,15 @@ def rescreen_plan(environment: Any, plan: ManeuverPlan, catalog: Catalog, *, pro
     index = _protected_index(situation, catalog, protected_norad)
     days = situation.duration_s / SECONDS_PER_DAY
     start = situation.start_mjd2000
-    nominal = screen(catalog, index, start, days, threshold_m=threshold_m, workers=workers).approaches
-    maneuvered = nominal if not plan.impulses else screen(
-        catalog, index, start, days, threshold_m=threshold_m, workers=workers,
-        protected_motion=ManeuveredSatrec(catalog.satrecs[index], environment, plan)).approaches
+    if nominal is None:
+        nominal = screen(catalog, index, start, days, threshold_m=threshold_m, workers=workers).approaches
+    nominal = list(nominal)
+    maneuvered = nominal
+    burn = plan.impulses[0].epoch_mjd2000 if plan.impulses else situation.end_mjd2000
+    if situation.end_mjd2000 - burn > 1e-6:  # before the first burn the trajectory is the unmaneuvered one
+        after = screen(catalog, index, burn, situation.end_mjd2000 - burn, threshold_m=threshold_m,
+                       workers=workers, protected_motion=ManeuveredSatrec(catalog.satrecs[index], environment, plan))
+        maneuvered = [a for a in nominal if a.tca_mjd2000 < burn] + after.approaches
     method = situation.model.pc_method
     threshold = situation.requirements.thresholds.get("pc") or 1e-4
     modelled = _modelled(environment, plan, maneuvered)
@@ -401,7 +408,8 @@ def optimize_rescreened(environment: Any, catalog: Catalog, optimize: Callable[[
     while True:
         result = optimize(env)
         report = rescreen_plan(env, result.plan, catalog, protected_norad=protected_norad, threshold_m=threshold_m,
-                               sigma_rtn_m=sigma_rtn_m, hbr_m=hbr_m, workers=workers)
+                               sigma_rtn_m=sigma_rtn_m, hbr_m=hbr_m, workers=workers,
+                               nominal=reports[0].nominal if reports else None)
         reports.append(report)
         names: list[str] = []
         situation = env.situation
