@@ -55,10 +55,7 @@ def run(paths: list[Path], agent: str, out: Path) -> dict[str, float]:
     assessments = [assess(c) for c in conjunctions]
     times["read + Pc + 2D check"] = time.perf_counter() - t0
     t = time.perf_counter()
-    situation = situation_from_cdms(conjunctions, lead_days=0.5)
-    first_tca = min(c.tca_mjd2000 for c in conjunctions)
-    situation = situation.with_requirements(maneuver_window_mjd2000=(situation.start_mjd2000, first_tca - 1 / 86400))
-    env = Environment(situation)
+    env = Environment(situation_from_cdms(conjunctions, lead_days=0.5))
     times["situation"] = time.perf_counter() - t
     t = time.perf_counter()
     result = optimize(env, agent, seed=0)

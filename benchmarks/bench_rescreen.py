@@ -96,10 +96,7 @@ def cdm_run(paths: list[Path], catalog: Catalog, agent: str, out: Path) -> dict[
         conjunctions = [read_cdm(p) for p in paths]
     times["read CDMs"] = time.perf_counter() - t0
     t = time.perf_counter()
-    situation = situation_from_cdms(conjunctions, lead_days=0.25)
-    first = min(c.tca_mjd2000 for c in conjunctions)
-    situation = situation.with_requirements(maneuver_window_mjd2000=(situation.start_mjd2000, first - 1 / 86400))
-    env = Environment(situation)
+    env = Environment(situation_from_cdms(conjunctions, lead_days=0.25))
     times["situation"] = time.perf_counter() - t
     t = time.perf_counter()
     rescreened = optimize_rescreened(env, catalog, lambda e: optimize(e, agent, seed=0))

@@ -8,10 +8,14 @@
 
 from __future__ import annotations
 
+from .agents import AGENTS, optimize
+from .catalog import Catalog, load_catalog
 from .collision import PC_METHODS, pc, pc_2d, register_pc_method
 from .engine import Conjunction, Environment, Outcome, OutcomeBatch, PlanBatch
 from .epochs import datetime_to_mjd2000, mjd2000_to_datetime, mjd2000_to_iso
 from .errors import FormatError, PlanError, ScenarioError, SpaceNavError
+from .io.ccsds_plan import write_oem, write_opm
+from .io.cdm import assess, read_cdm, situation_from_cdms
 from .io.original import read_action_table, read_env
 from .io.plans import read_plan, write_plan
 from .io.scenario import read_scenario, write_scenario
@@ -23,6 +27,7 @@ from .model import (
     Impulse,
     KeplerianElements,
     ManeuverPlan,
+    MeanElements,
     ModelSettings,
     Requirements,
     Situation,
@@ -30,9 +35,12 @@ from .model import (
     Uncertainty,
 )
 from .propagation import PROPAGATORS, Propagator, register_propagator
+from .rescreen import optimize_rescreened, rescreen_plan
 from .reward import REWARDS, component_score, register_reward
+from .screening import screen, situation_from_screen
 
 __all__ = [
+    "AGENTS",
     "MU_EARTH",
     "PAPER_THRESHOLDS",
     "PC_METHODS",
@@ -40,12 +48,14 @@ __all__ = [
     "REWARDS",
     "REWARD_COMPONENTS",
     "CartesianState",
+    "Catalog",
     "Conjunction",
     "Environment",
     "FormatError",
     "Impulse",
     "KeplerianElements",
     "ManeuverPlan",
+    "MeanElements",
     "ModelSettings",
     "Outcome",
     "OutcomeBatch",
@@ -58,19 +68,30 @@ __all__ = [
     "SpaceNavError",
     "SpaceObject",
     "Uncertainty",
+    "assess",
     "component_score",
     "datetime_to_mjd2000",
+    "load_catalog",
     "mjd2000_to_datetime",
     "mjd2000_to_iso",
+    "optimize",
+    "optimize_rescreened",
     "pc",
     "pc_2d",
     "read_action_table",
+    "read_cdm",
     "read_env",
     "read_plan",
     "read_scenario",
     "register_pc_method",
     "register_propagator",
     "register_reward",
+    "rescreen_plan",
+    "screen",
+    "situation_from_cdms",
+    "situation_from_screen",
+    "write_oem",
+    "write_opm",
     "write_plan",
     "write_scenario",
 ]

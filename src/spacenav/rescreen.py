@@ -34,7 +34,7 @@ and the pair the hard-body radius ``hbr_m``; the method is the situation's.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
 import numpy as np
@@ -108,10 +108,11 @@ class ManeuveredSatrec:
 
 
 @dataclass(frozen=True)
-class RescreenApproach:
-    """A close approach of the maneuvered trajectory with a catalog object.
+class RescreenApproach(Approach):
+    """A close approach of the maneuvered trajectory with a catalog object: the screener's
+    :class:`~spacenav.screening.Approach` and what the re-screen found of it.
 
-    index : the object's position in the catalog.
+    pc : its Pc (the re-screen's uncertainties and hard-body radius).
     nominal_pc : Pc of the same pass without the maneuver (the unmaneuvered approach of this object
         within :data:`SAME_PASS_S` of the TCA; 0 when there is none within the screening distance).
     in_situation : the situation holds an object with this NORAD id.
@@ -123,13 +124,6 @@ class RescreenApproach:
     created : dangerous, but not without the maneuver: the plan created it.
     """
 
-    index: int
-    norad: int
-    name: str
-    tca_mjd2000: float
-    tca_utc: str
-    miss_m: float
-    rel_speed_m_s: float
     pc: float
     nominal_pc: float
     in_situation: bool
@@ -259,9 +253,10 @@ def rescreen_plan(environment: Any, plan: ManeuverPlan, catalog: Catalog, *, pro
                       < SAME_PASS_S), default=0.0)
         counted = same and any(abs(t - a.tca_mjd2000) * SECONDS_PER_DAY < MATCH_S
                                for t in counted_tcas.get(a.norad, ()))
-        rows.append(RescreenApproach(a.index, a.norad, a.name, a.tca_mjd2000, a.tca_utc, a.miss_m, a.rel_speed_m_s,
-                                     p, before, a.norad in norad_of.values(), same, counted, p > threshold,
-                                     p > threshold and before <= threshold))
+        rows.append(RescreenApproach(**{f.name: getattr(a, f.name) for f in fields(Approach)}, pc=p,
+                                     nominal_pc=before, in_situation=a.norad in norad_of.values(), modelled=same,
+                                     counted=counted, dangerous=p > threshold,
+                                     created=p > threshold and before <= threshold))
     return RescreenReport(catalog.source, int(catalog.norad[index]), len(catalog), float(threshold_m),
                           float(threshold), rows, nominal, maneuvered)
 

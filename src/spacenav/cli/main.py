@@ -369,15 +369,15 @@ def _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, ma
 
     check_agent(agent)
     conjunctions = [a.conjunction for a in results]
-    situation = situation_from_cdms(conjunctions, hbr_m=hbr, lead_days=lead_days, pc_method=method)
-    first_tca = min(c.tca_mjd2000 for c in conjunctions)
-    start = situation.start_mjd2000 if earliest is None else parse_epoch(earliest, "--earliest")
-    if not situation.start_mjd2000 <= start < first_tca:
-        raise SpaceNavError(f"the earliest maneuver epoch must lie between the situation start "
-                            f"{situation.start_mjd2000:.6f} and the first TCA {first_tca:.6f} (MJD2000; "
-                            f"see --lead-days)", field="--earliest", value=earliest)
-    window = (start, first_tca - 1.0 / 86400.0)  # every burn before every TCA
-    situation = situation.with_requirements(maneuver_window_mjd2000=window)
+    start = None if earliest is None else parse_epoch(earliest, "--earliest")
+    try:
+        situation = situation_from_cdms(conjunctions, hbr_m=hbr, lead_days=lead_days, pc_method=method,
+                                        earliest_mjd2000=start)
+    except SpaceNavError as err:
+        if err.field == "earliest":  # name the option the user gave
+            raise SpaceNavError(err.reason.replace("a longer lead time", "--lead-days"), field="--earliest",
+                                value=earliest) from None
+        raise
     env, result, rescreened = _plan(Environment(situation), agent, seed, 1, False, quiet, catalog, rescreen_km,
                                     max_rounds)
     written = []

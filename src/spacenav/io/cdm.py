@@ -427,13 +427,18 @@ def situation_from_encounters(primary_name: str, encounters: Sequence[Encounter]
 
 
 def situation_from_cdms(conjunctions: Sequence[Conjunction], *, hbr_m: float | None = None, lead_days: float = 1.0,
-                        requirements=None, pc_method: str = "foster", name: str = ""):
+                        requirements=None, pc_method: str = "foster", name: str = "",
+                        earliest_mjd2000: float | None = None):
     """One :class:`~spacenav.model.Situation` from the CDMs of one primary object
     (:func:`situation_from_encounters`; several CDMs of one secondary: the newest is used).
 
+    The maneuver window runs from ``earliest_mjd2000`` (default: the situation start) to one
+    second before the first TCA: every burn precedes every conjunction.
+
     Raises
     ------
-    ScenarioError naming the file when the primaries differ or a CDM has no hard-body radius.
+    ScenarioError naming the file when the primaries differ or a CDM has no hard-body radius,
+    or naming ``earliest`` when it is not between the start and the first TCA.
     """
     check_one_primary(conjunctions)
     encounters = []
@@ -443,11 +448,18 @@ def situation_from_cdms(conjunctions: Sequence[Conjunction], *, hbr_m: float | N
                                     c.secondary.r_eci_m, c.secondary.v_eci_mps,
                                     c.primary.covariance_eci + c.secondary.covariance_eci, hbr,
                                     c.secondary.norad))
-    return situation_from_encounters(conjunctions[0].primary.label, encounters, lead_days=lead_days,
-                                     requirements=requirements, pc_method=pc_method,
-                                     primary_norad=conjunctions[0].primary.norad,
-                                     name=name or f"{conjunctions[0].primary.label}: {len(encounters)} CDM "
-                                                  "conjunction(s)")
+    situation = situation_from_encounters(conjunctions[0].primary.label, encounters, lead_days=lead_days,
+                                          requirements=requirements, pc_method=pc_method,
+                                          primary_norad=conjunctions[0].primary.norad,
+                                          name=name or f"{conjunctions[0].primary.label}: {len(encounters)} CDM "
+                                                       "conjunction(s)")
+    first_tca = min(e.tca_mjd2000 for e in encounters)
+    start = situation.start_mjd2000 if earliest_mjd2000 is None else float(earliest_mjd2000)
+    if not situation.start_mjd2000 <= start < first_tca:
+        raise ScenarioError(f"the earliest maneuver epoch must lie between the situation start "
+                            f"{situation.start_mjd2000:.6f} and the first TCA {first_tca:.6f} (MJD2000; a longer "
+                            "lead time starts the situation earlier)", field="earliest", value=earliest_mjd2000)
+    return situation.with_requirements(maneuver_window_mjd2000=(start, first_tca - 1.0 / 86400.0))
 
 
 @dataclass(frozen=True)
