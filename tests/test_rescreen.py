@@ -194,6 +194,16 @@ def test_optimize_with_catalog_plans_again_until_no_new_danger(world, tmp_path):
                             for i in first.plan.impulses]
 
 
+def test_wrong_catalog_is_a_one_line_error_before_any_planning(world, tmp_path):
+    scenario = tmp_path / "situation.toml"
+    write_scenario(world["situation"], scenario)
+    others = _write_catalog(world["catalog"].subset(range(1, 20)), tmp_path / "others.csv")
+    result = CliRunner().invoke(app, ["optimize", str(scenario), "--catalog", str(others)])
+    assert result.exit_code == 2
+    assert "others.csv" in result.stderr and "44714" in result.stderr and "\n" not in result.stderr.strip()
+    assert "Maneuver plan" not in result.stdout
+
+
 def test_optimize_without_catalog_says_it_did_not_rescreen(world, tmp_path):
     scenario = tmp_path / "situation.toml"
     write_scenario(world["situation"], scenario)

@@ -397,6 +397,7 @@ def optimize_rescreened(environment: Any, catalog: Catalog, optimize: Callable[[
 
     if not isinstance(max_rounds, int) or max_rounds < 1:
         raise ScenarioError("must be a positive integer", field="max_rounds", value=max_rounds)
+    _protected_index(environment.situation, catalog, protected_norad)  # a wrong catalog fails before any work
     reports: list[RescreenReport] = []
     added: list[list[str]] = []
     env = environment
