@@ -72,3 +72,24 @@ def test_engine_pc_equals_the_direct_call(situation, foster_outcome):
         assert direct == pytest.approx(conj.pc, rel=1e-6)
         checked += conj.pc > 1e-6
     assert checked >= 1
+
+
+def test_encounter_planes_reproduce_each_pc(situation):
+    """The encounter-plane picture (for plots) holds the Pc: foster on its miss, covariance and HBR
+    gives the engine's Pc of each conjunction, before and after a maneuver, in shared axes."""
+    from spacenav.collision import pc_2d
+    from spacenav.model import Impulse, ManeuverPlan
+
+    env = Environment(situation.with_model(pc_method="foster"))
+    first = env.evaluate(None)[0].conjunctions[0]
+    plan = ManeuverPlan((Impulse(first.tca_mjd2000 - 0.03, (0.0, 0.5, 0.0)),))
+    batch = env.evaluate([ManeuverPlan(), plan])
+    checked = 0
+    for k in (0, 1):
+        for e in env.encounter_planes(batch, k):
+            assert e.conjunction.kind == "tca"
+            assert np.linalg.norm(e.miss_m) == pytest.approx(e.conjunction.miss_distance_m, rel=1e-6, abs=1e-6)
+            assert float(pc_2d(e.miss_m, e.covariance_m2, e.hbr_m)) == pytest.approx(e.conjunction.pc, rel=1e-9,
+                                                                                       abs=1e-300)
+            checked += 1
+    assert checked >= 2

@@ -469,6 +469,51 @@ def screen(
 
 @app.command()
 @user_errors
+def report(
+    scenario: Annotated[Path, typer.Argument(help="Scenario file: .toml, .json or the original's .env")],
+    out: Annotated[Path, typer.Option("--out", help="Directory for report.html and the PNG figures")],
+    plan: Annotated[Path | None, typer.Option("--plan", help="Plan file to report (.json, .csv or an action "
+                                              "table)")] = None,
+    agent: Annotated[str | None, typer.Option("--agent", help="Optimize with this agent and report its plan "
+                                              f"({', '.join(AGENTS)})")] = None,
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the agent")] = 0,
+) -> None:
+    """A self-contained HTML report with figures: distances, encounter planes, the maneuver trade
+    space, reward components and the plan."""
+    from ..report import write_report
+
+    if plan is not None and agent is not None:
+        raise SpaceNavError("give --plan or --agent, not both", field="--plan", value=str(plan))
+    if agent is not None:
+        check_agent(agent)
+    situation, env = _load(scenario, {})
+    maneuver = None
+    if plan is not None:
+        maneuver = read_plan(plan, env)
+        maneuver.check(situation, source=str(plan))
+    elif agent is not None:
+        maneuver = _run_agent(env, agent, seed, 1, False, quiet=False).plan
+    _make_directory(out)
+    path = write_report(env, maneuver, out, title=situation.name or scenario.stem, agent=agent)
+    Console(stderr=True).print(f"wrote {path}")
+
+
+@app.command()
+@user_errors
+def serve(
+    host: Annotated[str, typer.Option("--host", help="Address to listen on")] = "127.0.0.1",
+    port: Annotated[int, typer.Option("--port", min=1, max=65535, help="Port")] = 8000,
+    db: Annotated[Path, typer.Option("--db", help="SQLite file for situations, jobs and results (created on "
+                                     "first start)")] = Path("spacenav.sqlite"),
+) -> None:
+    """The web application: 3D view, conjunction tables, agents as background jobs, REST API."""
+    from ..web import serve as run_server
+
+    run_server(host=host, port=port, db_path=db)
+
+
+@app.command()
+@user_errors
 def convert(
     source: Annotated[Path, typer.Argument(help="Scenario to read: .toml, .json or .env")],
     target: Annotated[Path, typer.Argument(help="Scenario to write: .toml or .json")],

@@ -36,6 +36,21 @@ def encounter_basis(dr: np.ndarray, dv: np.ndarray) -> np.ndarray:
     return np.stack([x, y], axis=-2)
 
 
+def radial_encounter_basis(dr: np.ndarray, dv: np.ndarray, r_protected: np.ndarray) -> np.ndarray:
+    """Basis (..., 2, 3) of the encounter plane with axes that do not depend on the miss: x along
+    the protected object's radial direction projected on the plane, y = z x x (z = dv / |dv|).
+
+    For plots: the miss points of one conjunction before and after a maneuver share these axes
+    (the relative velocity barely changes), as in NASA CARA's encounter-plane figures.
+    """
+    dv = np.asarray(dv, dtype=float)
+    r = np.asarray(r_protected, dtype=float)
+    z = dv / np.linalg.norm(dv, axis=-1, keepdims=True)
+    x = r - np.einsum("...i,...i->...", r, z)[..., None] * z
+    x = x / np.linalg.norm(x, axis=-1, keepdims=True)
+    return np.stack([x, np.cross(z, x)], axis=-2)
+
+
 def project_to_encounter_plane(dr: np.ndarray, dv: np.ndarray, cov: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Miss vector (..., 2) in m and covariance (..., 2, 2) in m^2 in the encounter plane.
 

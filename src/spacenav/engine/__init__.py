@@ -1,6 +1,6 @@
 """The environment simulator (the paper's "Env. Simulator")."""
 
-from .environment import Environment, PlanBatch
+from .environment import EncounterPlane, Environment, PlanBatch
 from .outcome import APPROACH_KINDS, Conjunction, Outcome, OutcomeBatch
 
-__all__ = ["APPROACH_KINDS", "Conjunction", "Environment", "Outcome", "OutcomeBatch", "PlanBatch"]
+__all__ = ["APPROACH_KINDS", "Conjunction", "EncounterPlane", "Environment", "Outcome", "OutcomeBatch", "PlanBatch"]

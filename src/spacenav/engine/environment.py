@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..collision import Validity2D, check_2d_validity, get_method, principal_axes, project_to_encounter_plane
+from ..collision.encounter import radial_encounter_basis
 from ..core import frames, kepler, screening
 from ..errors import PlanError, ScenarioError
 from ..model import ELEMENT_NAMES, SECONDS_PER_DAY, Impulse, ManeuverPlan, Situation
@@ -42,6 +43,21 @@ _TCA_TOLERANCE_S = 1e-7
 MAX_PLANS_PER_CALL = 4096
 #: Most screening grid steps in one situation (e.g. ~90 days of LEO at 1/32 period).
 MAX_GRID_STEPS = 50_000
+
+
+@dataclass(frozen=True)
+class EncounterPlane:
+    """One conjunction seen in its encounter plane (see :meth:`Environment.encounter_planes`).
+
+    miss_m : (2,) the other object's position relative to the protected one at TCA (m).
+    covariance_m2 : (2, 2) the combined position covariance projected on the plane (m^2).
+    hbr_m : the hard-body radius (m): a collision is the miss point inside this disc.
+    """
+
+    conjunction: Conjunction
+    miss_m: np.ndarray
+    covariance_m2: np.ndarray
+    hbr_m: float
 
 
 @dataclass(frozen=True)
@@ -362,6 +378,15 @@ class Environment:
             out[rows] = prop.propagate(start_state[None], np.array([start_t]), t_s[rows][None])[0]
         return out
 
+    def relative_distances(self, plan: ManeuverPlan | None, t_s: np.ndarray) -> np.ndarray:
+        """Distance (N, T) in m from the protected object (with ``plan``; None = unmaneuvered) to
+        each other object at times t (T,) s from the situation start (for plots; the conjunctions'
+        true minima are in :meth:`evaluate`)."""
+        t_s = np.asarray(t_s, dtype=float)
+        protected = self.protected_states(plan, t_s)
+        objects = self.propagator.object_states(t_s)
+        return np.linalg.norm(objects[..., :3] - protected[None, :, :3], axis=-1)
+
     def impulses_eci(self, plan: ManeuverPlan) -> list[np.ndarray]:
         """The plan's dv vectors (m/s) in ECI, each rotated with its pre-burn state."""
         dv_rtn, pre, _ = self.burn_states([plan])
@@ -597,11 +622,7 @@ class Environment:
         conjunctions = {c.tca_mjd2000: c for c in batch[plan].conjunctions}
         out = []
         for r in rows:
-            k = int(batch.approach_object[r])
-            p_state, o_state = batch.approach_states[r]
-            cov_p = self._uncertainty[0].state_covariance_eci(p_state[:3], p_state[3:])
-            cov_o = self._uncertainty[k + 1].state_covariance_eci(o_state[:3], o_state[3:])
-            hbr = float(self.hard_body_radius_m[k])
+            p_state, o_state, cov_p, cov_o, hbr = self._approach_inputs(batch, r)
             result = check_2d_validity(p_state[:3], p_state[3:], cov_p, o_state[:3], o_state[3:], cov_o,
                                        hbr, mu=self.situation.model.mu)
             miss, cov = project_to_encounter_plane(o_state[:3] - p_state[:3], o_state[3:] - p_state[3:],
@@ -614,6 +635,34 @@ class Environment:
                 continue
             tca = float(batch.start_mjd2000 + batch.approach_tca_s[r] / SECONDS_PER_DAY)
             out.append((conjunctions[tca], result))
+        return out
+
+    def _approach_inputs(self, batch: OutcomeBatch, row: int):
+        """States at TCA (6,), 6x6 ECI covariances of both objects and the hard-body radius of one
+        approach row of ``batch``."""
+        k = int(batch.approach_object[row])
+        p_state, o_state = batch.approach_states[row]
+        cov_p = self._uncertainty[0].state_covariance_eci(p_state[:3], p_state[3:])
+        cov_o = self._uncertainty[k + 1].state_covariance_eci(o_state[:3], o_state[3:])
+        return p_state, o_state, cov_p, cov_o, float(self.hard_body_radius_m[k])
+
+    def encounter_planes(self, batch: OutcomeBatch, plan: int = 0) -> list[EncounterPlane]:
+        """The encounter-plane picture of each TCA approach of one plan, in TCA order.
+
+        Axes (:func:`spacenav.collision.encounter.radial_encounter_basis`): x along the protected
+        object's radial direction projected on the plane perpendicular to the relative velocity,
+        y = z x x; the same axes before and after a maneuver, for plots.
+        """
+        rows = np.nonzero((batch.approach_plan == plan) & (batch.approach_kind == APPROACH_KINDS.index("tca")))[0]
+        conjunctions = {c.tca_mjd2000: c for c in batch[plan].conjunctions}
+        out = []
+        for r in rows:
+            p_state, o_state, cov_p, cov_o, hbr = self._approach_inputs(batch, r)
+            basis = radial_encounter_basis(o_state[:3] - p_state[:3], o_state[3:] - p_state[3:], p_state[:3])
+            miss = basis @ (o_state[:3] - p_state[:3])
+            cov = basis @ (cov_p[:3, :3] + cov_o[:3, :3]) @ basis.T
+            tca = float(batch.start_mjd2000 + batch.approach_tca_s[r] / SECONDS_PER_DAY)
+            out.append(EncounterPlane(conjunctions[tca], miss, cov, hbr))
         return out
 
     def _deviations(self, seg_state, seg_t) -> np.ndarray:
