@@ -136,7 +136,7 @@ MAX_ROUNDS_OPTION = typer.Option("--max-rounds", min=1, max=10, help="Most plans
 def optimize(
     scenario: Annotated[Path, typer.Argument(help="Scenario file: .toml, .json or the original's .env")],
     agent: Annotated[str, typer.Option("--agent", help=f"Agent ({', '.join(AGENTS)})")] = "ce-out-of-plane-auto",
-    seed: Annotated[int, typer.Option("--seed", help="Seed of every random choice")] = 0,
+    seed: Annotated[int, typer.Option("--seed", min=0, help="Seed of every random choice")] = 0,
     maneuvers: Annotated[int, typer.Option("--maneuvers", min=1, max=10, help="Impulses per plan")] = 1,
     return_impulse: Annotated[bool, typer.Option("--return", help="Add the impulse that brings the orbit "
                                                  "back after the last dangerous conjunction")] = False,
@@ -241,7 +241,7 @@ def _run_agent(env: Environment, agent: str, seed: int, maneuvers: int, return_i
 def generate(
     count: Annotated[int, typer.Option("--count", min=1, help="Situations to draw")] = 10,
     objects: Annotated[int, typer.Option("--objects", min=1, max=1000, help="Objects per situation")] = 10,
-    seed: Annotated[int, typer.Option("--seed", help="Seed (same seed, same files)")] = 0,
+    seed: Annotated[int, typer.Option("--seed", min=0, help="Seed (same seed, same files)")] = 0,
     out: Annotated[Path, typer.Option("--out", help="Directory for the TOML scenarios")] = Path("situations"),
 ) -> None:
     """Draw dangerous situations of the paper's experiment (Appendix A) and write them as TOML."""
@@ -256,7 +256,7 @@ def generate(
 def benchmark(
     situations: Annotated[int, typer.Option("--situations", min=1, help="Generated situations")] = 100,
     objects: Annotated[int, typer.Option("--objects", min=1, max=1000, help="Objects per situation")] = 10,
-    seed: Annotated[int, typer.Option("--seed", help="Seed of the situations and the agents")] = 0,
+    seed: Annotated[int, typer.Option("--seed", min=0, help="Seed of the situations and the agents")] = 0,
     agents: Annotated[str | None, typer.Option("--agents", help="Comma-separated agents (default: all)")] = None,
     workers: Annotated[int, typer.Option("--workers", min=1, help="Processes")] = 1,
     out: Annotated[Path | None, typer.Option("--out", help="Directory for table3.md/.csv, results.jsonl "
@@ -300,7 +300,7 @@ def cdm(
     plan_it: Annotated[bool, typer.Option("--optimize", help="Plan the avoidance of the situation the CDMs "
                                           "describe (one primary; the newest CDM per secondary)")] = False,
     agent: Annotated[str, typer.Option("--agent", help=f"Agent ({', '.join(AGENTS)})")] = "ce-out-of-plane-auto",
-    seed: Annotated[int, typer.Option("--seed", help="Seed of every random choice")] = 0,
+    seed: Annotated[int, typer.Option("--seed", min=0, help="Seed of every random choice")] = 0,
     earliest: Annotated[str | None, typer.Option("--earliest", help="Earliest maneuver epoch: UTC "
                                                  "(2021-03-24T06:00:00) or MJD2000 days (default: the start)")] = None,
     lead_days: Annotated[float, typer.Option("--lead-days", min=0.01, help="The situation starts this long "
@@ -476,7 +476,7 @@ def report(
                                               "table)")] = None,
     agent: Annotated[str | None, typer.Option("--agent", help="Optimize with this agent and report its plan "
                                               f"({', '.join(AGENTS)})")] = None,
-    seed: Annotated[int, typer.Option("--seed", help="Seed of the agent")] = 0,
+    seed: Annotated[int, typer.Option("--seed", min=0, help="Seed of the agent")] = 0,
 ) -> None:
     """A self-contained HTML report with figures: distances, encounter planes, the maneuver trade
     space, reward components and the plan."""

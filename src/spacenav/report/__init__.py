@@ -1,0 +1,43 @@
+"""The ``spacenav report`` output: one self-contained HTML page plus its figures as PNG files.
+
+    from spacenav.report import write_report
+    path = write_report(env, plan, "out/", title="five_debris")   # out/report.html, out/*.png
+
+Figures (see docs/report.md for how to read them): the distance to each object over time, the
+encounter plane of each conjunction that matters, the maneuver trade space (total Pc over burn
+epoch x along-track dv) and the reward components, each before and after the maneuver; tables of
+the plan, the conjunctions and the result values. Every number comes from
+:class:`~spacenav.engine.Environment` (:mod:`spacenav.report.data`); the output is deterministic.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..engine import Environment
+from ..model import ManeuverPlan
+from .data import EncounterPair, ReportData, TradeSpace, collect, trade_space
+from .figures import FIGURES
+from .html import render_html
+
+__all__ = ["FIGURES", "EncounterPair", "ReportData", "TradeSpace", "collect", "trade_space", "write_report"]
+
+
+def write_report(environment: Environment, plan: ManeuverPlan | None, out_dir: str | Path, *, title: str = "",
+                 agent: str | None = None) -> Path:
+    """Write ``out_dir/report.html`` and the figures ``out_dir/<name>.png`` (names: :data:`FIGURES`).
+
+    plan : the plan to report; None (or a plan of no impulse) reports the unmaneuvered case only.
+    title : the page's title (default: the situation's name).
+    agent : the agent that found the plan, for the page's header.
+    Returns the HTML file's path. ``out_dir`` is created if needed.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    data = collect(environment, plan)
+    images = {name: figure(data) for name, figure in FIGURES.items()}
+    for name, png in images.items():
+        (out / f"{name}.png").write_bytes(png)
+    path = out / "report.html"
+    path.write_text(render_html(data, images, title=title, agent=agent), encoding="utf-8")
+    return path

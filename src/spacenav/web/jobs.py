@@ -1,0 +1,140 @@
+"""Optimization jobs: run in the background, one at a time, their state in the :class:`RunStore`.
+
+A job is queued when submitted, running while its agent iterates (progress written to the
+database at most every ``PROGRESS_INTERVAL_S``), then done with its result or failed with a
+one-line message; nothing is lost silently:
+
+- a :class:`SpaceNavError` (bad input the checks before the job could not see) fails the job with
+  the same message the command line prints;
+- any other exception fails it with a one-line message, its traceback goes to the server log;
+- on server shutdown the running job stops at its next iteration and it and every queued job are
+  marked failed with :data:`~spacenav.web.store.INTERRUPTED`; a job cut off by a crash is marked
+  so at the next start (:func:`~spacenav.web.app.create_app`).
+
+One worker thread: numba releases the GIL in the kernels, so requests stay responsive, and one
+job at a time keeps each job's wall time predictable on a small machine.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..agents import optimize
+from ..engine import Environment
+from ..errors import SpaceNavError
+from ..io.plans import plan_to_json_data
+from .store import INTERRUPTED, RunStore
+from .views import build_view
+
+logger = logging.getLogger("spacenav.web")
+
+#: Least time between two progress writes of one job (s).
+PROGRESS_INTERVAL_S = 0.25
+
+
+class JobInterruptedError(Exception):
+    """Raised inside a running job when the server stops."""
+
+
+@dataclass(frozen=True)
+class JobRequest:
+    """What a job optimizes: the situation's environment and the agent's settings."""
+
+    run_id: str
+    env: Environment
+    agent: str
+    seed: int
+    maneuvers: int
+    return_impulse: bool = False
+
+
+class _ProgressTracker:
+    """Turns the agent's per-run progress into one monotone count over all its runs (CE agents run
+    twice, each run counting from iteration 1) and writes it, throttled, to the store."""
+
+    def __init__(self, store: RunStore, run_id: str, stopping: threading.Event) -> None:
+        self.store, self.run_id, self.stopping = store, run_id, stopping
+        self.base_iteration = self.base_evaluations = 0
+        self.last_iteration = self.last_evaluations = 0
+        self.best = -np.inf
+        self.written_at = -np.inf
+
+    def __call__(self, iteration: int, best_reward: float, evaluations: int) -> None:
+        if self.stopping.is_set():
+            raise JobInterruptedError
+        if iteration <= self.last_iteration:  # the agent's next run started
+            self.base_iteration += self.last_iteration
+            self.base_evaluations += self.last_evaluations
+        self.last_iteration, self.last_evaluations = iteration, evaluations
+        if np.isfinite(best_reward):
+            self.best = max(self.best, float(best_reward))
+        now = time.monotonic()
+        if now - self.written_at >= PROGRESS_INTERVAL_S:
+            self.written_at = now
+            self.store.set_progress(self.run_id, self.state())
+
+    def state(self, best_reward: float | None = None, evaluations: int | None = None) -> dict[str, Any]:
+        best = self.best if best_reward is None else best_reward
+        return {"iteration": self.base_iteration + self.last_iteration,
+                "best_reward": float(best) if np.isfinite(best) else None,
+                "evaluations": self.base_evaluations + self.last_evaluations if evaluations is None else evaluations}
+
+
+def optimization_result(env: Environment, request: JobRequest, progress=None) -> dict[str, Any]:
+    """Optimize and return the stored result: plan (RTN JSON), outcome, nominal, view, wall_s,
+    message and evaluations."""
+    result = optimize(env, request.agent, seed=request.seed, maneuvers=request.maneuvers,
+                      return_impulse=request.return_impulse, progress=progress)
+    nominal = env.evaluate(None)
+    return {
+        "plan": plan_to_json_data(result.plan),
+        "outcome": result.outcome.to_json_dict(),
+        "nominal": nominal[0].to_json_dict(),
+        "view": build_view(env, result.plan, nominal=nominal),
+        "wall_s": result.wall_s,
+        "message": result.message,
+        "evaluations": result.evaluations,
+    }
+
+
+class JobRunner:
+    """Runs optimization jobs on one background thread and records them in ``store``."""
+
+    def __init__(self, store: RunStore) -> None:
+        self.store = store
+        self._stopping = threading.Event()
+        self._executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="spacenav-job")
+
+    def submit(self, request: JobRequest) -> None:
+        """Queue a job (its run must exist in the store, status ``queued``)."""
+        self._executor.submit(self._run, request)
+
+    def shutdown(self) -> None:
+        """Stop: the running job ends at its next iteration; it and the queued ones are marked failed."""
+        self._stopping.set()
+        self._executor.shutdown(wait=True, cancel_futures=True)
+        self.store.fail_unfinished(INTERRUPTED)
+
+    def _run(self, request: JobRequest) -> None:
+        run_id = request.run_id
+        try:
+            if self._stopping.is_set():
+                raise JobInterruptedError
+            self.store.start(run_id)
+            tracker = _ProgressTracker(self.store, run_id, self._stopping)
+            result = optimization_result(request.env, request, tracker)
+            self.store.finish(run_id, result, tracker.state(result["outcome"]["reward"], result["evaluations"]))
+        except JobInterruptedError:
+            self.store.fail(run_id, INTERRUPTED)
+        except SpaceNavError as err:
+            self.store.fail(run_id, str(err))
+        except Exception as err:
+            logger.exception("job %s (%s) failed", run_id, request.agent)
+            self.store.fail(run_id, f"internal error ({type(err).__name__}): {' '.join(str(err).split())}"[:500])

@@ -1,0 +1,269 @@
+"""Pydantic models of the REST API: what the OpenAPI document shows and the responses are checked against.
+
+Units follow the project (DESIGN.md §2): m, m/s, s, MJD2000 days; positions in the views in km.
+A number the engine could not compute (NaN, e.g. after an escape burn) is ``null``.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from .store import RunKind, RunStatus
+
+DEFAULT_AGENT = "ce-out-of-plane-auto"
+
+
+class ErrorResponse(BaseModel):
+    """Every 4xx/5xx answer: one line, as the command line prints it (file, field, value, reason)."""
+
+    detail: str = Field(examples=["five_debris.toml, field 'objects[1].elements.e', value 1.2: eccentricity must be "
+                                  "in [0, 1) (elliptic orbit)"])
+
+
+class Health(BaseModel):
+    status: Literal["ok"]
+    version: str
+
+
+class Agents(BaseModel):
+    agents: list[str] = Field(description="spacenav.agents.AGENTS, in registry order")
+    default: str
+
+
+class ExampleInfo(BaseModel):
+    name: str = Field(description="the id to fetch it with: GET /api/examples/{name}")
+    title: str
+
+
+class Examples(BaseModel):
+    examples: list[ExampleInfo]
+
+
+class ScenarioDocument(BaseModel):
+    name: str = Field(description="the situation's name (the file name's stem when the file gives none)")
+    scenario: dict[str, Any] = Field(description="the native scenario schema (docs/scenario-format.md)")
+    warnings: list[str] = Field(default_factory=list, description="notes from reading CCSDS CDMs (units, NaN values)")
+
+
+class GenerateRequest(BaseModel):
+    """A random dangerous situation of the paper's experiment (spacenav.generator, Appendix A)."""
+
+    model_config = ConfigDict(extra="forbid")
+    seed: int = Field(0, ge=0, description="same seed, same situation")
+    objects: int = Field(10, ge=1, le=1000, description="objects meeting the protected one")
+
+
+class Generated(BaseModel):
+    scenario: dict[str, Any]
+
+
+# ----------------------------------------------------------------------------- request bodies (JSON)
+
+class SimulateJSON(BaseModel):
+    """JSON body of POST /api/simulate (a bare native scenario dict is accepted too)."""
+
+    model_config = ConfigDict(extra="forbid")
+    scenario: dict[str, Any] = Field(description="the native scenario schema")
+    plan: list[dict[str, Any]] | None = Field(
+        None, description="impulses as plan JSON files give them: {epoch_mjd2000, dv_rtn_mps: [R, T, N]} (or "
+        "dv_eci_mps); none or [] simulates without a maneuver",
+        examples=[[{"epoch_mjd2000": 6600.9637955, "dv_rtn_mps": [0.1048, 0.1001, 0.0]}]])
+
+
+class OptimizeOptions(BaseModel):
+    """The agent's settings (form fields of a multipart POST /api/optimize, or keys of its JSON body)."""
+
+    model_config = ConfigDict(extra="forbid")
+    agent: str = Field(DEFAULT_AGENT, description="a name of GET /api/agents")
+    seed: int = Field(0, ge=0, description="seeds every random choice: same scenario, agent and seed, same plan")
+    maneuvers: int = Field(1, ge=1, le=10, description="optimized impulses per plan")
+    return_impulse: bool = Field(False, description="add the impulse that brings the orbit back after the last "
+                                 "dangerous conjunction (spacenav optimize --return)")
+
+
+class OptimizeJSON(OptimizeOptions):
+    """JSON body of POST /api/optimize (a bare native scenario dict is accepted too: default settings)."""
+
+    scenario: dict[str, Any] = Field(description="the native scenario schema")
+
+
+# ----------------------------------------------------------------------------- results
+
+class Impulse(BaseModel):
+    epoch_mjd2000: float
+    dv_rtn_mps: list[float] = Field(description="[R, T, N] m/s in the RTN frame of the state just before the burn")
+
+
+class Conjunction(BaseModel):
+    object: str
+    tca_mjd2000: float
+    miss_distance_m: float
+    relative_speed_mps: float
+    pc: float | None
+    kind: str = Field(description="tca (a true minimum), start / end (at the interval's boundary), impulse (at a burn)")
+
+
+class Outcome(BaseModel):
+    """Outcome.to_json_dict(): one plan's simulation."""
+
+    conjunctions: list[Conjunction]
+    total_pc: float | None
+    fuel_mps: float | None
+    deviations: dict[str, float | None] = Field(description="a (m), e, i, raan, argp, mean_anomaly (rad)")
+    reward: float | None
+    reward_components: dict[str, float | None]
+    violations: list[str] = Field(description="hard restrictions the plan breaks (window, dv per impulse, budget)")
+
+
+class BPlane(BaseModel):
+    """The encounter plane at TCA (axes of Environment.encounter_planes: x along the radial direction
+    projected on the plane perpendicular to the relative velocity, y completing it)."""
+
+    miss_m: list[float] = Field(description="(2,) the object's position relative to the protected one")
+    cov_m2: list[list[float]] = Field(description="(2, 2) combined position covariance")
+    hbr_m: float
+
+
+class ViewConjunction(BaseModel):
+    object: str
+    tca_s: float = Field(description="s from the situation start")
+    tca_mjd2000: float
+    miss_m: float
+    relative_speed_mps: float
+    pc: float | None
+    dangerous: bool = Field(description="pc > threshold_pc")
+    kind: str
+    position_km: list[float] = Field(description="the protected object's ECI position at TCA")
+    b_plane: BPlane | None = Field(description="null for boundary and impulse minima")
+
+
+class ViewProtected(BaseModel):
+    name: str
+    nominal_km: list[list[float]] = Field(description="(T, 3) ECI positions without a maneuver")
+    maneuvered_km: list[list[float]] | None = Field(description="(T, 3) with the plan; null without one")
+
+
+class ViewObject(BaseModel):
+    name: str
+    positions_km: list[list[float]] = Field(description="(T, 3) ECI positions")
+
+
+class ViewBurn(BaseModel):
+    t_s: float
+    position_km: list[float]
+    dv_rtn_mps: list[float]
+
+
+class DistanceCurve(BaseModel):
+    name: str
+    nominal_m: list[float]
+    maneuvered_m: list[float] | None
+
+
+class Distances(BaseModel):
+    times_s: list[float]
+    objects: list[DistanceCurve]
+
+
+class View(BaseModel):
+    """What the 3D and 2D views draw (spacenav.web.views.build_view)."""
+
+    name: str
+    start_mjd2000: float
+    duration_s: float
+    threshold_pc: float
+    times_s: list[float] = Field(description="(T,) s from the start: even samples plus every burn and TCA")
+    protected: ViewProtected
+    objects: list[ViewObject]
+    burns: list[ViewBurn]
+    conjunctions: list[ViewConjunction] = Field(description="with the plan (without one: as conjunctions_nominal)")
+    conjunctions_nominal: list[ViewConjunction]
+    distance: Distances
+
+
+class SimulateResult(BaseModel):
+    run_id: str
+    name: str
+    plan: list[Impulse]
+    outcome: Outcome
+    nominal: Outcome = Field(description="the outcome without a maneuver")
+    view: View
+    wall_s: float
+
+
+class JobCreated(BaseModel):
+    id: str
+
+
+class Progress(BaseModel):
+    iteration: int = Field(description="iterations so far, over all runs of the agent (CE agents run twice)")
+    best_reward: float | None
+    evaluations: int = Field(description="plans evaluated so far")
+
+
+class RunSummary(BaseModel):
+    id: str
+    kind: RunKind
+    name: str
+    agent: str | None
+    seed: int | None
+    status: RunStatus
+    error: str | None
+    created: str
+    finished: str | None
+    total_pc: float | None
+    reward: float | None
+    fuel_mps: float | None
+
+
+class Runs(BaseModel):
+    runs: list[RunSummary] = Field(description="newest first")
+
+
+class Job(BaseModel):
+    """A run's state; the result fields are set when the status is done."""
+
+    id: str
+    kind: RunKind
+    status: RunStatus
+    agent: str | None
+    seed: int | None
+    maneuvers: int | None
+    name: str
+    progress: Progress
+    error: str | None
+    created: str = Field(description="ISO-8601 UTC")
+    started: str | None
+    finished: str | None
+    plan: list[Impulse] | None = None
+    outcome: Outcome | None = None
+    nominal: Outcome | None = None
+    view: View | None = None
+    wall_s: float | None = None
+    message: str | None = None
+    evaluations: int | None = None
+
+
+class RunDetail(Job):
+    scenario: dict[str, Any] = Field(description="the situation the run was made on, native schema")
+
+
+# ----------------------------------------------------------------------------- multipart form fields
+
+class ScenarioForm(BaseModel):
+    """Form fields beside the ``file`` parts of a multipart upload."""
+
+    model_config = ConfigDict(extra="forbid")
+    hbr_m: float | None = Field(None, ge=0, description="hard-body radius (m) for CDMs that give none "
+                                "(spacenav cdm --hbr)")
+
+
+class SimulateForm(ScenarioForm):
+    plan: str | None = Field(None, description="plan JSON text (as POST /api/simulate's JSON plan); a plan file "
+                             "(.json, .csv, an action table) may be sent as a file part named 'plan' instead")
+
+
+class OptimizeForm(OptimizeOptions, ScenarioForm):
+    pass

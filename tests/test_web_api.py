@@ -1,0 +1,427 @@
+"""The web application's REST API (spacenav.web), through FastAPI's test client.
+
+Each test gets its own SQLite file. Numbers are checked against the engine called directly
+(Environment, read_scenario, read_plan), error messages against the command line's.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from spacenav.engine import Environment
+from spacenav.io.plans import plan_from_json_data, read_plan, write_plan
+from spacenav.io.scenario import read_scenario, situation_from_dict
+from spacenav.web import MAX_REQUEST_BYTES, create_app
+from spacenav.web.store import INTERRUPTED, RunStore
+
+with warnings.catch_warnings():  # starlette's note about httpx 2 (FastAPI's TestClient still uses httpx)
+    warnings.filterwarnings("ignore", message="Using `httpx` with `starlette.testclient`")
+    from fastapi.testclient import TestClient
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLES = ROOT / "examples"
+FIVE = EXAMPLES / "five_debris.toml"
+FIVE_PLAN = EXAMPLES / "five_debris_plan.json"
+SSO = EXAMPLES / "sun_synchronous_covariance.toml"
+STARLINK = ROOT / "src" / "spacenav" / "data" / "examples" / "starlink_1008_screen.toml"
+TERRA = ROOT / "tests" / "data" / "cdm" / "cara_000025994_conj_000037558_20210324_151047_20210323_154356.cdm"
+ENV_FILE = ROOT / "tests" / "data" / "original" / "examples" / "test.env"
+
+
+@pytest.fixture
+def db(tmp_path: Path) -> Path:
+    return tmp_path / "runs.sqlite"
+
+
+@pytest.fixture
+def client(db: Path):
+    with TestClient(create_app(db)) as c:
+        yield c
+
+
+def upload(path: Path, name: str | None = None) -> dict:
+    return {"file": (name or path.name, path.read_bytes())}
+
+
+def wait_for(client: TestClient, job_id: str, timeout_s: float = 30.0) -> dict:
+    """Poll a job until it is done or failed."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        job = client.get(f"/api/jobs/{job_id}").json()
+        if job["status"] in ("done", "failed"):
+            return job
+        time.sleep(0.05)
+    raise AssertionError(f"job {job_id} did not finish in {timeout_s} s: {job}")
+
+
+def scenario_of(client: TestClient, name: str) -> dict:
+    return client.get(f"/api/examples/{name}").json()["scenario"]
+
+
+# ----------------------------------------------------------------------------- small endpoints
+
+def test_health_agents_and_the_page(client):
+    from spacenav import __version__
+    from spacenav.agents import AGENTS
+
+    assert client.get("/api/health").json() == {"status": "ok", "version": __version__}
+    assert client.get("/api/agents").json() == {"agents": list(AGENTS), "default": "ce-out-of-plane-auto"}
+    page = client.get("/")
+    assert page.status_code == 200 and page.headers["content-type"].startswith("text/html")
+    assert "SpaceNav" in page.text
+
+
+def test_openapi_documents_every_endpoint_and_both_body_types(client):
+    spec = client.get("/openapi.json").json()
+    paths = spec["paths"]
+    for path in ("/api/health", "/api/agents", "/api/examples", "/api/examples/{name}", "/api/generate",
+                 "/api/scenario", "/api/simulate", "/api/optimize", "/api/jobs/{run_id}", "/api/runs",
+                 "/api/runs/{run_id}", "/api/runs/{run_id}/plan.json", "/api/runs/{run_id}/plan.opm"):
+        assert path in paths, path
+    for path in ("/api/simulate", "/api/optimize"):
+        content = paths[path]["post"]["requestBody"]["content"]
+        assert {"multipart/form-data", "application/json"} <= set(content)
+        assert "file" in content["multipart/form-data"]["schema"]["properties"]
+    assert "agent" in paths["/api/optimize"]["post"]["requestBody"]["content"]["multipart/form-data"]["schema"][
+        "properties"]
+    assert "202" in paths["/api/optimize"]["post"]["responses"]
+    assert {"View", "Job", "Outcome", "RunDetail"} <= set(spec["components"]["schemas"])
+
+
+def test_examples_are_bundled_and_read_as_native_scenarios(client):
+    listed = client.get("/api/examples").json()["examples"]
+    assert {e["name"] for e in listed} == {"five_debris", "sun_synchronous_covariance", "starlink_1008_screen"}
+    assert all(e["title"] for e in listed)
+    for name, path in (("five_debris", FIVE), ("sun_synchronous_covariance", SSO), ("starlink_1008_screen", STARLINK)):
+        body = client.get(f"/api/examples/{name}").json()
+        assert body["name"] == name
+        assert situation_from_dict(body["scenario"]) == read_scenario(path)
+    starlink = client.get("/api/examples/starlink_1008_screen").json()["scenario"]
+    assert starlink["model"]["propagator"] == "sgp4" and starlink["protected"]["norad"] == 44714
+    missing = client.get("/api/examples/nope")
+    assert missing.status_code == 404 and "five_debris" in missing.json()["detail"]
+
+
+def test_generate_is_the_generator_s_situation(client):
+    from spacenav.generator import generate_situations
+
+    body = client.post("/api/generate", json={"seed": 3, "objects": 4}).json()
+    assert situation_from_dict(body["scenario"]) == generate_situations(3, 1, 4)[0]
+    assert len(body["scenario"]["objects"]) == 4
+    bad = client.post("/api/generate", json={"seed": 0, "objects": 0})
+    assert bad.status_code == 422 and bad.json()["detail"].startswith("field 'objects', value 0:")
+
+
+def test_scenario_upload_turns_files_into_the_native_schema(client):
+    toml = client.post("/api/scenario", files=upload(SSO)).json()
+    assert toml["name"] == "sun_synchronous_covariance"
+    assert situation_from_dict(toml["scenario"]) == read_scenario(SSO)
+    env = client.post("/api/scenario", files=upload(ENV_FILE)).json()  # the original's format, named by its file
+    assert env["name"] == "test" and env["scenario"]["model"]["pc_method"] == "chen-bai"
+    cdm = client.post("/api/scenario", files=upload(TERRA)).json()
+    assert cdm["name"].startswith("TERRA (25994)")
+    (secondary,) = cdm["scenario"]["objects"]
+    assert secondary["radius_m"] == 15.0  # the CDM's HBR comment, carried by the secondary
+
+
+# ----------------------------------------------------------------------------- simulate
+
+def test_simulate_multipart_toml_with_plan_equals_the_engine(client):
+    response = client.post("/api/simulate", files=upload(FIVE), data={"plan": FIVE_PLAN.read_text()})
+    assert response.status_code == 200, response.text
+    body = response.json()
+    env = Environment(read_scenario(FIVE))
+    plan = read_plan(FIVE_PLAN, env)
+    assert body["name"] == "five_debris"
+    assert body["outcome"] == env.evaluate(plan)[0].to_json_dict()
+    assert body["nominal"] == env.evaluate(None)[0].to_json_dict()
+    assert plan_from_json_data(body["plan"]) == plan
+    assert body["outcome"]["total_pc"] < body["nominal"]["total_pc"]
+
+    # the same plan as a CSV file part gives the same numbers
+    csv = client.post("/api/simulate", files={**upload(FIVE), "plan": ("plan.csv", (EXAMPLES / "five_debris_plan.csv")
+                                                                       .read_bytes())}).json()
+    assert csv["outcome"]["total_pc"] == pytest.approx(body["outcome"]["total_pc"], rel=1e-9)
+
+
+def test_simulate_json_body_bare_and_with_plan(client):
+    scenario = scenario_of(client, "sun_synchronous_covariance")
+    env = Environment(read_scenario(SSO))
+    bare = client.post("/api/simulate", json=scenario).json()
+    assert bare["outcome"] == bare["nominal"] == env.evaluate(None)[0].to_json_dict()
+    assert bare["plan"] == [] and bare["view"]["protected"]["maneuvered_km"] is None
+
+    impulses = [{"epoch_mjd2000": 9500.2, "dv_rtn_mps": [0.0, -0.03, 0.0]}]
+    body = client.post("/api/simulate", json={"scenario": scenario, "plan": impulses}).json()
+    assert body["outcome"] == env.evaluate(plan_from_json_data(impulses))[0].to_json_dict()
+    assert body["outcome"]["fuel_mps"] == pytest.approx(0.03)
+
+
+def test_view_is_consistent(client):
+    body = client.post("/api/simulate", files=upload(FIVE), data={"plan": FIVE_PLAN.read_text()}).json()
+    view = body["view"]
+    t = np.array(view["times_s"])
+    assert 400 <= t.size <= 800 + len(view["burns"]) + len(view["conjunctions"]) + len(view["conjunctions_nominal"])
+    assert np.all(np.diff(t) > 0) and t[0] == 0.0 and t[-1] == pytest.approx(view["duration_s"])
+    nominal = np.array(view["protected"]["nominal_km"])
+    maneuvered = np.array(view["protected"]["maneuvered_km"])
+    objects = {o["name"]: np.array(o["positions_km"]) for o in view["objects"]}
+    assert nominal.shape == maneuvered.shape == (t.size, 3)
+    assert all(p.shape == (t.size, 3) for p in objects.values()) and len(objects) == 5
+    for positions in (nominal, maneuvered):
+        radius = np.linalg.norm(positions, axis=1)
+        assert np.all((radius > 6500) & (radius < 8000))  # LEO, km
+    for positions in objects.values():  # the debris orbits are eccentric (e up to 0.15), none below the ground
+        assert np.all(np.linalg.norm(positions, axis=1) > 6378.137)
+    assert view["distance"]["times_s"] == view["times_s"]
+    for curve in view["distance"]["objects"]:
+        expected = np.linalg.norm(objects[curve["name"]] - maneuvered, axis=1) * 1e3
+        np.testing.assert_allclose(curve["maneuvered_m"], expected, atol=1.0)
+        assert len(curve["nominal_m"]) == t.size
+
+    (burn,) = view["burns"]
+    env = Environment(read_scenario(FIVE))
+    plan = read_plan(FIVE_PLAN, env)
+    assert burn["t_s"] in view["times_s"] and burn["dv_rtn_mps"] == list(plan.impulses[0].dv_rtn_mps)
+    assert burn["t_s"] == pytest.approx((plan.impulses[0].epoch_mjd2000 - 6600.9) * 86400.0)
+
+    for key, outcome in (("conjunctions", "outcome"), ("conjunctions_nominal", "nominal")):
+        assert [c["miss_m"] for c in view[key]] == [c["miss_distance_m"] for c in body[outcome]["conjunctions"]]
+    for conj, trajectory in [(c, maneuvered) for c in view["conjunctions"]] + [(c, nominal) for c in
+                                                                                view["conjunctions_nominal"]]:
+        k = view["times_s"].index(conj["tca_s"])  # every TCA is a sample
+        np.testing.assert_allclose(conj["position_km"], trajectory[k], atol=1e-9)  # protected at TCA
+        miss = np.linalg.norm(objects[conj["object"]][k] - trajectory[k]) * 1e3
+        assert miss == pytest.approx(conj["miss_m"], abs=0.5)  # positions are rounded to 0.1 m
+        assert conj["dangerous"] == (conj["pc"] > view["threshold_pc"])
+        plane = conj["b_plane"]
+        assert conj["kind"] == "tca" and plane is not None
+        assert np.linalg.norm(plane["miss_m"]) == pytest.approx(conj["miss_m"], rel=1e-6, abs=1e-6)
+        cov = np.array(plane["cov_m2"])
+        assert cov.shape == (2, 2) and np.all(np.linalg.eigvalsh((cov + cov.T) / 2) > 0)
+    assert all(c["dangerous"] for c in view["conjunctions_nominal"])  # the example's five threats
+    assert not any(c["dangerous"] for c in view["conjunctions"])
+
+
+def test_view_of_an_sgp4_situation(client):
+    body = client.post("/api/simulate", files=upload(STARLINK)).json()
+    view = body["view"]
+    radius = np.linalg.norm(np.array(view["protected"]["nominal_km"]), axis=1)
+    assert np.all((radius > 6700) & (radius < 6900))  # STARLINK-1008: 15.53 rev/day, ~410 km altitude
+    assert len(view["conjunctions_nominal"]) == len(body["nominal"]["conjunctions"]) == 9
+    assert view["conjunctions"] == view["conjunctions_nominal"]  # no plan
+
+
+# ----------------------------------------------------------------------------- optimize and jobs
+
+def test_optimize_job_lifecycle_multipart(client):
+    created = client.post("/api/optimize", files=upload(FIVE), data={"agent": "gs", "seed": "0"})
+    assert created.status_code == 202, created.text
+    job = wait_for(client, created.json()["id"])
+    assert job["status"] == "done", job["error"]
+    assert job["kind"] == "optimize" and job["agent"] == "gs" and job["seed"] == 0 and job["name"] == "five_debris"
+    assert job["error"] is None and job["created"] <= job["started"] <= job["finished"]
+    assert job["progress"]["iteration"] >= 1 and job["progress"]["evaluations"] == job["evaluations"] > 1
+    assert job["progress"]["best_reward"] == job["outcome"]["reward"]
+    env = Environment(read_scenario(FIVE))
+    plan = plan_from_json_data(job["plan"])
+    assert len(plan.impulses) == 1
+    assert job["outcome"] == env.evaluate(plan)[0].to_json_dict()  # the stored plan reproduces its outcome
+    assert job["nominal"] == env.evaluate(None)[0].to_json_dict()
+    assert job["outcome"]["total_pc"] < 1e-4 < job["nominal"]["total_pc"]
+    assert len(job["view"]["burns"]) == 1 and job["wall_s"] > 0
+    assert client.get("/api/jobs/0123456789abcdef").status_code == 404
+
+
+def test_optimize_json_is_deterministic_and_jobs_queue(client):
+    body = {"scenario": scenario_of(client, "sun_synchronous_covariance"), "agent": "ce-out-of-plane-auto", "seed": 7}
+    first = client.post("/api/optimize", json=body)
+    second = client.post("/api/optimize", json=body)
+    assert first.status_code == second.status_code == 202
+    assert client.get(f"/api/jobs/{second.json()['id']}").json()["status"] == "queued"  # one job at a time
+    a, b = wait_for(client, first.json()["id"]), wait_for(client, second.json()["id"])
+    assert a["status"] == b["status"] == "done"
+    assert a["plan"] == b["plan"] and a["outcome"] == b["outcome"]  # same scenario, agent and seed: same plan
+    assert a["plan"] and a["outcome"]["reward"] > a["nominal"]["reward"]
+
+
+def test_optimize_rejects_an_unknown_agent_and_bad_settings(client):
+    bad = client.post("/api/optimize", files=upload(FIVE), data={"agent": "gradient-descent"})
+    assert bad.status_code == 422
+    assert "'gradient-descent'" in bad.json()["detail"] and "ce-out-of-plane-auto" in bad.json()["detail"]
+    too_many = client.post("/api/optimize", json={"scenario": scenario_of(client, "five_debris"), "maneuvers": 11})
+    assert too_many.status_code == 422 and "maneuvers" in too_many.json()["detail"]
+    assert client.get("/api/runs").json()["runs"] == []  # nothing stored for rejected requests
+
+
+# ----------------------------------------------------------------------------- runs and exports
+
+def test_runs_list_show_and_filter(client):
+    sim = client.post("/api/simulate", files=upload(FIVE), data={"plan": FIVE_PLAN.read_text()}).json()
+    client.post("/api/simulate", files=upload(SSO))
+    job = wait_for(client, client.post("/api/optimize", files=upload(FIVE), data={"agent": "gs"}).json()["id"])
+    runs = client.get("/api/runs").json()["runs"]
+    assert runs[0]["id"] == job["id"] and len(runs) == 3  # newest first
+    assert [r["kind"] for r in runs] == ["optimize", "simulate", "simulate"]
+    latest = runs[0]
+    assert latest["status"] == "done" and latest["agent"] == "gs"
+    assert latest["total_pc"] == job["outcome"]["total_pc"] and latest["reward"] == job["outcome"]["reward"]
+    assert latest["fuel_mps"] == job["outcome"]["fuel_mps"]
+    five = client.get("/api/runs", params={"name": "five_debris"}).json()["runs"]
+    assert {r["id"] for r in five} == {job["id"], sim["run_id"]}
+    detail = client.get(f"/api/runs/{sim['run_id']}").json()
+    assert detail["kind"] == "simulate" and detail["status"] == "done" and detail["outcome"] == sim["outcome"]
+    assert situation_from_dict(detail["scenario"]) == read_scenario(FIVE)
+    assert client.get("/api/runs/nope").status_code == 404
+
+
+def test_plan_exports_read_back(client, tmp_path):
+    import ccsds_ndm
+
+    job = wait_for(client, client.post("/api/optimize", files=upload(FIVE), data={"agent": "gs"}).json()["id"])
+    plan = plan_from_json_data(job["plan"])
+    exported = client.get(f"/api/runs/{job['id']}/plan.json")
+    assert exported.status_code == 200 and "five_debris-plan.json" in exported.headers["content-disposition"]
+    write_plan(plan, tmp_path / "expected.json")
+    assert exported.text == (tmp_path / "expected.json").read_text()  # the file write_plan writes
+    assert plan_from_json_data(json.loads(exported.text)) == plan
+
+    opm = client.get(f"/api/runs/{job['id']}/plan.opm")
+    assert opm.status_code == 200 and opm.headers["content-type"].startswith("text/plain")
+    message = ccsds_ndm.Opm.from_str(opm.text)
+    (block,) = message.segment.data.maneuver_parameters
+    np.testing.assert_allclose([block.man_dv_1, block.man_dv_2, block.man_dv_3],
+                               np.array(plan.impulses[0].dv_rtn_mps) / 1e3, rtol=1e-12, atol=1e-18)
+    assert message.segment.metadata.object_name == "PROTECTED"
+
+
+def test_exports_of_an_unfinished_run_are_refused(client, db):
+    store: RunStore = client.app.state.store
+    run_id = store.create(kind="optimize", name="x", scenario=scenario_of(client, "five_debris"), agent="gs", seed=0,
+                          maneuvers=1)
+    store.fail(run_id, "something broke")
+    refused = client.get(f"/api/runs/{run_id}/plan.opm")
+    assert refused.status_code == 409 and "failed: something broke" in refused.json()["detail"]
+
+
+# ----------------------------------------------------------------------------- bad input
+
+def test_bad_uploads_get_4xx_with_the_cli_message_and_the_server_keeps_serving(client, tmp_path):
+    wrong = client.post("/api/simulate", files={"file": ("five_debris.yaml", b"a: 1")})
+    assert wrong.status_code == 415
+    assert wrong.json()["detail"].startswith("five_debris.yaml: ") and ".toml" in wrong.json()["detail"]
+
+    text = FIVE.read_text()
+    assert text.count("e = 0.14889210324889154") == 1
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text.replace("e = 0.14889210324889154", "e = 1.2"))
+    response = client.post("/api/simulate", files=upload(bad))
+    assert response.status_code == 422
+    cli = subprocess.run([sys.executable, "-m", "spacenav.cli.main", "simulate", "bad.toml"], cwd=tmp_path,
+                         capture_output=True, text=True, timeout=120)
+    assert cli.returncode == 2
+    assert cli.stderr.strip() == f"spacenav: error: {response.json()['detail']}"  # the CLI's own words
+    assert "field 'objects[0].elements.e', value 1.2" in response.json()["detail"]
+
+    broken_env = client.post("/api/scenario", files={"file": ("broken.env", b"6600.9, 6601.1\nosc\nSAT\n")})
+    assert broken_env.status_code == 422 and broken_env.json()["detail"].startswith("broken.env: ")  # no temp path
+
+    not_toml = client.post("/api/simulate", files={"file": ("x.toml", b"a = [")})
+    assert not_toml.status_code == 422 and not_toml.json()["detail"].startswith("x.toml: not valid TOML")
+    nan = client.post("/api/simulate", content=b'{"start_mjd2000": NaN}', headers={"content-type": "application/json"})
+    assert nan.status_code == 422 and "NaN" in nan.json()["detail"]
+    outside = client.post("/api/simulate", files=upload(FIVE),
+                          data={"plan": '[{"epoch_mjd2000": 7000.0, "dv_rtn_mps": [0, 0.1, 0]}]'})
+    assert outside.status_code == 422 and "outside the situation interval" in outside.json()["detail"]
+    text_body = client.post("/api/simulate", content=b"hello", headers={"content-type": "text/plain"})
+    assert text_body.status_code == 415
+
+    big = client.post("/api/simulate", files={"file": ("big.toml", b"#" * (MAX_REQUEST_BYTES + 1))})
+    assert big.status_code == 413 and "5 MB" in big.json()["detail"]
+
+    def chunks():  # no Content-Length: counted while read
+        for _ in range(6):
+            yield b" " * 1_000_000
+    streamed = client.post("/api/simulate", content=chunks(), headers={"content-type": "application/json"})
+    assert streamed.status_code == 413
+
+    assert client.get("/api/health").status_code == 200
+    good = client.post("/api/simulate", files=upload(FIVE))
+    assert good.status_code == 200 and good.json()["name"] == "five_debris"
+    assert len(client.get("/api/runs").json()["runs"]) == 1  # only the good request was stored
+
+
+def test_cdm_uploads_simulate(client):
+    body = client.post("/api/simulate", files=upload(TERRA)).json()
+    assert body["nominal"]["total_pc"] == pytest.approx(0.021173811560368256, rel=1e-5)  # as tests/test_cdm.py
+    no_hbr = client.post("/api/scenario", files=upload(ROOT / "tests" / "data" / "cdm" / "orekit_CDMExample1.txt"))
+    assert no_hbr.status_code == 422 and "hard-body radius" in no_hbr.json()["detail"]
+    with_hbr = client.post("/api/scenario", files=upload(ROOT / "tests" / "data" / "cdm" / "orekit_CDMExample1.txt"),
+                           data={"hbr_m": "10"})
+    assert with_hbr.status_code == 200 and with_hbr.json()["scenario"]["objects"][0]["radius_m"] == 10.0
+
+
+# ----------------------------------------------------------------------------- persistence
+
+def test_history_survives_a_restart(db):
+    with TestClient(create_app(db)) as first:
+        sim = first.post("/api/simulate", files=upload(FIVE)).json()
+        job = wait_for(first, first.post("/api/optimize", files=upload(FIVE), data={"agent": "gs"}).json()["id"])
+    with TestClient(create_app(db)) as second:
+        assert [r["id"] for r in second.get("/api/runs").json()["runs"]] == [job["id"], sim["run_id"]]
+        again = second.get(f"/api/jobs/{job['id']}").json()
+        assert again["status"] == "done" and again["plan"] == job["plan"] and again["outcome"] == job["outcome"]
+        assert second.get(f"/api/runs/{sim['run_id']}").json()["view"] == sim["view"]
+
+
+def test_a_job_cut_off_by_a_restart_is_marked_failed(db):
+    first = create_app(db)
+    store: RunStore = first.state.store
+    running = store.create(kind="optimize", name="five_debris", scenario={"name": "five_debris"}, agent="gs", seed=0,
+                           maneuvers=1)
+    store.start(running)
+    queued = store.create(kind="optimize", name="five_debris", scenario={"name": "five_debris"}, agent="gs", seed=0,
+                          maneuvers=1)
+    # no lifespan (no `with`): the first server "crashes" without its shutdown marking the jobs
+    assert TestClient(first).get(f"/api/jobs/{running}").json()["status"] == "running"
+    with TestClient(create_app(db)) as c:
+        for run_id in (running, queued):
+            job = c.get(f"/api/jobs/{run_id}").json()
+            assert job["status"] == "failed" and job["error"] == INTERRUPTED and job["finished"] is not None
+
+
+def test_shutdown_never_leaves_a_job_queued_or_running(db):
+    with TestClient(create_app(db)) as c:
+        body = {"scenario": scenario_of(c, "sun_synchronous_covariance"), "agent": "ce-out-of-plane-auto"}
+        ids = [c.post("/api/optimize", json={**body, "seed": seed}).json()["id"] for seed in range(3)]
+    store = RunStore(db)
+    records = [store.get(run_id) for run_id in ids]
+    assert all(r["status"] in ("done", "failed") for r in records)
+    assert all(r["error"] == INTERRUPTED for r in records if r["status"] == "failed")
+    assert records[-1]["status"] == "failed"  # still queued behind two jobs when the server stopped
+
+
+def test_unexpected_errors_are_one_line_and_never_lose_a_job(db, monkeypatch):
+    import spacenav.web.app as web_app
+    import spacenav.web.jobs as web_jobs
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("boom\nsecond line")
+
+    monkeypatch.setattr(web_app, "generate_situations", broken)
+    monkeypatch.setattr(web_jobs, "optimize", broken)
+    with TestClient(create_app(db), raise_server_exceptions=False) as c:
+        response = c.post("/api/generate", json={})
+        assert response.status_code == 500 and response.json() == {"detail": "internal error (RuntimeError): boom "
+                                                                              "second line"}
+        job = wait_for(c, c.post("/api/optimize", files=upload(FIVE), data={"agent": "gs"}).json()["id"])
+        assert job["status"] == "failed" and job["error"] == "internal error (RuntimeError): boom second line"
+        assert c.get("/api/health").status_code == 200
