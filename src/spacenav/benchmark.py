@@ -11,20 +11,21 @@ agents alone beside the paper's rows when agents beyond the paper's ran too):
 - ``pc_le_1e-4``, ``pc_le_2e-4``, ``pc_le_1e-3``: total Pc at most that;
 
 plus ``mean_wall_s`` (one run of the agent on one situation, its repeats included) and
-``mean_fuel_mps``. Situations run in parallel over ``workers`` processes; the results do
-not depend on the number of workers (each (situation, agent) has its own seed).
+``mean_fuel_mps``. Situations run in parallel over ``workers`` Dask worker processes (or a
+cluster); the results do not depend on the number of workers (each (situation, agent) has its
+own seed).
 """
 
 from __future__ import annotations
 
 import json
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
 from .agents import check_agent, optimize
+from .batch import map_tasks
 from .engine import Environment
 from .io.plans import plan_to_json_data
 from .model import Situation
@@ -72,23 +73,23 @@ def _run_one(args: tuple[int, Situation, Sequence[str], int]) -> list[dict]:
 
 
 def run_benchmark(situations: Sequence[Situation], agents: Sequence[str], seed: int = 0, workers: int = 1,
-                  progress: Callable[[int], None] | None = None) -> list[dict]:
-    """One record per (situation, agent), in situation order; ``progress(done)`` after each situation."""
+                  progress: Callable[[int], None] | None = None, scheduler: str | None = None) -> list[dict]:
+    """One record per (situation, agent), in situation order; ``progress(done)`` after each situation.
+
+    Each situation is one Dask task (:func:`spacenav.batch.map_tasks`, the engine of
+    ``spacenav batch``): ``workers`` > 1 local worker processes, or a running cluster at ``scheduler``.
+    """
     for agent in agents:
         check_agent(agent)
     jobs = [(k, s, tuple(agents), seed) for k, s in enumerate(situations)]
     out: list[list[dict]] = [[] for _ in jobs]
-    if workers <= 1:
-        for k, job in enumerate(jobs):
-            out[k] = _run_one(job)
-            if progress:
-                progress(k + 1)
-    else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            for done, (k, records) in enumerate(zip(range(len(jobs)), pool.map(_run_one, jobs), strict=True), 1):
-                out[k] = records
-                if progress:
-                    progress(done)
+    for done, (k, records, error) in enumerate(
+            map_tasks(_run_one, jobs, workers=workers if workers > 1 else None, scheduler=scheduler), 1):
+        if error is not None:
+            raise error
+        out[k] = records
+        if progress:
+            progress(done)
     return [r for records in out for r in records]
 
 

@@ -258,7 +258,10 @@ def benchmark(
     objects: Annotated[int, typer.Option("--objects", min=1, max=1000, help="Objects per situation")] = 10,
     seed: Annotated[int, typer.Option("--seed", min=0, help="Seed of the situations and the agents")] = 0,
     agents: Annotated[str | None, typer.Option("--agents", help="Comma-separated agents (default: all)")] = None,
-    workers: Annotated[int, typer.Option("--workers", min=1, help="Processes")] = 1,
+    workers: Annotated[int, typer.Option("--workers", min=1, help="Dask worker processes (1: in this "
+                                         "process)")] = 1,
+    scheduler: Annotated[str | None, typer.Option("--scheduler", help="Run on a running Dask cluster, e.g. "
+                                                  "tcp://10.0.0.5:8786")] = None,
     out: Annotated[Path | None, typer.Option("--out", help="Directory for table3.md/.csv, results.jsonl "
                                              "and distributions.png")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object instead of the table")] = False,
@@ -273,7 +276,7 @@ def benchmark(
     with Progress(TextColumn("[bold]benchmark"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                   console=Console(stderr=True), transient=True, disable=as_json) as bar:
         task = bar.add_task("situations", total=len(cases))
-        records = bench.run_benchmark(cases, names, seed=seed, workers=workers,
+        records = bench.run_benchmark(cases, names, seed=seed, workers=workers, scheduler=scheduler,
                                       progress=lambda done: bar.update(task, completed=done))
     table = bench.table3(records)
     if out is not None:
@@ -465,6 +468,51 @@ def screen(
                   highlight=False)
     if out is not None:
         Console(stderr=True).print(f"wrote {out}" if approaches else f"no approach: {out} not written")
+
+
+@app.command()
+@user_errors
+def batch(
+    inputs: Annotated[list[Path], typer.Argument(help="Scenario files (.toml, .json, .env), CCSDS CDMs (grouped by "
+                                                 "primary object) or directories of them")],
+    out: Annotated[Path, typer.Option("--out", help="Directory for results.jsonl and plans/ (a rerun resumes)")],
+    agent: Annotated[str, typer.Option("--agent", help=f"Agent ({', '.join(AGENTS)})")] = "ce-out-of-plane-auto",
+    seed: Annotated[int, typer.Option("--seed", min=0, help="Seed of every situation's agent")] = 0,
+    maneuvers: Annotated[int, typer.Option("--maneuvers", min=1, max=10, help="Impulses per plan")] = 1,
+    workers: Annotated[int | None, typer.Option("--workers", min=1, help="Start a Dask LocalCluster of this many "
+                                                "worker processes")] = None,
+    scheduler: Annotated[str | None, typer.Option("--scheduler", help="Join a running Dask cluster, e.g. "
+                                                  "tcp://10.0.0.5:8786")] = None,
+    retry_failed: Annotated[bool, typer.Option("--retry-failed", help="Run the situations that failed in an "
+                                               "earlier run into --out again")] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the summary as one JSON object")] = False,
+) -> None:
+    """Optimize many situations, one Dask task each; results stream to --out as JSON lines."""
+    from ..batch import batch_inputs, run_batch
+
+    check_agent(agent)
+    if workers is not None and scheduler is not None:
+        raise SpaceNavError("give --workers or --scheduler, not both", field="--workers", value=workers)
+    items = batch_inputs(inputs)
+    with Progress(TextColumn("[bold]batch"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[info]}"),
+                  TimeElapsedColumn(), console=Console(stderr=True), transient=True, disable=as_json) as bar:
+        task = bar.add_task("situations", total=None, info="")
+
+        def progress(record: dict, finished: int, total: int) -> None:
+            bar.update(task, completed=finished, total=total, info=f"{record['situation']}: {record['status']}")
+
+        summary = run_batch(items, agent, out, seed=seed, maneuvers=maneuvers, workers=workers, scheduler=scheduler,
+                            retry_failed=retry_failed, on_result=progress)
+    if as_json:
+        print(json.dumps(summary.to_dict()))
+    else:
+        console = _console()
+        console.print(f"{summary.done} done, {len(summary.failed)} failed, {summary.skipped} skipped (already in "
+                      f"{escape_markup(str(out))}), {summary.wall_s:.1f} s", highlight=False)
+        for situation, error in summary.failed:
+            console.print(f"  failed: {escape_markup(situation)}: {escape_markup(error)}", highlight=False)
+    if summary.failed:
+        raise typer.Exit(1)
 
 
 @app.command()

@@ -39,13 +39,7 @@ from ..engine import Environment
 from ..errors import FormatError, SpaceNavError
 from ..generator import generate_situations
 from ..io.ccsds_plan import write_opm
-from ..io.plans import plan_from_json_data, plan_to_json_data, write_plan
-from ..io.scenario import loads_toml, parse_json, situation_from_dict, situation_to_dict
-from ..model import ManeuverPlan, Situation
-from . import schemas
-from .jobs import JobRequest, JobRunner
-from .store import INTERRUPTED, RunStore
-from .uploads import (
+from ..io.inputs import (
     ACCEPTED,
     Submission,
     UnsupportedUploadError,
@@ -57,6 +51,12 @@ from .uploads import (
     situation_from_files,
     situation_from_json,
 )
+from ..io.plans import plan_from_json_data, plan_to_json_data, write_plan
+from ..io.scenario import loads_toml, parse_json, situation_from_dict, situation_to_dict
+from ..model import ManeuverPlan, Situation
+from . import schemas
+from .jobs import JobRequest, JobRunner
+from .store import INTERRUPTED, RunStore
 from .views import build_view
 
 logger = logging.getLogger("spacenav.web")

@@ -1,4 +1,5 @@
-"""Uploaded files and JSON bodies to situations and plans, with the command line's error messages.
+"""Files given as names and bytes (uploads, batch inputs) and JSON bodies to situations and plans,
+with the command line's error messages (used by the web application and by ``spacenav batch``).
 
 Everything is read by the project's own readers (:mod:`spacenav.io.scenario`,
 :mod:`spacenav.io.original`, :mod:`spacenav.io.cdm`, :mod:`spacenav.io.plans`); this module only
@@ -18,11 +19,11 @@ from pathlib import Path, PurePosixPath
 from typing import Any
 
 from ..errors import FormatError, PlanError, SpaceNavError
-from ..io.cdm import parse_cdm, situation_from_cdms
-from ..io.original import read_env
-from ..io.plans import plan_from_json_data, read_plan
-from ..io.scenario import loads_json, loads_toml, parse_json, situation_from_dict
 from ..model import ManeuverPlan, Situation
+from .cdm import parse_cdm, situation_from_cdms
+from .original import read_env
+from .plans import plan_from_json_data, read_plan
+from .scenario import loads_json, loads_toml, parse_json, situation_from_dict
 
 SCENARIO_SUFFIXES = (".toml", ".json", ".env")
 CDM_SUFFIXES = (".cdm", ".kvn", ".txt", ".xml")
