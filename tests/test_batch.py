@@ -131,3 +131,22 @@ def test_batch_command(inputs, tmp_path):
     assert both.exit_code == 2 and "--workers" in both.stderr
     missing = CliRunner().invoke(app, ["batch", str(tmp_path / "nope.toml"), "--out", str(tmp_path)])
     assert missing.exit_code == 2 and "nope.toml" in missing.stderr
+
+
+def test_batch_joins_a_running_cluster(tmp_path):
+    """--scheduler: the batch runs on a cluster started elsewhere (here a LocalCluster's TCP scheduler)."""
+    from dask.distributed import LocalCluster
+
+    paths = _situations(tmp_path / "in", 2, seed=21)
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        address = cluster.scheduler_address
+        assert address.startswith("tcp://127.0.0.1:")
+        result = CliRunner().invoke(app, ["batch", *map(str, paths), "--out", str(tmp_path / "out"),
+                                          "--scheduler", address, "--json"])
+        assert result.exit_code == 0, result.output
+        assert json.loads(result.stdout)["done"] == 2
+    pids = {r["worker_pid"] for r in _lines(tmp_path / "out")}
+    assert os.getpid() not in pids  # the cluster's worker process ran them, not this one
+    unreachable = CliRunner().invoke(app, ["batch", str(paths[0]), "--out", str(tmp_path / "x"),
+                                           "--scheduler", "tcp://127.0.0.1:9"])
+    assert unreachable.exit_code == 2 and "--scheduler" in unreachable.stderr

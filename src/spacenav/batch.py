@@ -141,7 +141,7 @@ def _client(workers: int | None, scheduler: str | None, client: Any = None) -> I
         raise SpaceNavError("give --workers or --scheduler, not both", field="--workers", value=workers)
     if scheduler is not None:
         try:
-            own = Client(scheduler, timeout="10s")
+            own = Client(scheduler, timeout="5s")
         except OSError as err:
             raise SpaceNavError(f"cannot reach the Dask scheduler: {err}", field="--scheduler",
                                 value=scheduler) from None
