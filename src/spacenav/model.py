@@ -37,6 +37,8 @@ MAX_ANGLE_RAD = 1000 * 2 * math.pi
 #: Largest accepted position standard deviation (m): beyond, Pc is meaningless.
 MAX_SIGMA_M = 1e8
 
+#: Pc above which a conjunction is dangerous when the reward has no Pc threshold (the paper's).
+DEFAULT_DANGER_PC = 1e-4
 #: Thresholds of the paper's experiment (Table 2).
 PAPER_THRESHOLDS: dict[str, float | None] = {
     "pc": 1e-4, "fuel": 1.0, "a": 200.0, "e": 0.01, "i": 0.01, "raan": 0.01, "argp": 0.01,
@@ -497,6 +499,13 @@ class Situation:
     @property
     def duration_s(self) -> float:
         return (self.end_mjd2000 - self.start_mjd2000) * SECONDS_PER_DAY
+
+    @property
+    def danger_pc(self) -> float:
+        """Pc above which a conjunction is dangerous: the reward's Pc threshold, else
+        :data:`DEFAULT_DANGER_PC` (a Pc equal to the threshold is within it, as the reward scores it)."""
+        threshold = self.requirements.thresholds.get("pc")
+        return DEFAULT_DANGER_PC if threshold is None else float(threshold)
 
     @property
     def maneuver_window(self) -> tuple[float, float]:

@@ -236,7 +236,7 @@ def rescreen_plan(environment: Any, plan: ManeuverPlan, catalog: Catalog, *, pro
                        workers=workers, protected_motion=ManeuveredSatrec(catalog.satrecs[index], environment, plan))
         maneuvered = [a for a in nominal if a.tca_mjd2000 < burn] + after.approaches
     method = situation.model.pc_method
-    threshold = situation.requirements.thresholds.get("pc") or 1e-4
+    threshold = situation.danger_pc
     modelled = _modelled(environment, plan, maneuvered)
     norad_of = {o.name: o.norad for o in situation.objects if o.norad is not None}
     counted_tcas: dict[int, list[float]] = {}

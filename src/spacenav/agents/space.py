@@ -76,7 +76,7 @@ def dangerous_rows(batch, plan: int, threshold: float) -> np.ndarray:
 
 def assess_danger(env: Environment) -> Danger:
     """The dangerous conjunctions of the unmaneuvered case (one evaluate call; see :func:`dangerous_rows`)."""
-    threshold = env.situation.requirements.thresholds.get("pc") or 1e-4
+    threshold = env.situation.danger_pc
     batch = env.evaluate(None)
     rows = dangerous_rows(batch, 0, float(threshold))
     tca = env.situation.start_mjd2000 + batch.approach_tca_s[rows] / SECONDS_PER_DAY

@@ -18,12 +18,6 @@ def _fmt(x: float | None, spec: str = ".4g") -> str:
     return "-" if x is None else format(x, spec)
 
 
-def danger_threshold(situation: Situation) -> float:
-    """Per-conjunction Pc above which a conjunction is flagged dangerous."""
-    thr = situation.requirements.thresholds.get("pc")
-    return thr if thr is not None else 1e-4
-
-
 def conjunction_table(situation: Situation, outcome: Outcome, title: str) -> Table:
     """Appendix D: object, miss distance, TCA, Pc, danger flag."""
     table = Table(title=title, title_justify="left")
@@ -31,9 +25,8 @@ def conjunction_table(situation: Situation, outcome: Outcome, title: str) -> Tab
                          ("TCA (MJD2000)", "right"), ("TCA (UTC)", "left"), ("rel. speed (m/s)", "right"),
                          ("Pc", "right"), ("danger", "center")):
         table.add_column(col, justify=justify)
-    limit = danger_threshold(situation)
     for k, c in enumerate(outcome.conjunctions, start=1):
-        danger = c.pc >= limit
+        danger = c.pc > situation.danger_pc
         note = "" if c.kind == "tca" else f" ({c.kind})"
         table.add_row(str(k), escape(c.object) + note, f"{c.miss_distance_m:.3f}", f"{c.tca_mjd2000:.7f}",
                       mjd2000_to_iso(c.tca_mjd2000), f"{c.relative_speed_mps:.1f}", f"{c.pc:.4g}",

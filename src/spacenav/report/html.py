@@ -7,7 +7,6 @@ import base64
 from html import escape
 
 from .. import __version__
-from ..cli.render import danger_threshold
 from ..engine import Outcome
 from ..epochs import mjd2000_to_iso
 from ..model import ELEMENT_NAMES, REWARD_COMPONENTS
@@ -58,16 +57,16 @@ def _plan_table(data: ReportData) -> str:
 def _conjunction_table(data: ReportData, outcome: Outcome) -> str:
     if not outcome.conjunctions:
         return f"<p>No approach within {data.environment.gate:g} m.</p>"
-    limit = danger_threshold(data.environment.situation)
+    limit = data.environment.situation.danger_pc
     rows, classes = [], []
     for k, c in enumerate(outcome.conjunctions, start=1):
         rows.append([(k, True), (c.object, False), (c.kind, False), (mjd2000_to_iso(c.tca_mjd2000), False),
                      (f"{c.tca_mjd2000:.7f}", True), (f"{c.miss_distance_m:.4g}", True),
                      (f"{c.relative_speed_mps:.1f}", True), (f"{c.pc:.4g}", True),
-                     ("yes" if c.pc >= limit else "no", False)])
-        classes.append("danger" if c.pc >= limit else "")
+                     ("yes" if c.pc > limit else "no", False)])
+        classes.append("danger" if c.pc > limit else "")
     return _table(["#", "object", "kind", "TCA (UTC)", "TCA (MJD2000)", "miss distance (m)", "rel. speed (m/s)",
-                   "Pc", f"dangerous (Pc ≥ {limit:g})"], rows, classes)
+                   "Pc", f"dangerous (Pc > {limit:g})"], rows, classes)
 
 
 def _value(outcome: Outcome, name: str) -> float | None:
@@ -101,10 +100,10 @@ def _result_table(data: ReportData) -> str:
 
 
 def _summary_table(data: ReportData) -> str:
-    limit = danger_threshold(data.environment.situation)
+    limit = data.environment.situation.danger_pc
     cases = [("without maneuver", data.before)] + ([("with the plan", data.after)] if data.after else [])
     rows = [[(label, False), (f"{o.total_pc:.4g}", True), (f"{o.fuel_mps:.4g}", True), (f"{o.reward:.4f}", True),
-             (len(o.conjunctions), True), (sum(c.pc >= limit for c in o.conjunctions), True),
+             (len(o.conjunctions), True), (sum(c.pc > limit for c in o.conjunctions), True),
              ("; ".join(o.violations) or "none", False)] for label, o in cases]
     return _table(["case", "total Pc", "fuel (m/s)", "reward", "approaches", "dangerous", "restrictions broken"],
                   rows)

@@ -23,13 +23,9 @@ from ..model import SECONDS_PER_DAY, ManeuverPlan
 
 #: Evenly spaced samples over the interval (burns and TCAs are added to them).
 VIEW_SAMPLES = 601
-#: Pc threshold when the situation's reward has no ``pc`` component (as the agents' danger rule).
-DEFAULT_PC_THRESHOLD = 1e-4
-
-
 def pc_threshold(env: Environment) -> float:
-    """The Pc above which a conjunction is dangerous (the situation's, else 1e-4, as the agents use)."""
-    return env.situation.requirements.thresholds.get("pc") or DEFAULT_PC_THRESHOLD
+    """The Pc above which a conjunction is dangerous (:attr:`spacenav.model.Situation.danger_pc`)."""
+    return env.situation.danger_pc
 
 
 def _km(positions_m: np.ndarray) -> list:
