@@ -239,3 +239,15 @@ def test_bad_mean_elements_in_a_scenario_name_file_and_field(tmp_path, stations)
     with pytest.raises(ScenarioError, match="must be the epoch of the mean elements") as err:
         read_scenario(path)
     assert "protected.epoch_mjd2000" in str(err.value)
+
+
+def test_tabulated_teme_rotation_equals_the_exact_one():
+    from spacenav.core.frames import TT_MINUS_UTC_S, teme_to_eme2000_matrix
+    from spacenav.propagation.sgp4 import TemeRotation
+
+    start, span = 9687.25, 1.5 * 86400.0
+    rotation = TemeRotation(start, span)
+    t = np.concatenate([np.random.default_rng(3).uniform(-0.5 * 86400.0, span + 0.5 * 86400.0, 2000),
+                        [-3.0 * 86400.0, span + 3.0 * 86400.0]])  # two outside the table: exact
+    exact = teme_to_eme2000_matrix(JD_MJD2000 + start + (t + TT_MINUS_UTC_S) / 86400.0)
+    assert np.abs(rotation(t) - exact).max() < 1e-11  # 0.07 mm at 7,000 km

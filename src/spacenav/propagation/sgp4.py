@@ -41,11 +41,50 @@ from ..errors import ScenarioError
 from ..model import SECONDS_PER_DAY, MeanElements, Situation
 from . import KeplerPropagator
 
-__all__ = ["SGP4Propagator", "add_two_body_deviation", "sgp4_eme2000"]
+__all__ = ["SGP4Propagator", "TemeRotation", "add_two_body_deviation", "sgp4_eme2000"]
+
+
+class TemeRotation:
+    """TEME -> EME2000 rotation matrices at times t (s) after ``start_mjd2000`` (UTC), from a table
+    every :attr:`STEP_S` over the interval (plus a day either side) interpolated linearly.
+
+    The exact matrix (:func:`spacenav.core.frames.teme_to_eme2000_matrix`: the IAU-80 nutation
+    series, 106 terms) costs ~2 µs per time; the engine needs it at every grid time of every call.
+    Interpolation error: the fastest large nutation term (0.23", 13.66-day period) curves the
+    matrix by A w^2 h^2 / 8 ~ 1.4e-12 rad over 600 s, 0.01 mm at LEO radius (``tests/
+    test_sgp4_propagator.py`` checks < 1e-11 against the exact matrix). Times outside the table
+    get the exact matrix.
+    """
+
+    STEP_S = 600.0
+
+    def __init__(self, start_mjd2000: float, span_s: float, margin_s: float = SECONDS_PER_DAY) -> None:
+        self.start_mjd2000 = float(start_mjd2000)
+        self.t0_s = -float(margin_s)
+        n = math.ceil((float(span_s) + 2.0 * margin_s) / self.STEP_S) + 1
+        self.table = self._exact(self.t0_s + np.arange(n) * self.STEP_S)
+
+    def _exact(self, t_s: np.ndarray) -> np.ndarray:
+        day0 = math.floor(self.start_mjd2000)
+        jd_tt = (JD_MJD2000 + day0) + ((self.start_mjd2000 - day0) + (t_s + TT_MINUS_UTC_S) / SECONDS_PER_DAY)
+        return teme_to_eme2000_matrix(jd_tt)
+
+    def __call__(self, t_s: np.ndarray) -> np.ndarray:
+        """(T, 3, 3) matrices for times t (T,) s."""
+        t_s = np.asarray(t_s, dtype=float)
+        x = (t_s - self.t0_s) / self.STEP_S
+        k = np.floor(x).astype(np.int64)
+        inside = (k >= 0) & (k < len(self.table) - 1)
+        k = np.clip(k, 0, len(self.table) - 2)
+        w = (x - k)[:, None, None]
+        out = self.table[k] * (1.0 - w) + self.table[k + 1] * w
+        if not inside.all():
+            out[~inside] = self._exact(t_s[~inside])
+        return out
 
 
 def sgp4_eme2000(satrecs: Sequence[Any], start_mjd2000: float, t_s: np.ndarray,
-                 names: Sequence[str] | None = None) -> np.ndarray:
+                 names: Sequence[str] | None = None, rotation: TemeRotation | None = None) -> np.ndarray:
     """EME2000 states of N element sets at T times.
 
     Parameters
@@ -54,6 +93,7 @@ def sgp4_eme2000(satrecs: Sequence[Any], start_mjd2000: float, t_s: np.ndarray,
     start_mjd2000 : time origin, MJD2000 days (UTC).
     t_s : (T,) seconds after ``start_mjd2000``.
     names : N names for error messages.
+    rotation : a :class:`TemeRotation` for ``start_mjd2000`` (faster); default the exact matrices.
 
     Returns
     -------
@@ -75,7 +115,7 @@ def sgp4_eme2000(satrecs: Sequence[Any], start_mjd2000: float, t_s: np.ndarray,
         label = names[n] if names is not None else f"element set {n}"
         raise ScenarioError(f"SGP4 cannot propagate {label} to {mjd2000_to_iso(start_mjd2000 + t_s[k] / 86400.0)}: "
                             f"error {code} ({SGP4_ERRORS.get(code, 'unknown')})", field="state", value=label)
-    m = teme_to_eme2000_matrix(jd0 + fr + TT_MINUS_UTC_S / SECONDS_PER_DAY)  # (T, 3, 3)
+    m = rotation(t_s) if rotation is not None else teme_to_eme2000_matrix(jd0 + fr + TT_MINUS_UTC_S / SECONDS_PER_DAY)
     out = np.empty((*r.shape[:2], 6))
     out[..., :3] = np.einsum("tij,ntj->nti", m, r) * 1000.0
     out[..., 3:] = np.einsum("tij,ntj->nti", m, v) * 1000.0
@@ -117,6 +157,7 @@ class SGP4Propagator(KeplerPropagator):
         self._satrecs = [objs[k].state.satrec() for k in self._sgp4_rows]
         self._names = [f"objects[{k}] ({objs[k].name})" for k in self._sgp4_rows]
         start = situation.start_mjd2000
+        self._rotation = TemeRotation(start, situation.duration_s)
         # two-body states at the start for the objects without mean elements (rows of the others unused)
         self.object_states0 = np.zeros((len(objs), 6))
         for k, o in enumerate(objs):
@@ -132,7 +173,7 @@ class SGP4Propagator(KeplerPropagator):
     # ------------------------------------------------------------------ SGP4 evaluations
 
     def _sgp4_objects(self, t: np.ndarray) -> np.ndarray:
-        return sgp4_eme2000(self._satrecs, self.start_mjd2000, t, self._names)
+        return sgp4_eme2000(self._satrecs, self.start_mjd2000, t, self._names, self._rotation)
 
     def _reference(self, t: np.ndarray) -> np.ndarray:
         """Unmaneuvered SGP4 states of the protected object at times t (any shape; NaN -> NaN)."""
@@ -142,7 +183,7 @@ class SGP4Propagator(KeplerPropagator):
         times, inverse = np.unique(t[finite], return_inverse=True)
         if times.size:
             states = sgp4_eme2000([self._protected_satrec], self.start_mjd2000, times,
-                                  [f"the protected object ({self.situation.protected.name})"])[0]
+                                  [f"the protected object ({self.situation.protected.name})"], self._rotation)[0]
             out[finite] = states[inverse]
         return out
 
@@ -177,5 +218,6 @@ class SGP4Propagator(KeplerPropagator):
         for j, k in enumerate(self._sgp4_rows):
             rows = np.nonzero(index == k)[0]
             if rows.size:
-                out[rows] = sgp4_eme2000([self._satrecs[j]], self.start_mjd2000, t[rows], [self._names[j]])[0]
+                out[rows] = sgp4_eme2000([self._satrecs[j]], self.start_mjd2000, t[rows], [self._names[j]],
+                                         self._rotation)[0]
         return out
