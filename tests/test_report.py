@@ -14,13 +14,12 @@ import pytest
 from typer.testing import CliRunner
 
 from spacenav.cli.main import app
-from spacenav.engine import Environment
+from spacenav.engine import SAME_PASS_S, Environment
 from spacenav.epochs import mjd2000_to_iso
 from spacenav.io.plans import read_plan
 from spacenav.io.scenario import read_scenario
 from spacenav.model import Impulse, ManeuverPlan
 from spacenav.report import FIGURES, collect, trade_space, write_report
-from spacenav.report.data import SAME_PASS_S
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "examples" / "five_debris.toml"

@@ -42,6 +42,7 @@ import numpy as np
 from .catalog import Catalog
 from .core import frames
 from .core.frames import TT_MINUS_UTC_S, teme_to_eme2000_matrix
+from .engine.outcome import SAME_PASS_S
 from .epochs import JD_MJD2000
 from .errors import ScenarioError
 from .model import SECONDS_PER_DAY, ManeuverPlan, MeanElements, Situation, SpaceObject, Uncertainty
@@ -62,9 +63,6 @@ MATCH_FRACTION = 0.05
 #: ... and counted (its Pc is in the reward) when the situation's outcome has that conjunction
 #: within this many seconds of its TCA (not, e.g., beyond the situation's screening distance).
 MATCH_S = 1.0
-#: An unmaneuvered approach within this many seconds of a maneuvered one is the same pass (a burn of
-#: a few m/s moves a TCA by seconds to a minute; passes of one object are most of an orbit apart).
-SAME_PASS_S = 600.0
 #: Unmodelled approaches whose Pc exceeds this fraction of the threshold are added to the situation.
 ADD_FRACTION = 0.01
 
@@ -114,7 +112,7 @@ class RescreenApproach(Approach):
 
     pc : its Pc (the re-screen's uncertainties and hard-body radius).
     nominal_pc : Pc of the same pass without the maneuver (the unmaneuvered approach of this object
-        within :data:`SAME_PASS_S` of the TCA; 0 when there is none within the screening distance).
+        within :data:`spacenav.engine.SAME_PASS_S` of the TCA; 0 when there is none within the screening distance).
     in_situation : the situation holds an object with this NORAD id.
     modelled : the situation reproduces this approach (same miss distance at the TCA in its own
         dynamics).

@@ -24,6 +24,12 @@ def _no_nan(value: Any) -> Any:
     return value
 
 
+#: Two close approaches of one object with TCAs closer than this (s) are the same pass, e.g. before
+#: and after a maneuver: an avoidance burn moves a TCA by seconds to a minute, while two passes of
+#: one object are a large fraction of an orbit (tens of minutes) apart.
+SAME_PASS_S = 600.0
+
+
 @dataclass(frozen=True)
 class Conjunction:
     """One close approach of the protected object with another object.

@@ -12,17 +12,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..agents import Danger, assess_danger, max_dv
-from ..engine import EncounterPlane, Environment, Outcome, OutcomeBatch, PlanBatch
+from ..engine import SAME_PASS_S, EncounterPlane, Environment, Outcome, OutcomeBatch, PlanBatch
 from ..model import SECONDS_PER_DAY, ManeuverPlan
 
 #: Encounter-plane panels: at most this many passes, the highest Pc (before or after) first.
 MAX_ENCOUNTER_PANELS = 6
 #: Distance panels: at most this many objects.
 MAX_DISTANCE_PANELS = 8
-#: A pass before and after the maneuver is the same pass when the object is the same and the
-#: TCAs differ by less than this (s). Avoidance burns move a TCA by seconds; two passes with one
-#: object are at least a fraction of an orbit (tens of minutes) apart.
-SAME_PASS_S = 600.0
 #: Uniform samples of the distance curves per second of situation, and their bounds.
 DISTANCE_SAMPLE_STEP_S = 20.0
 DISTANCE_SAMPLES = (500, 20_000)

@@ -7,10 +7,10 @@ import base64
 from html import escape
 
 from .. import __version__
-from ..engine import Outcome
+from ..engine import SAME_PASS_S, Outcome
 from ..epochs import mjd2000_to_iso
 from ..model import ELEMENT_NAMES, REWARD_COMPONENTS
-from .data import SAME_PASS_S, ReportData
+from .data import ReportData
 
 CSS = """
 body { font-family: system-ui, -apple-system, "Segoe UI", sans-serif; margin: 2em auto; max-width: 1100px;

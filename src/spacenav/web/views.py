@@ -23,9 +23,6 @@ from ..model import SECONDS_PER_DAY, ManeuverPlan
 
 #: Evenly spaced samples over the interval (burns and TCAs are added to them).
 VIEW_SAMPLES = 601
-def pc_threshold(env: Environment) -> float:
-    """The Pc above which a conjunction is dangerous (:attr:`spacenav.model.Situation.danger_pc`)."""
-    return env.situation.danger_pc
 
 
 def _km(positions_m: np.ndarray) -> list:
@@ -43,7 +40,7 @@ def conjunctions(env: Environment, batch: OutcomeBatch, plan: ManeuverPlan | Non
     tca_s = batch.approach_tca_s[rows]
     positions = env.protected_states(plan, tca_s)[:, :3] if rows.size else np.zeros((0, 3))
     planes = {(p.conjunction.object, p.conjunction.tca_mjd2000): p for p in env.encounter_planes(batch, 0)}
-    threshold = pc_threshold(env)
+    threshold = env.situation.danger_pc
     out = []
     for conj, t, position in zip(outcome.conjunctions, tca_s, positions, strict=True):
         plane = planes.get((conj.object, conj.tca_mjd2000))
@@ -93,7 +90,7 @@ def build_view(env: Environment, plan: ManeuverPlan | None = None, *, nominal: O
         "name": situation.name,
         "start_mjd2000": situation.start_mjd2000,
         "duration_s": env.duration_s,
-        "threshold_pc": pc_threshold(env),
+        "threshold_pc": situation.danger_pc,
         "times_s": t.tolist(),
         "protected": {
             "name": situation.protected.name,
