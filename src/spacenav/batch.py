@@ -38,7 +38,7 @@ from typing import Any
 from .errors import SpaceNavError
 from .io.inputs import CDM_SUFFIXES, SCENARIO_SUFFIXES, UploadedFile
 
-__all__ = ["BatchInput", "BatchSummary", "batch_inputs", "map_tasks", "run_batch", "run_situation"]
+__all__ = ["BatchInput", "BatchSummary", "batch_inputs", "check_pool", "map_tasks", "run_batch", "run_situation"]
 
 RESULTS_FILE = "results.jsonl"
 PLANS_DIR = "plans"
@@ -128,6 +128,12 @@ def run_situation(item: BatchInput, agent: str, seed: int = 0, maneuvers: int = 
     return record
 
 
+def check_pool(workers: int | None, scheduler: str | None) -> None:
+    """Raise SpaceNavError when both a local pool and a cluster are asked for."""
+    if workers is not None and scheduler is not None:
+        raise SpaceNavError("give --workers or --scheduler, not both", field="--workers", value=workers)
+
+
 @contextlib.contextmanager
 def _client(workers: int | None, scheduler: str | None, client: Any = None) -> Iterator[Any]:
     """A dask.distributed Client: the one given, a running cluster's, a LocalCluster's or an
@@ -137,8 +143,7 @@ def _client(workers: int | None, scheduler: str | None, client: Any = None) -> I
         return
     from dask.distributed import Client, LocalCluster
 
-    if workers is not None and scheduler is not None:
-        raise SpaceNavError("give --workers or --scheduler, not both", field="--workers", value=workers)
+    check_pool(workers, scheduler)
     if scheduler is not None:
         try:
             own = Client(scheduler, timeout="5s")

@@ -22,8 +22,9 @@ from ..agents import optimize as run_optimize
 from ..collision import PC_METHODS
 from ..engine import Environment
 from ..epochs import mjd2000_to_iso as mjd2000_iso
-from ..errors import PlanError, SpaceNavError
+from ..errors import SpaceNavError
 from ..generator import generate_situations
+from ..io.inputs import check_no_escape
 from ..io.plans import plan_to_json_data, read_plan, write_plan
 from ..io.scenario import read_scenario, write_scenario
 from .render import print_rescreen, print_simulation
@@ -76,10 +77,8 @@ def simulate(
         maneuver.check(situation, source=str(plan))
     batch = env.evaluate(maneuver)
     outcome = batch[0]
-    escape = [v for v in outcome.violations if "escape orbit" in v]
-    if escape:
-        raise PlanError(escape[0], field="impulses", value=[list(i.dv_rtn_mps) for i in maneuver.impulses],
-                        source=str(plan))
+    if maneuver is not None:
+        check_no_escape(maneuver, outcome, str(plan))
     notes = _validity_warnings(env, batch)
     if as_json:
         print(json.dumps({**outcome.to_json_dict(), "warnings": notes}))
@@ -488,11 +487,10 @@ def batch(
     as_json: Annotated[bool, typer.Option("--json", help="Print the summary as one JSON object")] = False,
 ) -> None:
     """Optimize many situations, one Dask task each; results stream to --out as JSON lines."""
-    from ..batch import batch_inputs, run_batch
+    from ..batch import batch_inputs, check_pool, run_batch
 
     check_agent(agent)
-    if workers is not None and scheduler is not None:
-        raise SpaceNavError("give --workers or --scheduler, not both", field="--workers", value=workers)
+    check_pool(workers, scheduler)
     items = batch_inputs(inputs)
     with Progress(TextColumn("[bold]batch"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[info]}"),
                   TimeElapsedColumn(), console=Console(stderr=True), transient=True, disable=as_json) as bar:
