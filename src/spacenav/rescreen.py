@@ -40,7 +40,6 @@ from typing import Any
 import numpy as np
 
 from .catalog import Catalog
-from .core import frames
 from .core.frames import TT_MINUS_UTC_S, teme_to_eme2000_matrix
 from .engine.outcome import SAME_PASS_S
 from .epochs import JD_MJD2000
@@ -189,9 +188,9 @@ def _protected_index(situation: Situation, catalog: Catalog, protected_norad: in
 def _pc(approach: Approach, sigma_rtn_m: Sequence[float], hbr_m: float, method: str) -> float:
     from .collision import pc
 
-    cov = np.diag(np.square(np.asarray(sigma_rtn_m, dtype=float)))
-    c1 = frames.covariance_rtn_to_eci(cov, approach.r_protected_m, approach.v_protected_m_s)
-    c2 = frames.covariance_rtn_to_eci(cov, approach.r_object_m, approach.v_object_m_s)
+    sigma = Uncertainty(sigma_rtn_m=tuple(float(x) for x in sigma_rtn_m))
+    c1 = sigma.position_covariance_eci(approach.r_protected_m, approach.v_protected_m_s)
+    c2 = sigma.position_covariance_eci(approach.r_object_m, approach.v_object_m_s)
     return float(pc(approach.r_protected_m, approach.v_protected_m_s, c1, approach.r_object_m,
                     approach.v_object_m_s, c2, hbr_m, method=method))
 
@@ -329,17 +328,15 @@ def add_catalog_objects(environment: Any, catalog: Catalog, approaches: Sequence
         index = _protected_index(situation, catalog, protected_norad)
         t = np.array([(a.tca_mjd2000 - situation.start_mjd2000) * SECONDS_PER_DAY for a in chosen])
         protected_sgp4 = sgp4_eme2000([catalog.satrecs[index]], situation.start_mjd2000, t)[0]
-        cov = np.zeros((6, 6))
-        cov[:3, :3] = np.diag(np.square(np.asarray(sigma_rtn_m, dtype=float)))
         protected_has_none = situation.protected.uncertainty is not None and not np.any(
             situation.protected.uncertainty.position_covariance())
         encounters = []
         for k, a in enumerate(chosen):
             p = protected_sgp4[k]
             o = sgp4_eme2000([catalog.satrecs[a.index]], situation.start_mjd2000, t[k:k + 1])[0, 0]
-            own = frames.covariance_rtn_to_eci(cov, o[:3], o[3:])
+            own = sigma.state_covariance_eci(o[:3], o[3:])
             if protected_has_none:  # a CDM situation: each secondary carries the pair's covariance
-                own = own + frames.covariance_rtn_to_eci(cov, p[:3], p[3:])
+                own = own + sigma.state_covariance_eci(p[:3], p[3:])
             encounters.append(Encounter(unique(f"{a.name or 'object'} ({a.norad})"), a.tca_mjd2000, p[:3], p[3:],
                                         o[:3], o[3:], own, hbr_m, a.norad))
         added = objects_around(environment.protected_states(None, t), encounters, radius_m=radius,
