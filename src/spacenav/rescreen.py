@@ -40,12 +40,11 @@ from typing import Any
 import numpy as np
 
 from .catalog import Catalog
-from .core.frames import TT_MINUS_UTC_S, teme_to_eme2000_matrix
 from .engine.outcome import SAME_PASS_S
 from .epochs import JD_MJD2000
 from .errors import ScenarioError
 from .model import SECONDS_PER_DAY, ManeuverPlan, MeanElements, Situation, SpaceObject, Uncertainty
-from .propagation.sgp4 import add_two_body_deviation, sgp4_eme2000
+from .propagation.sgp4 import TemeRotation, add_two_body_deviation, sgp4_eme2000
 from .screening import DEFAULT_HBR_M, DEFAULT_SIGMA_RTN_M, Approach, screen
 
 __all__ = ["ManeuveredSatrec", "RescreenApproach", "RescreenReport", "RescreenedPlan", "optimize_rescreened",
@@ -79,11 +78,13 @@ class ManeuveredSatrec:
         self.environment = environment
         self.plan = plan
         self.start_mjd2000 = environment.situation.start_mjd2000
+        #: one TEME <-> EME2000 rotation for both ways (the screener calls this thousands of times)
+        self.rotation = TemeRotation(self.start_mjd2000, environment.situation.duration_s)
 
     def states_eme2000(self, t_s: np.ndarray) -> np.ndarray:
         """(T, 6) EME2000 states (m, m/s) at t (T,) s from the situation start."""
         t_s = np.asarray(t_s, dtype=float)
-        reference = sgp4_eme2000([self.satrec], self.start_mjd2000, t_s, ["the protected object"])[0]
+        reference = sgp4_eme2000([self.satrec], self.start_mjd2000, t_s, ["the protected object"], self.rotation)[0]
         if not self.plan.impulses:
             return reference
         env = self.environment
@@ -94,7 +95,7 @@ class ManeuveredSatrec:
         fr = np.asarray(fr, dtype=float)
         t_s = ((jd - JD_MJD2000 - self.start_mjd2000) + fr) * SECONDS_PER_DAY
         states = self.states_eme2000(t_s.ravel())
-        m = teme_to_eme2000_matrix((jd + fr).ravel() + TT_MINUS_UTC_S / SECONDS_PER_DAY)
+        m = self.rotation(t_s.ravel())
         r = np.einsum("tji,tj->ti", m, states[:, :3]) / 1000.0  # EME2000 -> TEME: the transpose
         v = np.einsum("tji,tj->ti", m, states[:, 3:]) / 1000.0
         return np.zeros(t_s.size, dtype=np.int32), r.reshape(*jd.shape, 3), v.reshape(*jd.shape, 3)
