@@ -33,8 +33,9 @@ sys.path.insert(0, str(ROOT))
 from tests.sgp4_synth import cdm_from_states, plant  # noqa: E402
 
 from spacenav.agents import optimize  # noqa: E402
-from spacenav.catalog import JD_MJD2000, Catalog, load_catalog  # noqa: E402
+from spacenav.catalog import Catalog, load_catalog  # noqa: E402
 from spacenav.engine import Environment  # noqa: E402
+from spacenav.epochs import julian_date_split  # noqa: E402
 from spacenav.io.ccsds_plan import write_oem, write_opm  # noqa: E402
 from spacenav.io.cdm import CdmWarning, read_cdm, situation_from_cdms  # noqa: E402
 from spacenav.model import Impulse, ManeuverPlan  # noqa: E402
@@ -75,8 +76,7 @@ def cdm_case(catalog: Catalog, index: int, directory: Path) -> tuple[list[Path],
     satrecs, paths = [], []
     for k in range(5):
         tca = start + 0.3 + 0.15 * k
-        day = math.floor(tca)
-        threat, _ = plant(catalog.satrecs[index], JD_MJD2000 + day, tca - day, 100.0 + 50.0 * k, 30.0 + 30.0 * k, rng)
+        threat, _ = plant(catalog.satrecs[index], *julian_date_split(tca), 100.0 + 50.0 * k, 30.0 + 30.0 * k, rng)
         satrecs.append(threat)
         t = np.array([(tca - start) * 86400.0])
         states = tuple(sgp4_eme2000([s], start, t)[0, 0] / 1e3 for s in (catalog.satrecs[index], threat))

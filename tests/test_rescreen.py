@@ -8,9 +8,7 @@ trap planted on the *maneuvered* trajectory of a plan.
 
 from __future__ import annotations
 
-import csv
 import json
-import math
 from pathlib import Path
 
 import numpy as np
@@ -18,10 +16,10 @@ import pytest
 from typer.testing import CliRunner
 
 from spacenav.agents import optimize
-from spacenav.catalog import Catalog, load_catalog, omm_record
+from spacenav.catalog import Catalog, load_catalog, write_omm_csv
 from spacenav.cli.main import app
 from spacenav.engine import Environment
-from spacenav.epochs import JD_MJD2000, iso_to_mjd2000
+from spacenav.epochs import iso_to_mjd2000, julian_date_split
 from spacenav.errors import ScenarioError
 from spacenav.io.cdm import read_cdm, situation_from_cdms
 from spacenav.io.plans import plan_from_json_data
@@ -38,11 +36,6 @@ PROTECTED = 44714
 THREAT, TRAP = 90001, 90002
 
 
-def _jd(mjd: float) -> tuple[float, float]:
-    day = math.floor(mjd)
-    return JD_MJD2000 + day, mjd - day
-
-
 def _catalog(sats, ids, names) -> Catalog:
     return Catalog.from_satrecs(sats, ids, names, source="synthetic.csv")
 
@@ -55,9 +48,9 @@ def world():
     start = float(full.epoch_mjd2000[index])
     rng = np.random.default_rng(1)
     tca = start + 0.5
-    threat, residual = plant(protected, *_jd(tca), 150.0, 60.0, rng)
+    threat, residual = plant(protected, *julian_date_split(tca), 150.0, 60.0, rng)
     assert residual < 0.01
-    debris = random_debris(100, JD_MJD2000 + math.floor(start), rng)
+    debris = random_debris(100, julian_date_split(start)[0], rng)
     catalog = _catalog([protected, threat, *debris], [PROTECTED, THREAT, *range(90100, 90200)],
                        ["STARLINK-1008", "THREAT A", *[f"DEB {k}" for k in range(100)]])
     situation = situation_from_screen(screen(catalog, 0, start, 1.0, threshold_m=10e3), catalog)
@@ -65,8 +58,8 @@ def world():
 
 
 def _with_trap(world, env, plan, at_mjd, miss_m, cross_deg=90.0):
-    trap, residual = plant(ManeuveredSatrec(world["catalog"].satrecs[0], env, plan), *_jd(at_mjd), miss_m, cross_deg,
-                           np.random.default_rng(7))
+    motion = ManeuveredSatrec(world["catalog"].satrecs[0], env, plan)
+    trap, residual = plant(motion, *julian_date_split(at_mjd), miss_m, cross_deg, np.random.default_rng(7))
     assert residual < 0.01
     return world["catalog"].concatenate(_catalog([trap], [TRAP], ["TRAP B"]))
 
@@ -160,15 +153,6 @@ def test_rescreen_needs_the_protected_object_in_a_catalog_of_its_days(world):
 # ----------------------------------------------------------------------------- the command line
 
 
-def _write_catalog(catalog: Catalog, path: Path) -> Path:
-    rows = [omm_record(s, n, name) for s, n, name in zip(catalog.satrecs, catalog.norad, catalog.names, strict=True)]
-    with path.open("w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
-    return path
-
-
 def test_optimize_with_catalog_plans_again_until_no_new_danger(world, tmp_path):
     """Round 1 is the plan without the trap (same seed, same situation); the trap sits on its
     trajectory, so round 2 plans with the trap in the situation and avoids both."""
@@ -178,7 +162,7 @@ def test_optimize_with_catalog_plans_again_until_no_new_danger(world, tmp_path):
     catalog = _with_trap(world, env, first.plan, world["tca"] + 0.2, 100.0)
     scenario = tmp_path / "situation.toml"
     write_scenario(situation, scenario)
-    result = CliRunner().invoke(app, ["optimize", str(scenario), "--catalog", str(_write_catalog(catalog, tmp_path /
+    result = CliRunner().invoke(app, ["optimize", str(scenario), "--catalog", str(write_omm_csv(catalog, tmp_path /
                                       "catalog.csv")), "--seed", "0", "--json"])
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
@@ -197,7 +181,7 @@ def test_optimize_with_catalog_plans_again_until_no_new_danger(world, tmp_path):
 def test_wrong_catalog_is_a_one_line_error_before_any_planning(world, tmp_path):
     scenario = tmp_path / "situation.toml"
     write_scenario(world["situation"], scenario)
-    others = _write_catalog(world["catalog"].subset(range(1, 20)), tmp_path / "others.csv")
+    others = write_omm_csv(world["catalog"].subset(range(1, 20)), tmp_path / "others.csv")
     result = CliRunner().invoke(app, ["optimize", str(scenario), "--catalog", str(others)])
     assert result.exit_code == 2
     assert "others.csv" in result.stderr and "44714" in result.stderr and "\n" not in result.stderr.strip()
@@ -227,7 +211,7 @@ def test_cdm_optimize_with_catalog(world, tmp_path):
     conj = read_cdm(cdm_path)
     assert conj.primary.norad == PROTECTED and conj.secondary.norad == THREAT
     assert conj.miss_distance_m == pytest.approx(150.0, abs=0.5)
-    catalog_path = _write_catalog(world["catalog"], tmp_path / "catalog.csv")
+    catalog_path = write_omm_csv(world["catalog"], tmp_path / "catalog.csv")
     result = CliRunner().invoke(app, ["cdm", str(cdm_path), "--optimize", "--catalog", str(catalog_path), "--json"])
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)

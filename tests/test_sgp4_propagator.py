@@ -8,7 +8,6 @@ refinement on SGP4 positions) on the real CelesTrak catalog, and a numerical J2 
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +17,7 @@ from scipy.integrate import solve_ivp
 from spacenav.catalog import load_catalog
 from spacenav.core import frames, kepler
 from spacenav.engine import Environment
-from spacenav.epochs import JD_MJD2000
+from spacenav.epochs import JD_MJD2000, julian_date_split
 from spacenav.errors import ScenarioError
 from spacenav.io.scenario import dumps_json, dumps_toml, loads_json, loads_toml, read_scenario
 from spacenav.model import (
@@ -80,7 +79,7 @@ def test_unmaneuvered_trajectories_are_sgp4_in_eme2000(stations):
     ours_objects = env.propagator.object_states(t)
     for k, tk in enumerate(t):
         mjd = situation.start_mjd2000 + tk / 86400.0
-        jd, fr = JD_MJD2000 + math.floor(mjd), mjd - math.floor(mjd)
+        jd, fr = julian_date_split(mjd)
         jd_tt = jd + fr + frames.TT_MINUS_UTC_S / 86400.0
         for s, state in [(sat, ours[k])] + [(o, ours_objects[j, k]) for j, o in enumerate(others)]:
             err, r, v = s.sgp4(jd, fr)  # the library's scalar path

@@ -15,9 +15,7 @@ Re-screening that plan against the catalog must find the trap.
 
 from __future__ import annotations
 
-import csv
 import json
-import math
 import sys
 from pathlib import Path
 
@@ -29,9 +27,10 @@ sys.path.insert(0, str(ROOT))
 
 from tests.sgp4_synth import cdm_from_states, plant  # noqa: E402
 
-from spacenav.catalog import JD_MJD2000, Catalog, load_catalog, omm_record  # noqa: E402
+from spacenav.catalog import Catalog, load_catalog, write_omm_csv  # noqa: E402
 from spacenav.cli.main import app  # noqa: E402
 from spacenav.engine import Environment  # noqa: E402
+from spacenav.epochs import julian_date_split  # noqa: E402
 from spacenav.io.cdm import read_cdm, situation_from_cdms  # noqa: E402
 from spacenav.io.plans import plan_from_json_data  # noqa: E402
 from spacenav.propagation.sgp4 import sgp4_eme2000  # noqa: E402
@@ -44,11 +43,6 @@ TERRA = ROOT / "tests" / "data" / "cdm" / "cara_000025994_conj_000037558_2021032
 PROTECTED, THREAT, TRAP = 44714, 90001, 90002
 
 
-def _jd(mjd: float) -> tuple[float, float]:
-    day = math.floor(mjd)
-    return JD_MJD2000 + day, mjd - day
-
-
 def main() -> None:
     out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("rescreen_example")
     out.mkdir(parents=True, exist_ok=True)
@@ -57,7 +51,7 @@ def main() -> None:
     protected = catalog.satrecs[index]
     start = float(catalog.epoch_mjd2000[index])
     tca = start + 0.5
-    threat, _ = plant(protected, *_jd(tca), 150.0, 60.0, np.random.default_rng(1))
+    threat, _ = plant(protected, *julian_date_split(tca), 150.0, 60.0, np.random.default_rng(1))
     t = np.array([(tca - start) * 86400.0])
     states = tuple(sgp4_eme2000([s], start, t)[0, 0] / 1e3 for s in (protected, threat))
     cdm = out / "threat.cdm"
@@ -69,15 +63,12 @@ def main() -> None:
         raise SystemExit(run.output)
     plan = plan_from_json_data(json.loads(run.stdout)["plan"])
     env = Environment(situation_from_cdms([read_cdm(cdm)]))
-    trap, _ = plant(ManeuveredSatrec(protected, env, plan), *_jd(tca + 0.03), 100.0, 90.0, np.random.default_rng(7))
+    motion = ManeuveredSatrec(protected, env, plan)
+    trap, _ = plant(motion, *julian_date_split(tca + 0.03), 100.0, 90.0, np.random.default_rng(7))
 
     extra = Catalog.from_satrecs([threat, trap], [THREAT, TRAP], ["THREAT A", "TRAP B"])
     full = catalog.concatenate(extra)
-    rows = [omm_record(s, n, name) for s, n, name in zip(full.satrecs, full.norad, full.names, strict=True)]
-    with (out / "catalog.csv").open("w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
+    write_omm_csv(full, out / "catalog.csv")
     print(f"wrote {cdm} and {out / 'catalog.csv'} ({len(full)} objects); round-1 plan {plan}")
 
 

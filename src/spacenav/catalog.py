@@ -40,7 +40,7 @@ from .epochs import JD_MJD2000
 from .errors import ScenarioError
 
 __all__ = ["MAX_SGP4_SATNUM", "OMM_FIELDS", "Catalog", "load_catalog", "omm_record", "satrec_from_omm",
-           "satrec_from_tle"]
+           "satrec_from_tle", "write_omm_csv"]
 
 MAX_SGP4_SATNUM = 339999
 """Largest satellite number sgp4 accepts (Alpha-5 ``Z9999``)."""
@@ -283,6 +283,18 @@ def omm_record(satrec: Satrec, norad: int, name: str = "") -> dict[str, Any]:
         "MEAN_MOTION_DOT": number(satrec.ndot * _NDOT_UNITS),
         "MEAN_MOTION_DDOT": number(satrec.nddot * _NDDOT_UNITS),
     }
+
+
+def write_omm_csv(catalog: Catalog, path: str | Path) -> Path:
+    """Write ``catalog`` as a CelesTrak-style OMM CSV (the keys of :func:`omm_record`), which
+    :func:`load_catalog` reads back to the same element sets."""
+    path = Path(path)
+    rows = [omm_record(s, n, name) for s, n, name in zip(catalog.satrecs, catalog.norad, catalog.names, strict=True)]
+    with path.open("w", newline="", encoding="utf-8") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    return path
 
 
 def _detect_format(source: str, text: str) -> str:

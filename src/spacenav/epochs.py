@@ -6,10 +6,19 @@ modelled: the conversion treats every day as 86,400 s, as the original project d
 
 from __future__ import annotations
 
+import math
 from datetime import UTC, datetime, timedelta
 
 MJD2000_ORIGIN = datetime(2000, 1, 1, tzinfo=UTC)
 JD_MJD2000 = 2451544.5  #: Julian date of MJD2000 = 0
+
+
+def julian_date_split(mjd2000: float) -> tuple[float, float]:
+    """``(jd, fraction)``: the Julian date of the epoch's 00:00 UTC (``JD_MJD2000`` + whole days) and
+    the fraction of the day, the two-part form SGP4 (``Satrec.sgp4(jd, fr)``) takes without losing
+    precision."""
+    day = math.floor(mjd2000)
+    return JD_MJD2000 + day, float(mjd2000) - day
 
 
 def mjd2000_to_datetime(mjd2000: float) -> datetime:

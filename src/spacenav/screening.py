@@ -76,7 +76,7 @@ from sgp4.api import SGP4_ERRORS, SatrecArray
 
 from .catalog import Catalog
 from .core.frames import TT_MINUS_UTC_S, teme_to_eme2000
-from .epochs import JD_MJD2000, mjd2000_to_iso
+from .epochs import JD_MJD2000, julian_date_split, mjd2000_to_iso
 from .errors import ScenarioError
 
 __all__ = ["DEFAULT_STEP_S", "Approach", "ColocatedObject", "ScreenResult", "SkippedObject", "screen"]
@@ -572,9 +572,7 @@ def screen(catalog: Catalog, protected_index: int, start_mjd2000: float, days: f
 
     span = float(days) * DAY_S
     dist = float(threshold_m)
-    day0 = math.floor(start_mjd2000)
-    jd0 = JD_MJD2000 + day0
-    fr0 = float(start_mjd2000) - day0
+    jd0, fr0 = julian_date_split(start_mjd2000)
     p_sat = catalog.satrecs[pi] if protected_motion is None else protected_motion
     p_norad = int(catalog.norad[pi])
 

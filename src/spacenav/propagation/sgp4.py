@@ -36,7 +36,7 @@ from sgp4.api import SGP4_ERRORS, SatrecArray
 
 from ..core import frames
 from ..core.frames import TT_MINUS_UTC_S, teme_to_eme2000_matrix
-from ..epochs import JD_MJD2000, mjd2000_to_iso
+from ..epochs import julian_date_split, mjd2000_to_iso
 from ..errors import ScenarioError
 from ..model import SECONDS_PER_DAY, MeanElements, Situation
 from . import KeplerPropagator
@@ -65,8 +65,8 @@ class TemeRotation:
         self.table = self._exact(self.t0_s + np.arange(n) * self.STEP_S)
 
     def _exact(self, t_s: np.ndarray) -> np.ndarray:
-        day0 = math.floor(self.start_mjd2000)
-        jd_tt = (JD_MJD2000 + day0) + ((self.start_mjd2000 - day0) + (t_s + TT_MINUS_UTC_S) / SECONDS_PER_DAY)
+        jd0, fr0 = julian_date_split(self.start_mjd2000)
+        jd_tt = jd0 + (fr0 + (t_s + TT_MINUS_UTC_S) / SECONDS_PER_DAY)
         return teme_to_eme2000_matrix(jd_tt)
 
     def __call__(self, t_s: np.ndarray) -> np.ndarray:
@@ -105,9 +105,8 @@ def sgp4_eme2000(satrecs: Sequence[Any], start_mjd2000: float, t_s: np.ndarray,
     propagate an object to one of the times (e.g. it has decayed).
     """
     t_s = np.asarray(t_s, dtype=float)
-    day0 = math.floor(start_mjd2000)
-    jd0 = JD_MJD2000 + day0
-    fr = (start_mjd2000 - day0) + t_s / SECONDS_PER_DAY
+    jd0, fr0 = julian_date_split(start_mjd2000)
+    fr = fr0 + t_s / SECONDS_PER_DAY
     err, r, v = SatrecArray(list(satrecs)).sgp4(np.full(t_s.shape, jd0), fr)
     if err.any():
         n, k = (int(x) for x in np.argwhere(err != 0)[0])
