@@ -38,7 +38,10 @@ def test_simulate_json_is_one_object():
     assert set(data["deviations"]) == {"a", "e", "i", "raan", "argp", "mean_anomaly"}
     for conj in data["conjunctions"]:
         assert set(conj) >= {"object", "tca_mjd2000", "miss_distance_m", "relative_speed_mps", "pc"}
-    assert len(data["conjunctions"]) == 3
+    # 3 passes inside the 2 km gate; the 2 others are unmaneuvered passes the plan moved past it,
+    # still followed and counted (the gate is a screening filter, not a boundary of the reward)
+    assert sum(c["miss_distance_m"] <= 2000.0 for c in data["conjunctions"]) == 3
+    assert len(data["conjunctions"]) == 5
     assert data["fuel_mps"] == pytest.approx(0.1449, abs=1e-4)
 
 

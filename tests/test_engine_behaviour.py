@@ -11,7 +11,7 @@ from spacenav.collision import pc_2d, project_to_encounter_plane
 from spacenav.core import frames
 from spacenav.engine import Environment, PlanBatch
 from spacenav.io.scenario import read_scenario
-from spacenav.model import Impulse, ManeuverPlan
+from spacenav.model import Impulse, ManeuverPlan, SpaceObject, Uncertainty
 
 from .test_tca_bruteforce import MU, START, Trajectory, crossing, kink_burn, protected, situation, state_at
 
@@ -121,3 +121,41 @@ def test_escape_burn_is_reported_not_a_silent_number():
     out = Environment(sit).evaluate([ManeuverPlan((Impulse(9500.1, (0.0, 4000.0, 0.0)),)), ManeuverPlan()])
     assert any("escape orbit" in v for v in out[0].violations)
     assert np.isnan(out.reward[0]) and np.isfinite(out.reward[1])
+
+
+def test_a_pass_moved_past_the_gate_stays_in_the_score():
+    """The gate exploit (issue 13): with wide covariances a pass 2 km away still carries a real
+    Pc. A plan that moves the miss distance just past the screening gate must not make that pass
+    vanish from the score: it is followed on the maneuvered trajectory whatever its distance, and
+    its Pc is the one a screen with a wider gate reports for the same plan."""
+
+    prot, s0 = protected()
+    wide = Uncertainty(sigma_rtn_m=(800.0, 2500.0, 800.0))
+    prot = SpaceObject(prot.name, prot.epoch_mjd2000, prot.state, prot.radius_m, wide)
+    t_c = 20000.0
+    threat = crossing("THREAT", s0, t_c, offset_rtn=(150.0, 0.0, 0.0), theta=np.radians(120))
+    threat = SpaceObject(threat.name, threat.epoch_mjd2000, threat.state, 8.0, wide)
+    gate = 2000.0
+    env = Environment(situation(prot, [threat], 0.5, gate))
+    wider = Environment(situation(prot, [threat], 0.5, 50e3))
+    burn = START + (t_c - 0.5 * 5828.5) / DAY  # half an orbit before the pass
+
+    def plan(dv):
+        return ManeuverPlan((Impulse(burn, (dv, 0.0, 0.0)),))
+
+    def the_pass(outcome):
+        (c,) = [c for c in outcome.conjunctions if abs(c.tca_mjd2000 - (START + t_c / DAY)) * DAY < 600.0]
+        return c
+
+    lo, hi = 0.0, 2.0  # radial dv that puts the miss 20 m past the gate (bisection)
+    for _ in range(50):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if the_pass(wider.evaluate(plan(mid))[0]).miss_distance_m < gate + 20.0 else (lo, mid)
+    exploit = plan(hi)
+    ours, reference = the_pass(env.evaluate(exploit)[0]), the_pass(wider.evaluate(exploit)[0])
+    assert gate < ours.miss_distance_m < gate + 25.0
+    assert ours.pc > 1e-5  # a real risk: before the fix this pass was dropped and the total read 0
+    assert env.evaluate(exploit)[0].total_pc >= ours.pc
+    assert ours.pc == pytest.approx(reference.pc, rel=1e-9)
+    assert ours.tca_mjd2000 == pytest.approx(reference.tca_mjd2000, abs=1e-9)
+    assert ours.miss_distance_m == pytest.approx(reference.miss_distance_m, abs=1e-6)

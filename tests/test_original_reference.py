@@ -140,8 +140,10 @@ def test_against_original_outputs(row, record_property):
         text = "; ".join(f"{c.object}@{c.tca_mjd2000:.7f}:d={c.miss_distance_m:.3f}:p={c.pc:.6g}" for c in extra)
         print(f"{_row_id(row)}: passes the original did not list: {text}")
         record_property("extra_passes", text)
-    for c in extra:
-        assert c.miss_distance_m <= sit.model.screening_distance_m
+    nominal = Environment(sit).evaluate(None)[0].conjunctions
+    for c in extra:  # within the gate, or an unmaneuvered pass the plan moved past it (still followed)
+        followed = any(n.object == c.object and abs(n.tca_mjd2000 - c.tca_mjd2000) * 86400 < 600 for n in nominal)
+        assert c.miss_distance_m <= sit.model.screening_distance_m or (followed and c.pc < 1e-9), c
 
     _close(outcome.total_pc, float(row["coll_prob"]), "total Pc")
     _close(outcome.reward, float(row["reward"]), "total reward", abs_if_zero=1e-9)

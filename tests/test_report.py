@@ -92,10 +92,12 @@ def test_report_is_deterministic(report, env, plan, tmp_path):
 def test_encounter_pairs_match_passes_before_and_after(env, plan):
     data = collect(env, plan)
     after_objects = {c.object for c in data.after.conjunctions}
-    # the fixed plan moves DEBRIS1 and DEBRIS0 beyond the gate and keeps three passes inside it
+    # the fixed plan moves DEBRIS1 and DEBRIS0 beyond the gate and keeps three passes inside it;
+    # the two it moved past the gate are still followed, so every pass has its after-state
     assert len(data.encounters) == len(data.before.conjunctions) == 5
-    assert {p.object for p in data.encounters if p.after is not None} == after_objects == {"DEBRIS2", "DEBRIS3",
-                                                                                           "DEBRIS4"}
+    assert {p.object for p in data.encounters if p.after is not None} == after_objects == {
+        "DEBRIS0", "DEBRIS1", "DEBRIS2", "DEBRIS3", "DEBRIS4"}
+    assert sorted(c.object for c in data.after.conjunctions if c.miss_distance_m > 2000.0) == ["DEBRIS0", "DEBRIS1"]
     for pair in data.encounters:
         assert pair.before is not None
         if pair.after is not None:

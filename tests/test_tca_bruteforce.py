@@ -267,7 +267,11 @@ def check_against_brute_force(situation: Situation, plans: list[ManeuverPlan]) -
     mu = situation.model.mu
     gate = situation.model.screening_distance_m
     duration = situation.duration_s
-    batch = Environment(situation).evaluate(plans)
+    env = Environment(situation)
+    batch = env.evaluate(plans)
+    nominal = env.evaluate(None)
+    unmaneuvered = [np.append(nominal.approach_tca_s[nominal.approach_object == n], np.inf)
+                    for n in range(len(situation.objects))]
     objects = [Trajectory.of(o, situation.start_mjd2000, mu) for o in situation.objects]
     base = Trajectory.of(situation.protected, situation.start_mjd2000, mu)
     if not EXTENDED:
@@ -306,9 +310,17 @@ def check_against_brute_force(situation: Situation, plans: list[ManeuverPlan]) -
                 stats["max_tol"] = max(stats["max_tol"], m.tca_tol)
                 stats["min_speed"] = min(stats["min_speed"], m.speed)
                 stats["max_speed"] = max(stats["max_speed"], m.speed)
-            # none spurious: each reported approach is a brute-force minimum within the gate
+            # none spurious: each reported approach is a brute-force minimum within the gate, or
+            # beyond it an unmaneuvered pass the plan moved past the gate (followed, still counted)
+            wide = None
             for te, de, ke in zip(eng_t, eng_d, eng_kind, strict=True):
-                assert de <= gate, f"{label}: reported miss {de} m beyond the gate {gate} m"
+                if de > gate:
+                    wide = wide or brute_force_minima(prot, obj, duration, float(eng_d.max()) + 1.0, taus)
+                    same = [m for m in wide if abs(m.t - te) < m.tca_tol and abs(m.d - de) < MISS_TOL_M]
+                    assert same, f"{label}: approach beyond the gate at t={te:.4f} s, d={de:.3f} m is no minimum"
+                    assert np.min(np.abs(unmaneuvered[n] - te)) < env.grid_step_s, (
+                        f"{label}: approach beyond the gate at t={te:.4f} s follows no unmaneuvered pass")
+                    continue
                 near = [m for m in bf if abs(m.t - te) < m.tca_tol and m.d <= gate + MISS_TOL_M]
                 assert near, f"{label}: spurious approach at t={te:.4f} s, d={de:.3f} m ({ke})"
             assert len(set(np.round(eng_t, 3))) == len(eng_t), f"{label}: duplicated approaches {eng_t}"

@@ -121,6 +121,27 @@ def _first_of_duplicates(plan: np.ndarray, obj: np.ndarray, tca: np.ndarray) -> 
     return keep
 
 
+def _same_passes(a_i: np.ndarray, a_t: np.ndarray, b_i: np.ndarray, b_t: np.ndarray,
+                 tolerance_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """Which candidates of set a (rows (plan, object, ...) and times (s)) have one of set b
+    with the same plan and object within ``tolerance_s``, and which of b have one of a."""
+    if len(a_i) == 0 or len(b_i) == 0:
+        return np.zeros(len(a_i), dtype=bool), np.zeros(len(b_i), dtype=bool)
+    n_obj = int(max(a_i[:, 1].max(), b_i[:, 1].max())) + 1
+    span = 4.0 * max(float(np.abs(a_t).max()), float(np.abs(b_t).max()), tolerance_s) + 1.0
+    key_a = (a_i[:, 0] * n_obj + a_i[:, 1]) * span + a_t  # separate (plan, object) keys by > 2 spans
+    key_b = (b_i[:, 0] * n_obj + b_i[:, 1]) * span + b_t
+
+    def near(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        y = np.sort(y)
+        k = np.searchsorted(y, x)
+        after = np.abs(y[np.minimum(k, y.size - 1)] - x)
+        before = np.abs(x - y[np.maximum(k - 1, 0)])
+        return np.minimum(after, before) < tolerance_s
+
+    return near(key_a, key_b), near(key_b, key_a)
+
+
 def _encounter_velocity(dr: np.ndarray, dv: np.ndarray, kind: np.ndarray) -> np.ndarray:
     """Relative velocity that defines each approach's encounter plane.
 
@@ -471,12 +492,19 @@ class Environment:
         speed (m/s), pc, and step (grid step index holding the approach).
         """
         cand_i, cand_f = self._screen(prot_grid, tau, pre, post, obj_imp, k_start)
+        follow_i, follow_f = self._followed(tau, seg_t, k_start)
+        # A followed pass the screening found too is refined once (the screened bracket); the
+        # others get the followed bracket. Either way the pass counts whatever its distance.
+        found, already = _same_passes(cand_i, cand_f[:, 2], follow_i, follow_f[:, 2], self.grid_step_s)
+        follow_i, follow_f = follow_i[~already], follow_f[~already]
+        always = np.concatenate([found, np.ones(len(follow_i), dtype=bool)])
+        cand_i, cand_f = np.concatenate([cand_i, follow_i]), np.concatenate([cand_f, follow_f])
         tca, p_state, o_state, valid = self._refine(cand_i, cand_f, seg_state, seg_t)
         dr = o_state[:, :3] - p_state[:, :3]
         dv = o_state[:, 3:] - p_state[:, 3:]
         miss = np.linalg.norm(dr, axis=1)
         window = self._window_s[cand_i[:, 1]]
-        keep = valid & (miss <= self.gate) & (tca >= window[:, 0]) & (tca <= window[:, 1])
+        keep = valid & ((miss <= self.gate) | always) & (tca >= window[:, 0]) & (tca <= window[:, 1])
         keep[keep] = _first_of_duplicates(cand_i[keep, 0], cand_i[keep, 1], tca[keep])
         cand_i, cand_f, tca, p_state, o_state, dr, dv, miss = (
             x[keep] for x in (cand_i, cand_f, tca, p_state, o_state, dr, dv, miss))
@@ -485,6 +513,31 @@ class Environment:
         return {"plan": cand_i[:, 0], "object": cand_i[:, 1], "kind": cand_i[:, 3], "tca": tca, "miss": miss,
                 "speed": np.linalg.norm(dv, axis=1), "pc": pc, "step": step,
                 "states": np.stack([p_state, o_state], axis=1)}
+
+    def _followed(self, tau, seg_t, k_start) -> tuple[np.ndarray, np.ndarray]:
+        """Candidates (as the screening kernel writes them) that follow every unmaneuvered TCA
+        approach on each maneuvered trajectory from grid step k_start (P,) on.
+
+        The gate is a filter that saves screening work, not a boundary of the reward: a pass
+        counted without the maneuver stays counted with it, however far the maneuver moves it,
+        so no plan can hide a conjunction by pushing it just past the gate. Each bracket is
+        one grid step either side of the unmaneuvered TCA, inside the trajectory segment that
+        holds it; a pass the maneuver moves further is not the same pass.
+        """
+        nominal = self._nominal
+        if nominal is None or tau.shape[1] == 0:
+            return np.zeros((0, 4), dtype=np.int64), np.zeros((0, 6))
+        tca_rows = np.nonzero(nominal["kind"] == screening.KIND_BRACKET)[0]
+        plan, row = np.nonzero(nominal["step"][None, tca_rows] >= k_start[:, None])
+        row = tca_rows[row]
+        t0 = nominal["tca"][row]
+        seg = np.sum(tau[plan] <= t0[:, None], axis=1)
+        seg_end = np.append(tau, np.full((tau.shape[0], 1), self.duration_s), axis=1)[plan, seg]
+        lo = np.maximum(t0 - self.grid_step_s, seg_t[plan, seg])
+        hi = np.minimum(t0 + self.grid_step_s, seg_end)
+        out_i = np.stack([plan, nominal["object"][row], seg, np.full(plan.size, screening.KIND_BRACKET)], axis=1)
+        out_f = np.stack([lo, hi, t0, nominal["miss"][row], lo, hi], axis=1)
+        return out_i.astype(np.int64), out_f
 
     def _screen(self, prot_grid, tau, pre, post, obj_imp, k_start):
         n_plans = prot_grid.shape[0]
