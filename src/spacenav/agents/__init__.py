@@ -22,13 +22,14 @@ import numpy as np
 
 from ..engine.environment import Environment
 from ..errors import SpaceNavError
+from .auto import AutoAgent, Survey, auto_space
 from .base import Agent, OptimizeResult, Progress, best_of, no_danger_result, run
 from .cmaes import CmaesAgent
 from .cross_entropy import CrossEntropyAgent
 from .grid_search import BaselineAgent, GridSearchAgent
 from .space import Danger, ManeuverSpace, assess_danger, max_dv
 
-__all__ = ["AGENTS", "Agent", "AgentSpec", "CmaesAgent", "CrossEntropyAgent", "Danger", "ManeuverSpace",
+__all__ = ["AGENTS", "Agent", "AgentSpec", "AutoAgent", "CmaesAgent", "CrossEntropyAgent", "Danger", "ManeuverSpace",
            "OptimizeResult", "assess_danger", "check_agent", "cross_entropy_runs", "max_dv", "optimize",
            "register_agent"]
 
@@ -41,14 +42,18 @@ class AgentSpec:
     name: str
     summary: str
     runs: Callable[..., list[OptimizeResult]]
+    #: optimize the reward even when no conjunction is dangerous (any Pc above 0 costs reward);
+    #: the paper's agents answer "no maneuver" then
+    always: bool = False
 
 
 AGENTS: dict[str, AgentSpec] = {}
 
 
-def register_agent(name: str, summary: str, runs: Callable[..., list[OptimizeResult]]) -> None:
+def register_agent(name: str, summary: str, runs: Callable[..., list[OptimizeResult]], *,
+                   always: bool = False) -> None:
     """Add an agent to the registry (replaces an existing one)."""
-    AGENTS[name] = AgentSpec(name, summary, runs)
+    AGENTS[name] = AgentSpec(name, summary, runs, always)
 
 
 def _space(env, direction, timing, maneuvers, return_impulse, danger):
@@ -100,6 +105,24 @@ def _cmaes(env, rng, maneuvers, return_impulse, danger, budget, progress, name):
                 progress=progress)]
 
 
+def _auto(env, rng, maneuvers, return_impulse, danger, budget, progress, name):
+    if return_impulse:
+        raise SpaceNavError("the auto agent plans its own return burns (burn + return pairs) when given "
+                            "2 or more impulses: use --maneuvers 2 instead of --return", field="return",
+                            value=True)
+    results: list[OptimizeResult] = []
+    previous = None
+    survey = Survey.build(auto_space(env, 1, danger), rng, pairs=maneuvers > 1)
+    for m in range(1, maneuvers + 1):  # each larger search starts from the smaller one's answer
+        agent = AutoAgent(auto_space(env, m, danger), np.random.default_rng(rng.integers(0, 2**63 - 1)),
+                          previous=previous, survey=survey)
+        results.append(run(env, agent, name=name, budget=budget, progress=progress))
+        if results[-1].plan.impulses:
+            previous = results[-1].plan
+    return results
+
+
+register_agent("auto", AutoAgent.summary, _auto, always=True)
 register_agent("baseline", BaselineAgent.summary, _baseline)
 register_agent("gs", GridSearchAgent.summary, _gs)
 register_agent("gs-ce", "grid search tuned by in-plane cross-entropy", _gs_ce)
@@ -143,7 +166,7 @@ def optimize(env: Environment, agent: str = "ce-out-of-plane-auto", *, seed: int
     if not isinstance(maneuvers, int) or maneuvers < 1:
         raise SpaceNavError("must be a whole number >= 1", field="maneuvers", value=maneuvers)
     danger = assess_danger(env)
-    if not danger.any:
+    if not danger.any and not (AGENTS[agent].always and danger.total_pc > 0.0):
         return no_danger_result(env, agent, danger, start)
     rng = np.random.default_rng(seed)
     results = AGENTS[agent].runs(env, rng, maneuvers, return_impulse, danger, budget, progress, agent)

@@ -148,6 +148,24 @@ class ManeuverSpace:
             x[: self.maneuvers] = (epochs - lo) / max(hi - lo, 1e-12)
         return x
 
+    def encode(self, plan) -> np.ndarray:
+        """The decision vector (dim,) of a plan of at most M impulses, for an ``out-of-plane``,
+        ``auto`` space without a return impulse (the inverse of :meth:`decode` inside the limits).
+        Missing impulses get zero dv at the end of the window; epochs are sorted, dv with them."""
+        if self.direction != "out-of-plane" or self.timing != "auto" or self.return_impulse:
+            raise ValueError("encode needs an out-of-plane, auto space without a return impulse")
+        lo, hi = self.window
+        m = self.maneuvers
+        if len(plan.impulses) > m:
+            raise ValueError(f"the plan has {len(plan.impulses)} impulses, the space {m}")
+        frac = np.ones(m)
+        dv = np.zeros((m, 3))
+        for j, imp in enumerate(plan.impulses):
+            frac[j] = (imp.epoch_mjd2000 - lo) / max(hi - lo, 1e-12)
+            dv[j] = np.asarray(imp.dv_rtn_mps) / self.dv_scale
+        order = np.argsort(frac, kind="stable")
+        return np.concatenate([frac[order], dv[order].ravel()])
+
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """Box of the normalized decision vector (lower, upper), each (dim,)."""
         lo = np.full(self.dim, -1.0)

@@ -1,0 +1,88 @@
+"""The cases of the optimality benchmark and the file of their best-known optima.
+
+Cases (issue 13): the original project's 20 ``generated_sample_1_day`` scenarios
+(``tests/data/original/data/environments/generated_sample_1_day/``) and 100 situations of the
+paper's generator with seed 0 (``spacenav.generator.generate_situations(0, 100)``, 10 objects:
+the situations of ``spacenav benchmark``'s Table 3), each for M = 1, 2 and 3 impulses.
+
+``benchmarks/data/best_known.json`` keeps, per case and M, the best reward any run has found
+(a long independent search, ``benchmarks/best_known.py``, or an agent in
+``benchmarks/bench_optimality.py``), its plan (RTN impulses) and where it came from. The plan is
+re-evaluated when the file is read, so a stored optimum is a fact of today's engine, not a
+number copied from an earlier one. The best for M is never below the best for M - 1 (an
+(M - 1)-impulse plan is an M-impulse plan with one zero impulse).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from spacenav.engine import Environment
+from spacenav.generator import generate_situations
+from spacenav.io.original import read_env
+from spacenav.io.plans import plan_from_json_data, plan_to_json_data
+from spacenav.model import ManeuverPlan, Situation
+
+ROOT = Path(__file__).resolve().parents[1]
+ORIGINAL = ROOT / "tests" / "data" / "original" / "data" / "environments" / "generated_sample_1_day"
+BEST_KNOWN = ROOT / "benchmarks" / "data" / "best_known.json"
+GENERATED_SEED = 0
+GENERATED_COUNT = 100
+MANEUVERS = (1, 2, 3)
+
+
+def cases(which: str = "all", limit: int | None = None) -> list[tuple[str, Situation]]:
+    """(case name, situation) pairs: ``original``, ``generated`` or ``all``; ``limit`` per set."""
+    out: list[tuple[str, Situation]] = []
+    if which in ("all", "original"):
+        files = sorted(ORIGINAL.glob("collision_*.env"), key=lambda p: int(p.stem.split("_")[1]))[:limit]
+        out += [(f"original/{p.stem}", read_env(p)) for p in files]
+    if which in ("all", "generated"):
+        count = GENERATED_COUNT if limit is None else min(limit, GENERATED_COUNT)
+        situations = generate_situations(GENERATED_SEED, GENERATED_COUNT)[:count]
+        out += [(f"generated-seed{GENERATED_SEED}/{k:03d}", s) for k, s in enumerate(situations)]
+    return out
+
+
+def load_best_known(path: Path = BEST_KNOWN) -> dict:
+    """The file's content ({"cases": {name: {M: entry}}, "commands": [...]}), empty if absent."""
+    if not path.is_file():
+        return {"about": __doc__.strip().splitlines()[0], "commands": [], "cases": {}}
+    return json.loads(path.read_text())
+
+
+def save_best_known(data: dict, path: Path = BEST_KNOWN) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
+    tmp.replace(path)
+
+
+def stored_plan(entry: dict) -> ManeuverPlan:
+    return plan_from_json_data(entry["plan"], source="best_known.json")
+
+
+def offer(data: dict, case: str, maneuvers: int, env: Environment, plan: ManeuverPlan, source: str,
+          evaluations: int = 0) -> bool:
+    """Keep ``plan`` as the best known for (case, M) if its reward (re-evaluated) beats the
+    stored one; True if it did. Feasible plans only."""
+    outcome = env.evaluate(plan)[0]
+    if outcome.violations or len(plan.impulses) > maneuvers:
+        return False
+    entries = data["cases"].setdefault(case, {})
+    key = str(maneuvers)
+    old = entries.get(key)
+    if old is not None and old["reward"] >= outcome.reward:
+        return False
+    entries[key] = {"reward": float(outcome.reward), "total_pc": float(outcome.total_pc),
+                    "fuel_mps": float(outcome.fuel_mps), "plan": plan_to_json_data(plan), "source": source,
+                    "evaluations": int(evaluations)}
+    return True
+
+
+def best_reward(data: dict, case: str, maneuvers: int) -> float | None:
+    """The best-known reward for (case, M): the best stored for any M' <= M."""
+    entries = data["cases"].get(case, {})
+    values = [e["reward"] for m, e in entries.items() if int(m) <= maneuvers]
+    return max(values) if values else None

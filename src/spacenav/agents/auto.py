@@ -1,0 +1,554 @@
+"""The default agent ``auto``: physics-based starts over the whole maneuver window, refined on
+the true evaluator by several CMA-ES searches, for 1..M impulses in turn (issue 13).
+
+Stages, for M impulses (``AutoAgent``; ``auto_runs`` runs M = 1, 2, ... in turn, each larger
+search started from the smaller one's answer, so allowing one more impulse never gives a worse
+plan):
+
+1. **Linear map** (:class:`LinearEncounters`, no evaluation of the environment): for burn
+   epochs every 1/16 orbit across the window, the state transition of the protected orbit from
+   the burn to each unmaneuvered TCA, by central differences of the situation's own propagator,
+   projected on that conjunction's encounter plane: a 2x3 matrix G per (epoch, conjunction),
+   miss(dv) = miss0 - G dv (Alfano 2007's linear encounter; Bombardelli & Hernando-Ayuso 2015
+   use the same map to place optimal impulses).
+2. **Surrogate search**: per epoch, impulses along a set of directions (RTN axes, a Fibonacci
+   sphere and, per conjunction, the direction that moves its miss farthest in its covariance's
+   metric: the top right singular vector of C^-1/2 G) at log-spaced magnitudes, scored by the
+   situation's own reward with the linearized Pc (each conjunction's unmaneuvered Pc times
+   exp(-(q(dv) - q0)/2), q the squared Mahalanobis miss), the exact fuel and the exact element
+   deviations of the post-burn orbit. The same scan scores *burn + return pairs*: the burn, and
+   minus it a whole number of the new orbit's periods later after the last dangerous
+   conjunction, which restores a, e, i, Omega, omega (only the phase stays shifted).
+3. **True evaluation** of the best surrogate candidates of distinct epochs (and, for M > 1,
+   the best (M - 1)-impulse plan with a zero impulse added): one ``evaluate`` call.
+4. **Local refinement**: a CMA-ES search (pycma, :class:`~spacenav.agents.cma_pool.CmaPool`)
+   from each of the best true candidates, in the out-of-plane, auto-timed space (any epoch in
+   the window, any RTN dv), step sizes set by the candidate (a twentieth of an orbit in epoch,
+   half the impulse in dv), all searches asked and told together.
+
+The result is never worse than "no maneuver" (the loop's first candidate) nor than the
+(M - 1)-impulse answer (a candidate of the M search).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..core import frames, kepler
+from ..engine import PlanBatch
+from ..engine.environment import Environment
+from ..engine.outcome import APPROACH_KINDS
+from ..model import ELEMENT_NAMES, SECONDS_PER_DAY, ManeuverPlan
+from .base import Agent
+from .cma_batch import BatchCMA
+from .space import Danger, ManeuverSpace
+
+#: burn epochs of the surrogate scan per orbital period
+EPOCHS_PER_PERIOD = 16
+#: dv magnitudes of the surrogate scan (log-spaced, fractions of the largest impulse allowed)
+MAGNITUDES = np.geomspace(1e-4, 1.0, 25)
+#: central-difference step of the state transition (m/s)
+_FD_DV = 1e-3
+
+
+def fibonacci_sphere(n: int) -> np.ndarray:
+    """n unit vectors (n, 3) spread evenly over the sphere (the golden-angle spiral)."""
+    k = np.arange(n) + 0.5
+    z = 1.0 - 2.0 * k / n
+    phi = np.pi * (1.0 + 5.0**0.5) * k
+    rho = np.sqrt(1.0 - z**2)
+    return np.stack([rho * np.cos(phi), rho * np.sin(phi), z], axis=1)
+
+
+@dataclass
+class LinearEncounters:
+    """The unmaneuvered conjunctions linearized about the nominal orbit, for burns at epochs.
+
+    t_burn_s : (B,) burn epochs (s from the situation start).
+    pre : (B, 6) protected ECI state just before each burn (m, m/s).
+    gain : (B, K, 2, 3) encounter-plane displacement of the miss per RTN dv (m per m/s):
+        miss_k(dv) = miss0_k - gain[b, k] @ dv for a burn at t_burn_s[b] (zero when the burn is
+        after that TCA).
+    miss0 : (K, 2) unmaneuvered miss in each encounter plane (m).
+    cov_inv : (K, 2, 2) inverse of the combined position covariance projected on the plane (m^-2).
+    log_pc0 : (K,) log of the unmaneuvered Pc (of the small-disc form where the Pc underflows).
+    tca_s : (K,) unmaneuvered TCAs (s from start).
+    pre_elements : (B, 6) osculating elements of ``pre``.
+    basis : (K, 2, 3) each encounter plane's axes (ECI rows).
+    """
+
+    t_burn_s: np.ndarray
+    pre: np.ndarray
+    gain: np.ndarray
+    miss0: np.ndarray
+    cov_inv: np.ndarray
+    log_pc0: np.ndarray
+    tca_s: np.ndarray
+    pre_elements: np.ndarray
+    basis: np.ndarray
+
+    @classmethod
+    def build(cls, env: Environment, t_burn_s: np.ndarray) -> LinearEncounters:
+        nominal = env.evaluate(None)
+        rows = np.nonzero(nominal.approach_kind == APPROACH_KINDS.index("tca"))[0]
+        k = rows.size
+        miss0 = np.zeros((k, 2))
+        basis = np.zeros((k, 2, 3))
+        cov_inv = np.zeros((k, 2, 2))
+        log_pc0 = np.zeros(k)
+        for i, r in enumerate(rows):
+            p_state, o_state, cov_p, cov_o, hbr = env._approach_inputs(nominal, r)
+            dr, w = o_state[:3] - p_state[:3], o_state[3:] - p_state[3:]
+            w_hat = w / np.linalg.norm(w)
+            e1 = dr - (dr @ w_hat) * w_hat
+            if np.linalg.norm(e1) < 1e-6 * max(np.linalg.norm(dr), 1.0):  # a head-on hit: any axis
+                e1 = np.cross(w_hat, p_state[:3])
+            e1 /= np.linalg.norm(e1)
+            basis[i] = [e1, np.cross(w_hat, e1)]
+            miss0[i] = basis[i] @ dr
+            cov = basis[i] @ (cov_p[:3, :3] + cov_o[:3, :3]) @ basis[i].T
+            cov_inv[i] = np.linalg.inv(cov)
+            pc = float(nominal.approach_pc[r])
+            q0 = miss0[i] @ cov_inv[i] @ miss0[i]
+            small_disc = np.log(max(hbr, 1e-3) ** 2 / (2.0 * np.sqrt(np.linalg.det(cov)))) - 0.5 * q0
+            log_pc0[i] = np.log(pc) if pc > 1e-300 else small_disc
+        tca = nominal.approach_tca_s[rows]
+        prop = env.propagator
+        b = t_burn_s.size
+        pre = prop.propagate(prop.protected_state0[None], np.zeros(1), t_burn_s[None])[0]
+        gain = np.zeros((b, k, 2, 3))
+        if k and b:
+            # central differences: +-eps along R, T, N at each burn epoch
+            rtn = frames.rtn_basis(pre[:, :3], pre[:, 3:])  # (B, 3, 3) rows R, T, N
+            kicks = np.concatenate([rtn, -rtn], axis=1) * _FD_DV  # (B, 6, 3) ECI
+            states = np.repeat(pre[:, None], 6, axis=1)
+            states[..., 3:] += kicks
+            t0 = np.repeat(t_burn_s, 6)
+            moved = prop.propagate(states.reshape(-1, 6), t0, np.broadcast_to(tca, (6 * b, k)).copy())
+            moved = moved.reshape(b, 6, k, 6)[..., :3]
+            dr_dv = (moved[:, :3] - moved[:, 3:]) / (2 * _FD_DV)  # (B, 3 dv axes, K, 3 position)
+            gain = np.einsum("kpx,bjkx->bkpj", basis, dr_dv)
+            gain[t_burn_s[:, None] >= tca[None, :]] = 0.0
+        elements = kepler.rv_to_elements(pre[:, :3], pre[:, 3:], env.situation.model.mu)
+        return cls(t_burn_s, pre, gain, miss0, cov_inv, log_pc0, tca, elements, basis)
+
+    def gains(self, b: np.ndarray, dt: np.ndarray | None = None) -> np.ndarray:
+        """Gains (N, K, 2, 3) at burn-epoch indices b (N,), moved by dt (N,) s towards the next
+        (dt > 0) or the previous grid epoch (linear interpolation)."""
+        if dt is None:
+            return self.gain[b]
+        step = self.t_burn_s[1] - self.t_burn_s[0] if self.t_burn_s.size > 1 else 1.0
+        other = np.clip(b + np.sign(dt).astype(int), 0, self.t_burn_s.size - 1)
+        frac = np.abs(dt) / step
+        return self.gain[b] + frac[:, None, None, None] * (self.gain[other] - self.gain[b])
+
+    def total_pc(self, b: np.ndarray, dv: np.ndarray, dt: np.ndarray | None = None) -> np.ndarray:
+        """Linearized total Pc (N,) of burns dv (N, 3) RTN m/s at burn-epoch indices b (N,)
+        (plus dt (N,) s)."""
+        if self.miss0.shape[0] == 0:
+            return np.zeros(len(b))
+        miss = self.miss0[None] - np.einsum("nkpj,nj->nkp", self.gains(b, dt), dv)
+        q = np.einsum("nkp,kpq,nkq->nk", miss, self.cov_inv, miss)
+        q0 = np.einsum("kp,kpq,kq->k", self.miss0, self.cov_inv, self.miss0)
+        log_pc = np.minimum(self.log_pc0[None] - 0.5 * (q - q0[None]), 0.0)
+        return -np.expm1(np.sum(np.log1p(-np.minimum(np.exp(log_pc), 1.0 - 1e-16)), axis=1))
+
+    def best_directions(self) -> np.ndarray:
+        """Per burn epoch and conjunction, the unit RTN dv (B, K, 3) that moves the miss farthest
+        in the covariance's metric: the top right singular vector of C^-1/2 G (any unit vector
+        where the burn cannot move it)."""
+        w, v = np.linalg.eigh(self.cov_inv)
+        half = np.einsum("kij,kj,klj->kil", v, np.sqrt(np.clip(w, 0, None)), v)  # C^-1/2
+        _, _, vt = np.linalg.svd(np.einsum("kij,bkjl->bkil", half, self.gain))
+        return vt[:, :, 0, :]
+
+
+class KnownConjunctions:
+    """The reward of plans counting only the unmaneuvered conjunctions, each followed to its
+    unmaneuvered TCA on the maneuvered trajectory (the situation's own propagator, burns applied
+    exactly): a model 10-20 times cheaper than ``Environment.evaluate``, exact for those passes to
+    first order in the TCA shift, blind to passes a maneuver creates (the true evaluation that
+    follows sees those).
+
+    Each pass k: the miss at the unmaneuvered TCA projected on its encounter plane, Pc = its
+    unmaneuvered Pc x exp(-(q - q0)/2) (q the squared Mahalanobis miss); fuel and the element
+    deviations as the environment computes them.
+    """
+
+    def __init__(self, env: Environment, lin: LinearEncounters) -> None:
+        self.env = env
+        self.lin = lin
+        nominal = env.evaluate(None)
+        rows = np.nonzero(nominal.approach_kind == APPROACH_KINDS.index("tca"))[0]
+        states = nominal.approach_states[rows]  # (K, 2, 6) protected, other
+        self.r_other = states[:, 1, :3]
+        self.basis = lin.basis
+        self.q0 = np.einsum("kp,kpq,kq->k", lin.miss0, lin.cov_inv, lin.miss0)
+
+    def rewards(self, plans: PlanBatch) -> np.ndarray:
+        """Rewards (P,) of feasible plans (-inf for a burn onto an escape orbit)."""
+        env, lin = self.env, self.lin
+        sit = env.situation
+        tau = (plans.epoch_mjd2000 - sit.start_mjd2000) * SECONDS_PER_DAY
+        dv = plans.dv_rtn_mps
+        seg_state, seg_t, _, post = env._segments(tau, dv)
+        p, m = tau.shape
+        k = lin.tca_s.size
+        values = {"fuel": np.linalg.norm(dv, axis=2).sum(axis=1)}
+        if k:
+            segment = np.sum(tau[:, :, None] < lin.tca_s[None, None, :], axis=1)  # (P, K) burns before
+            miss = np.broadcast_to(lin.miss0, (p, k, 2)).copy()
+            for j in range(1, m + 1):
+                rows, cols = np.nonzero(segment == j)
+                if rows.size == 0:
+                    continue
+                r_p = env.propagator.propagate(seg_state[rows, j], seg_t[rows, j], lin.tca_s[cols][:, None])[:, 0, :3]
+                miss[rows, cols] = np.einsum("npx,nx->np", self.basis[cols], self.r_other[cols] - r_p)
+            q = np.einsum("pkx,kxy,pky->pk", miss, lin.cov_inv, miss)
+            log_pc = np.minimum(lin.log_pc0[None] - 0.5 * (q - self.q0[None]), 0.0)
+            values["pc"] = -np.expm1(np.sum(np.log1p(-np.minimum(np.exp(log_pc), 1.0 - 1e-16)), axis=1))
+        else:
+            values["pc"] = np.zeros(p)
+        dev = env._deviations(seg_state, seg_t)
+        values.update({name: dev[:, i] for i, name in enumerate(ELEMENT_NAMES)})
+        _, total = env.reward_function(values, sit.requirements.thresholds)
+        total = np.asarray(total, dtype=float)
+        if m:
+            energy = 0.5 * np.sum(post[..., 3:] ** 2, axis=-1) - sit.model.mu / np.linalg.norm(post[..., :3], axis=-1)
+            total = np.where(np.any(energy >= 0.0, axis=1), -np.inf, total)
+        return np.nan_to_num(total, nan=-np.inf)
+
+
+def element_deviations(env: Environment, pre: np.ndarray, dv_rtn: np.ndarray, t_burn_s: np.ndarray,
+                       before: np.ndarray | None = None) -> np.ndarray:
+    """Deviations (N, 6) of the orbit after a burn dv (N, 3) RTN from the unmaneuvered one, at
+    the end of the situation (two-body: the elements stay; the mean anomaly drifts with the new
+    mean motion), as Environment._deviations measures them. ``before``: the elements (N, 6) of
+    ``pre`` when known."""
+    mu = env.situation.model.mu
+    post = pre.copy()
+    post[:, 3:] += frames.rtn_to_eci(dv_rtn, pre[:, :3], pre[:, 3:])
+    if before is None:
+        before = kepler.rv_to_elements(pre[:, :3], pre[:, 3:], mu)
+    after = kepler.rv_to_elements(post[:, :3], post[:, 3:], mu)
+    dev = after - before
+    n_before = np.sqrt(mu / np.abs(before[:, 0]) ** 3)
+    n_after = np.sqrt(mu / np.abs(after[:, 0]) ** 3)
+    dev[:, 5] += (n_after - n_before) * (env.duration_s - t_burn_s)
+    dev[:, 3:] = kepler.wrap_angle(dev[:, 3:])
+    return dev
+
+
+def surrogate_rewards(env: Environment, lin: LinearEncounters, b: np.ndarray, dv: np.ndarray,
+                      pair: bool, dt: np.ndarray | None = None) -> np.ndarray:
+    """The situation's reward (N,) of single burns (pair=False) or of burn + return pairs
+    (pair=True: twice the fuel, the orbit restored; the phase shift is not scored here) with the
+    linearized Pc, for burns dv (N, 3) RTN m/s at burn-epoch indices b (N,), dt (N,) s after them."""
+    values = {"pc": lin.total_pc(b, dv, dt), "fuel": np.linalg.norm(dv, axis=1) * (2.0 if pair else 1.0)}
+    if pair:
+        dev = np.zeros((len(b), 6))
+    elif dt is None:
+        dev = element_deviations(env, lin.pre[b], dv, lin.t_burn_s[b], lin.pre_elements[b])
+    else:  # the exact nominal state at the moved epoch (the deviations are sharp in epoch)
+        t = lin.t_burn_s[b] + dt
+        pre = env.propagator.propagate(lin.pre[b], lin.t_burn_s[b], t[:, None])[:, 0]
+        dev = element_deviations(env, pre, dv, t)
+    values.update({name: dev[:, k] for k, name in enumerate(ELEMENT_NAMES)})
+    _, total = env.reward_function(values, env.situation.requirements.thresholds)
+    return np.nan_to_num(np.asarray(total, dtype=float), nan=-np.inf)
+
+
+@dataclass
+class Candidate:
+    """A burn of the surrogate scan: epoch index, RTN dv (m/s), surrogate reward, pair or not,
+    burn time (s from the situation start; within half a grid step of epoch index b)."""
+
+    b: int
+    dv: np.ndarray
+    reward: float
+    pair: bool
+    t_s: float
+
+
+def _limit(dv: np.ndarray, dv_max: float) -> np.ndarray:
+    norm = np.linalg.norm(dv, axis=-1, keepdims=True)
+    return dv * np.minimum(1.0, dv_max / np.maximum(norm, 1e-300))
+
+
+def scan(env: Environment, lin: LinearEncounters, dv_max: float, pairs: bool, rng: np.random.Generator,
+         iterations: int = 12, population: int = 16) -> tuple[list[Candidate], list[Candidate]]:
+    """The best surrogate single burns and (if ``pairs``) burn + return pairs of every burn epoch
+    (the best, and the best pointing the other way), each list best first.
+
+    A grid of directions (the RTN axes and each conjunction's best direction, both signs) x
+    magnitudes per epoch, then a (1 + lambda) evolution strategy per epoch on the surrogate, the
+    burn time free within half a grid step (all epochs at once; steps doubled on success, shrunk
+    otherwise).
+    """
+    n_b = lin.t_burn_s.size
+    if n_b == 0:
+        return [], []
+    axes = np.vstack([np.eye(3), -np.eye(3)])
+    conj = lin.best_directions() if lin.tca_s.size else np.zeros((n_b, 0, 3))
+    directions = np.concatenate([np.broadcast_to(axes, (n_b, 6, 3)), conj, -conj], axis=1)
+    dv = directions[:, :, None, :] * (MAGNITUDES * min(dv_max, 1e3))[None, None, :, None]  # (B, D, mags, 3)
+    per = dv.shape[1] * dv.shape[2]
+    dv = dv.reshape(n_b, per, 3)
+    kinds = [False, True] if pairs else [False]
+    out = []
+    for pair in kinds:
+        r = surrogate_rewards(env, lin, np.repeat(np.arange(n_b), per), dv.reshape(-1, 3), pair).reshape(n_b, per)
+        j = np.argmax(r, axis=1)
+        first = dv[np.arange(n_b), j]
+        # and the best burn pointing the other way (a local search cannot turn a burn around)
+        opposite = np.where(np.einsum("bpj,bj->bp", dv, first) < 0.0, r, -np.inf)
+        k = np.argmax(opposite, axis=1)
+        rows = np.concatenate([np.arange(n_b), np.arange(n_b)])  # epoch index of each searched burn
+        best_dv = np.concatenate([first, dv[np.arange(n_b), k]])
+        best_r = np.concatenate([r[np.arange(n_b), j], opposite[np.arange(n_b), k]])
+        n_b2 = rows.size
+        step = 0.3 * np.linalg.norm(best_dv, axis=1) + 1e-6
+        grid = lin.t_burn_s[1] - lin.t_burn_s[0] if n_b > 1 else 0.0
+        best_dt = np.zeros(n_b2)
+        step_t = np.full(n_b2, 0.25 * grid)
+        idx = np.repeat(rows, population)
+        t_b = lin.t_burn_s[rows]
+        for _ in range(iterations):
+            noise = rng.standard_normal((n_b2, population, 4))
+            trial = _limit(best_dv[:, None, :] + step[:, None, None] * noise[..., :3], dv_max)
+            dt = np.clip(best_dt[:, None] + step_t[:, None] * noise[..., 3], -0.5 * grid, 0.5 * grid)
+            dt = np.clip(dt, -t_b[:, None] + lin.t_burn_s[0], lin.t_burn_s[-1] - t_b[:, None])
+            r = surrogate_rewards(env, lin, idx, trial.reshape(-1, 3), pair, dt.ravel()).reshape(n_b2, population)
+            j = np.argmax(r, axis=1)
+            top = r[np.arange(n_b2), j]
+            better = top > best_r
+            won = np.nonzero(better)[0]
+            best_dv[better] = trial[won, j[better]]
+            best_dt[better] = dt[won, j[better]]
+            best_r[better] = top[better]
+            step = np.where(better, 2.0 * step, 0.6 * step)
+            step_t = np.where(better, 2.0 * step_t, 0.6 * step_t)
+        found = [Candidate(int(rows[i]), best_dv[i], float(best_r[i]), pair, float(t_b[i] + best_dt[i]))
+                 for i in range(n_b2) if np.isfinite(best_r[i])]
+        found.sort(key=lambda c: -c.reward)
+        out.append(found)
+    return out[0], (out[1] if pairs else [])
+
+
+def distinct(candidates: list[Candidate], lin: LinearEncounters, period_s: float, count: int) -> list[Candidate]:
+    """The best ``count`` candidates whose epochs are at least an eighth of a period apart, or whose
+    burns point away from each other."""
+    chosen: list[Candidate] = []
+    for c in candidates:
+        if all(abs(o.t_s - c.t_s) >= 0.125 * period_s or o.dv @ c.dv < 0.0 for o in chosen):
+            chosen.append(c)
+        if len(chosen) >= count:
+            break
+    return chosen
+
+
+@dataclass
+class Survey:
+    """What the auto agent learns of a situation before any true evaluation (stages 1-2), shared
+    by its searches for 1, 2, ... impulses: the linear map on a grid of burn epochs (every
+    1/16 orbit from the window's start to the last dangerous TCA), the known-conjunction model,
+    and the best surrogate single burn and burn + return pair of every epoch."""
+
+    lin: LinearEncounters
+    model: KnownConjunctions
+    singles: list[Candidate]
+    pairs: list[Candidate]
+    last_mjd2000: float
+
+    @classmethod
+    def build(cls, space: ManeuverSpace, rng: np.random.Generator, pairs: bool = True) -> Survey:
+        env = space.env
+        sit = env.situation
+        lo, hi = space.window
+        t_lo, t_hi = ((lo - sit.start_mjd2000) * SECONDS_PER_DAY, (hi - sit.start_mjd2000) * SECONDS_PER_DAY)
+        last = last_conjunction(space)
+        t_hi = min(t_hi, (last - sit.start_mjd2000) * SECONDS_PER_DAY)
+        lin = LinearEncounters.build(env, np.arange(t_lo, max(t_hi, t_lo) + 1e-9, space.period_s / EPOCHS_PER_PERIOD))
+        singles, pair_list = scan(env, lin, min(space.dv_scale, _cap(env)), pairs, rng)
+        return cls(lin, KnownConjunctions(env, lin), singles, pair_list, last)
+
+
+def last_conjunction(space: ManeuverSpace) -> float:
+    """MJD2000 of the last conjunction a burn must come before: the last dangerous one, or the last
+    unmaneuvered pass with a Pc above 1e-12 (its Pc costs reward too), else the window's end."""
+    env = space.env
+    nominal = env.evaluate(None)
+    tca = nominal.approach_tca_s[nominal.approach_pc > 1e-12]
+    last = [env.situation.start_mjd2000 + tca.max() / SECONDS_PER_DAY] if tca.size else []
+    last += list(space.danger.tca_mjd2000[-1:])
+    return max(last) if last else space.window[1]
+
+
+class AutoAgent(Agent):
+    """Physics-based starts, a search on the known conjunctions, then the true evaluator, on an
+    out-of-plane, auto-timed space of M impulses.
+
+    Parameters
+    ----------
+    space : ``ManeuverSpace(env, "out-of-plane", "auto", M)`` (no return impulse).
+    rng : seeds the searches.
+    previous : the best plan with fewer impulses (a candidate and a start), or None.
+    starts : surrogate candidates (single burns, and burn + return pairs when M > 1) searched on
+        the known-conjunction model.
+    model_generations : generations of those searches.
+    refine_starts, evaluations : searches on the true evaluator from the best true candidates, and
+        their budget (plans).
+    survey : the situation's :class:`Survey` (built here when not given; share it between the
+        searches for 1..M impulses).
+    """
+
+    summary = "physics-based starts over the whole window, refined on the true evaluator (default)"
+
+    def __init__(self, space: ManeuverSpace, rng: np.random.Generator, *, previous: ManeuverPlan | None = None,
+                 starts: int = 32, model_generations: int = 80, model_popsize: int = 16, refine_starts: int = 3,
+                 refine_popsize: int = 16, evaluations: int = 1200, epoch_std_periods: float = 0.1, dv_std: float = 0.5,
+                 survey: Survey | None = None) -> None:
+        super().__init__(space, rng)
+        self.previous = previous
+        self.n_starts = int(starts)
+        self.refine_starts = int(refine_starts)
+        self.refine_popsize = int(refine_popsize)
+        self.evaluations = int(evaluations)
+        self.epoch_std_periods = float(epoch_std_periods)
+        self.dv_std = float(dv_std)
+        self.used = 0
+        self.survey = survey if survey is not None else Survey.build(space, rng, pairs=space.maneuvers > 1)
+        self.lin, self.model = self.survey.lin, self.survey.model
+        starts_x = self._candidates(self.n_starts)
+        self.candidate_x = self._search_model(starts_x, int(model_generations), int(model_popsize))
+        self.refine: BatchCMA | None = None
+
+    # ------------------------------------------------------------------ stages 1-2: starts
+    def _plan_of(self, c: Candidate) -> ManeuverPlan | None:
+        """The plan of a surrogate candidate (a pair: the burn and its return), None if it does not fit."""
+        env, space = self.space.env, self.space
+        sit = env.situation
+        epoch = sit.start_mjd2000 + c.t_s / SECONDS_PER_DAY
+        first = ManeuverPlan((_impulse(epoch, c.dv),))
+        if not c.pair:
+            return first
+        _, _, post = env.burn_states(first)
+        a = kepler.rv_to_elements(post[0, 0, :3], post[0, 0, 3:], sit.model.mu)[0]
+        if not a > 0:
+            return None
+        period_d = float(kepler.orbital_period(a, sit.model.mu)) / SECONDS_PER_DAY
+        # as late as a whole number of periods allows: the along-track offset grows until the return
+        # and stays after it (only the drift stops), and the elements are restored at any whole period
+        k = np.floor((space.window[1] - epoch) / period_d)
+        if k < 1:
+            return None
+        back = epoch + k * period_d
+        return ManeuverPlan((first.impulses[0], _impulse(back, -c.dv)))
+
+    def _candidates(self, count: int) -> np.ndarray:
+        """Decision vectors of the starts: the smaller answer, the best single burns of distinct
+        epochs, burn + return pairs, and the smaller answer with each single burn added."""
+        space = self.space
+        plans = []
+        if self.previous is not None and self.previous.impulses:
+            plans.append(self.previous)
+        singles = distinct(self.survey.singles, self.lin, space.period_s, count)
+        plans += [self._plan_of(c) for c in singles]
+        if space.maneuvers > 1:
+            pairs = distinct(self.survey.pairs, self.lin, space.period_s, count)
+            plans += [p for p in (self._plan_of(c) for c in pairs) if p is not None]
+            if self.previous is not None and self.previous.impulses:
+                for c in singles[: count // 2]:
+                    merged = sorted(self.previous.impulses + self._plan_of(c).impulses, key=lambda i: i.epoch_mjd2000)
+                    if len(merged) <= space.maneuvers:
+                        plans.append(ManeuverPlan(tuple(merged)))
+        x = [space.encode(p) for p in plans if len(p.impulses) <= space.maneuvers]
+        return np.array(x).reshape(-1, space.dim)
+
+    def _stds(self, x: np.ndarray, scale: float = 1.0) -> np.ndarray:
+        """Initial standard deviations (S, dim) of searches started at x (S, dim)."""
+        space = self.space
+        m = space.maneuvers
+        window_s = max(space.window[1] - space.window[0], 1e-12) * SECONDS_PER_DAY
+        size = np.linalg.norm(x[:, m:].reshape(len(x), m, 3), axis=2)
+        largest = np.maximum(size.max(axis=1, keepdims=True), 1e-4)
+        dv_std = self.dv_std * np.where(size > 0, size, largest)
+        epoch_std = np.full((len(x), m), self.epoch_std_periods * space.period_s / window_s)
+        return scale * np.concatenate([epoch_std, np.repeat(dv_std, 3, axis=1)], axis=1)
+
+    def _search_model(self, x0: np.ndarray, generations: int, popsize: int) -> np.ndarray:
+        """The best vectors of CMA-ES searches on the known-conjunction model from each start,
+        with the starts themselves (the true evaluation judges them all)."""
+        if len(x0) == 0:
+            return x0
+        lower, upper = self.space.bounds()
+        cma = BatchCMA(x0, self._stds(x0), lower, upper, self.rng, popsize=popsize, tolx=1e-7)
+        for _ in range(generations):
+            if cma.stop():
+                break
+            x = cma.clipped(cma.ask())
+            a, lam, d = x.shape
+            cma.tell(self.model.rewards(self.space.decode(x.reshape(-1, d))).reshape(a, lam))
+        return np.concatenate([cma.best_x, x0])
+
+    # ------------------------------------------------------------------ stage 3: the true evaluator
+    def ask(self) -> np.ndarray:
+        if self.refine is None:
+            return self.candidate_x
+        x = self.refine.clipped(self.refine.ask())
+        self._shape = x.shape
+        return x.reshape(-1, self.space.dim)
+
+    def tell(self, x: np.ndarray, rewards: np.ndarray) -> None:
+        super().tell(x, rewards)
+        self.used += len(x)
+        if self.refine is None:
+            order = [i for i in np.argsort(-rewards, kind="stable") if np.isfinite(rewards[i])][: self.refine_starts]
+            if order:
+                lower, upper = self.space.bounds()
+                x0 = x[order]
+                self.refine = BatchCMA(x0, self._stds(x0, 0.3), lower, upper, self.rng, popsize=self.refine_popsize,
+                                       tolx=1e-8)
+                self._budget = self.used + self.evaluations
+            else:
+                self._budget = self.used
+            return
+        a, lam, _ = self._shape
+        self.refine.tell(rewards.reshape(a, lam))
+
+    def stop(self) -> bool:
+        if self.refine is None:
+            return self.used > 0 or len(self.candidate_x) == 0
+        return self.refine.stop() or self.used >= self._budget
+
+
+def _impulse(epoch: float, dv: np.ndarray):
+    from ..model import Impulse
+
+    return Impulse(float(epoch), tuple(float(v) for v in dv))
+
+
+def _cap(env: Environment) -> float:
+    """The largest single impulse allowed (m/s): the per-impulse maximum and the budget, else inf."""
+    req = env.situation.requirements
+    limits = [v for v in (req.max_dv_per_impulse_mps, req.fuel_budget_mps) if v is not None]
+    return float(min(limits)) if limits else np.inf
+
+
+def auto_space(env: Environment, maneuvers: int, danger: Danger) -> ManeuverSpace:
+    return ManeuverSpace(env, "out-of-plane", "auto", maneuvers, False, danger)
+
+
+__all__ = [
+    "AutoAgent",
+    "KnownConjunctions",
+    "LinearEncounters",
+    "PlanBatch",
+    "auto_space",
+    "element_deviations",
+    "fibonacci_sphere",
+    "scan",
+    "surrogate_rewards",
+]
