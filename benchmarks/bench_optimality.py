@@ -65,11 +65,12 @@ def summarize(records: list[dict]) -> list[dict]:
 
 
 def markdown(rows: list[dict]) -> str:
-    lines = ["| agent | M | cases | within 1 % | within 10 % | worst gap | median gap | median s | max s | M worse than M-1 |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| agent | M | cases | within 1 % | within 10 % | worst gap | median gap | median s | max s "
+             "| M worse than M-1 |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['agent']} | {r['maneuvers']} | {r['cases']} | {100 * r['within_1pct']:.0f} % | "
-                     f"{100 * r['within_10pct']:.0f} % | {100 * r['worst_gap']:.1f} % | {100 * r['median_gap']:.2f} % | "
+                     f"{100 * r['within_10pct']:.0f} % | {100 * r['worst_gap']:.1f} % | "
+                     f"{100 * r['median_gap']:.2f} % | "
                      f"{r['median_wall_s']:.2f} | {r['max_wall_s']:.2f} | {r['worse_than_fewer']} |")
     return "\n".join(lines)
 

@@ -42,21 +42,6 @@ from spacenav.engine import Environment  # noqa: E402
 from spacenav.model import ManeuverPlan  # noqa: E402
 
 
-def encode(space: ManeuverSpace, plan: ManeuverPlan) -> np.ndarray:
-    """The decision vector (dim,) of an out-of-plane/auto space for a plan of at most M impulses
-    (missing impulses: zero dv at the window's end)."""
-    lo, hi = space.window
-    m = space.maneuvers
-    x = np.zeros(space.dim)
-    x[:m] = 1.0
-    for j, imp in enumerate(plan.impulses[:m]):
-        x[j] = (imp.epoch_mjd2000 - lo) / max(hi - lo, 1e-12)
-        x[m + 3 * j: m + 3 * j + 3] = np.asarray(imp.dv_rtn_mps) / space.dv_scale
-    order = np.argsort(x[:m], kind="stable")  # epochs ascending, dv with them
-    dv = x[m:].reshape(m, 3)[order]
-    return np.concatenate([x[:m][order], dv.ravel()])
-
-
 def search(env: Environment, maneuvers: int, evaluations: int, n_searches: int, seed: int,
            start_plan: ManeuverPlan | None, popsize: int = 32) -> tuple[ManeuverPlan, float, int]:
     """The best plan the searches find, its reward and the plans evaluated."""
@@ -71,7 +56,7 @@ def search(env: Environment, maneuvers: int, evaluations: int, n_searches: int, 
 
     starts = [random_start() for _ in range(n_searches)]
     if start_plan is not None and start_plan.impulses:
-        starts[0] = Start(encode(space, start_plan), np.concatenate([np.full(m, 0.02), np.full(3 * m, 0.01)]),
+        starts[0] = Start(space.encode(start_plan), np.concatenate([np.full(m, 0.02), np.full(3 * m, 0.01)]),
                           popsize)
 
     def restart(k, restarts, best_x, popsize):  # IPOP: a new random start, twice the population
@@ -104,7 +89,7 @@ def run_case(name: str, situation, maneuvers: tuple[int, ...], evaluations: int,
             lower.append(previous)
         start = max(lower, key=lambda p: env.evaluate(p)[0].reward) if lower else None
         t0 = time.perf_counter()
-        plan, reward, used = search(env, m, evaluations, n_searches, seed + 1000 * m, start)
+        plan, _, used = search(env, m, evaluations, n_searches, seed + 1000 * m, start)
         out.append((m, plan, used, time.perf_counter() - t0))
         previous = plan
     return name, out
