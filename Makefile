@@ -15,7 +15,7 @@ $(STAMP): pyproject.toml
 	@touch $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/spacenav optimize examples/five_debris.toml --agent ce-out-of-plane-auto --seed 0
+	$(BIN)/spacenav optimize examples/five_debris.toml --seed 0
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks tools

@@ -2,6 +2,7 @@
 
     python benchmarks/bench_optimality.py [--cases all|original|generated] [--limit N]
         [--maneuvers 1,2,3] [--agents auto] [--seed 0] [--update] [--out DIR]
+    python benchmarks/bench_optimality.py --records DIR/records.json    # re-judge an earlier run
 
 For every case (``optimality_cases.cases``: the original's 20 ``generated_sample_1_day``
 scenarios and 100 situations of the paper's generator, seed 0) and every M, each agent plans with
@@ -84,7 +85,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--update", action="store_true", help="store plans better than the best known")
     parser.add_argument("--out", type=Path, default=None, help="write records.json and table.md there")
+    parser.add_argument("--records", type=Path, default=None,
+                        help="no runs: the table of a records.json of an earlier run, against today's best known")
     args = parser.parse_args(argv)
+    if args.records is not None:
+        data = load_best_known()
+        records = json.loads(args.records.read_text())
+        for r in records:
+            best = best_reward(data, r["case"], r["maneuvers"])
+            r["best_known"] = r["reward"] if best is None else max(best, r["reward"])
+            r["gap"] = gap(r["reward"], r["best_known"])
+        print(markdown(summarize(records)))
+        print(json.dumps({"rows": summarize(records)}))
+        return 0
     maneuvers = [int(m) for m in args.maneuvers.split(",")]
     agents = [a.strip() for a in args.agents.split(",")]
     data = load_best_known()

@@ -104,12 +104,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--searches", type=int, default=4)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--workers", type=int, default=1)
+    parser.add_argument("--skip-done", action="store_true",
+                        help="skip cases whose every M already has a result of this script")
     args = parser.parse_args(argv)
     maneuvers = tuple(int(m) for m in args.maneuvers.split(","))
     assert set(maneuvers) <= set(MANEUVERS), maneuvers
     data = load_best_known()
     data["commands"].append("python benchmarks/best_known.py " + " ".join(argv if argv is not None else sys.argv[1:]))
     todo = cases(args.cases, args.limit)
+    if args.skip_done:
+        def done(name):
+            entries = data["cases"].get(name, {})
+            return all(str(m) in entries and "best_known.py" in entries[str(m)]["source"] for m in maneuvers)
+        todo = [(n, s) for n, s in todo if not done(n)]
     situations = dict(todo)
     improved = 0
     with Progress() as bar, ProcessPoolExecutor(args.workers) as pool:

@@ -15,6 +15,7 @@ number copied from an earlier one. The best for M is never below the best for M 
 
 from __future__ import annotations
 
+import fcntl
 import json
 from pathlib import Path
 
@@ -53,10 +54,21 @@ def load_best_known(path: Path = BEST_KNOWN) -> dict:
 
 
 def save_best_known(data: dict, path: Path = BEST_KNOWN) -> None:
+    """Write ``data`` merged with the file as it is now (another run may have stored optima
+    since ``data`` was read): per case and M the better entry wins; commands are united."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".tmp")
-    tmp.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
-    tmp.replace(path)
+    with open(path.with_suffix(".lock"), "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        current = load_best_known(path)
+        for case, entries in current["cases"].items():
+            mine = data["cases"].setdefault(case, {})
+            for m, entry in entries.items():
+                if m not in mine or entry["reward"] > mine[m]["reward"]:
+                    mine[m] = entry
+        data["commands"] = current["commands"] + [c for c in data["commands"] if c not in current["commands"]]
+        tmp = path.with_suffix(".tmp")
+        tmp.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
+        tmp.replace(path)
 
 
 def stored_plan(entry: dict) -> ManeuverPlan:

@@ -20,10 +20,10 @@ def env():
 
 
 def test_registry_has_the_papers_agents():
-    assert set(AGENTS) == PAPER_NAMES
+    assert set(AGENTS) == PAPER_NAMES | {"auto"}
 
 
-@pytest.mark.parametrize("name", sorted(PAPER_NAMES))
+@pytest.mark.parametrize("name", sorted(PAPER_NAMES | {"auto"}))
 def test_every_agent_returns_a_feasible_plan_better_than_nothing(env, name):
     nominal = env.evaluate(None)
     result = optimize(env, name, seed=3)
@@ -36,7 +36,7 @@ def test_every_agent_returns_a_feasible_plan_better_than_nothing(env, name):
 
 
 def test_same_seed_same_plan(env):
-    for name in ("ce-out-of-plane-auto", "cmaes"):
+    for name in ("ce-out-of-plane-auto", "cmaes", "auto"):
         a, b = optimize(env, name, seed=11), optimize(env, name, seed=11)
         assert a.plan == b.plan and a.reward == b.reward
     assert optimize(env, "ce-out-of-plane-auto", seed=12).plan != optimize(env, "ce-out-of-plane-auto", seed=11).plan
@@ -67,7 +67,7 @@ def test_hard_restrictions_are_respected():
     hi = sit.start_mjd2000 + 0.06
     sit = sit.with_requirements(max_dv_per_impulse_mps=0.05, fuel_budget_mps=0.08, maneuver_window_mjd2000=(lo, hi))
     env = Environment(sit)
-    for name in ("ce-out-of-plane-auto", "gs", "cmaes"):
+    for name in ("ce-out-of-plane-auto", "gs", "cmaes", "auto"):
         result = optimize(env, name, seed=1, maneuvers=2)
         assert result.outcome.violations == ()
         norms = [np.linalg.norm(i.dv_rtn_mps) for i in result.plan.impulses]

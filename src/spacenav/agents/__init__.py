@@ -1,11 +1,13 @@
 """Maneuver agents: ask/tell optimizers of the reward, and the one loop that runs them.
 
     from spacenav.agents import optimize, AGENTS
-    result = optimize(Environment(situation), "ce-out-of-plane-auto", seed=0)
+    result = optimize(Environment(situation), seed=0)      # the default agent, "auto"
     result.plan, result.outcome, result.reward
 
-Names (DESIGN.md §3; the paper's Table 3): ``baseline``, ``gs``, ``gs-ce``,
-``ce-{in-track,in-plane,out-of-plane}-{half,auto}`` and ``cmaes`` (beyond the paper).
+Names: ``auto`` (the default, beyond the paper: the optimum of the situation's reward over the
+whole maneuver window, see :mod:`spacenav.agents.auto`); the paper's Table 3 agents (DESIGN.md
+§3) ``baseline``, ``gs``, ``gs-ce``, ``ce-{in-track,in-plane,out-of-plane}-{half,auto}``; and
+``cmaes`` (beyond the paper).
 CE agents run twice with independent seeds and keep the better result, as the paper
 did. Every agent: several impulses (``maneuvers``), an optional computed return
 impulse (``return_impulse``), only feasible plans (window, dv per impulse, budget),
@@ -29,7 +31,7 @@ from .cross_entropy import CrossEntropyAgent
 from .grid_search import BaselineAgent, GridSearchAgent
 from .space import Danger, ManeuverSpace, assess_danger, max_dv
 
-__all__ = ["AGENTS", "Agent", "AgentSpec", "AutoAgent", "CmaesAgent", "CrossEntropyAgent", "Danger", "ManeuverSpace",
+__all__ = ["AGENTS", "DEFAULT_AGENT", "Agent", "AgentSpec", "AutoAgent", "CmaesAgent", "CrossEntropyAgent", "Danger", "ManeuverSpace",
            "OptimizeResult", "assess_danger", "check_agent", "cross_entropy_runs", "max_dv", "optimize",
            "register_agent"]
 
@@ -48,6 +50,8 @@ class AgentSpec:
 
 
 AGENTS: dict[str, AgentSpec] = {}
+#: the agent used when none is named (CLI, web, batch, benchmark reference)
+DEFAULT_AGENT = "auto"
 
 
 def register_agent(name: str, summary: str, runs: Callable[..., list[OptimizeResult]], *,
@@ -141,7 +145,7 @@ def check_agent(name: str) -> None:
         raise SpaceNavError(f"unknown agent (known: {', '.join(AGENTS)})", field="agent", value=name)
 
 
-def optimize(env: Environment, agent: str = "ce-out-of-plane-auto", *, seed: int = 0, maneuvers: int = 1,
+def optimize(env: Environment, agent: str = DEFAULT_AGENT, *, seed: int = 0, maneuvers: int = 1,
              return_impulse: bool = False, budget: int | None = None,
              progress: Progress | None = None) -> OptimizeResult:
     """Find the plan that maximizes the situation's reward with the agent ``agent``.

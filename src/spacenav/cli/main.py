@@ -17,7 +17,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 
 from .. import __version__
 from .. import benchmark as bench
-from ..agents import AGENTS, check_agent
+from ..agents import AGENTS, DEFAULT_AGENT, check_agent
 from ..agents import optimize as run_optimize
 from ..collision import PC_METHODS
 from ..engine import Environment
@@ -134,7 +134,7 @@ MAX_ROUNDS_OPTION = typer.Option("--max-rounds", min=1, max=10, help="Most plans
 @user_errors
 def optimize(
     scenario: Annotated[Path, typer.Argument(help="Scenario file: .toml, .json or the original's .env")],
-    agent: Annotated[str, typer.Option("--agent", help=f"Agent ({', '.join(AGENTS)})")] = "ce-out-of-plane-auto",
+    agent: Annotated[str, typer.Option("--agent", help=f"Agent ({', '.join(AGENTS)})")] = DEFAULT_AGENT,
     seed: Annotated[int, typer.Option("--seed", min=0, help="Seed of every random choice")] = 0,
     maneuvers: Annotated[int, typer.Option("--maneuvers", min=1, max=10, help="Impulses per plan")] = 1,
     return_impulse: Annotated[bool, typer.Option("--return", help="Add the impulse that brings the orbit "
@@ -301,7 +301,7 @@ def cdm(
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object instead of tables")] = False,
     plan_it: Annotated[bool, typer.Option("--optimize", help="Plan the avoidance of the situation the CDMs "
                                           "describe (one primary; the newest CDM per secondary)")] = False,
-    agent: Annotated[str, typer.Option("--agent", help=f"Agent ({', '.join(AGENTS)})")] = "ce-out-of-plane-auto",
+    agent: Annotated[str, typer.Option("--agent", help=f"Agent ({', '.join(AGENTS)})")] = DEFAULT_AGENT,
     seed: Annotated[int, typer.Option("--seed", min=0, help="Seed of every random choice")] = 0,
     earliest: Annotated[str | None, typer.Option("--earliest", help="Earliest maneuver epoch: UTC "
                                                  "(2021-03-24T06:00:00) or MJD2000 days (default: the start)")] = None,
@@ -475,7 +475,7 @@ def batch(
     inputs: Annotated[list[Path], typer.Argument(help="Scenario files (.toml, .json, .env), CCSDS CDMs (grouped by "
                                                  "primary object) or directories of them")],
     out: Annotated[Path, typer.Option("--out", help="Directory for results.jsonl and plans/ (a rerun resumes)")],
-    agent: Annotated[str, typer.Option("--agent", help=f"Agent ({', '.join(AGENTS)})")] = "ce-out-of-plane-auto",
+    agent: Annotated[str, typer.Option("--agent", help=f"Agent ({', '.join(AGENTS)})")] = DEFAULT_AGENT,
     seed: Annotated[int, typer.Option("--seed", min=0, help="Seed of every situation's agent")] = 0,
     maneuvers: Annotated[int, typer.Option("--maneuvers", min=1, max=10, help="Impulses per plan")] = 1,
     workers: Annotated[int | None, typer.Option("--workers", min=1, help="Start a Dask LocalCluster of this many "

@@ -10,9 +10,8 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from ..agents import DEFAULT_AGENT
 from .store import RunKind, RunStatus
-
-DEFAULT_AGENT = "ce-out-of-plane-auto"
 
 
 class ErrorResponse(BaseModel):

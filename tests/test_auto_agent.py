@@ -1,0 +1,166 @@
+"""The default agent ``auto`` (issue 13): its models against the true evaluator, its lockstep
+CMA-ES against known optima, monotonicity in the number of impulses, and its plans against the
+best-known optima of independent long searches (``benchmarks/data/best_known.json``)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from spacenav.agents import DEFAULT_AGENT, optimize
+from spacenav.agents.auto import AutoAgent, KnownConjunctions, LinearEncounters, Survey, auto_space
+from spacenav.agents.cma_batch import BatchCMA
+from spacenav.agents.space import ManeuverSpace, assess_danger
+from spacenav.engine import Environment, PlanBatch
+from spacenav.errors import SpaceNavError
+from spacenav.generator import generate_situation
+from spacenav.io.original import read_env
+from spacenav.io.plans import plan_from_json_data
+from spacenav.model import SECONDS_PER_DAY
+
+ROOT = Path(__file__).resolve().parents[1]
+ORIGINAL = ROOT / "tests" / "data" / "original" / "data" / "environments" / "generated_sample_1_day"
+BEST_KNOWN = json.loads((ROOT / "benchmarks" / "data" / "best_known.json").read_text())["cases"]
+
+
+@pytest.fixture(scope="module")
+def env():
+    return Environment(generate_situation(np.random.default_rng(2), 10))
+
+
+def original(k: int) -> Environment:
+    return Environment(read_env(ORIGINAL / f"collision_{k}.env"))
+
+
+def test_auto_is_the_default():
+    assert DEFAULT_AGENT == "auto"
+
+
+def test_known_conjunction_model_is_the_true_reward_on_the_known_passes(env):
+    """The model the auto agent searches agrees with Environment.evaluate to 1e-3 relative on
+    plans that create no new pass (the only thing it does not see)."""
+    space = auto_space(env, 2, assess_danger(env))
+    rng = np.random.default_rng(0)
+    survey = Survey.build(space, rng)
+    x = np.concatenate([rng.uniform(0, 0.5, (200, 2)), rng.normal(0, 0.02, (200, 6))], axis=1)
+    plans = space.decode(x)
+    model = survey.model.rewards(plans)
+    truth = env.evaluate(plans)
+    nominal = env.evaluate(None)
+    known = {int(o) for o in nominal.approach_object}
+    checked = 0
+    for p in range(len(plans)):
+        rows = truth.approach_plan == p
+        if len(set(truth.approach_object[rows].tolist())) > len(known) or rows.sum() != nominal.approach_plan.size:
+            continue  # a pass the maneuver created: the model does not see it
+        assert model[p] == pytest.approx(truth.reward[p], rel=1e-3, abs=1e-9), p
+        checked += 1
+    assert checked > 100
+
+
+def test_linear_map_predicts_the_miss_of_a_small_burn(env):
+    """G (central differences of the propagator) against the true miss change of a 2 cm/s burn
+    at each burn epoch, projected on each encounter plane: within 1 % of the displacement."""
+    danger = assess_danger(env)
+    first = (danger.tca_mjd2000[0] - env.situation.start_mjd2000) * SECONDS_PER_DAY
+    t_burn = np.linspace(0.0, first - 600.0, 5)
+    lin = LinearEncounters.build(env, t_burn)
+    model = KnownConjunctions(env, lin)
+    dv = np.array([0.004, 0.02, -0.01])
+    for b, t in enumerate(t_burn):
+        batch = PlanBatch(np.array([[env.situation.start_mjd2000 + t / SECONDS_PER_DAY]]), dv[None, None])
+        seg_state, seg_t, _, _ = env._segments(np.array([[t]]), dv[None, None])
+        for k, tca in enumerate(lin.tca_s):
+            if tca <= t:
+                continue
+            r_p = env.propagator.propagate(seg_state[:, 1], seg_t[:, 1], np.array([[tca]]))[0, 0, :3]
+            true_shift = lin.miss0[k] - model.basis[k] @ (model.r_other[k] - r_p)
+            linear = lin.gain[b, k] @ dv
+            assert np.linalg.norm(linear - true_shift) <= 0.01 * np.linalg.norm(true_shift) + 1e-6, (b, k)
+        assert batch.epoch_mjd2000.shape == (1, 1)
+
+
+@pytest.mark.parametrize("dim", [2, 4, 8])
+def test_batch_cma_finds_the_minimum_of_a_rotated_ellipsoid(dim):
+    """Hansen's CMA-ES, vectorized over searches: each of 6 searches from its own start reaches the
+    optimum of a rotated, ill-conditioned ellipsoid (condition 1e4) to 1e-6 in x."""
+    rng = np.random.default_rng(dim)
+    rotation, _ = np.linalg.qr(rng.normal(size=(dim, dim)))
+    scales = np.logspace(0, 2, dim)
+    optimum = rng.uniform(-0.5, 0.5, dim)
+
+    def reward(x):
+        z = (x - optimum) @ rotation.T * scales
+        return -np.sum(z**2, axis=-1)
+
+    starts = rng.uniform(-1, 1, (6, dim))
+    cma = BatchCMA(starts, np.full((6, dim), 0.3), np.full(dim, -2.0), np.full(dim, 2.0), rng, tolx=1e-12,
+                   tolfun=0.0, patience=10_000)
+    for _ in range(3000):
+        if cma.stop():
+            break
+        cma.tell(reward(cma.clipped(cma.ask())))
+    assert np.max(np.abs(cma.best_x - optimum)) < 1e-6
+
+
+def test_batch_cma_is_deterministic_and_respects_the_box():
+    def run(seed):
+        rng = np.random.default_rng(seed)
+        cma = BatchCMA(np.zeros((3, 2)), np.full((3, 2), 0.5), np.zeros(2), np.ones(2), rng)
+        for _ in range(50):
+            x = cma.clipped(cma.ask())
+            assert np.all((x >= 0) & (x <= 1))
+            cma.tell(-np.sum((x - 1.5) ** 2, axis=-1))  # optimum outside the box: its corner
+        return cma.best_x
+
+    a, b = run(1), run(1)
+    assert np.array_equal(a, b)
+    assert np.allclose(a, 1.0, atol=1e-6)
+
+
+def test_more_impulses_never_give_a_worse_plan(env):
+    rewards = [optimize(env, "auto", seed=4, maneuvers=m).reward for m in (1, 2, 3)]
+    assert rewards[0] <= rewards[1] <= rewards[2]
+    assert rewards[0] > env.evaluate(None).reward[0]
+
+
+def test_the_return_flag_is_refused_with_a_reason(env):
+    with pytest.raises(SpaceNavError, match="--maneuvers 2"):
+        optimize(env, "auto", maneuvers=1, return_impulse=True)
+
+
+def test_auto_scores_risk_below_the_threshold_too():
+    """No conjunction is dangerous (each Pc ~1e-5, total 3.5e-5 < 1e-4) but the Pc still costs
+    reward (-0.35): the paper's agents answer "no maneuver", auto finds the cheap pair of burns
+    a long independent search finds (best known -0.0135 with 2 impulses)."""
+    env = original(9)
+    assert not assess_danger(env).any
+    assert optimize(env, "ce-out-of-plane-auto").plan.impulses == ()
+    result = optimize(env, "auto", maneuvers=2)
+    best = BEST_KNOWN["original/collision_9"]["2"]["reward"]
+    assert result.reward >= best - 0.1 * abs(best)
+    assert result.reward > env.evaluate(None).reward[0] + 0.3
+
+
+@pytest.mark.parametrize(("case", "maneuvers"), [(16, 2), (1, 1), (4, 2), (11, 1)])
+def test_auto_reaches_the_best_known_optimum(case, maneuvers):
+    """Against the best of long independent searches (IPOP-CMA-ES, 10^5 plans, and every better
+    plan any run found): within 1 %. collision_16 with 2 impulses is the issue's example (a
+    retrograde phasing burn and its return: the issue's search found -0.0026)."""
+    env = original(case)
+    entry = BEST_KNOWN[f"original/collision_{case}"][str(maneuvers)]
+    best = max(e["reward"] for m, e in BEST_KNOWN[f"original/collision_{case}"].items() if int(m) <= maneuvers)
+    stored = env.evaluate(plan_from_json_data(entry["plan"]))[0]
+    assert stored.reward == pytest.approx(entry["reward"], rel=1e-9)  # the stored optimum is today's engine's
+    result = optimize(env, "auto", seed=0, maneuvers=maneuvers)
+    assert result.outcome.violations == ()
+    assert result.reward >= best - 0.01 * abs(best)
+
+
+def test_an_auto_agent_can_be_run_alone(env):
+    space = ManeuverSpace(env, "out-of-plane", "auto", 1)
+    agent = AutoAgent(space, np.random.default_rng(0))
+    assert agent.ask().shape[1] == space.dim
