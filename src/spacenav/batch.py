@@ -11,9 +11,11 @@
   shared disk.
 - **Results.** Every finished task is written by this process (never by a worker) as one JSON line
   of ``DIR/results.jsonl`` — ``{"situation", "agent", "status": "done" | "failed", "plan",
-  "outcome", "wall_s", ...}`` — flushed and fsynced at once, plus ``DIR/plans/<situation>.<agent>.json``.
-  A line is written only for a task's final result, so each (situation, agent) appears once.
-- **Resume.** A rerun into the same DIR skips every (situation, agent) that has a line;
+  "objective", "pc_max", "outcome", "wall_s", ...}`` — flushed and fsynced at once, plus
+  ``DIR/plans/<situation>.<agent>.json`` (``<situation>.<agent>.<objective>.json`` for min-dv).
+  A line is written only for a task's final result, so each (situation, agent, objective)
+  appears once.
+- **Resume.** A rerun into the same DIR skips every (situation, agent, objective) that has a line;
   ``retry_failed=True`` drops the failed lines first and runs those again.
 - **Failures.** A bad input or an exception in an agent gives a ``failed`` line with the error and
   the batch goes on. A worker that dies is replaced (LocalCluster's nanny) and Dask reruns its
@@ -101,19 +103,22 @@ def batch_inputs(paths: Iterable[str | Path]) -> list[BatchInput]:
     return out
 
 
-def run_situation(item: BatchInput, agent: str, seed: int = 0, maneuvers: int = 1) -> dict[str, Any]:
-    """Optimize one situation (runs on a worker). Never raises for a bad input or an agent's
-    exception: the record then has ``status = "failed"`` and ``error``."""
+def run_situation(item: BatchInput, agent: str, seed: int = 0, maneuvers: int = 1, objective: str = "reward",
+                  pc_max: float | None = None) -> dict[str, Any]:
+    """Optimize one situation (runs on a worker) for ``objective`` (``Situation.with_objective``).
+    Never raises for a bad input or an agent's exception: the record then has
+    ``status = "failed"`` and ``error``."""
     from .agents import optimize
     from .engine import Environment
     from .io.inputs import situation_from_files
     from .io.plans import plan_to_json_data
 
     t0 = time.perf_counter()
-    record: dict[str, Any] = {"situation": item.key, "agent": agent, "seed": seed, "maneuvers": maneuvers}
+    record: dict[str, Any] = {"situation": item.key, "agent": agent, "seed": seed, "maneuvers": maneuvers,
+                              "objective": objective, "pc_max": pc_max}
     try:
         submission = situation_from_files(item.files)
-        env = Environment(submission.situation)
+        env = Environment(submission.situation.with_objective(objective, pc_max))
         result = optimize(env, agent, seed=seed, maneuvers=maneuvers)
         record.update(status="done", name=submission.situation.name, plan=plan_to_json_data(result.plan),
                       outcome=result.outcome.to_json_dict(),
@@ -194,8 +199,17 @@ class BatchSummary:
                 "skipped": self.skipped, "wall_s": self.wall_s, "results": str(self.out / RESULTS_FILE)}
 
 
-def _read_results(path: Path, retry_failed: bool) -> set[tuple[str, str]]:
-    """(situation, agent) pairs already in ``results.jsonl``; with ``retry_failed`` the failed lines
+def _task_key(record: dict[str, Any]) -> tuple[str, str, str]:
+    """What a results line is the answer to: (situation, agent, objective) — the objective with its
+    Pc limit when one was given (lines of before the objective existed: the reward)."""
+    objective = record.get("objective") or "reward"
+    if record.get("pc_max") is not None:
+        objective += f"@{record['pc_max']:.6g}"
+    return record["situation"], record["agent"], objective
+
+
+def _read_results(path: Path, retry_failed: bool) -> set[tuple[str, str, str]]:
+    """Task keys (:func:`_task_key`) already in ``results.jsonl``; with ``retry_failed`` the failed lines
     are removed from the file first (rewritten atomically). A torn last line (a crash mid-write) is
     dropped."""
     if not path.exists():
@@ -209,30 +223,35 @@ def _read_results(path: Path, retry_failed: bool) -> set[tuple[str, str]]:
         if retry_failed and record.get("status") == "failed":
             continue
         kept.append(line)
-        finished.add((record["situation"], record["agent"]))
+        finished.add(_task_key(record))
     tmp = path.with_suffix(".jsonl.tmp")
     tmp.write_text("".join(f"{line}\n" for line in kept), encoding="utf-8")
     os.replace(tmp, path)
     return finished
 
 
-def _plan_file(out: Path, situation: str, agent: str) -> Path:
-    safe = re.sub(r"[^A-Za-z0-9._-]+", "_", situation).strip("_") or "situation"
-    return out / PLANS_DIR / f"{safe}.{agent}.json"
+def _plan_file(out: Path, record: dict[str, Any]) -> Path:
+    situation, agent, objective = _task_key(record)
+    safe = re.sub(r"[^A-Za-z0-9._@-]+", "_", situation).strip("_") or "situation"
+    return out / PLANS_DIR / (f"{safe}.{agent}.json" if objective == "reward" else f"{safe}.{agent}.{objective}.json")
 
 
 def run_batch(inputs: Sequence[BatchInput], agent: str, out: str | Path, *, seed: int = 0, maneuvers: int = 1,
-              workers: int | None = None, scheduler: str | None = None, client: Any = None,
+              objective: str = "reward", pc_max: float | None = None, workers: int | None = None,
+              scheduler: str | None = None, client: Any = None,
               retry_failed: bool = False,
               on_result: Callable[[dict[str, Any], int, int], None] | None = None) -> BatchSummary:
-    """Optimize every input with ``agent`` as one Dask task each; stream the results to ``out``.
+    """Optimize every input with ``agent`` for ``objective`` (``Situation.with_objective``) as one
+    Dask task each; stream the results to ``out``.
 
     ``on_result(record, finished, total)`` is called after each line is written (for progress bars).
     Returns the summary; see the module text for the files, resume and failure semantics.
     """
     from .agents import check_agent
+    from .model import check_objective
 
     check_agent(agent)
+    objective, pc_max = check_objective(objective, pc_max)
     out = Path(out)
     try:
         (out / PLANS_DIR).mkdir(parents=True, exist_ok=True)
@@ -241,17 +260,20 @@ def run_batch(inputs: Sequence[BatchInput], agent: str, out: str | Path, *, seed
     t0 = time.perf_counter()
     results = out / RESULTS_FILE
     finished = _read_results(results, retry_failed)
-    pending = [item for item in inputs if (item.key, agent) not in finished]
+    pending = [item for item in inputs
+               if _task_key({"situation": item.key, "agent": agent, "objective": objective, "pc_max": pc_max})
+               not in finished]
     summary = BatchSummary(skipped=len(inputs) - len(pending), out=out)
     with results.open("a", encoding="utf-8") as sink:
         for count, (k, record, error) in enumerate(
-                map_tasks(run_situation, pending, agent, seed, maneuvers, workers=workers, scheduler=scheduler,
-                          client=client), 1):
+                map_tasks(run_situation, pending, agent, seed, maneuvers, objective, pc_max, workers=workers,
+                          scheduler=scheduler, client=client), 1):
             if record is None:
-                record = {"situation": pending[k].key, "agent": agent, "seed": seed, "status": "failed",
+                record = {"situation": pending[k].key, "agent": agent, "seed": seed, "objective": objective,
+                          "pc_max": pc_max, "status": "failed",
                           "error": f"the task could not run: {type(error).__name__}: {error}", "wall_s": None}
             if record["status"] == "done":
-                _plan_file(out, record["situation"], agent).write_text(json.dumps(record["plan"], indent=2) + "\n",
+                _plan_file(out, record).write_text(json.dumps(record["plan"], indent=2) + "\n",
                                                                        encoding="utf-8")
                 summary.done += 1
             else:

@@ -32,6 +32,9 @@ REWARD_COMPONENTS: dict[str, str] = {
     "mean_anomaly": "rad",
 }
 ELEMENT_NAMES = ("a", "e", "i", "raan", "argp", "mean_anomaly")
+#: Deviations in non-singular elements beside them: the change of the eccentricity vector and of
+#: the mean argument of latitude (rad) (spacenav.core.kepler.nonsingular_deviations).
+NONSINGULAR_NAMES = ("e_vector", "arg_latitude")
 #: Largest accepted angle magnitude (rad), a guard against lost precision.
 MAX_ANGLE_RAD = 1000 * 2 * math.pi
 #: Largest accepted position standard deviation (m): beyond, Pc is meaningless.
@@ -39,6 +42,9 @@ MAX_SIGMA_M = 1e8
 
 #: Pc above which a conjunction is dangerous when the reward has no Pc threshold (the paper's).
 DEFAULT_DANGER_PC = 1e-4
+#: What a plan is made for: the situation's own reward (the paper's unless the scenario names
+#: another), or the smallest total dv that meets the Pc threshold (Situation.with_objective).
+OBJECTIVES = ("reward", "min-dv")
 #: Thresholds of the paper's experiment (Table 2).
 PAPER_THRESHOLDS: dict[str, float | None] = {
     "pc": 1e-4, "fuel": 1.0, "a": 200.0, "e": 0.01, "i": 0.01, "raan": 0.01, "argp": 0.01,
@@ -92,6 +98,18 @@ def _positive(value: Any, name: str, *, allow_zero: bool = False) -> float:
     if x < 0 or (x == 0 and not allow_zero):
         raise ScenarioError("must be " + ("non-negative" if allow_zero else "positive"), field=name, value=value)
     return x
+
+
+def check_objective(objective: Any, pc_max: Any = None) -> tuple[str, float | None]:
+    """An objective name of :data:`OBJECTIVES` and a Pc limit in (0, 1) or None, checked."""
+    if objective not in OBJECTIVES:
+        raise ScenarioError(f"unknown objective (known: {', '.join(OBJECTIVES)})", field="objective", value=objective)
+    if pc_max is None:
+        return objective, None
+    x = check_number(pc_max, "pc_max")
+    if not 0.0 < x < 1.0:
+        raise ScenarioError("must be a probability between 0 and 1 (exclusive)", field="pc_max", value=pc_max)
+    return objective, x
 
 
 # ----------------------------------------------------------------------------- states
@@ -511,6 +529,18 @@ class Situation:
     def maneuver_window(self) -> tuple[float, float]:
         """(start, end) MJD2000 in which impulses may be placed."""
         return self.requirements.maneuver_window_mjd2000 or (self.start_mjd2000, self.end_mjd2000)
+
+    def with_objective(self, objective: str = "reward", pc_max: float | None = None) -> Situation:
+        """This situation planned for ``objective`` (see :data:`OBJECTIVES`): ``"reward"`` keeps
+        its own reward, ``"min-dv"`` asks for the smallest total dv that brings the total Pc to
+        the Pc threshold or below within the deviation limits (``spacenav.reward.min_dv_reward``).
+        ``pc_max``, when given, becomes the Pc threshold (the danger line, the reward's knee, the
+        min-dv limit)."""
+        objective, pc_max = check_objective(objective, pc_max)
+        out = self
+        if pc_max is not None:
+            out = out.with_requirements(thresholds={**self.requirements.thresholds, "pc": pc_max})
+        return out.with_model(reward="min-dv") if objective == "min-dv" else out
 
     def with_model(self, **changes: Any) -> Situation:
         return replace(self, model=replace(self.model, **changes))

@@ -31,7 +31,8 @@ from .cross_entropy import CrossEntropyAgent
 from .grid_search import BaselineAgent, GridSearchAgent
 from .space import Danger, ManeuverSpace, assess_danger, max_dv
 
-__all__ = ["AGENTS", "DEFAULT_AGENT", "Agent", "AgentSpec", "AutoAgent", "CmaesAgent", "CrossEntropyAgent", "Danger", "ManeuverSpace",
+__all__ = ["AGENTS", "DEFAULT_AGENT", "Agent", "AgentSpec", "AutoAgent", "CmaesAgent", "CrossEntropyAgent", "Danger",
+           "ManeuverSpace",
            "OptimizeResult", "assess_danger", "check_agent", "cross_entropy_runs", "max_dv", "optimize",
            "register_agent"]
 

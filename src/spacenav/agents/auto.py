@@ -38,9 +38,9 @@ import numpy as np
 
 from ..core import frames, kepler
 from ..engine import PlanBatch
-from ..engine.environment import Environment
+from ..engine.environment import Environment, deviation_values
 from ..engine.outcome import APPROACH_KINDS
-from ..model import ELEMENT_NAMES, SECONDS_PER_DAY, ManeuverPlan
+from ..model import SECONDS_PER_DAY, ManeuverPlan
 from .base import Agent
 from .cma_batch import BatchCMA
 from .space import Danger, ManeuverSpace
@@ -211,8 +211,7 @@ class KnownConjunctions:
             values["pc"] = -np.expm1(np.sum(np.log1p(-np.minimum(np.exp(log_pc), 1.0 - 1e-16)), axis=1))
         else:
             values["pc"] = np.zeros(p)
-        dev = env._deviations(seg_state, seg_t)
-        values.update({name: dev[:, i] for i, name in enumerate(ELEMENT_NAMES)})
+        values.update(deviation_values(env._deviations(seg_state, seg_t), env._nominal_end_elements))
         _, total = env.reward_function(values, sit.requirements.thresholds)
         total = np.asarray(total, dtype=float)
         if m:
@@ -247,15 +246,17 @@ def surrogate_rewards(env: Environment, lin: LinearEncounters, b: np.ndarray, dv
     (pair=True: twice the fuel, the orbit restored; the phase shift is not scored here) with the
     linearized Pc, for burns dv (N, 3) RTN m/s at burn-epoch indices b (N,), dt (N,) s after them."""
     values = {"pc": lin.total_pc(b, dv, dt), "fuel": np.linalg.norm(dv, axis=1) * (2.0 if pair else 1.0)}
+    reference = lin.pre_elements[b]
     if pair:
         dev = np.zeros((len(b), 6))
     elif dt is None:
-        dev = element_deviations(env, lin.pre[b], dv, lin.t_burn_s[b], lin.pre_elements[b])
+        dev = element_deviations(env, lin.pre[b], dv, lin.t_burn_s[b], reference)
     else:  # the exact nominal state at the moved epoch (the deviations are sharp in epoch)
         t = lin.t_burn_s[b] + dt
         pre = env.propagator.propagate(lin.pre[b], lin.t_burn_s[b], t[:, None])[:, 0]
-        dev = element_deviations(env, pre, dv, t)
-    values.update({name: dev[:, k] for k, name in enumerate(ELEMENT_NAMES)})
+        reference = kepler.rv_to_elements(pre[:, :3], pre[:, 3:], env.situation.model.mu)
+        dev = element_deviations(env, pre, dv, t, reference)
+    values.update(deviation_values(dev, reference))
     _, total = env.reward_function(values, env.situation.requirements.thresholds)
     return np.nan_to_num(np.asarray(total, dtype=float), nan=-np.inf)
 

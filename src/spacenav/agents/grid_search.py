@@ -112,7 +112,7 @@ class BaselineAgent(Agent):
         k = self.target[0]
         mine = outcomes.approach_object == k
         values = reward_values(outcomes.approach_plan[mine], outcomes.approach_pc[mine], outcomes.fuel_mps,
-                               outcomes.deviations)
+                               outcomes.deviations, self.env._nominal_end_elements)
         _, reward = self.env.reward_function(values, self.env.situation.requirements.thresholds)
         return np.where(np.isfinite(rewards), np.asarray(reward, dtype=float), -np.inf)
 

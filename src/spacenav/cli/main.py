@@ -27,6 +27,7 @@ from ..generator import generate_situations
 from ..io.inputs import check_no_escape
 from ..io.plans import plan_to_json_data, read_plan, write_plan
 from ..io.scenario import read_scenario, write_scenario
+from ..model import check_objective
 from .render import print_rescreen, print_simulation
 
 app = typer.Typer(
@@ -109,9 +110,10 @@ def _make_directory(path: Path) -> None:
         raise SpaceNavError(f"cannot create the directory: {err.strerror}", field="--out", value=str(path)) from None
 
 
-def _load(scenario: Path, overrides: dict) -> tuple:
-    """Read a scenario, apply command-line model overrides, build its Environment."""
-    situation = read_scenario(scenario)
+def _load(scenario: Path, overrides: dict, objective: str = "reward", pc_max: float | None = None) -> tuple:
+    """Read a scenario, apply command-line model overrides and the objective, build its Environment."""
+    _check_objective(objective, pc_max)
+    situation = read_scenario(scenario).with_objective(objective, pc_max)
     if overrides:
         try:
             situation = situation.with_model(**overrides)
@@ -121,6 +123,22 @@ def _load(scenario: Path, overrides: dict) -> tuple:
         return situation, Environment(situation)
     except SpaceNavError as err:
         raise err.with_source(str(scenario)) from None
+
+
+OBJECTIVE_OPTION = typer.Option("--objective", help="What the plan is made for: 'reward' (the situation's "
+                                 "reward, the paper's by default) or 'min-dv' (the smallest total dv that brings the "
+                                 "total Pc to --pc-max or below within the deviation limits)")
+PC_MAX_OPTION = typer.Option("--pc-max", help="Pc the plan must reach: replaces the situation's Pc threshold "
+                             "(default: the scenario's, 1e-4 for CDMs)")
+
+
+def _check_objective(objective: str, pc_max: float | None) -> None:
+    """A bad --objective or --pc-max is a usage error naming the option, before any file is read."""
+    try:
+        check_objective(objective, pc_max)
+    except SpaceNavError as err:
+        option = {"objective": "--objective", "pc_max": "--pc-max"}.get(err.field or "", err.field)
+        raise SpaceNavError(err.reason, field=option, value=err.value) from None
 
 
 CATALOG_OPTION = typer.Option("--catalog", help="Re-screen the plan against this TLE/OMM catalog (the protected "
@@ -145,11 +163,14 @@ def optimize(
     catalog: Annotated[Path | None, CATALOG_OPTION] = None,
     rescreen_km: Annotated[float, RESCREEN_KM_OPTION] = 10.0,
     max_rounds: Annotated[int, MAX_ROUNDS_OPTION] = 3,
+    objective: Annotated[str, OBJECTIVE_OPTION] = "reward",
+    pc_max: Annotated[float | None, PC_MAX_OPTION] = None,
 ) -> None:
-    """Find the maneuver plan that maximizes the situation's reward (with --catalog: re-screened
-    against the whole catalog, planning again while it meets a dangerous object outside the situation)."""
+    """Find the maneuver plan that maximizes the situation's reward, or with --objective min-dv the
+    cheapest that meets --pc-max (with --catalog: re-screened against the whole catalog, planning
+    again while it meets a dangerous object outside the situation)."""
     check_agent(agent)
-    _, env = _load(scenario, {"pc_method": pc_method} if pc_method else {})
+    _, env = _load(scenario, {"pc_method": pc_method} if pc_method else {}, objective, pc_max)
     env, result, rescreened = _plan(env, agent, seed, maneuvers, return_impulse, as_json, catalog, rescreen_km,
                                     max_rounds)
     if out is not None:
@@ -157,6 +178,8 @@ def optimize(
     if as_json:
         print(json.dumps({
             "agent": agent,
+            "objective": objective,
+            "pc_max": env.situation.danger_pc,
             "plan": plan_to_json_data(result.plan),
             "outcome": result.outcome.to_json_dict(),
             "evaluations": result.evaluations,
@@ -315,6 +338,8 @@ def cdm(
     catalog: Annotated[Path | None, CATALOG_OPTION] = None,
     rescreen_km: Annotated[float, RESCREEN_KM_OPTION] = 10.0,
     max_rounds: Annotated[int, MAX_ROUNDS_OPTION] = 3,
+    objective: Annotated[str, OBJECTIVE_OPTION] = "reward",
+    pc_max: Annotated[float | None, PC_MAX_OPTION] = None,
 ) -> None:
     """Our Pc of each CDM's conjunction beside the CDM's own numbers; bad files are reported and skipped.
     With --optimize: the maneuver plan for the situation they describe (and --opm / --oem files)."""
@@ -322,6 +347,7 @@ def cdm(
     from ..io.cdm import CdmWarning, assess, read_cdm
 
     get_method(method)  # an unknown method is a usage error before any file is read
+    _check_objective(objective, pc_max)
     results, errors = [], []
     for path in files:
         try:
@@ -334,7 +360,7 @@ def cdm(
         out = {"conjunctions": [a.as_json() for a in results], "errors": errors}
         if plan_it and results:
             out.update(_plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, mass_kg, isp_s,
-                                       True, method, catalog, rescreen_km, max_rounds))
+                                       True, method, catalog, rescreen_km, max_rounds, objective, pc_max))
         print(json.dumps(out))
         if errors:
             raise typer.Exit(1)
@@ -357,13 +383,13 @@ def cdm(
         print(f"spacenav: error: {e['message']}", file=sys.stderr)
     if plan_it and results:
         _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, mass_kg, isp_s, False, method,
-                        catalog, rescreen_km, max_rounds)
+                        catalog, rescreen_km, max_rounds, objective, pc_max)
     if errors:
         raise typer.Exit(1)
 
 
 def _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, mass_kg, isp_s, quiet,
-                    method, catalog, rescreen_km, max_rounds) -> dict:
+                    method, catalog, rescreen_km, max_rounds, objective="reward", pc_max=None) -> dict:
     """Optimize the situation of the CDMs; print it (unless ``quiet``) and write OPM / OEM; the JSON fields."""
     from ..epochs import parse_epoch
     from ..io.ccsds_plan import write_oem, write_opm
@@ -380,6 +406,7 @@ def _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, ma
             raise SpaceNavError(err.reason.replace("a longer lead time", "--lead-days"), field="--earliest",
                                 value=earliest) from None
         raise
+    situation = situation.with_objective(objective, pc_max)
     env, result, rescreened = _plan(Environment(situation), agent, seed, 1, False, quiet, catalog, rescreen_km,
                                     max_rounds)
     written = []
@@ -392,7 +419,8 @@ def _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, ma
         _print_result(env, agent, result, nominal, rescreened)
         for path in written:
             Console(stderr=True).print(f"wrote {path}")
-    return {"agent": agent, "plan": plan_to_json_data(result.plan), "outcome": result.outcome.to_json_dict(),
+    return {"agent": agent, "objective": objective, "pc_max": env.situation.danger_pc,
+            "plan": plan_to_json_data(result.plan), "outcome": result.outcome.to_json_dict(),
             "outcome_without_maneuver": nominal.to_json_dict(), "evaluations": result.evaluations,
             "wall_s": result.wall_s, "written": written,
             "rescreen": None if rescreened is None else rescreened.to_dict()}
@@ -485,11 +513,14 @@ def batch(
     retry_failed: Annotated[bool, typer.Option("--retry-failed", help="Run the situations that failed in an "
                                                "earlier run into --out again")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print the summary as one JSON object")] = False,
+    objective: Annotated[str, OBJECTIVE_OPTION] = "reward",
+    pc_max: Annotated[float | None, PC_MAX_OPTION] = None,
 ) -> None:
     """Optimize many situations, one Dask task each; results stream to --out as JSON lines."""
     from ..batch import batch_inputs, check_pool, run_batch
 
     check_agent(agent)
+    _check_objective(objective, pc_max)
     check_pool(workers, scheduler)
     items = batch_inputs(inputs)
     with Progress(TextColumn("[bold]batch"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[info]}"),
@@ -499,7 +530,8 @@ def batch(
         def progress(record: dict, finished: int, total: int) -> None:
             bar.update(task, completed=finished, total=total, info=f"{record['situation']}: {record['status']}")
 
-        summary = run_batch(items, agent, out, seed=seed, maneuvers=maneuvers, workers=workers, scheduler=scheduler,
+        summary = run_batch(items, agent, out, seed=seed, maneuvers=maneuvers, objective=objective, pc_max=pc_max,
+                            workers=workers, scheduler=scheduler,
                             retry_failed=retry_failed, on_result=progress)
     if as_json:
         print(json.dumps(summary.to_dict()))

@@ -8,10 +8,12 @@ from rich.table import Table
 
 from ..engine import Environment, Outcome
 from ..epochs import mjd2000_to_iso
-from ..model import ELEMENT_NAMES, ManeuverPlan, Situation
+from ..model import ELEMENT_NAMES, NONSINGULAR_NAMES, ManeuverPlan, Situation
+from ..reward import MIN_DV_LIMITS
 
 _LABELS = {"pc": "Pc total", "fuel": "fuel (m/s)", "a": "dev a (m)", "e": "dev e", "i": "dev i (rad)",
-           "raan": "dev Ω (rad)", "argp": "dev ω (rad)", "mean_anomaly": "dev M (rad)"}
+           "raan": "dev Ω (rad)", "argp": "dev ω (rad)", "mean_anomaly": "dev M (rad)",
+           "e_vector": "dev e vector", "arg_latitude": "dev ω+M (rad)"}
 
 
 def _fmt(x: float | None, spec: str = ".4g") -> str:
@@ -46,12 +48,19 @@ def result_table(situation: Situation, outcomes: list[tuple[str, Outcome]]) -> T
     for label, _ in outcomes:
         table.add_column(label, justify="right")
         table.add_column("score", justify="right", style="dim")
-    for key in ["pc", "fuel", *ELEMENT_NAMES]:
-        cells = [_LABELS[key], _fmt(thresholds.get(key))]
+    min_dv = situation.model.reward == "min-dv"
+    keys = ["pc", "fuel", *ELEMENT_NAMES] + ([*NONSINGULAR_NAMES] if min_dv else [])
+    for key in keys:
+        limit = MIN_DV_LIMITS.get(key) if min_dv and key != "pc" else key  # min-dv bounds e vector, not e, argp
+        cells = [_LABELS[key], _fmt(thresholds.get(limit) if limit else None)]
         for _, out in outcomes:
-            value = out.total_pc if key == "pc" else out.fuel_mps if key == "fuel" else out.deviations[key]
+            value = out.total_pc if key == "pc" else out.fuel_mps if key == "fuel" else out.deviations.get(key)
             cells += [_fmt(value), _fmt(out.reward_components.get(key), ".4f")]
         table.add_row(*cells)
+    if min_dv:
+        table.add_row("constraints", "", *[c for _, out in outcomes for c in (
+            "met" if out.reward_components.get("feasible", 0.0) == 0.0 else "[bold red]not met[/]",
+            _fmt(out.reward_components.get("feasible"), ".4f"))])
     table.add_row("[bold]reward[/]", "", *[c for _, out in outcomes for c in (f"[bold]{out.reward:.4f}[/]", "")])
     return table
 

@@ -159,6 +159,23 @@ def rv_to_elements(r: np.ndarray, v: np.ndarray, mu: float) -> np.ndarray:
     return np.stack([a, ecc, inc, raan, argp, mean], axis=-1)
 
 
+def nonsingular_deviations(reference: np.ndarray, deviation: np.ndarray) -> np.ndarray:
+    """Deviations in non-singular elements (..., 2): the change of the eccentricity vector
+    |(e cos w, e sin w) - (e0 cos w0, e0 sin w0)| and of the mean argument of latitude
+    w + M (rad, wrapped), from reference elements (..., 6) and their deviations (..., 6), both
+    in the order a, e, i, raan, argp, M.
+
+    For a near-circular orbit w and M are ill-defined (a change of 1e-5 in e moves w by
+    radians); the eccentricity vector and the argument of latitude are not (Vallado,
+    *Fundamentals of Astrodynamics*, 4th ed., sec. 2.4.2; Montenbruck & Gill 2000, sec. 2.2.3).
+    """
+    e0, w0 = reference[..., 1], reference[..., 4]
+    e1, w1 = e0 + deviation[..., 1], w0 + deviation[..., 4]
+    d_ecc = np.hypot(e1 * np.cos(w1) - e0 * np.cos(w0), e1 * np.sin(w1) - e0 * np.sin(w0))
+    d_lat = wrap_angle(deviation[..., 4] + deviation[..., 5])
+    return np.stack([d_ecc, d_lat], axis=-1)
+
+
 def orbital_period(semi_major_axis: np.ndarray | float, mu: float) -> np.ndarray:
     """Keplerian period (s) of an elliptic orbit with semi-major axis in m."""
     return TWO_PI * np.sqrt(np.asarray(semi_major_axis, dtype=float) ** 3 / mu)

@@ -27,7 +27,7 @@ from ..collision import Validity2D, check_2d_validity, get_method, principal_axe
 from ..collision.encounter import radial_encounter_basis
 from ..core import frames, kepler, screening
 from ..errors import PlanError, ScenarioError
-from ..model import ELEMENT_NAMES, SECONDS_PER_DAY, Impulse, ManeuverPlan, Situation
+from ..model import ELEMENT_NAMES, NONSINGULAR_NAMES, SECONDS_PER_DAY, Impulse, ManeuverPlan, Situation
 from ..propagation import PROPAGATORS
 from ..reward import REWARDS, RewardFunction
 from .outcome import APPROACH_KINDS, Conjunction, OutcomeBatch
@@ -97,16 +97,26 @@ class PlanBatch:
 PlanInput = ManeuverPlan | Sequence[ManeuverPlan] | PlanBatch | None
 
 
+def deviation_values(deviations: np.ndarray, reference: np.ndarray) -> dict[str, np.ndarray]:
+    """The element deviations (P, 6) under their names, and the non-singular ones
+    (:func:`spacenav.core.kepler.nonsingular_deviations`) as ``e_vector`` and ``arg_latitude``,
+    from the reference elements (6,) or (P, 6) they are measured from."""
+    values = {name: deviations[:, k] for k, name in enumerate(ELEMENT_NAMES)}
+    nonsingular = kepler.nonsingular_deviations(np.asarray(reference, dtype=float), deviations)
+    values.update({name: nonsingular[:, k] for k, name in enumerate(NONSINGULAR_NAMES)})
+    return values
+
+
 def reward_values(approach_plan: np.ndarray, approach_pc: np.ndarray, fuel_mps: np.ndarray,
-                  deviations: np.ndarray) -> dict[str, np.ndarray]:
+                  deviations: np.ndarray, reference: np.ndarray) -> dict[str, np.ndarray]:
     """The reward function's inputs per plan: total Pc = 1 - prod(1 - p) over the plan's
     approaches (approach_plan (C,) plan index, approach_pc (C,)), fuel (P,) m/s and the
-    element deviations (P, 6) under their names."""
+    element deviations (P, 6) from the reference elements (6,) (:func:`deviation_values`)."""
     n_plans = fuel_mps.shape[0]
     log_survive = np.bincount(approach_plan, weights=np.log1p(-np.minimum(approach_pc, 1.0 - 1e-16)),
                               minlength=n_plans)
     values = {"pc": -np.expm1(log_survive) + 0.0, "fuel": fuel_mps}  # + 0.0: no negative zero
-    values.update({name: deviations[:, k] for k, name in enumerate(ELEMENT_NAMES)})
+    values.update(deviation_values(deviations, reference))
     return values
 
 
@@ -462,7 +472,7 @@ class Environment:
         plan_idx = app["plan"]
         fuel = np.linalg.norm(dv_rtn, axis=2).sum(axis=1) if n_imp else np.zeros(n_plans)
         deviations = self._deviations(seg_state, seg_t)
-        values = reward_values(plan_idx, pc, fuel, deviations)
+        values = reward_values(plan_idx, pc, fuel, deviations, self._nominal_end_elements)
         total_pc = values["pc"]
         scores, reward = self.reward_function(values, self.situation.requirements.thresholds)
         return OutcomeBatch(
@@ -474,6 +484,7 @@ class Environment:
             reward=np.asarray(reward, dtype=float),
             reward_components={k: np.asarray(v, dtype=float) for k, v in scores.items()},
             violations=self._violations(tau, dv_rtn, fuel, post),
+            nonsingular_deviations=np.stack([values[name] for name in NONSINGULAR_NAMES], axis=1),
             approach_plan=plan_idx,
             approach_object=app["object"],
             approach_tca_s=app["tca"],

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from ..model import ELEMENT_NAMES, ManeuverPlan
+from ..model import ELEMENT_NAMES, NONSINGULAR_NAMES, ManeuverPlan
 
 #: How a close approach was found (``Conjunction.kind``).
 APPROACH_KINDS = ("tca", "start", "end", "impulse")
@@ -109,6 +109,9 @@ class OutcomeBatch:
     approach_kind: np.ndarray  #: (C,) int, index into APPROACH_KINDS
     approach_states: np.ndarray | None = None  #: (C, 2, 6) protected and object state at TCA, ECI (m, m/s)
     plans: list[ManeuverPlan] | None = None
+    #: (P, 2) change of the eccentricity vector and of the mean argument of latitude (rad)
+    #: (spacenav.core.kepler.nonsingular_deviations)
+    nonsingular_deviations: np.ndarray | None = None
 
     def __len__(self) -> int:
         return int(self.total_pc.shape[0])
@@ -138,6 +141,8 @@ class OutcomeBatch:
             approach_states=None if any(p.approach_states is None for p in parts)
             else np.concatenate([p.approach_states for p in parts]),
             plans=plans,
+            nonsingular_deviations=None if any(p.nonsingular_deviations is None for p in parts)
+            else np.concatenate([p.nonsingular_deviations for p in parts]),
         )
 
     def __getitem__(self, i: int) -> Outcome:
@@ -160,7 +165,9 @@ class OutcomeBatch:
             conjunctions=conj,
             total_pc=float(self.total_pc[i]),
             fuel_mps=float(self.fuel_mps[i]),
-            deviations={n: float(self.deviations[i, k]) for k, n in enumerate(ELEMENT_NAMES)},
+            deviations={n: float(self.deviations[i, k]) for k, n in enumerate(ELEMENT_NAMES)}
+            | ({} if self.nonsingular_deviations is None else
+               {n: float(self.nonsingular_deviations[i, k]) for k, n in enumerate(NONSINGULAR_NAMES)}),
             reward=float(self.reward[i]),
             reward_components={n: float(v[i]) for n, v in self.reward_components.items()},
             violations=self.violations[i],

@@ -18,7 +18,7 @@ import tempfile
 import time
 from collections.abc import AsyncIterator, Callable
 from contextlib import asynccontextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
 from typing import Annotated, Any, TypeVar
@@ -344,7 +344,7 @@ async def simulate(request: Request, store: StoreDep) -> dict:
 
 @router.post("/optimize", status_code=202, response_model=schemas.JobCreated, responses=_errors(413, 415, 422),
              openapi_extra=_request_body("A scenario upload with the agent's settings as form fields, or a JSON "
-                                         "body {scenario, agent, seed, maneuvers, return_impulse}",
+                                         "body {scenario, agent, seed, maneuvers, return_impulse, objective, pc_max}",
                                          schemas.OptimizeForm, schemas.OptimizeJSON))
 async def optimize(request: Request, store: StoreDep, jobs: JobsDep) -> dict:
     """Start an optimization job (202 with its id; poll ``GET /api/jobs/{id}``). The scenario, the agent
@@ -359,6 +359,8 @@ async def optimize(request: Request, store: StoreDep, jobs: JobsDep) -> dict:
             options = form_fields(data, schemas.OptimizeForm)
             check_agent(options.agent)
             submission = situation_from_files(data.files.get("file", []), hbr_m=options.hbr_m)
+        submission = replace(submission, situation=submission.situation.with_objective(options.objective,
+                                                                                       options.pc_max))
         env = environment(submission)
         run_id = store.create(kind="optimize", name=submission.name, scenario=situation_to_dict(submission.situation),
                               agent=options.agent, seed=options.seed, maneuvers=options.maneuvers)

@@ -80,6 +80,11 @@ class OptimizeOptions(BaseModel):
     maneuvers: int = Field(1, ge=1, le=10, description="optimized impulses per plan")
     return_impulse: bool = Field(False, description="add the impulse that brings the orbit back after the last "
                                  "dangerous conjunction (spacenav optimize --return)")
+    objective: Literal["reward", "min-dv"] = Field("reward", description="'reward': the situation's reward (the "
+                                                   "paper's); 'min-dv': the smallest total dv that brings the total "
+                                                   "Pc to pc_max or below (spacenav optimize --objective)")
+    pc_max: float | None = Field(None, gt=0.0, lt=1.0, description="Pc the plan must reach: replaces the situation's "
+                                 "Pc threshold (spacenav optimize --pc-max)")
 
 
 class OptimizeJSON(OptimizeOptions):

@@ -220,8 +220,12 @@ async function runAgent() {
   if (!state.scenario) return;
   const agent = $("agent-select").value;
   const seed = Number.parseInt($("seed-input").value, 10) || 0;
+  const objective = $("objective-select").value;
+  const pcText = $("pc-max-input").value.trim();
+  const body = { scenario: state.scenario, agent, seed, objective };
+  if (pcText) body.pc_max = Number.isFinite(Number(pcText)) ? Number(pcText) : pcText; // the server names a bad value
   await busy(`starting ${agent}`, async () => {
-    const data = await api("/api/optimize", { json: { scenario: state.scenario, agent, seed } });
+    const data = await api("/api/optimize", { json: body });
     const job = { id: data.id, status: "queued", agent, seed, name: state.name, progress: null };
     state.jobs.set(job.id, job);
     renderJobs();
