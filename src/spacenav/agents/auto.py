@@ -19,12 +19,19 @@ plan):
    deviations of the post-burn orbit. The same scan scores *burn + return pairs*: the burn, and
    minus it a whole number of the new orbit's periods later after the last dangerous
    conjunction, which restores a, e, i, Omega, omega (only the phase stays shifted).
-3. **True evaluation** of the best surrogate candidates of distinct epochs (and, for M > 1,
-   the best (M - 1)-impulse plan with a zero impulse added): one ``evaluate`` call.
-4. **Local refinement**: a CMA-ES search (pycma, :class:`~spacenav.agents.cma_pool.CmaPool`)
-   from each of the best true candidates, in the out-of-plane, auto-timed space (any epoch in
-   the window, any RTN dv), step sizes set by the candidate (a twentieth of an orbit in epoch,
-   half the impulse in dv), all searches asked and told together.
+3. **Search on the known conjunctions** (:class:`KnownConjunctions`: the unmaneuvered passes
+   followed on the maneuvered trajectory, burns applied exactly): a lockstep CMA-ES
+   (:class:`~spacenav.agents.cma_batch.BatchCMA`) from each of the best surrogate candidates of
+   distinct epochs, burn + return pairs and, for M > 1, the best (M - 1)-impulse plan with each
+   single burn added.
+4. **True evaluation** of those starts and the searches' bests, each at the dv scale factors of
+   ``LADDER`` (a start the models put just at a threshold may be just past it): one
+   ``evaluate`` call.
+5. **Local refinement**: CMA-ES searches (BatchCMA) on the true evaluator from the best few
+   starts (each start's best rung), in the out-of-plane, auto-timed space (any epoch in the
+   window, any RTN dv), all asked and told together.
+6. **Polish**: the common magnitude of the best plan's impulses, two rounds of ``POLISH``
+   factors (the min-dv objective's optimum lies exactly on its Pc limit).
 
 The result is never worse than "no maneuver" (the loop's first candidate) nor than the
 (M - 1)-impulse answer (a candidate of the M search).
@@ -51,6 +58,12 @@ EPOCHS_PER_PERIOD = 16
 MAGNITUDES = np.geomspace(1e-4, 1.0, 25)
 #: central-difference step of the state transition (m/s)
 _FD_DV = 1e-3
+#: dv scale factors at which each start is evaluated on the true evaluator: a start the linear
+#: model puts just at a threshold (the reward's knee, the min-dv Pc limit) may be just past it
+LADDER = (1.0, 1.01, 1.03, 1.1)
+#: dv scale factors of the final polish, two rounds (the second about the first's best): the
+#: common magnitude of the best plan's impulses, to meet a threshold exactly
+POLISH = np.concatenate([np.geomspace(0.85, 1.0, 12), np.geomspace(1.0, 1.15, 12)[1:]])
 
 
 def fibonacci_sphere(n: int) -> np.ndarray:
@@ -425,6 +438,8 @@ class AutoAgent(Agent):
         starts_x = self._candidates(self.n_starts)
         self.candidate_x = self._search_model(starts_x, int(model_generations), int(model_popsize))
         self.refine: BatchCMA | None = None
+        self.polishing = False  # stage 5: the magnitude of the best plan, two rounds
+        self.polish_round = 0
 
     # ------------------------------------------------------------------ stages 1-2: starts
     def _plan_of(self, c: Candidate) -> ManeuverPlan | None:
@@ -495,9 +510,33 @@ class AutoAgent(Agent):
         return np.concatenate([cma.best_x, x0])
 
     # ------------------------------------------------------------------ stage 3: the true evaluator
+    def _ladder(self) -> np.ndarray:
+        """The candidates with their impulses scaled by each factor of ``LADDER`` (L * N, dim),
+        ladder-major."""
+        m = self.space.maneuvers
+        lower, upper = self.space.bounds()
+        rungs = []
+        for factor in LADDER:
+            x = self.candidate_x.copy()
+            x[:, m:] *= factor
+            rungs.append(np.clip(x, lower, upper))
+        return np.concatenate(rungs)
+
+    def _scaled(self, x: np.ndarray, factors: np.ndarray) -> np.ndarray:
+        """x (dim,) with its impulses scaled by each factor (F, dim), clipped to the box."""
+        m = self.space.maneuvers
+        lower, upper = self.space.bounds()
+        out = np.repeat(x[None], len(factors), axis=0)
+        out[:, m:] *= factors[:, None]
+        return np.clip(out, lower, upper)
+
     def ask(self) -> np.ndarray:
         if self.refine is None:
-            return self.candidate_x
+            return self._ladder()
+        if self.polishing:
+            span = POLISH if self.polish_round == 0 else POLISH ** (1.0 / 8.0)
+            self._polish_x = self._scaled(self.best_x, span)
+            return self._polish_x
         x = self.refine.clipped(self.refine.ask())
         self._shape = x.shape
         return x.reshape(-1, self.space.dim)
@@ -506,7 +545,12 @@ class AutoAgent(Agent):
         super().tell(x, rewards)
         self.used += len(x)
         if self.refine is None:
-            order = [i for i in np.argsort(-rewards, kind="stable") if np.isfinite(rewards[i])][: self.refine_starts]
+            # each start's best rung, then the best starts (not several rungs of one start)
+            n = len(self.candidate_x)
+            rung = np.argmax(rewards.reshape(len(LADDER), n), axis=0)
+            best = rung * n + np.arange(n)
+            order = [best[i] for i in np.argsort(-rewards[best], kind="stable")
+                     if np.isfinite(rewards[best[i]])][: self.refine_starts]
             if order:
                 lower, upper = self.space.bounds()
                 x0 = x[order]
@@ -516,12 +560,19 @@ class AutoAgent(Agent):
             else:
                 self._budget = self.used
             return
+        if self.polishing:
+            self.polish_round += 1
+            return
         a, lam, _ = self._shape
         self.refine.tell(rewards.reshape(a, lam))
+        if (self.refine.stop() or self.used >= self._budget) and self.best_x is not None:
+            self.polishing = True
 
     def stop(self) -> bool:
         if self.refine is None:
             return self.used > 0 or len(self.candidate_x) == 0
+        if self.polishing:
+            return self.polish_round >= 2
         return self.refine.stop() or self.used >= self._budget
 
 
