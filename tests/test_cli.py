@@ -35,7 +35,7 @@ def test_simulate_json_is_one_object():
     assert res.returncode == 0, res.stderr
     data = json.loads(res.stdout)
     assert set(data) >= {"conjunctions", "total_pc", "fuel_mps", "deviations", "reward", "reward_components"}
-    assert set(data["deviations"]) == {"a", "e", "i", "raan", "argp", "mean_anomaly"}
+    assert set(data["deviations"]) == {"a", "e", "i", "raan", "argp", "mean_anomaly", "e_vector", "arg_latitude"}
     for conj in data["conjunctions"]:
         assert set(conj) >= {"object", "tca_mjd2000", "miss_distance_m", "relative_speed_mps", "pc"}
     # 3 passes inside the 2 km gate; the 2 others are unmaneuvered passes the plan moved past it,

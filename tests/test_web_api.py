@@ -70,10 +70,11 @@ def scenario_of(client: TestClient, name: str) -> dict:
 
 def test_health_agents_and_the_page(client):
     from spacenav import __version__
-    from spacenav.agents import AGENTS
+    from spacenav.agents import AGENTS, DEFAULT_AGENT
 
     assert client.get("/api/health").json() == {"status": "ok", "version": __version__}
-    assert client.get("/api/agents").json() == {"agents": list(AGENTS), "default": "ce-out-of-plane-auto"}
+    assert client.get("/api/agents").json() == {"agents": list(AGENTS), "default": DEFAULT_AGENT} == {
+        "agents": list(AGENTS), "default": "auto"}
     page = client.get("/")
     assert page.status_code == 200 and page.headers["content-type"].startswith("text/html")
     assert "SpaceNav" in page.text

@@ -115,7 +115,8 @@ class Outcome(BaseModel):
     conjunctions: list[Conjunction]
     total_pc: float | None
     fuel_mps: float | None
-    deviations: dict[str, float | None] = Field(description="a (m), e, i, raan, argp, mean_anomaly (rad)")
+    deviations: dict[str, float | None] = Field(description="a (m), e, i, raan, argp, mean_anomaly (rad); e_vector "
+                                                 "(change of the eccentricity vector), arg_latitude (of argp + M, rad)")
     reward: float | None
     reward_components: dict[str, float | None]
     violations: list[str] = Field(description="hard restrictions the plan breaks (window, dv per impulse, budget)")
