@@ -252,6 +252,25 @@ def test_ui_end_to_end(sync_playwright, base_url, tmp_path):
             opm = page.request.get(base_url + hrefs["opm"])
             assert opm.ok and "CCSDS_OPM_VERS" in opm.text()
 
+            # the min-dv objective from the Agents panel: the cheapest plan that brings the Pc to 1e-5
+            page.select_option("#objective-select", "min-dv")
+            page.fill("#pc-max-input", "1e-5")
+            page.select_option("#agent-select", "auto")
+            page.click("#run-agent")
+            page.wait_for_function("document.querySelectorAll('#jobs-list li[data-status=done]').length === 2",
+                                   timeout=60_000)
+            page.wait_for_function("document.querySelectorAll('#plans-list li:not([data-run-id=baseline])').length"
+                                   " === 2", timeout=10_000)
+            plans = page.locator("#plans-list li:not([data-run-id=baseline])")
+            after_pcs = []
+            for k in range(2):
+                run_id = plans.nth(k).get_attribute("data-run-id")
+                plans.nth(k).click()
+                page.wait_for_selector(f"#plans-list li.selected[data-run-id='{run_id}']")
+                page.wait_for_timeout(300)
+                after_pcs.append(float(page.get_attribute("#result-total-pc-after", "data-value")))
+            assert min(after_pcs) <= 1e-5, after_pcs
+
             # a bad upload shows the server's message in the error banner
             page.set_input_files("#upload-input", files=[{
                 "name": "broken.toml", "mimeType": "text/plain", "buffer": b"schema_version = 1\nname = 3\n[[[",
