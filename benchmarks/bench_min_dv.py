@@ -70,8 +70,8 @@ def spacenav_plan(conj, lead_s: float, pc_max: float, agent: str, seed: int):
     situation = situation_from_cdms([conj], lead_days=lead_s / 86400.0 + 1e-3,
                                     earliest_mjd2000=conj.tca_mjd2000 - lead_s / 86400.0)
     no_limits = {k: None for k in REWARD_COMPONENTS if k not in ("pc", "fuel")}
-    situation = situation.with_objective("min-dv", pc_max).with_requirements(
-        thresholds={**situation.requirements.thresholds, **no_limits})
+    situation = situation.with_requirements(thresholds={**situation.requirements.thresholds, **no_limits})
+    situation = situation.with_objective("min-dv", pc_max)
     env = Environment(situation)
     t0 = time.perf_counter()
     result = optimize(env, agent, seed=seed, maneuvers=1)

@@ -163,8 +163,8 @@ def test_min_dv_plan_is_within_5_percent_of_the_independent_minimum(path, lead_o
     situation = situation_from_cdms([conj], lead_days=lead_s / 86400.0 + 1e-3,
                                     earliest_mjd2000=conj.tca_mjd2000 - lead_s / 86400.0)
     no_limits = {k: None for k in REWARD_COMPONENTS if k not in ("pc", "fuel")}  # the reference has none
-    situation = situation.with_objective("min-dv", pc_max).with_requirements(
-        thresholds={**situation.requirements.thresholds, **no_limits})
+    situation = situation.with_requirements(thresholds={**situation.requirements.thresholds, **no_limits})
+    situation = situation.with_objective("min-dv", pc_max)
     env = Environment(situation)
     result = optimize(env, "auto", seed=0)
     assert len(result.plan.impulses) == 1 and result.outcome.total_pc <= pc_max
