@@ -61,6 +61,8 @@ _FD_DV = 1e-3
 #: dv scale factors at which each start is evaluated on the true evaluator: a start the linear
 #: model puts just at a threshold (the reward's knee, the min-dv Pc limit) may be just past it
 LADDER = (1.0, 1.01, 1.03, 1.1)
+#: burn + return pairs whose burn is also tried with a free correcting burn (``_corrected``)
+CORRECTED_BASES = 6
 #: dv scale factors of the final polish, two rounds (the second about the first's best): the
 #: common magnitude of the best plan's impulses, to meet a threshold exactly
 POLISH = np.concatenate([np.geomspace(0.85, 1.0, 12), np.geomspace(1.0, 1.15, 12)[1:]])
@@ -254,11 +256,13 @@ def element_deviations(env: Environment, pre: np.ndarray, dv_rtn: np.ndarray, t_
 
 
 def surrogate_rewards(env: Environment, lin: LinearEncounters, b: np.ndarray, dv: np.ndarray,
-                      pair: bool, dt: np.ndarray | None = None) -> np.ndarray:
+                      pair: bool, dt: np.ndarray | None = None, repaired: bool = False) -> np.ndarray:
     """The situation's reward (N,) of single burns (pair=False) or of burn + return pairs
-    (pair=True: twice the fuel, the orbit restored; the phase shift is not scored here) with the
+    (pair=True: twice the fuel, the orbit restored; the phase shift is not scored here; with
+    ``repaired`` once the fuel: a burn whose deviations a cheap later burn repairs) with the
     linearized Pc, for burns dv (N, 3) RTN m/s at burn-epoch indices b (N,), dt (N,) s after them."""
-    values = {"pc": lin.total_pc(b, dv, dt), "fuel": np.linalg.norm(dv, axis=1) * (2.0 if pair else 1.0)}
+    values = {"pc": lin.total_pc(b, dv, dt),
+              "fuel": np.linalg.norm(dv, axis=1) * (2.0 if pair and not repaired else 1.0)}
     reference = lin.pre_elements[b]
     if pair:
         dev = np.zeros((len(b), 6))
@@ -292,9 +296,10 @@ def _limit(dv: np.ndarray, dv_max: float) -> np.ndarray:
 
 
 def scan(env: Environment, lin: LinearEncounters, dv_max: float, pairs: bool, rng: np.random.Generator,
-         iterations: int = 12, population: int = 16) -> tuple[list[Candidate], list[Candidate]]:
-    """The best surrogate single burns and (if ``pairs``) burn + return pairs of every burn epoch
-    (the best, and the best pointing the other way), each list best first.
+         iterations: int = 12, population: int = 16) -> tuple[list[Candidate], list[Candidate], list[Candidate]]:
+    """The best surrogate single burns and (if ``pairs``) burn + return pairs and repaired burns
+    (``surrogate_rewards(repaired=True)``) of every burn epoch (the best, and the best pointing the
+    other way), each list best first.
 
     A grid of directions (the RTN axes and each conjunction's best direction, both signs) x
     magnitudes per epoch, then a (1 + lambda) evolution strategy per epoch on the surrogate, the
@@ -310,10 +315,11 @@ def scan(env: Environment, lin: LinearEncounters, dv_max: float, pairs: bool, rn
     dv = directions[:, :, None, :] * (MAGNITUDES * min(dv_max, 1e3))[None, None, :, None]  # (B, D, mags, 3)
     per = dv.shape[1] * dv.shape[2]
     dv = dv.reshape(n_b, per, 3)
-    kinds = [False, True] if pairs else [False]
+    kinds = [(False, False), (True, False), (True, True)] if pairs else [(False, False)]
     out = []
-    for pair in kinds:
-        r = surrogate_rewards(env, lin, np.repeat(np.arange(n_b), per), dv.reshape(-1, 3), pair).reshape(n_b, per)
+    for pair, repaired in kinds:
+        r = surrogate_rewards(env, lin, np.repeat(np.arange(n_b), per), dv.reshape(-1, 3), pair,
+                              repaired=repaired).reshape(n_b, per)
         j = np.argmax(r, axis=1)
         first = dv[np.arange(n_b), j]
         # and the best burn pointing the other way (a local search cannot turn a burn around)
@@ -334,7 +340,8 @@ def scan(env: Environment, lin: LinearEncounters, dv_max: float, pairs: bool, rn
             trial = _limit(best_dv[:, None, :] + step[:, None, None] * noise[..., :3], dv_max)
             dt = np.clip(best_dt[:, None] + step_t[:, None] * noise[..., 3], -0.5 * grid, 0.5 * grid)
             dt = np.clip(dt, -t_b[:, None] + lin.t_burn_s[0], lin.t_burn_s[-1] - t_b[:, None])
-            r = surrogate_rewards(env, lin, idx, trial.reshape(-1, 3), pair, dt.ravel()).reshape(n_b2, population)
+            r = surrogate_rewards(env, lin, idx, trial.reshape(-1, 3), pair, dt.ravel(),
+                                  repaired).reshape(n_b2, population)
             j = np.argmax(r, axis=1)
             top = r[np.arange(n_b2), j]
             better = top > best_r
@@ -348,7 +355,7 @@ def scan(env: Environment, lin: LinearEncounters, dv_max: float, pairs: bool, rn
                  for i in range(n_b2) if np.isfinite(best_r[i])]
         found.sort(key=lambda c: -c.reward)
         out.append(found)
-    return out[0], (out[1] if pairs else [])
+    return out[0], (out[1] if pairs else []), (out[2] if pairs else [])
 
 
 def distinct(candidates: list[Candidate], lin: LinearEncounters, period_s: float, count: int) -> list[Candidate]:
@@ -374,6 +381,7 @@ class Survey:
     model: KnownConjunctions
     singles: list[Candidate]
     pairs: list[Candidate]
+    repaired: list[Candidate]
     last_mjd2000: float
 
     @classmethod
@@ -385,8 +393,8 @@ class Survey:
         last = last_conjunction(space)
         t_hi = min(t_hi, (last - sit.start_mjd2000) * SECONDS_PER_DAY)
         lin = LinearEncounters.build(env, np.arange(t_lo, max(t_hi, t_lo) + 1e-9, space.period_s / EPOCHS_PER_PERIOD))
-        singles, pair_list = scan(env, lin, min(space.dv_scale, _cap(env)), pairs, rng)
-        return cls(lin, KnownConjunctions(env, lin), singles, pair_list, last)
+        singles, pair_list, repaired = scan(env, lin, min(space.dv_scale, _cap(env)), pairs, rng)
+        return cls(lin, KnownConjunctions(env, lin), singles, pair_list, repaired, last)
 
 
 def last_conjunction(space: ManeuverSpace) -> float:
@@ -474,7 +482,14 @@ class AutoAgent(Agent):
         plans += [self._plan_of(c) for c in singles]
         if space.maneuvers > 1:
             pairs = distinct(self.survey.pairs, self.lin, space.period_s, count)
-            plans += [p for p in (self._plan_of(c) for c in pairs) if p is not None]
+            pair_plans = [p for p in (self._plan_of(c) for c in pairs) if p is not None]
+            plans += pair_plans
+            repaired = distinct(self.survey.repaired, self.lin, space.period_s, CORRECTED_BASES)
+            bases = [ManeuverPlan((_impulse(self.space.env.situation.start_mjd2000 + c.t_s / SECONDS_PER_DAY, c.dv),))
+                     for c in repaired]
+            if self.previous is not None and self.previous.impulses:
+                bases.append(self.previous)
+            plans += self._corrected(bases)
             if self.previous is not None and self.previous.impulses:
                 for c in singles[: count // 2]:
                     merged = sorted(self.previous.impulses + self._plan_of(c).impulses, key=lambda i: i.epoch_mjd2000)
@@ -482,6 +497,34 @@ class AutoAgent(Agent):
                         plans.append(ManeuverPlan(tuple(merged)))
         x = [space.encode(p) for p in plans if len(p.impulses) <= space.maneuvers]
         return np.array(x).reshape(-1, space.dim)
+
+    def _corrected(self, bases: list[ManeuverPlan]) -> list[ManeuverPlan]:
+        """Each base plan with one more impulse after the last conjunction, the one the
+        known-conjunction model scores best (burn epochs every 1/16 orbit over the window's last
+        orbit after that conjunction; RTN axes and a Fibonacci sphere of directions at 12
+        magnitudes): the burn that repairs the orbit a large avoidance burn leaves, cheaper than
+        its exact return when only part of the deviation costs reward."""
+        space, env = self.space, self.space.env
+        period_d = space.period_s / SECONDS_PER_DAY
+        lo = max(self.survey.last_mjd2000 + 1e-6, space.window[1] - period_d)
+        epochs = np.arange(lo, space.window[1] + 1e-12, period_d / EPOCHS_PER_PERIOD)
+        directions = np.vstack([np.eye(3), -np.eye(3), fibonacci_sphere(20)])
+        dv = (directions[:, None, :] * (MAGNITUDES[::2] * min(space.dv_scale, _cap(env)))[None, :, None]).reshape(-1, 3)
+        out = []
+        for base in bases:
+            m0 = len(base.impulses)
+            if not 0 < m0 < space.maneuvers or epochs.size == 0 or base.impulses[-1].epoch_mjd2000 >= lo:
+                continue
+            n = epochs.size * len(dv)
+            epoch_arr = np.concatenate([np.tile([i.epoch_mjd2000 for i in base.impulses], (n, 1)),
+                                        np.repeat(epochs, len(dv))[:, None]], axis=1)
+            dv_arr = np.concatenate([np.tile(np.array([i.dv_rtn_mps for i in base.impulses])[None], (n, 1, 1)),
+                                     np.tile(dv, (epochs.size, 1))[:, None, :]], axis=1)
+            rewards = self.model.rewards(PlanBatch(epoch_arr, dv_arr))
+            k = int(np.argmax(rewards))
+            if np.isfinite(rewards[k]):
+                out.append(ManeuverPlan((*base.impulses, _impulse(epoch_arr[k, -1], dv_arr[k, -1]))))
+        return out
 
     def _stds(self, x: np.ndarray, scale: float = 1.0) -> np.ndarray:
         """Initial standard deviations (S, dim) of searches started at x (S, dim)."""
