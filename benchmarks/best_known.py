@@ -10,7 +10,9 @@ maneuver window, any RTN dv within the per-impulse maximum and the budget), rest
 doubled population and a new random start each time it stops, until ``--evaluations`` plans
 (all searches together) have been evaluated. The searches for M also start one search at the
 best (M - 1)-impulse plan padded with a zero impulse. Nothing of the agents' physics-based
-starts is used: this is the independent reference the agents are judged against.
+starts is used: this is the independent reference the agents are judged against. With
+``--from-best`` that search starts at the stored optimum of the same M instead (which may be an
+agent's plan): a check of the stored optimum by a search around it and elsewhere.
 
 Results are merged into ``benchmarks/data/best_known.json`` (a stored optimum is replaced only by
 a better one) after every case, so an interrupted run keeps what it found; the command line is
@@ -78,13 +80,13 @@ def search(env: Environment, maneuvers: int, evaluations: int, n_searches: int, 
 
 
 def run_case(name: str, situation, maneuvers: tuple[int, ...], evaluations: int, n_searches: int, seed: int,
-             known: dict) -> tuple[str, list[tuple[int, ManeuverPlan, int, float]]]:
+             known: dict, from_best: bool = False) -> tuple[str, list[tuple[int, ManeuverPlan, int, float]]]:
     env = Environment(situation)
     out = []
     previous = None
     for m in maneuvers:
         entries = known.get(name, {})
-        lower = [stored_plan(entries[str(k)]) for k in range(1, m) if str(k) in entries]
+        lower = [stored_plan(entries[str(k)]) for k in range(1, m + (1 if from_best else 0)) if str(k) in entries]
         if previous is not None:
             lower.append(previous)
         start = max(lower, key=lambda p: env.evaluate(p)[0].reward) if lower else None
@@ -104,6 +106,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--searches", type=int, default=4)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--workers", type=int, default=1)
+    parser.add_argument("--from-best", action="store_true",
+                        help="start one search at the stored optimum of the same M (a check of it: does a "
+                             "search around it find better?)")
     parser.add_argument("--skip-done", action="store_true",
                         help="skip cases whose every M already has a result of this script")
     args = parser.parse_args(argv)
@@ -122,12 +127,13 @@ def main(argv: list[str] | None = None) -> int:
     with Progress() as bar, ProcessPoolExecutor(args.workers) as pool:
         task = bar.add_task("best-known optima", total=len(todo))
         futures = [pool.submit(run_case, name, sit, maneuvers, args.evaluations, args.searches, args.seed,
-                               data["cases"]) for name, sit in todo]
+                               data["cases"], args.from_best) for name, sit in todo]
         for future in as_completed(futures):
             name, results = future.result()
             env = Environment(situations[name])
             for m, plan, used, wall in results:
-                if offer(data, name, m, env, plan, f"best_known.py seed {args.seed}, {used} plans, {wall:.0f} s", used):
+                how = "best_known.py" + (" --from-best" if args.from_best else "")
+                if offer(data, name, m, env, plan, f"{how} seed {args.seed}, {used} plans, {wall:.0f} s", used):
                     improved += 1
             save_best_known(data)
             bar.advance(task)
