@@ -51,13 +51,6 @@ def red_cdms(pc_max: float) -> list:
     return out
 
 
-def encounter(conj) -> Encounter:
-    hbr, _ = conj.required_hbr_m(None)
-    return Encounter(np.concatenate([conj.primary.r_eci_m, conj.primary.v_eci_mps]),
-                     np.concatenate([conj.secondary.r_eci_m, conj.secondary.v_eci_mps]),
-                     (conj.primary.covariance_eci + conj.secondary.covariance_eci)[:3, :3], hbr)
-
-
 def lead_seconds(conj, lead: float | None) -> float:
     if lead is None:
         return 86400.0
@@ -96,7 +89,7 @@ def main(argv: list[str] | None = None) -> int:
     gaps = []
     for pc_max in (float(x) for x in args.pc_max.split(",")):
         for conj in red_cdms(pc_max):
-            enc = encounter(conj)
+            enc = Encounter.from_cdm(conj)
             period = lead_seconds(conj, 1.0)
             for label, lead in LEADS.items():
                 lead_s = lead_seconds(conj, lead)

@@ -91,6 +91,15 @@ class Encounter:
     covariance: np.ndarray
     hbr_m: float
 
+    @classmethod
+    def from_cdm(cls, conj) -> Encounter:
+        """The encounter a parsed CDM (``spacenav.io.cdm.Conjunction``) states: its two EME2000
+        states, the sum of its two position covariances, its hard-body radius."""
+        hbr, _ = conj.required_hbr_m(None)
+        return cls(np.concatenate([conj.primary.r_eci_m, conj.primary.v_eci_mps]),
+                   np.concatenate([conj.secondary.r_eci_m, conj.secondary.v_eci_mps]),
+                   (conj.primary.covariance_eci + conj.secondary.covariance_eci)[:3, :3], hbr)
+
     def plane(self) -> np.ndarray:
         """Encounter-plane axes (2, 3): normal to the relative velocity, the first along the miss."""
         dr = self.secondary[:3] - self.primary[:3]

@@ -134,15 +134,8 @@ def _conjunction(path: Path):
         return read_cdm(path)
 
 
-def _encounter(conj) -> Encounter:
-    hbr, _ = conj.required_hbr_m(None)
-    return Encounter(np.concatenate([conj.primary.r_eci_m, conj.primary.v_eci_mps]),
-                     np.concatenate([conj.secondary.r_eci_m, conj.secondary.v_eci_mps]),
-                     (conj.primary.covariance_eci + conj.secondary.covariance_eci)[:3, :3], hbr)
-
-
 def test_reference_pc_quadrature_agrees_with_the_definition():
-    enc = _encounter(_conjunction(TERRA))
+    enc = Encounter.from_cdm(_conjunction(TERRA))
     miss, cov = enc.miss_and_cov()
     for m in (miss, miss * 3.0, np.array([0.0, 0.0])):
         assert disc_pc(m[None], cov, enc.hbr_m)[0] == pytest.approx(reference_pc(m, cov, enc.hbr_m), rel=1e-9)
@@ -153,7 +146,7 @@ def test_reference_pc_quadrature_agrees_with_the_definition():
 def test_min_dv_plan_is_within_5_percent_of_the_independent_minimum(path, lead_orbits):
     pc_max = 1e-4
     conj = _conjunction(path)
-    enc = _encounter(conj)
+    enc = Encounter.from_cdm(conj)
     a = float(np.linalg.norm(conj.primary.r_eci_m))  # near-circular: the radius for the period
     lead_s = 86400.0 if lead_orbits is None else lead_orbits * float(orbital_period(a, MU_EARTH))
     ref = minimum_burn(enc, pc_max, -lead_s, -1.0, step_s=30.0, n_rays=720)

@@ -446,18 +446,22 @@ class AutoAgent(Agent):
         starts_x = self._candidates(self.n_starts)
         self.candidate_x = self._search_model(starts_x, int(model_generations), int(model_popsize))
         self.refine: BatchCMA | None = None
-        self.polishing = False  # stage 5: the magnitude of the best plan, two rounds
+        self.polishing = False  # stage 6: the magnitude of the best plan, two rounds
         self.polish_round = 0
 
     # ------------------------------------------------------------------ stages 1-2: starts
+    def _burn_of(self, c: Candidate) -> ManeuverPlan:
+        """The one-impulse plan of a surrogate candidate's burn (without a pair's return)."""
+        return ManeuverPlan((_impulse(self.space.env.situation.start_mjd2000 + c.t_s / SECONDS_PER_DAY, c.dv),))
+
     def _plan_of(self, c: Candidate) -> ManeuverPlan | None:
         """The plan of a surrogate candidate (a pair: the burn and its return), None if it does not fit."""
         env, space = self.space.env, self.space
         sit = env.situation
-        epoch = sit.start_mjd2000 + c.t_s / SECONDS_PER_DAY
-        first = ManeuverPlan((_impulse(epoch, c.dv),))
+        first = self._burn_of(c)
         if not c.pair:
             return first
+        epoch = first.impulses[0].epoch_mjd2000
         _, _, post = env.burn_states(first)
         a = kepler.rv_to_elements(post[0, 0, :3], post[0, 0, 3:], sit.model.mu)[0]
         if not a > 0:
@@ -485,8 +489,7 @@ class AutoAgent(Agent):
             pair_plans = [p for p in (self._plan_of(c) for c in pairs) if p is not None]
             plans += pair_plans
             repaired = distinct(self.survey.repaired, self.lin, space.period_s, CORRECTED_BASES)
-            bases = [ManeuverPlan((_impulse(self.space.env.situation.start_mjd2000 + c.t_s / SECONDS_PER_DAY, c.dv),))
-                     for c in repaired]
+            bases = [self._burn_of(c) for c in repaired]
             if self.previous is not None and self.previous.impulses:
                 bases.append(self.previous)
             plans += self._corrected(bases)
@@ -553,33 +556,21 @@ class AutoAgent(Agent):
         return np.concatenate([cma.best_x, x0])
 
     # ------------------------------------------------------------------ stage 3: the true evaluator
-    def _ladder(self) -> np.ndarray:
-        """The candidates with their impulses scaled by each factor of ``LADDER`` (L * N, dim),
-        ladder-major."""
+    def _scaled(self, x: np.ndarray, factors) -> np.ndarray:
+        """The rows of x (N, dim) with their impulses scaled by each factor (F * N, dim),
+        factor-major, clipped to the box."""
         m = self.space.maneuvers
         lower, upper = self.space.bounds()
-        rungs = []
-        for factor in LADDER:
-            x = self.candidate_x.copy()
-            x[:, m:] *= factor
-            rungs.append(np.clip(x, lower, upper))
-        return np.concatenate(rungs)
-
-    def _scaled(self, x: np.ndarray, factors: np.ndarray) -> np.ndarray:
-        """x (dim,) with its impulses scaled by each factor (F, dim), clipped to the box."""
-        m = self.space.maneuvers
-        lower, upper = self.space.bounds()
-        out = np.repeat(x[None], len(factors), axis=0)
-        out[:, m:] *= factors[:, None]
+        out = np.tile(x, (len(factors), 1))
+        out[:, m:] *= np.repeat(np.asarray(factors, dtype=float), len(x))[:, None]
         return np.clip(out, lower, upper)
 
     def ask(self) -> np.ndarray:
         if self.refine is None:
-            return self._ladder()
+            return self._scaled(self.candidate_x, LADDER)
         if self.polishing:
             span = POLISH if self.polish_round == 0 else POLISH ** (1.0 / 8.0)
-            self._polish_x = self._scaled(self.best_x, span)
-            return self._polish_x
+            return self._scaled(self.best_x[None], span)
         x = self.refine.clipped(self.refine.ask())
         self._shape = x.shape
         return x.reshape(-1, self.space.dim)
