@@ -183,7 +183,7 @@ class LinearEncounters:
 class KnownConjunctions:
     """The reward of plans counting only the unmaneuvered conjunctions, each followed to its
     unmaneuvered TCA on the maneuvered trajectory (the situation's own propagator, burns applied
-    exactly): a model 10-20 times cheaper than ``Environment.evaluate``, exact for those passes to
+    exactly): a model ~20 times cheaper than ``Environment.evaluate``, exact for those passes to
     first order in the TCA shift, blind to passes a maneuver creates (the true evaluation that
     follows sees those).
 
