@@ -63,6 +63,13 @@ _FD_DV = 1e-3
 LADDER = (1.0, 1.01, 1.03, 1.1)
 #: burn + return pairs whose burn is also tried with a free correcting burn (``_corrected``)
 CORRECTED_BASES = 6
+#: generations and first-step scale (of ``_stds``) of the long searches on the known-conjunction
+#: model from the best true starts (stage 5a)
+RELOOK_GENERATIONS = 80
+RELOOK_POPSIZE = 64
+RELOOK_STD = 0.3
+#: first-step scale of the refinement on the true evaluator (stage 5b)
+REFINE_STD = 0.3
 #: dv scale factors of the final polish, two rounds (the second about the first's best): the
 #: common magnitude of the best plan's impulses, to meet a threshold exactly
 POLISH = np.concatenate([np.geomspace(0.85, 1.0, 12), np.geomspace(1.0, 1.15, 12)[1:]])
@@ -430,12 +437,14 @@ class AutoAgent(Agent):
 
     def __init__(self, space: ManeuverSpace, rng: np.random.Generator, *, previous: ManeuverPlan | None = None,
                  starts: int = 32, model_generations: int = 80, model_popsize: int = 16, refine_starts: int = 3,
+                 relook_starts: int = 8,
                  refine_popsize: int = 16, evaluations: int = 1200, epoch_std_periods: float = 0.1, dv_std: float = 0.5,
                  survey: Survey | None = None) -> None:
         super().__init__(space, rng)
         self.previous = previous
         self.n_starts = int(starts)
         self.refine_starts = int(refine_starts)
+        self.relook_starts = int(relook_starts)
         self.refine_popsize = int(refine_popsize)
         self.evaluations = int(evaluations)
         self.epoch_std_periods = float(epoch_std_periods)
@@ -445,8 +454,9 @@ class AutoAgent(Agent):
         self.lin, self.model = self.survey.lin, self.survey.model
         starts_x = self._candidates(self.n_starts)
         self.candidate_x = self._search_model(starts_x, int(model_generations), int(model_popsize))
+        self.model_popsize = int(model_popsize)
         self.refine: BatchCMA | None = None
-        self.polishing = False  # stage 6: the magnitude of the best plan, two rounds
+        self.stage = "ladder"  # then "relook", "refine", "polish" (two rounds), "done"
         self.polish_round = 0
 
     # ------------------------------------------------------------------ stages 1-2: starts
@@ -565,10 +575,35 @@ class AutoAgent(Agent):
         out[:, m:] *= np.repeat(np.asarray(factors, dtype=float), len(x))[:, None]
         return np.clip(out, lower, upper)
 
+    def _best_rungs(self, x: np.ndarray, rewards: np.ndarray, count: int) -> np.ndarray:
+        """The ``count`` best starts of a ladder evaluation (x: ``_scaled(starts, LADDER)``), each
+        at its best rung (not several rungs of one start), best first."""
+        n = len(x) // len(LADDER)
+        rung = np.argmax(rewards.reshape(len(LADDER), n), axis=0)
+        best = rung * n + np.arange(n)
+        order = [best[i] for i in np.argsort(-rewards[best], kind="stable") if np.isfinite(rewards[best[i]])]
+        return x[order[:count]]
+
+    def _relook(self, x0: np.ndarray) -> np.ndarray:
+        """Stage 5a: long CMA-ES searches on the known-conjunction model from the best true
+        starts x0 (S, dim), small first steps: the optimum usually lies in a narrow valley of
+        the reward (a deviation at zero, a Pc at its threshold) that a short search from a wide
+        start does not reach (~0.02 s per start at ~4 us per model plan)."""
+        lower, upper = self.space.bounds()
+        cma = BatchCMA(x0, self._stds(x0, RELOOK_STD), lower, upper, self.rng, popsize=RELOOK_POPSIZE,
+                       tolx=1e-9, patience=RELOOK_GENERATIONS // 4)
+        for _ in range(RELOOK_GENERATIONS):
+            if cma.stop():
+                break
+            x = cma.clipped(cma.ask())
+            a, lam, d = x.shape
+            cma.tell(self.model.rewards(self.space.decode(x.reshape(-1, d))).reshape(a, lam))
+        return cma.best_x
+
     def ask(self) -> np.ndarray:
-        if self.refine is None:
+        if self.stage in ("ladder", "relook"):
             return self._scaled(self.candidate_x, LADDER)
-        if self.polishing:
+        if self.stage == "polish":
             span = POLISH if self.polish_round == 0 else POLISH ** (1.0 / 8.0)
             return self._scaled(self.best_x[None], span)
         x = self.refine.clipped(self.refine.ask())
@@ -578,36 +613,38 @@ class AutoAgent(Agent):
     def tell(self, x: np.ndarray, rewards: np.ndarray) -> None:
         super().tell(x, rewards)
         self.used += len(x)
-        if self.refine is None:
-            # each start's best rung, then the best starts (not several rungs of one start)
-            n = len(self.candidate_x)
-            rung = np.argmax(rewards.reshape(len(LADDER), n), axis=0)
-            best = rung * n + np.arange(n)
-            order = [best[i] for i in np.argsort(-rewards[best], kind="stable")
-                     if np.isfinite(rewards[best[i]])][: self.refine_starts]
-            if order:
-                lower, upper = self.space.bounds()
-                x0 = x[order]
-                self.refine = BatchCMA(x0, self._stds(x0, 0.3), lower, upper, self.rng, popsize=self.refine_popsize,
-                                       tolx=1e-8)
-                self._budget = self.used + self.evaluations
+        if self.stage == "ladder":
+            x0 = self._best_rungs(x, rewards, self.relook_starts)
+            self._ladder_best = x0
+            if len(x0):
+                self.candidate_x = self._relook(x0)
+                self.stage = "relook"
             else:
-                self._budget = self.used
+                self.stage = "done"
             return
-        if self.polishing:
+        if self.stage == "relook":
+            x0 = self._best_rungs(x, rewards, self.refine_starts)
+            x0 = np.concatenate([x0, self._ladder_best])[: self.refine_starts] if len(x0) < self.refine_starts else x0
+            lower, upper = self.space.bounds()
+            self.refine = BatchCMA(x0, self._stds(x0, REFINE_STD), lower, upper, self.rng,
+                                   popsize=self.refine_popsize, tolx=1e-8)
+            self._budget = self.used + self.evaluations
+            self.stage = "refine"
+            return
+        if self.stage == "polish":
             self.polish_round += 1
+            if self.polish_round >= 2:
+                self.stage = "done"
             return
         a, lam, _ = self._shape
         self.refine.tell(rewards.reshape(a, lam))
-        if (self.refine.stop() or self.used >= self._budget) and self.best_x is not None:
-            self.polishing = True
+        if self.refine.stop() or self.used >= self._budget:
+            self.stage = "polish" if self.best_x is not None else "done"
 
     def stop(self) -> bool:
-        if self.refine is None:
-            return self.used > 0 or len(self.candidate_x) == 0
-        if self.polishing:
-            return self.polish_round >= 2
-        return self.refine.stop() or self.used >= self._budget
+        if self.stage == "ladder":
+            return len(self.candidate_x) == 0
+        return self.stage == "done"
 
 
 def _impulse(epoch: float, dv: np.ndarray):
