@@ -43,11 +43,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core import frames, kepler
+from ..core import frames, kepler, linear_pc
 from ..engine import PlanBatch
 from ..engine.environment import Environment, deviation_values
 from ..engine.outcome import APPROACH_KINDS
-from ..model import SECONDS_PER_DAY, ManeuverPlan
+from ..model import ELEMENT_NAMES, SECONDS_PER_DAY, ManeuverPlan
 from .base import Agent
 from .cma_batch import BatchCMA
 from .space import Danger, ManeuverSpace
@@ -61,6 +61,16 @@ _FD_DV = 1e-3
 #: dv scale factors at which each start is evaluated on the true evaluator: a start the linear
 #: model puts just at a threshold (the reward's knee, the min-dv Pc limit) may be just past it
 LADDER = (1.0, 1.01, 1.03, 1.1)
+#: most burn epochs tried for the correcting burn (every 1/16 orbit from the last conjunction to
+#: the window's end, or fewer)
+CORRECTION_EPOCHS = 32
+#: Gauss-Newton steps and reweighted least-squares iterations of a repair burn, and the scales
+#: tried of each
+REPAIR_ITERATIONS = 4
+REPAIR_NEWTON = 3
+REPAIR_SCALES = (0.5, 0.8, 1.0)
+#: single burns searched again as starts of the M > 1 searches (the M = 1 search had them all)
+SINGLES_AGAIN = 8
 #: burn + return pairs whose burn is also tried with a free correcting burn (``_corrected``)
 CORRECTED_BASES = 6
 #: generations and first-step scale (of ``_stds``) of the long searches on the known-conjunction
@@ -156,26 +166,19 @@ class LinearEncounters:
         elements = kepler.rv_to_elements(pre[:, :3], pre[:, 3:], env.situation.model.mu)
         return cls(t_burn_s, pre, gain, miss0, cov_inv, log_pc0, tca, elements, basis)
 
-    def gains(self, b: np.ndarray, dt: np.ndarray | None = None) -> np.ndarray:
-        """Gains (N, K, 2, 3) at burn-epoch indices b (N,), moved by dt (N,) s towards the next
-        (dt > 0) or the previous grid epoch (linear interpolation)."""
-        if dt is None:
-            return self.gain[b]
-        step = self.t_burn_s[1] - self.t_burn_s[0] if self.t_burn_s.size > 1 else 1.0
-        other = np.clip(b + np.sign(dt).astype(int), 0, self.t_burn_s.size - 1)
-        frac = np.abs(dt) / step
-        return self.gain[b] + frac[:, None, None, None] * (self.gain[other] - self.gain[b])
-
     def total_pc(self, b: np.ndarray, dv: np.ndarray, dt: np.ndarray | None = None) -> np.ndarray:
-        """Linearized total Pc (N,) of burns dv (N, 3) RTN m/s at burn-epoch indices b (N,)
-        (plus dt (N,) s)."""
+        """Linearized total Pc (N,) of burns dv (N, 3) RTN m/s at burn-epoch indices b (N,), moved
+        by dt (N,) s towards the next (dt > 0) or the previous grid epoch (the gains interpolated
+        linearly)."""
         if self.miss0.shape[0] == 0:
             return np.zeros(len(b))
-        miss = self.miss0[None] - np.einsum("nkpj,nj->nkp", self.gains(b, dt), dv)
-        q = np.einsum("nkp,kpq,nkq->nk", miss, self.cov_inv, miss)
-        q0 = np.einsum("kp,kpq,kq->k", self.miss0, self.cov_inv, self.miss0)
-        log_pc = np.minimum(self.log_pc0[None] - 0.5 * (q - q0[None]), 0.0)
-        return -np.expm1(np.sum(np.log1p(-np.minimum(np.exp(log_pc), 1.0 - 1e-16)), axis=1))
+        q0 = linear_pc.quadratic_forms(self.miss0, self.cov_inv)
+        if dt is None:
+            return linear_pc.burn_total_pc(self.miss0, self.gain, b, dv, self.cov_inv, self.log_pc0, q0)
+        step = self.t_burn_s[1] - self.t_burn_s[0] if self.t_burn_s.size > 1 else 1.0
+        other = np.clip(b + np.sign(dt).astype(int), 0, self.t_burn_s.size - 1)
+        return linear_pc.burn_total_pc(self.miss0, self.gain, b, dv, self.cov_inv, self.log_pc0, q0, other,
+                                       np.abs(dt) / step)
 
     def best_directions(self) -> np.ndarray:
         """Per burn epoch and conjunction, the unit RTN dv (B, K, 3) that moves the miss farthest
@@ -207,7 +210,7 @@ class KnownConjunctions:
         states = nominal.approach_states[rows]  # (K, 2, 6) protected, other
         self.r_other = states[:, 1, :3]
         self.basis = lin.basis
-        self.q0 = np.einsum("kp,kpq,kq->k", lin.miss0, lin.cov_inv, lin.miss0)
+        self.q0 = linear_pc.quadratic_forms(lin.miss0, lin.cov_inv)
 
     def rewards(self, plans: PlanBatch) -> np.ndarray:
         """Rewards (P,) of feasible plans (-inf for a burn onto an escape orbit)."""
@@ -228,9 +231,7 @@ class KnownConjunctions:
                     continue
                 r_p = env.propagator.propagate(seg_state[rows, j], seg_t[rows, j], lin.tca_s[cols][:, None])[:, 0, :3]
                 miss[rows, cols] = np.einsum("npx,nx->np", self.basis[cols], self.r_other[cols] - r_p)
-            q = np.einsum("pkx,kxy,pky->pk", miss, lin.cov_inv, miss)
-            log_pc = np.minimum(lin.log_pc0[None] - 0.5 * (q - self.q0[None]), 0.0)
-            values["pc"] = -np.expm1(np.sum(np.log1p(-np.minimum(np.exp(log_pc), 1.0 - 1e-16)), axis=1))
+            values["pc"] = linear_pc.misses_total_pc(miss, lin.cov_inv, lin.log_pc0, self.q0)
         else:
             values["pc"] = np.zeros(p)
         values.update(deviation_values(env._deviations(seg_state, seg_t), env._nominal_end_elements))
@@ -464,8 +465,10 @@ class AutoAgent(Agent):
         """The one-impulse plan of a surrogate candidate's burn (without a pair's return)."""
         return ManeuverPlan((_impulse(self.space.env.situation.start_mjd2000 + c.t_s / SECONDS_PER_DAY, c.dv),))
 
-    def _plan_of(self, c: Candidate) -> ManeuverPlan | None:
-        """The plan of a surrogate candidate (a pair: the burn and its return), None if it does not fit."""
+    def _plan_of(self, c: Candidate, early: bool = False) -> ManeuverPlan | None:
+        """The plan of a surrogate candidate (a pair: the burn and its return as late as the window
+        allows or, ``early``, the first whole period after the next conjunction: the phase shift
+        stays after the return, and may protect later conjunctions too), None if it does not fit."""
         env, space = self.space.env, self.space
         sit = env.situation
         first = self._burn_of(c)
@@ -480,6 +483,10 @@ class AutoAgent(Agent):
         # as late as a whole number of periods allows: the along-track offset grows until the return
         # and stays after it (only the drift stops), and the elements are restored at any whole period
         k = np.floor((space.window[1] - epoch) / period_d)
+        if early:
+            tca = self.space.danger.tca_mjd2000
+            after = tca[tca > epoch]
+            k = min(k, np.ceil((after[0] - epoch) / period_d)) if after.size else k
         if k < 1:
             return None
         back = epoch + k * period_d
@@ -493,10 +500,15 @@ class AutoAgent(Agent):
         if self.previous is not None and self.previous.impulses:
             plans.append(self.previous)
         singles = distinct(self.survey.singles, self.lin, space.period_s, count)
-        plans += [self._plan_of(c) for c in singles]
+        # with a smaller answer, the smaller run has searched them: the best few again
+        again = singles if self.previous is None or not self.previous.impulses else singles[:SINGLES_AGAIN]
+        plans += [self._plan_of(c) for c in again]
         if space.maneuvers > 1:
             pairs = distinct(self.survey.pairs, self.lin, space.period_s, count)
-            pair_plans = [p for p in (self._plan_of(c) for c in pairs) if p is not None]
+            pair_plans = []
+            for c in pairs:
+                late, early = self._plan_of(c), self._plan_of(c, early=True)
+                pair_plans += [p for p in (late, early if early != late else None) if p is not None]
             plans += pair_plans
             repaired = distinct(self.survey.repaired, self.lin, space.period_s, CORRECTED_BASES)
             bases = [self._burn_of(c) for c in repaired]
@@ -519,8 +531,9 @@ class AutoAgent(Agent):
         its exact return when only part of the deviation costs reward."""
         space, env = self.space, self.space.env
         period_d = space.period_s / SECONDS_PER_DAY
-        lo = max(self.survey.last_mjd2000 + 1e-6, space.window[1] - period_d)
-        epochs = np.arange(lo, space.window[1] + 1e-12, period_d / EPOCHS_PER_PERIOD)
+        lo = self.survey.last_mjd2000 + 1e-6
+        step = max(period_d / EPOCHS_PER_PERIOD, (space.window[1] - lo) / CORRECTION_EPOCHS)
+        epochs = np.arange(lo, space.window[1] + 1e-12, step)
         directions = np.vstack([np.eye(3), -np.eye(3), fibonacci_sphere(20)])
         dv = (directions[:, None, :] * (MAGNITUDES[::2] * min(space.dv_scale, _cap(env)))[None, :, None]).reshape(-1, 3)
         out = []
@@ -533,11 +546,57 @@ class AutoAgent(Agent):
                                         np.repeat(epochs, len(dv))[:, None]], axis=1)
             dv_arr = np.concatenate([np.tile(np.array([i.dv_rtn_mps for i in base.impulses])[None], (n, 1, 1)),
                                      np.tile(dv, (epochs.size, 1))[:, None, :]], axis=1)
+            fit_epochs, fit_dv = self._repairs(base, epochs)
+            epoch_arr = np.concatenate([epoch_arr, np.concatenate(
+                [np.tile(epoch_arr[0, :m0], (len(fit_dv), 1)), fit_epochs[:, None]], axis=1)])
+            dv_arr = np.concatenate([dv_arr, np.concatenate(
+                [np.tile(dv_arr[0, :m0][None], (len(fit_dv), 1, 1)), fit_dv[:, None]], axis=1)])
             rewards = self.model.rewards(PlanBatch(epoch_arr, dv_arr))
             k = int(np.argmax(rewards))
             if np.isfinite(rewards[k]):
                 out.append(ManeuverPlan((*base.impulses, _impulse(epoch_arr[k, -1], dv_arr[k, -1]))))
         return out
+
+    def _repairs(self, base: ManeuverPlan, epochs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Burns at each of ``epochs`` (E,) MJD2000 after ``base`` that cancel the deviations of
+        its orbit at the end of the situation, to first order: the end deviations' Jacobian D
+        (6 x 3 per epoch, central differences of the environment's own propagation), and dv
+        minimizing sum_i |dev_i + (D dv)_i| / threshold_i (the paper's reward below the
+        thresholds) by iteratively reweighted least squares; each at ``REPAIR_SCALES``.
+
+        Returns (epochs (N,), dv (N, 3) RTN m/s)."""
+        env = self.space.env
+        sit = env.situation
+        thresholds = sit.requirements.thresholds
+        weight = np.array([1.0 / thresholds[n] if thresholds.get(n) else 0.0 for n in ELEMENT_NAMES])
+        if not weight.any():
+            return np.zeros(0), np.zeros((0, 3))
+        n_e = epochs.size
+        kicks = np.concatenate([np.zeros((1, 3)), _FD_DV * np.eye(3), -_FD_DV * np.eye(3)])  # (7, 3)
+        first = np.array([[i.epoch_mjd2000 for i in base.impulses]])
+        tau = (np.concatenate([np.repeat(first, 7 * n_e, axis=0), np.repeat(epochs, 7)[:, None]], axis=1)
+               - sit.start_mjd2000) * SECONDS_PER_DAY
+        base_dv = np.repeat(np.array([[i.dv_rtn_mps for i in base.impulses]]), 7 * n_e, axis=0)
+        x = np.zeros((n_e, 3))
+        solutions = []
+        for _ in range(REPAIR_NEWTON):  # Gauss-Newton: the Jacobian again about the last solution
+            dv = np.concatenate([base_dv, (np.repeat(x, 7, axis=0) + np.tile(kicks, (n_e, 1)))[:, None]], axis=1)
+            seg_state, seg_t, _, _ = env._segments(tau, dv)
+            dev = env._deviations(seg_state, seg_t).reshape(n_e, 7, 6)
+            dev[..., 3:] = kepler.wrap_angle(dev[..., 3:] - dev[:, :1, 3:]) + dev[:, :1, 3:]
+            jac = np.transpose((dev[:, 1:4] - dev[:, 4:7]) / (2.0 * _FD_DV), (0, 2, 1))  # (E, 6, 3)
+            dev0 = dev[:, 0] - np.einsum("eij,ej->ei", jac, x)  # the linear model's value at dv = 0
+            w = np.broadcast_to(weight**2, (n_e, 6))
+            for _ in range(REPAIR_ITERATIONS):  # L1 by iteratively reweighted least squares
+                lhs = np.einsum("eij,ei,eik->ejk", jac, w, jac) + 1e-12 * np.eye(3) * np.max(weight) ** 2
+                x = -np.linalg.solve(lhs, np.einsum("eij,ei,ei->ej", jac, w, dev0)[..., None])[..., 0]
+                x = np.where(np.isfinite(x), x, 0.0)
+                residual = np.abs(dev0 + np.einsum("eij,ej->ei", jac, x))
+                w = weight / np.maximum(residual, 1e-6 / np.where(weight > 0, weight, 1.0))
+            solutions.append(x)
+        x = np.concatenate([np.concatenate(solutions) * f for f in REPAIR_SCALES])
+        x = _limit(x, min(self.space.dv_scale, _cap(env)))
+        return np.tile(epochs, len(solutions) * len(REPAIR_SCALES)), x
 
     def _stds(self, x: np.ndarray, scale: float = 1.0) -> np.ndarray:
         """Initial standard deviations (S, dim) of searches started at x (S, dim)."""
