@@ -437,8 +437,8 @@ class AutoAgent(Agent):
     summary = "physics-based starts over the whole window, refined on the true evaluator (default)"
 
     def __init__(self, space: ManeuverSpace, rng: np.random.Generator, *, previous: ManeuverPlan | None = None,
-                 starts: int = 32, model_generations: int = 80, model_popsize: int = 16, refine_starts: int = 3,
-                 relook_starts: int = 8,
+                 starts: int = 32, model_generations: int = 80, model_popsize: int = 16, refine_starts: int = 4,
+                 relook_starts: int = 12,
                  refine_popsize: int = 16, evaluations: int = 1200, epoch_std_periods: float = 0.1, dv_std: float = 0.5,
                  survey: Survey | None = None) -> None:
         super().__init__(space, rng)
