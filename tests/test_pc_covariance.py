@@ -115,3 +115,17 @@ def test_earth_fixed_rtn_uses_the_inertial_velocity():
 def test_combined_covariance_uses_position_blocks():
     a, b = np.eye(6) * 2.0, np.eye(3) * 3.0
     np.testing.assert_array_equal(combined_covariance(a, b), np.eye(3) * 5.0)
+
+
+def test_rtn_to_eci_is_the_frame_of_the_state():
+    """R along r, N along r x v, T = N x R, for states of any leading shape (vectors broadcast)."""
+    from spacenav.core.frames import eci_to_rtn, rtn_to_eci
+
+    rng = np.random.default_rng(5)
+    r, v = rng.normal(size=(4, 2, 3)) * 7e6, rng.normal(size=(4, 2, 3)) * 7e3
+    r_hat = r / np.linalg.norm(r, axis=-1, keepdims=True)
+    n_hat = np.cross(r, v) / np.linalg.norm(np.cross(r, v), axis=-1, keepdims=True)
+    for axis, expected in ((0, r_hat), (1, np.cross(n_hat, r_hat)), (2, n_hat)):
+        assert np.allclose(rtn_to_eci(np.eye(3)[axis], r, v), expected, rtol=0, atol=1e-15)
+    x = rng.normal(size=(4, 2, 3))
+    assert np.allclose(eci_to_rtn(rtn_to_eci(x, r, v), r, v), x, rtol=0, atol=1e-14)

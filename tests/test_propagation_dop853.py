@@ -231,3 +231,15 @@ def test_rv_to_elements_against_curtis_example_4_3():
     ecc_anomaly = kepler.solve_kepler(el[5], el[1])
     nu = 2 * np.arctan(np.sqrt((1 + el[1]) / (1 - el[1])) * np.tan(ecc_anomaly / 2))
     assert np.degrees(nu) == pytest.approx(28.45, abs=0.005)
+
+
+def test_rv_to_elements_shapes_and_escape_orbits():
+    """Any leading shape (and r, v broadcast together); an escape state gives NaN a and M but its
+    plane (i, raan) as for any state."""
+    el = np.array(ORBITS["eccentric_e0.2"])
+    r, v = kepler.elements_to_rv(el, MU)
+    grid = kepler.rv_to_elements(np.broadcast_to(r, (2, 3, 3)), v, MU)
+    assert grid.shape == (2, 3, 6) and np.allclose(grid, kepler.rv_to_elements(r, v, MU), rtol=0, atol=0)
+    escape = kepler.rv_to_elements(r, 1.5 * v * np.sqrt(2.0), MU)
+    assert np.isnan(escape[0]) and np.isnan(escape[5]) and escape[1] > 1.0
+    assert escape[2] == pytest.approx(kepler.rv_to_elements(r, v, MU)[2], abs=1e-12)

@@ -22,14 +22,20 @@ plan):
 3. **Search on the known conjunctions** (:class:`KnownConjunctions`: the unmaneuvered passes
    followed on the maneuvered trajectory, burns applied exactly): a lockstep CMA-ES
    (:class:`~spacenav.agents.cma_batch.BatchCMA`) from each of the best surrogate candidates of
-   distinct epochs, burn + return pairs and, for M > 1, the best (M - 1)-impulse plan with each
-   single burn added.
+   distinct epochs, burn + return pairs (the return as late as the window allows, and the first
+   whole period after the next conjunction) and, for M > 1, the best (M - 1)-impulse plan with
+   each single burn added, and large burns with a *repair burn* after the last conjunction
+   (``_repairs``: Gauss-Newton on the end deviations, the weighted L1 norm of the reward below
+   its thresholds minimized by reweighted least squares).
 4. **True evaluation** of those starts and the searches' bests, each at the dv scale factors of
    ``LADDER`` (a start the models put just at a threshold may be just past it): one
    ``evaluate`` call.
-5. **Local refinement**: CMA-ES searches (BatchCMA) on the true evaluator from the best few
-   starts (each start's best rung), in the out-of-plane, auto-timed space (any epoch in the
-   window, any RTN dv), all asked and told together.
+5. **Relook and local refinement**: long CMA-ES searches on the known-conjunction model from the
+   best true starts (each at its best rung) with small first steps (the optimum usually lies
+   in a narrow valley of the reward: a deviation at zero, a Pc at its threshold), their bests
+   evaluated truly, then CMA-ES searches on the true evaluator from the best few, in the
+   out-of-plane, auto-timed space (any epoch in the window, any RTN dv), all asked and told
+   together.
 6. **Polish**: the common magnitude of the best plan's impulses, two rounds of ``POLISH``
    factors (the min-dv objective's optimum lies exactly on its Pc limit).
 
@@ -75,7 +81,7 @@ SINGLES_AGAIN = 8
 CORRECTED_BASES = 6
 #: generations and first-step scale (of ``_stds``) of the long searches on the known-conjunction
 #: model from the best true starts (stage 5a)
-RELOOK_GENERATIONS = 80
+RELOOK_GENERATIONS = 60
 RELOOK_POPSIZE = 64
 RELOOK_STD = 0.3
 #: first-step scale of the refinement on the true evaluator (stage 5b)
@@ -525,10 +531,11 @@ class AutoAgent(Agent):
 
     def _corrected(self, bases: list[ManeuverPlan]) -> list[ManeuverPlan]:
         """Each base plan with one more impulse after the last conjunction, the one the
-        known-conjunction model scores best (burn epochs every 1/16 orbit over the window's last
-        orbit after that conjunction; RTN axes and a Fibonacci sphere of directions at 12
-        magnitudes): the burn that repairs the orbit a large avoidance burn leaves, cheaper than
-        its exact return when only part of the deviation costs reward."""
+        known-conjunction model scores best: burn epochs every 1/16 orbit from that conjunction to
+        the window's end (at most ``CORRECTION_EPOCHS``), at each the RTN axes and a Fibonacci
+        sphere of directions at 13 magnitudes and the ``_repairs`` burns: the burn that repairs
+        the orbit a large avoidance burn leaves, cheaper than its exact return when only part of
+        the deviation costs reward."""
         space, env = self.space, self.space.env
         period_d = space.period_s / SECONDS_PER_DAY
         lo = self.survey.last_mjd2000 + 1e-6

@@ -76,10 +76,26 @@ def carry_deviation(reference: np.ndarray, twin: np.ndarray, moved: np.ndarray) 
     return out.reshape(shape)
 
 
+@numba.njit(cache=True)
+def _rtn_to_eci_rows(vec: np.ndarray, r: np.ndarray, v: np.ndarray, out: np.ndarray) -> None:
+    q = np.empty((3, 3))
+    s = np.empty(6)
+    for k in range(vec.shape[0]):
+        s[:3] = r[k]
+        s[3:] = v[k]
+        _rtn_rows(s, q)
+        for i in range(3):
+            out[k, i] = q[0, i] * vec[k, 0] + q[1, i] * vec[k, 1] + q[2, i] * vec[k, 2]
+
+
 def rtn_to_eci(vec_rtn: np.ndarray, r: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Rotate vectors (..., 3) from the RTN frame of state (r, v) to ECI."""
-    q = rtn_basis(r, v)
-    return np.einsum("...ji,...j->...i", q, np.asarray(vec_rtn, dtype=float))
+    """Rotate vectors (..., 3) from the RTN frame of state (r, v) to ECI: ``Q^T x`` with Q the
+    rows of :func:`rtn_basis`."""
+    vec, r, v = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (vec_rtn, r, v)))
+    flat = [np.ascontiguousarray(x.reshape(-1, 3)) for x in (vec, r, v)]
+    out = np.empty_like(flat[0])
+    _rtn_to_eci_rows(flat[0], flat[1], flat[2], out)
+    return out.reshape(vec.shape)
 
 
 def eci_to_rtn(vec_eci: np.ndarray, r: np.ndarray, v: np.ndarray) -> np.ndarray:

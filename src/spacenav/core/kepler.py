@@ -14,6 +14,8 @@ References
 
 from __future__ import annotations
 
+import math
+
 import numba
 import numpy as np
 
@@ -89,6 +91,52 @@ def _perifocal_axes(inc, raan, argp):
     return p_vec, q_vec
 
 
+@numba.njit(cache=True, error_model="numpy")
+def _rv_to_elements_rows(r, v, mu, out):
+    """Elements of each row of r, v (N, 3) into out (N, 6): see :func:`rv_to_elements`."""
+    for k in range(r.shape[0]):
+        rx, ry, rz = r[k, 0], r[k, 1], r[k, 2]
+        vx, vy, vz = v[k, 0], v[k, 1], v[k, 2]
+        r_norm = math.sqrt(rx * rx + ry * ry + rz * rz)
+        v2 = vx * vx + vy * vy + vz * vz
+        hx, hy, hz = ry * vz - rz * vy, rz * vx - rx * vz, rx * vy - ry * vx
+        h_norm = math.sqrt(hx * hx + hy * hy + hz * hz)
+        node_norm = math.sqrt(hy * hy + hx * hx)  # node = z x h = (-hy, hx, 0)
+        rdotv = rx * vx + ry * vy + rz * vz
+        c = v2 - mu / r_norm
+        ex, ey, ez = (c * rx - rdotv * vx) / mu, (c * ry - rdotv * vy) / mu, (c * rz - rdotv * vz) / mu
+        ecc = math.sqrt(ex * ex + ey * ey + ez * ez)
+        energy = 0.5 * v2 - mu / r_norm
+        a = -mu / (2.0 * energy) if ecc < 1.0 else np.nan
+        inc = math.acos(min(max(hz / h_norm, -1.0), 1.0))
+        equatorial = node_norm < 1e-11 * h_norm
+        circular = ecc < 1e-11
+        # orthonormal in-plane basis: n_hat (the node, or the x axis), m_hat = w_hat x n_hat
+        if equatorial:
+            nx, ny, nz = 1.0, 0.0, 0.0
+            raan = 0.0
+        else:
+            nx, ny, nz = -hy / node_norm, hx / node_norm, 0.0
+            raan = np.mod(math.atan2(hx, -hy), TWO_PI)
+        wx, wy, wz = hx / h_norm, hy / h_norm, hz / h_norm
+        mx, my, mz = wy * nz - wz * ny, wz * nx - wx * nz, wx * ny - wy * nx
+        if circular:
+            argp = 0.0
+            px, py, pz = nx, ny, nz
+        else:
+            argp = np.mod(math.atan2(ex * mx + ey * my + ez * mz, ex * nx + ey * ny + ez * nz), TWO_PI)
+            px, py, pz = ex / ecc, ey / ecc, ez / ecc
+        qx, qy, qz = wy * pz - wz * py, wz * px - wx * pz, wx * py - wy * px
+        true_anomaly = math.atan2(rx * qx + ry * qy + rz * qz, rx * px + ry * py + rz * pz)
+        if ecc < 1.0:
+            ecc_anomaly = math.atan2(math.sqrt(1.0 - ecc * ecc) * math.sin(true_anomaly), ecc + math.cos(true_anomaly))
+            mean = np.mod(ecc_anomaly - ecc * math.sin(ecc_anomaly), TWO_PI)
+        else:
+            mean = np.nan
+        out[k, 0], out[k, 1], out[k, 2] = a, ecc, inc
+        out[k, 3], out[k, 4], out[k, 5] = raan, argp, mean
+
+
 def rv_to_elements(r: np.ndarray, v: np.ndarray, mu: float) -> np.ndarray:
     """Classical osculating elements from a Cartesian state (Vallado Algorithm 9).
 
@@ -104,59 +152,12 @@ def rv_to_elements(r: np.ndarray, v: np.ndarray, mu: float) -> np.ndarray:
     equatorial orbit the node is taken on the x axis (raan = 0); for a circular
     orbit periapsis is taken at the node (argp = 0), as Vallado's special cases.
     """
-    r = np.asarray(r, dtype=float)
-    v = np.asarray(v, dtype=float)
-    r_norm = np.linalg.norm(r, axis=-1)
-    v2 = np.einsum("...i,...i->...", v, v)
-    h = np.cross(r, v)
-    h_norm = np.linalg.norm(h, axis=-1)
-    node = np.stack([-h[..., 1], h[..., 0], np.zeros_like(h[..., 0])], axis=-1)
-    node_norm = np.linalg.norm(node, axis=-1)
-    rdotv = np.einsum("...i,...i->...", r, v)
-    e_vec = ((v2 - mu / r_norm)[..., None] * r - rdotv[..., None] * v) / mu
-    ecc = np.linalg.norm(e_vec, axis=-1)
-    energy = 0.5 * v2 - mu / r_norm
-    with np.errstate(divide="ignore", invalid="ignore"):
-        a = np.where(ecc < 1.0, -mu / (2.0 * energy), np.nan)
-        inc = np.arccos(np.clip(h[..., 2] / h_norm, -1.0, 1.0))
-    equatorial = node_norm < 1e-11 * h_norm
-    circular = ecc < 1e-11
-    # Orthonormal in-plane basis: reference direction n_hat (node, or x axis).
-    n_hat = np.where(
-        equatorial[..., None], np.array([1.0, 0.0, 0.0]), node / np.where(equatorial, 1.0, node_norm)[..., None]
-    )
-    w_hat = h / h_norm[..., None]
-    m_hat = np.cross(w_hat, n_hat)  # 90 deg ahead of n_hat in the orbit plane
-    raan = np.where(equatorial, 0.0, np.mod(np.arctan2(node[..., 1], node[..., 0]), TWO_PI))
-    # For a retrograde equatorial orbit the reference direction x still works with m_hat.
-    argp = np.where(
-        circular,
-        0.0,
-        np.mod(
-            np.arctan2(
-                np.einsum("...i,...i->...", e_vec, m_hat),
-                np.einsum("...i,...i->...", e_vec, n_hat),
-            ),
-            TWO_PI,
-        ),
-    )
-    # Argument of latitude-like angle of r measured from periapsis direction.
-    p_hat = np.where(
-        circular[..., None],
-        n_hat,
-        e_vec / np.where(circular, 1.0, ecc)[..., None],
-    )
-    q_hat = np.cross(w_hat, p_hat)
-    true_anomaly = np.arctan2(
-        np.einsum("...i,...i->...", r, q_hat), np.einsum("...i,...i->...", r, p_hat)
-    )
-    with np.errstate(invalid="ignore"):
-        sin_e = np.sqrt(1.0 - ecc * ecc) * np.sin(true_anomaly)
-        cos_e = ecc + np.cos(true_anomaly)
-        ecc_anomaly = np.arctan2(sin_e, cos_e)
-        mean = np.mod(ecc_anomaly - ecc * np.sin(ecc_anomaly), TWO_PI)
-    mean = np.where(ecc < 1.0, mean, np.nan)
-    return np.stack([a, ecc, inc, raan, argp, mean], axis=-1)
+    r, v = np.broadcast_arrays(np.asarray(r, dtype=float), np.asarray(v, dtype=float))
+    shape = r.shape[:-1]
+    out = np.empty((int(np.prod(shape)), 6))
+    _rv_to_elements_rows(np.ascontiguousarray(r.reshape(-1, 3)), np.ascontiguousarray(v.reshape(-1, 3)),
+                         float(mu), out)
+    return out.reshape(*shape, 6)
 
 
 def nonsingular_deviations(reference: np.ndarray, deviation: np.ndarray) -> np.ndarray:
