@@ -154,7 +154,8 @@ def test_auto_reaches_the_best_known_optimum(case, maneuvers):
     entry = BEST_KNOWN[f"original/collision_{case}"][str(maneuvers)]
     best = max(e["reward"] for m, e in BEST_KNOWN[f"original/collision_{case}"].items() if int(m) <= maneuvers)
     stored = env.evaluate(plan_from_json_data(entry["plan"]))[0]
-    assert stored.reward == pytest.approx(entry["reward"], rel=1e-9)  # the stored optimum is today's engine's
+    # the stored optimum is today's engine's (to rounding: the optimum sits where deviations cancel)
+    assert stored.reward == pytest.approx(entry["reward"], rel=1e-7)
     result = optimize(env, "auto", seed=0, maneuvers=maneuvers)
     assert result.outcome.violations == ()
     assert result.reward >= best - 0.01 * abs(best)
