@@ -165,3 +165,13 @@ def test_an_auto_agent_can_be_run_alone(env):
     space = ManeuverSpace(env, "out-of-plane", "auto", 1)
     agent = AutoAgent(space, np.random.default_rng(0))
     assert agent.ask().shape[1] == space.dim
+
+
+def test_a_singular_repair_system_does_not_stop_the_search():
+    """collision_19, 2 impulses, seed 1: the reweighted least squares of a repair burn met a
+    normal matrix singular to working precision (weights 10^12 apart) and raised LinAlgError."""
+    env = original(19)
+    result = optimize(env, "auto", seed=1, maneuvers=2)
+    best = max(e["reward"] for e in BEST_KNOWN["original/collision_19"].values())
+    assert result.outcome.violations == ()
+    assert result.reward >= best - 0.1 * abs(best)

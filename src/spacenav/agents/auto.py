@@ -596,7 +596,7 @@ class AutoAgent(Agent):
             w = np.broadcast_to(weight**2, (n_e, 6))
             for _ in range(REPAIR_ITERATIONS):  # L1 by iteratively reweighted least squares
                 lhs = np.einsum("eij,ei,eik->ejk", jac, w, jac) + 1e-12 * np.eye(3) * np.max(weight) ** 2
-                x = -np.linalg.solve(lhs, np.einsum("eij,ei,ei->ej", jac, w, dev0)[..., None])[..., 0]
+                x = -_solve(lhs, np.einsum("eij,ei,ei->ej", jac, w, dev0))
                 x = np.where(np.isfinite(x), x, 0.0)
                 residual = np.abs(dev0 + np.einsum("eij,ej->ei", jac, x))
                 w = weight / np.maximum(residual, 1e-6 / np.where(weight > 0, weight, 1.0))
@@ -711,6 +711,17 @@ class AutoAgent(Agent):
         if self.stage == "ladder":
             return len(self.candidate_x) == 0
         return self.stage == "done"
+
+
+def _solve(lhs: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """x (E, 3) with lhs x = rhs for symmetric lhs (E, 3, 3); where one is singular to working
+    precision (the reweighting can make some weights 10^12 times others), every system gets a
+    ridge of 1e-10 of its mean diagonal."""
+    try:
+        return np.linalg.solve(lhs, rhs[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        ridge = 1e-10 * np.trace(lhs, axis1=1, axis2=2) / 3.0 + 1e-300
+        return np.linalg.solve(lhs + ridge[:, None, None] * np.eye(3), rhs[..., None])[..., 0]
 
 
 def _impulse(epoch: float, dv: np.ndarray):
