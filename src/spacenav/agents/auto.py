@@ -621,15 +621,20 @@ class AutoAgent(Agent):
         with the starts themselves (the true evaluation judges them all)."""
         if len(x0) == 0:
             return x0
+        return np.concatenate([self._on_model(x0, self._stds(x0), generations, popsize=popsize, tolx=1e-7), x0])
+
+    def _on_model(self, x0: np.ndarray, stds: np.ndarray, generations: int, **settings) -> np.ndarray:
+        """The best vectors (S, dim) of lockstep CMA-ES searches (``BatchCMA(**settings)``) on the
+        known-conjunction model from x0 (S, dim) with first steps ``stds`` (S, dim)."""
         lower, upper = self.space.bounds()
-        cma = BatchCMA(x0, self._stds(x0), lower, upper, self.rng, popsize=popsize, tolx=1e-7)
+        cma = BatchCMA(x0, stds, lower, upper, self.rng, **settings)
         for _ in range(generations):
             if cma.stop():
                 break
             x = cma.clipped(cma.ask())
             a, lam, d = x.shape
             cma.tell(self.model.rewards(self.space.decode(x.reshape(-1, d))).reshape(a, lam))
-        return np.concatenate([cma.best_x, x0])
+        return cma.best_x
 
     # ------------------------------------------------------------------ stage 3: the true evaluator
     def _scaled(self, x: np.ndarray, factors) -> np.ndarray:
@@ -655,16 +660,8 @@ class AutoAgent(Agent):
         starts x0 (S, dim), small first steps: the optimum usually lies in a narrow valley of
         the reward (a deviation at zero, a Pc at its threshold) that a short search from a wide
         start does not reach (~0.02 s per start at ~4 us per model plan)."""
-        lower, upper = self.space.bounds()
-        cma = BatchCMA(x0, self._stds(x0, RELOOK_STD), lower, upper, self.rng, popsize=RELOOK_POPSIZE,
-                       tolx=1e-9, patience=RELOOK_GENERATIONS // 4)
-        for _ in range(RELOOK_GENERATIONS):
-            if cma.stop():
-                break
-            x = cma.clipped(cma.ask())
-            a, lam, d = x.shape
-            cma.tell(self.model.rewards(self.space.decode(x.reshape(-1, d))).reshape(a, lam))
-        return cma.best_x
+        return self._on_model(x0, self._stds(x0, RELOOK_STD), RELOOK_GENERATIONS, popsize=RELOOK_POPSIZE, tolx=1e-9,
+                              patience=RELOOK_GENERATIONS // 4)
 
     def ask(self) -> np.ndarray:
         if self.stage in ("ladder", "relook"):
