@@ -115,6 +115,7 @@ class LinearEncounters:
     tca_s : (K,) unmaneuvered TCAs (s from start).
     pre_elements : (B, 6) osculating elements of ``pre``.
     basis : (K, 2, 3) each encounter plane's axes (ECI rows).
+    q0 : (K,) squared Mahalanobis norm of each unmaneuvered miss.
     """
 
     t_burn_s: np.ndarray
@@ -126,6 +127,7 @@ class LinearEncounters:
     tca_s: np.ndarray
     pre_elements: np.ndarray
     basis: np.ndarray
+    q0: np.ndarray
 
     @classmethod
     def build(cls, env: Environment, t_burn_s: np.ndarray) -> LinearEncounters:
@@ -170,7 +172,8 @@ class LinearEncounters:
             gain = np.einsum("kpx,bjkx->bkpj", basis, dr_dv)
             gain[t_burn_s[:, None] >= tca[None, :]] = 0.0
         elements = kepler.rv_to_elements(pre[:, :3], pre[:, 3:], env.situation.model.mu)
-        return cls(t_burn_s, pre, gain, miss0, cov_inv, log_pc0, tca, elements, basis)
+        return cls(t_burn_s, pre, gain, miss0, cov_inv, log_pc0, tca, elements, basis,
+                   linear_pc.quadratic_forms(miss0, cov_inv))
 
     def total_pc(self, b: np.ndarray, dv: np.ndarray, dt: np.ndarray | None = None) -> np.ndarray:
         """Linearized total Pc (N,) of burns dv (N, 3) RTN m/s at burn-epoch indices b (N,), moved
@@ -178,12 +181,11 @@ class LinearEncounters:
         linearly)."""
         if self.miss0.shape[0] == 0:
             return np.zeros(len(b))
-        q0 = linear_pc.quadratic_forms(self.miss0, self.cov_inv)
         if dt is None:
-            return linear_pc.burn_total_pc(self.miss0, self.gain, b, dv, self.cov_inv, self.log_pc0, q0)
+            return linear_pc.burn_total_pc(self.miss0, self.gain, b, dv, self.cov_inv, self.log_pc0, self.q0)
         step = self.t_burn_s[1] - self.t_burn_s[0] if self.t_burn_s.size > 1 else 1.0
         other = np.clip(b + np.sign(dt).astype(int), 0, self.t_burn_s.size - 1)
-        return linear_pc.burn_total_pc(self.miss0, self.gain, b, dv, self.cov_inv, self.log_pc0, q0, other,
+        return linear_pc.burn_total_pc(self.miss0, self.gain, b, dv, self.cov_inv, self.log_pc0, self.q0, other,
                                        np.abs(dt) / step)
 
     def best_directions(self) -> np.ndarray:
@@ -216,7 +218,6 @@ class KnownConjunctions:
         states = nominal.approach_states[rows]  # (K, 2, 6) protected, other
         self.r_other = states[:, 1, :3]
         self.basis = lin.basis
-        self.q0 = linear_pc.quadratic_forms(lin.miss0, lin.cov_inv)
 
     def rewards(self, plans: PlanBatch) -> np.ndarray:
         """Rewards (P,) of feasible plans (-inf for a burn onto an escape orbit)."""
@@ -237,7 +238,7 @@ class KnownConjunctions:
                     continue
                 r_p = env.propagator.propagate(seg_state[rows, j], seg_t[rows, j], lin.tca_s[cols][:, None])[:, 0, :3]
                 miss[rows, cols] = np.einsum("npx,nx->np", self.basis[cols], self.r_other[cols] - r_p)
-            values["pc"] = linear_pc.misses_total_pc(miss, lin.cov_inv, lin.log_pc0, self.q0)
+            values["pc"] = linear_pc.misses_total_pc(miss, lin.cov_inv, lin.log_pc0, lin.q0)
         else:
             values["pc"] = np.zeros(p)
         values.update(deviation_values(env._deviations(seg_state, seg_t), env._nominal_end_elements))
@@ -471,32 +472,27 @@ class AutoAgent(Agent):
         """The one-impulse plan of a surrogate candidate's burn (without a pair's return)."""
         return ManeuverPlan((_impulse(self.space.env.situation.start_mjd2000 + c.t_s / SECONDS_PER_DAY, c.dv),))
 
-    def _plan_of(self, c: Candidate, early: bool = False) -> ManeuverPlan | None:
-        """The plan of a surrogate candidate (a pair: the burn and its return as late as the window
-        allows or, ``early``, the first whole period after the next conjunction: the phase shift
-        stays after the return, and may protect later conjunctions too), None if it does not fit."""
+    def _pair_plans(self, c: Candidate) -> list[ManeuverPlan]:
+        """The plans of a burn + return pair candidate: the burn and its return as late as the
+        window allows and, when earlier, at the first whole period after the next conjunction (the
+        phase shift stays after the return, and may protect later conjunctions too); none that
+        does not fit."""
         env, space = self.space.env, self.space
         sit = env.situation
         first = self._burn_of(c)
-        if not c.pair:
-            return first
         epoch = first.impulses[0].epoch_mjd2000
         _, _, post = env.burn_states(first)
         a = kepler.rv_to_elements(post[0, 0, :3], post[0, 0, 3:], sit.model.mu)[0]
         if not a > 0:
-            return None
+            return []
         period_d = float(kepler.orbital_period(a, sit.model.mu)) / SECONDS_PER_DAY
         # as late as a whole number of periods allows: the along-track offset grows until the return
         # and stays after it (only the drift stops), and the elements are restored at any whole period
-        k = np.floor((space.window[1] - epoch) / period_d)
-        if early:
-            tca = self.space.danger.tca_mjd2000
-            after = tca[tca > epoch]
-            k = min(k, np.ceil((after[0] - epoch) / period_d)) if after.size else k
-        if k < 1:
-            return None
-        back = epoch + k * period_d
-        return ManeuverPlan((first.impulses[0], _impulse(back, -c.dv)))
+        late = np.floor((space.window[1] - epoch) / period_d)
+        after = space.danger.tca_mjd2000[space.danger.tca_mjd2000 > epoch]
+        early = min(late, np.ceil((after[0] - epoch) / period_d)) if after.size else late
+        return [ManeuverPlan((first.impulses[0], _impulse(epoch + k * period_d, -c.dv)))
+                for k in dict.fromkeys((late, early)) if k >= 1]
 
     def _candidates(self, count: int) -> np.ndarray:
         """Decision vectors of the starts: the smaller answer, the best single burns of distinct
@@ -508,14 +504,10 @@ class AutoAgent(Agent):
         singles = distinct(self.survey.singles, self.lin, space.period_s, count)
         # with a smaller answer, the smaller run has searched them: the best few again
         again = singles if self.previous is None or not self.previous.impulses else singles[:SINGLES_AGAIN]
-        plans += [self._plan_of(c) for c in again]
+        plans += [self._burn_of(c) for c in again]
         if space.maneuvers > 1:
-            pairs = distinct(self.survey.pairs, self.lin, space.period_s, count)
-            pair_plans = []
-            for c in pairs:
-                late, early = self._plan_of(c), self._plan_of(c, early=True)
-                pair_plans += [p for p in (late, early if early != late else None) if p is not None]
-            plans += pair_plans
+            for c in distinct(self.survey.pairs, self.lin, space.period_s, count):
+                plans += self._pair_plans(c)
             repaired = distinct(self.survey.repaired, self.lin, space.period_s, CORRECTED_BASES)
             bases = [self._burn_of(c) for c in repaired]
             if self.previous is not None and self.previous.impulses:
@@ -523,7 +515,7 @@ class AutoAgent(Agent):
             plans += self._corrected(bases)
             if self.previous is not None and self.previous.impulses:
                 for c in singles[: count // 2]:
-                    merged = sorted(self.previous.impulses + self._plan_of(c).impulses, key=lambda i: i.epoch_mjd2000)
+                    merged = sorted(self.previous.impulses + self._burn_of(c).impulses, key=lambda i: i.epoch_mjd2000)
                     if len(merged) <= space.maneuvers:
                         plans.append(ManeuverPlan(tuple(merged)))
         x = [space.encode(p) for p in plans if len(p.impulses) <= space.maneuvers]
@@ -548,16 +540,14 @@ class AutoAgent(Agent):
             m0 = len(base.impulses)
             if not 0 < m0 < space.maneuvers or epochs.size == 0 or base.impulses[-1].epoch_mjd2000 >= lo:
                 continue
-            n = epochs.size * len(dv)
-            epoch_arr = np.concatenate([np.tile([i.epoch_mjd2000 for i in base.impulses], (n, 1)),
-                                        np.repeat(epochs, len(dv))[:, None]], axis=1)
-            dv_arr = np.concatenate([np.tile(np.array([i.dv_rtn_mps for i in base.impulses])[None], (n, 1, 1)),
-                                     np.tile(dv, (epochs.size, 1))[:, None, :]], axis=1)
             fit_epochs, fit_dv = self._repairs(base, epochs)
-            epoch_arr = np.concatenate([epoch_arr, np.concatenate(
-                [np.tile(epoch_arr[0, :m0], (len(fit_dv), 1)), fit_epochs[:, None]], axis=1)])
-            dv_arr = np.concatenate([dv_arr, np.concatenate(
-                [np.tile(dv_arr[0, :m0][None], (len(fit_dv), 1, 1)), fit_dv[:, None]], axis=1)])
+            added_epoch = np.concatenate([np.repeat(epochs, len(dv)), fit_epochs])  # the grid, then the repairs
+            added_dv = np.concatenate([np.tile(dv, (epochs.size, 1)), fit_dv])
+            n = added_epoch.size
+            epoch_arr = np.concatenate([np.tile([i.epoch_mjd2000 for i in base.impulses], (n, 1)),
+                                        added_epoch[:, None]], axis=1)
+            dv_arr = np.concatenate([np.tile(np.array([i.dv_rtn_mps for i in base.impulses])[None], (n, 1, 1)),
+                                     added_dv[:, None, :]], axis=1)
             rewards = self.model.rewards(PlanBatch(epoch_arr, dv_arr))
             k = int(np.argmax(rewards))
             if np.isfinite(rewards[k]):
@@ -687,7 +677,7 @@ class AutoAgent(Agent):
             return
         if self.stage == "relook":
             x0 = self._best_rungs(x, rewards, self.refine_starts)
-            x0 = np.concatenate([x0, self._ladder_best])[: self.refine_starts] if len(x0) < self.refine_starts else x0
+            x0 = np.concatenate([x0, self._ladder_best])[: self.refine_starts]  # too few finite: the ladder's
             lower, upper = self.space.bounds()
             self.refine = BatchCMA(x0, self._stds(x0, REFINE_STD), lower, upper, self.rng,
                                    popsize=self.refine_popsize, tolx=1e-8)
