@@ -61,6 +61,52 @@ def test_known_conjunction_model_is_the_true_reward_on_the_known_passes(env):
     assert checked > 100
 
 
+def test_the_compiled_two_body_model_is_the_propagator_path(env):
+    """KnownConjunctions flies plans in one compiled loop when the protected orbit is two-body;
+    its rewards are those of the propagator's own path (to the Kepler solver's tolerance), -inf
+    for a burn onto an escape orbit included."""
+    space = auto_space(env, 3, assess_danger(env))
+    rng = np.random.default_rng(4)
+    survey = Survey.build(space, rng, pairs=False)
+    lower, upper = space.bounds()
+    plans = space.decode(rng.uniform(lower, upper, (300, space.dim)))
+    plans.dv_rtn_mps[0, 1] = [0.0, 9000.0, 0.0]  # 9 km/s along track: an escape orbit
+    assert env.propagator.protected_two_body
+    fast = survey.model.rewards(plans)
+    env.propagator.protected_two_body = False
+    try:
+        generic = survey.model.rewards(plans)
+    finally:
+        env.propagator.protected_two_body = True
+    assert fast[0] == generic[0] == -np.inf
+    assert np.all(np.isfinite(fast[1:]))
+    np.testing.assert_allclose(fast, generic, rtol=1e-7)
+
+
+def test_fly_gives_the_environment_s_trajectory(env):
+    """spacenav.core.impulsive.fly: positions at chosen times and the final state of impulsive
+    plans, against Environment.protected_states (segment by segment with the propagator)."""
+    from spacenav.core import impulsive
+    from spacenav.model import Impulse, ManeuverPlan
+
+    sit = env.situation
+    start = sit.start_mjd2000
+    plan = ManeuverPlan((Impulse(start + 0.1, (0.3, -0.2, 0.1)), Impulse(start + 0.1, (0.0, 0.1, 0.0)),
+                         Impulse(start + 0.5, (-0.1, 0.4, 0.2))))
+    t_pass = np.array([0.0, 0.05, 0.1, 0.3, 0.5, 0.9]) * SECONDS_PER_DAY  # at a burn: the pre-burn state
+    tau = np.array([[(i.epoch_mjd2000 - start) * SECONDS_PER_DAY for i in plan.impulses]])
+    dv = np.array([[i.dv_rtn_mps for i in plan.impulses]])
+    r_pass, final, escape = impulsive.fly(env.propagator.protected_state0, tau, dv, t_pass, env.duration_s,
+                                          sit.model.mu)
+    before = np.nextafter(t_pass, -np.inf)  # protected_states gives the post-burn state at a burn
+    before[0] = 0.0
+    truth = env.protected_states(plan, before)
+    np.testing.assert_allclose(r_pass[0], truth[:, :3], atol=1e-4)
+    np.testing.assert_allclose(final[0], env.protected_states(plan, np.array([env.duration_s]))[0],
+                               atol=1e-4, rtol=0)
+    assert not escape[0]
+
+
 def test_linear_map_predicts_the_miss_of_a_small_burn(env):
     """G (central differences of the propagator) against the true miss change of a 2 cm/s burn
     at each burn epoch, projected on each encounter plane: within 1 % of the displacement."""
@@ -154,8 +200,9 @@ def test_auto_reaches_the_best_known_optimum(case, maneuvers):
     entry = BEST_KNOWN[f"original/collision_{case}"][str(maneuvers)]
     best = max(e["reward"] for m, e in BEST_KNOWN[f"original/collision_{case}"].items() if int(m) <= maneuvers)
     stored = env.evaluate(plan_from_json_data(entry["plan"]))[0]
-    # the stored optimum is today's engine's (to rounding: the optimum sits where deviations cancel)
-    assert stored.reward == pytest.approx(entry["reward"], rel=1e-7)
+    # the stored optimum is today's engine's (to rounding: the optimum sits where deviations cancel,
+    # and the Kepler solver's tolerance on E, 1e-13 of E, moves such a reward by ~1e-10)
+    assert stored.reward == pytest.approx(entry["reward"], rel=1e-7, abs=1e-9)
     result = optimize(env, "auto", seed=0, maneuvers=maneuvers)
     assert result.outcome.violations == ()
     assert result.reward >= best - 0.01 * abs(best)

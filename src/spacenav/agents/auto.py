@@ -49,7 +49,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core import frames, kepler, linear_pc
+from ..core import frames, impulsive, kepler, linear_pc
 from ..engine import PlanBatch
 from ..engine.environment import Environment, deviation_values
 from ..engine.outcome import APPROACH_KINDS
@@ -225,6 +225,8 @@ class KnownConjunctions:
         sit = env.situation
         tau = (plans.epoch_mjd2000 - sit.start_mjd2000) * SECONDS_PER_DAY
         dv = plans.dv_rtn_mps
+        if env.propagator.protected_two_body:
+            return self._two_body_rewards(tau, dv)
         seg_state, seg_t, _, post = env._segments(tau, dv)
         p, m = tau.shape
         k = lin.tca_s.size
@@ -247,7 +249,25 @@ class KnownConjunctions:
         if m:
             energy = 0.5 * np.sum(post[..., 3:] ** 2, axis=-1) - sit.model.mu / np.linalg.norm(post[..., :3], axis=-1)
             total = np.where(np.any(energy >= 0.0, axis=1), -np.inf, total)
-        return np.nan_to_num(total, nan=-np.inf)
+        return np.nan_to_num(total, nan=-np.inf, neginf=-np.inf)
+
+    def _two_body_rewards(self, tau: np.ndarray, dv: np.ndarray) -> np.ndarray:
+        """:meth:`rewards` for a two-body protected orbit, the plans flown in one compiled loop
+        (:func:`spacenav.core.impulsive.fly`; the same states as the propagator's)."""
+        env, lin = self.env, self.lin
+        sit = env.situation
+        r_pass, final, escape = impulsive.fly(env.propagator.protected_state0, tau, dv, lin.tca_s, env.duration_s,
+                                              sit.model.mu)
+        values = {"fuel": np.linalg.norm(dv, axis=2).sum(axis=1)}
+        if lin.tca_s.size:
+            values["pc"] = linear_pc.positions_total_pc(r_pass, self.r_other, self.basis, lin.cov_inv, lin.log_pc0,
+                                                        lin.q0)
+        else:
+            values["pc"] = np.zeros(len(tau))
+        values.update(deviation_values(env.end_deviations(final), env._nominal_end_elements))
+        _, total = env.reward_function(values, sit.requirements.thresholds)
+        total = np.where(escape, -np.inf, np.asarray(total, dtype=float))
+        return np.nan_to_num(total, nan=-np.inf, neginf=-np.inf)
 
 
 def element_deviations(env: Environment, pre: np.ndarray, dv_rtn: np.ndarray, t_burn_s: np.ndarray,
@@ -290,7 +310,7 @@ def surrogate_rewards(env: Environment, lin: LinearEncounters, b: np.ndarray, dv
         dev = element_deviations(env, pre, dv, t, reference)
     values.update(deviation_values(dev, reference))
     _, total = env.reward_function(values, env.situation.requirements.thresholds)
-    return np.nan_to_num(np.asarray(total, dtype=float), nan=-np.inf)
+    return np.nan_to_num(np.asarray(total, dtype=float), nan=-np.inf, neginf=-np.inf)
 
 
 @dataclass

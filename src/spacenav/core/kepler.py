@@ -226,13 +226,18 @@ def _propagate_one(r0, v0, dt, mu, out):
             fp = 1.0 - c1 * c + c2 * s
             step = f / fp
             de -= step
-            if abs(step) < 1e-5 and quad * step * step < 1e-13 * max(1.0, abs(de)):
-                # converged: rotate sin/cos by the last (tiny) step, error O(step^3)
-                half = 1.0 - 0.5 * step * step
-                s, c = s * half - c * step, c * half + s * step
-                break
-            s = np.sin(de)
-            c = np.cos(de)
+            if abs(step) < 1e-2:
+                # rotate sin/cos by the step instead of calling sin and cos again: their Taylor
+                # series to step^5 and step^6, error below step^7 / 5040 < 2e-18
+                d2 = step * step
+                sin_step = step * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0))
+                cos_step = 1.0 - 0.5 * d2 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0))
+                s, c = s * cos_step - c * sin_step, c * cos_step + s * sin_step
+                if abs(step) < 1e-5 and quad * step * step < 1e-13 * max(1.0, abs(de)):
+                    break  # converged
+            else:
+                s = np.sin(de)
+                c = np.cos(de)
         fp_prev = 1.0 - c1 * c + c2 * s
         prev_m = m
         rn = a + (r0n - a) * c + sigma0 * sqrt_a * s

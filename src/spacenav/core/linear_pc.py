@@ -59,6 +59,20 @@ def _burns_total_pc(miss0, gain, b, other, frac, dv, cov_inv, log_pc0, q0, out):
         out[n] = -math.expm1(s)
 
 
+@numba.njit(cache=True)
+def _positions_total_pc(r_protected, r_other, basis, cov_inv, log_pc0, q0, out):
+    m = np.empty(2)
+    for n in range(r_protected.shape[0]):
+        s = 0.0
+        for k in range(r_protected.shape[1]):
+            for p in range(2):
+                m[p] = (basis[k, p, 0] * (r_other[k, 0] - r_protected[n, k, 0])
+                        + basis[k, p, 1] * (r_other[k, 1] - r_protected[n, k, 1])
+                        + basis[k, p, 2] * (r_other[k, 2] - r_protected[n, k, 2]))
+            s += _combine(m, cov_inv, log_pc0, q0, k)
+        out[n] = -math.expm1(s)
+
+
 def quadratic_forms(miss: np.ndarray, cov_inv: np.ndarray) -> np.ndarray:
     """q = m^T C^-1 m (K,) of misses (K, 2) and inverse covariances (K, 2, 2)."""
     return np.einsum("kp,kpq,kq->k", miss, cov_inv, miss)
@@ -71,6 +85,18 @@ def misses_total_pc(miss: np.ndarray, cov_inv: np.ndarray, log_pc0: np.ndarray, 
     out = np.empty(miss.shape[0])
     _misses_total_pc(miss, np.ascontiguousarray(cov_inv, dtype=np.float64), np.asarray(log_pc0, dtype=np.float64),
                      np.asarray(q0, dtype=np.float64), out)
+    return out
+
+
+def positions_total_pc(r_protected: np.ndarray, r_other: np.ndarray, basis: np.ndarray, cov_inv: np.ndarray,
+                       log_pc0: np.ndarray, q0: np.ndarray) -> np.ndarray:
+    """Total Pc (N,) of eq. (1) with the misses m_k = basis_k (r_other_k - r_k): the protected
+    object at positions r_protected (N, K, 3) at each conjunction's TCA, the other object at
+    r_other (K, 3), basis (K, 2, 3) each encounter plane's axes (rows); cov_inv, log_pc0, q0 as
+    in :func:`misses_total_pc`."""
+    out = np.empty(r_protected.shape[0])
+    _positions_total_pc(*(np.ascontiguousarray(x, dtype=np.float64)
+                          for x in (r_protected, r_other, basis, cov_inv, log_pc0, q0)), out)
     return out
 
 
@@ -92,4 +118,4 @@ def burn_total_pc(miss0: np.ndarray, gain: np.ndarray, b: np.ndarray, dv: np.nda
     return out
 
 
-__all__ = ["burn_total_pc", "misses_total_pc", "quadratic_forms"]
+__all__ = ["burn_total_pc", "misses_total_pc", "positions_total_pc", "quadratic_forms"]

@@ -733,6 +733,11 @@ class Environment:
         """Final osculating elements minus the unmaneuvered ones at the end, angles wrapped."""
         final = self.propagator.propagate(seg_state[:, -1], seg_t[:, -1],
                                           np.full((seg_t.shape[0], 1), self.duration_s))[:, 0]
+        return self.end_deviations(final)
+
+    def end_deviations(self, final: np.ndarray) -> np.ndarray:
+        """Osculating elements of protected states (P, 6) at the situation's end minus the
+        unmaneuvered ones there (P, 6), angles wrapped to (-pi, pi]."""
         elements = kepler.rv_to_elements(final[:, :3], final[:, 3:], self.situation.model.mu)
         dev = elements - self._nominal_end_elements
         dev[:, 3:] = kepler.wrap_angle(dev[:, 3:])

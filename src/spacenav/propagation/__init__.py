@@ -28,6 +28,9 @@ class Propagator:
     """Base class. Subclasses implement :meth:`propagate` and :meth:`acceleration`."""
 
     name = "base"
+    #: True when :meth:`propagate` is two-body motion for every state (then the auto agent's
+    #: model may fly plans with :func:`spacenav.core.impulsive.fly` instead)
+    protected_two_body = False
 
     def __init__(self, situation: Situation) -> None:
         self.situation = situation
@@ -72,6 +75,7 @@ class KeplerPropagator(Propagator):
     """Two-body motion around a point mass (the paper's and the original's model)."""
 
     name = "kepler"
+    protected_two_body = True
 
     def propagate(self, states: np.ndarray, t0: np.ndarray, t: np.ndarray) -> np.ndarray:
         return self._two_body(states, t0, t)

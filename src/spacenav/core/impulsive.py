@@ -1,0 +1,99 @@
+"""Two-body flight of impulsive maneuver plans, one compiled loop per batch (unit-free: m, m/s, s).
+
+A plan is M impulses at times tau (ascending), each an RTN dv applied to the state just before
+it (R along the position, N along r x v, T = N x R; :func:`spacenav.core.frames.rtn_basis`).
+Between impulses the motion is Keplerian (:func:`spacenav.core.kepler.propagate`'s Lagrange
+f and g solver, so states agree with it to the last bits). The auto agent's known-conjunction
+model flies hundreds of thousands of plans per situation through this loop: the NumPy form of
+the same steps costs ~5 us per plan in array set-up, this ~0.5 us.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from .frames import _rtn_rows
+from .kepler import _propagate_one
+
+
+@numba.njit(cache=True)
+def _fly(state0, tau, dv_rtn, t_pass, t_end, mu, r_pass, final, escape):
+    n_plans, n_imp = tau.shape
+    n_pass = t_pass.shape[0]
+    r = np.empty(3)
+    v = np.empty(3)
+    q = np.empty((3, 3))
+    dt = np.empty(n_pass + 1)
+    out = np.empty((n_pass + 1, 6))
+    for p in range(n_plans):
+        r[:] = state0[:3]
+        v[:] = state0[3:]
+        t = 0.0
+        k = 0
+        escape[p] = False
+        for j in range(n_imp + 1):
+            # one propagation per segment (its set-up costs more than a time): the passes after
+            # the previous impulse and at or before the next one, then the next impulse's epoch
+            # (or the end)
+            t_next = tau[p, j] if j < n_imp else t_end
+            n = 0
+            while k + n < n_pass and (t_pass[k + n] <= t_next or j == n_imp):
+                dt[n] = t_pass[k + n] - t
+                n += 1
+            dt[n] = t_next - t
+            _propagate_one(r, v, dt[:n + 1], mu, out)
+            for i in range(n):
+                r_pass[p, k + i, 0], r_pass[p, k + i, 1], r_pass[p, k + i, 2] = out[i, 0], out[i, 1], out[i, 2]
+            k += n
+            if j == n_imp:
+                final[p] = out[n]
+                break
+            _rtn_rows(out[n], q)
+            for i in range(3):
+                r[i] = out[n, i]
+                v[i] = out[n, 3 + i] + (q[0, i] * dv_rtn[p, j, 0] + q[1, i] * dv_rtn[p, j, 1]
+                                        + q[2, i] * dv_rtn[p, j, 2])
+            t = t_next
+            energy = 0.5 * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) - mu / np.sqrt(r[0] * r[0] + r[1] * r[1]
+                                                                                     + r[2] * r[2])
+            if not energy < 0.0:
+                escape[p] = True
+
+
+def fly(state0: np.ndarray, tau_s: np.ndarray, dv_rtn_mps: np.ndarray, t_pass_s: np.ndarray, t_end_s: float,
+        mu: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Fly P plans of M impulses from one initial state under two-body motion.
+
+    Parameters
+    ----------
+    state0 : (6,) ECI state at t = 0 (m, m/s).
+    tau_s : (P, M) impulse times (s), ascending per plan, in [0, t_end_s].
+    dv_rtn_mps : (P, M, 3) impulses in the RTN frame of the state just before each (m/s).
+    t_pass_s : (K,) ascending times (s) at which positions are wanted (an impulse at the same
+        time as a pass acts after it).
+    t_end_s : time (s) of the final state.
+    mu : gravitational parameter (m^3/s^2).
+
+    Returns
+    -------
+    r_pass (P, K, 3) positions at the pass times (m), final (P, 6) state at t_end_s, escape (P,)
+    True where an impulse leaves a non-elliptic orbit (that plan's later states are NaN).
+    """
+    tau = np.ascontiguousarray(tau_s, dtype=np.float64)
+    dv = np.ascontiguousarray(dv_rtn_mps, dtype=np.float64)
+    t_pass = np.ascontiguousarray(t_pass_s, dtype=np.float64)
+    if tau.ndim != 2 or dv.shape != (*tau.shape, 3):
+        raise ValueError(f"tau must be (P, M) and dv (P, M, 3), got {tau.shape} and {dv.shape}")
+    if t_pass.size > 1 and np.any(np.diff(t_pass) < 0):
+        raise ValueError("t_pass_s must be ascending")
+    n_plans = tau.shape[0]
+    r_pass = np.empty((n_plans, t_pass.size, 3))
+    final = np.empty((n_plans, 6))
+    escape = np.empty(n_plans, dtype=np.bool_)
+    _fly(np.ascontiguousarray(state0, dtype=np.float64), tau, dv, t_pass, float(t_end_s), float(mu), r_pass, final,
+         escape)
+    return r_pass, final, escape
+
+
+__all__ = ["fly"]
