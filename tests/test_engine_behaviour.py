@@ -116,6 +116,29 @@ def test_large_batches_are_chunked_without_changing_results(monkeypatch):
     assert chunked[24].conjunctions == whole[24].conjunctions
 
 
+def test_the_compiled_two_body_grid_is_the_propagator_path():
+    """With a two-body protected orbit the maneuvered grid is built in one compiled loop
+    (spacenav.core.impulsive.segment_grid): the outcome is bit for bit the propagator's
+    segment-by-segment one, burns at one epoch, zero burns and an escape burn included."""
+    sit = read_scenario(EXAMPLE)
+    env = Environment(sit)
+    rng = np.random.default_rng(5)
+    epochs = np.sort(rng.uniform(sit.start_mjd2000, sit.end_mjd2000, (40, 3)), axis=1)
+    epochs[:4, 1] = epochs[:4, 0]
+    dv = rng.normal(0, 0.5, (40, 3, 3))
+    dv[4:8, 0] = 0.0
+    dv[8, 1] = [0.0, 4000.0, 0.0]
+    batch = PlanBatch(epochs, dv)
+    assert env.propagator.protected_two_body
+    fast = env.evaluate(batch)
+    env.propagator.protected_two_body = False
+    generic = env.evaluate(batch)
+    np.testing.assert_array_equal(fast.reward, generic.reward)
+    np.testing.assert_array_equal(fast.approach_tca_s, generic.approach_tca_s)
+    np.testing.assert_array_equal(fast.approach_pc, generic.approach_pc)
+    assert np.isnan(fast.reward[8]) and np.isfinite(fast.reward[:8]).all()
+
+
 def test_escape_burn_is_reported_not_a_silent_number():
     sit = read_scenario(EXAMPLE)
     out = Environment(sit).evaluate([ManeuverPlan((Impulse(9500.1, (0.0, 4000.0, 0.0)),)), ManeuverPlan()])

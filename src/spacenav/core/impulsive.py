@@ -61,6 +61,28 @@ def _fly(state0, tau, dv_rtn, t_pass, t_end, mu, r_pass, final, escape):
                 escape[p] = True
 
 
+@numba.njit(cache=True)
+def _segment_grid(seg_state, seg_t, t, k_start, nominal, mu, out):
+    n_plans, n_seg = seg_t.shape
+    n_grid = t.shape[0]
+    dt = np.empty(n_grid)
+    for p in range(n_plans):
+        k = k_start[p]
+        out[p, :k] = np.nan
+        while k < n_grid and t[k] < seg_t[p, 1]:  # before the first impulse: the unmaneuvered state
+            out[p, k] = nominal[k]
+            k += 1
+        for j in range(1, n_seg):
+            end = seg_t[p, j + 1] if j + 1 < n_seg else np.inf
+            n = 0
+            while k + n < n_grid and t[k + n] < end:
+                dt[n] = t[k + n] - seg_t[p, j]
+                n += 1
+            if n:
+                _propagate_one(seg_state[p, j, :3], seg_state[p, j, 3:], dt[:n], mu, out[p, k:k + n])
+            k += n
+
+
 def fly(state0: np.ndarray, tau_s: np.ndarray, dv_rtn_mps: np.ndarray, t_pass_s: np.ndarray, t_end_s: float,
         mu: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Fly P plans of M impulses from one initial state under two-body motion.
@@ -96,4 +118,33 @@ def fly(state0: np.ndarray, tau_s: np.ndarray, dv_rtn_mps: np.ndarray, t_pass_s:
     return r_pass, final, escape
 
 
-__all__ = ["fly"]
+def segment_grid(seg_state: np.ndarray, seg_t_s: np.ndarray, t_grid_s: np.ndarray, k_start: np.ndarray,
+                 nominal: np.ndarray, mu: float) -> np.ndarray:
+    """States (P, K, 6) of P piecewise-Keplerian trajectories on a time grid (m, m/s).
+
+    Parameters
+    ----------
+    seg_state : (P, S, 6) state at the start of each segment: the initial state, then the state
+        just after each impulse.
+    seg_t_s : (P, S) segment start times (s), ascending, seg_t_s[:, 0] = 0.
+    t_grid_s : (K,) ascending grid times (s).
+    k_start : (P,) first grid point wanted per plan (earlier rows are NaN).
+    nominal : (K, 6) the states without impulses on the grid (used before the first impulse).
+    mu : gravitational parameter (m^3/s^2).
+
+    A grid point at an impulse time takes the post-impulse state. The same states as
+    ``Environment`` builds segment by segment with a two-body propagator.
+    """
+    seg_state = np.ascontiguousarray(seg_state, dtype=np.float64)
+    seg_t = np.ascontiguousarray(seg_t_s, dtype=np.float64)
+    t_grid = np.ascontiguousarray(t_grid_s, dtype=np.float64)
+    if seg_t.ndim != 2 or seg_t.shape[1] < 2 or seg_state.shape != (*seg_t.shape, 6):
+        raise ValueError(f"seg_state must be (P, S, 6) and seg_t (P, S) with S >= 2, got {seg_state.shape} "
+                         f"and {seg_t.shape}")
+    out = np.empty((seg_t.shape[0], t_grid.size, 6))
+    _segment_grid(seg_state, seg_t, t_grid, np.ascontiguousarray(k_start, dtype=np.int64),
+                  np.ascontiguousarray(nominal, dtype=np.float64), float(mu), out)
+    return out
+
+
+__all__ = ["fly", "segment_grid"]

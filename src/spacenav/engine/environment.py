@@ -25,7 +25,7 @@ import numpy as np
 
 from ..collision import Validity2D, check_2d_validity, get_method, principal_axes, project_to_encounter_plane
 from ..collision.encounter import radial_encounter_basis
-from ..core import frames, kepler, screening
+from ..core import frames, impulsive, kepler, screening
 from ..errors import PlanError, ScenarioError
 from ..model import ELEMENT_NAMES, NONSINGULAR_NAMES, SECONDS_PER_DAY, Impulse, ManeuverPlan, Situation
 from ..propagation import PROPAGATORS
@@ -330,6 +330,9 @@ class Environment:
         n_plans, n_seg = seg_t.shape
         if n_seg == 1:
             return np.broadcast_to(self.nominal_grid, (n_plans, *self.nominal_grid.shape))
+        if self.propagator.protected_two_body:  # one compiled loop (the same states)
+            return impulsive.segment_grid(seg_state, seg_t, self.t_grid, k_start, self.nominal_grid,
+                                          self.situation.model.mu)
         grid = None
         for s in range(1, n_seg):
             t = np.where(self.t_grid[None, :] >= seg_t[:, s, None], self.t_grid[None, :], np.nan)
