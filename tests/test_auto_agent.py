@@ -102,6 +102,11 @@ def test_fly_gives_the_environment_s_trajectory(env):
     before[0] = 0.0
     truth = env.protected_states(plan, before)
     np.testing.assert_allclose(r_pass[0], truth[:, :3], atol=1e-4)
+    # the passes before the first burn may be given (here marked: they are copied, not propagated)
+    marked = np.full((t_pass.size, 3), 7.0)
+    given, _, _ = impulsive.fly(env.propagator.protected_state0, tau, dv, t_pass, env.duration_s, sit.model.mu, marked)
+    np.testing.assert_array_equal(given[0, :3], marked[:3])
+    np.testing.assert_allclose(given[0, 3:], r_pass[0, 3:], atol=1e-4, rtol=0)
     np.testing.assert_allclose(final[0], env.protected_states(plan, np.array([env.duration_s]))[0],
                                atol=1e-4, rtol=0)
     assert not escape[0]

@@ -75,7 +75,9 @@ CORRECTION_EPOCHS = 32
 REPAIR_ITERATIONS = 4
 REPAIR_NEWTON = 3
 REPAIR_SCALES = (0.5, 0.8, 1.0)
-#: single burns searched again as starts of the M > 1 searches (the M = 1 search had them all)
+#: single burns searched again as starts of the M > 1 searches (the M = 1 search had them all),
+#: and half as many burn + return pairs (up to two plans each) in the M > 2 searches (the M = 2
+#: search had them all, and the repaired single burns)
 SINGLES_AGAIN = 8
 #: burn + return pairs whose burn is also tried with a free correcting burn (``_corrected``)
 CORRECTED_BASES = 6
@@ -217,6 +219,7 @@ class KnownConjunctions:
         rows = np.nonzero(nominal.approach_kind == APPROACH_KINDS.index("tca"))[0]
         states = nominal.approach_states[rows]  # (K, 2, 6) protected, other
         self.r_other = states[:, 1, :3]
+        self.r_protected = states[:, 0, :3]
         self.basis = lin.basis
 
     def rewards(self, plans: PlanBatch) -> np.ndarray:
@@ -257,7 +260,7 @@ class KnownConjunctions:
         env, lin = self.env, self.lin
         sit = env.situation
         r_pass, final, escape = impulsive.fly(env.propagator.protected_state0, tau, dv, lin.tca_s, env.duration_s,
-                                              sit.model.mu)
+                                              sit.model.mu, self.r_protected)
         values = {"fuel": np.linalg.norm(dv, axis=2).sum(axis=1)}
         if lin.tca_s.size:
             values["pc"] = linear_pc.positions_total_pc(r_pass, self.r_other, self.basis, lin.cov_inv, lin.log_pc0,
@@ -291,12 +294,14 @@ def element_deviations(env: Environment, pre: np.ndarray, dv_rtn: np.ndarray, t_
 
 
 def surrogate_rewards(env: Environment, lin: LinearEncounters, b: np.ndarray, dv: np.ndarray,
-                      pair: bool, dt: np.ndarray | None = None, repaired: bool = False) -> np.ndarray:
+                      pair: bool, dt: np.ndarray | None = None, repaired: bool = False,
+                      pc: np.ndarray | None = None) -> np.ndarray:
     """The situation's reward (N,) of single burns (pair=False) or of burn + return pairs
     (pair=True: twice the fuel, the orbit restored; the phase shift is not scored here; with
     ``repaired`` once the fuel: a burn whose deviations a cheap later burn repairs) with the
-    linearized Pc, for burns dv (N, 3) RTN m/s at burn-epoch indices b (N,), dt (N,) s after them."""
-    values = {"pc": lin.total_pc(b, dv, dt),
+    linearized Pc, for burns dv (N, 3) RTN m/s at burn-epoch indices b (N,), dt (N,) s after them
+    (``pc``: that Pc when already known)."""
+    values = {"pc": lin.total_pc(b, dv, dt) if pc is None else pc,
               "fuel": np.linalg.norm(dv, axis=1) * (2.0 if pair and not repaired else 1.0)}
     reference = lin.pre_elements[b]
     if pair:
@@ -352,9 +357,11 @@ def scan(env: Environment, lin: LinearEncounters, dv_max: float, pairs: bool, rn
     dv = dv.reshape(n_b, per, 3)
     kinds = [(False, False), (True, False), (True, True)] if pairs else [(False, False)]
     out = []
+    grid_b = np.repeat(np.arange(n_b), per)
+    grid_pc = lin.total_pc(grid_b, dv.reshape(-1, 3))  # the same for every kind
     for pair, repaired in kinds:
-        r = surrogate_rewards(env, lin, np.repeat(np.arange(n_b), per), dv.reshape(-1, 3), pair,
-                              repaired=repaired).reshape(n_b, per)
+        r = surrogate_rewards(env, lin, grid_b, dv.reshape(-1, 3), pair, repaired=repaired,
+                              pc=grid_pc).reshape(n_b, per)
         j = np.argmax(r, axis=1)
         first = dv[np.arange(n_b), j]
         # and the best burn pointing the other way (a local search cannot turn a burn around)
@@ -519,18 +526,21 @@ class AutoAgent(Agent):
         epochs, burn + return pairs, and the smaller answer with each single burn added."""
         space = self.space
         plans = []
-        if self.previous is not None and self.previous.impulses:
+        fewer = self.previous is not None and bool(self.previous.impulses)
+        if fewer:
             plans.append(self.previous)
+        # with a smaller answer, the smaller runs (up to M - 1 impulses) have searched the starts
+        # of fewer impulses: the best few of those again
+        searched = space.maneuvers - 1 if fewer else 0
         singles = distinct(self.survey.singles, self.lin, space.period_s, count)
-        # with a smaller answer, the smaller run has searched them: the best few again
-        again = singles if self.previous is None or not self.previous.impulses else singles[:SINGLES_AGAIN]
-        plans += [self._burn_of(c) for c in again]
+        plans += [self._burn_of(c) for c in (singles if searched < 1 else singles[:SINGLES_AGAIN])]
         if space.maneuvers > 1:
-            for c in distinct(self.survey.pairs, self.lin, space.period_s, count):
+            pairs = distinct(self.survey.pairs, self.lin, space.period_s, count)
+            for c in pairs if searched < 2 else pairs[:SINGLES_AGAIN // 2]:
                 plans += self._pair_plans(c)
             repaired = distinct(self.survey.repaired, self.lin, space.period_s, CORRECTED_BASES)
-            bases = [self._burn_of(c) for c in repaired]
-            if self.previous is not None and self.previous.impulses:
+            bases = [self._burn_of(c) for c in repaired] if searched < 2 else []  # each with a repair: 2 impulses
+            if fewer:
                 bases.append(self.previous)
             plans += self._corrected(bases)
             if self.previous is not None and self.previous.impulses:

@@ -18,7 +18,7 @@ from .kepler import _propagate_one
 
 
 @numba.njit(cache=True)
-def _fly(state0, tau, dv_rtn, t_pass, t_end, mu, r_pass, final, escape):
+def _fly(state0, tau, dv_rtn, t_pass, t_end, mu, r_unmaneuvered, r_pass, final, escape):
     n_plans, n_imp = tau.shape
     n_pass = t_pass.shape[0]
     r = np.empty(3)
@@ -37,6 +37,10 @@ def _fly(state0, tau, dv_rtn, t_pass, t_end, mu, r_pass, final, escape):
             # the previous impulse and at or before the next one, then the next impulse's epoch
             # (or the end)
             t_next = tau[p, j] if j < n_imp else t_end
+            if j == 0 and n_imp and r_unmaneuvered.shape[0]:  # before the first impulse: known
+                while k < n_pass and t_pass[k] <= t_next:
+                    r_pass[p, k] = r_unmaneuvered[k]
+                    k += 1
             n = 0
             while k + n < n_pass and (t_pass[k + n] <= t_next or j == n_imp):
                 dt[n] = t_pass[k + n] - t
@@ -84,7 +88,7 @@ def _segment_grid(seg_state, seg_t, t, k_start, nominal, mu, out):
 
 
 def fly(state0: np.ndarray, tau_s: np.ndarray, dv_rtn_mps: np.ndarray, t_pass_s: np.ndarray, t_end_s: float,
-        mu: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        mu: float, r_unmaneuvered: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Fly P plans of M impulses from one initial state under two-body motion.
 
     Parameters
@@ -96,6 +100,8 @@ def fly(state0: np.ndarray, tau_s: np.ndarray, dv_rtn_mps: np.ndarray, t_pass_s:
         time as a pass acts after it).
     t_end_s : time (s) of the final state.
     mu : gravitational parameter (m^3/s^2).
+    r_unmaneuvered : optional (K, 3) positions at the pass times without impulses: the passes
+        before a plan's first impulse take them instead of being propagated.
 
     Returns
     -------
@@ -113,8 +119,11 @@ def fly(state0: np.ndarray, tau_s: np.ndarray, dv_rtn_mps: np.ndarray, t_pass_s:
     r_pass = np.empty((n_plans, t_pass.size, 3))
     final = np.empty((n_plans, 6))
     escape = np.empty(n_plans, dtype=np.bool_)
-    _fly(np.ascontiguousarray(state0, dtype=np.float64), tau, dv, t_pass, float(t_end_s), float(mu), r_pass, final,
-         escape)
+    known = np.zeros((0, 3)) if r_unmaneuvered is None else np.ascontiguousarray(r_unmaneuvered, dtype=np.float64)
+    if known.shape not in ((0, 3), (t_pass.size, 3)):
+        raise ValueError(f"r_unmaneuvered must be (K, 3) with K={t_pass.size}, got {known.shape}")
+    _fly(np.ascontiguousarray(state0, dtype=np.float64), tau, dv, t_pass, float(t_end_s), float(mu), known, r_pass,
+         final, escape)
     return r_pass, final, escape
 
 
