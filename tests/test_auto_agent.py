@@ -112,6 +112,44 @@ def test_fly_gives_the_environment_s_trajectory(env):
     assert not escape[0]
 
 
+def test_valley_burns_sit_where_a_deviation_crosses_zero(env):
+    """The reward is V-shaped in burn epoch where an element's deviation crosses zero (argp of a
+    near-circular orbit: ~1e-4 rad per second of epoch); valley_burns puts single burns at those
+    zeros between the scan's epochs: there the deviation is orders of magnitude below its values
+    at both neighbouring epochs, and the burn mostly scores better than at either of them."""
+    from spacenav.agents.auto import MAGNITUDES, element_deviations, surrogate_values, valley_burns
+    from spacenav.model import ELEMENT_NAMES
+
+    space = auto_space(env, 1, assess_danger(env))
+    lin = Survey.build(space, np.random.default_rng(0), pairs=False).lin
+    n_b = lin.t_burn_s.size
+    dv = (np.vstack([np.eye(3), -np.eye(3)])[:, None, :] * MAGNITUDES[None, ::4, None]).reshape(-1, 3)
+    grid = np.broadcast_to(dv, (n_b, *dv.shape)).copy()
+    rows = np.repeat(np.arange(n_b), len(dv))
+    flat = grid.reshape(-1, 3)
+    dev = element_deviations(env, lin.pre[rows], flat, lin.t_burn_s[rows], lin.pre_elements[rows])
+    thresholds = env.situation.requirements.thresholds
+    scores, total = env.reward_function(surrogate_values(env, lin, rows, flat, False, dev=dev), thresholds)
+    total = np.asarray(total).reshape(n_b, len(dv))
+    b, burn, dt, reward = valley_burns(env, lin, grid, dev, scores, total)
+    assert b.size > 0
+    step = lin.t_burn_s[1] - lin.t_burn_s[0]
+    assert np.all(np.abs(dt) <= 0.5 * step + 1e-9)
+    argp = ELEMENT_NAMES.index("argp")
+    from spacenav.agents.auto import moved_deviations
+
+    at_zero = np.abs(moved_deviations(env, lin, b, burn, dt)[0][:, argp])
+    j = np.array([np.nonzero(np.all(dv == x, axis=1))[0][0] for x in burn])
+    left = np.where(dt < 0, b - 1, b)  # the scan epochs on either side of the zero
+    dev_grid = dev.reshape(n_b, len(dv), 6)
+    sides = np.minimum(np.abs(dev_grid[left, j, argp]), np.abs(dev_grid[left + 1, j, argp]))
+    crossing = at_zero < 1e-3 * sides  # the argp zeros (other elements' zeros are returned too)
+    assert crossing.sum() >= 5
+    # most score better than at either epoch (not all: the other elements' scores move with the epoch)
+    better = reward[crossing] > np.maximum(total[left, j], total[left + 1, j])[crossing]
+    assert better.mean() > 0.5
+
+
 def test_linear_map_predicts_the_miss_of_a_small_burn(env):
     """G (central differences of the propagator) against the true miss change of a 2 cm/s burn
     at each burn epoch, projected on each encounter plane: within 1 % of the displacement."""

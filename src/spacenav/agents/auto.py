@@ -60,6 +60,8 @@ from .space import Danger, ManeuverSpace
 
 #: burn epochs of the surrogate scan per orbital period
 EPOCHS_PER_PERIOD = 16
+#: single burns at the zero of a deviation between two scan epochs kept per epoch (``valley_burns``)
+VALLEYS_PER_EPOCH = 4
 #: dv magnitudes of the surrogate scan (log-spaced, fractions of the largest impulse allowed)
 MAGNITUDES = np.geomspace(1e-4, 1.0, 25)
 #: central-difference step of the state transition (m/s)
@@ -293,29 +295,101 @@ def element_deviations(env: Environment, pre: np.ndarray, dv_rtn: np.ndarray, t_
     return dev
 
 
-def surrogate_rewards(env: Environment, lin: LinearEncounters, b: np.ndarray, dv: np.ndarray,
-                      pair: bool, dt: np.ndarray | None = None, repaired: bool = False,
-                      pc: np.ndarray | None = None) -> np.ndarray:
-    """The situation's reward (N,) of single burns (pair=False) or of burn + return pairs
+def moved_deviations(env: Environment, lin: LinearEncounters, b: np.ndarray, dv: np.ndarray,
+                     dt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Deviations (N, 6) of burns dv (N, 3) RTN m/s at burn-epoch indices b (N,) moved by dt (N,)
+    s, from the exact nominal state at the moved epoch (the deviations are sharp in epoch), and
+    that state's elements (N, 6)."""
+    t = lin.t_burn_s[b] + dt
+    pre = env.propagator.propagate(lin.pre[b], lin.t_burn_s[b], t[:, None])[:, 0]
+    reference = kepler.rv_to_elements(pre[:, :3], pre[:, 3:], env.situation.model.mu)
+    return element_deviations(env, pre, dv, t, reference), reference
+
+
+def surrogate_values(env: Environment, lin: LinearEncounters, b: np.ndarray, dv: np.ndarray,
+                     pair: bool, dt: np.ndarray | None = None, repaired: bool = False,
+                     pc: np.ndarray | None = None, dev: np.ndarray | None = None) -> dict[str, np.ndarray]:
+    """The reward function's inputs (N,) of single burns (pair=False) or of burn + return pairs
     (pair=True: twice the fuel, the orbit restored; the phase shift is not scored here; with
     ``repaired`` once the fuel: a burn whose deviations a cheap later burn repairs) with the
     linearized Pc, for burns dv (N, 3) RTN m/s at burn-epoch indices b (N,), dt (N,) s after them
-    (``pc``: that Pc when already known)."""
+    (``pc``, ``dev``: the Pc and the deviations when already known)."""
     values = {"pc": lin.total_pc(b, dv, dt) if pc is None else pc,
               "fuel": np.linalg.norm(dv, axis=1) * (2.0 if pair and not repaired else 1.0)}
     reference = lin.pre_elements[b]
     if pair:
         dev = np.zeros((len(b), 6))
+    elif dev is not None:
+        pass
     elif dt is None:
         dev = element_deviations(env, lin.pre[b], dv, lin.t_burn_s[b], reference)
-    else:  # the exact nominal state at the moved epoch (the deviations are sharp in epoch)
-        t = lin.t_burn_s[b] + dt
-        pre = env.propagator.propagate(lin.pre[b], lin.t_burn_s[b], t[:, None])[:, 0]
-        reference = kepler.rv_to_elements(pre[:, :3], pre[:, 3:], env.situation.model.mu)
-        dev = element_deviations(env, pre, dv, t, reference)
+    else:
+        dev, reference = moved_deviations(env, lin, b, dv, dt)
     values.update(deviation_values(dev, reference))
+    return values
+
+
+def surrogate_rewards(env: Environment, lin: LinearEncounters, b: np.ndarray, dv: np.ndarray,
+                      pair: bool, dt: np.ndarray | None = None, repaired: bool = False,
+                      pc: np.ndarray | None = None) -> np.ndarray:
+    """The situation's reward (N,) of the burns of :func:`surrogate_values`."""
+    values = surrogate_values(env, lin, b, dv, pair, dt, repaired, pc)
     _, total = env.reward_function(values, env.situation.requirements.thresholds)
     return np.nan_to_num(np.asarray(total, dtype=float), nan=-np.inf, neginf=-np.inf)
+
+
+def valley_burns(env: Environment, lin: LinearEncounters, dv: np.ndarray, dev: np.ndarray,
+                 scores: dict[str, np.ndarray], total: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Single burns at the epochs where one of their element deviations crosses zero: the V-shaped
+    valleys of the reward in burn epoch (|d argp| of a near-circular orbit grows by ~1e-4 rad per
+    second of epoch away from its zero, so the optimum lies between two epochs of the scan).
+
+    dv (B, D, 3) the scan's RTN burns at each burn epoch, dev (B * D, 6) their deviations, scores
+    and total (B, D) their reward components and reward. For each burn and each element with a threshold
+    whose deviation changes sign between two neighbouring epochs, the zero is found by two
+    regula-falsi steps on the exact deviation; a burn is kept only if the reward without that
+    element's score (at either epoch) could beat the best of both epochs.
+
+    Returns (b (N,) burn-epoch indices, dv (N, 3), dt (N,) s from the epoch, surrogate reward (N,)).
+    """
+    n_b, n_d, _ = dv.shape
+    thresholds = env.situation.requirements.thresholds
+    names = [n for n in ELEMENT_NAMES if thresholds.get(n)]
+    empty = (np.zeros(0, dtype=int), np.zeros((0, 3)), np.zeros(0), np.zeros(0))
+    if n_b < 2 or not names:
+        return empty
+    step = lin.t_burn_s[1] - lin.t_burn_s[0]
+    best = total.max(axis=1)
+    bound = np.maximum(best[:-1], best[1:])[:, None]  # (B-1, 1): the best of both epochs
+    found_b, found_j, found_c = [], [], []
+    for name in names:
+        if name not in scores:
+            continue  # a reward plug-in that does not score this element
+        c = ELEMENT_NAMES.index(name)
+        sd = dev[:, c].reshape(n_b, n_d)
+        score = np.asarray(scores[name], dtype=float).reshape(n_b, n_d)
+        without = np.maximum(total[:-1] - score[:-1], total[1:] - score[1:])
+        cross = (sd[:-1] * sd[1:] < 0) & (np.abs(sd[:-1] - sd[1:]) < np.pi) & (without > bound)
+        bb, jj = np.nonzero(cross)
+        found_b.append(bb)
+        found_j.append(jj)
+        found_c.append(np.full(bb.size, c))
+    if not found_b or sum(x.size for x in found_b) == 0:
+        return empty
+    bb, jj, cc = (np.concatenate(x) for x in (found_b, found_j, found_c))
+    burn = dv[bb, jj]
+    lo, hi = np.zeros(bb.size), np.full(bb.size, step)
+    f_lo, f_hi = dev.reshape(n_b, n_d, 6)[bb, jj, cc], dev.reshape(n_b, n_d, 6)[bb + 1, jj, cc]
+    for _ in range(2):  # regula falsi on the element's deviation
+        mid = lo + (hi - lo) * f_lo / (f_lo - f_hi)
+        f_mid = moved_deviations(env, lin, bb, burn, mid)[0][np.arange(bb.size), cc]
+        left = f_lo * f_mid < 0
+        hi, f_hi = np.where(left, mid, hi), np.where(left, f_mid, f_hi)
+        lo, f_lo = np.where(left, lo, mid), np.where(left, f_lo, f_mid)
+    dt = lo + (hi - lo) * f_lo / (f_lo - f_hi)
+    later = dt > 0.5 * step  # measured from the nearer epoch
+    bb, dt = np.where(later, bb + 1, bb), np.where(later, dt - step, dt)
+    return bb, burn, dt, surrogate_rewards(env, lin, bb, burn, False, dt)
 
 
 @dataclass
@@ -359,21 +433,31 @@ def scan(env: Environment, lin: LinearEncounters, dv_max: float, pairs: bool, rn
     out = []
     grid_b = np.repeat(np.arange(n_b), per)
     grid_pc = lin.total_pc(grid_b, dv.reshape(-1, 3))  # the same for every kind
+    thresholds = env.situation.requirements.thresholds
     for pair, repaired in kinds:
-        r = surrogate_rewards(env, lin, grid_b, dv.reshape(-1, 3), pair, repaired=repaired,
-                              pc=grid_pc).reshape(n_b, per)
+        burns, burn_dt = dv, np.zeros((n_b, per))
+        if pair:
+            r = surrogate_rewards(env, lin, grid_b, dv.reshape(-1, 3), pair, repaired=repaired,
+                                  pc=grid_pc).reshape(n_b, per)
+        else:  # single burns: and those at the zero of a deviation between two epochs
+            dev = element_deviations(env, lin.pre[grid_b], dv.reshape(-1, 3), lin.t_burn_s[grid_b],
+                                     lin.pre_elements[grid_b])
+            scores, total = env.reward_function(
+                surrogate_values(env, lin, grid_b, dv.reshape(-1, 3), False, pc=grid_pc, dev=dev), thresholds)
+            r = np.nan_to_num(np.asarray(total, dtype=float), nan=-np.inf, neginf=-np.inf).reshape(n_b, per)
+            r, burns, burn_dt = _with_valleys(r, dv, valley_burns(env, lin, dv, dev, scores, r))
         j = np.argmax(r, axis=1)
-        first = dv[np.arange(n_b), j]
+        first = burns[np.arange(n_b), j]
         # and the best burn pointing the other way (a local search cannot turn a burn around)
-        opposite = np.where(np.einsum("bpj,bj->bp", dv, first) < 0.0, r, -np.inf)
+        opposite = np.where(np.einsum("bpj,bj->bp", burns, first) < 0.0, r, -np.inf)
         k = np.argmax(opposite, axis=1)
         rows = np.concatenate([np.arange(n_b), np.arange(n_b)])  # epoch index of each searched burn
-        best_dv = np.concatenate([first, dv[np.arange(n_b), k]])
+        best_dv = np.concatenate([first, burns[np.arange(n_b), k]])
         best_r = np.concatenate([r[np.arange(n_b), j], opposite[np.arange(n_b), k]])
         n_b2 = rows.size
         step = 0.3 * np.linalg.norm(best_dv, axis=1) + 1e-6
         grid = lin.t_burn_s[1] - lin.t_burn_s[0] if n_b > 1 else 0.0
-        best_dt = np.zeros(n_b2)
+        best_dt = np.concatenate([burn_dt[np.arange(n_b), j], burn_dt[np.arange(n_b), k]])
         step_t = np.full(n_b2, 0.25 * grid)
         idx = np.repeat(rows, population)
         t_b = lin.t_burn_s[rows]
@@ -398,6 +482,27 @@ def scan(env: Environment, lin: LinearEncounters, dv_max: float, pairs: bool, rn
         found.sort(key=lambda c: -c.reward)
         out.append(found)
     return out[0], (out[1] if pairs else []), (out[2] if pairs else [])
+
+
+def _with_valleys(r: np.ndarray, dv: np.ndarray, valleys: tuple[np.ndarray, ...]) -> tuple[np.ndarray, ...]:
+    """The scan's grid rewards r (B, D) and burns dv (B, D, 3) with the best ``VALLEYS_PER_EPOCH``
+    valley burns (``valley_burns``) of each epoch as extra columns; returns (r, dv, dt (s))."""
+    n_b = r.shape[0]
+    vb, vdv, vdt, vr = valleys
+    keep = np.isfinite(vr)
+    vb, vdv, vdt, vr = vb[keep], vdv[keep], vdt[keep], vr[keep]
+    extra_r = np.full((n_b, VALLEYS_PER_EPOCH), -np.inf)
+    extra_dv = np.zeros((n_b, VALLEYS_PER_EPOCH, 3))
+    extra_dt = np.zeros((n_b, VALLEYS_PER_EPOCH))
+    order = np.lexsort((-vr, vb))  # by epoch, best first
+    vb, vdv, vdt, vr = vb[order], vdv[order], vdt[order], vr[order]
+    rank = np.arange(vb.size) - np.searchsorted(vb, vb)  # place within its epoch
+    sel = rank < VALLEYS_PER_EPOCH
+    extra_r[vb[sel], rank[sel]] = vr[sel]
+    extra_dv[vb[sel], rank[sel]] = vdv[sel]
+    extra_dt[vb[sel], rank[sel]] = vdt[sel]
+    return (np.concatenate([r, extra_r], axis=1), np.concatenate([dv, extra_dv], axis=1),
+            np.concatenate([np.zeros(r.shape), extra_dt], axis=1))
 
 
 def distinct(candidates: list[Candidate], lin: LinearEncounters, period_s: float, count: int) -> list[Candidate]:
