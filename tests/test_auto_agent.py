@@ -251,6 +251,19 @@ def test_auto_reaches_the_best_known_optimum(case, maneuvers):
     assert result.reward >= best - 0.01 * abs(best)
 
 
+def test_auto_follows_a_valley_of_the_reward_in_burn_epoch():
+    """Generated situation 077 of the benchmark (seed 0): the one-impulse optimum is a 0.26 m/s
+    radial burn at the one epoch where it leaves argp unchanged (the reward falls by 0.05 per
+    10 s of epoch either side). Seed 1 of auto stopped 5.6 % below it before the valley burns and
+    searches; now within 1 % of the best known."""
+    from spacenav.generator import generate_situations
+
+    env = Environment(generate_situations(0, 78)[77])
+    best = BEST_KNOWN["generated-seed0/077"]["1"]["reward"]
+    result = optimize(env, "auto", seed=1, maneuvers=1)
+    assert result.reward >= best - 0.01 * abs(best)
+
+
 def test_an_auto_agent_can_be_run_alone(env):
     space = ManeuverSpace(env, "out-of-plane", "auto", 1)
     agent = AutoAgent(space, np.random.default_rng(0))

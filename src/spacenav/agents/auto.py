@@ -88,6 +88,12 @@ CORRECTED_BASES = 6
 RELOOK_GENERATIONS = 60
 RELOOK_POPSIZE = 64
 RELOOK_STD = 0.3
+#: generations, population and regula-falsi steps of the valley searches of one-impulse plans (stage 5a)
+VALLEY_GENERATIONS = 30
+VALLEY_POPSIZE = 16
+VALLEY_STEPS = 3
+#: scan candidates (best first) searched along valleys too, beside the best true starts
+VALLEY_STARTS = 8
 #: first-step scale of the refinement on the true evaluator (stage 5b)
 REFINE_STD = 0.3
 #: dv scale factors of the final polish, two rounds (the second about the first's best): the
@@ -593,6 +599,7 @@ class AutoAgent(Agent):
         self.survey = survey if survey is not None else Survey.build(space, rng, pairs=space.maneuvers > 1)
         self.lin, self.model = self.survey.lin, self.survey.model
         starts_x = self._candidates(self.n_starts)
+        self._starts_x = starts_x
         self.candidate_x = self._search_model(starts_x, int(model_generations), int(model_popsize))
         self.model_popsize = int(model_popsize)
         self.refine: BatchCMA | None = None
@@ -788,6 +795,86 @@ class AutoAgent(Agent):
         return self._on_model(x0, self._stds(x0, RELOOK_STD), RELOOK_GENERATIONS, popsize=RELOOK_POPSIZE, tolx=1e-9,
                               patience=RELOOK_GENERATIONS // 4)
 
+    def _valley_epochs(self, t_s: np.ndarray, dv: np.ndarray, element: np.ndarray, half_s: float) -> np.ndarray:
+        """Epochs (N,) s within half_s of t_s (N,) where a single burn dv (N, 3) RTN leaves the
+        deviation of ``element`` (N,) (an ELEMENT_NAMES index) at zero: regula falsi on the
+        bracket [t - half, t + half]; where it holds no zero, t itself."""
+        env = self.space.env
+        prop = env.propagator
+        mu = env.situation.model.mu
+        rows = np.arange(len(t_s))
+
+        def deviation(t):
+            if prop.protected_two_body:  # the environment's own end deviations, in one compiled loop
+                _, final, _ = impulsive.fly(prop.protected_state0, t[:, None], dv[:, None, :], np.zeros(0),
+                                            env.duration_s, mu)
+                return env.end_deviations(final)[rows, element]
+            pre = prop.propagate(np.broadcast_to(prop.protected_state0, (len(t), 6)), np.zeros(len(t)),
+                                 t[:, None])[:, 0]
+            return element_deviations(env, pre, dv, t, kepler.rv_to_elements(pre[:, :3], pre[:, 3:], mu))[rows, element]
+
+        lo, hi = t_s - half_s, t_s + half_s
+        f_lo, f_hi = deviation(lo), deviation(hi)
+        ok = (f_lo * f_hi < 0) & (np.abs(f_lo - f_hi) < np.pi)
+        for _ in range(VALLEY_STEPS):
+            mid = np.where(ok, lo + (hi - lo) * f_lo / np.where(ok, f_lo - f_hi, 1.0), t_s)
+            f_mid = deviation(mid)
+            left = f_lo * f_mid < 0
+            hi, f_hi = np.where(left, mid, hi), np.where(left, f_mid, f_hi)
+            lo, f_lo = np.where(left, lo, mid), np.where(left, f_lo, f_mid)
+        return np.where(ok, lo + (hi - lo) * f_lo / np.where(ok, f_lo - f_hi, 1.0), t_s)
+
+    def _valleys(self, x0: np.ndarray) -> np.ndarray:
+        """Stage 5a for one impulse: CMA-ES searches along the reward's valleys in burn epoch. The
+        reward is V-shaped in epoch where an element's deviation crosses zero (argp of a
+        near-circular orbit), too narrow for a search in (epoch, dv) to follow as dv changes: here
+        each search moves dv only, its epoch solved to the zero (``_valley_epochs``, in a bracket of
+        1/16 orbit either side of the search's best so far), one search per start of x0 (S, dim)
+        and element with a threshold whose deviation changes sign within 1/16 orbit of the start's
+        epoch. The known-conjunction model scores; returns the best (S', dim)."""
+        space, env = self.space, self.space.env
+        sit = env.situation
+        thresholds = sit.requirements.thresholds
+        elements = [k for k, n in enumerate(ELEMENT_NAMES) if thresholds.get(n)]
+        if space.maneuvers != 1 or len(x0) == 0 or not elements:
+            return np.zeros((0, space.dim))
+        lo, hi = space.window
+        t_lo, span = (lo - sit.start_mjd2000) * SECONDS_PER_DAY, max(hi - lo, 1e-12) * SECONDS_PER_DAY
+        half = space.period_s / EPOCHS_PER_PERIOD
+        plans = space.decode(x0)
+        t0 = (plans.epoch_mjd2000[:, 0] - sit.start_mjd2000) * SECONDS_PER_DAY
+        dv0 = plans.dv_rtn_mps[:, 0]
+        starts, which = [], []
+        for k in elements:  # the valleys crossing each start's bracket
+            epochs = self._valley_epochs(t0, dv0, np.full(len(t0), k), half)
+            moved = np.nonzero(epochs != t0)[0]
+            starts.append(moved)
+            which.append(np.full(moved.size, k))
+        starts, which = np.concatenate(starts), np.concatenate(which)
+        if starts.size == 0:
+            return np.zeros((0, space.dim))
+        centre = t0[starts]
+        y0 = dv0[starts] / space.dv_scale
+        stds = np.maximum(RELOOK_STD * self.dv_std * np.linalg.norm(y0, axis=1, keepdims=True), 1e-6) * np.ones((1, 3))
+        cma = BatchCMA(y0, stds, -np.ones(3), np.ones(3), self.rng, popsize=VALLEY_POPSIZE, tolx=1e-9,
+                       patience=VALLEY_GENERATIONS // 4)
+
+        def vectors(y: np.ndarray, rows: np.ndarray) -> np.ndarray:
+            dv = space.decode(np.column_stack([np.full(len(y), 0.5), y])).dv_rtn_mps[:, 0]
+            t = self._valley_epochs(centre[rows], dv, which[rows], half)
+            return np.column_stack([np.clip((t - t_lo) / span, 0.0, 1.0), y])
+
+        for _ in range(VALLEY_GENERATIONS):
+            if cma.stop():
+                break
+            y = cma.clipped(cma.ask())
+            a, lam, _ = y.shape
+            rows = np.repeat(np.nonzero(cma.active)[0], lam)
+            cma.tell(self.model.rewards(space.decode(vectors(y.reshape(-1, 3), rows))).reshape(a, lam))
+            # the bracket follows each search's best (the valley moves with dv)
+            centre = t_lo + span * vectors(cma.best_x, np.arange(len(starts)))[:, 0]
+        return vectors(cma.best_x, np.arange(len(starts)))
+
     def ask(self) -> np.ndarray:
         if self.stage in ("ladder", "relook"):
             return self._scaled(self.candidate_x, LADDER)
@@ -805,7 +892,8 @@ class AutoAgent(Agent):
             x0 = self._best_rungs(x, rewards, self.relook_starts)
             self._ladder_best = x0
             if len(x0):
-                self.candidate_x = self._relook(x0)
+                valley_x = np.concatenate([x0, self._starts_x[:VALLEY_STARTS]])
+                self.candidate_x = np.concatenate([self._relook(x0), self._valleys(valley_x)])
                 self.stage = "relook"
             else:
                 self.stage = "done"

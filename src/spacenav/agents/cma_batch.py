@@ -73,7 +73,7 @@ class BatchCMA:
     def ask(self) -> np.ndarray:
         """Samples (S_active, lambda, d) of the active searches (unclipped)."""
         z = self.rng.standard_normal((self.s, self.lam, self.d))
-        y = np.einsum("sij,slj->sli", self.basis, z * self.axes[:, None, :])
+        y = (z * self.axes[:, None, :]) @ np.swapaxes(self.basis, 1, 2)  # B D z per sample
         self._y = y
         self._x = self.mean[:, None, :] + self.sigma[:, None, None] * y
         return self._x[self.active]
@@ -97,21 +97,21 @@ class BatchCMA:
         self.best_x[act[better]] = self.clipped(x[better, k[better]])
         order = np.argsort(-score, axis=1, kind="stable")[:, : self.mu]
         y_sel = np.take_along_axis(y, order[..., None], axis=1)  # (A, mu, d)
-        y_w = np.einsum("m,amd->ad", self.weights, y_sel)
+        y_w = self.weights @ y_sel  # (A, d)
         sigma = self.sigma[act]
         self.mean[act] = self.mean[act] + sigma[:, None] * y_w
         # C^-1/2 y_w = B D^-1 B^T y_w
         basis, axes = self.basis[act], self.axes[act]
-        inv_half_y = np.einsum("aij,aj->ai", basis, np.einsum("aji,aj->ai", basis, y_w) / axes)
+        inv_half_y = (basis @ ((y_w[:, None, :] @ basis)[:, 0] / axes)[..., None])[..., 0]
         ps = (1 - self.cs) * self.ps[act] + np.sqrt(self.cs * (2 - self.cs) * self.mueff) * inv_half_y
         norm_ps = np.linalg.norm(ps, axis=1)
         damped = norm_ps / np.sqrt(1 - (1 - self.cs) ** (2 * (self.generation + 1)))
         h_sig = damped < (1.4 + 2 / (self.d + 1)) * self.chi_n
         pc = (1 - self.cc) * self.pc[act] + h_sig[:, None] * np.sqrt(self.cc * (2 - self.cc) * self.mueff) * y_w
-        rank_mu = np.einsum("m,ami,amj->aij", self.weights, y_sel, y_sel)
+        rank_mu = np.swapaxes(y_sel * self.weights[None, :, None], 1, 2) @ y_sel
         delta = (1 - h_sig) * self.cc * (2 - self.cc)
         cov = ((1 - self.c1 - self.cmu + self.c1 * delta)[:, None, None] * self.cov[act]
-               + self.c1 * np.einsum("ai,aj->aij", pc, pc) + self.cmu * rank_mu)
+               + self.c1 * pc[:, :, None] * pc[:, None, :] + self.cmu * rank_mu)
         self.ps[act], self.pc[act], self.cov[act] = ps, pc, cov
         self.sigma[act] = sigma * np.exp(np.minimum(1.0, (self.cs / self.damps) * (norm_ps / self.chi_n - 1)))
         self._decompose()
