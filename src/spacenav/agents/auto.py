@@ -18,7 +18,9 @@ plan):
    exp(-(q(dv) - q0)/2), q the squared Mahalanobis miss), the exact fuel and the exact element
    deviations of the post-burn orbit. The same scan scores *burn + return pairs*: the burn, and
    minus it a whole number of the new orbit's periods later after the last dangerous
-   conjunction, which restores a, e, i, Omega, omega (only the phase stays shifted).
+   conjunction, which restores a, e, i, Omega, omega (only the phase stays shifted). Single burns
+   are also placed where an element's deviation crosses zero between two epochs (``valley_burns``:
+   the reward is V-shaped in burn epoch there).
 3. **Search on the known conjunctions** (:class:`KnownConjunctions`: the unmaneuvered passes
    followed on the maneuvered trajectory, burns applied exactly): a lockstep CMA-ES
    (:class:`~spacenav.agents.cma_batch.BatchCMA`) from each of the best surrogate candidates of
@@ -32,8 +34,10 @@ plan):
    ``evaluate`` call.
 5. **Relook and local refinement**: long CMA-ES searches on the known-conjunction model from the
    best true starts (each at its best rung) with small first steps (the optimum usually lies
-   in a narrow valley of the reward: a deviation at zero, a Pc at its threshold), their bests
-   evaluated truly, then CMA-ES searches on the true evaluator from the best few, in the
+   in a narrow valley of the reward: a deviation at zero, a Pc at its threshold), for one impulse
+   also searches along the valleys in burn epoch (``_valleys``: dv searched, the epoch solved to
+   the deviation's zero), their bests evaluated truly, then CMA-ES searches on the true evaluator
+   from the best few, in the
    out-of-plane, auto-timed space (any epoch in the window, any RTN dv), all asked and told
    together.
 6. **Polish**: the common magnitude of the best plan's impulses, two rounds of ``POLISH``
