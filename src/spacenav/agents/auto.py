@@ -240,49 +240,45 @@ class KnownConjunctions:
         sit = env.situation
         tau = (plans.epoch_mjd2000 - sit.start_mjd2000) * SECONDS_PER_DAY
         dv = plans.dv_rtn_mps
-        if env.propagator.protected_two_body:
-            return self._two_body_rewards(tau, dv)
-        seg_state, seg_t, _, post = env._segments(tau, dv)
-        p, m = tau.shape
-        k = lin.tca_s.size
-        values = {"fuel": np.linalg.norm(dv, axis=2).sum(axis=1)}
-        if k:
-            segment = np.sum(tau[:, :, None] < lin.tca_s[None, None, :], axis=1)  # (P, K) burns before
-            miss = np.broadcast_to(lin.miss0, (p, k, 2)).copy()
-            for j in range(1, m + 1):
-                rows, cols = np.nonzero(segment == j)
-                if rows.size == 0:
-                    continue
-                r_p = env.propagator.propagate(seg_state[rows, j], seg_t[rows, j], lin.tca_s[cols][:, None])[:, 0, :3]
-                miss[rows, cols] = np.einsum("npx,nx->np", self.basis[cols], self.r_other[cols] - r_p)
-            values["pc"] = linear_pc.misses_total_pc(miss, lin.cov_inv, lin.log_pc0, lin.q0)
-        else:
-            values["pc"] = np.zeros(p)
-        values.update(deviation_values(env._deviations(seg_state, seg_t), env._nominal_end_elements))
-        _, total = env.reward_function(values, sit.requirements.thresholds)
-        total = np.asarray(total, dtype=float)
-        if m:
-            energy = 0.5 * np.sum(post[..., 3:] ** 2, axis=-1) - sit.model.mu / np.linalg.norm(post[..., :3], axis=-1)
-            total = np.where(np.any(energy >= 0.0, axis=1), -np.inf, total)
-        return np.nan_to_num(total, nan=-np.inf, neginf=-np.inf)
-
-    def _two_body_rewards(self, tau: np.ndarray, dv: np.ndarray) -> np.ndarray:
-        """:meth:`rewards` for a two-body protected orbit, the plans flown in one compiled loop
-        (:func:`spacenav.core.impulsive.fly`; the same states as the propagator's)."""
-        env, lin = self.env, self.lin
-        sit = env.situation
-        r_pass, final, escape = impulsive.fly(env.propagator.protected_state0, tau, dv, lin.tca_s, env.duration_s,
-                                              sit.model.mu, self.r_protected)
+        fly = self._fly_two_body if env.propagator.protected_two_body else self._fly_propagator
+        r_pass, deviations, escape = fly(tau, dv)
         values = {"fuel": np.linalg.norm(dv, axis=2).sum(axis=1)}
         if lin.tca_s.size:
             values["pc"] = linear_pc.positions_total_pc(r_pass, self.r_other, self.basis, lin.cov_inv, lin.log_pc0,
                                                         lin.q0)
         else:
             values["pc"] = np.zeros(len(tau))
-        values.update(deviation_values(env.end_deviations(final), env._nominal_end_elements))
+        values.update(deviation_values(deviations, env._nominal_end_elements))
         _, total = env.reward_function(values, sit.requirements.thresholds)
         total = np.where(escape, -np.inf, np.asarray(total, dtype=float))
         return np.nan_to_num(total, nan=-np.inf, neginf=-np.inf)
+
+    def _fly_two_body(self, tau: np.ndarray, dv: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`_fly_propagator` for a two-body protected orbit, in one compiled loop
+        (:func:`spacenav.core.impulsive.fly`; the same states as the propagator's)."""
+        env = self.env
+        r_pass, final, escape = impulsive.fly(env.propagator.protected_state0, tau, dv, self.lin.tca_s, env.duration_s,
+                                              env.situation.model.mu, self.r_protected)
+        return r_pass, env.end_deviations(final), escape
+
+    def _fly_propagator(self, tau: np.ndarray, dv: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Plans of burns at tau (P, M) s, dv (P, M, 3) RTN m/s flown with the situation's propagator:
+        the protected positions (P, K, 3) at the unmaneuvered TCAs (before a plan's first burn the
+        unmaneuvered ones), the element deviations (P, 6) at the end, and whether a burn leaves an
+        escape orbit (P,)."""
+        env, lin = self.env, self.lin
+        seg_state, seg_t, _, post = env._segments(tau, dv)
+        p, m = tau.shape
+        r_pass = np.broadcast_to(self.r_protected, (p, lin.tca_s.size, 3)).copy()
+        segment = np.sum(tau[:, :, None] < lin.tca_s[None, None, :], axis=1)  # (P, K) burns before
+        for j in range(1, m + 1):
+            rows, cols = np.nonzero(segment == j)
+            if rows.size:
+                r_pass[rows, cols] = env.propagator.propagate(seg_state[rows, j], seg_t[rows, j],
+                                                              lin.tca_s[cols][:, None])[:, 0, :3]
+        energy = 0.5 * np.sum(post[..., 3:] ** 2, axis=-1) - env.situation.model.mu / np.linalg.norm(post[..., :3],
+                                                                                                   axis=-1)
+        return r_pass, env._deviations(seg_state, seg_t), np.any(energy >= 0.0, axis=1)
 
 
 def element_deviations(env: Environment, pre: np.ndarray, dv_rtn: np.ndarray, t_burn_s: np.ndarray,

@@ -11,7 +11,8 @@ integral, Alfano 2005 / Chan 2008: Pc ~ R^2 / (2 sqrt(det C)) exp(-q/2), q = m^T
 and the conjunctions combine as independent events, P = 1 - prod_k (1 - P_k). A burn dv moves
 the miss linearly, m_k = m0_k - G_k dv, G_k (2, 3) the encounter-plane gain of the burn
 (``burn_total_pc``), with the gains of a burn epoch between two tabulated ones interpolated
-linearly.
+linearly; or the miss follows from the protected object's position at the TCA,
+m_k = basis_k (r_other_k - r_k) (``positions_total_pc``).
 """
 
 from __future__ import annotations
@@ -32,15 +33,6 @@ def _combine(miss, cov_inv, log_pc0, q0, k):
          + miss[1] * (cov_inv[k, 1, 0] * miss[0] + cov_inv[k, 1, 1] * miss[1]))
     log_pc = min(log_pc0[k] - 0.5 * (q - q0[k]), 0.0)
     return math.log1p(-min(math.exp(log_pc), _PC_CAP))
-
-
-@numba.njit(cache=True)
-def _misses_total_pc(miss, cov_inv, log_pc0, q0, out):
-    for n in range(miss.shape[0]):
-        s = 0.0
-        for k in range(miss.shape[1]):
-            s += _combine(miss[n, k], cov_inv, log_pc0, q0, k)
-        out[n] = -math.expm1(s)
 
 
 @numba.njit(cache=True)
@@ -78,22 +70,13 @@ def quadratic_forms(miss: np.ndarray, cov_inv: np.ndarray) -> np.ndarray:
     return np.einsum("kp,kpq,kq->k", miss, cov_inv, miss)
 
 
-def misses_total_pc(miss: np.ndarray, cov_inv: np.ndarray, log_pc0: np.ndarray, q0: np.ndarray) -> np.ndarray:
-    """Total Pc (N,) of eq. (1) for moved misses (N, K, 2); cov_inv (K, 2, 2), log_pc0 (K,) and
-    q0 (K,) = ``quadratic_forms`` of the unmaneuvered misses."""
-    miss = np.ascontiguousarray(miss, dtype=np.float64)
-    out = np.empty(miss.shape[0])
-    _misses_total_pc(miss, np.ascontiguousarray(cov_inv, dtype=np.float64), np.asarray(log_pc0, dtype=np.float64),
-                     np.asarray(q0, dtype=np.float64), out)
-    return out
-
-
 def positions_total_pc(r_protected: np.ndarray, r_other: np.ndarray, basis: np.ndarray, cov_inv: np.ndarray,
                        log_pc0: np.ndarray, q0: np.ndarray) -> np.ndarray:
     """Total Pc (N,) of eq. (1) with the misses m_k = basis_k (r_other_k - r_k): the protected
     object at positions r_protected (N, K, 3) at each conjunction's TCA, the other object at
-    r_other (K, 3), basis (K, 2, 3) each encounter plane's axes (rows); cov_inv, log_pc0, q0 as
-    in :func:`misses_total_pc`."""
+    r_other (K, 3), basis (K, 2, 3) each encounter plane's axes (rows); cov_inv (K, 2, 2) the inverse
+    plane covariances, log_pc0 (K,) the logs of the unmaneuvered Pc and q0 (K,) =
+    :func:`quadratic_forms` of the unmaneuvered misses."""
     out = np.empty(r_protected.shape[0])
     _positions_total_pc(*(np.ascontiguousarray(x, dtype=np.float64)
                           for x in (r_protected, r_other, basis, cov_inv, log_pc0, q0)), out)
@@ -106,7 +89,7 @@ def burn_total_pc(miss0: np.ndarray, gain: np.ndarray, b: np.ndarray, dv: np.nda
     """Total Pc (N,) of eq. (1) after burns dv (N, 3) at tabulated epochs b (N,) of the gain
     table ``gain`` (B, K, 2, 3): m_k = m0_k - G dv with G = (1 - frac) gain[b] + frac gain[other]
     (frac (N,) in [0, 1]; default: the tabulated gain). miss0 (K, 2); cov_inv, log_pc0, q0 as in
-    :func:`misses_total_pc`."""
+    :func:`positions_total_pc`."""
     b = np.ascontiguousarray(b, dtype=np.int64)
     other = b if other is None else np.ascontiguousarray(other, dtype=np.int64)
     frac = np.zeros(b.shape[0]) if frac is None else np.ascontiguousarray(frac, dtype=np.float64)
@@ -118,4 +101,4 @@ def burn_total_pc(miss0: np.ndarray, gain: np.ndarray, b: np.ndarray, dv: np.nda
     return out
 
 
-__all__ = ["burn_total_pc", "misses_total_pc", "positions_total_pc", "quadratic_forms"]
+__all__ = ["burn_total_pc", "positions_total_pc", "quadratic_forms"]
