@@ -64,8 +64,10 @@ from .space import Danger, ManeuverSpace
 
 #: burn epochs of the surrogate scan per orbital period
 EPOCHS_PER_PERIOD = 16
-#: single burns at the zero of a deviation between two scan epochs kept per epoch (``valley_burns``)
+#: single burns at the zero of a deviation between two scan epochs kept per epoch, and the
+#: regula-falsi steps to that zero (``valley_burns``)
 VALLEYS_PER_EPOCH = 4
+VALLEY_BURN_STEPS = 2
 #: dv magnitudes of the surrogate scan (log-spaced, fractions of the largest impulse allowed)
 MAGNITUDES = np.geomspace(1e-4, 1.0, 25)
 #: central-difference step of the state transition (m/s)
@@ -301,15 +303,33 @@ def element_deviations(env: Environment, pre: np.ndarray, dv_rtn: np.ndarray, t_
     return dev
 
 
+def burn_deviations(env: Environment, states: np.ndarray, t0_s: np.ndarray, t_s: np.ndarray,
+                    dv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Deviations (N, 6) of burns dv (N, 3) RTN m/s at times t_s (N,) s on the unmaneuvered orbit,
+    given by its states (N, 6) at t0_s (N,) s, and the elements (N, 6) of the state just before each
+    burn."""
+    pre = env.propagator.propagate(states, t0_s, t_s[:, None])[:, 0]
+    reference = kepler.rv_to_elements(pre[:, :3], pre[:, 3:], env.situation.model.mu)
+    return element_deviations(env, pre, dv, t_s, reference), reference
+
+
 def moved_deviations(env: Environment, lin: LinearEncounters, b: np.ndarray, dv: np.ndarray,
                      dt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Deviations (N, 6) of burns dv (N, 3) RTN m/s at burn-epoch indices b (N,) moved by dt (N,)
-    s, from the exact nominal state at the moved epoch (the deviations are sharp in epoch), and
-    that state's elements (N, 6)."""
-    t = lin.t_burn_s[b] + dt
-    pre = env.propagator.propagate(lin.pre[b], lin.t_burn_s[b], t[:, None])[:, 0]
-    reference = kepler.rv_to_elements(pre[:, :3], pre[:, 3:], env.situation.model.mu)
-    return element_deviations(env, pre, dv, t, reference), reference
+    """:func:`burn_deviations` of burns at burn-epoch indices b (N,) moved by dt (N,) s: from the
+    exact nominal state at the moved epoch (the deviations are sharp in epoch)."""
+    return burn_deviations(env, lin.pre[b], lin.t_burn_s[b], lin.t_burn_s[b] + dt, dv)
+
+
+def _regula_falsi(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray, f_hi: np.ndarray, steps: int) -> np.ndarray:
+    """Zeros (N,) of a vectorized f in brackets [lo, hi] (N,) where it changes sign (f_lo, f_hi its
+    values there): ``steps`` regula-falsi steps, then the secant of the last bracket."""
+    for _ in range(steps):
+        mid = lo + (hi - lo) * f_lo / (f_lo - f_hi)
+        f_mid = f(mid)
+        left = f_lo * f_mid < 0
+        hi, f_hi = np.where(left, mid, hi), np.where(left, f_mid, f_hi)
+        lo, f_lo = np.where(left, lo, mid), np.where(left, f_lo, f_mid)
+    return lo + (hi - lo) * f_lo / (f_lo - f_hi)
 
 
 def surrogate_values(env: Environment, lin: LinearEncounters, b: np.ndarray, dv: np.ndarray,
@@ -325,11 +345,9 @@ def surrogate_values(env: Environment, lin: LinearEncounters, b: np.ndarray, dv:
     reference = lin.pre_elements[b]
     if pair:
         dev = np.zeros((len(b), 6))
-    elif dev is not None:
-        pass
-    elif dt is None:
+    elif dev is None and dt is None:
         dev = element_deviations(env, lin.pre[b], dv, lin.t_burn_s[b], reference)
-    else:
+    elif dev is None:
         dev, reference = moved_deviations(env, lin, b, dv, dt)
     values.update(deviation_values(dev, reference))
     return values
@@ -384,15 +402,10 @@ def valley_burns(env: Environment, lin: LinearEncounters, dv: np.ndarray, dev: n
         return empty
     bb, jj, cc = (np.concatenate(x) for x in (found_b, found_j, found_c))
     burn = dv[bb, jj]
-    lo, hi = np.zeros(bb.size), np.full(bb.size, step)
-    f_lo, f_hi = dev.reshape(n_b, n_d, 6)[bb, jj, cc], dev.reshape(n_b, n_d, 6)[bb + 1, jj, cc]
-    for _ in range(2):  # regula falsi on the element's deviation
-        mid = lo + (hi - lo) * f_lo / (f_lo - f_hi)
-        f_mid = moved_deviations(env, lin, bb, burn, mid)[0][np.arange(bb.size), cc]
-        left = f_lo * f_mid < 0
-        hi, f_hi = np.where(left, mid, hi), np.where(left, f_mid, f_hi)
-        lo, f_lo = np.where(left, lo, mid), np.where(left, f_lo, f_mid)
-    dt = lo + (hi - lo) * f_lo / (f_lo - f_hi)
+    grid_dev = dev.reshape(n_b, n_d, 6)
+    dt = _regula_falsi(lambda mid: moved_deviations(env, lin, bb, burn, mid)[0][np.arange(bb.size), cc],
+                       np.zeros(bb.size), np.full(bb.size, step), grid_dev[bb, jj, cc], grid_dev[bb + 1, jj, cc],
+                       VALLEY_BURN_STEPS)
     later = dt > 0.5 * step  # measured from the nearer epoch
     bb, dt = np.where(later, bb + 1, bb), np.where(later, dt - step, dt)
     return bb, burn, dt, surrogate_rewards(env, lin, bb, burn, False, dt)
@@ -801,28 +814,24 @@ class AutoAgent(Agent):
         bracket [t - half, t + half]; where it holds no zero, t itself."""
         env = self.space.env
         prop = env.propagator
-        mu = env.situation.model.mu
-        rows = np.arange(len(t_s))
 
-        def deviation(t):
+        def deviation(t, rows):
             if prop.protected_two_body:  # the environment's own end deviations, in one compiled loop
-                _, final, _ = impulsive.fly(prop.protected_state0, t[:, None], dv[:, None, :], np.zeros(0),
-                                            env.duration_s, mu)
-                return env.end_deviations(final)[rows, element]
-            pre = prop.propagate(np.broadcast_to(prop.protected_state0, (len(t), 6)), np.zeros(len(t)),
-                                 t[:, None])[:, 0]
-            return element_deviations(env, pre, dv, t, kepler.rv_to_elements(pre[:, :3], pre[:, 3:], mu))[rows, element]
+                _, final, _ = impulsive.fly(prop.protected_state0, t[:, None], dv[rows, None, :], np.zeros(0),
+                                            env.duration_s, env.situation.model.mu)
+                dev = env.end_deviations(final)
+            else:
+                dev = burn_deviations(env, np.broadcast_to(prop.protected_state0, (len(t), 6)), np.zeros(len(t)), t,
+                                      dv[rows])[0]
+            return dev[np.arange(len(rows)), element[rows]]
 
+        every = np.arange(len(t_s))
         lo, hi = t_s - half_s, t_s + half_s
-        f_lo, f_hi = deviation(lo), deviation(hi)
-        ok = (f_lo * f_hi < 0) & (np.abs(f_lo - f_hi) < np.pi)
-        for _ in range(VALLEY_STEPS):
-            mid = np.where(ok, lo + (hi - lo) * f_lo / np.where(ok, f_lo - f_hi, 1.0), t_s)
-            f_mid = deviation(mid)
-            left = f_lo * f_mid < 0
-            hi, f_hi = np.where(left, mid, hi), np.where(left, f_mid, f_hi)
-            lo, f_lo = np.where(left, lo, mid), np.where(left, f_lo, f_mid)
-        return np.where(ok, lo + (hi - lo) * f_lo / np.where(ok, f_lo - f_hi, 1.0), t_s)
+        f_lo, f_hi = deviation(lo, every), deviation(hi, every)
+        ok = np.nonzero((f_lo * f_hi < 0) & (np.abs(f_lo - f_hi) < np.pi))[0]
+        epochs = t_s.copy()
+        epochs[ok] = _regula_falsi(lambda t: deviation(t, ok), lo[ok], hi[ok], f_lo[ok], f_hi[ok], VALLEY_STEPS)
+        return epochs
 
     def _valleys(self, x0: np.ndarray) -> np.ndarray:
         """Stage 5a for one impulse: CMA-ES searches along the reward's valleys in burn epoch. The
@@ -957,6 +966,7 @@ __all__ = [
     "LinearEncounters",
     "PlanBatch",
     "auto_space",
+    "burn_deviations",
     "element_deviations",
     "fibonacci_sphere",
     "scan",
