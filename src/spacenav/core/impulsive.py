@@ -3,9 +3,11 @@
 A plan is M impulses at times tau (ascending), each an RTN dv applied to the state just before
 it (R along the position, N along r x v, T = N x R; :func:`spacenav.core.frames.rtn_basis`).
 Between impulses the motion is Keplerian (:func:`spacenav.core.kepler.propagate`'s Lagrange
-f and g solver, so states agree with it to the last bits). The auto agent's known-conjunction
-model flies hundreds of thousands of plans per situation through this loop: the NumPy form of
-the same steps costs ~5 us per plan in array set-up, this ~0.5 us.
+f and g solver: ``segment_grid`` gives its states bit for bit; ``fly`` solves several times per
+call from one state, warm-started, and agrees with it to the solver's tolerance, 1e-4 m in the
+tests). The auto agent's known-conjunction model flies hundreds of thousands of plans per
+situation through ``fly``: its reward costs ~2.5 us per plan against ~5 us with the NumPy form of
+the same steps (2 impulses, 12 passes: the flight itself ~1.7 us, ~100 ns per Kepler solve).
 """
 
 from __future__ import annotations

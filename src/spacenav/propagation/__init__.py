@@ -28,8 +28,9 @@ class Propagator:
     """Base class. Subclasses implement :meth:`propagate` and :meth:`acceleration`."""
 
     name = "base"
-    #: True when :meth:`propagate` is two-body motion for every state (then the auto agent's
-    #: model may fly plans with :func:`spacenav.core.impulsive.fly` instead)
+    #: True when :meth:`propagate` is two-body motion for every state: then the engine builds the
+    #: maneuvered grid and the auto agent's model flies plans with the compiled loops of
+    #: :mod:`spacenav.core.impulsive` instead
     protected_two_body = False
 
     def __init__(self, situation: Situation) -> None:
