@@ -116,26 +116,32 @@ def test_large_batches_are_chunked_without_changing_results(monkeypatch):
     assert chunked[24].conjunctions == whole[24].conjunctions
 
 
-def test_the_compiled_two_body_grid_is_the_propagator_path():
-    """With a two-body protected orbit the maneuvered grid is built in one compiled loop
-    (spacenav.core.impulsive.segment_grid): the outcome is bit for bit the propagator's
-    segment-by-segment one, burns at one epoch, zero burns and an escape burn included."""
+def test_the_two_body_fast_path_is_the_propagator_path():
+    """With a two-body protected orbit the maneuvered screening examines only the grid steps a
+    burn can reach (spacenav.core.screening.screen_reachable) and the TCAs are refined in one
+    compiled loop (spacenav.core.tca): the outcome is the propagator path's, the same approaches
+    with TCAs within 1e-9 s and rewards within 1e-9 relative (tiny Pc within 1e-6), burns at one
+    epoch, zero burns, large burns and an escape burn included."""
     sit = read_scenario(EXAMPLE)
     env = Environment(sit)
     rng = np.random.default_rng(5)
-    epochs = np.sort(rng.uniform(sit.start_mjd2000, sit.end_mjd2000, (40, 3)), axis=1)
+    epochs = np.sort(rng.uniform(sit.start_mjd2000, sit.end_mjd2000, (60, 3)), axis=1)
     epochs[:4, 1] = epochs[:4, 0]
-    dv = rng.normal(0, 0.5, (40, 3, 3))
+    dv = rng.normal(0, 0.5, (60, 3, 3))
     dv[4:8, 0] = 0.0
     dv[8, 1] = [0.0, 4000.0, 0.0]
+    dv[9:20] *= 40.0  # tens of m/s: the reach bound must still hold
     batch = PlanBatch(epochs, dv)
-    assert env.propagator.protected_two_body
+    assert env.propagator.protected_two_body and env.propagator.objects_two_body
     fast = env.evaluate(batch)
-    env.propagator.protected_two_body = False
+    env.propagator.protected_two_body = env.propagator.objects_two_body = False
     generic = env.evaluate(batch)
-    np.testing.assert_array_equal(fast.reward, generic.reward)
-    np.testing.assert_array_equal(fast.approach_tca_s, generic.approach_tca_s)
-    np.testing.assert_array_equal(fast.approach_pc, generic.approach_pc)
+    np.testing.assert_array_equal(fast.approach_plan, generic.approach_plan)
+    np.testing.assert_array_equal(fast.approach_object, generic.approach_object)
+    np.testing.assert_allclose(fast.approach_tca_s, generic.approach_tca_s, rtol=0, atol=1e-9)
+    # a Pc of 1e-120 moves 5e-8 relative for a 1e-10 change of its miss in sigmas
+    np.testing.assert_allclose(fast.approach_pc, generic.approach_pc, rtol=1e-6, atol=1e-300)
+    np.testing.assert_allclose(fast.reward, generic.reward, rtol=1e-9)
     assert np.isnan(fast.reward[8]) and np.isfinite(fast.reward[:8]).all()
 
 

@@ -65,18 +65,25 @@ class BatchCMA:
         self._y: np.ndarray | None = None
         self._decompose()
 
-    def _decompose(self) -> None:
-        values, vectors = np.linalg.eigh(0.5 * (self.cov + np.swapaxes(self.cov, 1, 2)))
-        self.axes = np.sqrt(np.clip(values, 1e-300, None))  # (S, d)
-        self.basis = vectors  # (S, d, d), columns eigenvectors
+    def _decompose(self, rows: np.ndarray | None = None) -> None:
+        """Eigen-decomposition of the covariances of ``rows`` (default all): axes (S, d) and basis
+        (S, d, d), columns eigenvectors."""
+        if rows is None:
+            self.axes, self.basis = np.empty((self.s, self.d)), np.empty((self.s, self.d, self.d))
+            rows = np.arange(self.s)
+        cov = self.cov[rows]
+        values, vectors = np.linalg.eigh(0.5 * (cov + np.swapaxes(cov, 1, 2)))
+        self.axes[rows] = np.sqrt(np.clip(values, 1e-300, None))
+        self.basis[rows] = vectors
 
     def ask(self) -> np.ndarray:
         """Samples (S_active, lambda, d) of the active searches (unclipped)."""
-        z = self.rng.standard_normal((self.s, self.lam, self.d))
-        y = (z * self.axes[:, None, :]) @ np.swapaxes(self.basis, 1, 2)  # B D z per sample
+        z = self.rng.standard_normal((self.s, self.lam, self.d))  # every search's: the same stream
+        act = self.active
+        y = (z[act] * self.axes[act, None, :]) @ np.swapaxes(self.basis[act], 1, 2)  # B D z per sample
         self._y = y
-        self._x = self.mean[:, None, :] + self.sigma[:, None, None] * y
-        return self._x[self.active]
+        self._x = self.mean[act, None, :] + self.sigma[act, None, None] * y
+        return self._x
 
     def clipped(self, x: np.ndarray) -> np.ndarray:
         return np.clip(x, self.lower, self.upper)
@@ -84,7 +91,7 @@ class BatchCMA:
     def tell(self, rewards: np.ndarray) -> None:
         """Rewards (S_active, lambda) of the last ask's samples, evaluated at their clipped points."""
         act = np.nonzero(self.active)[0]
-        x, y = self._x[act], self._y[act]
+        x, y = self._x, self._y
         r = np.where(np.isfinite(rewards), rewards, -np.inf)
         outside = np.linalg.norm(x - self.clipped(x), axis=-1)
         finite_min = np.where(np.isfinite(r), r, np.inf).min(axis=1, keepdims=True)
@@ -114,7 +121,7 @@ class BatchCMA:
                + self.c1 * pc[:, :, None] * pc[:, None, :] + self.cmu * rank_mu)
         self.ps[act], self.pc[act], self.cov[act] = ps, pc, cov
         self.sigma[act] = sigma * np.exp(np.minimum(1.0, (self.cs / self.damps) * (norm_ps / self.chi_n - 1)))
-        self._decompose()
+        self._decompose(act)
         self.generation += 1
         self._history.append(self.best_reward.copy())
         # stopping

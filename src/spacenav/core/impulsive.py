@@ -3,10 +3,11 @@
 A plan is M impulses at times tau (ascending), each an RTN dv applied to the state just before
 it (R along the position, N along r x v, T = N x R; :func:`spacenav.core.frames.rtn_basis`).
 Between impulses the motion is Keplerian (:func:`spacenav.core.kepler.propagate`'s Lagrange
-f and g solver: ``segment_grid`` gives its states bit for bit; ``fly`` solves several times per
-call from one state, warm-started, and agrees with it to the solver's tolerance, 1e-4 m in the
-tests). The auto agent's known-conjunction model flies hundreds of thousands of plans per
-situation through ``fly``: its reward costs ~2.5 us per plan against ~5 us with the NumPy form of
+f and g solver: ``fly`` solves several times per call from one state, warm-started, and agrees with
+it to the solver's tolerance, 1e-4 m in the tests); ``deviation_bound`` bounds how far a burn moves
+the orbit, which the engine's screening uses to skip the grid steps no burn can reach. The auto
+agent's known-conjunction model flies hundreds of thousands of plans per situation through ``fly``:
+its reward costs ~2.5 us per plan against ~5 us with the NumPy form of
 the same steps (2 impulses, 12 passes: the flight itself ~1.7 us, ~100 ns per Kepler solve).
 """
 
@@ -17,6 +18,16 @@ import numpy as np
 
 from .frames import _rtn_rows
 from .kepler import _propagate_one
+
+#: Factor C of the periodic term of :func:`deviation_bound` (in |dv| / n (1 + e) / (1 - e)). The
+#: largest measured ratio of (deviation - secular term) to |dv| / n is 4.8 for e < 0.2 and 6.3 at
+#: e = 0.46 (3,000 random orbits, a 6,600-43,000 km, burns 1 mm/s-50 m/s, 3 days at 13 s steps).
+DEVIATION_PERIODIC_FACTOR = 6.0
+#: Factor on the secular term of :func:`deviation_bound` (the phase drift's bound is exact to first
+#: order: the margin covers the higher orders).
+DEVIATION_SECULAR_FACTOR = 1.1
+#: Above this eccentricity (of either orbit) :func:`deviation_bound` gives no bound (infinity).
+DEVIATION_MAX_ECCENTRICITY = 0.6
 
 
 @numba.njit(cache=True)
@@ -67,26 +78,70 @@ def _fly(state0, tau, dv_rtn, t_pass, t_end, mu, r_unmaneuvered, r_pass, final, 
                 escape[p] = True
 
 
+@numba.njit(cache=True, inline="always")
+def _orbit_numbers(s, mu):
+    """Mean motion (rad/s), perigee speed (m/s), apogee radius (m) and eccentricity of state s (6,);
+    NaN mean motion when the orbit is not elliptic."""
+    r = np.sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2])
+    v2 = s[3] * s[3] + s[4] * s[4] + s[5] * s[5]
+    inv_a = 2.0 / r - v2 / mu
+    if not inv_a > 0.0:
+        return np.nan, np.nan, np.nan, np.nan
+    a = 1.0 / inv_a
+    h0 = s[1] * s[5] - s[2] * s[4]
+    h1 = s[2] * s[3] - s[0] * s[5]
+    h2 = s[0] * s[4] - s[1] * s[3]
+    ecc = np.sqrt(max(0.0, 1.0 - (h0 * h0 + h1 * h1 + h2 * h2) * inv_a / mu))
+    return np.sqrt(mu * inv_a * inv_a * inv_a), np.sqrt(mu * inv_a * (1.0 + ecc) / (1.0 - ecc)), a * (1.0 + ecc), ecc
+
+
 @numba.njit(cache=True)
-def _segment_grid(seg_state, seg_t, t, k_start, nominal, mu, out):
-    n_plans, n_seg = seg_t.shape
-    n_grid = t.shape[0]
-    dt = np.empty(n_grid)
-    for p in range(n_plans):
-        k = k_start[p]
-        out[p, :k] = np.nan
-        while k < n_grid and t[k] < seg_t[p, 1]:  # before the first impulse: the unmaneuvered state
-            out[p, k] = nominal[k]
-            k += 1
-        for j in range(1, n_seg):
-            end = seg_t[p, j + 1] if j + 1 < n_seg else np.inf
-            n = 0
-            while k + n < n_grid and t[k + n] < end:
-                dt[n] = t[k + n] - seg_t[p, j]
-                n += 1
-            if n:
-                _propagate_one(seg_state[p, j, :3], seg_state[p, j, 3:], dt[:n], mu, out[p, k:k + n])
-            k += n
+def _deviation_coefficients(pre, post, mu, out):
+    """(rate, cap, constant) of the deviation bound of one burn into out (3,); see deviation_bound."""
+    n0, vp0, ra0, e0 = _orbit_numbers(pre, mu)
+    n1, vp1, ra1, e1 = _orbit_numbers(post, mu)
+    dv = np.sqrt((post[3] - pre[3]) ** 2 + (post[4] - pre[4]) ** 2 + (post[5] - pre[5]) ** 2)
+    e_max = max(e0, e1)
+    if not (n0 > 0.0 and n1 > 0.0 and e_max < DEVIATION_MAX_ECCENTRICITY):  # NaN: an escape orbit
+        out[0], out[1], out[2] = 0.0, 0.0, np.inf
+        return
+    n_min = min(n0, n1)
+    out[0] = DEVIATION_SECULAR_FACTOR * abs(n1 - n0) * max(vp0, vp1) / n_min
+    out[1] = DEVIATION_SECULAR_FACTOR * 2.0 * max(ra0, ra1)
+    out[2] = DEVIATION_PERIODIC_FACTOR * (1.0 + e_max) / (1.0 - e_max) * dv / n_min + 1.0
+
+
+def deviation_bound(pre: np.ndarray, post: np.ndarray, dt_s: np.ndarray, mu: float) -> np.ndarray:
+    """Upper bound (m) on how far a burn moves a two-body orbit's position, dt_s after it.
+
+    Parameters
+    ----------
+    pre, post : (B, 6) states just before and just after the burn (m, m/s), ECI.
+    dt_s : (B, T) times after the burn (s), >= 0.
+    mu : gravitational parameter (m^3/s^2).
+
+    Returns
+    -------
+    (B, T) bound on |r_post(dt) - r_pre(dt)|: min(F |n1 - n0| v_p / n dt, 2 F r_a) + C (1 + e) /
+    (1 - e) |dv| / n + 1 m, with n the smaller mean motion, v_p the larger perigee speed, r_a the
+    larger apogee radius and e the larger eccentricity of the two orbits, F =
+    ``DEVIATION_SECULAR_FACTOR``, C = ``DEVIATION_PERIODIC_FACTOR``; infinite when either orbit is
+    not elliptic or e >= ``DEVIATION_MAX_ECCENTRICITY``.
+
+    Why: the two orbits' mean anomalies drift apart at |n1 - n0| (exactly), and a phase difference
+    dM moves a point of an orbit by at most |dr/dM| dM <= v_p / n dM (and never more than the
+    orbit's diameter); what is left is periodic, of the order of |dv| / n to first order (the
+    Clohessy-Wiltshire solution's periodic terms reach 4.7 |dv| / n on a circular orbit; Vallado,
+    *Fundamentals of Astrodynamics*, 4th ed., eq. 6-66), and C is set above every measured case.
+    The brute-force tests check the bound against exact two-body deviations.
+    """
+    pre = np.ascontiguousarray(pre, dtype=np.float64).reshape(-1, 6)
+    post = np.ascontiguousarray(post, dtype=np.float64).reshape(-1, 6)
+    dt = np.asarray(dt_s, dtype=float).reshape(pre.shape[0], -1)
+    coef = np.empty((pre.shape[0], 3))
+    for b in range(pre.shape[0]):
+        _deviation_coefficients(pre[b], post[b], float(mu), coef[b])
+    return np.minimum(coef[:, :1] * dt, coef[:, 1:2]) + coef[:, 2:3]
 
 
 def fly(state0: np.ndarray, tau_s: np.ndarray, dv_rtn_mps: np.ndarray, t_pass_s: np.ndarray, t_end_s: float,
@@ -129,33 +184,4 @@ def fly(state0: np.ndarray, tau_s: np.ndarray, dv_rtn_mps: np.ndarray, t_pass_s:
     return r_pass, final, escape
 
 
-def segment_grid(seg_state: np.ndarray, seg_t_s: np.ndarray, t_grid_s: np.ndarray, k_start: np.ndarray,
-                 nominal: np.ndarray, mu: float) -> np.ndarray:
-    """States (P, K, 6) of P piecewise-Keplerian trajectories on a time grid (m, m/s).
-
-    Parameters
-    ----------
-    seg_state : (P, S, 6) state at the start of each segment: the initial state, then the state
-        just after each impulse.
-    seg_t_s : (P, S) segment start times (s), ascending, seg_t_s[:, 0] = 0.
-    t_grid_s : (K,) ascending grid times (s).
-    k_start : (P,) first grid point wanted per plan (earlier rows are NaN).
-    nominal : (K, 6) the states without impulses on the grid (used before the first impulse).
-    mu : gravitational parameter (m^3/s^2).
-
-    A grid point at an impulse time takes the post-impulse state. The same states as
-    ``Environment`` builds segment by segment with a two-body propagator.
-    """
-    seg_state = np.ascontiguousarray(seg_state, dtype=np.float64)
-    seg_t = np.ascontiguousarray(seg_t_s, dtype=np.float64)
-    t_grid = np.ascontiguousarray(t_grid_s, dtype=np.float64)
-    if seg_t.ndim != 2 or seg_t.shape[1] < 2 or seg_state.shape != (*seg_t.shape, 6):
-        raise ValueError(f"seg_state must be (P, S, 6) and seg_t (P, S) with S >= 2, got {seg_state.shape} "
-                         f"and {seg_t.shape}")
-    out = np.empty((seg_t.shape[0], t_grid.size, 6))
-    _segment_grid(seg_state, seg_t, t_grid, np.ascontiguousarray(k_start, dtype=np.int64),
-                  np.ascontiguousarray(nominal, dtype=np.float64), float(mu), out)
-    return out
-
-
-__all__ = ["fly", "segment_grid"]
+__all__ = ["deviation_bound", "fly"]

@@ -182,20 +182,16 @@ def orbital_period(semi_major_axis: np.ndarray | float, mu: float) -> np.ndarray
     return TWO_PI * np.sqrt(np.asarray(semi_major_axis, dtype=float) ** 3 / mu)
 
 
-@numba.njit(cache=True, fastmath=False)
-def _propagate_one(r0, v0, dt, mu, out):
-    """Propagate one state to several times with Lagrange f, g (Battin §4.5).
-
-    r0, v0: (3,) initial state; dt: (T,) seconds from the state's epoch (any sign);
-    out: (T, 6) filled with r (m) and v (m/s). Elliptic orbits only: a
-    non-elliptic state fills NaN.
-    """
+@numba.njit(cache=True, inline="always")
+def _orbit_constants(r0, v0, mu):
+    """Whether the state (r0, v0) is elliptic, and the constants of its Lagrange f, g solution:
+    (|r0|, a, sqrt(a), n, sigma0 = r0 . v0 / sqrt(mu), e cos E0, e sin E0, Newton's error factor
+    e / (2 (1 - e))) (NaN for a non-elliptic state)."""
     r0n = np.sqrt(r0[0] ** 2 + r0[1] ** 2 + r0[2] ** 2)
     v2 = v0[0] ** 2 + v0[1] ** 2 + v0[2] ** 2
     alpha = 2.0 / r0n - v2 / mu  # 1/a
     if not alpha > 0.0:
-        out[:, :] = np.nan
-        return
+        return False, (np.nan, np.nan, np.nan, np.nan, np.nan, np.nan, np.nan, np.nan)
     a = 1.0 / alpha
     sqrt_a = np.sqrt(a)
     n = np.sqrt(mu * alpha * alpha * alpha)
@@ -205,49 +201,74 @@ def _propagate_one(r0, v0, dt, mu, out):
     ecc = np.sqrt(c1 * c1 + c2 * c2)
     # Newton's next error is below quad * step^2 (|F''| <= e, F' >= 1 - e).
     quad = ecc / (2.0 * (1.0 - ecc))
+    return True, (r0n, a, sqrt_a, n, sigma0, c1, c2, quad)
+
+
+@numba.njit(cache=True, inline="always")
+def _state_at(r0, v0, k, dt, mu, de, out, row):
+    """State dt (s) after (r0, v0) into out[row] (6,), k the constants of ``_orbit_constants``; de the
+    first guess of E - E0 (rad). Returns (E - E0, dF/dE there)."""
+    r0n, a, sqrt_a, n, sigma0, c1, c2, quad = k[0], k[1], k[2], k[3], k[4], k[5], k[6], k[7]
+    m = n * dt
+    s = np.sin(de)
+    c = np.cos(de)
+    for _ in range(60):
+        f = de - c1 * s + c2 * (1.0 - c) - m
+        fp = 1.0 - c1 * c + c2 * s
+        step = f / fp
+        de -= step
+        if abs(step) < 1e-2:
+            # rotate sin/cos by the step instead of calling sin and cos again: their Taylor
+            # series to step^5 and step^6, error below step^7 / 5040 < 2e-18
+            d2 = step * step
+            sin_step = step * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0))
+            cos_step = 1.0 - 0.5 * d2 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0))
+            s, c = s * cos_step - c * sin_step, c * cos_step + s * sin_step
+            if abs(step) < 1e-5 and quad * step * step < 1e-13 * max(1.0, abs(de)):
+                break  # converged
+        else:
+            s = np.sin(de)
+            c = np.cos(de)
+    rn = a + (r0n - a) * c + sigma0 * sqrt_a * s
+    f_lag = 1.0 - a / r0n * (1.0 - c)
+    g_lag = dt + (s - de) / n
+    fdot = -np.sqrt(mu * a) / (rn * r0n) * s
+    gdot = 1.0 - a / rn * (1.0 - c)
+    for j in range(3):
+        out[row, j] = f_lag * r0[j] + g_lag * v0[j]
+        out[row, 3 + j] = fdot * r0[j] + gdot * v0[j]
+    return de, 1.0 - c1 * c + c2 * s
+
+
+@numba.njit(cache=True, fastmath=False)
+def _propagate_one(r0, v0, dt, mu, out):
+    """Propagate one state to several times with Lagrange f, g (Battin §4.5).
+
+    r0, v0: (3,) initial state; dt: (T,) seconds from the state's epoch (any sign);
+    out: (T, 6) filled with r (m) and v (m/s). Elliptic orbits only: a
+    non-elliptic state fills NaN.
+    """
+    ok, k = _orbit_constants(r0, v0, mu)
+    if not ok:
+        out[:, :] = np.nan
+        return
+    n = k[3]
     de = 0.0
     prev_m = 0.0
     fp_prev = 1.0
     started = False
-    for k in range(dt.shape[0]):
-        if np.isnan(dt[k]):
-            out[k, :] = np.nan
+    for i in range(dt.shape[0]):
+        if np.isnan(dt[i]):
+            out[i, :] = np.nan
             continue
-        m = n * dt[k]
+        m = n * dt[i]
         if started:
             de = de + (m - prev_m) / fp_prev  # first-order step along E(M) from the last time
         else:
             de = m
             started = True
-        s = np.sin(de)
-        c = np.cos(de)
-        for _ in range(60):
-            f = de - c1 * s + c2 * (1.0 - c) - m
-            fp = 1.0 - c1 * c + c2 * s
-            step = f / fp
-            de -= step
-            if abs(step) < 1e-2:
-                # rotate sin/cos by the step instead of calling sin and cos again: their Taylor
-                # series to step^5 and step^6, error below step^7 / 5040 < 2e-18
-                d2 = step * step
-                sin_step = step * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0))
-                cos_step = 1.0 - 0.5 * d2 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0))
-                s, c = s * cos_step - c * sin_step, c * cos_step + s * sin_step
-                if abs(step) < 1e-5 and quad * step * step < 1e-13 * max(1.0, abs(de)):
-                    break  # converged
-            else:
-                s = np.sin(de)
-                c = np.cos(de)
-        fp_prev = 1.0 - c1 * c + c2 * s
+        de, fp_prev = _state_at(r0, v0, k, dt[i], mu, de, out, i)
         prev_m = m
-        rn = a + (r0n - a) * c + sigma0 * sqrt_a * s
-        f_lag = 1.0 - a / r0n * (1.0 - c)
-        g_lag = dt[k] + (s - de) / n
-        fdot = -np.sqrt(mu * a) / (rn * r0n) * s
-        gdot = 1.0 - a / rn * (1.0 - c)
-        for j in range(3):
-            out[k, j] = f_lag * r0[j] + g_lag * v0[j]
-            out[k, 3 + j] = fdot * r0[j] + gdot * v0[j]
 
 
 @numba.njit(cache=True)

@@ -37,6 +37,9 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from .impulsive import _deviation_coefficients
+from .kepler import _propagate_one
+
 KIND_BRACKET = 0  #: a bracket [lo, hi] to refine
 KIND_START = 1  #: distance increasing at the start: minimum at t = 0
 KIND_END = 2  #: distance decreasing at the end: minimum at t = end
@@ -361,4 +364,129 @@ def screen(t, prot, obj, imp_t, prot_pre, prot_post, obj_imp, gate, margin, slow
             count = _examine_steps(p, n, flagged[:n_flag], j0, seg0, step_of, t, prot, obj, imp_t, prot_pre,
                                    prot_post, obj_imp, gate, margin, slow_speed, rel_a, rel_b, cf, out_i, out_f,
                                    count)
+    return count
+
+
+@numba.njit(cache=True)
+def step_distance_bounds(t, prot, obj, slow_speed):
+    """Lower bounds (N, K - 1) of the distance (m) over each grid step of one trajectory prot (K, 6)
+    to each object obj (N, K, 6): the larger of the speed bound and, on fast steps, the chord bound
+    (the ones :func:`screen` prunes with); 0 where neither holds."""
+    n_obj = obj.shape[0]
+    n_grid = t.shape[0]
+    out = np.empty((n_obj, n_grid - 1))
+    rel_a = np.empty(6)
+    rel_b = np.empty(6)
+    for n in range(n_obj):
+        for i in range(6):
+            rel_b[i] = obj[n, 0, i] - prot[0, i]
+        for k in range(n_grid - 1):
+            for i in range(6):
+                rel_a[i] = rel_b[i]
+                rel_b[i] = obj[n, k + 1, i] - prot[k + 1, i]
+            h = t[k + 1] - t[k]
+            da = np.sqrt(rel_a[0] ** 2 + rel_a[1] ** 2 + rel_a[2] ** 2)
+            db = np.sqrt(rel_b[0] ** 2 + rel_b[1] ** 2 + rel_b[2] ** 2)
+            va = np.sqrt(rel_a[3] ** 2 + rel_a[4] ** 2 + rel_a[5] ** 2)
+            vb = np.sqrt(rel_b[3] ** 2 + rel_b[4] ** 2 + rel_b[5] ** 2)
+            bound = 0.5 * (da + db - (1.25 * max(va, vb) + 1.0) * h)
+            if min(va, vb) >= slow_speed:
+                bound = max(bound, _chord_bound(rel_a, rel_b, h))
+            out[n, k] = max(bound, 0.0)
+    return out
+
+
+@numba.njit(cache=True)
+def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_post, obj_imp, gate, margin,
+                     slow_speed, k_start, lower, lower_min, mu, prot, out_i, out_f):
+    """:func:`screen` for two-body protected trajectories, examining only the grid steps a burn can
+    bring within reach.
+
+    A step of object n is examined only when ``lower[n, k]``, a lower bound of the unmaneuvered
+    distance over the step (:func:`step_distance_bounds`), less the bound on how far the plan's
+    burns move the protected object by the step's end
+    (:func:`spacenav.core.impulsive.deviation_bound`, summed over the burns before it), is within
+    the gate plus margin: elsewhere no minimum within the gate exists (triangle inequality). The
+    protected states are computed at the grid points those steps need only (two-body from the
+    segment's start state), into ``prot`` (P, K, 6, other rows left unset); the steps found are
+    examined as :func:`screen` does, so the candidates are the same.
+
+    Parameters as :func:`screen`, and: seg_state (P, M + 1, 6) and seg_t (P, M + 1) the segment
+    start states and times (s); nominal (K, 6) the unmaneuvered protected grid states; lower
+    (N, K - 1) and lower_min (K - 1,) its minimum over objects; mu (m^3/s^2).
+    """
+    n_plans = seg_t.shape[0]
+    n_obj = obj.shape[0]
+    n_grid = t.shape[0]
+    n_imp = imp_t.shape[1]
+    reach = gate + margin
+    count = 0
+    coef = np.empty((n_imp, 3))
+    reach_k = np.empty(n_grid - 1)  # per step: how far the burns can move the protected object
+    needed = np.zeros(n_grid, dtype=np.bool_)
+    flags = np.empty((n_obj, n_grid), dtype=np.int64)
+    n_flags = np.empty(n_obj, dtype=np.int64)
+    dt = np.empty(n_grid)
+    rows = np.empty(n_grid, dtype=np.int64)
+    states = np.empty((n_grid, 6))
+    rel_a = np.empty(6)
+    rel_b = np.empty(6)
+    cf = np.empty((3, 4))
+    step_of = np.empty(n_imp, dtype=np.int64)
+    for p in range(n_plans):
+        j0 = 0
+        while j0 < n_imp and imp_t[p, j0] <= t[0]:
+            j0 += 1
+        k = 0
+        for jj in range(j0, n_imp):
+            while k < n_grid - 1 and not imp_t[p, jj] <= t[k + 1]:
+                k += 1
+            step_of[jj] = k
+        for j in range(n_imp):
+            _deviation_coefficients(prot_pre[p, j], prot_post[p, j], mu, coef[j])
+        # which (object, step) pairs can come within reach
+        k0 = k_start[p]
+        for n in range(n_obj):
+            n_flags[n] = 0
+        for k in range(k0, n_grid - 1):
+            bound = 0.0
+            for j in range(n_imp):
+                dt_b = t[k + 1] - imp_t[p, j]
+                if dt_b > 0.0:
+                    bound += min(coef[j, 0] * dt_b, coef[j, 1]) + coef[j, 2]
+            reach_k[k] = bound
+            if lower_min[k] - bound > reach:
+                continue
+            for n in range(n_obj):
+                if lower[n, k] - bound <= reach:
+                    flags[n, n_flags[n]] = k
+                    n_flags[n] += 1
+                    needed[k] = True
+                    needed[k + 1] = True
+        # the protected states at the grid points needed, one propagation per segment
+        k = k0
+        for s in range(seg_t.shape[1]):
+            end = seg_t[p, s + 1] if s + 1 < seg_t.shape[1] else np.inf
+            m = 0
+            while k < n_grid and t[k] < end:
+                if needed[k]:
+                    needed[k] = False
+                    if s == 0:
+                        for i in range(6):
+                            prot[p, k, i] = nominal[k, i]
+                    else:
+                        dt[m] = t[k] - seg_t[p, s]
+                        rows[m] = k
+                        m += 1
+                k += 1
+            if m:
+                _propagate_one(seg_state[p, s, :3], seg_state[p, s, 3:], dt[:m], mu, states[:m])
+                for i in range(m):
+                    for c in range(6):
+                        prot[p, rows[i], c] = states[i, c]
+        for n in range(n_obj):
+            if n_flags[n]:
+                count = _examine_steps(p, n, flags[n, :n_flags[n]], j0, j0, step_of, t, prot, obj, imp_t,
+                                       prot_pre, prot_post, obj_imp, gate, margin, slow_speed, rel_a, rel_b,
+                                       cf, out_i, out_f, count)
     return count

@@ -25,7 +25,7 @@ import numpy as np
 
 from ..collision import Validity2D, check_2d_validity, get_method, principal_axes, project_to_encounter_plane
 from ..collision.encounter import radial_encounter_basis
-from ..core import frames, impulsive, kepler, screening
+from ..core import frames, kepler, screening, tca
 from ..errors import PlanError, ScenarioError
 from ..model import ELEMENT_NAMES, NONSINGULAR_NAMES, SECONDS_PER_DAY, Impulse, ManeuverPlan, Situation
 from ..propagation import PROPAGATORS
@@ -207,6 +207,12 @@ class Environment:
                                                       self.t_grid[None])[0]
         nominal_end = self.propagator.propagate(self.propagator.protected_state0[None], np.zeros(1),
                                                 np.array([[self.duration_s]]))[0, 0]
+        #: lower bounds (N, K - 1) of the unmaneuvered distance over each grid step, and their minimum
+        #: over the objects: the maneuvered screening examines only the steps a burn can reach
+        self._step_lower = screening.step_distance_bounds(self.t_grid, self.nominal_grid, self.object_grid,
+                                                          self.slow_speed_mps)
+        self._step_lower_min = self._step_lower.min(axis=0) if self.n_objects else np.full(self.t_grid.size - 1,
+                                                                                            np.inf)
         #: approaches of the unmaneuvered trajectory (reused before each plan's first burn)
         self._nominal: dict[str, np.ndarray] | None = None
         none = np.zeros((1, 0))
@@ -321,7 +327,9 @@ class Environment:
         return seg_state, seg_t, pre, post
 
     def _protected_grid(self, seg_state, seg_t, k_start) -> np.ndarray:
-        """Protected states (P, K, 6) on the grid from step k_start (P,) on.
+        """Protected states (P, K, 6) on the grid from step k_start (P,) on, by the propagator
+        (a two-body protected orbit needs no grid: :meth:`_screen` computes the few points it
+        needs).
 
         Grid points before k_start are not filled (they are never read: the
         screening starts at k_start, whose left end precedes the first burn and
@@ -330,9 +338,6 @@ class Environment:
         n_plans, n_seg = seg_t.shape
         if n_seg == 1:
             return np.broadcast_to(self.nominal_grid, (n_plans, *self.nominal_grid.shape))
-        if self.propagator.protected_two_body:  # one compiled loop (the same states)
-            return impulsive.segment_grid(seg_state, seg_t, self.t_grid, k_start, self.nominal_grid,
-                                          self.situation.model.mu)
         grid = None
         for s in range(1, n_seg):
             t = np.where(self.t_grid[None, :] >= seg_t[:, s, None], self.t_grid[None, :], np.nan)
@@ -460,7 +465,8 @@ class Environment:
         k_start = (np.searchsorted(self.t_grid, tau[:, 0], side="left") - 1).clip(0, n_steps) if n_imp \
             else np.full(n_plans, n_steps)
         if n_imp:
-            prot_grid = self._protected_grid(seg_state, seg_t, k_start)
+            prot_grid = None if self.propagator.protected_two_body else self._protected_grid(seg_state, seg_t,
+                                                                                                k_start)
             new = self._approaches(prot_grid, tau, pre, post, obj_imp, seg_state, seg_t, k_start)
         else:
             new = {key: val[:0] for key, val in self._nominal.items()}
@@ -505,7 +511,7 @@ class Environment:
         Returns arrays over approaches: plan, object, kind, tca (s), miss (m),
         speed (m/s), pc, and step (grid step index holding the approach).
         """
-        cand_i, cand_f = self._screen(prot_grid, tau, pre, post, obj_imp, k_start)
+        cand_i, cand_f = self._screen(prot_grid, tau, pre, post, obj_imp, k_start, seg_state, seg_t)
         follow_i, follow_f = self._followed(tau, seg_t, k_start)
         # A followed pass the screening found too is refined once (the screened bracket); the
         # others get the followed bracket. Either way the pass counts whatever its distance.
@@ -553,17 +559,28 @@ class Environment:
         out_f = np.stack([lo, hi, t0, nominal["miss"][row], lo, hi], axis=1)
         return out_i.astype(np.int64), out_f
 
-    def _screen(self, prot_grid, tau, pre, post, obj_imp, k_start):
-        n_plans = prot_grid.shape[0]
+    def _screen(self, prot_grid, tau, pre, post, obj_imp, k_start, seg_state, seg_t):
+        """Candidates of the screening kernel: on the protected grid (P, K, 6), or, when it is None
+        (a two-body protected orbit), on the grid steps the plan's burns can bring within reach
+        (:func:`spacenav.core.screening.screen_reachable`)."""
+        n_plans = tau.shape[0]
         # a first guess from the unmaneuvered case; an overflow reruns with the exact count
         known = 0 if self._nominal is None else len(self._nominal["tca"])
         capacity = max(1024, n_plans * (4 * known + 16))
         while True:
             out_i = np.empty((capacity, 4), dtype=np.int64)
             out_f = np.empty((capacity, 6))
-            count = screening.screen(self.t_grid, prot_grid, self.object_grid, tau, pre, post, obj_imp,
-                                     self.gate, self.screening_margin_m, self.slow_speed_mps,
-                                     np.ascontiguousarray(k_start, dtype=np.int64), out_i, out_f)
+            k_first = np.ascontiguousarray(k_start, dtype=np.int64)
+            if prot_grid is None:
+                count = screening.screen_reachable(
+                    self.t_grid, seg_state, seg_t, self.nominal_grid, self.object_grid, tau, pre, post, obj_imp,
+                    self.gate, self.screening_margin_m, self.slow_speed_mps, k_first, self._step_lower,
+                    self._step_lower_min, self.situation.model.mu, np.empty((n_plans, self.t_grid.size, 6)),
+                    out_i, out_f)
+            else:
+                count = screening.screen(self.t_grid, prot_grid, self.object_grid, tau, pre, post, obj_imp,
+                                         self.gate, self.screening_margin_m, self.slow_speed_mps, k_first,
+                                         out_i, out_f)
             if count <= capacity:
                 return out_i[:count], out_f[:count]
             capacity = count
@@ -613,6 +630,15 @@ class Environment:
         there is none the candidate is dropped. Returns the TCA, the states there
         and a mask of candidates that converged to a true minimum.
         """
+        prop = self.propagator
+        if prop.protected_two_body and prop.objects_two_body:  # the same steps in one compiled loop
+            n = len(cand_i)
+            t, p_state, o_state = np.empty(n), np.empty((n, 6)), np.empty((n, 6))
+            valid = np.empty(n, dtype=bool)
+            cols = [np.ascontiguousarray(c) for c in (*cand_i.T, *cand_f[:, [0, 1, 2, 4, 5]].T)]
+            tca.refine_two_body(*cols, seg_state, seg_t, self.t_grid, self.object_grid, self.situation.model.mu,
+                                _TCA_TOLERANCE_S, t, p_state, o_state, valid)
+            return t, p_state, o_state, valid
         plan, obj, seg, kind = cand_i.T
         lo = cand_f[:, 0].copy()
         hi = cand_f[:, 1].copy()

@@ -32,6 +32,9 @@ class Propagator:
     #: maneuvered grid and the auto agent's model flies plans with the compiled loops of
     #: :mod:`spacenav.core.impulsive` instead
     protected_two_body = False
+    #: True when every other object moves on a Kepler orbit from ``object_states0`` (then the engine
+    #: refines TCAs in one compiled loop, :mod:`spacenav.core.tca`)
+    objects_two_body = False
 
     def __init__(self, situation: Situation) -> None:
         self.situation = situation
@@ -77,6 +80,7 @@ class KeplerPropagator(Propagator):
 
     name = "kepler"
     protected_two_body = True
+    objects_two_body = True
 
     def propagate(self, states: np.ndarray, t0: np.ndarray, t: np.ndarray) -> np.ndarray:
         return self._two_body(states, t0, t)

@@ -165,6 +165,7 @@ class SGP4Propagator(KeplerPropagator):
         if self._satrecs:
             self.object_states0[self._sgp4_rows] = self._sgp4_objects(np.zeros(1))[:, 0]
         self.protected_two_body = self._protected_satrec is None
+        self.objects_two_body = self._sgp4_rows.size == 0
         if self._protected_satrec is not None:
             self.protected_state0 = self._reference(np.zeros(1))[0]
         else:

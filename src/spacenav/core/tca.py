@@ -1,0 +1,132 @@
+"""Exact times of closest approach of two-body trajectories, one compiled loop (unit-free: s, m, m/s).
+
+The engine's TCA refinement (``Environment._refine``: safeguarded Newton on the range-rate function
+f = dr . dv, f' = |dv|^2 + dr . da, from the screening kernel's bracket) for the case where the
+protected object and every other object move on Kepler orbits: the same steps, candidate by
+candidate, each state propagated from one close to the TCA (the protected one from its segment's
+start to the first guess, the other object from its grid state before it) instead of from the
+segment's start at every step, so each Newton step costs two short Kepler solves.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from .kepler import _orbit_constants, _propagate_one, _state_at
+from .screening import KIND_BRACKET
+
+#: samples of the true f across a grid step when the bracket does not hold a zero of it
+BRACKET_SAMPLES = 65
+#: Newton steps at most
+MAX_STEPS = 60
+
+
+@numba.njit(cache=True, inline="always")
+def _range_rate(p0, kp, tp, o0, ko, to, t, mu, p, o):
+    """f = dr . dv and f' = |dv|^2 + dr . da at time t: the protected state p[0] propagated from
+    p0 (6,) given at tp (Kepler constants kp), the other o[0] from o0 at to (constants ko)."""
+    dt = t - tp
+    _state_at(p0[:3], p0[3:], kp, dt, mu, kp[3] * dt * kp[1] / kp[0], p, 0)
+    dt = t - to
+    _state_at(o0[:3], o0[3:], ko, dt, mu, ko[3] * dt * ko[1] / ko[0], o, 0)
+    rp = np.sqrt(p[0, 0] ** 2 + p[0, 1] ** 2 + p[0, 2] ** 2)
+    ro = np.sqrt(o[0, 0] ** 2 + o[0, 1] ** 2 + o[0, 2] ** 2)
+    gp = mu / (rp * rp * rp)
+    go = mu / (ro * ro * ro)
+    f = 0.0
+    fp = 0.0
+    for i in range(3):
+        dr = o[0, i] - p[0, i]
+        dv = o[0, 3 + i] - p[0, 3 + i]
+        f += dr * dv
+        fp += dv * dv + dr * (gp * p[0, i] - go * o[0, i])
+    return f, fp
+
+
+@numba.njit(cache=True)
+def refine_two_body(plan, obj, seg, kind, lo, hi, guess, step_a, step_b, seg_state, seg_t, t_grid, obj_grid, mu,
+                    tolerance, t_out, p_out, o_out, valid):
+    """TCA of each candidate (C,) and both states there; see ``Environment._refine``.
+
+    plan, obj, seg, kind : (C,) int64 candidate rows as the screening kernel writes them.
+    lo, hi, guess, step_a, step_b : (C,) the bracket, first guess and (sub-)step (s).
+    seg_state (P, S, 6), seg_t (P, S) : the protected segments' start states and times.
+    t_grid (K,), obj_grid (N, K, 6) : the other objects on the grid (two-body).
+    Writes t_out (C,), p_out and o_out (C, 6), valid (C,) (False: no true minimum in the step).
+    """
+    dt1 = np.empty(1)
+    p = np.empty((1, 6))
+    o = np.empty((1, 6))
+    p0 = np.empty(6)
+    o0 = np.empty(6)
+    h = t_grid[1] - t_grid[0] if t_grid.shape[0] > 1 else 1.0
+    last = t_grid.shape[0] - 1
+    for c in range(plan.shape[0]):
+        a, b, t = lo[c], hi[c], guess[c]
+        if kind[c] == KIND_BRACKET:
+            t = min(max(t, a), b)
+        # states near the first guess, from which every step propagates
+        dt1[0] = t - seg_t[plan[c], seg[c]]
+        _propagate_one(seg_state[plan[c], seg[c], :3], seg_state[plan[c], seg[c], 3:], dt1, mu, p)
+        for i in range(6):
+            p0[i] = p[0, i]
+        tp = t
+        k = min(max(int(t / h), 0), last)
+        while k > 0 and t_grid[k] > t:
+            k -= 1
+        while k < last and t_grid[k + 1] <= t:
+            k += 1
+        for i in range(6):
+            o0[i] = obj_grid[obj[c], k, i]
+        to = t_grid[k]
+        ok_p, kp = _orbit_constants(p0[:3], p0[3:], mu)
+        ok_o, ko = _orbit_constants(o0[:3], o0[3:], mu)
+        valid[c] = ok_p and ok_o
+        if not valid[c]:  # not elliptic (an escape burn): NaN states, as the propagator gives
+            t_out[c] = t
+            p_out[c, :] = np.nan
+            o_out[c, :] = np.nan
+            continue
+        if kind[c] == KIND_BRACKET:
+            f_a, _ = _range_rate(p0, kp, tp, o0, ko, to, a, mu, p, o)
+            f_b, _ = _range_rate(p0, kp, tp, o0, ko, to, b, mu, p, o)
+            if not (f_a < 0.0 and f_b >= 0.0):
+                # sample the true f across the step: the upward zero nearest the guess
+                best = np.inf
+                sa, sb = step_a[c], step_b[c]
+                t_prev = sa
+                f_prev, _ = _range_rate(p0, kp, tp, o0, ko, to, sa, mu, p, o)
+                for j in range(1, BRACKET_SAMPLES):
+                    t_next = sa + (sb - sa) * (j / (BRACKET_SAMPLES - 1))
+                    f_next, _ = _range_rate(p0, kp, tp, o0, ko, to, t_next, mu, p, o)
+                    if f_prev < 0.0 and f_next >= 0.0:
+                        centre = 0.5 * (t_prev + t_next)
+                        if abs(centre - guess[c]) < best:
+                            best = abs(centre - guess[c])
+                            a, b, t = t_prev, t_next, centre
+                    t_prev, f_prev = t_next, f_next
+                if best == np.inf:
+                    valid[c] = False
+            t = min(max(t, a), b)
+            if valid[c]:
+                for _ in range(MAX_STEPS):
+                    f, fp = _range_rate(p0, kp, tp, o0, ko, to, t, mu, p, o)
+                    if f < 0.0:
+                        a = t
+                    if f > 0.0:
+                        b = t
+                    newton = t - f / fp if fp != 0.0 else np.nan
+                    inside = fp > 0.0 and a <= newton <= b
+                    t_new = newton if inside else 0.5 * (a + b)  # bisection when Newton leaves
+                    if f == 0.0:
+                        t_new = t
+                    done = (inside and abs(newton - t) < tolerance) or f == 0.0 or b - a < tolerance
+                    t = t_new
+                    if done:
+                        break
+        _range_rate(p0, kp, tp, o0, ko, to, t, mu, p, o)
+        t_out[c] = t
+        for i in range(6):
+            p_out[c, i] = p[0, i]
+            o_out[c, i] = o[0, i]
