@@ -160,6 +160,28 @@ def rv_to_elements(r: np.ndarray, v: np.ndarray, mu: float) -> np.ndarray:
     return out.reshape(*shape, 6)
 
 
+@numba.njit(cache=True, error_model="numpy")
+def _deviations_rows(states, reference, mu, out):
+    _rv_to_elements_rows(states[:, :3], states[:, 3:], mu, out)
+    for k in range(out.shape[0]):
+        for j in range(6):
+            d = out[k, j] - reference[j]
+            if j >= 3:  # wrap_angle
+                d = (d + np.pi) % TWO_PI - np.pi
+                if d == -np.pi:
+                    d = np.pi
+            out[k, j] = d
+
+
+def element_deviations(states: np.ndarray, reference: np.ndarray, mu: float) -> np.ndarray:
+    """Osculating elements (:func:`rv_to_elements`) of states (P, 6) (m, m/s) minus reference
+    elements (6,), the angles wrapped to (-pi, pi] (:func:`wrap_angle`): (P, 6)."""
+    states = np.ascontiguousarray(states, dtype=np.float64).reshape(-1, 6)
+    out = np.empty((states.shape[0], 6))
+    _deviations_rows(states, np.ascontiguousarray(reference, dtype=np.float64), float(mu), out)
+    return out
+
+
 def nonsingular_deviations(reference: np.ndarray, deviation: np.ndarray) -> np.ndarray:
     """Deviations in non-singular elements (..., 2): the change of the eccentricity vector
     |(e cos w, e sin w) - (e0 cos w0, e0 sin w0)| and of the mean argument of latitude

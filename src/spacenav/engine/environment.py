@@ -767,10 +767,7 @@ class Environment:
     def end_deviations(self, final: np.ndarray) -> np.ndarray:
         """Osculating elements of protected states (P, 6) at the situation's end minus the
         unmaneuvered ones there (P, 6), angles wrapped to (-pi, pi]."""
-        elements = kepler.rv_to_elements(final[:, :3], final[:, 3:], self.situation.model.mu)
-        dev = elements - self._nominal_end_elements
-        dev[:, 3:] = kepler.wrap_angle(dev[:, 3:])
-        return dev
+        return kepler.element_deviations(final, self._nominal_end_elements, self.situation.model.mu)
 
     def _violations(self, tau, dv_rtn, fuel, post) -> list[tuple[str, ...]]:
         """Per plan, the hard restrictions it breaks (window, dv per impulse, fuel budget),
