@@ -126,9 +126,15 @@ def pc_chen_bai(miss: np.ndarray, cov: np.ndarray, hbr: np.ndarray) -> np.ndarra
 
     in the covariance's principal axes: the first term of Chan's series. With the
     original project's isotropic sigmas this is exactly its ``ChenBai_approach``
-    (for the book's own per-object N/T/W formulation see :func:`pc_chen_bai_ntw`).
+    (for the book's own per-object N/T/W formulation see :func:`pc_chen_bai_ntw`). The same
+    number as ``pc_chan(..., terms=1)``, written out (1 - exp(-x) as -expm1(-x)).
     """
-    return pc_chan(miss, cov, hbr, terms=1)
+    u1, u2, s1, s2, r = _principal(miss, cov, hbr)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore", under="ignore"):
+        half_u = 0.5 * r * r / np.maximum(s1 * s2, 1e-300)
+        half_v = 0.5 * ((u1 / np.maximum(s1, 1e-300)) ** 2 + (u2 / np.maximum(s2, 1e-300)) ** 2)
+        pc = np.exp(-half_v) * -np.expm1(-half_u)
+    return _exact_limits(np.clip(np.nan_to_num(pc), 0.0, 1.0), miss, cov, hbr, u1, s1, s2, r)
 
 
 def pc_chen_bai_ntw(r1, v1, r2, v2, sigma1_ntw, sigma2_ntw, hbr):

@@ -114,13 +114,41 @@ def _block_rotation(q: np.ndarray, size: int) -> np.ndarray:
     return big
 
 
+@numba.njit(cache=True)
+def _position_covariance_rows(cov, r, v, out):
+    """Q^T C Q for rows cov (B, 3, 3), r, v (B, 3) into out (B, 3, 3)."""
+    s = np.empty(6)
+    q = np.empty((3, 3))
+    cq = np.empty((3, 3))
+    for b in range(cov.shape[0]):
+        for i in range(3):
+            s[i] = r[b, i]
+            s[3 + i] = v[b, i]
+        _rtn_rows(s, q)
+        for i in range(3):
+            for j in range(3):
+                cq[i, j] = cov[b, i, 0] * q[0, j] + cov[b, i, 1] * q[1, j] + cov[b, i, 2] * q[2, j]
+        for i in range(3):
+            for j in range(3):
+                out[b, i, j] = q[0, i] * cq[0, j] + q[1, i] * cq[1, j] + q[2, i] * cq[2, j]
+
+
 def covariance_rtn_to_eci(cov_rtn: np.ndarray, r: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Rotate a position covariance (..., 3, 3) in m^2 from RTN to ECI: ``Q^T C Q``.
+    """Rotate a position covariance (..., 3, 3) in m^2 from RTN to ECI: ``Q^T C Q`` (one compiled
+    loop).
 
     A (..., 6, 6) state covariance is rotated block-wise with the same rotation
     (the frame's rotation rate is neglected, as CARA does for Pc at TCA).
     """
     c = np.asarray(cov_rtn, dtype=float)
+    if c.shape[-1] == 3:
+        r, v = np.asarray(r, dtype=float), np.asarray(v, dtype=float)
+        shape = np.broadcast_shapes(c.shape[:-2], r.shape[:-1], v.shape[:-1])
+        n = int(np.prod(shape))
+        out = np.empty((n, 3, 3))
+        _position_covariance_rows(*(np.ascontiguousarray(np.broadcast_to(x, (*shape, *tail))).reshape(n, *tail)
+                                    for x, tail in ((c, (3, 3)), (r, (3,)), (v, (3,)))), out)
+        return out.reshape(*shape, 3, 3)
     q = _block_rotation(rtn_basis(r, v), c.shape[-1])
     return np.swapaxes(q, -1, -2) @ c @ q
 

@@ -232,8 +232,15 @@ def _state_at(r0, v0, k, dt, mu, de, out, row):
     first guess of E - E0 (rad). Returns (E - E0, dF/dE there)."""
     r0n, a, sqrt_a, n, sigma0, c1, c2, quad = k[0], k[1], k[2], k[3], k[4], k[5], k[6], k[7]
     m = n * dt
-    s = np.sin(de)
-    c = np.cos(de)
+    if abs(de) < 0.1:  # Taylor series of sin and cos to de^13 and de^14: error below 1e-30
+        d2 = de * de
+        s = de * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0 * (
+            1.0 - d2 / 110.0 * (1.0 - d2 / 156.0))))))
+        c = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0 * (1.0 - d2 / 90.0 * (
+            1.0 - d2 / 132.0 * (1.0 - d2 / 182.0))))))
+    else:
+        s = np.sin(de)
+        c = np.cos(de)
     for _ in range(60):
         f = de - c1 * s + c2 * (1.0 - c) - m
         fp = 1.0 - c1 * c + c2 * s

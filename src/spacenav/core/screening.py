@@ -398,7 +398,7 @@ def step_distance_bounds(t, prot, obj, slow_speed):
 
 @numba.njit(cache=True)
 def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_post, obj_imp, gate, margin,
-                     slow_speed, k_start, lower, lower_min, mu, prot, out_i, out_f):
+                     slow_speed, k_start, lower, lower_min, step_order, mu, prot, out_i, out_f):
     """:func:`screen` for two-body protected trajectories, examining only the grid steps a burn can
     bring within reach.
 
@@ -413,7 +413,9 @@ def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_po
 
     Parameters as :func:`screen`, and: seg_state (P, M + 1, 6) and seg_t (P, M + 1) the segment
     start states and times (s); nominal (K, 6) the unmaneuvered protected grid states; lower
-    (N, K - 1) and lower_min (K - 1,) its minimum over objects; mu (m^3/s^2).
+    (N, K - 1) and lower_min (K - 1,) its minimum over objects, step_order (K - 1,) the steps in
+    ascending lower_min (only the steps whose lower_min is within the bound at the end are looked
+    at); mu (m^3/s^2).
     """
     n_plans = seg_t.shape[0]
     n_obj = obj.shape[0]
@@ -422,7 +424,6 @@ def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_po
     reach = gate + margin
     count = 0
     coef = np.empty((n_imp, 3))
-    reach_k = np.empty(n_grid - 1)  # per step: how far the burns can move the protected object
     needed = np.zeros(n_grid, dtype=np.bool_)
     flags = np.empty((n_obj, n_grid), dtype=np.int64)
     n_flags = np.empty(n_obj, dtype=np.int64)
@@ -448,13 +449,24 @@ def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_po
         k0 = k_start[p]
         for n in range(n_obj):
             n_flags[n] = 0
-        for k in range(k0, n_grid - 1):
+        # the steps that may be within reach by the end (the bound grows with time), in time order
+        bound_end = 0.0
+        for j in range(n_imp):
+            dt_b = t[n_grid - 1] - imp_t[p, j]
+            if dt_b > 0.0:
+                bound_end += min(coef[j, 0] * dt_b, coef[j, 1]) + coef[j, 2]
+        n_near = 0
+        while n_near < step_order.shape[0] and lower_min[step_order[n_near]] - bound_end <= reach:
+            n_near += 1
+        near = np.sort(step_order[:n_near])
+        for k in near:
+            if k < k0:
+                continue
             bound = 0.0
             for j in range(n_imp):
                 dt_b = t[k + 1] - imp_t[p, j]
                 if dt_b > 0.0:
                     bound += min(coef[j, 0] * dt_b, coef[j, 1]) + coef[j, 2]
-            reach_k[k] = bound
             if lower_min[k] - bound > reach:
                 continue
             for n in range(n_obj):

@@ -20,6 +20,9 @@ from .screening import KIND_BRACKET
 BRACKET_SAMPLES = 65
 #: Newton steps at most
 MAX_STEPS = 60
+#: free Newton steps from the first guess (none outside the bracket, f' > 0) before the safeguarded
+#: search takes over
+FREE_STEPS = 8
 
 
 @numba.njit(cache=True, inline="always")
@@ -42,6 +45,24 @@ def _range_rate(p0, kp, tp, o0, ko, to, t, mu, p, o):
         f += dr * dv
         fp += dv * dv + dr * (gp * p[0, i] - go * o[0, i])
     return f, fp
+
+
+@numba.njit(cache=True)
+def _free_newton(p0, kp, tp, o0, ko, to, lo, hi, t, mu, tolerance, p, o, t_out, c):
+    """Newton steps on f from t while they stay in [lo, hi] with f' > 0 (at most ``FREE_STEPS``).
+    Converged (a step below the tolerance): t_out[c] = the last t, its states in p, o, True."""
+    for _ in range(FREE_STEPS):
+        f, fp = _range_rate(p0, kp, tp, o0, ko, to, t, mu, p, o)
+        if not fp > 0.0:
+            return False
+        step = f / fp
+        if abs(step) < tolerance:
+            t_out[c] = t
+            return True
+        t -= step
+        if not lo <= t <= hi:
+            return False
+    return False
 
 
 @numba.njit(cache=True)
@@ -88,11 +109,14 @@ def refine_two_body(plan, obj, seg, kind, lo, hi, guess, step_a, step_b, seg_sta
             p_out[c, :] = np.nan
             o_out[c, :] = np.nan
             continue
-        if kind[c] == KIND_BRACKET:
+        if kind[c] != KIND_BRACKET:  # an exact minimum (start, end, impulse)
+            _range_rate(p0, kp, tp, o0, ko, to, t, mu, p, o)
+        elif not _free_newton(p0, kp, tp, o0, ko, to, a, b, t, mu, tolerance, p, o, t_out, c):
+            # the safeguarded search: the bracket checked (sampled across the step when it holds no
+            # zero of the true f), Newton steps kept inside it, bisection when one leaves
             f_a, _ = _range_rate(p0, kp, tp, o0, ko, to, a, mu, p, o)
             f_b, _ = _range_rate(p0, kp, tp, o0, ko, to, b, mu, p, o)
             if not (f_a < 0.0 and f_b >= 0.0):
-                # sample the true f across the step: the upward zero nearest the guess
                 best = np.inf
                 sa, sb = step_a[c], step_b[c]
                 t_prev = sa
@@ -109,6 +133,7 @@ def refine_two_body(plan, obj, seg, kind, lo, hi, guess, step_a, step_b, seg_sta
                 if best == np.inf:
                     valid[c] = False
             t = min(max(t, a), b)
+            done = False
             if valid[c]:
                 for _ in range(MAX_STEPS):
                     f, fp = _range_rate(p0, kp, tp, o0, ko, to, t, mu, p, o)
@@ -118,14 +143,15 @@ def refine_two_body(plan, obj, seg, kind, lo, hi, guess, step_a, step_b, seg_sta
                         b = t
                     newton = t - f / fp if fp != 0.0 else np.nan
                     inside = fp > 0.0 and a <= newton <= b
-                    t_new = newton if inside else 0.5 * (a + b)  # bisection when Newton leaves
-                    if f == 0.0:
-                        t_new = t
+                    # converged at t: a Newton step below the tolerance, or a bracket narrower than it
                     done = (inside and abs(newton - t) < tolerance) or f == 0.0 or b - a < tolerance
-                    t = t_new
                     if done:
                         break
-        _range_rate(p0, kp, tp, o0, ko, to, t, mu, p, o)
+                    t = newton if inside else 0.5 * (a + b)  # bisection when Newton leaves
+            if not done:
+                _range_rate(p0, kp, tp, o0, ko, to, t, mu, p, o)
+        else:
+            t = t_out[c]
         t_out[c] = t
         for i in range(6):
             p_out[c, i] = p[0, i]

@@ -121,12 +121,16 @@ def reward_values(approach_plan: np.ndarray, approach_pc: np.ndarray, fuel_mps: 
 
 
 def _first_of_duplicates(plan: np.ndarray, obj: np.ndarray, tca: np.ndarray) -> np.ndarray:
-    """Mask keeping one of several candidates that converged to the same minimum."""
+    """Mask keeping one of several candidates that converged to the same minimum (TCAs within
+    1 ms for one plan and object)."""
     keep = np.ones(len(tca), dtype=bool)
     if len(tca) < 2:
         return keep
-    order = np.lexsort((tca, obj, plan))
-    same = (np.diff(plan[order]) == 0) & (np.diff(obj[order]) == 0) & (np.diff(tca[order]) < 1e-3)
+    pair = plan * (int(obj.max()) + 1) + obj
+    if np.bincount(pair).max() < 2:  # one candidate per plan and object: nothing to merge
+        return keep
+    order = np.lexsort((tca, pair))
+    same = (np.diff(pair[order]) == 0) & (np.diff(tca[order]) < 1e-3)
     keep[order[1:][same]] = False
     return keep
 
@@ -213,6 +217,7 @@ class Environment:
                                                           self.slow_speed_mps)
         self._step_lower_min = self._step_lower.min(axis=0) if self.n_objects else np.full(self.t_grid.size - 1,
                                                                                             np.inf)
+        self._step_order = np.argsort(self._step_lower_min, kind="stable")
         #: approaches of the unmaneuvered trajectory (reused before each plan's first burn)
         self._nominal: dict[str, np.ndarray] | None = None
         none = np.zeros((1, 0))
@@ -472,10 +477,16 @@ class Environment:
             new = {key: val[:0] for key, val in self._nominal.items()}
         nominal = self._nominal
         reuse_plan, reuse_row = np.nonzero(nominal["step"][None, :] < k_start[:, None])
-        app = {key: np.concatenate([new[key], nominal[key][reuse_row]]) for key in new}
-        app["plan"] = np.concatenate([new["plan"], reuse_plan])
-        order = np.lexsort((app["tca"], app["plan"]))
-        app = {key: val[order] for key, val in app.items()}
+        if reuse_row.size:
+            app = {key: np.concatenate([new[key], nominal[key][reuse_row]]) for key in new}
+            app["plan"] = np.concatenate([new["plan"], reuse_plan])
+        else:
+            app = new
+        # approaches in plan, then TCA order
+        d_plan, d_tca = np.diff(app["plan"]), np.diff(app["tca"])
+        if np.any((d_plan < 0) | ((d_plan == 0) & (d_tca < 0))):
+            order = np.lexsort((app["tca"], app["plan"]))
+            app = {key: val[order] for key, val in app.items()}
         pc = app["pc"]
 
         plan_idx = app["plan"]
@@ -526,8 +537,9 @@ class Environment:
         window = self._window_s[cand_i[:, 1]]
         keep = valid & ((miss <= self.gate) | always) & (tca >= window[:, 0]) & (tca <= window[:, 1])
         keep[keep] = _first_of_duplicates(cand_i[keep, 0], cand_i[keep, 1], tca[keep])
-        cand_i, cand_f, tca, p_state, o_state, dr, dv, miss = (
-            x[keep] for x in (cand_i, cand_f, tca, p_state, o_state, dr, dv, miss))
+        if not keep.all():
+            cand_i, cand_f, tca, p_state, o_state, dr, dv, miss = (
+                x[keep] for x in (cand_i, cand_f, tca, p_state, o_state, dr, dv, miss))
         pc = self._pc(cand_i[:, 1], p_state, o_state, dr, _encounter_velocity(dr, dv, cand_i[:, 3]))
         step = (np.searchsorted(self.t_grid, cand_f[:, 4], side="right") - 1).clip(0, self.t_grid.size - 2)
         return {"plan": cand_i[:, 0], "object": cand_i[:, 1], "kind": cand_i[:, 3], "tca": tca, "miss": miss,
@@ -575,8 +587,8 @@ class Environment:
                 count = screening.screen_reachable(
                     self.t_grid, seg_state, seg_t, self.nominal_grid, self.object_grid, tau, pre, post, obj_imp,
                     self.gate, self.screening_margin_m, self.slow_speed_mps, k_first, self._step_lower,
-                    self._step_lower_min, self.situation.model.mu, np.empty((n_plans, self.t_grid.size, 6)),
-                    out_i, out_f)
+                    self._step_lower_min, self._step_order, self.situation.model.mu,
+                    np.empty((n_plans, self.t_grid.size, 6)), out_i, out_f)
             else:
                 count = screening.screen(self.t_grid, prot_grid, self.object_grid, tau, pre, post, obj_imp,
                                          self.gate, self.screening_margin_m, self.slow_speed_mps, k_first,
@@ -591,14 +603,14 @@ class Environment:
         return p_state, o_state
 
     def _f(self, plan, obj, seg, t, seg_state, seg_t):
-        """Range-rate function f = dr . dv, its derivative and the states at t."""
+        """Range-rate function f = dr . dv, its derivative and the states (protected, other) at t."""
         p_state, o_state = self._states(plan, obj, seg, t, seg_state, seg_t)
         dr = o_state[:, :3] - p_state[:, :3]
         dv = o_state[:, 3:] - p_state[:, 3:]
         da = self.propagator.acceleration(o_state) - self.propagator.acceleration(p_state)
         f = np.einsum("ij,ij->i", dr, dv)
         fp = np.einsum("ij,ij->i", dv, dv) + np.einsum("ij,ij->i", dr, da)
-        return f, fp
+        return f, fp, p_state, o_state
 
     def _bracket_by_sampling(self, rows, plan, obj, seg, step_a, step_b, guess, lo, hi, seg_state, seg_t,
                              samples: int = 65) -> np.ndarray:
@@ -607,7 +619,7 @@ class Environment:
         frac = np.linspace(0.0, 1.0, samples)
         times = step_a[rows, None] + (step_b[rows] - step_a[rows])[:, None] * frac
         rep = np.repeat(rows, samples)
-        f, _ = self._f(plan[rep], obj[rep], seg[rep], times.ravel(), seg_state, seg_t)
+        f = self._f(plan[rep], obj[rep], seg[rep], times.ravel(), seg_state, seg_t)[0]
         f = f.reshape(len(rows), samples)
         up = (f[:, :-1] < 0) & (f[:, 1:] >= 0)
         found = up.any(axis=1)
@@ -621,18 +633,22 @@ class Environment:
         return found
 
     def _refine(self, cand_i, cand_f, seg_state, seg_t):
-        """Exact TCA of each candidate: safeguarded Newton on f = dr . dv.
+        """Exact TCA of each candidate: Newton on f = dr . dv.
 
-        The screening kernel brackets each minimum on the interpolant. When the
-        true f does not change sign on that sub-bracket (the interpolation error
-        can move a shallow slow minimum by seconds), the true f is sampled across
-        the grid step and the upward zero nearest the guess is bracketed; when
-        there is none the candidate is dropped. Returns the TCA, the states there
-        and a mask of candidates that converged to a true minimum.
+        The screening kernel brackets each minimum on the interpolant and guesses it. Newton
+        steps from the guess, while they stay in the bracket with f' > 0, usually converge in two
+        or three; otherwise a safeguarded search takes over from the guess: when the true f does
+        not change sign on the bracket (the interpolation error can move a shallow slow minimum by
+        seconds) the true f is sampled across the grid step and the upward zero nearest the guess
+        is bracketed (when there is none the candidate is dropped), then Newton steps kept inside
+        the bracket, bisection when one leaves. Converged: a Newton step below the tolerance (the
+        TCA is the point where it was taken) or a bracket narrower than it. Returns the TCA, the
+        states there and a mask of candidates that converged to a true minimum. With two-body
+        trajectories the same steps run in one compiled loop (:mod:`spacenav.core.tca`).
         """
         prop = self.propagator
-        if prop.protected_two_body and prop.objects_two_body:  # the same steps in one compiled loop
-            n = len(cand_i)
+        n = len(cand_i)
+        if prop.protected_two_body and prop.objects_two_body:
             t, p_state, o_state = np.empty(n), np.empty((n, 6)), np.empty((n, 6))
             valid = np.empty(n, dtype=bool)
             cols = [np.ascontiguousarray(c) for c in (*cand_i.T, *cand_f[:, [0, 1, 2, 4, 5]].T)]
@@ -643,35 +659,65 @@ class Environment:
         lo = cand_f[:, 0].copy()
         hi = cand_f[:, 1].copy()
         step_a, step_b = cand_f[:, 4], cand_f[:, 5]
-        t = cand_f[:, 2].copy()
-        valid = np.ones(len(t), dtype=bool)
+        guess = np.clip(cand_f[:, 2], lo, hi)
+        t = guess.copy()
+        valid = np.ones(n, dtype=bool)
+        p_state, o_state = np.full((n, 6), np.nan), np.full((n, 6), np.nan)
+        exact = np.nonzero(kind != screening.KIND_BRACKET)[0]
+        if exact.size:
+            p_state[exact], o_state[exact] = self._states(plan[exact], obj[exact], seg[exact], t[exact], seg_state,
+                                                          seg_t)
+
+        def converged(rows, done, ps, os_):
+            p_state[rows[done]], o_state[rows[done]] = ps[done], os_[done]
+
+        # free Newton steps from the guess
         active = np.nonzero(kind == screening.KIND_BRACKET)[0]
+        safeguarded = []
+        for _ in range(tca.FREE_STEPS):
+            if active.size == 0:
+                break
+            f, fp, ps, os_ = self._f(plan[active], obj[active], seg[active], t[active], seg_state, seg_t)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                step = f / fp
+            done = (fp > 0) & (np.abs(step) < _TCA_TOLERANCE_S)
+            converged(active, done, ps, os_)
+            newton = t[active] - step
+            going = (fp > 0) & ~done & (newton >= lo[active]) & (newton <= hi[active])
+            safeguarded.append(active[~done & ~going])
+            t[active[going]] = newton[going]
+            active = active[going]
+        active = np.concatenate([*safeguarded, active]).astype(np.int64)
+        t[active] = guess[active]
+        # the safeguarded search
         if active.size:
-            f_lo, _ = self._f(plan[active], obj[active], seg[active], lo[active], seg_state, seg_t)
-            f_hi, _ = self._f(plan[active], obj[active], seg[active], hi[active], seg_state, seg_t)
+            f_lo = self._f(plan[active], obj[active], seg[active], lo[active], seg_state, seg_t)[0]
+            f_hi = self._f(plan[active], obj[active], seg[active], hi[active], seg_state, seg_t)[0]
             loose = active[~((f_lo < 0) & (f_hi >= 0))]
             if loose.size:
                 found = self._bracket_by_sampling(loose, plan, obj, seg, step_a, step_b, t, lo, hi, seg_state, seg_t)
                 valid[loose[~found]] = False
                 active = np.setdiff1d(active, loose[~found], assume_unique=True)
         t = np.clip(t, lo, hi)
-        for _ in range(60):
+        for _ in range(tca.MAX_STEPS):
             if active.size == 0:
                 break
             ta = t[active]
-            f, fp = self._f(plan[active], obj[active], seg[active], ta, seg_state, seg_t)
+            f, fp, ps, os_ = self._f(plan[active], obj[active], seg[active], ta, seg_state, seg_t)
             lo_a = np.where(f < 0, ta, lo[active])
             hi_a = np.where(f > 0, ta, hi[active])
             with np.errstate(divide="ignore", invalid="ignore"):
                 newton = ta - f / fp
             inside = (fp > 0) & (newton >= lo_a) & (newton <= hi_a)
-            t_new = np.where(inside, newton, 0.5 * (lo_a + hi_a))  # bisection when Newton leaves
-            t_new = np.where(f == 0, ta, t_new)
-            # converged: a Newton step below the tolerance, or a bracket narrower than it
             done = (inside & (np.abs(newton - ta) < _TCA_TOLERANCE_S)) | (f == 0) | (hi_a - lo_a < _TCA_TOLERANCE_S)
-            lo[active], hi[active], t[active] = lo_a, hi_a, t_new
+            converged(active, done, ps, os_)
+            t_new = np.where(inside, newton, 0.5 * (lo_a + hi_a))  # bisection when Newton leaves
+            lo[active], hi[active] = lo_a, hi_a
+            t[active[~done]] = t_new[~done]
             active = active[~done]
-        p_state, o_state = self._states(plan, obj, seg, t, seg_state, seg_t)
+        left = np.nonzero(np.isnan(p_state[:, 0]))[0]  # not converged, or dropped: the states at t
+        if left.size:
+            p_state[left], o_state[left] = self._states(plan[left], obj[left], seg[left], t[left], seg_state, seg_t)
         return t, p_state, o_state, valid
 
     def _pc(self, obj, p_state, o_state, dr, dv):
@@ -689,9 +735,12 @@ class Environment:
         cov_p = np.empty((obj.size, 6, 6) if states else (obj.size, 3, 3))
         cov_o = np.empty_like(cov_p)
         cov_p[:] = getattr(self._uncertainty[0], covariance)(p_state[:, :3], p_state[:, 3:])
-        for k in np.unique(obj):
-            rows = obj == k
-            cov_o[rows] = getattr(self._uncertainty[k + 1], covariance)(o_state[rows, :3], o_state[rows, 3:])
+        order = np.argsort(obj, kind="stable")  # the approaches object by object, as slices
+        bounds = np.searchsorted(obj[order], np.arange(self.n_objects + 1))
+        o_sorted = o_state[order]
+        for k in np.nonzero(np.diff(bounds))[0]:
+            rows = slice(bounds[k], bounds[k + 1])
+            cov_o[order[rows]] = getattr(self._uncertainty[k + 1], covariance)(o_sorted[rows, :3], o_sorted[rows, 3:])
         hbr = self.hard_body_radius_m[obj]
         if states:
             return np.asarray(self.pc_method.function(p_state[:, :3], p_state[:, 3:], cov_p,
