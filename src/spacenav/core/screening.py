@@ -38,7 +38,7 @@ import numba
 import numpy as np
 
 from .impulsive import _deviation_coefficients
-from .kepler import _propagate_one
+from .kepler import _orbit_constants, _propagate_one, _state_at
 
 KIND_BRACKET = 0  #: a bracket [lo, hi] to refine
 KIND_START = 1  #: distance increasing at the start: minimum at t = 0
@@ -197,9 +197,10 @@ def _step(p, n, seg, a, b, rel_a, rel_b, is_first, is_last, gate, margin, slow_s
 
 
 @numba.njit(cache=True)
-def _examine_steps(p, n, flags, j0, seg0, step_of, t, prot, obj, imp_t, prot_pre, prot_post, obj_imp,
+def _examine_steps(p, n, flags, j0, seg0, step_of, t, prot_p, obj, imp_t, prot_pre, prot_post, obj_imp,
                    gate, margin, slow_speed, rel_a, rel_b, cf, out_i, out_f, count):
-    """Screen the flagged grid steps (ascending) of plan p against object n."""
+    """Screen the flagged grid steps (ascending) of plan p (its protected grid states prot_p
+    (K, 6)) against object n."""
     n_grid = t.shape[0]
     n_imp = imp_t.shape[1]
     last_step = n_grid - 2
@@ -212,7 +213,7 @@ def _examine_steps(p, n, flags, j0, seg0, step_of, t, prot, obj, imp_t, prot_pre
             j += 1
             seg += 1
         for i in range(6):
-            rel_a[i] = obj[n, k, i] - prot[p, k, i]
+            rel_a[i] = obj[n, k, i] - prot_p[k, i]
         a = t[k]
         first = k == 0
         while j < n_imp and step_of[j] == k:
@@ -236,7 +237,7 @@ def _examine_steps(p, n, flags, j0, seg0, step_of, t, prot, obj, imp_t, prot_pre
             first = False
             j = last + 1
         for i in range(6):
-            rel_b[i] = obj[n, k + 1, i] - prot[p, k + 1, i]
+            rel_b[i] = obj[n, k + 1, i] - prot_p[k + 1, i]
         count = _step(p, n, seg, a, t[k + 1], rel_a, rel_b, first, k == last_step, gate, margin,
                       slow_speed, cf, out_i, out_f, count)
     return count
@@ -361,7 +362,7 @@ def screen(t, prot, obj, imp_t, prot_pre, prot_post, obj_imp, gate, margin, slow
                     flagged[n_flag] = k
                     n_flag += 1
             # pass 3: examine each flagged step
-            count = _examine_steps(p, n, flagged[:n_flag], j0, seg0, step_of, t, prot, obj, imp_t, prot_pre,
+            count = _examine_steps(p, n, flagged[:n_flag], j0, seg0, step_of, t, prot[p], obj, imp_t, prot_pre,
                                    prot_post, obj_imp, gate, margin, slow_speed, rel_a, rel_b, cf, out_i, out_f,
                                    count)
     return count
@@ -397,8 +398,8 @@ def step_distance_bounds(t, prot, obj, slow_speed):
 
 
 @numba.njit(cache=True)
-def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_post, obj_imp, gate, margin,
-                     slow_speed, k_start, lower, lower_min, step_order, mu, prot, out_i, out_f):
+def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_post, obj_imp, objects_at_burns,
+                     gate, margin, slow_speed, k_start, lower, lower_min, step_order, mu, prot, out_i, out_f):
     """:func:`screen` for two-body protected trajectories, examining only the grid steps a burn can
     bring within reach.
 
@@ -408,14 +409,16 @@ def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_po
     (:func:`spacenav.core.impulsive.deviation_bound`, summed over the burns before it), is within
     the gate plus margin: elsewhere no minimum within the gate exists (triangle inequality). The
     protected states are computed at the grid points those steps need only (two-body from the
-    segment's start state), into ``prot`` (P, K, 6, other rows left unset); the steps found are
+    segment's start state), into the scratch ``prot`` (K, 6) (other rows left unset); the steps found are
     examined as :func:`screen` does, so the candidates are the same.
 
     Parameters as :func:`screen`, and: seg_state (P, M + 1, 6) and seg_t (P, M + 1) the segment
     start states and times (s); nominal (K, 6) the unmaneuvered protected grid states; lower
     (N, K - 1) and lower_min (K - 1,) its minimum over objects, step_order (K - 1,) the steps in
     ascending lower_min (only the steps whose lower_min is within the bound at the end are looked
-    at); mu (m^3/s^2).
+    at); mu (m^3/s^2). With ``objects_at_burns`` False the other objects move on Kepler orbits and
+    obj_imp is filled here, where a burn's step is examined (from the object's grid state);
+    otherwise it holds them all.
     """
     n_plans = seg_t.shape[0]
     n_obj = obj.shape[0]
@@ -485,7 +488,7 @@ def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_po
                     needed[k] = False
                     if s == 0:
                         for i in range(6):
-                            prot[p, k, i] = nominal[k, i]
+                            prot[k, i] = nominal[k, i]
                     else:
                         dt[m] = t[k] - seg_t[p, s]
                         rows[m] = k
@@ -495,8 +498,19 @@ def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_po
                 _propagate_one(seg_state[p, s, :3], seg_state[p, s, 3:], dt[:m], mu, states[:m])
                 for i in range(m):
                     for c in range(6):
-                        prot[p, rows[i], c] = states[i, c]
+                        prot[rows[i], c] = states[i, c]
         for n in range(n_obj):
+            if not objects_at_burns:  # the objects at the burns whose steps are examined
+                for idx in range(n_flags[n]):
+                    k = flags[n, idx]
+                    for j in range(j0, n_imp):
+                        if step_of[j] == k:
+                            ok, kk = _orbit_constants(obj[n, k, :3], obj[n, k, 3:], mu)
+                            dt_k = imp_t[p, j] - t[k]
+                            _state_at(obj[n, k, :3], obj[n, k, 3:], kk, dt_k, mu, kk[3] * dt_k * kk[1] / kk[0],
+                                      states, 0)
+                            for c in range(6):
+                                obj_imp[p, j, n, c] = states[0, c] if ok else np.nan
             if n_flags[n]:
                 count = _examine_steps(p, n, flags[n, :n_flags[n]], j0, j0, step_of, t, prot, obj, imp_t,
                                        prot_pre, prot_post, obj_imp, gate, margin, slow_speed, rel_a, rel_b,

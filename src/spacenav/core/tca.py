@@ -156,3 +156,29 @@ def refine_two_body(plan, obj, seg, kind, lo, hi, guess, step_a, step_b, seg_sta
         for i in range(6):
             p_out[c, i] = p[0, i]
             o_out[c, i] = o[0, i]
+
+
+@numba.njit(cache=True)
+def plan_time_order(plan, tca, n_plans):
+    """The permutation (C,) that sorts approaches by plan (C,) int64 in [0, n_plans), then TCA (C,),
+    stably: ``np.lexsort((tca, plan))``, in linear time when each plan has a few (a counting sort
+    by plan, then an insertion sort by TCA within each plan)."""
+    start = np.zeros(n_plans + 1, dtype=np.int64)
+    for c in range(plan.shape[0]):
+        start[plan[c] + 1] += 1
+    for p in range(n_plans):
+        start[p + 1] += start[p]
+    fill = start[:-1].copy()
+    order = np.empty(plan.shape[0], dtype=np.int64)
+    for c in range(plan.shape[0]):
+        order[fill[plan[c]]] = c
+        fill[plan[c]] += 1
+    for p in range(n_plans):
+        for i in range(start[p] + 1, start[p + 1]):
+            c = order[i]
+            j = i - 1
+            while j >= start[p] and tca[order[j]] > tca[c]:
+                order[j + 1] = order[j]
+                j -= 1
+            order[j + 1] = c
+    return order

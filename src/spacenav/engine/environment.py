@@ -25,7 +25,8 @@ import numpy as np
 
 from ..collision import Validity2D, check_2d_validity, get_method, principal_axes, project_to_encounter_plane
 from ..collision.encounter import radial_encounter_basis
-from ..core import frames, kepler, screening, tca
+from ..core import frames, kepler, screening
+from ..core import tca as tca_kernel
 from ..errors import PlanError, ScenarioError
 from ..model import ELEMENT_NAMES, NONSINGULAR_NAMES, SECONDS_PER_DAY, Impulse, ManeuverPlan, Situation
 from ..propagation import PROPAGATORS
@@ -459,7 +460,9 @@ class Environment:
             return OutcomeBatch.concatenate(parts, plan_list)
         n_plans, n_imp = tau.shape
         seg_state, seg_t, pre, post = self._segments(tau, dv_rtn)
-        if n_imp and self.n_objects:
+        if self._objects_at_burns_lazily:  # the screening kernel finds the few it needs
+            obj_imp = np.empty((n_plans, n_imp, self.n_objects, 6))
+        elif n_imp and self.n_objects:
             obj_imp = self.propagator.object_states(tau.ravel()).reshape(self.n_objects, n_plans, n_imp, 6)
             obj_imp = np.ascontiguousarray(obj_imp.transpose(1, 2, 0, 3))
         else:
@@ -482,11 +485,8 @@ class Environment:
             app["plan"] = np.concatenate([new["plan"], reuse_plan])
         else:
             app = new
-        # approaches in plan, then TCA order
-        d_plan, d_tca = np.diff(app["plan"]), np.diff(app["tca"])
-        if np.any((d_plan < 0) | ((d_plan == 0) & (d_tca < 0))):
-            order = np.lexsort((app["tca"], app["plan"]))
-            app = {key: val[order] for key, val in app.items()}
+        order = tca_kernel.plan_time_order(np.ascontiguousarray(app["plan"], dtype=np.int64), app["tca"], n_plans)
+        app = {key: val[order] for key, val in app.items()}
         pc = app["pc"]
 
         plan_idx = app["plan"]
@@ -571,6 +571,12 @@ class Environment:
         out_f = np.stack([lo, hi, t0, nominal["miss"][row], lo, hi], axis=1)
         return out_i.astype(np.int64), out_f
 
+    @property
+    def _objects_at_burns_lazily(self) -> bool:
+        """Whether the screening kernel computes the other objects' states at the burns itself
+        (two-body motion throughout: only at the burns whose step it examines)."""
+        return bool(self.propagator.protected_two_body and self.propagator.objects_two_body)
+
     def _screen(self, prot_grid, tau, pre, post, obj_imp, k_start, seg_state, seg_t):
         """Candidates of the screening kernel: on the protected grid (P, K, 6), or, when it is None
         (a two-body protected orbit), on the grid steps the plan's burns can bring within reach
@@ -586,9 +592,9 @@ class Environment:
             if prot_grid is None:
                 count = screening.screen_reachable(
                     self.t_grid, seg_state, seg_t, self.nominal_grid, self.object_grid, tau, pre, post, obj_imp,
-                    self.gate, self.screening_margin_m, self.slow_speed_mps, k_first, self._step_lower,
-                    self._step_lower_min, self._step_order, self.situation.model.mu,
-                    np.empty((n_plans, self.t_grid.size, 6)), out_i, out_f)
+                    not self._objects_at_burns_lazily, self.gate, self.screening_margin_m, self.slow_speed_mps,
+                    k_first, self._step_lower, self._step_lower_min, self._step_order, self.situation.model.mu,
+                    np.empty((self.t_grid.size, 6)), out_i, out_f)
             else:
                 count = screening.screen(self.t_grid, prot_grid, self.object_grid, tau, pre, post, obj_imp,
                                          self.gate, self.screening_margin_m, self.slow_speed_mps, k_first,
@@ -652,7 +658,7 @@ class Environment:
             t, p_state, o_state = np.empty(n), np.empty((n, 6)), np.empty((n, 6))
             valid = np.empty(n, dtype=bool)
             cols = [np.ascontiguousarray(c) for c in (*cand_i.T, *cand_f[:, [0, 1, 2, 4, 5]].T)]
-            tca.refine_two_body(*cols, seg_state, seg_t, self.t_grid, self.object_grid, self.situation.model.mu,
+            tca_kernel.refine_two_body(*cols, seg_state, seg_t, self.t_grid, self.object_grid, self.situation.model.mu,
                                 _TCA_TOLERANCE_S, t, p_state, o_state, valid)
             return t, p_state, o_state, valid
         plan, obj, seg, kind = cand_i.T
@@ -674,7 +680,7 @@ class Environment:
         # free Newton steps from the guess
         active = np.nonzero(kind == screening.KIND_BRACKET)[0]
         safeguarded = []
-        for _ in range(tca.FREE_STEPS):
+        for _ in range(tca_kernel.FREE_STEPS):
             if active.size == 0:
                 break
             f, fp, ps, os_ = self._f(plan[active], obj[active], seg[active], t[active], seg_state, seg_t)
@@ -699,7 +705,7 @@ class Environment:
                 valid[loose[~found]] = False
                 active = np.setdiff1d(active, loose[~found], assume_unique=True)
         t = np.clip(t, lo, hi)
-        for _ in range(tca.MAX_STEPS):
+        for _ in range(tca_kernel.MAX_STEPS):
             if active.size == 0:
                 break
             ta = t[active]
