@@ -17,7 +17,90 @@ distance outside it (so the distribution is led back inside). A search stops whe
 
 from __future__ import annotations
 
+import numba
 import numpy as np
+
+
+@numba.njit(cache=True)
+def _tell(act, x, y, rewards, lower, upper, weights, mueff, cs, cc, c1, cmu, damps, chi_n, generation,
+          mean, sigma, ps, pc, cov, axes, basis, best_reward, best_x):
+    """One generation's update of the searches ``act`` (A,) from samples x, y (A, lambda, d) (x = mean
+    + sigma y, unclipped) and their rewards (A, lambda), in place (Hansen 2016, Table 1 and Fig. 6).
+    Samples outside the box score their clipped point's reward less (1 + |reward|) (o + o^2), o
+    their distance outside; a non-finite reward ranks below every finite one."""
+    n_act, lam, d = x.shape
+    mu = weights.shape[0]
+    score = np.empty(lam)
+    y_w = np.empty(d)
+    half = np.empty(d)
+    sym = np.empty((d, d))
+    h_ps = np.sqrt(cs * (2.0 - cs) * mueff)
+    h_pc = np.sqrt(cc * (2.0 - cc) * mueff)
+    for a in range(n_act):
+        s = act[a]
+        finite_min = np.inf
+        best, k_best = -np.inf, 0
+        for i in range(lam):
+            r = rewards[a, i]
+            if np.isfinite(r):
+                finite_min = min(finite_min, r)
+                if r > best:
+                    best, k_best = r, i
+        fallback = (finite_min if np.isfinite(finite_min) else 0.0) - 1e6
+        for i in range(lam):
+            out2 = 0.0
+            for j in range(d):
+                o = x[a, i, j] - min(max(x[a, i, j], lower[j]), upper[j])
+                out2 += o * o
+            out = np.sqrt(out2)
+            base = rewards[a, i] if np.isfinite(rewards[a, i]) else fallback
+            score[i] = base - (1.0 + abs(base)) * (out + out * out)
+        if best > best_reward[s]:
+            best_reward[s] = best
+            for j in range(d):
+                best_x[s, j] = min(max(x[a, k_best, j], lower[j]), upper[j])
+        order = np.argsort(-score, kind="mergesort")[:mu]  # stable: ties keep the sample order
+        for j in range(d):
+            acc = 0.0
+            for m in range(mu):
+                acc += weights[m] * y[a, order[m], j]
+            y_w[j] = acc
+        for j in range(d):
+            mean[s, j] += sigma[s] * y_w[j]
+        # C^-1/2 y_w = B D^-1 B^T y_w
+        for j in range(d):
+            acc = 0.0
+            for i in range(d):
+                acc += y_w[i] * basis[s, i, j]
+            half[j] = acc / axes[s, j]
+        norm2 = 0.0
+        for i in range(d):
+            acc = 0.0
+            for j in range(d):
+                acc += basis[s, i, j] * half[j]
+            ps[s, i] = (1.0 - cs) * ps[s, i] + h_ps * acc
+            norm2 += ps[s, i] * ps[s, i]
+        norm_ps = np.sqrt(norm2)
+        damped = norm_ps / np.sqrt(1.0 - (1.0 - cs) ** (2 * (generation + 1)))
+        h_sig = 1.0 if damped < (1.4 + 2.0 / (d + 1)) * chi_n else 0.0
+        for j in range(d):
+            pc[s, j] = (1.0 - cc) * pc[s, j] + h_sig * h_pc * y_w[j]
+        keep = 1.0 - c1 - cmu + c1 * (1.0 - h_sig) * cc * (2.0 - cc)
+        for i in range(d):
+            for j in range(d):
+                rank_mu = 0.0
+                for m in range(mu):
+                    rank_mu += weights[m] * y[a, order[m], i] * y[a, order[m], j]
+                cov[s, i, j] = keep * cov[s, i, j] + c1 * pc[s, i] * pc[s, j] + cmu * rank_mu
+        sigma[s] *= np.exp(min(1.0, (cs / damps) * (norm_ps / chi_n - 1.0)))
+        for i in range(d):
+            for j in range(d):
+                sym[i, j] = 0.5 * (cov[s, i, j] + cov[s, j, i])
+        values, vectors = np.linalg.eigh(sym)
+        for j in range(d):
+            axes[s, j] = np.sqrt(max(values[j], 1e-300))
+            for i in range(d):
+                basis[s, i, j] = vectors[i, j]
 
 
 class BatchCMA:
@@ -91,37 +174,9 @@ class BatchCMA:
     def tell(self, rewards: np.ndarray) -> None:
         """Rewards (S_active, lambda) of the last ask's samples, evaluated at their clipped points."""
         act = np.nonzero(self.active)[0]
-        x, y = self._x, self._y
-        r = np.where(np.isfinite(rewards), rewards, -np.inf)
-        outside = np.linalg.norm(x - self.clipped(x), axis=-1)
-        finite_min = np.where(np.isfinite(r), r, np.inf).min(axis=1, keepdims=True)
-        base = np.where(np.isfinite(r), r, np.where(np.isfinite(finite_min), finite_min, 0.0) - 1e6)
-        score = base - (1.0 + np.abs(base)) * (outside + outside**2)
-        k = np.argmax(r, axis=1)
-        top = r[np.arange(len(act)), k]
-        better = top > self.best_reward[act]
-        self.best_reward[act[better]] = top[better]
-        self.best_x[act[better]] = self.clipped(x[better, k[better]])
-        order = np.argsort(-score, axis=1, kind="stable")[:, : self.mu]
-        y_sel = np.take_along_axis(y, order[..., None], axis=1)  # (A, mu, d)
-        y_w = self.weights @ y_sel  # (A, d)
-        sigma = self.sigma[act]
-        self.mean[act] = self.mean[act] + sigma[:, None] * y_w
-        # C^-1/2 y_w = B D^-1 B^T y_w
-        basis, axes = self.basis[act], self.axes[act]
-        inv_half_y = (basis @ ((y_w[:, None, :] @ basis)[:, 0] / axes)[..., None])[..., 0]
-        ps = (1 - self.cs) * self.ps[act] + np.sqrt(self.cs * (2 - self.cs) * self.mueff) * inv_half_y
-        norm_ps = np.linalg.norm(ps, axis=1)
-        damped = norm_ps / np.sqrt(1 - (1 - self.cs) ** (2 * (self.generation + 1)))
-        h_sig = damped < (1.4 + 2 / (self.d + 1)) * self.chi_n
-        pc = (1 - self.cc) * self.pc[act] + h_sig[:, None] * np.sqrt(self.cc * (2 - self.cc) * self.mueff) * y_w
-        rank_mu = np.swapaxes(y_sel * self.weights[None, :, None], 1, 2) @ y_sel
-        delta = (1 - h_sig) * self.cc * (2 - self.cc)
-        cov = ((1 - self.c1 - self.cmu + self.c1 * delta)[:, None, None] * self.cov[act]
-               + self.c1 * pc[:, :, None] * pc[:, None, :] + self.cmu * rank_mu)
-        self.ps[act], self.pc[act], self.cov[act] = ps, pc, cov
-        self.sigma[act] = sigma * np.exp(np.minimum(1.0, (self.cs / self.damps) * (norm_ps / self.chi_n - 1)))
-        self._decompose(act)
+        _tell(act, self._x, self._y, np.ascontiguousarray(rewards, dtype=np.float64), self.lower, self.upper,
+              self.weights, self.mueff, self.cs, self.cc, self.c1, self.cmu, self.damps, self.chi_n, self.generation,
+              self.mean, self.sigma, self.ps, self.pc, self.cov, self.axes, self.basis, self.best_reward, self.best_x)
         self.generation += 1
         self._history.append(self.best_reward.copy())
         # stopping

@@ -192,11 +192,22 @@ def nonsingular_deviations(reference: np.ndarray, deviation: np.ndarray) -> np.n
     radians); the eccentricity vector and the argument of latitude are not (Vallado,
     *Fundamentals of Astrodynamics*, 4th ed., sec. 2.4.2; Montenbruck & Gill 2000, sec. 2.2.3).
     """
-    e0, w0 = reference[..., 1], reference[..., 4]
-    e1, w1 = e0 + deviation[..., 1], w0 + deviation[..., 4]
-    d_ecc = np.hypot(e1 * np.cos(w1) - e0 * np.cos(w0), e1 * np.sin(w1) - e0 * np.sin(w0))
-    d_lat = wrap_angle(deviation[..., 4] + deviation[..., 5])
-    return np.stack([d_ecc, d_lat], axis=-1)
+    reference, deviation = np.asarray(reference, dtype=float), np.asarray(deviation, dtype=float)
+    shape = np.broadcast_shapes(reference.shape, deviation.shape)[:-1]
+    rows = [np.ascontiguousarray(np.broadcast_to(x, (*shape, 6))).reshape(-1, 6) for x in (reference, deviation)]
+    out = np.empty((rows[0].shape[0], 2))
+    _nonsingular_rows(*rows, out)
+    return out.reshape(*shape, 2)
+
+
+@numba.njit(cache=True)
+def _nonsingular_rows(reference, deviation, out):
+    for k in range(reference.shape[0]):
+        e0, w0 = reference[k, 1], reference[k, 4]
+        e1, w1 = e0 + deviation[k, 1], w0 + deviation[k, 4]
+        out[k, 0] = math.hypot(e1 * math.cos(w1) - e0 * math.cos(w0), e1 * math.sin(w1) - e0 * math.sin(w0))
+        d = (deviation[k, 4] + deviation[k, 5] + np.pi) % TWO_PI - np.pi  # wrap_angle
+        out[k, 1] = np.pi if d == -np.pi else d
 
 
 def orbital_period(semi_major_axis: np.ndarray | float, mu: float) -> np.ndarray:
