@@ -24,7 +24,7 @@ import numpy as np
 
 from ..engine.environment import Environment
 from ..errors import SpaceNavError
-from .auto import AutoAgent, Survey, auto_space
+from .auto import LATER_IMPULSES, AutoAgent, Survey, auto_space
 from .base import Agent, OptimizeResult, Progress, best_of, no_danger_result, run
 from .cmaes import CmaesAgent
 from .cross_entropy import CrossEntropyAgent
@@ -120,7 +120,7 @@ def _auto(env, rng, maneuvers, return_impulse, danger, budget, progress, name):
     survey = Survey.build(auto_space(env, 1, danger), rng, pairs=maneuvers > 1)
     for m in range(1, maneuvers + 1):  # each larger search starts from the smaller one's answer
         agent = AutoAgent(auto_space(env, m, danger), np.random.default_rng(rng.integers(0, 2**63 - 1)),
-                          previous=previous, survey=survey)
+                          previous=previous, survey=survey, **(LATER_IMPULSES if m >= 3 else {}))
         results.append(run(env, agent, name=name, budget=budget, progress=progress))
         if results[-1].plan.impulses:
             previous = results[-1].plan

@@ -102,6 +102,11 @@ VALLEY_STEPS = 3
 VALLEY_STARTS = 8
 #: first-step scale of the refinement on the true evaluator (stage 5b)
 REFINE_STD = 0.3
+#: Settings of the searches for M >= 3 impulses, which start from the (M - 1)-impulse answer: a
+#: third impulse improved the two-impulse answer by at most 0.8 % in every case measured (the
+#: benchmark's 120 cases: issue 13's closing note), so its searches are lighter — half the merged
+#: starts, half the relooks, half the true refinement.
+LATER_IMPULSES = {"starts": 16, "relook_starts": 6, "evaluations": 600}
 #: dv scale factors of the final polish, two rounds (the second about the first's best): the
 #: common magnitude of the best plan's impulses, to meet a threshold exactly
 POLISH = np.concatenate([np.geomspace(0.85, 1.0, 12), np.geomspace(1.0, 1.15, 12)[1:]])
@@ -766,7 +771,8 @@ class AutoAgent(Agent):
         with the starts themselves (the true evaluation judges them all)."""
         if len(x0) == 0:
             return x0
-        return np.concatenate([self._on_model(x0, self._stds(x0), generations, popsize=popsize, tolx=1e-7), x0])
+        best = self._on_model(x0, self._stds(x0), generations, popsize=popsize, tolx=1e-7, tolfun=1e-6)
+        return np.concatenate([best, x0])
 
     def _on_model(self, x0: np.ndarray, stds: np.ndarray, generations: int, **settings) -> np.ndarray:
         """The best vectors (S, dim) of lockstep CMA-ES searches (``BatchCMA(**settings)``) on the

@@ -24,6 +24,8 @@ import numpy as np
 
 #: the largest single Pc combined (keeps log(1 - P) finite)
 _PC_CAP = 1.0 - 1e-16
+#: below this log Pc (p < 2^-53) log(1 - p) is -p in double precision
+_LOG_TINY = -53.0 * math.log(2.0)
 
 
 @numba.njit(cache=True)
@@ -32,6 +34,8 @@ def _combine(miss, cov_inv, log_pc0, q0, k):
     q = (miss[0] * (cov_inv[k, 0, 0] * miss[0] + cov_inv[k, 0, 1] * miss[1])
          + miss[1] * (cov_inv[k, 1, 0] * miss[0] + cov_inv[k, 1, 1] * miss[1]))
     log_pc = min(log_pc0[k] - 0.5 * (q - q0[k]), 0.0)
+    if log_pc < _LOG_TINY:  # log1p(-p) rounds to -p (and exp to 0 below -746): the same number, cheaper
+        return -math.exp(log_pc) if log_pc > -746.0 else 0.0
     return math.log1p(-min(math.exp(log_pc), _PC_CAP))
 
 
