@@ -516,3 +516,29 @@ def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_po
                                        prot_pre, prot_post, obj_imp, gate, margin, slow_speed, rel_a, rel_b,
                                        cf, out_i, out_f, count)
     return count
+
+
+@numba.njit(cache=True)
+def same_passes(a_plan, a_obj, a_t, b_plan, b_obj, b_t, tolerance):
+    """Which candidates of set a (plan (A,), object (A,), time (A,) s; plans ascending) have one of
+    set b (the same, plans ascending) with the same plan and object within ``tolerance`` s, and
+    which of b have one of a: (found (A,), matched (B,)) booleans. A merge over the plans."""
+    found = np.zeros(a_plan.shape[0], dtype=np.bool_)
+    matched = np.zeros(b_plan.shape[0], dtype=np.bool_)
+    i = 0
+    j = 0
+    while i < a_plan.shape[0] and j < b_plan.shape[0]:
+        p = min(a_plan[i], b_plan[j])
+        i_end = i
+        while i_end < a_plan.shape[0] and a_plan[i_end] == p:
+            i_end += 1
+        j_end = j
+        while j_end < b_plan.shape[0] and b_plan[j_end] == p:
+            j_end += 1
+        for ia in range(i, i_end):
+            for jb in range(j, j_end):
+                if a_obj[ia] == b_obj[jb] and abs(a_t[ia] - b_t[jb]) < tolerance:
+                    found[ia] = True
+                    matched[jb] = True
+        i, j = i_end, j_end
+    return found, matched

@@ -136,27 +136,6 @@ def _first_of_duplicates(plan: np.ndarray, obj: np.ndarray, tca: np.ndarray) -> 
     return keep
 
 
-def _same_passes(a_i: np.ndarray, a_t: np.ndarray, b_i: np.ndarray, b_t: np.ndarray,
-                 tolerance_s: float) -> tuple[np.ndarray, np.ndarray]:
-    """Which candidates of set a (rows (plan, object, ...) and times (s)) have one of set b
-    with the same plan and object within ``tolerance_s``, and which of b have one of a."""
-    if len(a_i) == 0 or len(b_i) == 0:
-        return np.zeros(len(a_i), dtype=bool), np.zeros(len(b_i), dtype=bool)
-    n_obj = int(max(a_i[:, 1].max(), b_i[:, 1].max())) + 1
-    span = 4.0 * max(float(np.abs(a_t).max()), float(np.abs(b_t).max()), tolerance_s) + 1.0
-    key_a = (a_i[:, 0] * n_obj + a_i[:, 1]) * span + a_t  # separate (plan, object) keys by > 2 spans
-    key_b = (b_i[:, 0] * n_obj + b_i[:, 1]) * span + b_t
-
-    def near(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        y = np.sort(y)
-        k = np.searchsorted(y, x)
-        after = np.abs(y[np.minimum(k, y.size - 1)] - x)
-        before = np.abs(x - y[np.maximum(k - 1, 0)])
-        return np.minimum(after, before) < tolerance_s
-
-    return near(key_a, key_b), near(key_b, key_a)
-
-
 def _encounter_velocity(dr: np.ndarray, dv: np.ndarray, kind: np.ndarray) -> np.ndarray:
     """Relative velocity that defines each approach's encounter plane.
 
@@ -526,7 +505,8 @@ class Environment:
         follow_i, follow_f = self._followed(tau, seg_t, k_start)
         # A followed pass the screening found too is refined once (the screened bracket); the
         # others get the followed bracket. Either way the pass counts whatever its distance.
-        found, already = _same_passes(cand_i, cand_f[:, 2], follow_i, follow_f[:, 2], self.grid_step_s)
+        found, already = screening.same_passes(cand_i[:, 0], cand_i[:, 1], cand_f[:, 2], follow_i[:, 0],
+                                               follow_i[:, 1], follow_f[:, 2], self.grid_step_s)
         follow_i, follow_f = follow_i[~already], follow_f[~already]
         always = np.concatenate([found, np.ones(len(follow_i), dtype=bool)])
         cand_i, cand_f = np.concatenate([cand_i, follow_i]), np.concatenate([cand_f, follow_f])
@@ -741,7 +721,7 @@ class Environment:
         cov_p = np.empty((obj.size, 6, 6) if states else (obj.size, 3, 3))
         cov_o = np.empty_like(cov_p)
         cov_p[:] = getattr(self._uncertainty[0], covariance)(p_state[:, :3], p_state[:, 3:])
-        order = np.argsort(obj, kind="stable")  # the approaches object by object, as slices
+        order = tca_kernel.plan_time_order(obj, np.zeros(obj.size), self.n_objects)  # by object, as slices
         bounds = np.searchsorted(obj[order], np.arange(self.n_objects + 1))
         o_sorted = o_state[order]
         for k in np.nonzero(np.diff(bounds))[0]:
