@@ -196,6 +196,22 @@ def _step(p, n, seg, a, b, rel_a, rel_b, is_first, is_last, gate, margin, slow_s
     return count
 
 
+@numba.njit(cache=True, inline="always")
+def _impulse_steps(t, imp_t, step_of):
+    """The grid step holding each impulse of one plan (imp_t (M,) s, ascending) into step_of (M,);
+    returns the number of impulses at t <= t[0], which count as already applied."""
+    n_grid = t.shape[0]
+    j0 = 0
+    while j0 < imp_t.shape[0] and imp_t[j0] <= t[0]:
+        j0 += 1
+    k = 0
+    for jj in range(j0, imp_t.shape[0]):
+        while k < n_grid - 1 and not imp_t[jj] <= t[k + 1]:
+            k += 1
+        step_of[jj] = k
+    return j0
+
+
 @numba.njit(cache=True)
 def _examine_steps(p, n, flags, j0, seg0, step_of, t, prot_p, obj, imp_t, prot_pre, prot_post, obj_imp,
                    gate, margin, slow_speed, rel_a, rel_b, cf, out_i, out_f, count):
@@ -288,16 +304,8 @@ def screen(t, prot, obj, imp_t, prot_pre, prot_post, obj_imp, gate, margin, slow
     cf = np.empty((3, 4))
     step_of = np.empty(n_imp, dtype=np.int64)
     for p in range(n_plans):
-        # impulses at t <= t[0] count as already applied
-        j0 = 0
-        while j0 < n_imp and imp_t[p, j0] <= t[0]:
-            j0 += 1
+        j0 = _impulse_steps(t, imp_t[p], step_of)
         seg0 = j0
-        k = 0
-        for jj in range(j0, n_imp):
-            while k < n_grid - 1 and not imp_t[p, jj] <= t[k + 1]:
-                k += 1
-            step_of[jj] = k
         for n in range(n_obj):
             # pass 1 (tight loop): range-rate function, distance^2 and relative speed^2
             # on the grid, flagging the steps that may hold a minimum within reach: a
@@ -438,14 +446,7 @@ def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_po
     cf = np.empty((3, 4))
     step_of = np.empty(n_imp, dtype=np.int64)
     for p in range(n_plans):
-        j0 = 0
-        while j0 < n_imp and imp_t[p, j0] <= t[0]:
-            j0 += 1
-        k = 0
-        for jj in range(j0, n_imp):
-            while k < n_grid - 1 and not imp_t[p, jj] <= t[k + 1]:
-                k += 1
-            step_of[jj] = k
+        j0 = _impulse_steps(t, imp_t[p], step_of)
         for j in range(n_imp):
             _deviation_coefficients(prot_pre[p, j], prot_post[p, j], mu, coef[j])
         # which (object, step) pairs can come within reach
