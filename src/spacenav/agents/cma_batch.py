@@ -148,16 +148,11 @@ class BatchCMA:
         self._y: np.ndarray | None = None
         self._decompose()
 
-    def _decompose(self, rows: np.ndarray | None = None) -> None:
-        """Eigen-decomposition of the covariances of ``rows`` (default all): axes (S, d) and basis
-        (S, d, d), columns eigenvectors."""
-        if rows is None:
-            self.axes, self.basis = np.empty((self.s, self.d)), np.empty((self.s, self.d, self.d))
-            rows = np.arange(self.s)
-        cov = self.cov[rows]
-        values, vectors = np.linalg.eigh(0.5 * (cov + np.swapaxes(cov, 1, 2)))
-        self.axes[rows] = np.sqrt(np.clip(values, 1e-300, None))
-        self.basis[rows] = vectors
+    def _decompose(self) -> None:
+        """Eigen-decomposition of the start covariances (``_tell`` updates it each generation)."""
+        values, vectors = np.linalg.eigh(0.5 * (self.cov + np.swapaxes(self.cov, 1, 2)))
+        self.axes = np.sqrt(np.clip(values, 1e-300, None))  # (S, d)
+        self.basis = np.ascontiguousarray(vectors)  # (S, d, d), columns eigenvectors
 
     def ask(self) -> np.ndarray:
         """Samples (S_active, lambda, d) of the active searches (unclipped)."""

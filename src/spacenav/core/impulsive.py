@@ -17,7 +17,7 @@ import numba
 import numpy as np
 
 from .frames import _rtn_rows
-from .kepler import _propagate_one
+from .kepler import _orbit_constants, _propagate_one
 
 #: Factor C of the periodic term of :func:`deviation_bound` (in |dv| / n (1 + e) / (1 - e)). The
 #: largest measured ratio of (deviation - secular term) to |dv| / n is 4.8 for e < 0.2 and 6.3 at
@@ -82,17 +82,11 @@ def _fly(state0, tau, dv_rtn, t_pass, t_end, mu, r_unmaneuvered, r_pass, final, 
 def _orbit_numbers(s, mu):
     """Mean motion (rad/s), perigee speed (m/s), apogee radius (m) and eccentricity of state s (6,);
     NaN mean motion when the orbit is not elliptic."""
-    r = np.sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2])
-    v2 = s[3] * s[3] + s[4] * s[4] + s[5] * s[5]
-    inv_a = 2.0 / r - v2 / mu
-    if not inv_a > 0.0:
+    ok, k = _orbit_constants(s[:3], s[3:], mu)
+    if not ok:
         return np.nan, np.nan, np.nan, np.nan
-    a = 1.0 / inv_a
-    h0 = s[1] * s[5] - s[2] * s[4]
-    h1 = s[2] * s[3] - s[0] * s[5]
-    h2 = s[0] * s[4] - s[1] * s[3]
-    ecc = np.sqrt(max(0.0, 1.0 - (h0 * h0 + h1 * h1 + h2 * h2) * inv_a / mu))
-    return np.sqrt(mu * inv_a * inv_a * inv_a), np.sqrt(mu * inv_a * (1.0 + ecc) / (1.0 - ecc)), a * (1.0 + ecc), ecc
+    a, ecc = k[1], np.sqrt(k[5] * k[5] + k[6] * k[6])  # e cos E0, e sin E0
+    return k[3], np.sqrt(mu / a * (1.0 + ecc) / (1.0 - ecc)), a * (1.0 + ecc), ecc
 
 
 @numba.njit(cache=True)

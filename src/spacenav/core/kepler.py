@@ -160,17 +160,20 @@ def rv_to_elements(r: np.ndarray, v: np.ndarray, mu: float) -> np.ndarray:
     return out.reshape(*shape, 6)
 
 
+@numba.njit(cache=True, inline="always")
+def _wrap(angle):
+    """:func:`wrap_angle` of one angle (rad), in compiled loops."""
+    d = (angle + np.pi) % TWO_PI - np.pi
+    return np.pi if d == -np.pi else d
+
+
 @numba.njit(cache=True, error_model="numpy")
 def _deviations_rows(states, reference, mu, out):
     _rv_to_elements_rows(states[:, :3], states[:, 3:], mu, out)
     for k in range(out.shape[0]):
         for j in range(6):
             d = out[k, j] - reference[j]
-            if j >= 3:  # wrap_angle
-                d = (d + np.pi) % TWO_PI - np.pi
-                if d == -np.pi:
-                    d = np.pi
-            out[k, j] = d
+            out[k, j] = _wrap(d) if j >= 3 else d
 
 
 def element_deviations(states: np.ndarray, reference: np.ndarray, mu: float) -> np.ndarray:
@@ -206,8 +209,7 @@ def _nonsingular_rows(reference, deviation, out):
         e0, w0 = reference[k, 1], reference[k, 4]
         e1, w1 = e0 + deviation[k, 1], w0 + deviation[k, 4]
         out[k, 0] = math.hypot(e1 * math.cos(w1) - e0 * math.cos(w0), e1 * math.sin(w1) - e0 * math.sin(w0))
-        d = (deviation[k, 4] + deviation[k, 5] + np.pi) % TWO_PI - np.pi  # wrap_angle
-        out[k, 1] = np.pi if d == -np.pi else d
+        out[k, 1] = _wrap(deviation[k, 4] + deviation[k, 5])
 
 
 def orbital_period(semi_major_axis: np.ndarray | float, mu: float) -> np.ndarray:
@@ -278,6 +280,13 @@ def _state_at(r0, v0, k, dt, mu, de, out, row):
         out[row, j] = f_lag * r0[j] + g_lag * v0[j]
         out[row, 3 + j] = fdot * r0[j] + gdot * v0[j]
     return de, 1.0 - c1 * c + c2 * s
+
+
+@numba.njit(cache=True, inline="always")
+def _state_near(r0, v0, k, dt, mu, out, row):
+    """:func:`_state_at` for a short dt (a fraction of an orbit), from the first guess of E - E0 to
+    first order, n dt / (1 - e cos E0) = n dt a / |r0|."""
+    _state_at(r0, v0, k, dt, mu, k[3] * dt * k[1] / k[0], out, row)
 
 
 @numba.njit(cache=True, fastmath=False)

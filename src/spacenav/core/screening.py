@@ -38,7 +38,7 @@ import numba
 import numpy as np
 
 from .impulsive import _deviation_coefficients
-from .kepler import _orbit_constants, _propagate_one, _state_at
+from .kepler import _orbit_constants, _propagate_one, _state_near
 
 KIND_BRACKET = 0  #: a bracket [lo, hi] to refine
 KIND_START = 1  #: distance increasing at the start: minimum at t = 0
@@ -405,6 +405,19 @@ def step_distance_bounds(t, prot, obj, slow_speed):
     return out
 
 
+@numba.njit(cache=True, inline="always")
+def _burns_reach(coef, imp_t, t_at):
+    """How far (m) the burns at imp_t (M,) s before t_at s can have moved the protected object by
+    then: the sum of their :func:`spacenav.core.impulsive.deviation_bound` (coefficients coef
+    (M, 3) as ``_deviation_coefficients`` writes them)."""
+    bound = 0.0
+    for j in range(imp_t.shape[0]):
+        dt_b = t_at - imp_t[j]
+        if dt_b > 0.0:
+            bound += min(coef[j, 0] * dt_b, coef[j, 1]) + coef[j, 2]
+    return bound
+
+
 @numba.njit(cache=True)
 def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_post, obj_imp, objects_at_burns,
                      gate, margin, slow_speed, k_start, lower, lower_min, step_order, mu, prot, out_i, out_f):
@@ -454,11 +467,7 @@ def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_po
         for n in range(n_obj):
             n_flags[n] = 0
         # the steps that may be within reach by the end (the bound grows with time), in time order
-        bound_end = 0.0
-        for j in range(n_imp):
-            dt_b = t[n_grid - 1] - imp_t[p, j]
-            if dt_b > 0.0:
-                bound_end += min(coef[j, 0] * dt_b, coef[j, 1]) + coef[j, 2]
+        bound_end = _burns_reach(coef, imp_t[p], t[n_grid - 1])
         n_near = 0
         while n_near < step_order.shape[0] and lower_min[step_order[n_near]] - bound_end <= reach:
             n_near += 1
@@ -466,11 +475,7 @@ def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_po
         for k in near:
             if k < k0:
                 continue
-            bound = 0.0
-            for j in range(n_imp):
-                dt_b = t[k + 1] - imp_t[p, j]
-                if dt_b > 0.0:
-                    bound += min(coef[j, 0] * dt_b, coef[j, 1]) + coef[j, 2]
+            bound = _burns_reach(coef, imp_t[p], t[k + 1])
             if lower_min[k] - bound > reach:
                 continue
             for n in range(n_obj):
@@ -507,9 +512,7 @@ def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_po
                     for j in range(j0, n_imp):
                         if step_of[j] == k:
                             ok, kk = _orbit_constants(obj[n, k, :3], obj[n, k, 3:], mu)
-                            dt_k = imp_t[p, j] - t[k]
-                            _state_at(obj[n, k, :3], obj[n, k, 3:], kk, dt_k, mu, kk[3] * dt_k * kk[1] / kk[0],
-                                      states, 0)
+                            _state_near(obj[n, k, :3], obj[n, k, 3:], kk, imp_t[p, j] - t[k], mu, states, 0)
                             for c in range(6):
                                 obj_imp[p, j, n, c] = states[0, c] if ok else np.nan
             if n_flags[n]:

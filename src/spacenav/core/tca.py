@@ -13,7 +13,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from .kepler import _orbit_constants, _propagate_one, _state_at
+from .kepler import _orbit_constants, _propagate_one, _state_near
 from .screening import KIND_BRACKET
 
 #: samples of the true f across a grid step when the bracket does not hold a zero of it
@@ -29,10 +29,8 @@ FREE_STEPS = 8
 def _range_rate(p0, kp, tp, o0, ko, to, t, mu, p, o):
     """f = dr . dv and f' = |dv|^2 + dr . da at time t: the protected state p[0] propagated from
     p0 (6,) given at tp (Kepler constants kp), the other o[0] from o0 at to (constants ko)."""
-    dt = t - tp
-    _state_at(p0[:3], p0[3:], kp, dt, mu, kp[3] * dt * kp[1] / kp[0], p, 0)
-    dt = t - to
-    _state_at(o0[:3], o0[3:], ko, dt, mu, ko[3] * dt * ko[1] / ko[0], o, 0)
+    _state_near(p0[:3], p0[3:], kp, t - tp, mu, p, 0)
+    _state_near(o0[:3], o0[3:], ko, t - to, mu, o, 0)
     rp = np.sqrt(p[0, 0] ** 2 + p[0, 1] ** 2 + p[0, 2] ** 2)
     ro = np.sqrt(o[0, 0] ** 2 + o[0, 1] ** 2 + o[0, 2] ** 2)
     gp = mu / (rp * rp * rp)

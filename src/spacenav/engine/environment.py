@@ -439,7 +439,7 @@ class Environment:
             return OutcomeBatch.concatenate(parts, plan_list)
         n_plans, n_imp = tau.shape
         seg_state, seg_t, pre, post = self._segments(tau, dv_rtn)
-        if self._objects_at_burns_lazily:  # the screening kernel finds the few it needs
+        if self._two_body_throughout:  # the screening kernel finds the few it needs
             obj_imp = np.empty((n_plans, n_imp, self.n_objects, 6))
         elif n_imp and self.n_objects:
             obj_imp = self.propagator.object_states(tau.ravel()).reshape(self.n_objects, n_plans, n_imp, 6)
@@ -552,9 +552,10 @@ class Environment:
         return out_i.astype(np.int64), out_f
 
     @property
-    def _objects_at_burns_lazily(self) -> bool:
-        """Whether the screening kernel computes the other objects' states at the burns itself
-        (two-body motion throughout: only at the burns whose step it examines)."""
+    def _two_body_throughout(self) -> bool:
+        """Whether the protected object and every other object move on Kepler orbits: then the
+        TCAs are refined in one compiled loop and the screening kernel computes the other objects'
+        states at the burns itself (only at the burns whose step it examines)."""
         return bool(self.propagator.protected_two_body and self.propagator.objects_two_body)
 
     def _screen(self, prot_grid, tau, pre, post, obj_imp, k_start, seg_state, seg_t):
@@ -572,7 +573,7 @@ class Environment:
             if prot_grid is None:
                 count = screening.screen_reachable(
                     self.t_grid, seg_state, seg_t, self.nominal_grid, self.object_grid, tau, pre, post, obj_imp,
-                    not self._objects_at_burns_lazily, self.gate, self.screening_margin_m, self.slow_speed_mps,
+                    not self._two_body_throughout, self.gate, self.screening_margin_m, self.slow_speed_mps,
                     k_first, self._step_lower, self._step_lower_min, self._step_order, self.situation.model.mu,
                     np.empty((self.t_grid.size, 6)), out_i, out_f)
             else:
@@ -599,7 +600,7 @@ class Environment:
         return f, fp, p_state, o_state
 
     def _bracket_by_sampling(self, rows, plan, obj, seg, step_a, step_b, guess, lo, hi, seg_state, seg_t,
-                             samples: int = 65) -> np.ndarray:
+                             samples: int = tca_kernel.BRACKET_SAMPLES) -> np.ndarray:
         """Sample the true f over each row's step; bracket the upward zero nearest the
         guess in place (lo, hi, guess). Returns a mask of rows where one was found."""
         frac = np.linspace(0.0, 1.0, samples)
@@ -632,14 +633,13 @@ class Environment:
         states there and a mask of candidates that converged to a true minimum. With two-body
         trajectories the same steps run in one compiled loop (:mod:`spacenav.core.tca`).
         """
-        prop = self.propagator
         n = len(cand_i)
-        if prop.protected_two_body and prop.objects_two_body:
+        if self._two_body_throughout:
             t, p_state, o_state = np.empty(n), np.empty((n, 6)), np.empty((n, 6))
             valid = np.empty(n, dtype=bool)
             cols = [np.ascontiguousarray(c) for c in (*cand_i.T, *cand_f[:, [0, 1, 2, 4, 5]].T)]
-            tca_kernel.refine_two_body(*cols, seg_state, seg_t, self.t_grid, self.object_grid, self.situation.model.mu,
-                                _TCA_TOLERANCE_S, t, p_state, o_state, valid)
+            tca_kernel.refine_two_body(*cols, seg_state, seg_t, self.t_grid, self.object_grid,
+                                       self.situation.model.mu, _TCA_TOLERANCE_S, t, p_state, o_state, valid)
             return t, p_state, o_state, valid
         plan, obj, seg, kind = cand_i.T
         lo = cand_f[:, 0].copy()
