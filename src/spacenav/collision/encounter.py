@@ -104,24 +104,48 @@ def project_to_encounter_plane(dr: np.ndarray, dv: np.ndarray, cov: np.ndarray) 
     return miss.reshape(*shape, 2), cov2.reshape(*shape, 2, 2)
 
 
+@numba.njit(cache=True)
+def _principal_rows(miss, cov, u1, u2, s1, s2):
+    """principal_axes for rows miss (C, 2), cov (C, 2, 2) into u1, u2, s1, s2 (C,)."""
+    for c in range(miss.shape[0]):
+        a = cov[c, 0, 0]
+        b = 0.5 * (cov[c, 0, 1] + cov[c, 1, 0])
+        d = cov[c, 1, 1]
+        rad = np.sqrt((0.5 * (a - d)) ** 2 + b * b)
+        lam1 = 0.5 * (a + d) + rad
+        # the minor eigenvalue from the determinant: half the trace less rad would cancel
+        # catastrophically for a thin ellipse (relative error ~1e-16 * aspect^2)
+        lam2 = max(a * d - b * b, 0.0) / lam1 if lam1 > 0.0 else 0.0
+        # the major axis at theta = atan2(2 b, a - d) / 2 in (-pi/2, pi/2]: cos and sin of theta
+        # from those of 2 theta by the half-angle formulas, each from the better-conditioned one
+        if rad > 0.0:
+            cos2 = min(max((a - d) / (2.0 * rad), -1.0), 1.0)
+            sin2 = b / rad
+            if cos2 >= 0.0:
+                ct = np.sqrt(0.5 * (1.0 + cos2))
+                st = sin2 / (2.0 * ct)
+            else:
+                st = np.copysign(np.sqrt(0.5 * (1.0 - cos2)), sin2)
+                ct = sin2 / (2.0 * st)
+        elif rad == 0.0:  # isotropic: any axes
+            ct, st = 1.0, 0.0
+        else:  # NaN
+            ct = st = np.nan
+        u1[c] = ct * miss[c, 0] + st * miss[c, 1]
+        u2[c] = -st * miss[c, 0] + ct * miss[c, 1]
+        s1[c] = np.sqrt(lam1)
+        s2[c] = np.sqrt(lam2)
+
+
 def principal_axes(miss: np.ndarray, cov: np.ndarray) -> tuple[np.ndarray, ...]:
     """Rotate a 2D miss (..., 2) and covariance (..., 2, 2) to the covariance's axes.
 
     Returns (u1, u2, s1, s2): miss components along the major and minor axes (m)
     and the standard deviations along them (m), s1 >= s2 >= 0.
     """
-    a = cov[..., 0, 0]
-    b = 0.5 * (cov[..., 0, 1] + cov[..., 1, 0])
-    c = cov[..., 1, 1]
-    half_tr = 0.5 * (a + c)
-    rad = np.sqrt((0.5 * (a - c)) ** 2 + b * b)
-    lam1 = half_tr + rad
-    # the minor eigenvalue from the determinant: half_tr - rad would cancel catastrophically
-    # for a thin ellipse (relative error ~1e-16 * aspect^2)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        lam2 = np.where(lam1 > 0, np.maximum(a * c - b * b, 0.0) / lam1, 0.0)
-    theta = 0.5 * np.arctan2(2.0 * b, a - c)
-    ct, st = np.cos(theta), np.sin(theta)
-    u1 = ct * miss[..., 0] + st * miss[..., 1]
-    u2 = -st * miss[..., 0] + ct * miss[..., 1]
-    return u1, u2, np.sqrt(lam1), np.sqrt(lam2)
+    shape = np.broadcast_shapes(np.shape(miss)[:-1], np.shape(cov)[:-2])
+    n = int(np.prod(shape))
+    out = np.empty((4, n))
+    _principal_rows(_rows(miss, shape, (2,)), _rows(cov, shape, (2, 2)), *out)
+    u1, u2, s1, s2 = (x.reshape(shape) for x in out)
+    return u1, u2, s1, s2

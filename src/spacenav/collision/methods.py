@@ -14,6 +14,7 @@ radius HBR. It fails for slow encounters (see :mod:`spacenav.collision.validity`
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 from scipy.special import gammainc, gammaln
 
@@ -83,10 +84,26 @@ def pc_elrod(miss: np.ndarray, cov: np.ndarray, hbr: np.ndarray, *, order: int =
 
 def _exact_limits(pc, miss, cov, hbr, u1, s1, s2, r):
     """Shared edge cases of the approximations: degenerate covariances and HBR 0 / inf exactly (Foster)."""
-    special = (s2 <= 1e-12 * r) | ~np.isfinite(r) | (r <= 0) | np.isnan(u1 + s1)
-    if np.any(special):
-        pc = np.where(special, pc_foster(miss, cov, hbr), pc)
-    return pc
+    return _foster_where(_special(u1, s1, s2, r), pc, miss, cov, hbr)
+
+
+def _special(u1, s1, s2, r):
+    """Where an approximation gives way to Foster: a degenerate covariance (s2 <= 1e-12 HBR),
+    HBR 0 or infinite, NaN inputs."""
+    return (s2 <= 1e-12 * r) | ~np.isfinite(r) | (r <= 0) | np.isnan(u1 + s1)
+
+
+def _foster_where(special, pc, miss, cov, hbr):
+    """pc with Foster's value where ``special`` (both of the broadcast shape), computed there only."""
+    if not np.any(special):
+        return pc
+    shape = special.shape
+    rows = np.nonzero(special.ravel())[0]
+    pc = np.array(pc, dtype=float).reshape(-1)
+    miss, cov, hbr = (np.broadcast_to(np.asarray(x, dtype=float), (*shape, *tail)).reshape(-1, *tail)[rows]
+                      for x, tail in ((miss, (2,)), (cov, (2, 2)), (hbr, ())))
+    pc[rows] = pc_foster(miss, cov, hbr)
+    return pc.reshape(shape)
 
 
 def pc_chan(miss: np.ndarray, cov: np.ndarray, hbr: np.ndarray, *, terms: int = 10) -> np.ndarray:
@@ -130,11 +147,24 @@ def pc_chen_bai(miss: np.ndarray, cov: np.ndarray, hbr: np.ndarray) -> np.ndarra
     number as ``pc_chan(..., terms=1)``, written out (1 - exp(-x) as -expm1(-x)).
     """
     u1, u2, s1, s2, r = _principal(miss, cov, hbr)
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore", under="ignore"):
-        half_u = 0.5 * r * r / np.maximum(s1 * s2, 1e-300)
-        half_v = 0.5 * ((u1 / np.maximum(s1, 1e-300)) ** 2 + (u2 / np.maximum(s2, 1e-300)) ** 2)
-        pc = np.exp(-half_v) * -np.expm1(-half_u)
-    return _exact_limits(np.clip(np.nan_to_num(pc), 0.0, 1.0), miss, cov, hbr, u1, s1, s2, r)
+    shape = u1.shape
+    pc = np.empty(u1.size)
+    special = np.empty(u1.size, dtype=bool)
+    _chen_bai_rows(*(np.ascontiguousarray(x, dtype=float).ravel() for x in (u1, u2, s1, s2, r)), pc, special)
+    return _foster_where(special.reshape(shape), pc.reshape(shape), miss, cov, hbr)
+
+
+@numba.njit(cache=True)
+def _chen_bai_rows(u1, u2, s1, s2, r, pc, special):
+    """Chen-Bai Pc (C,) of rows in principal axes (C,), clipped to [0, 1] (NaN as 0), and where
+    Foster takes over (:func:`_special`)."""
+    for c in range(u1.shape[0]):
+        special[c] = s2[c] <= 1e-12 * r[c] or not np.isfinite(r[c]) or r[c] <= 0.0 or np.isnan(u1[c] + s1[c])
+        half_u = 0.5 * r[c] * r[c] / max(s1[c] * s2[c], 1e-300)
+        x1 = u1[c] / max(s1[c], 1e-300)
+        x2 = u2[c] / max(s2[c], 1e-300)
+        value = np.exp(-0.5 * (x1 * x1 + x2 * x2)) * -np.expm1(-half_u)
+        pc[c] = 0.0 if np.isnan(value) else min(max(value, 0.0), 1.0)
 
 
 def pc_chen_bai_ntw(r1, v1, r2, v2, sigma1_ntw, sigma2_ntw, hbr):

@@ -245,15 +245,8 @@ def _state_at(r0, v0, k, dt, mu, de, out, row):
     first guess of E - E0 (rad). Returns (E - E0, dF/dE there)."""
     r0n, a, sqrt_a, n, sigma0, c1, c2, quad = k[0], k[1], k[2], k[3], k[4], k[5], k[6], k[7]
     m = n * dt
-    if abs(de) < 0.1:  # Taylor series of sin and cos to de^13 and de^14: error below 1e-30
-        d2 = de * de
-        s = de * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0 * (
-            1.0 - d2 / 110.0 * (1.0 - d2 / 156.0))))))
-        c = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0 * (1.0 - d2 / 90.0 * (
-            1.0 - d2 / 132.0 * (1.0 - d2 / 182.0))))))
-    else:
-        s = np.sin(de)
-        c = np.cos(de)
+    s = np.sin(de)
+    c = np.cos(de)
     for _ in range(60):
         f = de - c1 * s + c2 * (1.0 - c) - m
         fp = 1.0 - c1 * c + c2 * s
@@ -261,10 +254,11 @@ def _state_at(r0, v0, k, dt, mu, de, out, row):
         de -= step
         if abs(step) < 1e-2:
             # rotate sin/cos by the step instead of calling sin and cos again: their Taylor
-            # series to step^5 and step^6, error below step^7 / 5040 < 2e-18
+            # series to step^5 and step^6, error below step^7 / 5040 < 2e-18 (products with the
+            # reciprocals, not divisions: a chain of divisions costs more than sin and cos)
             d2 = step * step
-            sin_step = step * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0))
-            cos_step = 1.0 - 0.5 * d2 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0))
+            sin_step = step * (1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0)))
+            cos_step = 1.0 - 0.5 * d2 * (1.0 - d2 * (1.0 / 12.0) * (1.0 - d2 * (1.0 / 30.0)))
             s, c = s * cos_step - c * sin_step, c * cos_step + s * sin_step
             if abs(step) < 1e-5 and quad * step * step < 1e-13 * max(1.0, abs(de)):
                 break  # converged

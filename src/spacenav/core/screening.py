@@ -424,7 +424,7 @@ def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_po
     """:func:`screen` for two-body protected trajectories, examining only the grid steps a burn can
     bring within reach.
 
-    A step of object n is examined only when ``lower[n, k]``, a lower bound of the unmaneuvered
+    A step k of object n is examined only when ``lower[k, n]``, a lower bound of the unmaneuvered
     distance over the step (:func:`step_distance_bounds`), less the bound on how far the plan's
     burns move the protected object by the step's end
     (:func:`spacenav.core.impulsive.deviation_bound`, summed over the burns before it), is within
@@ -435,20 +435,23 @@ def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_po
 
     Parameters as :func:`screen`, and: seg_state (P, M + 1, 6) and seg_t (P, M + 1) the segment
     start states and times (s); nominal (K, 6) the unmaneuvered protected grid states; lower
-    (N, K - 1) and lower_min (K - 1,) its minimum over objects, step_order (K - 1,) the steps in
+    (K - 1, N) (the transpose of :func:`step_distance_bounds`: a step's objects side by side) and
+    lower_min (K - 1,) its minimum over objects, step_order (K - 1,) the steps in
     ascending lower_min (only the steps whose lower_min is within the bound at the end are looked
     at); mu (m^3/s^2). With ``objects_at_burns`` False the other objects move on Kepler orbits and
     obj_imp is filled here, where a burn's step is examined (from the object's grid state);
     otherwise it holds them all.
     """
     n_plans = seg_t.shape[0]
+    n_seg = seg_t.shape[1]
     n_obj = obj.shape[0]
     n_grid = t.shape[0]
     n_imp = imp_t.shape[1]
     reach = gate + margin
     count = 0
     coef = np.empty((n_imp, 3))
-    needed = np.zeros(n_grid, dtype=np.bool_)
+    near = np.empty(n_grid, dtype=np.int64)
+    points = np.empty(n_grid, dtype=np.int64)
     flags = np.empty((n_obj, n_grid), dtype=np.int64)
     n_flags = np.empty(n_obj, dtype=np.int64)
     dt = np.empty(n_grid)
@@ -462,49 +465,63 @@ def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_po
         j0 = _impulse_steps(t, imp_t[p], step_of)
         for j in range(n_imp):
             _deviation_coefficients(prot_pre[p, j], prot_post[p, j], mu, coef[j])
-        # which (object, step) pairs can come within reach
         k0 = k_start[p]
         for n in range(n_obj):
             n_flags[n] = 0
-        # the steps that may be within reach by the end (the bound grows with time), in time order
+        # the steps that may be within reach by the end (the bound grows with time), put in time
+        # order (an insertion sort: they are few)
         bound_end = _burns_reach(coef, imp_t[p], t[n_grid - 1])
         n_near = 0
         while n_near < step_order.shape[0] and lower_min[step_order[n_near]] - bound_end <= reach:
+            k = step_order[n_near]
+            i = n_near - 1
+            while i >= 0 and near[i] > k:
+                near[i + 1] = near[i]
+                i -= 1
+            near[i + 1] = k
             n_near += 1
-        near = np.sort(step_order[:n_near])
-        for k in near:
+        # which (object, step) pairs can come within reach, and the grid points they need (in order)
+        n_points = 0
+        for i in range(n_near):
+            k = near[i]
             if k < k0:
                 continue
             bound = _burns_reach(coef, imp_t[p], t[k + 1])
             if lower_min[k] - bound > reach:
                 continue
             for n in range(n_obj):
-                if lower[n, k] - bound <= reach:
+                if lower[k, n] - bound <= reach:
                     flags[n, n_flags[n]] = k
                     n_flags[n] += 1
-                    needed[k] = True
-                    needed[k + 1] = True
-        # the protected states at the grid points needed, one propagation per segment
-        k = k0
-        for s in range(seg_t.shape[1]):
-            end = seg_t[p, s + 1] if s + 1 < seg_t.shape[1] else np.inf
-            m = 0
-            while k < n_grid and t[k] < end:
-                if needed[k]:
-                    needed[k] = False
-                    if s == 0:
-                        for i in range(6):
-                            prot[k, i] = nominal[k, i]
-                    else:
-                        dt[m] = t[k] - seg_t[p, s]
-                        rows[m] = k
-                        m += 1
-                k += 1
-            if m:
-                _propagate_one(seg_state[p, s, :3], seg_state[p, s, 3:], dt[:m], mu, states[:m])
-                for i in range(m):
-                    for c in range(6):
-                        prot[rows[i], c] = states[i, c]
+            if n_points == 0 or points[n_points - 1] < k:
+                points[n_points] = k
+                n_points += 1
+            points[n_points] = k + 1
+            n_points += 1
+        # the protected states at those points, one propagation per segment (the first segment is
+        # the unmaneuvered trajectory)
+        s = 0
+        m = 0
+        for i in range(n_points + 1):
+            if i == n_points or (s + 1 < n_seg and t[points[i]] >= seg_t[p, s + 1]):
+                if m:
+                    _propagate_one(seg_state[p, s, :3], seg_state[p, s, 3:], dt[:m], mu, states[:m])
+                    for r in range(m):
+                        for c in range(6):
+                            prot[rows[r], c] = states[r, c]
+                    m = 0
+                if i == n_points:
+                    break
+                while s + 1 < n_seg and t[points[i]] >= seg_t[p, s + 1]:
+                    s += 1
+            k = points[i]
+            if s == 0:
+                for c in range(6):
+                    prot[k, c] = nominal[k, c]
+            else:
+                dt[m] = t[k] - seg_t[p, s]
+                rows[m] = k
+                m += 1
         for n in range(n_obj):
             if not objects_at_burns:  # the objects at the burns whose steps are examined
                 for idx in range(n_flags[n]):

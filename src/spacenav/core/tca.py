@@ -26,11 +26,21 @@ FREE_STEPS = 8
 
 
 @numba.njit(cache=True, inline="always")
+def _state_or_copy(s0, k, dt, mu, out):
+    if dt == 0.0:
+        for i in range(6):
+            out[0, i] = s0[i]
+    else:
+        _state_near(s0[:3], s0[3:], k, dt, mu, out, 0)
+
+
+@numba.njit(cache=True, inline="always")
 def _range_rate(p0, kp, tp, o0, ko, to, t, mu, p, o):
     """f = dr . dv and f' = |dv|^2 + dr . da at time t: the protected state p[0] propagated from
-    p0 (6,) given at tp (Kepler constants kp), the other o[0] from o0 at to (constants ko)."""
-    _state_near(p0[:3], p0[3:], kp, t - tp, mu, p, 0)
-    _state_near(o0[:3], o0[3:], ko, t - to, mu, o, 0)
+    p0 (6,) given at tp (Kepler constants kp), the other o[0] from o0 at to (constants ko); a state
+    given at t itself is copied (what the propagation over dt = 0 gives, bit for bit)."""
+    _state_or_copy(p0, kp, t - tp, mu, p)
+    _state_or_copy(o0, ko, t - to, mu, o)
     rp = np.sqrt(p[0, 0] ** 2 + p[0, 1] ** 2 + p[0, 2] ** 2)
     ro = np.sqrt(o[0, 0] ** 2 + o[0, 1] ** 2 + o[0, 2] ** 2)
     gp = mu / (rp * rp * rp)

@@ -191,11 +191,11 @@ class Environment:
                                                       self.t_grid[None])[0]
         nominal_end = self.propagator.propagate(self.propagator.protected_state0[None], np.zeros(1),
                                                 np.array([[self.duration_s]]))[0, 0]
-        #: lower bounds (N, K - 1) of the unmaneuvered distance over each grid step, and their minimum
+        #: lower bounds (K - 1, N) of the unmaneuvered distance over each grid step, and their minimum
         #: over the objects: the maneuvered screening examines only the steps a burn can reach
-        self._step_lower = screening.step_distance_bounds(self.t_grid, self.nominal_grid, self.object_grid,
-                                                          self.slow_speed_mps)
-        self._step_lower_min = self._step_lower.min(axis=0) if self.n_objects else np.full(self.t_grid.size - 1,
+        self._step_lower = np.ascontiguousarray(screening.step_distance_bounds(
+            self.t_grid, self.nominal_grid, self.object_grid, self.slow_speed_mps).T)
+        self._step_lower_min = self._step_lower.min(axis=1) if self.n_objects else np.full(self.t_grid.size - 1,
                                                                                             np.inf)
         self._step_order = np.argsort(self._step_lower_min, kind="stable")
         #: approaches of the unmaneuvered trajectory (reused before each plan's first burn)
