@@ -293,13 +293,18 @@ class Uncertainty:
             return np.diag(np.square(self.sigma_rtn_m))
         return np.array(self.covariance)[:3, :3]
 
+    @property
+    def position_covariance_rotates(self) -> bool:
+        """Whether the ECI position covariance depends on the state: given in RTN and not isotropic
+        (an isotropic covariance is the same in every frame)."""
+        cov = self.position_covariance()
+        return not (self.frame == "ECI" or np.array_equal(cov, cov[0, 0] * np.eye(3)))
+
     def position_covariance_eci(self, r: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Position covariance (m^2) in ECI for states r, v (..., 3): (..., 3, 3), or
         (3, 3) when it is the same for every state (given in ECI, or isotropic)."""
         cov = self.position_covariance()
-        if self.frame == "ECI" or np.array_equal(cov, cov[0, 0] * np.eye(3)):
-            return cov  # an isotropic covariance is the same in every frame
-        return frames.covariance_rtn_to_eci(cov, r, v)
+        return frames.covariance_rtn_to_eci(cov, r, v) if self.position_covariance_rotates else cov
 
     def state_covariance_eci(self, r: np.ndarray, v: np.ndarray) -> np.ndarray:
         """State covariance (..., 6, 6) in ECI (m^2, m^2/s, m^2/s^2) for states r, v (..., 3).

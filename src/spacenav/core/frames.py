@@ -153,6 +153,42 @@ def covariance_rtn_to_eci(cov_rtn: np.ndarray, r: np.ndarray, v: np.ndarray) -> 
     return np.swapaxes(q, -1, -2) @ c @ q
 
 
+@numba.njit(cache=True)
+def _rotated_into(cov, rotate, state, q, cq, out, c):
+    """out[c] += cov (3, 3), rotated RTN -> ECI with the state (6,) when ``rotate``."""
+    if not rotate:
+        for i in range(3):
+            for j in range(3):
+                out[c, i, j] += cov[i, j]
+        return
+    _rtn_rows(state, q)
+    for i in range(3):
+        for j in range(3):
+            cq[i, j] = cov[i, 0] * q[0, j] + cov[i, 1] * q[1, j] + cov[i, 2] * q[2, j]
+    for i in range(3):
+        for j in range(3):
+            out[c, i, j] += q[0, i] * cq[0, j] + q[1, i] * cq[1, j] + q[2, i] * cq[2, j]
+
+
+@numba.njit(cache=True)
+def combined_position_covariance(cov, rotate, first, second, state_first, state_second):
+    """Covariance (C, 3, 3) of the relative position of pairs of objects, in ECI (m^2): the sum of
+    their position covariances, each rotated RTN -> ECI (``Q^T C Q``, as
+    :func:`covariance_rtn_to_eci`) with its own state.
+
+    cov (K, 3, 3) : the objects' position covariances (m^2); rotate (K,) : whether each is given in
+    RTN (else it is used as it is: given in ECI, or isotropic); first, second (C,) int64 : the
+    pair's objects (indices into cov); state_first, state_second (C, 6) : their states (m, m/s).
+    """
+    out = np.zeros((first.shape[0], 3, 3))
+    q = np.empty((3, 3))
+    cq = np.empty((3, 3))
+    for c in range(first.shape[0]):
+        _rotated_into(cov[first[c]], rotate[first[c]], state_first[c], q, cq, out, c)
+        _rotated_into(cov[second[c]], rotate[second[c]], state_second[c], q, cq, out, c)
+    return out
+
+
 def covariance_eci_to_rtn(cov_eci: np.ndarray, r: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Inverse of :func:`covariance_rtn_to_eci`: ``Q C Q^T`` for (..., 3, 3) or (..., 6, 6)."""
     c = np.asarray(cov_eci, dtype=float)

@@ -563,3 +563,43 @@ def same_passes(a_plan, a_obj, a_t, b_plan, b_obj, b_t, tolerance):
                     matched[jb] = True
         i, j = i_end, j_end
     return found, matched
+
+
+@numba.njit(cache=True)
+def followed_passes(tca, obj, miss, step, k_start, imp_t, seg_t, t_end, half_width):
+    """Candidates that follow known passes on maneuvered trajectories, as :func:`screen` writes them.
+
+    tca, obj, miss, step : (R,) the known passes' TCA (s), object, miss (m) and grid step.
+    k_start (P,) : each plan's first grid step screened again; only passes from it on are followed.
+    imp_t (P, M), seg_t (P, M + 1) : the burn times and segment start times (s).
+    t_end : the interval's end (s); half_width : the bracket's half width (s).
+
+    Returns out_i (C, 4) (plan, object, segment, KIND_BRACKET) and out_f (C, 6) (lo, hi, tca,
+    miss, lo, hi): per plan and pass, the bracket tca +- half_width cut to the segment that holds
+    the TCA (a burn at the TCA acts after it).
+    """
+    n_plans, n_imp = imp_t.shape
+    count = 0
+    for p in range(n_plans):
+        for r in range(tca.shape[0]):
+            if step[r] >= k_start[p]:
+                count += 1
+    out_i = np.empty((count, 4), dtype=np.int64)
+    out_f = np.empty((count, 6))
+    c = 0
+    for p in range(n_plans):
+        for r in range(tca.shape[0]):
+            if step[r] < k_start[p]:
+                continue
+            t0 = tca[r]
+            seg = 0
+            for j in range(n_imp):
+                if imp_t[p, j] <= t0:
+                    seg += 1
+            seg_end = imp_t[p, seg] if seg < n_imp else t_end
+            lo = max(t0 - half_width, seg_t[p, seg])
+            hi = min(t0 + half_width, seg_end)
+            out_i[c, 0], out_i[c, 1], out_i[c, 2], out_i[c, 3] = p, obj[r], seg, KIND_BRACKET
+            out_f[c, 0], out_f[c, 1], out_f[c, 2], out_f[c, 3], out_f[c, 4], out_f[c, 5] = lo, hi, t0, miss[r], lo, hi
+            c += 1
+    return out_i, out_f

@@ -136,6 +136,11 @@ def _first_of_duplicates(plan: np.ndarray, obj: np.ndarray, tca: np.ndarray) -> 
     return keep
 
 
+def _norms(x: np.ndarray) -> np.ndarray:
+    """Euclidean norms (C,) of rows x (C, 3) (np.linalg.norm's value, in half its time)."""
+    return np.sqrt(np.einsum("ij,ij->i", x, x))
+
+
 def _encounter_velocity(dr: np.ndarray, dv: np.ndarray, kind: np.ndarray) -> np.ndarray:
     """Relative velocity that defines each approach's encounter plane.
 
@@ -216,8 +221,11 @@ class Environment:
             if obj.uncertainty is None:
                 raise ScenarioError("is missing: Pc needs a position uncertainty (give sigma_rtn_m or covariance)",
                                     field=f"{label}.uncertainty", has_value=False)
-        #: uncertainties of the protected object (index 0) and the others (1..N)
+        #: uncertainties of the protected object (index 0) and the others (1..N), their position
+        #: covariances (N + 1, 3, 3) in their own frames and whether each turns with the state (RTN)
         self._uncertainty = [obj.uncertainty for _, obj in everyone]
+        self._position_covariance = np.array([u.position_covariance() for u in self._uncertainty])
+        self._covariance_rotates = np.array([u.position_covariance_rotates for u in self._uncertainty])
         hbr = sit.model.hard_body_radius_m
         self.hard_body_radius_m = np.array(
             [hbr if hbr is not None else sit.protected.radius_m + o.radius_m for o in sit.objects])
@@ -513,7 +521,7 @@ class Environment:
         tca, p_state, o_state, valid = self._refine(cand_i, cand_f, seg_state, seg_t)
         dr = o_state[:, :3] - p_state[:, :3]
         dv = o_state[:, 3:] - p_state[:, 3:]
-        miss = np.linalg.norm(dr, axis=1)
+        miss = _norms(dr)
         window = self._window_s[cand_i[:, 1]]
         keep = valid & ((miss <= self.gate) | always) & (tca >= window[:, 0]) & (tca <= window[:, 1])
         keep[keep] = _first_of_duplicates(cand_i[keep, 0], cand_i[keep, 1], tca[keep])
@@ -523,7 +531,7 @@ class Environment:
         pc = self._pc(cand_i[:, 1], p_state, o_state, dr, _encounter_velocity(dr, dv, cand_i[:, 3]))
         step = (np.searchsorted(self.t_grid, cand_f[:, 4], side="right") - 1).clip(0, self.t_grid.size - 2)
         return {"plan": cand_i[:, 0], "object": cand_i[:, 1], "kind": cand_i[:, 3], "tca": tca, "miss": miss,
-                "speed": np.linalg.norm(dv, axis=1), "pc": pc, "step": step,
+                "speed": _norms(dv), "pc": pc, "step": step,
                 "states": np.stack([p_state, o_state], axis=1)}
 
     def _followed(self, tau, seg_t, k_start) -> tuple[np.ndarray, np.ndarray]:
@@ -539,17 +547,11 @@ class Environment:
         nominal = self._nominal
         if nominal is None or tau.shape[1] == 0:
             return np.zeros((0, 4), dtype=np.int64), np.zeros((0, 6))
-        tca_rows = np.nonzero(nominal["kind"] == screening.KIND_BRACKET)[0]
-        plan, row = np.nonzero(nominal["step"][None, tca_rows] >= k_start[:, None])
-        row = tca_rows[row]
-        t0 = nominal["tca"][row]
-        seg = np.sum(tau[plan] <= t0[:, None], axis=1)
-        seg_end = np.append(tau, np.full((tau.shape[0], 1), self.duration_s), axis=1)[plan, seg]
-        lo = np.maximum(t0 - self.grid_step_s, seg_t[plan, seg])
-        hi = np.minimum(t0 + self.grid_step_s, seg_end)
-        out_i = np.stack([plan, nominal["object"][row], seg, np.full(plan.size, screening.KIND_BRACKET)], axis=1)
-        out_f = np.stack([lo, hi, t0, nominal["miss"][row], lo, hi], axis=1)
-        return out_i.astype(np.int64), out_f
+        rows = nominal["kind"] == screening.KIND_BRACKET
+        return screening.followed_passes(*(np.ascontiguousarray(nominal[key][rows]) for key in
+                                           ("tca", "object", "miss", "step")),
+                                         np.ascontiguousarray(k_start, dtype=np.int64), tau, seg_t,
+                                         self.duration_s, self.grid_step_s)
 
     @property
     def _two_body_throughout(self) -> bool:
@@ -629,8 +631,9 @@ class Environment:
         seconds) the true f is sampled across the grid step and the upward zero nearest the guess
         is bracketed (when there is none the candidate is dropped), then Newton steps kept inside
         the bracket, bisection when one leaves. Converged: a Newton step below the tolerance (the
-        TCA is the point where it was taken) or a bracket narrower than it. Returns the TCA, the
-        states there and a mask of candidates that converged to a true minimum. With two-body
+        TCA is the point where it was taken) or a bracket narrower than it. Returns the TCA (C,),
+        the states there (C, 2, 6) (protected, other) and a mask (C,) of candidates that converged
+        to a true minimum. With two-body
         trajectories the same steps run in one compiled loop (:mod:`spacenav.core.tca`).
         """
         n = len(cand_i)
@@ -716,23 +719,24 @@ class Environment:
         """
         if obj.size == 0:
             return np.zeros(0)
-        states = self.pc_method.inputs == "states"
-        covariance = "state_covariance_eci" if states else "position_covariance_eci"
-        cov_p = np.empty((obj.size, 6, 6) if states else (obj.size, 3, 3))
+        hbr = self.hard_body_radius_m[obj]
+        if self.pc_method.inputs != "states":
+            pairs = np.zeros(obj.size, dtype=np.int64), np.ascontiguousarray(obj + 1, dtype=np.int64)
+            cov = frames.combined_position_covariance(self._position_covariance, self._covariance_rotates, *pairs,
+                                                      np.ascontiguousarray(p_state), np.ascontiguousarray(o_state))
+            miss2, cov2 = project_to_encounter_plane(dr, dv, cov)
+            return np.asarray(self.pc_method.function(miss2, cov2, hbr), dtype=float)
+        cov_p = np.empty((obj.size, 6, 6))
         cov_o = np.empty_like(cov_p)
-        cov_p[:] = getattr(self._uncertainty[0], covariance)(p_state[:, :3], p_state[:, 3:])
+        cov_p[:] = self._uncertainty[0].state_covariance_eci(p_state[:, :3], p_state[:, 3:])
         order = tca_kernel.plan_time_order(obj, np.zeros(obj.size), self.n_objects)  # by object, as slices
         bounds = np.searchsorted(obj[order], np.arange(self.n_objects + 1))
         o_sorted = o_state[order]
         for k in np.nonzero(np.diff(bounds))[0]:
             rows = slice(bounds[k], bounds[k + 1])
-            cov_o[order[rows]] = getattr(self._uncertainty[k + 1], covariance)(o_sorted[rows, :3], o_sorted[rows, 3:])
-        hbr = self.hard_body_radius_m[obj]
-        if states:
-            return np.asarray(self.pc_method.function(p_state[:, :3], p_state[:, 3:], cov_p,
-                                                      o_state[:, :3], o_state[:, 3:], cov_o, hbr), dtype=float)
-        miss2, cov2 = project_to_encounter_plane(dr, dv, cov_p + cov_o)
-        return np.asarray(self.pc_method.function(miss2, cov2, hbr), dtype=float)
+            cov_o[order[rows]] = self._uncertainty[k + 1].state_covariance_eci(o_sorted[rows, :3], o_sorted[rows, 3:])
+        return np.asarray(self.pc_method.function(p_state[:, :3], p_state[:, 3:], cov_p,
+                                                  o_state[:, :3], o_state[:, 3:], cov_o, hbr), dtype=float)
 
     def check_2d_validity(self, batch: OutcomeBatch, plan: int = 0,
                           min_pc: float = 1e-10) -> list[tuple[Conjunction, Validity2D]]:
