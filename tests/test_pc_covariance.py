@@ -129,3 +129,54 @@ def test_rtn_to_eci_is_the_frame_of_the_state():
         assert np.allclose(rtn_to_eci(np.eye(3)[axis], r, v), expected, rtol=0, atol=1e-15)
     x = rng.normal(size=(4, 2, 3))
     assert np.allclose(eci_to_rtn(rtn_to_eci(x, r, v), r, v), x, rtol=0, atol=1e-14)
+
+
+def test_principal_axes_are_the_eigen_decomposition():
+    """The compiled principal axes against numpy's eigh: sigmas = sqrt(eigenvalues), the miss
+    components along the eigenvectors (up to sign), for thin, isotropic and axis-aligned cases."""
+    from spacenav.collision import principal_axes
+
+    rng = np.random.default_rng(7)
+    a = rng.normal(0.0, 100.0, (500, 2, 2)) * rng.uniform(0.0, 1.0, (500, 1, 1)) ** 4
+    cov = a @ np.swapaxes(a, 1, 2)
+    cov[:20] = np.eye(2) * rng.uniform(0.1, 5.0, (20, 1, 1))  # isotropic
+    cov[20:40] = np.diag([1e-8, 1e6])  # thin, along y
+    cov[40:60] = np.diag([1e6, 1e-8])  # thin, along x
+    miss = rng.normal(0.0, 300.0, (500, 2))
+    u1, u2, s1, s2 = principal_axes(miss, cov)
+    values, vectors = np.linalg.eigh(cov)  # ascending: column 1 is the major axis
+    np.testing.assert_allclose(s1, np.sqrt(values[:, 1]), rtol=1e-12)
+    np.testing.assert_allclose(s2, np.sqrt(np.maximum(values[:, 0], 0.0)), rtol=1e-6, atol=1e-9)
+    generic = slice(60, None)  # eigh's eigenvectors of a repeated eigenvalue are arbitrary
+    np.testing.assert_allclose(np.abs(u1[generic]), np.abs(np.einsum("ij,ij->i", miss, vectors[:, :, 1]))[generic],
+                               rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(np.hypot(u1, u2), np.hypot(miss[:, 0], miss[:, 1]), rtol=1e-14)
+    np.testing.assert_allclose(np.abs(u1[40:60]), np.abs(miss[40:60, 0]), rtol=1e-14)
+    assert np.isnan(principal_axes(np.zeros(2), np.full((2, 2), np.nan))[0])
+
+
+def test_combined_position_covariance_is_the_sum_of_the_rotated_ones():
+    """frames.combined_position_covariance against each uncertainty's own ECI covariance, summed:
+    RTN sigmas, a full RTN covariance, an isotropic one and one given in ECI."""
+    from spacenav.core.frames import combined_position_covariance
+    from spacenav.model import Uncertainty
+
+    uncertainties = [Uncertainty(sigma_rtn_m=(50.0, 400.0, 30.0)),
+                     Uncertainty(covariance=[[900.0, 120.0, 5.0], [120.0, 4e4, -30.0], [5.0, -30.0, 400.0]]),
+                     Uncertainty(sigma_rtn_m=(80.0, 80.0, 80.0)),
+                     Uncertainty(covariance=[[100.0, 20.0, 0.0], [20.0, 300.0, 0.0], [0.0, 0.0, 50.0]], frame="ECI")]
+    rng = np.random.default_rng(3)
+    n = 40
+    first, second = rng.integers(0, 4, n), rng.integers(0, 4, n)
+    r = rng.normal(0.0, 7e6, (2, n, 3))
+    v = np.cross(r, rng.normal(0.0, 1.0, (2, n, 3)))
+    v *= 7500.0 / np.linalg.norm(v, axis=-1, keepdims=True)
+    states = np.concatenate([r, v], axis=-1)
+    got = combined_position_covariance(np.array([u.position_covariance() for u in uncertainties]),
+                                       np.array([u.position_covariance_rotates for u in uncertainties]),
+                                       first, second, states[0], states[1])
+    for c in range(n):
+        want = (uncertainties[first[c]].position_covariance_eci(r[0, c], v[0, c])
+                + uncertainties[second[c]].position_covariance_eci(r[1, c], v[1, c]))
+        np.testing.assert_allclose(got[c], want, rtol=1e-13, atol=1e-9)
+    assert [u.position_covariance_rotates for u in uncertainties] == [True, True, False, False]
