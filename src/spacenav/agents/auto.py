@@ -58,10 +58,21 @@ from ..engine import PlanBatch
 from ..engine.environment import Environment, deviation_values
 from ..engine.outcome import APPROACH_KINDS
 from ..model import ELEMENT_NAMES, SECONDS_PER_DAY, ManeuverPlan
+from ..reward import DEFAULT_PC_MAX
 from .base import Agent
 from .cma_batch import BatchCMA
 from .space import Danger, ManeuverSpace
 
+#: a pass a maneuver creates joins the known-conjunction model when its Pc is at least this fraction
+#: of the Pc threshold (below, it costs less than 1e-3 of the paper's reward)
+LEARN_PC_FRACTION = 1e-3
+#: passes of one object closer in time than this fraction of an orbit are the same pass
+SAME_PASS_PERIODS = 0.1
+#: created passes the model learns at most
+LEARN_MAX = 32
+#: when the first true evaluation teaches the model created passes, the relook also starts from
+#: this many of the starts the model rated best before
+RELEARN_STARTS = 4
 #: burn epochs of the surrogate scan per orbital period
 EPOCHS_PER_PERIOD = 16
 #: single burns at the zero of a deviation between two scan epochs kept per epoch, and the
@@ -121,6 +132,28 @@ def fibonacci_sphere(n: int) -> np.ndarray:
     return np.stack([rho * np.cos(phi), rho * np.sin(phi), z], axis=1)
 
 
+def encounter_reference(env: Environment, outcomes, row: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """One approach (a row of ``outcomes``) as the linear encounter model sees it: the encounter
+    plane's axes (2, 3) (ECI rows: the miss direction perpendicular to the relative velocity, and
+    w x that), the miss there (2,) (m), the inverse of the combined position covariance
+    projected on it (2, 2) (m^-2) and the log of the approach's Pc (of the small-disc form where
+    the Pc underflows)."""
+    p_state, o_state, cov_p, cov_o, hbr = env._approach_inputs(outcomes, row)
+    dr, w = o_state[:3] - p_state[:3], o_state[3:] - p_state[3:]
+    w_hat = w / np.linalg.norm(w)
+    e1 = dr - (dr @ w_hat) * w_hat
+    if np.linalg.norm(e1) < 1e-6 * max(np.linalg.norm(dr), 1.0):  # a head-on hit: any axis
+        e1 = np.cross(w_hat, p_state[:3])
+    e1 /= np.linalg.norm(e1)
+    basis = np.array([e1, np.cross(w_hat, e1)])
+    miss = basis @ dr
+    cov = basis @ (cov_p[:3, :3] + cov_o[:3, :3]) @ basis.T
+    cov_inv = np.linalg.inv(cov)
+    pc = float(outcomes.approach_pc[row])
+    small_disc = np.log(max(hbr, 1e-3) ** 2 / (2.0 * np.sqrt(np.linalg.det(cov)))) - 0.5 * (miss @ cov_inv @ miss)
+    return basis, miss, cov_inv, float(np.log(pc)) if pc > 1e-300 else float(small_disc)
+
+
 @dataclass
 class LinearEncounters:
     """The unmaneuvered conjunctions linearized about the nominal orbit, for burns at epochs.
@@ -155,26 +188,9 @@ class LinearEncounters:
         nominal = env.evaluate(None)
         rows = np.nonzero(nominal.approach_kind == APPROACH_KINDS.index("tca"))[0]
         k = rows.size
-        miss0 = np.zeros((k, 2))
-        basis = np.zeros((k, 2, 3))
-        cov_inv = np.zeros((k, 2, 2))
-        log_pc0 = np.zeros(k)
+        miss0, basis, cov_inv, log_pc0 = np.zeros((k, 2)), np.zeros((k, 2, 3)), np.zeros((k, 2, 2)), np.zeros(k)
         for i, r in enumerate(rows):
-            p_state, o_state, cov_p, cov_o, hbr = env._approach_inputs(nominal, r)
-            dr, w = o_state[:3] - p_state[:3], o_state[3:] - p_state[3:]
-            w_hat = w / np.linalg.norm(w)
-            e1 = dr - (dr @ w_hat) * w_hat
-            if np.linalg.norm(e1) < 1e-6 * max(np.linalg.norm(dr), 1.0):  # a head-on hit: any axis
-                e1 = np.cross(w_hat, p_state[:3])
-            e1 /= np.linalg.norm(e1)
-            basis[i] = [e1, np.cross(w_hat, e1)]
-            miss0[i] = basis[i] @ dr
-            cov = basis[i] @ (cov_p[:3, :3] + cov_o[:3, :3]) @ basis[i].T
-            cov_inv[i] = np.linalg.inv(cov)
-            pc = float(nominal.approach_pc[r])
-            q0 = miss0[i] @ cov_inv[i] @ miss0[i]
-            small_disc = np.log(max(hbr, 1e-3) ** 2 / (2.0 * np.sqrt(np.linalg.det(cov)))) - 0.5 * q0
-            log_pc0[i] = np.log(pc) if pc > 1e-300 else small_disc
+            basis[i], miss0[i], cov_inv[i], log_pc0[i] = encounter_reference(env, nominal, r)
         tca = nominal.approach_tca_s[rows]
         prop = env.propagator
         b = t_burn_s.size
@@ -220,39 +236,83 @@ class LinearEncounters:
 
 
 class KnownConjunctions:
-    """The reward of plans counting only the unmaneuvered conjunctions, each followed to its
-    unmaneuvered TCA on the maneuvered trajectory (the situation's own propagator, burns applied
-    exactly): a model ~20 times cheaper than ``Environment.evaluate``, exact for those passes to
-    first order in the TCA shift, blind to passes a maneuver creates (the true evaluation that
-    follows sees those).
+    """The reward of plans counting only the known conjunctions, each followed to its TCA on the
+    maneuvered trajectory (the situation's own propagator, burns applied exactly): a model ~20
+    times cheaper than ``Environment.evaluate``, exact for those passes to first order in the TCA
+    shift. The known passes are the unmaneuvered ones and those the true evaluations showed a
+    maneuver to create (:meth:`learn`); a pass no evaluated plan has created yet it does not see.
 
-    Each pass k: the miss at the unmaneuvered TCA projected on its encounter plane, Pc = its
-    unmaneuvered Pc x exp(-(q - q0)/2) (q the squared Mahalanobis miss); fuel and the element
-    deviations as the environment computes them.
+    Each pass k: the miss at its reference TCA projected on its encounter plane, Pc = its
+    reference Pc x exp(-(q - q0)/2) (q the squared Mahalanobis miss, q0 that of the reference
+    miss); fuel and the element deviations as the environment computes them.
     """
 
     def __init__(self, env: Environment, lin: LinearEncounters) -> None:
         self.env = env
-        self.lin = lin
         nominal = env.evaluate(None)
         rows = np.nonzero(nominal.approach_kind == APPROACH_KINDS.index("tca"))[0]
         states = nominal.approach_states[rows]  # (K, 2, 6) protected, other
-        self.r_other = states[:, 1, :3]
-        self.r_protected = states[:, 0, :3]
-        self.basis = lin.basis
+        #: per pass (K, time order): object, reference TCA (s), the other object's position there
+        #: and the unmaneuvered protected one (m), the encounter plane's axes, its inverse covariance,
+        #: the reference log Pc and squared Mahalanobis miss
+        self.objects = nominal.approach_object[rows].astype(np.int64)
+        self.tca_s = lin.tca_s.copy()
+        self.r_other = states[:, 1, :3].copy()
+        self.r_protected = states[:, 0, :3].copy()
+        self.basis, self.cov_inv = lin.basis.copy(), lin.cov_inv.copy()
+        self.log_pc0, self.q0 = lin.log_pc0.copy(), lin.q0.copy()
+        self.learned = 0
+        sit = env.situation
+        self._learn_pc = LEARN_PC_FRACTION * (sit.requirements.thresholds.get("pc") or DEFAULT_PC_MAX)
+        self._same_pass_s = SAME_PASS_PERIODS * float(kepler.orbital_period(env._nominal_end_elements[0], sit.model.mu))
+
+    def learn(self, outcomes) -> int:
+        """Add the passes the plans of ``outcomes`` (an OutcomeBatch) create: TCA approaches with a
+        Pc of at least ``LEARN_PC_FRACTION`` of the Pc threshold that are no known pass (another
+        object, or more than ``SAME_PASS_PERIODS`` orbit from its known passes), the most probable
+        first, each approach its own reference; at most ``LEARN_MAX`` in all. Returns how many."""
+        rows = np.nonzero((outcomes.approach_kind == APPROACH_KINDS.index("tca"))
+                          & (outcomes.approach_pc >= self._learn_pc))[0]
+        if rows.size == 0 or self.learned >= LEARN_MAX:
+            return 0
+        rows = rows[~self._known(outcomes.approach_object[rows], outcomes.approach_tca_s[rows])]
+        env = self.env
+        added = 0
+        for r in rows[np.argsort(-outcomes.approach_pc[rows], kind="stable")]:
+            obj, t = int(outcomes.approach_object[r]), float(outcomes.approach_tca_s[r])
+            if self._known(np.array([obj]), np.array([t]))[0]:
+                continue  # one of this batch, learned already
+            basis, miss, cov_inv, log_pc = encounter_reference(env, outcomes, r)
+            prop = env.propagator
+            r_nominal = prop.propagate(prop.protected_state0[None], np.zeros(1), np.array([[t]]))[0, 0, :3]
+            k = int(np.searchsorted(self.tca_s, t))
+            for name, value in (("objects", obj), ("tca_s", t), ("r_other", outcomes.approach_states[r, 1, :3]),
+                                ("r_protected", r_nominal), ("basis", basis), ("cov_inv", cov_inv),
+                                ("log_pc0", log_pc), ("q0", miss @ cov_inv @ miss)):
+                setattr(self, name, np.insert(getattr(self, name), k, value, axis=0))
+            added += 1
+            self.learned += 1
+            if self.learned >= LEARN_MAX:
+                break
+        return added
+
+    def _known(self, obj: np.ndarray, t_s: np.ndarray) -> np.ndarray:
+        """Whether each (object (N,), TCA (N,) s) is one of the known passes."""
+        near = np.abs(t_s[:, None] - self.tca_s[None, :]) < self._same_pass_s
+        return ((obj[:, None] == self.objects[None, :]) & near).any(axis=1)
 
     def rewards(self, plans: PlanBatch) -> np.ndarray:
         """Rewards (P,) of feasible plans (-inf for a burn onto an escape orbit)."""
-        env, lin = self.env, self.lin
+        env = self.env
         sit = env.situation
         tau = (plans.epoch_mjd2000 - sit.start_mjd2000) * SECONDS_PER_DAY
         dv = plans.dv_rtn_mps
         fly = self._fly_two_body if env.propagator.protected_two_body else self._fly_propagator
         r_pass, deviations, escape = fly(tau, dv)
         values = {"fuel": np.linalg.norm(dv, axis=2).sum(axis=1)}
-        if lin.tca_s.size:
-            values["pc"] = linear_pc.positions_total_pc(r_pass, self.r_other, self.basis, lin.cov_inv, lin.log_pc0,
-                                                        lin.q0)
+        if self.tca_s.size:
+            values["pc"] = linear_pc.positions_total_pc(r_pass, self.r_other, self.basis, self.cov_inv, self.log_pc0,
+                                                        self.q0)
         else:
             values["pc"] = np.zeros(len(tau))
         values.update(deviation_values(deviations, env._nominal_end_elements))
@@ -264,25 +324,25 @@ class KnownConjunctions:
         """:meth:`_fly_propagator` for a two-body protected orbit, in one compiled loop
         (:func:`spacenav.core.impulsive.fly`; the same states as the propagator's)."""
         env = self.env
-        r_pass, final, escape = impulsive.fly(env.propagator.protected_state0, tau, dv, self.lin.tca_s, env.duration_s,
+        r_pass, final, escape = impulsive.fly(env.propagator.protected_state0, tau, dv, self.tca_s, env.duration_s,
                                               env.situation.model.mu, self.r_protected)
         return r_pass, env.end_deviations(final), escape
 
     def _fly_propagator(self, tau: np.ndarray, dv: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Plans of burns at tau (P, M) s, dv (P, M, 3) RTN m/s flown with the situation's propagator:
-        the protected positions (P, K, 3) at the unmaneuvered TCAs (before a plan's first burn the
+        the protected positions (P, K, 3) at the known passes' TCAs (before a plan's first burn the
         unmaneuvered ones), the element deviations (P, 6) at the end, and whether a burn leaves an
         escape orbit (P,)."""
-        env, lin = self.env, self.lin
+        env = self.env
         seg_state, seg_t, _, post = env._segments(tau, dv)
         p, m = tau.shape
-        r_pass = np.broadcast_to(self.r_protected, (p, lin.tca_s.size, 3)).copy()
-        segment = np.sum(tau[:, :, None] < lin.tca_s[None, None, :], axis=1)  # (P, K) burns before
+        r_pass = np.broadcast_to(self.r_protected, (p, self.tca_s.size, 3)).copy()
+        segment = np.sum(tau[:, :, None] < self.tca_s[None, None, :], axis=1)  # (P, K) burns before
         for j in range(1, m + 1):
             rows, cols = np.nonzero(segment == j)
             if rows.size:
                 r_pass[rows, cols] = env.propagator.propagate(seg_state[rows, j], seg_t[rows, j],
-                                                              lin.tca_s[cols][:, None])[:, 0, :3]
+                                                              self.tca_s[cols][:, None])[:, 0, :3]
         energy = 0.5 * np.sum(post[..., 3:] ** 2, axis=-1) - env.situation.model.mu / np.linalg.norm(post[..., :3],
                                                                                                    axis=-1)
         return r_pass, env._deviations(seg_state, seg_t), np.any(energy >= 0.0, axis=1)
@@ -619,6 +679,8 @@ class AutoAgent(Agent):
         starts_x = self._candidates(self.n_starts)
         self._starts_x = starts_x
         self.candidate_x = self._search_model(starts_x, int(model_generations), int(model_popsize))
+        # the model's own ranking of its results, before the true evaluation teaches it created passes
+        self._model_rewards = self.model.rewards(self.space.decode(self.candidate_x)) if len(starts_x) else None
         self.model_popsize = int(model_popsize)
         self.refine: BatchCMA | None = None
         self.stage = "ladder"  # then "relook", "refine", "polish" (two rounds), "done"
@@ -900,12 +962,25 @@ class AutoAgent(Agent):
         self._shape = x.shape
         return x.reshape(-1, self.space.dim)
 
+    def score(self, outcomes, rewards: np.ndarray) -> np.ndarray:
+        """The situation's rewards; the known-conjunction model learns the passes the evaluated
+        plans create (:meth:`KnownConjunctions.learn`)."""
+        if self.stage == "ladder":
+            self._learned_before = self.model.learned
+        self.model.learn(outcomes)
+        return rewards
+
     def tell(self, x: np.ndarray, rewards: np.ndarray) -> None:
         super().tell(x, rewards)
         self.used += len(x)
         if self.stage == "ladder":
             x0 = self._best_rungs(x, rewards, self.relook_starts)
             self._ladder_best = x0
+            if self.model.learned > self._learned_before:
+                # a maneuver created passes: relook also from the starts the model rated best, which
+                # may have been judged by such a pass the model now sees and can steer away from
+                rated = self.candidate_x[np.argsort(-self._model_rewards, kind="stable")[:RELEARN_STARTS]]
+                x0 = np.concatenate([x0, rated])
             if len(x0):
                 valley_x = np.concatenate([x0, self._starts_x[:VALLEY_STARTS]])
                 self.candidate_x = np.concatenate([self._relook(x0), self._valleys(valley_x)])
