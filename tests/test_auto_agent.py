@@ -16,7 +16,7 @@ from spacenav.agents.cma_batch import BatchCMA
 from spacenav.agents.space import ManeuverSpace, assess_danger
 from spacenav.engine import Environment, PlanBatch
 from spacenav.errors import SpaceNavError
-from spacenav.generator import generate_situation
+from spacenav.generator import generate_situation, generate_situations
 from spacenav.io.original import read_env
 from spacenav.io.plans import plan_from_json_data
 from spacenav.model import SECONDS_PER_DAY
@@ -170,6 +170,33 @@ def test_linear_map_predicts_the_miss_of_a_small_burn(env):
             linear = lin.gain[b, k] @ dv
             assert np.linalg.norm(linear - true_shift) <= 0.01 * np.linalg.norm(true_shift) + 1e-6, (b, k)
         assert batch.epoch_mjd2000.shape == (1, 1)
+
+
+def test_the_model_learns_a_pass_a_maneuver_creates():
+    """Generated situation 44 of seed 0 (the optimality benchmark's): a 0.22 m/s radial burn 61 min
+    in brings an object the unmaneuvered case passes far from within reach (total Pc 3.9e-4); the
+    known-conjunction model, blind to it, scores the plan -0.9 against a true -27.9. Learned from
+    that one evaluation, the pass is counted: the model's reward matches the true one for the plan
+    and for burns 10-20 % larger or smaller (the pass followed from its reference TCA); the same
+    evaluation teaches nothing twice."""
+    env = Environment(generate_situations(0, 45)[44])
+    s0 = env.situation.start_mjd2000
+    space = auto_space(env, 1, assess_danger(env))
+    model = KnownConjunctions(env, LinearEncounters.build(env, np.arange(0.0, 7200.0, space.period_s / 16)))
+    burn = np.array([-0.218, -0.042, -0.003])
+
+    def plan(scale: float) -> PlanBatch:
+        return PlanBatch(np.array([[s0 + 0.0423]]), (scale * burn)[None, None])
+
+    outcome = env.evaluate(plan(1.0))
+    known = model.tca_s.size
+    assert outcome.reward[0] < -20.0 and model.rewards(plan(1.0))[0] > -1.0
+    assert model.learn(outcome) == 1 and model.tca_s.size == known + 1
+    assert model.learn(outcome) == 0
+    assert np.all(np.diff(model.tca_s) >= 0)
+    for scale in (1.0, 0.8, 0.9, 1.1, 1.2):
+        true = env.evaluate(plan(scale)).reward[0]
+        assert model.rewards(plan(scale))[0] == pytest.approx(true, rel=1e-3), scale
 
 
 @pytest.mark.parametrize("dim", [2, 4, 8])
