@@ -94,6 +94,8 @@ CORRECTION_EPOCHS = 32
 REPAIR_ITERATIONS = 4
 REPAIR_NEWTON = 3
 REPAIR_SCALES = (0.5, 0.8, 1.0)
+#: the repair burn's epochs per orbit about the best of the coarse ones
+REPAIR_FINE_PER_PERIOD = 64
 #: single burns searched again as starts of the M > 1 searches (the M = 1 search had them all),
 #: and half as many burn + return pairs (up to two plans each) in the M > 2 searches (the M = 2
 #: search had them all, and the repaired single burns)
@@ -683,7 +685,7 @@ class AutoAgent(Agent):
         self._model_rewards = self.model.rewards(self.space.decode(self.candidate_x)) if len(starts_x) else None
         self.model_popsize = int(model_popsize)
         self.refine: BatchCMA | None = None
-        self.stage = "ladder"  # then "relook", "refine", "polish" (two rounds), "done"
+        self.stage = "ladder"  # then "relook", "repair" (M > 1), "refine", "polish" (two rounds), "done"
         self.polish_round = 0
 
     # ------------------------------------------------------------------ stages 1-2: starts
@@ -763,17 +765,24 @@ class AutoAgent(Agent):
             if not 0 < m0 < space.maneuvers or epochs.size == 0 or base.impulses[-1].epoch_mjd2000 >= lo:
                 continue
             fit_epochs, fit_dv = self._repairs(base, epochs)
-            added_epoch = np.concatenate([np.repeat(epochs, len(dv)), fit_epochs])  # the grid, then the repairs
-            added_dv = np.concatenate([np.tile(dv, (epochs.size, 1)), fit_dv])
-            n = added_epoch.size
-            epoch_arr = np.concatenate([np.tile([i.epoch_mjd2000 for i in base.impulses], (n, 1)),
-                                        added_epoch[:, None]], axis=1)
-            dv_arr = np.concatenate([np.tile(np.array([i.dv_rtn_mps for i in base.impulses])[None], (n, 1, 1)),
-                                     added_dv[:, None, :]], axis=1)
-            rewards = self.model.rewards(PlanBatch(epoch_arr, dv_arr))
+            # the grid, then the repairs
+            added = PlanBatch(np.concatenate([np.repeat(epochs, len(dv)), fit_epochs])[:, None],
+                              np.concatenate([np.tile(dv, (epochs.size, 1)), fit_dv])[:, None])
+            rewards = self.model.rewards(_appended(base, added))
             k = int(np.argmax(rewards))
-            if np.isfinite(rewards[k]):
-                out.append(ManeuverPlan((*base.impulses, _impulse(epoch_arr[k, -1], dv_arr[k, -1]))))
+            if not np.isfinite(rewards[k]):
+                continue
+            # the repair's cost changes with its orbital phase: its epoch again, finer, about the best
+            centre = added.epoch_mjd2000[k, 0]
+            fine = np.arange(centre - step, centre + step, period_d / REPAIR_FINE_PER_PERIOD)
+            fine = fine[(fine >= lo) & (fine <= space.window[1])]
+            if fine.size:
+                fine_added = PlanBatch(*(x[:, None] for x in self._repairs(base, fine)))
+                fine_rewards = self.model.rewards(_appended(base, fine_added))
+                j = int(np.argmax(fine_rewards))
+                if fine_rewards[j] > rewards[k]:
+                    added, k = fine_added, j
+            out.append(ManeuverPlan((*base.impulses, _impulse(added.epoch_mjd2000[k, 0], added.dv_rtn_mps[k, 0]))))
         return out
 
     def _repairs(self, base: ManeuverPlan, epochs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -859,14 +868,14 @@ class AutoAgent(Agent):
         out[:, m:] *= np.repeat(np.asarray(factors, dtype=float), len(x))[:, None]
         return np.clip(out, lower, upper)
 
-    def _best_rungs(self, x: np.ndarray, rewards: np.ndarray, count: int) -> np.ndarray:
+    def _best_rungs(self, x: np.ndarray, rewards: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray]:
         """The ``count`` best starts of a ladder evaluation (x: ``_scaled(starts, LADDER)``), each
-        at its best rung (not several rungs of one start), best first."""
+        at its best rung (not several rungs of one start), best first, and their rewards."""
         n = len(x) // len(LADDER)
         rung = np.argmax(rewards.reshape(len(LADDER), n), axis=0)
         best = rung * n + np.arange(n)
         order = [best[i] for i in np.argsort(-rewards[best], kind="stable") if np.isfinite(rewards[best[i]])]
-        return x[order[:count]]
+        return x[order[:count]], rewards[order[:count]]
 
     def _relook(self, x0: np.ndarray) -> np.ndarray:
         """Stage 5a: long CMA-ES searches on the known-conjunction model from the best true
@@ -952,8 +961,23 @@ class AutoAgent(Agent):
             centre = t_lo + span * vectors(cma.best_x, np.arange(len(starts)))[:, 0]
         return vectors(cma.best_x, np.arange(len(starts)))
 
+    def _rerepaired(self, x: np.ndarray) -> np.ndarray:
+        """Stage 5b for M > 1: the plans x (S, dim) whose last impulse comes after the last
+        conjunction (a repair burn) with that impulse found again for the rest of the plan
+        (``_corrected``): the searches move the first burns, and the repair that suits them best
+        may lie at another orbital phase than the one they were started with, where a local search
+        does not go (S', dim)."""
+        space = self.space
+        plans = space.decode(x)
+        bases = []
+        for k in range(len(x)):
+            plan = plans.plan(k)
+            if len(plan.impulses) >= 2 and plan.impulses[-1].epoch_mjd2000 > self.survey.last_mjd2000:
+                bases.append(ManeuverPlan(plan.impulses[:-1]))
+        return np.array([space.encode(p) for p in self._corrected(bases)]).reshape(-1, space.dim)
+
     def ask(self) -> np.ndarray:
-        if self.stage in ("ladder", "relook"):
+        if self.stage in ("ladder", "relook", "repair"):
             return self._scaled(self.candidate_x, LADDER)
         if self.stage == "polish":
             span = POLISH if self.polish_round == 0 else POLISH ** (1.0 / 8.0)
@@ -974,7 +998,7 @@ class AutoAgent(Agent):
         super().tell(x, rewards)
         self.used += len(x)
         if self.stage == "ladder":
-            x0 = self._best_rungs(x, rewards, self.relook_starts)
+            x0, _ = self._best_rungs(x, rewards, self.relook_starts)
             self._ladder_best = x0
             if self.model.learned > self._learned_before:
                 # a maneuver created passes: relook also from the starts the model rated best, which
@@ -988,9 +1012,19 @@ class AutoAgent(Agent):
             else:
                 self.stage = "done"
             return
-        if self.stage == "relook":
-            x0 = self._best_rungs(x, rewards, self.refine_starts)
-            x0 = np.concatenate([x0, self._ladder_best])[: self.refine_starts]  # too few finite: the ladder's
+        if self.stage in ("relook", "repair"):
+            x0, r0 = self._best_rungs(x, rewards, self.refine_starts)
+            if self.stage == "relook":
+                x0 = np.concatenate([x0, self._ladder_best])[: self.refine_starts]  # too few finite: the ladder's
+                r0 = np.concatenate([r0, np.full(len(x0) - len(r0), -np.inf)])
+                self._relook_best = x0, r0
+                self.candidate_x = self._rerepaired(x0)
+                if len(self.candidate_x):
+                    self.stage = "repair"
+                    return
+            else:  # the refinement starts from the best of both evaluations
+                x0, r0 = (np.concatenate([a, b]) for a, b in zip(self._relook_best, (x0, r0), strict=True))
+                x0 = x0[np.argsort(-r0, kind="stable")[: self.refine_starts]]
             lower, upper = self.space.bounds()
             self.refine = BatchCMA(x0, self._stds(x0, REFINE_STD), lower, upper, self.rng,
                                    popsize=self.refine_popsize, tolx=1e-8)
@@ -1011,6 +1045,15 @@ class AutoAgent(Agent):
         if self.stage == "ladder":
             return len(self.candidate_x) == 0
         return self.stage == "done"
+
+
+def _appended(base: ManeuverPlan, added: PlanBatch) -> PlanBatch:
+    """The plans (N,) of ``base`` with each one-impulse plan of ``added`` (N,) after its impulses."""
+    n = len(added)
+    epochs = np.tile([i.epoch_mjd2000 for i in base.impulses], (n, 1))
+    dv = np.tile(np.array([i.dv_rtn_mps for i in base.impulses]).reshape(1, -1, 3), (n, 1, 1))
+    return PlanBatch(np.concatenate([epochs, added.epoch_mjd2000], axis=1),
+                     np.concatenate([dv, added.dv_rtn_mps], axis=1))
 
 
 def _solve(lhs: np.ndarray, rhs: np.ndarray) -> np.ndarray:
