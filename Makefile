@@ -6,7 +6,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: demo test lint browser bench clean
+.PHONY: demo test lint browser bench clean clean-cache
 
 $(STAMP): pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -40,5 +40,11 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_rescreen.py
 	$(BIN)/python benchmarks/bench_batch.py
 
-clean:
+# numba caches each compiled kernel beside its source and recompiles it when that file changes, not
+# when a helper it inlines from another module does (docs/performance.md): after editing such a
+# helper, `make clean-cache` before measuring
+clean-cache:
+	find src -name '*.nbi' -delete -o -name '*.nbc' -delete
+
+clean: clean-cache
 	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache

@@ -291,6 +291,28 @@ def test_auto_follows_a_valley_of_the_reward_in_burn_epoch():
     assert result.reward >= best - 0.01 * abs(best)
 
 
+def test_auto_steers_clear_of_a_pass_its_burn_creates():
+    """Generated situation 044 of the benchmark (seed 0), one impulse: early radial burns bring an
+    object within reach that the unmaneuvered case passes far from, and the model that guides the
+    searches did not see it; seed 1 stopped 19.6 % below the best known (a 0.30 m/s radial burn).
+    The model now learns created passes from the true evaluations: within 2.5 %."""
+    from spacenav.generator import generate_situations
+
+    env = Environment(generate_situations(0, 45)[44])
+    best = BEST_KNOWN["generated-seed0/044"]["1"]["reward"]
+    assert optimize(env, "auto", seed=1, maneuvers=1).reward >= best - 0.025 * abs(best)
+
+
+def test_auto_finds_the_repair_burn_of_its_moved_first_burn():
+    """The original's collision_19, two impulses: a 1.6 m/s radial burn at the start and a small
+    burn after the conjunctions that puts a and argp back. The searches move the first burn; the
+    repair that suits it best lies at another orbital phase, where the search does not go: 4.3 %
+    below the best known until the repair is found again for the moved burn; within 2.5 % now."""
+    env = original(19)
+    best = max(e["reward"] for m, e in BEST_KNOWN["original/collision_19"].items() if int(m) <= 2)
+    assert optimize(env, "auto", seed=0, maneuvers=2).reward >= best - 0.025 * abs(best)
+
+
 def test_an_auto_agent_can_be_run_alone(env):
     space = ManeuverSpace(env, "out-of-plane", "auto", 1)
     agent = AutoAgent(space, np.random.default_rng(0))
@@ -302,6 +324,6 @@ def test_a_singular_repair_system_does_not_stop_the_search():
     normal matrix singular to working precision (weights 10^12 apart) and raised LinAlgError."""
     env = original(19)
     result = optimize(env, "auto", seed=1, maneuvers=2)
-    best = max(e["reward"] for e in BEST_KNOWN["original/collision_19"].values())
+    best = max(e["reward"] for m, e in BEST_KNOWN["original/collision_19"].items() if int(m) <= 2)
     assert result.outcome.violations == ()
     assert result.reward >= best - 0.1 * abs(best)
