@@ -683,6 +683,7 @@ class AutoAgent(Agent):
         self.candidate_x = self._search_model(starts_x, int(model_generations), int(model_popsize))
         # the model's own ranking of its results, before the true evaluation teaches it created passes
         self._model_rewards = self.model.rewards(self.space.decode(self.candidate_x)) if len(starts_x) else None
+        self._learned_before = self.model.learned  # passes learned before the ladder (see score)
         self.model_popsize = int(model_popsize)
         self.refine: BatchCMA | None = None
         self.stage = "ladder"  # then "relook", "repair" (M > 1), "refine", "polish" (two rounds), "done"
