@@ -426,3 +426,65 @@ def test_unexpected_errors_are_one_line_and_never_lose_a_job(db, monkeypatch):
         job = wait_for(c, c.post("/api/optimize", files=upload(FIVE), data={"agent": "gs"}).json()["id"])
         assert job["status"] == "failed" and job["error"] == "internal error (RuntimeError): boom second line"
         assert c.get("/api/health").status_code == 200
+
+
+def test_runs_are_matched_to_a_situation_by_its_content_not_its_name(client):
+    """Issue 14, bug 1: two situations of one name (seed 0 with 10 and with 20 objects, both gen-0-0;
+    five_debris with another Pc threshold) have different keys; a plan is listed only for the key it
+    was made for, the min-dv objective's plan included (made for the situation as submitted)."""
+    ten = client.post("/api/generate", json={"seed": 0, "objects": 10}).json()["scenario"]
+    twenty = client.post("/api/generate", json={"seed": 0, "objects": 20}).json()["scenario"]
+    assert ten["name"] == twenty["name"] == "gen-0-0"
+    key_ten = client.post("/api/simulate", json={"scenario": ten}).json()["situation"]
+    key_twenty = client.post("/api/simulate", json={"scenario": twenty}).json()["situation"]
+    assert key_ten != key_twenty
+    created = client.post("/api/optimize", json={"scenario": ten, "agent": "gs", "seed": 0}).json()
+    assert created["situation"] == key_ten
+    assert wait_for(client, created["id"])["situation"] == key_ten
+    min_dv = client.post("/api/optimize", json={"scenario": ten, "agent": "gs", "seed": 0, "objective": "min-dv",
+                                                "pc_max": 1e-5}).json()
+    assert min_dv["situation"] == key_ten
+    wait_for(client, min_dv["id"])
+
+    def plans(key: str) -> set[str]:
+        runs = client.get("/api/runs", params={"situation": key}).json()["runs"]
+        assert all(r["situation"] == key for r in runs)
+        return {r["id"] for r in runs if r["kind"] == "optimize"}
+
+    assert plans(key_ten) == {created["id"], min_dv["id"]}
+    assert plans(key_twenty) == set()
+    # by name the two are one (the old matching): that listing still holds both situations' runs
+    assert len(client.get("/api/runs", params={"name": "gen-0-0"}).json()["runs"]) == 4
+    # the same content, whatever the way it came, is the same situation
+    assert client.post("/api/simulate", json={"scenario": ten}).json()["situation"] == key_ten
+    five = scenario_of(client, "five_debris")
+    stricter = json.loads(json.dumps(five))
+    stricter["requirements"]["thresholds"]["pc"] = 1e-6
+    keys = {client.post("/api/simulate", json={"scenario": s}).json()["situation"] for s in (five, stricter)}
+    assert len(keys) == 2
+
+
+def test_a_version_1_run_file_gains_the_situation_key(tmp_path):
+    """A run file of schema 1 (before the key) opens: each run gets the key of its stored scenario."""
+    import sqlite3
+
+    from spacenav.web.store import situation_key
+
+    path = tmp_path / "old.sqlite"
+    old = sqlite3.connect(path)
+    old.executescript("""
+        CREATE TABLE runs (id TEXT PRIMARY KEY, kind TEXT NOT NULL, name TEXT NOT NULL, agent TEXT, seed INTEGER,
+            maneuvers INTEGER, status TEXT NOT NULL, progress TEXT, error TEXT, created TEXT NOT NULL, started TEXT,
+            finished TEXT, scenario TEXT NOT NULL, result TEXT, total_pc REAL, reward REAL, fuel_mps REAL);
+        PRAGMA user_version = 1;
+    """)
+    scenario = {"name": "five_debris", "objects": [1, 2]}
+    old.execute("INSERT INTO runs (id, kind, name, status, created, scenario) VALUES "
+                "('a', 'simulate', 'five_debris', 'done', '2026-12-01T00:00:00.000Z', ?)", (json.dumps(scenario),))
+    old.commit()
+    old.close()
+    store = RunStore(path)
+    (run,) = store.runs(situation=situation_key(scenario))
+    assert run["id"] == "a" and run["situation"] == situation_key(scenario)
+    assert store._query("PRAGMA user_version")[0][0] == 2
+    store.close()

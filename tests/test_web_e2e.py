@@ -281,3 +281,47 @@ def test_ui_end_to_end(sync_playwright, base_url, tmp_path):
             browser.close()
     unexpected = [e for e in errors if "GPU stall" not in e and "HTTP 4" not in e and "status of 4" not in e]
     assert not unexpected, unexpected
+
+
+def test_ui_lists_only_the_plans_made_for_the_situation_shown(sync_playwright, base_url):
+    """Issue 14, bug 1: plans were matched to the situation by name. Generate seed 0 with 10 objects,
+    run gs, generate seed 0 with 20 objects (the same name, gen-0-0): the 10-object plan was listed,
+    and showed "total Pc 7.56e-5, below the threshold" over 15 red conjunctions. Now runs are keyed by
+    a hash of the situation's content: no plan is listed for the 20 objects, and generating the 10
+    again lists it again."""
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=CHROMIUM_ARGS)
+        try:
+            page = browser.new_page(viewport=VIEWPORT)
+            page.set_default_timeout(60_000)
+            page.goto(base_url + "/")
+            page.wait_for_selector("body[data-ready=true]")
+
+            def generate(objects: int) -> str:
+                before = page.get_attribute("body", "data-situation") or ""
+                page.fill("#gen-seed", "0")
+                page.fill("#gen-objects", str(objects))
+                page.click("#generate")
+                page.wait_for_function(f"document.body.dataset.situation && document.body.dataset.situation !== "
+                                       f"'{before}'")
+                page.wait_for_selector("body[data-scenario=gen-0-0]")
+                page.wait_for_timeout(300)  # the run list is fetched after the situation is shown
+                return page.get_attribute("body", "data-situation")
+
+            plans = "#plans-list li:not([data-run-id=baseline])"
+            ten = generate(10)
+            page.select_option("#objective-select", "reward")
+            page.select_option("#agent-select", AGENT)
+            page.click("#run-agent")
+            page.wait_for_selector("#jobs-list li[data-status=done]", timeout=60_000)
+            page.locator(plans).first.wait_for(state="visible")
+            assert page.locator(plans).count() == 1
+            twenty = generate(20)
+            assert twenty != ten
+            assert page.locator("#before-table tbody tr[data-object]").count() >= 15
+            assert page.locator(plans).count() == 0
+            assert generate(10) == ten
+            page.locator(plans).first.wait_for(state="visible")
+            assert page.locator(plans).count() == 1
+        finally:
+            browser.close()

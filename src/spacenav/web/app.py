@@ -56,7 +56,7 @@ from ..io.scenario import loads_toml, parse_json, situation_from_dict, situation
 from ..model import ManeuverPlan, Situation
 from . import schemas
 from .jobs import JobRequest, JobRunner
-from .store import INTERRUPTED, RunStore
+from .store import INTERRUPTED, RunStore, situation_key
 from .views import build_view
 
 logger = logging.getLogger("spacenav.web")
@@ -307,9 +307,10 @@ def simulate_submission(submission: Submission, read_plan_for: Callable[[Environ
         "wall_s": time.perf_counter() - start,
         "message": "",
     }
-    run_id = store.create(kind="simulate", name=submission.name, scenario=situation_to_dict(submission.situation),
-                          result=result)
-    return {"run_id": run_id, "name": submission.name, **result}
+    scenario = situation_to_dict(submission.situation)
+    key = situation_key(scenario)
+    run_id = store.create(kind="simulate", name=submission.name, scenario=scenario, result=result, situation=key)
+    return {"run_id": run_id, "name": submission.name, "situation": key, **result}
 
 
 @router.post("/simulate", response_model=schemas.SimulateResult, responses=_errors(413, 415, 422),
@@ -359,15 +360,17 @@ async def optimize(request: Request, store: StoreDep, jobs: JobsDep) -> dict:
             options = form_fields(data, schemas.OptimizeForm)
             check_agent(options.agent)
             submission = situation_from_files(data.files.get("file", []), hbr_m=options.hbr_m)
+        # the plan is for the situation as submitted (its key, as /simulate gives it), whatever the objective
+        key = situation_key(situation_to_dict(submission.situation))
         submission = replace(submission, situation=submission.situation.with_objective(options.objective,
                                                                                        options.pc_max))
         env = environment(submission)
         run_id = store.create(kind="optimize", name=submission.name, scenario=situation_to_dict(submission.situation),
-                              agent=options.agent, seed=options.seed, maneuvers=options.maneuvers)
+                              agent=options.agent, seed=options.seed, maneuvers=options.maneuvers, situation=key)
         jobs.submit(JobRequest(run_id, env, options.agent, options.seed, options.maneuvers, options.return_impulse))
-        return run_id
+        return {"id": run_id, "situation": key}
 
-    return {"id": await run_in_threadpool(work)}
+    return await run_in_threadpool(work)
 
 
 def _run_or_404(store: RunStore, run_id: str, *, scenario: bool = True) -> dict:
@@ -386,10 +389,14 @@ def job(run_id: str, store: StoreDep) -> dict:
 # ----------------------------------------------------------------------------- runs
 
 @router.get("/runs", response_model=schemas.Runs)
-def runs(store: StoreDep, name: Annotated[str | None, Query(description="only the runs of this situation name")] = None,
+def runs(store: StoreDep,
+         name: Annotated[str | None, Query(description="only the runs of situations of this name")] = None,
+         situation: Annotated[str | None, Query(description="only the runs made for the situation of this key (as "
+                                                "/simulate and /optimize return it: a hash of its content)")] = None,
          limit: Annotated[int, Query(ge=1, le=1000)] = 100) -> dict:
-    """The stored runs (simulations and jobs), newest first."""
-    return {"runs": store.runs(name=name, limit=limit)}
+    """The stored runs (simulations and jobs), newest first. Match plans to a situation by ``situation``:
+    situations of one name may differ in objects, epochs or requirements."""
+    return {"runs": store.runs(name=name, situation=situation, limit=limit)}
 
 
 @router.get("/runs/{run_id}", response_model=schemas.RunDetail, responses=_errors(404))

@@ -191,6 +191,7 @@ class View(BaseModel):
 class SimulateResult(BaseModel):
     run_id: str
     name: str
+    situation: str = Field(description="the situation's key: a hash of its content (GET /runs?situation=...)")
     plan: list[Impulse]
     outcome: Outcome
     nominal: Outcome = Field(description="the outcome without a maneuver")
@@ -200,6 +201,7 @@ class SimulateResult(BaseModel):
 
 class JobCreated(BaseModel):
     id: str
+    situation: str = Field(description="the key of the situation the plan is made for (as /simulate gives it)")
 
 
 class Progress(BaseModel):
@@ -212,6 +214,7 @@ class RunSummary(BaseModel):
     id: str
     kind: RunKind
     name: str
+    situation: str | None = Field(description="the key of the situation the run was made for")
     agent: str | None
     seed: int | None
     status: RunStatus
@@ -237,6 +240,7 @@ class Job(BaseModel):
     seed: int | None
     maneuvers: int | None
     name: str
+    situation: str | None = Field(description="the key of the situation the run was made for")
     progress: Progress
     error: str | None
     created: str = Field(description="ISO-8601 UTC")

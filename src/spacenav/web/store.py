@@ -1,7 +1,9 @@
 """The web application's persistence: one SQLite file (standard library ``sqlite3``).
 
 One table, ``runs``: every simulation and every optimization job, with the situation it ran on
-(the native scenario schema as JSON), its status, progress, error, timestamps and result (JSON).
+(the native scenario schema as JSON) and that situation's key (:func:`situation_key`: a hash of its
+content, by which plans are matched to situations, never by name), its status, progress, error,
+timestamps and result (JSON).
 A job is a run of kind ``optimize``; a simulation is stored as a run of kind ``simulate`` that
 is done when it is created.
 
@@ -12,6 +14,7 @@ guarded by a lock. Timestamps are ISO-8601 UTC strings with milliseconds (``...T
 
 from __future__ import annotations
 
+import hashlib
 import json
 import sqlite3
 import threading
@@ -22,7 +25,7 @@ from typing import Any, Literal
 
 from ..errors import SpaceNavError
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2  # 2: the situation key (a version-1 file gains it on opening)
 
 RunKind = Literal["simulate", "optimize"]
 RunStatus = Literal["queued", "running", "done", "failed"]
@@ -45,6 +48,7 @@ CREATE TABLE IF NOT EXISTS runs (
     started    TEXT,
     finished   TEXT,
     scenario   TEXT NOT NULL,   -- JSON, the native scenario schema
+    situation  TEXT,            -- situation_key of the situation the run was made for
     result     TEXT,            -- JSON {"plan", "outcome", "nominal", "view", ...}
     total_pc   REAL,            -- from result.outcome, for the run list
     reward     REAL,
@@ -53,10 +57,19 @@ CREATE TABLE IF NOT EXISTS runs (
 CREATE INDEX IF NOT EXISTS runs_created ON runs (created);
 CREATE INDEX IF NOT EXISTS runs_name ON runs (name);
 """
+_SITUATION_INDEX = "CREATE INDEX IF NOT EXISTS runs_situation ON runs (situation)"
 
 #: Columns of the run list (no scenario, no result).
-_SUMMARY = ("id", "kind", "name", "agent", "seed", "maneuvers", "status", "progress", "error", "created", "started",
-            "finished", "total_pc", "reward", "fuel_mps")
+_SUMMARY = ("id", "kind", "name", "situation", "agent", "seed", "maneuvers", "status", "progress", "error", "created",
+            "started", "finished", "total_pc", "reward", "fuel_mps")
+
+
+def situation_key(scenario: dict[str, Any]) -> str:
+    """The identity of a situation's content: the SHA-256 (hex) of its native scenario dict as
+    canonical JSON (sorted keys, no spaces). Two situations of one name but other objects, epochs
+    or requirements have different keys."""
+    text = json.dumps(scenario, sort_keys=True, separators=(",", ":"), allow_nan=False)
+    return hashlib.sha256(text.encode()).hexdigest()
 
 
 def now_utc() -> str:
@@ -93,6 +106,13 @@ class RunStore:
                                     f"{SCHEMA_VERSION})", field="--db", value=str(self.path))
             self._db.execute("PRAGMA journal_mode = WAL")
             self._db.executescript(_SCHEMA)
+            columns = {row["name"] for row in self._db.execute("PRAGMA table_info(runs)")}
+            if "situation" not in columns:  # a version-1 file: add the key, computed from each stored scenario
+                self._db.execute("ALTER TABLE runs ADD COLUMN situation TEXT")
+                for row in self._db.execute("SELECT id, scenario FROM runs").fetchall():
+                    self._db.execute("UPDATE runs SET situation = ? WHERE id = ?",
+                                     (situation_key(json.loads(row["scenario"])), row["id"]))
+            self._db.execute(_SITUATION_INDEX)
             self._db.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
         except sqlite3.Error as err:
             raise SpaceNavError(f"cannot open the database: {err}", field="--db", value=str(self.path)) from None
@@ -113,17 +133,23 @@ class RunStore:
     # ------------------------------------------------------------------ writing
 
     def create(self, *, kind: RunKind, name: str, scenario: dict[str, Any], agent: str | None = None,
-               seed: int | None = None, maneuvers: int | None = None, result: dict[str, Any] | None = None) -> str:
-        """Add a run and return its id: ``queued`` without a result, ``done`` with one (a simulation)."""
+               seed: int | None = None, maneuvers: int | None = None, result: dict[str, Any] | None = None,
+               situation: str | None = None) -> str:
+        """Add a run and return its id: ``queued`` without a result, ``done`` with one (a simulation).
+        ``situation``: the key of the situation the run was made for (default: ``situation_key`` of
+        ``scenario``; an optimization passes the key of the situation as submitted, before its
+        objective was applied)."""
         run_id = uuid.uuid4().hex
+        situation = situation or situation_key(scenario)
         created = now_utc()
         done = result is not None
         outcome = (result or {}).get("outcome") or {}
         self._write(
-            "INSERT INTO runs (id, kind, name, agent, seed, maneuvers, status, progress, created, started, finished, "
-            "scenario, result, total_pc, reward, fuel_mps) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-            (run_id, kind, name, agent, seed, maneuvers, "done" if done else "queued", _dumps(empty_progress()),
-             created, created if done else None, created if done else None, _dumps(scenario),
+            "INSERT INTO runs (id, kind, name, situation, agent, seed, maneuvers, status, progress, created, started, "
+            "finished, scenario, result, total_pc, reward, fuel_mps) "
+            "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+            (run_id, kind, name, situation, agent, seed, maneuvers, "done" if done else "queued",
+             _dumps(empty_progress()), created, created if done else None, created if done else None, _dumps(scenario),
              _dumps(result) if done else None, outcome.get("total_pc"), outcome.get("reward"),
              outcome.get("fuel_mps")))
         return run_id
@@ -171,11 +197,13 @@ class RunStore:
             record.update(json.loads(row["result"]))
         return record
 
-    def runs(self, *, name: str | None = None, limit: int = 100) -> list[dict[str, Any]]:
-        """Run summaries, newest first; ``name``: only the runs of that situation name."""
-        where, params = ("WHERE name = ?", (name,)) if name is not None else ("", ())
+    def runs(self, *, name: str | None = None, situation: str | None = None, limit: int = 100) -> list[dict[str, Any]]:
+        """Run summaries, newest first; ``name``: only the runs of situations of that name;
+        ``situation``: only the runs made for the situation of that key (:func:`situation_key`)."""
+        clauses = [(column, value) for column, value in (("name", name), ("situation", situation)) if value is not None]
+        where = ("WHERE " + " AND ".join(f"{column} = ?" for column, _ in clauses)) if clauses else ""
         rows = self._query(f"SELECT {', '.join(_SUMMARY)} FROM runs {where} ORDER BY created DESC, rowid DESC LIMIT ?",
-                           (*params, limit))
+                           (*(value for _, value in clauses), limit))
         return [_summary(row) for row in rows]
 
 

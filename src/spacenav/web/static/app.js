@@ -10,6 +10,7 @@ const POLL_MS = 400;
 
 const state = {
   name: null, // situation name
+  situation: null, // key of the situation's content (runs and plans are matched by it)
   scenario: null, // native scenario dict
   threshold: 1e-4,
   baseline: null, // {id, outcome, view}
@@ -169,6 +170,7 @@ async function openScenario(scenario, name) {
   const result = await api("/api/simulate", { json: { scenario } });
   state.scenario = scenario;
   state.name = result.name || name || scenario.name || "scenario";
+  state.situation = result.situation; // the key of this situation's content: plans are matched by it, never by name
   state.threshold = thresholdOf(result.view, scenario);
   state.baseline = { id: result.run_id, outcome: result.outcome, nominal: result.nominal || result.outcome, view: result.view };
   state.runs = new Map();
@@ -178,6 +180,7 @@ async function openScenario(scenario, name) {
   state.conj = first ? { object: first.object, tca_mjd2000: first.tca_mjd2000 } : null;
   $("run-agent").disabled = false;
   document.body.dataset.scenario = state.name;
+  document.body.dataset.situation = state.situation || "";
   renderSummary();
   if (scene) {
     scene.setView(result.view, { refit: true });
@@ -199,13 +202,14 @@ function mostDangerous(conjunctions) {
   return best;
 }
 
-/** The finished optimizations of this situation, from the run store. */
+/** The finished optimizations made for this situation (its content's key, not its name), from the run store. */
 async function refreshRuns() {
-  if (!state.name) return;
-  const name = state.name;
-  const data = await api(`/api/runs?name=${encodeURIComponent(name)}`);
-  if (name !== state.name) return;
+  if (!state.situation) return;
+  const situation = state.situation;
+  const data = await api(`/api/runs?situation=${encodeURIComponent(situation)}`);
+  if (situation !== state.situation) return;
   for (const run of data.runs || []) {
+    if (run.situation !== situation) continue;
     const isPlan = run.kind ? run.kind !== "simulate" : Boolean(run.agent);
     if (!isPlan || (run.status && run.status !== "done")) continue;
     if (run.id === (state.baseline && state.baseline.id)) continue;
@@ -226,7 +230,7 @@ async function runAgent() {
   if (pcText) body.pc_max = Number.isFinite(Number(pcText)) ? Number(pcText) : pcText; // the server names a bad value
   await busy(`starting ${agent}`, async () => {
     const data = await api("/api/optimize", { json: body });
-    const job = { id: data.id, status: "queued", agent, seed, name: state.name, progress: null };
+    const job = { id: data.id, status: "queued", agent, seed, name: state.name, situation: data.situation, progress: null };
     state.jobs.set(job.id, job);
     renderJobs();
     pollJob(job.id);
@@ -247,7 +251,7 @@ async function pollJob(id) {
   renderJobs();
   if (job.status === "done") {
     const runId = job.run_id || job.id;
-    if (job.name === state.name) {
+    if (job.situation && job.situation === state.situation) {
       if (job.outcome && job.view) {
         state.details.set(runId, { id: runId, agent: job.agent, plan: job.plan, outcome: job.outcome, nominal: job.nominal, view: job.view, message: job.message });
       }
@@ -258,7 +262,7 @@ async function pollJob(id) {
       }
       if (!state.runs.has(runId) && job.outcome) {
         state.runs.set(runId, {
-          id: runId, kind: "optimize", name: job.name, agent: job.agent, status: "done",
+          id: runId, kind: "optimize", name: job.name, situation: job.situation, agent: job.agent, status: "done",
           total_pc: job.outcome.total_pc, fuel_mps: job.outcome.fuel_mps, reward: job.outcome.reward,
         });
         renderPlans();
