@@ -63,3 +63,22 @@ def test_bad_sigma_option():
     result = CliRunner().invoke(app, ["screen", "--catalog", str(CATALOG), "--protected", "25544",
                                       "--sigma-rtn-m", "1,2"])
     assert result.exit_code == 2 and "--sigma-rtn-m" in result.stderr
+
+
+def test_a_tle_history_needs_and_gets_the_duplicates_option():
+    """Issue 14, item 5: a TLE history (the Falcon 9 stage's 25 element sets) was refused with a message
+    naming a Python keyword (duplicates='latest'), with no command-line way around it. The message now
+    names --duplicates, and --duplicates latest screens the newest set."""
+    history = Path(__file__).parent / "data" / "catalog" / "f9_upper_stage_62878_decay_2025-02.txt"
+    runner = CliRunner()
+    refused = runner.invoke(app, ["screen", "--catalog", str(history), "--protected", "62878", "--days", "0.01"])
+    assert refused.exit_code == 2
+    assert "--duplicates latest" in refused.stderr and "duplicates='" not in refused.stderr
+    latest = runner.invoke(app, ["screen", "--catalog", str(history), "--protected", "62878", "--days", "0.01",
+                                 "--duplicates", "latest", "--json"])
+    assert latest.exit_code == 0, latest.output
+    data = json.loads(latest.stdout)
+    newest = load_catalog(history, duplicates="latest")
+    assert data["objects"] == 1 and data["start_mjd2000"] == pytest.approx(float(newest.epoch_mjd2000[0]))
+    wrong = runner.invoke(app, ["screen", "--catalog", str(history), "--protected", "62878", "--duplicates", "newest"])
+    assert wrong.exit_code == 2 and "'--duplicates', value 'newest'" in wrong.stderr

@@ -180,7 +180,7 @@ class Catalog:
 
 
 def load_catalog(path: str | Path, *, fmt: str | None = None,
-                 duplicates: Literal["error", "latest", "keep"] = "error") -> Catalog:
+                 duplicates: Literal["error", "latest", "keep"] = "error", option: str = "duplicates") -> Catalog:
     """Read a catalog of SGP4 elements.
 
     Parameters
@@ -194,6 +194,7 @@ def load_catalog(path: str | Path, *, fmt: str | None = None,
     duplicates : what to do when a NORAD id occurs more than once:
         "error" (default), "latest" (keep the element set with the latest epoch;
         ties keep the later record) or "keep" (keep all).
+    option : how the caller names the duplicates setting in messages (the CLI: ``--duplicates``).
 
     Returns
     -------
@@ -222,7 +223,7 @@ def load_catalog(path: str | Path, *, fmt: str | None = None,
     sats, ids, names, places = reader(text, source)
     if not sats:
         raise ScenarioError(f"no element sets found (read as {kind.upper()})", source=source)
-    keep = _resolve_duplicates(sats, ids, places, duplicates, source)
+    keep = _resolve_duplicates(sats, ids, places, duplicates, source, option)
     if keep is not None:
         sats = [sats[i] for i in keep]
         ids = [ids[i] for i in keep]
@@ -314,10 +315,10 @@ def _detect_format(source: str, text: str) -> str:
 
 
 def _resolve_duplicates(sats: list[Satrec], ids: list[int], places: list[str], mode: str,
-                        source: str) -> list[int] | None:
-    """Indices to keep (None = all) under the duplicate policy."""
+                        source: str, option: str = "duplicates") -> list[int] | None:
+    """Indices to keep (None = all) under the duplicate policy (``option``: its name in messages)."""
     if mode not in ("error", "latest", "keep"):
-        raise ScenarioError("must be 'error', 'latest' or 'keep'", field="duplicates", value=mode, source=source)
+        raise ScenarioError("must be 'error', 'latest' or 'keep'", field=option, value=mode, source=source)
     if mode == "keep":
         return None
     first: dict[int, int] = {}
@@ -327,9 +328,10 @@ def _resolve_duplicates(sats: list[Satrec], ids: list[int], places: list[str], m
             first[n] = best[n] = i
             continue
         if mode == "error":
-            raise ScenarioError(f"NORAD id occurs again (first at {places[first[n]]}); pass duplicates='latest' "
-                                "or 'keep' to load element-set histories", field="NORAD_CAT_ID", value=n,
-                                source=places[i])
+            hint = (f"{option} latest (the newest set of each object) or {option} keep (all)" if option.startswith("-")
+                    else f"{option}='latest' or {option}='keep'")
+            raise ScenarioError(f"NORAD id occurs again (first at {places[first[n]]}): an element-set history; "
+                                f"give {hint}", field="NORAD_CAT_ID", value=n, source=places[i])
         j = best[n]
         if (sats[i].jdsatepoch + sats[i].jdsatepochF) >= (sats[j].jdsatepoch + sats[j].jdsatepochF):
             best[n] = i

@@ -144,6 +144,8 @@ def _check_objective(objective: str, pc_max: float | None) -> None:
 CATALOG_OPTION = typer.Option("--catalog", help="Re-screen the plan against this TLE/OMM catalog (the protected "
                               "object must be in it, by its NORAD id)")
 RESCREEN_KM_OPTION = typer.Option("--rescreen-km", min=0.01, help="Screening distance of the re-screen (km)")
+DUPLICATES_OPTION = typer.Option("--duplicates", help="A catalog with several element sets of one NORAD id (a TLE "
+                                  "history): error (default), latest (the newest set of each object) or keep (all)")
 MAX_ROUNDS_OPTION = typer.Option("--max-rounds", min=1, max=10, help="Most plans made while re-screening finds new "
                                  "dangerous objects")
 
@@ -161,6 +163,7 @@ def optimize(
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object instead of tables")] = False,
     pc_method: Annotated[str | None, typer.Option("--pc-method", help="Override the scenario's Pc method")] = None,
     catalog: Annotated[Path | None, CATALOG_OPTION] = None,
+    duplicates: Annotated[str, DUPLICATES_OPTION] = "error",
     rescreen_km: Annotated[float, RESCREEN_KM_OPTION] = 10.0,
     max_rounds: Annotated[int, MAX_ROUNDS_OPTION] = 3,
     objective: Annotated[str, OBJECTIVE_OPTION] = "reward",
@@ -171,8 +174,8 @@ def optimize(
     again while it meets a dangerous object outside the situation)."""
     check_agent(agent)
     _, env = _load(scenario, {"pc_method": pc_method} if pc_method else {}, objective, pc_max)
-    env, result, rescreened = _plan(env, agent, seed, maneuvers, return_impulse, as_json, catalog, rescreen_km,
-                                    max_rounds)
+    env, result, rescreened = _plan(env, agent, seed, maneuvers, return_impulse, as_json, (catalog, duplicates),
+                                    rescreen_km, max_rounds)
     if out is not None:
         write_plan(result.plan, out)
     if as_json:
@@ -194,9 +197,10 @@ def optimize(
 
 
 def _plan(env: Environment, agent: str, seed: int, maneuvers: int, return_impulse: bool, quiet: bool,
-          catalog: Path | None, rescreen_km: float, max_rounds: int):
-    """Optimize; with a catalog, re-screen and plan again (spacenav.rescreen). Returns (env, result,
-    rescreened or None), env being the final situation's."""
+          catalog: tuple[Path | None, str], rescreen_km: float, max_rounds: int):
+    """Optimize; with a catalog (its path and --duplicates), re-screen and plan again
+    (spacenav.rescreen). Returns (env, result, rescreened or None), env being the final situation's."""
+    catalog, duplicates = catalog
     if catalog is None:
         if not quiet:
             Console(stderr=True).print("note: the plan is not re-screened against a catalog (give --catalog)",
@@ -205,7 +209,7 @@ def _plan(env: Environment, agent: str, seed: int, maneuvers: int, return_impuls
     from ..catalog import load_catalog
     from ..rescreen import optimize_rescreened
 
-    objects = load_catalog(catalog)
+    objects = load_catalog(catalog, duplicates=duplicates, option="--duplicates")
     err = Console(stderr=True)
 
     def on_round(k: int, report, added: list[str]) -> None:
@@ -336,6 +340,7 @@ def cdm(
                                            "(kg)")] = 1000.0,
     isp_s: Annotated[float, typer.Option("--isp", min=1.0, help="Specific impulse for MAN_DELTA_MASS (s)")] = 220.0,
     catalog: Annotated[Path | None, CATALOG_OPTION] = None,
+    duplicates: Annotated[str, DUPLICATES_OPTION] = "error",
     rescreen_km: Annotated[float, RESCREEN_KM_OPTION] = 10.0,
     max_rounds: Annotated[int, MAX_ROUNDS_OPTION] = 3,
     objective: Annotated[str, OBJECTIVE_OPTION] = "reward",
@@ -360,7 +365,8 @@ def cdm(
         out = {"conjunctions": [a.as_json() for a in results], "errors": errors}
         if plan_it and results:
             out.update(_plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, mass_kg, isp_s,
-                                       True, method, catalog, rescreen_km, max_rounds, objective, pc_max))
+                                       True, method, (catalog, duplicates), rescreen_km, max_rounds, objective,
+                                       pc_max))
         print(json.dumps(out))
         if errors:
             raise typer.Exit(1)
@@ -383,7 +389,7 @@ def cdm(
         print(f"spacenav: error: {e['message']}", file=sys.stderr)
     if plan_it and results:
         _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, mass_kg, isp_s, False, method,
-                        catalog, rescreen_km, max_rounds, objective, pc_max)
+                        (catalog, duplicates), rescreen_km, max_rounds, objective, pc_max)
     if errors:
         raise typer.Exit(1)
 
@@ -431,6 +437,7 @@ def _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, ma
 def screen(
     catalog: Annotated[Path, typer.Option("--catalog", help="TLE file or OMM catalog (CelesTrak CSV, JSON, XML)")],
     protected: Annotated[int, typer.Option("--protected", help="NORAD catalog number of the protected object")],
+    duplicates: Annotated[str, DUPLICATES_OPTION] = "error",
     start: Annotated[str | None, typer.Option("--start", help="Start: UTC (2026-07-10T00:00:00) or MJD2000 days "
                                               "(default: the protected object's element epoch)")] = None,
     days: Annotated[float, typer.Option("--days", min=1e-4, max=30.0, help="Length of the screening (days)")] = 1.0,
@@ -458,7 +465,7 @@ def screen(
     except ValueError:
         raise SpaceNavError("must be three non-negative numbers R,T,N (m)", field="--sigma-rtn-m",
                             value=sigma_rtn_m) from None
-    objects = load_catalog(catalog)
+    objects = load_catalog(catalog, duplicates=duplicates, option="--duplicates")
     index = objects.index_of(protected)
     start_mjd = float(objects.epoch_mjd2000[index]) if start is None else parse_epoch(start, "--start")
     if out is not None and out.suffix.lower() not in (".toml", ".json"):
