@@ -214,3 +214,28 @@ def test_unusable_output_directories_are_one_line_errors(tmp_path):
         res = run(*args)
         assert res.returncode == 2 and "Traceback" not in res.stderr
         assert "--out" in res.stderr and "cannot create the directory" in res.stderr
+
+
+def test_a_plan_that_does_not_mitigate_says_so_and_exits_3(tmp_path):
+    """Issue 14, bug 2: with a 1 mm/s dv cap every conjunction of five_debris stays dangerous, and
+    optimize exited 0 without a word, batch recorded "done". Now a verdict line names the conjunctions
+    above the threshold and the dv cap, the exit status is 3 (documented in the README), the JSON
+    carries the verdict, and batch records "unmitigated"."""
+    text = (EXAMPLES / "five_debris.toml").read_text()
+    assert "max_dv_per_impulse_mps" in text
+    capped = tmp_path / "capped.toml"
+    capped.write_text("\n".join("max_dv_per_impulse_mps = 0.001" if line.startswith("max_dv_per_impulse_mps")
+                                else line for line in text.splitlines()) + "\n")
+    res = run("optimize", str(capped), "--agent", "gs")
+    assert res.returncode == 3, res.stderr
+    assert "verdict: NOT mitigated" in res.stdout and "dv cap per impulse, 0.001 m/s" in res.stdout
+    assert "DEBRIS" in res.stdout.split("verdict:")[1]
+    data = json.loads(run("optimize", str(capped), "--agent", "gs", "--json").stdout)
+    assert data["verdict"]["status"] == "unmitigated" and len(data["verdict"]["above_threshold"]) == 5
+    good = run("optimize", str(EXAMPLES / "five_debris.toml"), "--agent", "gs")
+    assert good.returncode == 0 and "verdict: mitigated" in good.stdout
+    batch = run("batch", str(capped), str(EXAMPLES / "five_debris.toml"), "--agent", "gs", "--out", str(tmp_path / "b"))
+    assert batch.returncode == 3, batch.stderr
+    lines = [json.loads(line) for line in (tmp_path / "b" / "results.jsonl").read_text().splitlines()]
+    assert sorted(r["status"] for r in lines) == ["done", "unmitigated"]
+    assert "1 not mitigated" in batch.stdout

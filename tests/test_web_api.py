@@ -52,11 +52,11 @@ def upload(path: Path, name: str | None = None) -> dict:
 
 
 def wait_for(client: TestClient, job_id: str, timeout_s: float = 30.0) -> dict:
-    """Poll a job until it is done or failed."""
+    """Poll a job until it is done, unmitigated or failed."""
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
         job = client.get(f"/api/jobs/{job_id}").json()
-        if job["status"] in ("done", "failed"):
+        if job["status"] in ("done", "unmitigated", "failed"):
             return job
         time.sleep(0.05)
     raise AssertionError(f"job {job_id} did not finish in {timeout_s} s: {job}")
@@ -488,3 +488,21 @@ def test_a_version_1_run_file_gains_the_situation_key(tmp_path):
     assert run["id"] == "a" and run["situation"] == situation_key(scenario)
     assert store._query("PRAGMA user_version")[0][0] == 2
     store.close()
+
+
+def test_a_plan_that_leaves_the_situation_dangerous_is_recorded_unmitigated(client):
+    """Issue 14, bug 2: with a 1 mm/s dv cap no plan clears five_debris; the job was "done" like any
+    other. Its status is now "unmitigated", its verdict names the conjunctions above the threshold and
+    the dv cap; the plan can still be exported (it is the best there is), and is listed."""
+    capped = scenario_of(client, "five_debris")
+    capped["requirements"]["max_dv_per_impulse_mps"] = 0.001
+    job = wait_for(client, client.post("/api/optimize", json={"scenario": capped, "agent": "gs"}).json()["id"])
+    assert job["status"] == "unmitigated", job.get("error")
+    assert job["verdict"]["mitigated"] is False and len(job["verdict"]["above_threshold"]) == 5
+    assert any("dv cap" in r for r in job["verdict"]["reasons"])
+    assert client.get(f"/api/runs/{job['id']}/plan.json").status_code == 200
+    listed = client.get("/api/runs", params={"situation": job["situation"]}).json()["runs"]
+    assert [r["status"] for r in listed if r["id"] == job["id"]] == ["unmitigated"]
+    ok = wait_for(client, client.post("/api/optimize", json={"scenario": scenario_of(client, "five_debris"),
+                                                             "agent": "gs"}).json()["id"])
+    assert ok["status"] == "done" and ok["verdict"]["mitigated"] is True

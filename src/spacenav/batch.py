@@ -10,8 +10,9 @@
   docs/scaling.md). A task carries its input files' *contents*, so workers on other hosts need no
   shared disk.
 - **Results.** Every finished task is written by this process (never by a worker) as one JSON line
-  of ``DIR/results.jsonl`` — ``{"situation", "agent", "status": "done" | "failed", "plan",
-  "objective", "pc_max", "outcome", "wall_s", ...}`` — flushed and fsynced at once, plus
+  of ``DIR/results.jsonl`` — ``{"situation", "agent", "status": "done" | "unmitigated" | "failed",
+  "plan", "objective", "pc_max", "outcome", "verdict", "wall_s", ...}`` (``unmitigated``: a plan was
+  made but leaves the total Pc above the threshold, :mod:`spacenav.verdict`) — flushed and fsynced at once, plus
   ``DIR/plans/<situation>.<agent>.json`` (``<situation>.<agent>.<objective>.json`` for min-dv).
   A line is written only for a task's final result, so each (situation, agent, objective)
   appears once.
@@ -112,6 +113,7 @@ def run_situation(item: BatchInput, agent: str, seed: int = 0, maneuvers: int = 
     from .engine import Environment
     from .io.inputs import situation_from_files
     from .io.plans import plan_to_json_data
+    from .verdict import verdict
 
     t0 = time.perf_counter()
     record: dict[str, Any] = {"situation": item.key, "agent": agent, "seed": seed, "maneuvers": maneuvers,
@@ -120,8 +122,10 @@ def run_situation(item: BatchInput, agent: str, seed: int = 0, maneuvers: int = 
         submission = situation_from_files(item.files)
         env = Environment(submission.situation.with_objective(objective, pc_max))
         result = optimize(env, agent, seed=seed, maneuvers=maneuvers)
-        record.update(status="done", name=submission.situation.name, plan=plan_to_json_data(result.plan),
-                      outcome=result.outcome.to_json_dict(),
+        judged = verdict(env.situation, result.outcome, result.plan)
+        record.update(status="done" if judged.mitigated else "unmitigated", name=submission.situation.name,
+                      plan=plan_to_json_data(result.plan), outcome=result.outcome.to_json_dict(),
+                      verdict=judged.to_json_dict(),
                       outcome_without_maneuver=env.evaluate(None)[0].to_json_dict(),
                       evaluations=result.evaluations, message=result.message)
     except SpaceNavError as err:
@@ -186,16 +190,20 @@ def map_tasks(function: Callable[..., Any], items: Sequence[Any], *args: Any, wo
 
 @dataclass
 class BatchSummary:
-    """What a batch did: situations done, failed (with reasons), skipped as already done, wall time."""
+    """What a batch did: situations planned (``done``: mitigated; ``unmitigated``: a plan that leaves
+    the total Pc above the threshold, with its verdict line), failed (with reasons), skipped as
+    already done, wall time."""
 
     done: int = 0
+    unmitigated: list[tuple[str, str]] = field(default_factory=list)
     failed: list[tuple[str, str]] = field(default_factory=list)
     skipped: int = 0
     wall_s: float = 0.0
     out: Path | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        return {"done": self.done, "failed": [{"situation": s, "error": e} for s, e in self.failed],
+        return {"done": self.done, "unmitigated": [{"situation": s, "verdict": v} for s, v in self.unmitigated],
+                "failed": [{"situation": s, "error": e} for s, e in self.failed],
                 "skipped": self.skipped, "wall_s": self.wall_s, "results": str(self.out / RESULTS_FILE)}
 
 
@@ -272,10 +280,13 @@ def run_batch(inputs: Sequence[BatchInput], agent: str, out: str | Path, *, seed
                 record = {"situation": pending[k].key, "agent": agent, "seed": seed, "objective": objective,
                           "pc_max": pc_max, "status": "failed",
                           "error": f"the task could not run: {type(error).__name__}: {error}", "wall_s": None}
-            if record["status"] == "done":
+            if record["status"] in ("done", "unmitigated"):
                 _plan_file(out, record).write_text(json.dumps(record["plan"], indent=2) + "\n",
                                                                        encoding="utf-8")
-                summary.done += 1
+                if record["status"] == "done":
+                    summary.done += 1
+                else:
+                    summary.unmitigated.append((record["situation"], record["verdict"]["line"]))
             else:
                 summary.failed.append((record["situation"], record["error"]))
             sink.write(json.dumps(record) + "\n")

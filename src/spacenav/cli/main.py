@@ -28,6 +28,7 @@ from ..io.inputs import check_no_escape
 from ..io.plans import plan_to_json_data, read_plan, write_plan
 from ..io.scenario import read_scenario, write_scenario
 from ..model import check_objective
+from ..verdict import EXIT_NOT_MITIGATED, verdict
 from .render import print_rescreen, print_simulation
 
 app = typer.Typer(
@@ -178,6 +179,7 @@ def optimize(
                                     rescreen_km, max_rounds)
     if out is not None:
         write_plan(result.plan, out)
+    judged = verdict(env.situation, result.outcome, result.plan)
     if as_json:
         print(json.dumps({
             "agent": agent,
@@ -185,15 +187,18 @@ def optimize(
             "pc_max": env.situation.danger_pc,
             "plan": plan_to_json_data(result.plan),
             "outcome": result.outcome.to_json_dict(),
+            "verdict": judged.to_json_dict(),
             "evaluations": result.evaluations,
             "wall_s": result.wall_s,
             "message": result.message,
             "rescreen": None if rescreened is None else rescreened.to_dict(),
         }))
-        return
-    _print_result(env, agent, result, env.evaluate(None)[0], rescreened)
-    if out is not None:
-        Console(stderr=True).print(f"wrote {out}")
+    else:
+        _print_result(env, agent, result, env.evaluate(None)[0], rescreened)
+        if out is not None:
+            Console(stderr=True).print(f"wrote {out}")
+    if not judged.mitigated:
+        raise typer.Exit(EXIT_NOT_MITIGATED)
 
 
 def _plan(env: Environment, agent: str, seed: int, maneuvers: int, return_impulse: bool, quiet: bool,
@@ -245,6 +250,8 @@ def _print_result(env: Environment, agent: str, result, nominal, rescreened=None
                                        "re-screen table; --max-rounds)", style="yellow", highlight=False)
     summary = f"{agent}: reward {result.reward:.6g}, {result.evaluations} plans evaluated in {result.wall_s:.2f} s"
     console.print(summary + (f"; {escape_markup(result.message)}" if result.message else ""), highlight=False)
+    judged = verdict(env.situation, result.outcome, result.plan)
+    console.print(escape_markup(judged.line()), style="green" if judged.mitigated else "bold red", highlight=False)
 
 
 def _run_agent(env: Environment, agent: str, seed: int, maneuvers: int, return_impulse: bool, quiet: bool):
@@ -370,6 +377,8 @@ def cdm(
         print(json.dumps(out))
         if errors:
             raise typer.Exit(1)
+        if plan_it and results and out["verdict"]["status"] != "mitigated":
+            raise typer.Exit(EXIT_NOT_MITIGATED)
         return
     from .render import print_cdm_assessments
 
@@ -387,11 +396,14 @@ def cdm(
                               highlight=False)
     for e in errors:
         print(f"spacenav: error: {e['message']}", file=sys.stderr)
+    planned = None
     if plan_it and results:
-        _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, mass_kg, isp_s, False, method,
-                        (catalog, duplicates), rescreen_km, max_rounds, objective, pc_max)
+        planned = _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, mass_kg, isp_s, False,
+                                  method, (catalog, duplicates), rescreen_km, max_rounds, objective, pc_max)
     if errors:
         raise typer.Exit(1)
+    if planned is not None and planned["verdict"]["status"] != "mitigated":
+        raise typer.Exit(EXIT_NOT_MITIGATED)
 
 
 def _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, mass_kg, isp_s, quiet,
@@ -427,6 +439,7 @@ def _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, ma
             Console(stderr=True).print(f"wrote {path}")
     return {"agent": agent, "objective": objective, "pc_max": env.situation.danger_pc,
             "plan": plan_to_json_data(result.plan), "outcome": result.outcome.to_json_dict(),
+            "verdict": verdict(env.situation, result.outcome, result.plan).to_json_dict(),
             "outcome_without_maneuver": nominal.to_json_dict(), "evaluations": result.evaluations,
             "wall_s": result.wall_s, "written": written,
             "rescreen": None if rescreened is None else rescreened.to_dict()}
@@ -544,12 +557,18 @@ def batch(
         print(json.dumps(summary.to_dict()))
     else:
         console = _console()
-        console.print(f"{summary.done} done, {len(summary.failed)} failed, {summary.skipped} skipped (already in "
+        console.print(f"{summary.done} done (mitigated), {len(summary.unmitigated)} not mitigated, "
+                      f"{len(summary.failed)} failed, {summary.skipped} skipped (already in "
                       f"{escape_markup(str(out))}), {summary.wall_s:.1f} s", highlight=False)
+        for situation, line in summary.unmitigated:
+            console.print(f"  not mitigated: {escape_markup(situation)}: {escape_markup(line)}", highlight=False,
+                          style="red")
         for situation, error in summary.failed:
             console.print(f"  failed: {escape_markup(situation)}: {escape_markup(error)}", highlight=False)
     if summary.failed:
         raise typer.Exit(1)
+    if summary.unmitigated:
+        raise typer.Exit(EXIT_NOT_MITIGATED)
 
 
 @app.command()

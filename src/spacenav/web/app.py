@@ -56,7 +56,7 @@ from ..io.scenario import loads_toml, parse_json, situation_from_dict, situation
 from ..model import ManeuverPlan, Situation
 from . import schemas
 from .jobs import JobRequest, JobRunner
-from .store import INTERRUPTED, RunStore, situation_key
+from .store import FINISHED_WITH_PLAN, INTERRUPTED, RunStore, situation_key
 from .views import build_view
 
 logger = logging.getLogger("spacenav.web")
@@ -407,7 +407,7 @@ def run(run_id: str, store: StoreDep) -> dict:
 
 def _done_run(store: RunStore, run_id: str) -> tuple[dict, ManeuverPlan]:
     record = _run_or_404(store, run_id)
-    if record["status"] != "done":
+    if record["status"] not in FINISHED_WITH_PLAN:
         reason = f": {record['error']}" if record["error"] else ""
         raise HTTPException(409, f"run {run_id} has no plan: it is {record['status']}{reason}")
     return record, plan_from_json_data(record["plan"], source=f"run {run_id}")

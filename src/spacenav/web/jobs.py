@@ -30,6 +30,7 @@ from ..agents import optimize
 from ..engine import Environment
 from ..errors import SpaceNavError
 from ..io.plans import plan_to_json_data
+from ..verdict import verdict
 from .store import INTERRUPTED, RunStore
 from .views import build_view
 
@@ -96,6 +97,7 @@ def optimization_result(env: Environment, request: JobRequest, progress=None) ->
     return {
         "plan": plan_to_json_data(result.plan),
         "outcome": result.outcome.to_json_dict(),
+        "verdict": verdict(env.situation, result.outcome, result.plan).to_json_dict(),
         "nominal": nominal[0].to_json_dict(),
         "view": build_view(env, result.plan, nominal=nominal),
         "wall_s": result.wall_s,
@@ -130,7 +132,8 @@ class JobRunner:
             self.store.start(run_id)
             tracker = _ProgressTracker(self.store, run_id, self._stopping)
             result = optimization_result(request.env, request, tracker)
-            self.store.finish(run_id, result, tracker.state(result["outcome"]["reward"], result["evaluations"]))
+            self.store.finish(run_id, result, tracker.state(result["outcome"]["reward"], result["evaluations"]),
+                              status="done" if result["verdict"]["mitigated"] else "unmitigated")
         except JobInterruptedError:
             self.store.fail(run_id, INTERRUPTED)
         except SpaceNavError as err:

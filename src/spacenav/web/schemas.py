@@ -248,6 +248,9 @@ class Job(BaseModel):
     finished: str | None
     plan: list[Impulse] | None = None
     outcome: Outcome | None = None
+    verdict: dict[str, Any] | None = Field(None, description="whether the plan mitigates the situation "
+                                           "(spacenav.verdict: status, threshold_pc, total_pc, above_threshold, "
+                                           "reasons, line); the run's status is 'unmitigated' when it does not")
     nominal: Outcome | None = None
     view: View | None = None
     wall_s: float | None = None

@@ -25,10 +25,12 @@ from typing import Any, Literal
 
 from ..errors import SpaceNavError
 
-SCHEMA_VERSION = 2  # 2: the situation key (a version-1 file gains it on opening)
+SCHEMA_VERSION = 2  # 2: the situation key and the status "unmitigated" (a version-1 file is rebuilt on opening)
 
 RunKind = Literal["simulate", "optimize"]
-RunStatus = Literal["queued", "running", "done", "failed"]
+#: ``unmitigated``: the job made a plan, but it leaves the total Pc above the threshold (spacenav.verdict)
+RunStatus = Literal["queued", "running", "done", "unmitigated", "failed"]
+FINISHED_WITH_PLAN = ("done", "unmitigated")
 
 #: The error of a job that a server stop cut off (set on shutdown and on the next start).
 INTERRUPTED = "interrupted: the server stopped before the job finished"
@@ -41,7 +43,7 @@ CREATE TABLE IF NOT EXISTS runs (
     agent      TEXT,
     seed       INTEGER,
     maneuvers  INTEGER,
-    status     TEXT NOT NULL CHECK (status IN ('queued', 'running', 'done', 'failed')),
+    status     TEXT NOT NULL CHECK (status IN ('queued', 'running', 'done', 'unmitigated', 'failed')),
     progress   TEXT,            -- JSON {"iteration", "best_reward", "evaluations"}
     error      TEXT,
     created    TEXT NOT NULL,
@@ -105,17 +107,35 @@ class RunStore:
                 raise SpaceNavError(f"the database was written by a newer SpaceNav (schema {version}, this one reads "
                                     f"{SCHEMA_VERSION})", field="--db", value=str(self.path))
             self._db.execute("PRAGMA journal_mode = WAL")
+            if version == 1:
+                self._upgrade_from_1()
             self._db.executescript(_SCHEMA)
-            columns = {row["name"] for row in self._db.execute("PRAGMA table_info(runs)")}
-            if "situation" not in columns:  # a version-1 file: add the key, computed from each stored scenario
-                self._db.execute("ALTER TABLE runs ADD COLUMN situation TEXT")
-                for row in self._db.execute("SELECT id, scenario FROM runs").fetchall():
-                    self._db.execute("UPDATE runs SET situation = ? WHERE id = ?",
-                                     (situation_key(json.loads(row["scenario"])), row["id"]))
             self._db.execute(_SITUATION_INDEX)
             self._db.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
         except sqlite3.Error as err:
             raise SpaceNavError(f"cannot open the database: {err}", field="--db", value=str(self.path)) from None
+
+    def _upgrade_from_1(self) -> None:
+        """Rebuild a version-1 table (SQLite cannot change a CHECK constraint in place): the new
+        schema, every row copied, each run's situation key computed from its stored scenario."""
+        old = ", ".join(c for c in (*_SUMMARY, "scenario", "result") if c != "situation")
+        self._db.execute("BEGIN")
+        try:
+            self._db.execute("ALTER TABLE runs RENAME TO runs_v1")
+            self._db.execute("DROP INDEX IF EXISTS runs_created")
+            self._db.execute("DROP INDEX IF EXISTS runs_name")
+            for statement in _SCHEMA.split(";"):  # not executescript: it would commit the transaction
+                if statement.strip():
+                    self._db.execute(statement)
+            self._db.execute(f"INSERT INTO runs ({old}) SELECT {old} FROM runs_v1")
+            self._db.execute("DROP TABLE runs_v1")
+            for row in self._db.execute("SELECT id, scenario FROM runs").fetchall():
+                self._db.execute("UPDATE runs SET situation = ? WHERE id = ?",
+                                 (situation_key(json.loads(row["scenario"])), row["id"]))
+            self._db.execute("COMMIT")
+        except sqlite3.Error:
+            self._db.execute("ROLLBACK")
+            raise
 
     def close(self) -> None:
         with self._lock:
@@ -162,14 +182,18 @@ class RunStore:
         """Record a running job's progress ``{"iteration", "best_reward", "evaluations"}``."""
         self._write("UPDATE runs SET progress = ? WHERE id = ?", (_dumps(progress), run_id))
 
-    def finish(self, run_id: str, result: dict[str, Any], progress: dict[str, Any] | None = None) -> None:
-        """Mark a run as done with its result (``outcome`` gives the list's total Pc, reward and fuel)."""
+    def finish(self, run_id: str, result: dict[str, Any], progress: dict[str, Any] | None = None,
+               status: RunStatus = "done") -> None:
+        """Mark a run as finished with its result (``outcome`` gives the list's total Pc, reward and
+        fuel): ``done``, or ``unmitigated`` for a plan that leaves the situation dangerous."""
+        if status not in FINISHED_WITH_PLAN:
+            raise ValueError(f"a finished run is done or unmitigated, not {status!r}")
         outcome = result.get("outcome") or {}
         self._write(
-            "UPDATE runs SET status = 'done', finished = ?, result = ?, total_pc = ?, reward = ?, fuel_mps = ?, "
+            "UPDATE runs SET status = ?, finished = ?, result = ?, total_pc = ?, reward = ?, fuel_mps = ?, "
             "progress = COALESCE(?, progress) WHERE id = ?",
-            (now_utc(), _dumps(result), outcome.get("total_pc"), outcome.get("reward"), outcome.get("fuel_mps"),
-             None if progress is None else _dumps(progress), run_id))
+            (status, now_utc(), _dumps(result), outcome.get("total_pc"), outcome.get("reward"),
+             outcome.get("fuel_mps"), None if progress is None else _dumps(progress), run_id))
 
     def fail(self, run_id: str, error: str) -> None:
         """Mark a run as failed with a one-line message."""

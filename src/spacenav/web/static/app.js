@@ -24,6 +24,8 @@ const state = {
 };
 
 let scene = null;
+/** Job statuses that come with a plan: "unmitigated" is a plan that leaves the total Pc above the threshold. */
+const FINISHED = ["done", "unmitigated"];
 
 // ------------------------------------------------------------------ API
 
@@ -211,7 +213,7 @@ async function refreshRuns() {
   for (const run of data.runs || []) {
     if (run.situation !== situation) continue;
     const isPlan = run.kind ? run.kind !== "simulate" : Boolean(run.agent);
-    if (!isPlan || (run.status && run.status !== "done")) continue;
+    if (!isPlan || (run.status && !FINISHED.includes(run.status))) continue;
     if (run.id === (state.baseline && state.baseline.id)) continue;
     state.runs.set(run.id, run);
   }
@@ -249,7 +251,7 @@ async function pollJob(id) {
   }
   state.jobs.set(id, { ...state.jobs.get(id), ...job });
   renderJobs();
-  if (job.status === "done") {
+  if (FINISHED.includes(job.status)) {
     const runId = job.run_id || job.id;
     if (job.situation && job.situation === state.situation) {
       if (job.outcome && job.view) {
@@ -262,7 +264,7 @@ async function pollJob(id) {
       }
       if (!state.runs.has(runId) && job.outcome) {
         state.runs.set(runId, {
-          id: runId, kind: "optimize", name: job.name, situation: job.situation, agent: job.agent, status: "done",
+          id: runId, kind: "optimize", name: job.name, situation: job.situation, agent: job.agent, status: job.status,
           total_pc: job.outcome.total_pc, fuel_mps: job.outcome.fuel_mps, reward: job.outcome.reward,
         });
         renderPlans();
@@ -285,7 +287,7 @@ function renderJobs() {
     if (p.iteration !== undefined && p.iteration !== null) parts.push(`it ${p.iteration}`);
     if (p.evaluations) parts.push(`${p.evaluations} plans`);
     if (Number.isFinite(p.best_reward)) parts.push(`best reward ${compact(p.best_reward)}`);
-    if (job.status === "done" && Number.isFinite(job.wall_s)) parts.push(`${job.wall_s.toFixed(1)} s`);
+    if (FINISHED.includes(job.status) && Number.isFinite(job.wall_s)) parts.push(`${job.wall_s.toFixed(1)} s`);
     list.append(el("li", { dataset: { status: job.status, jobId: job.id } },
       el("div", { class: "head" },
         el("span", { text: `${job.agent} · seed ${job.seed}` }),
