@@ -487,7 +487,12 @@ def test_a_version_1_run_file_gains_the_situation_key(tmp_path):
     (run,) = store.runs(situation=situation_key(scenario))
     assert run["id"] == "a" and run["situation"] == situation_key(scenario)
     assert store._query("PRAGMA user_version")[0][0] == 2
+    # the rebuilt table takes the new status (a CHECK constraint SQLite cannot alter in place)
+    new = store.create(kind="optimize", name="five_debris", scenario=scenario, agent="gs", seed=0, maneuvers=1)
+    store.finish(new, {"outcome": {"total_pc": 0.02}}, status="unmitigated")
+    assert store.get(new)["status"] == "unmitigated" and len(store.runs()) == 2
     store.close()
+    assert len(RunStore(path).runs()) == 2  # and opens again as version 2
 
 
 def test_a_plan_that_leaves_the_situation_dangerous_is_recorded_unmitigated(client):
