@@ -192,7 +192,9 @@ def test_optimize_without_catalog_says_it_did_not_rescreen(world, tmp_path):
     scenario = tmp_path / "situation.toml"
     write_scenario(world["situation"], scenario)
     result = CliRunner().invoke(app, ["optimize", str(scenario), "--agent", "gs"])
-    assert result.exit_code == 0, result.output
+    # gs may leave this situation dangerous: exit 3 then, with the verdict that says so
+    assert result.exit_code in (0, 3), result.output
+    assert ("verdict: mitigated" in result.stdout) == (result.exit_code == 0)
     assert "not re-screened against a catalog" in result.stderr
 
 
