@@ -325,3 +325,35 @@ def test_ui_lists_only_the_plans_made_for_the_situation_shown(sync_playwright, b
             assert page.locator(plans).count() == 1
         finally:
             browser.close()
+
+
+def test_api_docs_render_with_the_network_cut(sync_playwright, base_url):
+    """Issue 14, item 4: /docs loaded Swagger UI from a CDN and was blank offline. Every request that
+    does not go to our server is refused here (a cut network): /docs renders the API without asking for
+    anything else, /redoc renders it too."""
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=CHROMIUM_ARGS)
+        try:
+            page = browser.new_page(viewport=VIEWPORT)
+            page.set_default_timeout(30_000)
+            outside: list[str] = []
+
+            def only_our_server(route):
+                if route.request.url.startswith(base_url):
+                    route.continue_()
+                else:
+                    outside.append(route.request.url)
+                    route.abort("internetdisconnected")
+
+            page.route("**/*", only_our_server)
+            page.goto(base_url + "/docs")
+            page.wait_for_selector(".swagger-ui .info .title")
+            assert "SpaceNav" in page.text_content(".swagger-ui .info .title")
+            page.wait_for_selector(".opblock-summary-path[data-path='/api/optimize']")
+            assert not outside, outside
+            # ReDoc renders too; its only request out is the "API docs by Redocly" footer logo
+            page.goto(base_url + "/redoc")
+            page.wait_for_selector("h1:has-text('SpaceNav')")
+            assert all(u.startswith("https://cdn.redoc.ly/redoc/logo") for u in outside), outside
+        finally:
+            browser.close()

@@ -27,6 +27,7 @@ from fastapi import APIRouter, Depends, FastAPI, HTTPException, Query, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, HTMLResponse, JSONResponse, Response
 from fastapi.staticfiles import StaticFiles
+from fastapi_offline import FastAPIOffline
 from pydantic import BaseModel, ValidationError
 from starlette.concurrency import run_in_threadpool
 from starlette.datastructures import Headers
@@ -488,7 +489,9 @@ def create_app(db_path: str | Path = DEFAULT_DB, *, max_request_bytes: int = MAX
         await run_in_threadpool(jobs.shutdown)
         store.close()
 
-    app = FastAPI(title="SpaceNav", version=__version__, lifespan=lifespan,
+    # FastAPIOffline: FastAPI whose /docs and /redoc pages load Swagger UI and ReDoc from files shipped in
+    # the fastapi-offline package (FastAPI's own pages load them from a CDN: blank without a network)
+    app = FastAPIOffline(title="SpaceNav", version=__version__, lifespan=lifespan,
                   description="Satellite collision-avoidance maneuver planning: simulate situations, optimize "
                               "maneuvers as background jobs, browse stored runs. See docs/web-api.md.")
     app.state.store = store
