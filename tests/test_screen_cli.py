@@ -82,3 +82,14 @@ def test_a_tle_history_needs_and_gets_the_duplicates_option():
     assert data["objects"] == 1 and data["start_mjd2000"] == pytest.approx(float(newest.epoch_mjd2000[0]))
     wrong = runner.invoke(app, ["screen", "--catalog", str(history), "--protected", "62878", "--duplicates", "newest"])
     assert wrong.exit_code == 2 and "'--duplicates', value 'newest'" in wrong.stderr
+
+
+
+def test_an_empty_screening_says_there_is_no_approach():
+    """Issue 14, item 12: a screening that finds nothing printed an empty table; it now says "no approach
+    within X km" (the Falcon 9 stage's newest element set, alone in its file)."""
+    history = Path(__file__).parent / "data" / "catalog" / "f9_upper_stage_62878_decay_2025-02.txt"
+    res = CliRunner().invoke(app, ["screen", "--catalog", str(history), "--protected", "62878", "--days", "0.01",
+                                   "--duplicates", "latest", "--threshold-km", "5"])
+    assert res.exit_code == 0, res.output
+    assert "no approach within 5 km in 0.01 day(s)" in res.stdout and "NORAD" not in res.stdout

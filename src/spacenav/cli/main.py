@@ -509,7 +509,12 @@ def screen(
         table.add_row(str(k), str(a["norad"]), escape_markup(a["name"]), a["tca_utc"], f"{a['miss_distance_m']:.1f}",
                       f"{a['relative_speed_mps']:.1f}")
     console = _console()
-    console.print(table)
+    if approaches:
+        console.print(table)
+    else:  # not an empty table
+        console.print(f"{escape_markup(result.protected_name)} ({result.protected_norad}): no approach within "
+                      f"{threshold_km:g} km in {days:g} day(s) from {mjd2000_iso(result.start_mjd2000)}",
+                      highlight=False)
     console.print(f"{result.n_objects} objects, {result.n_after_radial} after the perigee/apogee filter, "
                   f"{len(result.colocated)} co-located, {len(result.skipped)} not propagated (SGP4 errors)",
                   highlight=False)
