@@ -990,8 +990,6 @@ class AutoAgent(Agent):
     def score(self, outcomes, rewards: np.ndarray) -> np.ndarray:
         """The situation's rewards; the known-conjunction model learns the passes the evaluated
         plans create (:meth:`KnownConjunctions.learn`)."""
-        if self.stage == "ladder":
-            self._learned_before = self.model.learned
         self.model.learn(outcomes)
         return rewards
 

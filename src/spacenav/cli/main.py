@@ -194,7 +194,7 @@ def optimize(
             "rescreen": None if rescreened is None else rescreened.to_dict(),
         }))
     else:
-        _print_result(env, agent, result, env.evaluate(None)[0], rescreened)
+        _print_result(env, agent, result, env.evaluate(None)[0], judged, rescreened)
         if out is not None:
             Console(stderr=True).print(f"wrote {out}")
     if not judged.mitigated:
@@ -237,8 +237,9 @@ def _plan(env: Environment, agent: str, seed: int, maneuvers: int, return_impuls
     return out.environment, out.result, out
 
 
-def _print_result(env: Environment, agent: str, result, nominal, rescreened=None) -> None:
-    """The plan, the before/after tables and result values, the re-screen, and a one-line summary."""
+def _print_result(env: Environment, agent: str, result, nominal, judged, rescreened=None) -> None:
+    """The plan, the before/after tables and result values, the re-screen, a one-line summary and
+    the verdict ``judged`` (:func:`spacenav.verdict.verdict` of the result)."""
     console = _console()
     print_simulation(console, env, result.plan if result.plan.impulses else None, result.outcome, nominal)
     if rescreened is not None:
@@ -250,7 +251,6 @@ def _print_result(env: Environment, agent: str, result, nominal, rescreened=None
                                        "re-screen table; --max-rounds)", style="yellow", highlight=False)
     summary = f"{agent}: reward {result.reward:.6g}, {result.evaluations} plans evaluated in {result.wall_s:.2f} s"
     console.print(summary + (f"; {escape_markup(result.message)}" if result.message else ""), highlight=False)
-    judged = verdict(env.situation, result.outcome, result.plan)
     console.print(escape_markup(judged.line()), style="green" if judged.mitigated else "bold red", highlight=False)
 
 
@@ -433,13 +433,14 @@ def _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, ma
     if oem is not None:
         written.append(str(write_oem(oem, env, result.plan)))
     nominal = env.evaluate(None)[0]
+    judged = verdict(env.situation, result.outcome, result.plan)
     if not quiet:
-        _print_result(env, agent, result, nominal, rescreened)
+        _print_result(env, agent, result, nominal, judged, rescreened)
         for path in written:
             Console(stderr=True).print(f"wrote {path}")
     return {"agent": agent, "objective": objective, "pc_max": env.situation.danger_pc,
             "plan": plan_to_json_data(result.plan), "outcome": result.outcome.to_json_dict(),
-            "verdict": verdict(env.situation, result.outcome, result.plan).to_json_dict(),
+            "verdict": judged.to_json_dict(),
             "outcome_without_maneuver": nominal.to_json_dict(), "evaluations": result.evaluations,
             "wall_s": result.wall_s, "written": written,
             "rescreen": None if rescreened is None else rescreened.to_dict()}

@@ -83,18 +83,9 @@ def pc_elrod(miss: np.ndarray, cov: np.ndarray, hbr: np.ndarray, *, order: int =
 
 
 def _exact_limits(pc, miss, cov, hbr, u1, s1, s2, r):
-    """Shared edge cases of the approximations: degenerate covariances and HBR 0 / inf exactly (Foster)."""
-    return _foster_where(_special(u1, s1, s2, r), pc, miss, cov, hbr)
-
-
-def _special(u1, s1, s2, r):
-    """Where an approximation gives way to Foster: a degenerate covariance (s2 <= 1e-12 HBR),
-    HBR 0 or infinite, NaN inputs."""
-    return (s2 <= 1e-12 * r) | ~np.isfinite(r) | (r <= 0) | np.isnan(u1 + s1)
-
-
-def _foster_where(special, pc, miss, cov, hbr):
-    """pc with Foster's value where ``special`` (both of the broadcast shape), computed there only."""
+    """Shared edge cases of the approximations: degenerate covariances (s2 <= 1e-12 HBR), HBR 0 or
+    infinite and NaN inputs exactly (Foster, computed on those rows only)."""
+    special = (s2 <= 1e-12 * r) | ~np.isfinite(r) | (r <= 0) | np.isnan(u1 + s1)
     if not np.any(special):
         return pc
     shape = special.shape
@@ -147,19 +138,15 @@ def pc_chen_bai(miss: np.ndarray, cov: np.ndarray, hbr: np.ndarray) -> np.ndarra
     number as ``pc_chan(..., terms=1)``, written out (1 - exp(-x) as -expm1(-x)).
     """
     u1, u2, s1, s2, r = _principal(miss, cov, hbr)
-    shape = u1.shape
     pc = np.empty(u1.size)
-    special = np.empty(u1.size, dtype=bool)
-    _chen_bai_rows(*(np.ascontiguousarray(x, dtype=float).ravel() for x in (u1, u2, s1, s2, r)), pc, special)
-    return _foster_where(special.reshape(shape), pc.reshape(shape), miss, cov, hbr)
+    _chen_bai_rows(*(np.ascontiguousarray(x, dtype=float).ravel() for x in (u1, u2, s1, s2, r)), pc)
+    return _exact_limits(pc.reshape(u1.shape), miss, cov, hbr, u1, s1, s2, r)
 
 
 @numba.njit(cache=True)
-def _chen_bai_rows(u1, u2, s1, s2, r, pc, special):
-    """Chen-Bai Pc (C,) of rows in principal axes (C,), clipped to [0, 1] (NaN as 0), and where
-    Foster takes over (:func:`_special`)."""
+def _chen_bai_rows(u1, u2, s1, s2, r, pc):
+    """Chen-Bai Pc (C,) of rows in principal axes (C,), clipped to [0, 1] (NaN as 0)."""
     for c in range(u1.shape[0]):
-        special[c] = s2[c] <= 1e-12 * r[c] or not np.isfinite(r[c]) or r[c] <= 0.0 or np.isnan(u1[c] + s1[c])
         half_u = 0.5 * r[c] * r[c] / max(s1[c] * s2[c], 1e-300)
         x1 = u1[c] / max(s1[c], 1e-300)
         x2 = u2[c] / max(s2[c], 1e-300)

@@ -120,17 +120,12 @@ def _position_covariance_rows(cov, r, v, out):
     s = np.empty(6)
     q = np.empty((3, 3))
     cq = np.empty((3, 3))
+    out[:] = 0.0
     for b in range(cov.shape[0]):
         for i in range(3):
             s[i] = r[b, i]
             s[3 + i] = v[b, i]
-        _rtn_rows(s, q)
-        for i in range(3):
-            for j in range(3):
-                cq[i, j] = cov[b, i, 0] * q[0, j] + cov[b, i, 1] * q[1, j] + cov[b, i, 2] * q[2, j]
-        for i in range(3):
-            for j in range(3):
-                out[b, i, j] = q[0, i] * cq[0, j] + q[1, i] * cq[1, j] + q[2, i] * cq[2, j]
+        _rotated_into(cov[b], True, s, q, cq, out, b)
 
 
 def covariance_rtn_to_eci(cov_rtn: np.ndarray, r: np.ndarray, v: np.ndarray) -> np.ndarray:

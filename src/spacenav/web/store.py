@@ -58,8 +58,8 @@ CREATE TABLE IF NOT EXISTS runs (
 );
 CREATE INDEX IF NOT EXISTS runs_created ON runs (created);
 CREATE INDEX IF NOT EXISTS runs_name ON runs (name);
+CREATE INDEX IF NOT EXISTS runs_situation ON runs (situation);
 """
-_SITUATION_INDEX = "CREATE INDEX IF NOT EXISTS runs_situation ON runs (situation)"
 
 #: Columns of the run list (no scenario, no result).
 _SUMMARY = ("id", "kind", "name", "situation", "agent", "seed", "maneuvers", "status", "progress", "error", "created",
@@ -110,7 +110,6 @@ class RunStore:
             if version == 1:
                 self._upgrade_from_1()
             self._db.executescript(_SCHEMA)
-            self._db.execute(_SITUATION_INDEX)
             self._db.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
         except sqlite3.Error as err:
             raise SpaceNavError(f"cannot open the database: {err}", field="--db", value=str(self.path)) from None
