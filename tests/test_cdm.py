@@ -271,8 +271,8 @@ def test_cdm_optimize_writes_opm_and_oem_that_read_back(tmp_path):
     trajectory = ccsds_ndm.from_file(str(oem)).segments[0].data
     states = np.asarray(trajectory.state_vector_numpy) * 1e3
     assert states.shape[1] == 6 and len(states) > 100
-    # the OEM is the maneuvered trajectory: before the burn the unmaneuvered orbit, after it the
-    # post-burn one, sampled every 60 s from the situation start (km -> m, microsecond epochs)
+    # the OEM is the maneuvered trajectory from the burn on (the post-burn orbit), sampled every 60 s
+    # (km -> m, microsecond epochs)
     from spacenav.engine import Environment
     from spacenav.epochs import iso_to_mjd2000
     from spacenav.io.cdm import situation_from_cdms
@@ -285,11 +285,83 @@ def test_cdm_optimize_writes_opm_and_oem_that_read_back(tmp_path):
     expected = env.protected_states(plan, (epochs - situation.start_mjd2000) * 86400.0)
     at_burn = np.abs(epochs - burn["epoch_mjd2000"]) * 86400.0 < 1e-3  # written post-burn; read back 1 us early
     assert at_burn.sum() == 1
-    np.testing.assert_allclose(states[~at_burn], expected[~at_burn], rtol=0, atol=1e-3)
+    # epochs are written to the microsecond: 7.5 km/s x 0.5 us <= 4 mm
+    np.testing.assert_allclose(states[~at_burn], expected[~at_burn], rtol=0, atol=1e-2)
     after = epochs > burn["epoch_mjd2000"]
     unmaneuvered = env.protected_states(None, (epochs - situation.start_mjd2000) * 86400.0)
     assert np.all(np.linalg.norm(states[~after, :3] - unmaneuvered[~after, :3], axis=1) < 1e-2)
     assert np.linalg.norm(states[after][-1, :3] - unmaneuvered[after][-1, :3]) > 100.0  # the burn moved it
+
+
+def test_opm_and_oem_state_their_model_its_error_and_the_cdm_names(tmp_path):
+    """Issue 14, item 3: the OPM's state is the one just before the first burn (not 24 h back at the
+    situation start), the OEM starts there, both carry the CDM's OBJECT_NAME and INTERNATIONAL_DESIGNATOR
+    and say in COMMENT lines that the states are two-body motion and how far J2 moves them."""
+    import ccsds_ndm
+
+    from spacenav.engine import Environment
+    from spacenav.epochs import iso_to_mjd2000
+    from spacenav.io.ccsds_plan import opm_text
+    from spacenav.io.cdm import situation_from_cdms
+    from spacenav.model import ManeuverPlan
+    from spacenav.propagation.model_error import two_body_departure_m
+
+    terra = _read(TERRA).primary
+    opm, oem = tmp_path / "plan.opm", tmp_path / "trajectory.oem"
+    result = CliRunner().invoke(app, ["cdm", str(TERRA), "--optimize", "--earliest", "2021-03-24T12:00:00",
+                                      "--opm", str(opm), "--oem", str(oem), "--json"])
+    assert result.exit_code == 0, result.output
+    (burn,) = json.loads(result.stdout)["plan"]
+    message = ccsds_ndm.from_file(str(opm)).segment
+    trajectory = ccsds_ndm.from_file(str(oem)).segments[0]
+    for meta in (message.metadata, trajectory.metadata):
+        assert (meta.object_name, meta.object_id) == ("TERRA", "1999-068A")
+    state_epoch = iso_to_mjd2000(str(message.data.state_vector.epoch))
+    assert abs(state_epoch - burn["epoch_mjd2000"]) * 86400.0 < 1e-3
+    assert abs(iso_to_mjd2000(str(trajectory.metadata.start_time)) - burn["epoch_mjd2000"]) * 86400.0 < 1e-3
+
+    env = Environment(situation_from_cdms([_read(TERRA)]))
+    t = (state_epoch - env.situation.start_mjd2000) * 86400.0
+    before_burn = env.protected_states(ManeuverPlan(()), np.array([t]))[0]
+    np.testing.assert_allclose(_opm_state_m(message), before_burn, rtol=0, atol=1e-2)
+
+    comments = " ".join(message.metadata.comment)
+    assert "two-body motion" in comments and "2021-03-24T15:10:47" in comments  # the model and the CDM's TCA
+    since_tca_s = np.array([(state_epoch - _read(TERRA).tca_mjd2000) * 86400.0])
+    expected_km = two_body_departure_m(np.concatenate([terra.r_eci_m, terra.v_eci_mps]), since_tca_s,
+                                       env.situation.model.mu)[0] / 1e3
+    assert f"differs by {expected_km:.1f} km" in comments
+    assert 1.0 < expected_km < 1000.0  # the burn 3 h before TCA: J2 has moved TERRA kilometres already
+
+    # without burns the OPM state is the CDM's own (the TCA state), which no model has moved
+    bare = ccsds_ndm.Opm.from_str(opm_text(env, ManeuverPlan(()))).segment
+    np.testing.assert_allclose(_opm_state_m(bare), np.concatenate([terra.r_eci_m, terra.v_eci_mps]), rtol=0,
+                               atol=1e-3)
+    assert "differs by 0.0 km" in " ".join(bare.metadata.comment)
+
+
+def _opm_state_m(segment) -> np.ndarray:
+    v = segment.data.state_vector
+    return np.array([v.x, v.y, v.z, v.x_dot, v.y_dot, v.z_dot]) * 1e3
+
+
+def test_two_body_departure_from_j2_for_the_terra_cdm():
+    """The J2 check the OPM/OEM comments quote, against outside facts: TERRA is sun-synchronous (its
+    node advances 360 deg / 365.2422 d = 0.9856 deg/day) and the issue measured ~2,000 km between
+    two-body motion and a J2 propagation 24 h before the TCA."""
+    from spacenav.core import kepler
+    from spacenav.model import MU_EARTH
+    from spacenav.propagation.model_error import j2_states, two_body_departure_m
+
+    terra = _read(TERRA).primary
+    state = np.concatenate([terra.r_eci_m, terra.v_eci_mps])
+    days = np.array([-2.0, 0.0, 2.0])
+    flown = j2_states(state, days * 86400.0, MU_EARTH)
+    raan = np.degrees(kepler.rv_to_elements(flown[:, :3], flown[:, 3:], MU_EARTH)[:, 3])
+    assert (raan[2] - raan[0]) / 4.0 == pytest.approx(360.0 / 365.2422, rel=0.02)
+    np.testing.assert_allclose(flown[1], state, rtol=0, atol=1e-9)  # t = 0 is the state itself
+    departure_km = two_body_departure_m(state, np.array([-86400.0, 0.0]), MU_EARTH) / 1e3
+    assert 1500.0 < departure_km[0] < 2500.0 and departure_km[1] < 1e-6
 
 
 def test_opm_in_xml_reads_back():

@@ -14,11 +14,9 @@ from typing import Any
 
 import numpy as np
 
+from .constants import MU_EARTH, SECONDS_PER_DAY
 from .core import frames, kepler
 from .errors import PlanError, ScenarioError, SpaceNavError
-
-MU_EARTH = 3.986004418e14  #: m^3/s^2, EGM2008/WGS-84 value (DESIGN.md section 2)
-SECONDS_PER_DAY = 86400.0
 
 #: Reward components, in the order of the paper's tables, and their units.
 REWARD_COMPONENTS: dict[str, str] = {

@@ -427,11 +427,12 @@ def _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, ma
     situation = situation.with_objective(objective, pc_max)
     env, result, rescreened = _plan(Environment(situation), agent, seed, 1, False, quiet, catalog, rescreen_km,
                                     max_rounds)
-    written = []
+    written, primary = [], conjunctions[0].primary
+    names = {"object_name": primary.name or primary.label, "object_id": primary.ccsds_object_id}
     if opm is not None:
-        written.append(str(write_opm(opm, env, result.plan, mass_kg=mass_kg, isp_s=isp_s)))
+        written.append(str(write_opm(opm, env, result.plan, mass_kg=mass_kg, isp_s=isp_s, **names)))
     if oem is not None:
-        written.append(str(write_oem(oem, env, result.plan)))
+        written.append(str(write_oem(oem, env, result.plan, **names)))
     nominal = env.evaluate(None)[0]
     judged = verdict(env.situation, result.outcome, result.plan)
     if not quiet:

@@ -70,6 +70,7 @@ class CdmObject:
     covariance_eci : (6, 6) the same in EME2000 axes.
     exclusion_radius_m : the object's radius from an ``Exclusion Volume Radius`` comment.
     area_pc_m2 : AREA_PC, the object's area for the Pc (m^2), when given.
+    international_designator : INTERNATIONAL_DESIGNATOR (COSPAR, e.g. ``1999-068A``), "" when absent.
     """
 
     designator: str
@@ -83,6 +84,7 @@ class CdmObject:
     covariance_eci: np.ndarray
     exclusion_radius_m: float | None = None
     area_pc_m2: float | None = None
+    international_designator: str = ""
 
     @property
     def norad(self) -> int | None:
@@ -95,6 +97,13 @@ class CdmObject:
         """Name and designator, e.g. ``TERRA (25994)``."""
         designator = self.designator.lstrip("0") or self.designator
         return f"{self.name} ({designator})" if self.name else designator
+
+    @property
+    def ccsds_object_id(self) -> str:
+        """OBJECT_ID for the OPM/OEM of this object: the international designator, which CCSDS
+        502.0 recommends, else the OBJECT_DESIGNATOR (the catalog number)."""
+        known = self.international_designator.upper() not in ("", "UNKNOWN")
+        return self.international_designator if known else self.designator.lstrip("0") or self.designator
 
 
 @dataclass(frozen=True)
@@ -283,7 +292,8 @@ def _object(segment, k: int, tca_mjd2000: float, source: str, exclusion_m: float
         designator=str(meta.object_designator), name=str(meta.object_name or "").strip(), ref_frame=frame,
         r_m=r, v_mps=v, r_eci_m=np.asarray(r_eci), v_eci_mps=np.asarray(v_eci), covariance_rtn=cov,
         covariance_eci=frames.covariance_rtn_to_eci(cov, np.asarray(r_eci), np.asarray(v_eci)),
-        exclusion_radius_m=exclusion_m, area_pc_m2=_area_pc(data))
+        exclusion_radius_m=exclusion_m, area_pc_m2=_area_pc(data),
+        international_designator=str(meta.international_designator or "").strip())
 
 
 def _area_pc(data) -> float | None:
