@@ -239,3 +239,59 @@ def test_a_plan_that_does_not_mitigate_says_so_and_exits_3(tmp_path):
     lines = [json.loads(line) for line in (tmp_path / "b" / "results.jsonl").read_text().splitlines()]
     assert sorted(r["status"] for r in lines) == ["done", "unmitigated"]
     assert "1 not mitigated" in batch.stdout
+
+
+# ----------------------------------------------------------------------------- start-up (issue 14, item 8)
+
+_HEAVY = ("numba", "scipy", "cma", "matplotlib", "dask", "spacenav.engine", "spacenav.agents")
+
+
+def test_help_and_version_import_no_numerical_module():
+    """--help and --version answer without numba, scipy, cma or matplotlib (~2 s of imports;
+    timings in benchmarks/bench_cli.py, docs/performance.md)."""
+    code = ("import sys\nfrom spacenav.cli.main import app\nfrom typer.testing import CliRunner\n"
+            "for args in (['--help'], ['--version'], ['optimize', '--help'], ['cdm', '--help']):\n"
+            "    assert CliRunner().invoke(app, args).exit_code == 0, args\n"
+            f"print(sorted(m for m in sys.modules if m.split('.')[0] in {_HEAVY!r} or m in {_HEAVY!r}))\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.strip() == "[]", done.stdout
+
+
+def test_the_help_lists_the_registered_agents_and_pc_methods():
+    """The names the help shows without importing the registries are the registries' own."""
+    from spacenav.agents import AGENTS, DEFAULT_AGENT
+    from spacenav.collision import PC_METHODS
+    from spacenav.plugin_names import AGENT_NAMES, PC_METHOD_NAMES
+
+    assert tuple(AGENTS) == AGENT_NAMES and tuple(PC_METHODS) == PC_METHOD_NAMES
+    assert DEFAULT_AGENT in AGENTS
+    text = run("optimize", "--help").stdout
+    assert all(name in text.replace("\n", " ") for name in ("auto", "gs-ce", "cmaes"))
+
+
+def test_the_first_run_says_it_is_compiling(tmp_path):
+    """With an empty kernel cache a module's kernels count as uncompiled until first called, and
+    the command says it compiles (a tiny kernel, its own cache directory)."""
+    (tmp_path / "tiny_kernels.py").write_text("from numba import njit\n\n@njit(cache=True)\ndef twice(x):\n"
+                                              "    return 2.0 * x\n")
+    code = ("import sys, tiny_kernels\nfrom spacenav.kernel_cache import uncompiled_modules\n"
+            "before = uncompiled_modules([tiny_kernels])\ntiny_kernels.twice(1.0)\n"
+            "print(before, uncompiled_modules([tiny_kernels]))\n")
+    env = {**__import__("os").environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache"), "PYTHONPATH": str(tmp_path)}
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
+    assert done.stdout.split() == ["['tiny_kernels']", "[]"]
+
+
+def test_a_command_says_when_it_compiles_the_kernels(monkeypatch):
+    from typer.testing import CliRunner
+
+    import spacenav.kernel_cache
+    from spacenav.cli.main import app
+
+    example = EXAMPLES / "five_debris.toml"
+    monkeypatch.setattr(spacenav.kernel_cache, "uncompiled_modules", lambda modules: ["spacenav.core.kepler"])
+    result = CliRunner().invoke(app, ["simulate", str(example), "--json"])
+    assert result.exit_code == 0
+    assert "compiling numerical kernels (first run only" in result.stderr
+    monkeypatch.setattr(spacenav.kernel_cache, "uncompiled_modules", lambda modules: [])
+    assert "compiling" not in CliRunner().invoke(app, ["simulate", str(example), "--json"]).stderr

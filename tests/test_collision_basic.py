@@ -87,3 +87,16 @@ def test_foster_with_an_exactly_known_position():
     line = np.diag([0.0, 5.0**2])  # x known exactly (2 m), y ~ N(0, 5 m): the chord |y| <= sqrt(96)
     expected = erf(np.sqrt(96.0) / (5.0 * np.sqrt(2.0)))
     assert pc_2d(np.array([2.0, 0.0]), line, 10.0, "foster") == pytest.approx(expected, rel=1e-12)
+
+
+def test_constants_written_out_for_a_fast_start_equal_scipys():
+    """validity._K_GAMMA and nc3d.RATE_CUT are literals (no scipy.special at import); they must be
+    the erfcinv values they stand for."""
+    import math
+
+    from scipy.special import erfcinv
+
+    from spacenav.collision import nc3d, validity
+
+    assert math.sqrt(2.0) * float(erfcinv(validity.CONJUNCTION_GAMMA)) == validity._K_GAMMA
+    assert float(np.exp(-(math.sqrt(2.0) * erfcinv(1e-6)) ** 2 / 2.0) / math.sqrt(2.0 * math.pi)) == nc3d.RATE_CUT

@@ -24,6 +24,7 @@ import numpy as np
 
 from ..engine.environment import Environment
 from ..errors import SpaceNavError
+from ..plugin_names import DEFAULT_AGENT
 from .auto import LATER_IMPULSES, AutoAgent, Survey, auto_space
 from .base import Agent, OptimizeResult, Progress, best_of, no_danger_result, run
 from .cmaes import CmaesAgent
@@ -51,8 +52,6 @@ class AgentSpec:
 
 
 AGENTS: dict[str, AgentSpec] = {}
-#: the agent used when none is named (CLI, web, batch, benchmark reference)
-DEFAULT_AGENT = "auto"
 
 
 def register_agent(name: str, summary: str, runs: Callable[..., list[OptimizeResult]], *,

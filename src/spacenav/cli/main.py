@@ -8,7 +8,7 @@ import json
 import sys
 import warnings
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.console import Console
@@ -16,20 +16,17 @@ from rich.markup import escape as escape_markup
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 from .. import __version__
-from .. import benchmark as bench
-from ..agents import AGENTS, DEFAULT_AGENT, check_agent
-from ..agents import optimize as run_optimize
-from ..collision import PC_METHODS
-from ..engine import Environment
-from ..epochs import mjd2000_to_iso as mjd2000_iso
 from ..errors import SpaceNavError
-from ..generator import generate_situations
-from ..io.inputs import check_no_escape
-from ..io.plans import plan_to_json_data, read_plan, write_plan
-from ..io.scenario import read_scenario, write_scenario
-from ..model import check_objective
-from ..verdict import EXIT_NOT_MITIGATED, verdict
-from .render import print_rescreen, print_simulation
+from ..plugin_names import AGENT_NAMES, DEFAULT_AGENT, PC_METHOD_NAMES
+
+if TYPE_CHECKING:
+    from ..engine import Environment
+
+# The numerical modules (numba, scipy, cma, matplotlib: ~2 s) are imported by the commands that use
+# them, so that --help and --version answer at once (benchmarks/bench_cli.py).
+
+#: exit status of a command whose plan leaves a conjunction dangerous (spacenav.verdict, README)
+EXIT_NOT_MITIGATED = 3
 
 app = typer.Typer(
     name="spacenav",
@@ -43,6 +40,24 @@ app = typer.Typer(
 def _console() -> Console:
     """A console that keeps tables readable when output is piped (no terminal width)."""
     return Console() if sys.stdout.isatty() else Console(width=150)
+
+
+def _check_agent(name: str) -> None:
+    from ..agents import check_agent
+
+    check_agent(name)
+
+
+def _note_first_compile() -> None:
+    """Say so on stderr when the numerical kernels are about to compile (the first run after an
+    install, about a minute; spacenav.kernel_cache)."""
+    from ..collision import encounter
+    from ..core import frames, kepler
+    from ..kernel_cache import uncompiled_modules
+
+    if uncompiled_modules([kepler, frames, encounter]):  # what every command that computes uses
+        Console(stderr=True).print("compiling numerical kernels (first run only, about a minute)", style="yellow",
+                                   highlight=False)
 
 
 def user_errors(func):
@@ -66,11 +81,15 @@ def simulate(
     plan: Annotated[Path | None, typer.Option("--plan", help="Plan file: .json, .csv or an action table")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object instead of tables")] = False,
     pc_method: Annotated[str | None, typer.Option("--pc-method", help="Override the scenario's Pc method "
-                                                  f"({', '.join(sorted(PC_METHODS))})")] = None,
+                                                  f"({', '.join(sorted(PC_METHOD_NAMES))})")] = None,
     screening_distance_m: Annotated[float | None, typer.Option("--screening-distance-m", help="Override the "
                                                                "screening distance (m)")] = None,
 ) -> None:
     """Simulate a situation, without or with a maneuver plan: conjunctions and result values."""
+    from ..io.inputs import check_no_escape
+    from ..io.plans import read_plan
+    from .render import print_simulation
+
     overrides = {k: v for k, v in (("pc_method", pc_method), ("screening_distance_m", screening_distance_m))
                  if v is not None}
     situation, env = _load(scenario, overrides)
@@ -113,6 +132,9 @@ def _make_directory(path: Path) -> None:
 
 def _load(scenario: Path, overrides: dict, objective: str = "reward", pc_max: float | None = None) -> tuple:
     """Read a scenario, apply command-line model overrides and the objective, build its Environment."""
+    from ..engine import Environment
+    from ..io.scenario import read_scenario
+
     _check_objective(objective, pc_max)
     situation = read_scenario(scenario).with_objective(objective, pc_max)
     if overrides:
@@ -120,6 +142,7 @@ def _load(scenario: Path, overrides: dict, objective: str = "reward", pc_max: fl
             situation = situation.with_model(**overrides)
         except SpaceNavError as err:
             raise err.with_source("command line") from None
+    _note_first_compile()
     try:
         return situation, Environment(situation)
     except SpaceNavError as err:
@@ -135,6 +158,8 @@ PC_MAX_OPTION = typer.Option("--pc-max", help="Pc the plan must reach: replaces 
 
 def _check_objective(objective: str, pc_max: float | None) -> None:
     """A bad --objective or --pc-max is a usage error naming the option, before any file is read."""
+    from ..model import check_objective
+
     try:
         check_objective(objective, pc_max)
     except SpaceNavError as err:
@@ -155,7 +180,7 @@ MAX_ROUNDS_OPTION = typer.Option("--max-rounds", min=1, max=10, help="Most plans
 @user_errors
 def optimize(
     scenario: Annotated[Path, typer.Argument(help="Scenario file: .toml, .json or the original's .env")],
-    agent: Annotated[str, typer.Option("--agent", help=f"Agent ({', '.join(AGENTS)})")] = DEFAULT_AGENT,
+    agent: Annotated[str, typer.Option("--agent", help=f"Agent ({', '.join(AGENT_NAMES)})")] = DEFAULT_AGENT,
     seed: Annotated[int, typer.Option("--seed", min=0, help="Seed of every random choice")] = 0,
     maneuvers: Annotated[int, typer.Option("--maneuvers", min=1, max=10, help="Impulses per plan")] = 1,
     return_impulse: Annotated[bool, typer.Option("--return", help="Add the impulse that brings the orbit "
@@ -173,7 +198,10 @@ def optimize(
     """Find the maneuver plan that maximizes the situation's reward, or with --objective min-dv the
     cheapest that meets --pc-max (with --catalog: re-screened against the whole catalog, planning
     again while it meets a dangerous object outside the situation)."""
-    check_agent(agent)
+    from ..io.plans import plan_to_json_data, write_plan
+    from ..verdict import verdict
+
+    _check_agent(agent)
     _, env = _load(scenario, {"pc_method": pc_method} if pc_method else {}, objective, pc_max)
     env, result, rescreened = _plan(env, agent, seed, maneuvers, return_impulse, as_json, (catalog, duplicates),
                                     rescreen_km, max_rounds)
@@ -240,6 +268,8 @@ def _plan(env: Environment, agent: str, seed: int, maneuvers: int, return_impuls
 def _print_result(env: Environment, agent: str, result, nominal, judged, rescreened=None) -> None:
     """The plan, the before/after tables and result values, the re-screen, a one-line summary and
     the verdict ``judged`` (:func:`spacenav.verdict.verdict` of the result)."""
+    from .render import print_rescreen, print_simulation
+
     console = _console()
     print_simulation(console, env, result.plan if result.plan.impulses else None, result.outcome, nominal)
     if rescreened is not None:
@@ -256,6 +286,8 @@ def _print_result(env: Environment, agent: str, result, nominal, judged, rescree
 
 def _run_agent(env: Environment, agent: str, seed: int, maneuvers: int, return_impulse: bool, quiet: bool):
     """Optimize with a rich progress bar on stderr (iteration, best reward), none when ``quiet``."""
+    from ..agents import optimize as run_optimize
+
     if quiet:
         return run_optimize(env, agent, seed=seed, maneuvers=maneuvers, return_impulse=return_impulse)
     with Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.fields[info]}"),
@@ -278,6 +310,9 @@ def generate(
     out: Annotated[Path, typer.Option("--out", help="Directory for the TOML scenarios")] = Path("situations"),
 ) -> None:
     """Draw dangerous situations of the paper's experiment (Appendix A) and write them as TOML."""
+    from ..generator import generate_situations
+    from ..io.scenario import write_scenario
+
     _make_directory(out)
     for situation in generate_situations(seed, count, objects):
         write_scenario(situation, out / f"{situation.name}.toml")
@@ -300,9 +335,12 @@ def benchmark(
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object instead of the table")] = False,
 ) -> None:
     """The paper's Table 3: every agent on generated dangerous situations."""
-    names = list(AGENTS) if agents is None else [a.strip() for a in agents.split(",") if a.strip()]
+    from .. import benchmark as bench
+    from ..generator import generate_situations
+
+    names = list(AGENT_NAMES) if agents is None else [a.strip() for a in agents.split(",") if a.strip()]
     for name in names or [agents]:  # an empty list names no agent: report the value given
-        check_agent(name)
+        _check_agent(name)
     if out is not None:
         _make_directory(out)  # before the work, not after it
     cases = generate_situations(seed, situations, objects)
@@ -329,13 +367,14 @@ def benchmark(
 @user_errors
 def cdm(
     files: Annotated[list[Path], typer.Argument(help="CCSDS CDM files (KVN or XML)")],
-    method: Annotated[str, typer.Option("--method", help=f"Pc method ({', '.join(sorted(PC_METHODS))})")] = "foster",
+    method: Annotated[str, typer.Option("--method",
+                                        help=f"Pc method ({', '.join(sorted(PC_METHOD_NAMES))})")] = "foster",
     hbr: Annotated[float | None, typer.Option("--hbr", min=0.0, help="Hard-body radius (m) for CDMs that give none "
                                               "(no HBR or Exclusion Volume Radius comment)")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object instead of tables")] = False,
     plan_it: Annotated[bool, typer.Option("--optimize", help="Plan the avoidance of the situation the CDMs "
                                           "describe (one primary; the newest CDM per secondary)")] = False,
-    agent: Annotated[str, typer.Option("--agent", help=f"Agent ({', '.join(AGENTS)})")] = DEFAULT_AGENT,
+    agent: Annotated[str, typer.Option("--agent", help=f"Agent ({', '.join(AGENT_NAMES)})")] = DEFAULT_AGENT,
     seed: Annotated[int, typer.Option("--seed", min=0, help="Seed of every random choice")] = 0,
     earliest: Annotated[str | None, typer.Option("--earliest", help="Earliest maneuver epoch: UTC "
                                                  "(2021-03-24T06:00:00) or MJD2000 days (default: the start)")] = None,
@@ -360,6 +399,7 @@ def cdm(
 
     get_method(method)  # an unknown method is a usage error before any file is read
     _check_objective(objective, pc_max)
+    _note_first_compile()
     results, errors = [], []
     for path in files:
         try:
@@ -409,22 +449,14 @@ def cdm(
 def _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, mass_kg, isp_s, quiet,
                     method, catalog, rescreen_km, max_rounds, objective="reward", pc_max=None) -> dict:
     """Optimize the situation of the CDMs; print it (unless ``quiet``) and write OPM / OEM; the JSON fields."""
-    from ..epochs import parse_epoch
+    from ..engine import Environment
     from ..io.ccsds_plan import write_oem, write_opm
-    from ..io.cdm import situation_from_cdms
+    from ..io.plans import plan_to_json_data
+    from ..verdict import verdict
 
-    check_agent(agent)
+    _check_agent(agent)
     conjunctions = [a.conjunction for a in results]
-    start = None if earliest is None else parse_epoch(earliest, "--earliest")
-    try:
-        situation = situation_from_cdms(conjunctions, hbr_m=hbr, lead_days=lead_days, pc_method=method,
-                                        earliest_mjd2000=start)
-    except SpaceNavError as err:
-        if err.field == "earliest":  # name the option the user gave
-            raise SpaceNavError(err.reason.replace("a longer lead time", "--lead-days"), field="--earliest",
-                                value=earliest) from None
-        raise
-    situation = situation.with_objective(objective, pc_max)
+    situation = _situation_of_cdms(conjunctions, hbr, earliest, lead_days, method).with_objective(objective, pc_max)
     env, result, rescreened = _plan(Environment(situation), agent, seed, 1, False, quiet, catalog, rescreen_km,
                                     max_rounds)
     written, primary = [], conjunctions[0].primary
@@ -445,6 +477,23 @@ def _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, ma
             "outcome_without_maneuver": nominal.to_json_dict(), "evaluations": result.evaluations,
             "wall_s": result.wall_s, "written": written,
             "rescreen": None if rescreened is None else rescreened.to_dict()}
+
+
+def _situation_of_cdms(conjunctions, hbr: float | None, earliest: str | None, lead_days: float, method: str):
+    """:func:`spacenav.io.cdm.situation_from_cdms` with the options of ``cdm`` and ``report``: --hbr (m),
+    --earliest (UTC or MJD2000 text), --lead-days (days), --method; a bad epoch names --earliest."""
+    from ..epochs import parse_epoch
+    from ..io.cdm import situation_from_cdms
+
+    start = None if earliest is None else parse_epoch(earliest, "--earliest")
+    try:
+        return situation_from_cdms(conjunctions, hbr_m=hbr, lead_days=lead_days, pc_method=method,
+                                   earliest_mjd2000=start)
+    except SpaceNavError as err:
+        if err.field == "earliest":  # name the option the user gave
+            raise SpaceNavError(err.reason.replace("a longer lead time", "--lead-days"), field="--earliest",
+                                value=earliest) from None
+        raise
 
 
 @app.command()
@@ -469,7 +518,9 @@ def screen(
     """Screen one catalog object against all the others: every approach within the threshold, its
     true TCA and miss distance (SGP4)."""
     from ..catalog import load_catalog
+    from ..epochs import mjd2000_to_iso as mjd2000_iso
     from ..epochs import parse_epoch
+    from ..io.scenario import write_scenario
     from ..screening import screen as run_screen
     from ..screening import situation_from_screen
 
@@ -485,6 +536,7 @@ def screen(
     start_mjd = float(objects.epoch_mjd2000[index]) if start is None else parse_epoch(start, "--start")
     if out is not None and out.suffix.lower() not in (".toml", ".json"):
         raise SpaceNavError("the situation is written as .toml or .json", field="--out", value=str(out))
+    _note_first_compile()
     with Console(stderr=True).status("screening", spinner="dots") if not as_json else contextlib.nullcontext():
         result = run_screen(objects, index, start_mjd, days, threshold_m=threshold_km * 1e3, workers=workers)
     if out is not None and result.approaches:
@@ -530,7 +582,7 @@ def batch(
     inputs: Annotated[list[Path], typer.Argument(help="Scenario files (.toml, .json, .env), CCSDS CDMs (grouped by "
                                                  "primary object) or directories of them")],
     out: Annotated[Path, typer.Option("--out", help="Directory for results.jsonl and plans/ (a rerun resumes)")],
-    agent: Annotated[str, typer.Option("--agent", help=f"Agent ({', '.join(AGENTS)})")] = DEFAULT_AGENT,
+    agent: Annotated[str, typer.Option("--agent", help=f"Agent ({', '.join(AGENT_NAMES)})")] = DEFAULT_AGENT,
     seed: Annotated[int, typer.Option("--seed", min=0, help="Seed of every situation's agent")] = 0,
     maneuvers: Annotated[int, typer.Option("--maneuvers", min=1, max=10, help="Impulses per plan")] = 1,
     workers: Annotated[int | None, typer.Option("--workers", min=1, help="Start a Dask LocalCluster of this many "
@@ -546,10 +598,11 @@ def batch(
     """Optimize many situations, one Dask task each; results stream to --out as JSON lines."""
     from ..batch import batch_inputs, check_pool, run_batch
 
-    check_agent(agent)
+    _check_agent(agent)
     _check_objective(objective, pc_max)
     check_pool(workers, scheduler)
     items = batch_inputs(inputs)
+    _note_first_compile()
     with Progress(TextColumn("[bold]batch"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[info]}"),
                   TimeElapsedColumn(), console=Console(stderr=True), transient=True, disable=as_json) as bar:
         task = bar.add_task("situations", total=None, info="")
@@ -586,17 +639,18 @@ def report(
     plan: Annotated[Path | None, typer.Option("--plan", help="Plan file to report (.json, .csv or an action "
                                               "table)")] = None,
     agent: Annotated[str | None, typer.Option("--agent", help="Optimize with this agent and report its plan "
-                                              f"({', '.join(AGENTS)})")] = None,
+                                              f"({', '.join(AGENT_NAMES)})")] = None,
     seed: Annotated[int, typer.Option("--seed", min=0, help="Seed of the agent")] = 0,
 ) -> None:
     """A self-contained HTML report with figures: distances, encounter planes, the maneuver trade
     space, reward components and the plan."""
+    from ..io.plans import read_plan
     from ..report import write_report
 
     if plan is not None and agent is not None:
         raise SpaceNavError("give --plan or --agent, not both", field="--plan", value=str(plan))
     if agent is not None:
-        check_agent(agent)
+        _check_agent(agent)
     situation, env = _load(scenario, {})
     maneuver = None
     if plan is not None:
@@ -630,6 +684,8 @@ def convert(
     target: Annotated[Path, typer.Argument(help="Scenario to write: .toml or .json")],
 ) -> None:
     """Convert a scenario between formats (e.g. an original .env to TOML)."""
+    from ..io.scenario import read_scenario, write_scenario
+
     write_scenario(read_scenario(source), target)
     Console(stderr=True).print(f"wrote {target}")
 

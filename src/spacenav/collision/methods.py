@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import numba
 import numpy as np
-from scipy.special import gammainc, gammaln
 
 from ..core.gaussian_disc import disc_probability_batch, normal_interval_array
 from .encounter import principal_axes
@@ -111,6 +110,8 @@ def pc_chan(miss: np.ndarray, cov: np.ndarray, hbr: np.ndarray, *, terms: int = 
     Gaussian; its error against Foster comes from that equivalence (aspect ratio,
     HBR against sigma) and from truncation when v is large.
     """
+    from scipy.special import gammainc, gammaln  # here: scipy.special costs ~0.1 s at every start-up otherwise
+
     terms = int(terms)
     if terms < 1:
         raise ValueError(f"terms must be >= 1, got {terms}")

@@ -73,8 +73,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import minimize_scalar
-from scipy.special import erfcinv
 
 from ..core import kepler
 from ..core import nc3d_kernels as kern
@@ -102,7 +100,9 @@ COPPOLA_GAMMA = 1e-16
 FCLIP = 1e-4
 #: A rate below RATE_CUT times the peak rate is negligible at a window edge:
 #: the normal density at sqrt(2) erfcinv(1e-6) sigma relative to its peak (CARA's Ncdot cutoff).
-RATE_CUT = float(np.exp(-(math.sqrt(2.0) * erfcinv(1e-6)) ** 2 / 2.0) / math.sqrt(2.0 * math.pi))
+#: Written out so that importing the kernels does not import scipy.special (~0.1 s at every start-up);
+#: tests/test_collision_basic.py checks it against scipy.
+RATE_CUT = 2.5408750670668796e-06
 #: Largest relative difference, at the peak rate, between the Lebedev sum and a rule of
 #: four times its order before the finer rule is used for the whole integral.
 SPHERE_RTOL = 1e-4
@@ -211,6 +211,8 @@ def coppola_bounds(dr: np.ndarray, dv: np.ndarray, cov: np.ndarray, hbr: float,
     b = np.linalg.solve(ae[1:, 1:], w)
     s_sqrt2 = math.sqrt(max(0.0, 2.0 * (ae[0, 0] - b @ w)))
     centre = float(b @ re[1:]) - re[0]  # q0, and any along-track offset of a state not exactly at TCA
+    from scipy.special import erfcinv  # here: scipy.special costs ~0.1 s at every start-up otherwise
+
     half = hbr * math.sqrt(1.0 + b @ b) + float(erfcinv(gamma)) * s_sqrt2
     return (centre - half) / speed, (centre + half) / speed
 
@@ -307,6 +309,8 @@ def encounter_segment(r1: np.ndarray, v1: np.ndarray, r2: np.ndarray, v2: np.nda
     hi_idx = interior[ts[interior] > max(0.0, centre)]
     if lo_idx.size == 0 or hi_idx.size == 0:
         return fallback
+
+    from scipy.optimize import minimize_scalar  # here: scipy.optimize costs ~0.2 s at every start-up otherwise
 
     def refine(i):
         res = minimize_scalar(lambda t: -float(sep2(t)[0]), bounds=(ts[i - 1], ts[i + 1]), method="bounded",

@@ -51,7 +51,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.special import erfcinv
 
 from ..core import nc3d_kernels as kern
 from ..errors import SpaceNavError
@@ -78,7 +77,9 @@ INACCURACY_LIMIT = 0.02
 #: Probability mass outside the conjunction bounds (CARA's ConjDurationGamma).
 CONJUNCTION_GAMMA = 1e-16
 
-_K_GAMMA = math.sqrt(2.0) * float(erfcinv(CONJUNCTION_GAMMA))
+#: sqrt(2) erfcinv(CONJUNCTION_GAMMA), written out so that importing this module does not import
+#: scipy.special (~0.1 s at every start-up); tests/test_collision_basic.py checks it against scipy.
+_K_GAMMA = 8.304785425194114
 # (read-only like the sphere rules, so that the kernels compile for one array type only)
 _NO_NODES = np.zeros((1, 3))
 _NO_WEIGHTS = np.zeros(1)
