@@ -12,6 +12,8 @@ $(STAMP): pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	@echo "compiling numerical kernels (once, about a minute)"
+	@$(BIN)/spacenav simulate examples/five_debris.toml > /dev/null
 	@touch $(STAMP)
 
 demo: $(STAMP)

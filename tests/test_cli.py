@@ -295,3 +295,44 @@ def test_a_command_says_when_it_compiles_the_kernels(monkeypatch):
     assert "compiling numerical kernels (first run only" in result.stderr
     monkeypatch.setattr(spacenav.kernel_cache, "uncompiled_modules", lambda modules: [])
     assert "compiling" not in CliRunner().invoke(app, ["simulate", str(example), "--json"]).stderr
+
+
+# ----------------------------------------------------------------------------- terminal width (issue 14, item 7)
+
+def _at_width(columns: int, *args: str) -> str:
+    import os
+
+    done = subprocess.run([sys.executable, "-m", "spacenav.cli.main", *args], capture_output=True, text=True,
+                          env={**os.environ, "COLUMNS": str(columns)}, timeout=300)
+    assert done.returncode in (0, 3), done.stderr
+    lines = done.stdout.splitlines()
+    assert max(len(line.rstrip()) for line in lines) <= columns, [line for line in lines if len(line) > columns]
+    return done.stdout
+
+
+@pytest.mark.parametrize("columns", [80, 200])
+def test_tables_show_pc_miss_tca_and_dv_in_full_at_any_width(columns):
+    """At 80 columns the secondary columns go (and the caption says so), never a digit of a Pc, a
+    miss distance, a TCA or a delta-v; at 200 everything is there."""
+    from spacenav.epochs import mjd2000_to_iso
+
+    example = str(EXAMPLES / "five_debris.toml")
+    optimized = json.loads(run("optimize", example, "--json").stdout)
+    text = _at_width(columns, "optimize", example)
+    for c in optimized["outcome"]["conjunctions"]:
+        for cell in (f"{c['pc']:.4g}", f"{c['miss_distance_m']:.3f}", mjd2000_to_iso(c["tca_mjd2000"])):
+            assert cell in text, cell
+    for impulse in optimized["plan"]:
+        assert " ".join(f"{x:+.4f}" for x in impulse["dv_rtn_mps"]) in text
+        assert mjd2000_to_iso(impulse["epoch_mjd2000"]) in text
+    first = optimized["outcome"]["conjunctions"][0]
+    wide = f"{first['tca_mjd2000']:.7f}" in text and f"{first['relative_speed_mps']:.1f}" in text
+    assert wide == (columns == 200)
+    assert ("left out at 80 columns" in text) == (columns == 80)
+
+    cdms = [str(p) for p in sorted((Path(__file__).parent / "data" / "cdm").glob("cara_0*.cdm"))]
+    assessed = json.loads(run("cdm", *cdms, "--json").stdout)["conjunctions"]
+    text = _at_width(columns, "cdm", *cdms)
+    for a in assessed:
+        for cell in (f"{a['pc']:.4g}", f"{a['cdm_pc']:.4g}", f"{a['miss_distance_m']:.1f}", a["tca_utc"]):
+            assert cell in text, cell

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import base64
+import hashlib
 import html
 import re
 from dataclasses import replace
@@ -11,19 +12,27 @@ from pathlib import Path
 import matplotlib.image
 import numpy as np
 import pytest
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.patches import Ellipse
 from typer.testing import CliRunner
 
 from spacenav.cli.main import app
 from spacenav.engine import SAME_PASS_S, Environment
 from spacenav.epochs import mjd2000_to_iso
+from spacenav.errors import SpaceNavError
+from spacenav.io.cdm import read_cdm, situation_from_cdms
 from spacenav.io.plans import read_plan
 from spacenav.io.scenario import read_scenario
 from spacenav.model import Impulse, ManeuverPlan
-from spacenav.report import FIGURES, collect, trade_space, write_report
+from spacenav.report import FIGURES, collect, gather_provenance, trade_space, write_report
+from spacenav.report.figures import encounter_plane_figure
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "examples" / "five_debris.toml"
 PLAN = ROOT / "examples" / "five_debris_plan.json"
+CDM_DIR = ROOT / "tests" / "data" / "cdm"
+TERRA_CDM = CDM_DIR / "cara_000025994_conj_000037558_20210324_151047_20210323_154356.cdm"
+CREATED = "2030-01-02T03:04:05Z"
 PNG_URI = "data:image/png;base64,"
 
 
@@ -39,7 +48,14 @@ def plan(env) -> ManeuverPlan:
 
 @pytest.fixture(scope="module")
 def report(env, plan, tmp_path_factory) -> Path:
-    return write_report(env, plan, tmp_path_factory.mktemp("report"), title="five_debris")
+    provenance = gather_provenance([SCENARIO], env, plan_file=PLAN, created_utc=CREATED)
+    return write_report(env, plan, tmp_path_factory.mktemp("report"), title="five_debris", provenance=provenance)
+
+
+@pytest.fixture(scope="module")
+def terra_env() -> Environment:
+    """The TERRA vs IRIDIUM 33 DEB CDM as ``spacenav cdm`` builds its situation (one pass, HBR 15 m)."""
+    return Environment(situation_from_cdms([read_cdm(TERRA_CDM)]))
 
 
 def _check_png(path: Path) -> None:
@@ -83,10 +99,13 @@ def test_html_holds_the_plan_and_every_conjunction(report, env, plan):
         assert f">{outcome.total_pc:.4g}</td>" in page and f">{outcome.reward:.4f}</td>" in page
 
 
-def test_report_is_deterministic(report, env, plan, tmp_path):
-    again = write_report(env, plan, tmp_path, title="five_debris")
-    for name in ["report.html", *(f"{n}.png" for n in FIGURES)]:
-        assert (again.parent / name).read_bytes() == (report.parent / name).read_bytes(), name
+def test_report_is_deterministic_but_for_its_creation_time(report, env, plan, tmp_path):
+    provenance = gather_provenance([SCENARIO], env, plan_file=PLAN, created_utc="2031-05-06T07:08:09Z")
+    again = write_report(env, plan, tmp_path, title="five_debris", provenance=provenance)
+    for name in FIGURES:
+        assert (again.parent / f"{name}.png").read_bytes() == (report.parent / f"{name}.png").read_bytes(), name
+    first, second = report.read_text(encoding="utf-8"), again.read_text(encoding="utf-8")
+    assert first != second and first.replace(CREATED, "2031-05-06T07:08:09Z") == second
 
 
 def test_encounter_pairs_match_passes_before_and_after(env, plan):
@@ -152,3 +171,137 @@ def test_cli_report(tmp_path):
     assert (out / "report.html").is_file() and all((out / f"{n}.png").is_file() for n in FIGURES)
     both = runner.invoke(app, ["report", str(SCENARIO), "--plan", str(PLAN), "--agent", "gs", "--out", str(out)])
     assert both.exit_code == 2
+
+
+def _drawn_encounter_planes(data):
+    fig = encounter_plane_figure(data)
+    FigureCanvasAgg(fig).draw()
+    return fig
+
+
+def _axes(fig, label: str) -> list:
+    return [ax for ax in fig.get_axes() if ax.get_label() == label]
+
+
+@pytest.mark.parametrize("case", ["terra", "five_debris"])
+def test_encounter_figure_keeps_legend_and_zooms_inside_and_off_the_ellipses(case, terra_env, env, plan):
+    data = collect(terra_env, None) if case == "terra" else collect(env, plan)
+    fig = _drawn_encounter_planes(data)
+    page = fig.bbox
+    (legend,) = fig.legends
+    box = legend.get_window_extent()
+    assert page.x0 <= box.x0 and box.x1 <= page.x1 and page.y0 <= box.y0 and box.y1 <= page.y1, (box, page)
+    planes, zooms = _axes(fig, "encounter plane"), _axes(fig, "hard-body zoom")
+    assert len(planes) == len(data.encounters) and len(zooms) == len(data.encounters)  # every disc here is tiny
+    for ax in planes + zooms:  # tick labels and titles too
+        tight = ax.get_tightbbox()
+        assert page.x0 <= tight.x0 and tight.x1 <= page.x1 and page.y0 <= tight.y0 and tight.y1 <= page.y1
+    ellipses = [p.get_window_extent() for ax in planes for p in ax.patches if isinstance(p, Ellipse)]
+    assert ellipses
+    for zoom in zooms:
+        assert not any(zoom.get_window_extent().overlaps(e) for e in ellipses)
+
+
+def test_encounter_zoom_shows_the_disc_and_the_miss_point(terra_env):
+    data = collect(terra_env, None)
+    (pair,) = data.encounters
+    miss_x, miss_y = pair.before.miss_m  # (-5, -107) m: 7 hard-body radii (15 m) from the origin
+    (zoom,) = _axes(_drawn_encounter_planes(data), "hard-body zoom")
+    (x0, x1), (y0, y1) = zoom.get_xlim(), zoom.get_ylim()
+    assert x0 < miss_x < x1 and y0 < miss_y < y1
+    assert x1 - x0 <= 25.0 * pair.before.hbr_m  # still a zoom: the disc is at least 1/25 of its width
+
+
+def _section(page: str, heading: str) -> str:
+    return page.split(f"<h2>{heading}</h2>")[1].split("<h2>")[0]
+
+
+def _rows(section: str) -> list[list[str]]:
+    """The cells' text of every table row of an HTML section."""
+    return [[html.unescape(c) for c in re.findall(r"<t[dh][^>]*>(.*?)</t[dh]>", row)]
+            for row in re.findall(r"<tr[^>]*>(.*?)</tr>", section)]
+
+
+def test_html_states_its_provenance(report, env):
+    from spacenav import __version__
+
+    page = report.read_text(encoding="utf-8")
+    section = _section(page, "Provenance")
+    rows = _rows(section)
+    for role, path in (("scenario", SCENARIO), ("plan", PLAN)):
+        assert [role, path.name, hashlib.sha256(path.read_bytes()).hexdigest()] in rows
+    assert f"Created {CREATED} by SpaceNav {__version__}" in section and CREATED in page.split("<h2>")[0]
+    assert "not re-screened against a catalog" in section
+    settings = {r[0]: r[1] for r in rows if len(r) == 2}
+    assert settings["propagator"] == "kepler" and settings["Pc method"] == "chen-bai"
+    assert settings["plan"] == "the plan file five_debris_plan.json"
+    assert "pc 0.0001, fuel 10, a 100" in settings["reward"]
+    assert settings["screening distance"] == "2000 m"
+    assert settings["screening grid step"].startswith(f"{env.grid_step_s:.6g} s")
+    assert settings["maneuver window"].startswith(mjd2000_to_iso(env.situation.maneuver_window[0]))
+    objects = {r[0]: r[1:] for r in rows if len(r) == 4}
+    assert len(objects) == 2 + len(env.object_names)  # the protected object, the others and the header row
+    sit = env.situation
+    assert objects["PROTECTED"] == ["-", f"scenario file: radius {sit.protected.radius_m:g} m",
+                                    "scenario file: sigma R, T, N = 50, 50, 50 m"]
+    for k, obj in enumerate(sit.objects):
+        hbr, hbr_source, _ = objects[obj.name]
+        assert float(hbr) == pytest.approx(env.hard_body_radius_m[k], rel=1e-5)
+        assert hbr_source == f"scenario file: radii {sit.protected.radius_m:g} m (protected) + {obj.radius_m:g} m"
+
+
+def test_provenance_of_cdms_names_each_hbr_and_covariance_source(terra_env):
+    area_pc = CDM_DIR / "orekit_CDMExample2.txt"  # no HBR comment: the radius comes from AREA_PC
+    no_hbr = CDM_DIR / "orekit_CDMExample1.txt"  # neither: --hbr gives it
+    cases = [(TERRA_CDM, None, "the CDM's COMMENT HBR"), (area_pc, None, "the CDM's AREA_PC of both objects"),
+             (no_hbr, 5.0, "the --hbr option")]
+    for path, hbr, expected in cases:
+        cdm = read_cdm(path)
+        env = terra_env if path == TERRA_CDM else Environment(situation_from_cdms([cdm], hbr_m=hbr))
+        provenance = gather_provenance([path], env, cdms=[cdm], hbr_option_m=hbr, created_utc=CREATED)
+        assert [(f.role, f.name) for f in provenance.inputs] == [("CDM", path.name)]
+        protected, other = provenance.objects
+        assert protected.covariance_source.startswith("none")
+        assert other.hbr_source.startswith(expected) and other.hbr_m == env.hard_body_radius_m[0]
+        assert other.covariance_source == f"CDM RTN covariances of both objects, combined ({path.name})"
+
+
+def test_provenance_of_an_unreadable_input_names_the_file(env, tmp_path):
+    missing = tmp_path / "gone.toml"
+    with pytest.raises(SpaceNavError, match=r"gone\.toml: cannot read the file"):
+        gather_provenance([missing], env)
+
+
+def test_cli_report_of_cdms(tmp_path):
+    runner = CliRunner()
+    out = tmp_path / "terra"
+    result = runner.invoke(app, ["report", str(TERRA_CDM), "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    page = (out / "report.html").read_text(encoding="utf-8")
+    rows = _rows(_section(page, "Provenance"))
+    assert ["CDM", TERRA_CDM.name, hashlib.sha256(TERRA_CDM.read_bytes()).hexdigest()] in rows
+    (iridium,) = [r for r in rows if r[0] == "IRIDIUM 33 DEB (37558)"]
+    assert iridium[1:3] == ["15", f"the CDM's COMMENT HBR ({TERRA_CDM.name})"]
+    assert "IRIDIUM 33 DEB (37558)" in _section(page, "Conjunctions without maneuver")
+    # the cdm command's options and messages: --hbr for a CDM that gives no radius, --earliest
+    no_hbr = CDM_DIR / "orekit_CDMExample1.txt"
+    missing = runner.invoke(app, ["report", str(no_hbr), "--out", str(tmp_path / "x")])
+    assert missing.exit_code == 2 and "orekit_CDMExample1.txt" in missing.output and "--hbr" in missing.output
+    given = runner.invoke(app, ["report", str(no_hbr), "--hbr", "5", "--method", "chen-bai", "--out",
+                                str(tmp_path / "hbr")])
+    assert given.exit_code == 0, given.output
+    settings = _rows(_section((tmp_path / "hbr" / "report.html").read_text(encoding="utf-8"), "Provenance"))
+    assert ["Pc method", "chen-bai"] in settings and any(r[2:3] == ["the --hbr option"] for r in settings)
+    late = runner.invoke(app, ["report", str(TERRA_CDM), "--earliest", "2030-01-01T00:00:00", "--out",
+                               str(tmp_path / "x")])
+    assert late.exit_code == 2 and "--earliest" in late.output and "--lead-days" in late.output
+
+
+def test_cli_report_rejects_mixed_inputs_and_cdm_options_for_a_scenario(tmp_path):
+    runner = CliRunner()
+    out = str(tmp_path / "x")
+    mixed = runner.invoke(app, ["report", str(SCENARIO), str(TERRA_CDM), "--out", out])
+    assert mixed.exit_code == 2 and "INPUTS" in mixed.output and "CCSDS CDM files" in mixed.output
+    hbr = runner.invoke(app, ["report", str(SCENARIO), "--hbr", "3", "--out", out])
+    assert hbr.exit_code == 2 and "--hbr" in hbr.output and "CDM inputs only" in hbr.output
+    assert not (tmp_path / "x").exists()

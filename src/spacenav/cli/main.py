@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import functools
 import json
+import os
 import sys
 import warnings
 from pathlib import Path
@@ -38,8 +39,9 @@ app = typer.Typer(
 
 
 def _console() -> Console:
-    """A console that keeps tables readable when output is piped (no terminal width)."""
-    return Console() if sys.stdout.isatty() else Console(width=150)
+    """The terminal's console; when output is piped, 150 columns (or $COLUMNS when set). Tables
+    fit it without cutting a number (spacenav.cli.render.fitted_table)."""
+    return Console() if sys.stdout.isatty() or os.environ.get("COLUMNS") else Console(width=150)
 
 
 def _check_agent(name: str) -> None:
@@ -552,19 +554,18 @@ def screen(
                           "objects": result.n_objects,
                           "written": str(out) if out is not None and approaches else None}))
         return
-    from rich.table import Table
+    from .render import fitted_table
 
-    table = Table(title=f"{escape_markup(result.protected_name)} ({result.protected_norad}): approaches within "
-                        f"{threshold_km:g} km, {days:g} day(s) from {mjd2000_iso(result.start_mjd2000)}",
-                  title_justify="left")
-    for head in ("#", "NORAD", "name", "TCA (UTC)", "miss (m)", "rel. speed (m/s)"):
-        table.add_column(head, justify="left" if head in ("name", "TCA (UTC)") else "right")
-    for k, a in enumerate(approaches, 1):
-        table.add_row(str(k), str(a["norad"]), escape_markup(a["name"]), a["tca_utc"], f"{a['miss_distance_m']:.1f}",
-                      f"{a['relative_speed_mps']:.1f}")
     console = _console()
+    columns = (("#", "right", 0), ("NORAD", "right", 0), ("name", "left", "wrap"), ("TCA (UTC)", "left", 0),
+               ("miss (m)", "right", 0), ("rel. speed (m/s)", "right", 1))
+    rows = [[str(k), str(a["norad"]), escape_markup(a["name"]), a["tca_utc"], f"{a['miss_distance_m']:.1f}",
+             f"{a['relative_speed_mps']:.1f}"] for k, a in enumerate(approaches, 1)]
     if approaches:
-        console.print(table)
+        console.print(fitted_table(columns, rows, console.width,
+                                   title=f"{escape_markup(result.protected_name)} ({result.protected_norad}): "
+                                         f"approaches within {threshold_km:g} km, {days:g} day(s) from "
+                                         f"{mjd2000_iso(result.start_mjd2000)}", title_justify="left"))
     else:  # not an empty table
         console.print(f"{escape_markup(result.protected_name)} ({result.protected_norad}): no approach within "
                       f"{threshold_km:g} km in {days:g} day(s) from {mjd2000_iso(result.start_mjd2000)}",
@@ -634,32 +635,70 @@ def batch(
 @app.command()
 @user_errors
 def report(
-    scenario: Annotated[Path, typer.Argument(help="Scenario file: .toml, .json or the original's .env")],
+    inputs: Annotated[list[Path], typer.Argument(help="One scenario file (.toml, .json or the original's .env) or "
+                                                 "CCSDS CDM files of one primary object (.cdm, .kvn, .txt, .xml)")],
     out: Annotated[Path, typer.Option("--out", help="Directory for report.html and the PNG figures")],
     plan: Annotated[Path | None, typer.Option("--plan", help="Plan file to report (.json, .csv or an action "
                                               "table)")] = None,
     agent: Annotated[str | None, typer.Option("--agent", help="Optimize with this agent and report its plan "
                                               f"({', '.join(AGENT_NAMES)})")] = None,
     seed: Annotated[int, typer.Option("--seed", min=0, help="Seed of the agent")] = 0,
+    method: Annotated[str | None, typer.Option("--method", help="Pc method (default: the scenario's; foster for "
+                                               f"CDMs; {', '.join(sorted(PC_METHOD_NAMES))})")] = None,
+    hbr: Annotated[float | None, typer.Option("--hbr", min=0.0, help="CDMs: hard-body radius (m) for CDMs that "
+                                              "give none, as spacenav cdm --hbr")] = None,
+    earliest: Annotated[str | None, typer.Option("--earliest", help="CDMs: earliest maneuver epoch, UTC or "
+                                                 "MJD2000 days (default: the start)")] = None,
+    lead_days: Annotated[float | None, typer.Option("--lead-days", min=0.01, help="CDMs: the situation starts "
+                                                    "this long before the earliest TCA (days; default 1)")] = None,
 ) -> None:
     """A self-contained HTML report with figures: distances, encounter planes, the maneuver trade
-    space, reward components and the plan."""
+    space, reward components, the plan and the report's provenance. The inputs are read as
+    ``spacenav simulate`` reads a scenario and ``spacenav cdm`` reads CDMs."""
+    from ..collision import get_method
+    from ..engine import Environment
+    from ..io.cdm import CdmWarning, read_cdm
+    from ..io.inputs import ACCEPTED, CDM_SUFFIXES, SCENARIO_SUFFIXES
     from ..io.plans import read_plan
-    from ..report import write_report
+    from ..report import gather_provenance, write_report
 
     if plan is not None and agent is not None:
         raise SpaceNavError("give --plan or --agent, not both", field="--plan", value=str(plan))
     if agent is not None:
         _check_agent(agent)
-    situation, env = _load(scenario, {})
+    if method is not None:
+        get_method(method)  # an unknown method is a usage error before any file is read
+    suffixes = {path.suffix.lower() for path in inputs}
+    cdms = []
+    if suffixes <= set(CDM_SUFFIXES):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", CdmWarning)  # kept in the conjunction's warnings
+            cdms = [read_cdm(path) for path in inputs]
+        for conjunction in cdms:
+            for note in conjunction.warnings:
+                Console(stderr=True).print(f"warning: {escape_markup(conjunction.file)}: {escape_markup(note)}",
+                                           style="yellow", highlight=False)
+        situation = _situation_of_cdms(cdms, hbr, earliest, 1.0 if lead_days is None else lead_days,  # cdm's default
+                                       method or "foster")
+        env = Environment(situation)
+    elif len(inputs) == 1 and suffixes <= set(SCENARIO_SUFFIXES):
+        for option, value in (("--hbr", hbr), ("--earliest", earliest), ("--lead-days", lead_days)):
+            if value is not None:
+                raise SpaceNavError("applies to CDM inputs only (a scenario sets its own)", field=option, value=value)
+        situation, env = _load(inputs[0], {"pc_method": method} if method else {})
+    else:
+        raise SpaceNavError(f"give {ACCEPTED}", field="INPUTS", value=[str(path) for path in inputs])
     maneuver = None
     if plan is not None:
         maneuver = read_plan(plan, env)
         maneuver.check(situation, source=str(plan))
     elif agent is not None:
         maneuver = _run_agent(env, agent, seed, 1, False, quiet=False).plan
+    provenance = gather_provenance(inputs, env, plan_file=plan, agent=agent, seed=seed if agent else None, cdms=cdms,
+                                   hbr_option_m=hbr)
     _make_directory(out)
-    path = write_report(env, maneuver, out, title=situation.name or scenario.stem, agent=agent)
+    path = write_report(env, maneuver, out, title=situation.name or inputs[0].stem, agent=agent,
+                        provenance=provenance)
     Console(stderr=True).print(f"wrote {path}")
 
 

@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
+from rich.text import Text
 
 from ..engine import Environment, Outcome
 from ..epochs import mjd2000_to_iso
@@ -20,34 +23,101 @@ def _fmt(x: float | None, spec: str = ".4g") -> str:
     return "-" if x is None else format(x, spec)
 
 
-def conjunction_table(situation: Situation, outcome: Outcome, title: str) -> Table:
-    """Appendix D: object, miss distance, TCA, Pc, danger flag."""
-    table = Table(title=title, title_justify="left")
-    for col, justify in (("#", "right"), ("object", "left"), ("miss distance (m)", "right"),
-                         ("TCA (MJD2000)", "right"), ("TCA (UTC)", "left"), ("rel. speed (m/s)", "right"),
-                         ("Pc", "right"), ("danger", "center")):
-        table.add_column(col, justify=justify)
-    for k, c in enumerate(outcome.conjunctions, start=1):
-        danger = c.pc > situation.danger_pc
-        note = "" if c.kind == "tca" else f" ({c.kind})"
-        table.add_row(str(k), escape(c.object) + note, f"{c.miss_distance_m:.3f}", f"{c.tca_mjd2000:.7f}",
-                      mjd2000_to_iso(c.tca_mjd2000), f"{c.relative_speed_mps:.1f}", f"{c.pc:.4g}",
-                      "[bold red]yes[/]" if danger else "no")
-    if not outcome.conjunctions:
-        table.add_row("", f"no approach within {situation.model.screening_distance_m:g} m", *[""] * 6)
+#: a column of :func:`fitted_table`: header, justification, and when it goes on a narrow terminal:
+#: 0 never (its numbers are printed in full, never cut), 1 first, 2 next, ...; "wrap": stays, may wrap
+Column = tuple[str, str, int | str]
+
+#: the columns a table ranks "wrap" lose nothing when folded (names); the others are numbers
+_WRAP = "wrap"
+
+
+def _cell_width(cell: str) -> int:
+    return Text.from_markup(cell).cell_len
+
+
+def _wrap_words(text: str, width: int) -> str:
+    """``text`` broken into lines of at most ``width`` characters at spaces (a longer word stays whole)."""
+    lines: list[str] = []
+    for word in text.split():
+        if lines and len(lines[-1]) + 1 + len(word) <= width:
+            lines[-1] += " " + word
+        else:
+            lines.append(word)
+    return "\n".join(lines)
+
+
+def fitted_table(columns: Sequence[Column], rows: Sequence[Sequence[str]], width: int | None, **table_options) -> Table:
+    """A rich Table that fits ``width`` terminal cells (None: any width) without cutting a number.
+
+    Columns ranked 0 keep their full content (never narrower than their widest cell; only their
+    headers may wrap): Pc, miss distance, TCA, delta-v. When the table is wider than ``width``, the
+    headers of the number columns wrap, then the columns ranked 1, 2, ... are left out in that order
+    (the caption says which), then "wrap" columns (names) fold onto several lines.
+    """
+    def content(k: int) -> int:  # the widest cell of column k
+        return max([_cell_width(r[k]) for r in rows] + [1])
+
+    headers = [header for header, _, _ in columns]
+
+    def width_of(k: int) -> int:  # wrap columns: their longest word (at most 12), what rich folds them to
+        if columns[k][2] == _WRAP:
+            words = [len(w) for r in rows for w in Text.from_markup(r[k]).plain.split()] + [len(columns[k][0])]
+            return min(max(words), 12)
+        return max(content(k), *(len(line) for line in headers[k].split("\n")))
+
+    def needed(kept: list[int]) -> int:  # box: one border per column plus one, one space each side of a cell
+        return 1 + sum(3 + width_of(k) for k in kept)
+
+    kept = list(range(len(columns)))
+    if width is not None and needed(kept) > width:  # first the number columns' headers go onto several lines
+        headers = [header if rank == _WRAP else _wrap_words(header, content(k))
+                   for k, (header, _, rank) in enumerate(columns)]
+    ranked = sorted((rank, -k) for k, (_, _, rank) in enumerate(columns) if isinstance(rank, int) and rank > 0)
+    dropped = []
+    while width is not None and ranked and needed(kept) > width:
+        _, k = ranked.pop()  # highest rank first (the rightmost among equals)
+        kept.remove(-k)
+        dropped.append(columns[-k][0])
+    table = Table(**table_options)
+    for k in kept:  # a full column is as wide as its widest cell or header line: rich never cuts it
+        _, justify, rank = columns[k]
+        table.add_column(headers[k], justify=justify, no_wrap=rank != _WRAP, overflow="fold")
+    for row in rows:
+        table.add_row(*(row[k] for k in kept))
+    if dropped:
+        note = f"left out at {width} columns: {', '.join(dropped)} (a wider terminal or --json shows them)"
+        table.caption = f"{table.caption}; {note}" if table.caption else note
+        table.caption_justify = "left"
     return table
 
 
-def result_table(situation: Situation, outcomes: list[tuple[str, Outcome]]) -> Table:
+def conjunction_table(situation: Situation, outcome: Outcome, title: str, width: int | None = None) -> Table:
+    """Appendix D: object, miss distance, TCA, Pc, danger flag (and TCA in MJD2000, relative speed
+    when ``width`` has room for them)."""
+    columns = (("#", "right", 0), ("object", "left", _WRAP), ("miss distance (m)", "right", 0),
+               ("TCA (MJD2000)", "right", 1), ("TCA (UTC)", "left", 0), ("rel. speed (m/s)", "right", 2),
+               ("Pc", "right", 0), ("danger", "center", 0))
+    rows = []
+    for k, c in enumerate(outcome.conjunctions, start=1):
+        danger = c.pc > situation.danger_pc
+        note = "" if c.kind == "tca" else f" ({c.kind})"
+        rows.append([str(k), escape(c.object) + note, f"{c.miss_distance_m:.3f}", f"{c.tca_mjd2000:.7f}",
+                     mjd2000_to_iso(c.tca_mjd2000), f"{c.relative_speed_mps:.1f}", f"{c.pc:.4g}",
+                     "[bold red]yes[/]" if danger else "no"])
+    if not outcome.conjunctions:
+        rows.append(["", f"no approach within {situation.model.screening_distance_m:g} m", *[""] * 6])
+    return fitted_table(columns, rows, width, title=title, title_justify="left")
+
+
+def result_table(situation: Situation, outcomes: list[tuple[str, Outcome]], width: int | None = None) -> Table:
     """Appendix C, transposed to fit a terminal: one row per component, with the
-    threshold and, per case, the value and its reward score."""
+    threshold and, per case, the value and its reward score (scores left out first when
+    ``width`` is short)."""
     thresholds = situation.requirements.thresholds
-    table = Table(title="Result values", title_justify="left")
-    table.add_column("component")
-    table.add_column("threshold", justify="right")
+    columns: list[Column] = [("component", "left", 0), ("threshold", "right", 0)]
     for label, _ in outcomes:
-        table.add_column(label, justify="right")
-        table.add_column("score", justify="right", style="dim")
+        columns += [(label, "right", 0), ("score", "right", 1)]
+    rows: list[list[str]] = []
     min_dv = situation.model.reward == "min-dv"
     keys = ["pc", "fuel", *ELEMENT_NAMES] + ([*NONSINGULAR_NAMES] if min_dv else [])
     for key in keys:
@@ -55,29 +125,28 @@ def result_table(situation: Situation, outcomes: list[tuple[str, Outcome]]) -> T
         cells = [_LABELS[key], _fmt(thresholds.get(limit) if limit else None)]
         for _, out in outcomes:
             value = out.total_pc if key == "pc" else out.fuel_mps if key == "fuel" else out.deviations.get(key)
-            cells += [_fmt(value), _fmt(out.reward_components.get(key), ".4f")]
-        table.add_row(*cells)
+            cells += [_fmt(value), f"[dim]{_fmt(out.reward_components.get(key), '.4f')}[/]"]
+        rows.append(cells)
     if min_dv:
-        table.add_row("constraints", "", *[c for _, out in outcomes for c in (
+        rows.append(["constraints", "", *[c for _, out in outcomes for c in (
             "met" if out.reward_components.get("feasible", 0.0) == 0.0 else "[bold red]not met[/]",
-            _fmt(out.reward_components.get("feasible"), ".4f"))])
-    table.add_row("[bold]reward[/]", "", *[c for _, out in outcomes for c in (f"[bold]{out.reward:.4f}[/]", "")])
-    return table
+            _fmt(out.reward_components.get("feasible"), ".4f"))]])
+    rows.append(["[bold]reward[/]", "", *[c for _, out in outcomes for c in (f"[bold]{out.reward:.4f}[/]", "")]])
+    return fitted_table(columns, rows, width, title="Result values", title_justify="left")
 
 
-def plan_table(environment: Environment, plan: ManeuverPlan) -> Table:
-    """The impulses: epoch, dv in RTN and ECI, |dv|."""
-    table = Table(title="Maneuver plan", title_justify="left")
-    for col in ("#", "epoch (MJD2000)", "epoch (UTC)", "dv R/T/N (m/s)", "dv x/y/z ECI (m/s)", "|dv| (m/s)"):
-        table.add_column(col, justify="right" if col != "epoch (UTC)" else "left")
+def plan_table(environment: Environment, plan: ManeuverPlan, width: int | None = None) -> Table:
+    """The impulses: epoch, dv in RTN and ECI, |dv| (the ECI dv and the MJD2000 epoch left out
+    first when ``width`` is short)."""
+    columns = (("#", "right", 0), ("epoch (MJD2000)", "right", 1), ("epoch (UTC)", "left", 0),
+               ("dv R/T/N (m/s)", "right", 0), ("dv x/y/z ECI (m/s)", "right", 2), ("|dv| (m/s)", "right", 0))
     eci = environment.impulses_eci(plan) if len(plan) else []
-    for k, imp in enumerate(plan.impulses):
-        table.add_row(str(k + 1), f"{imp.epoch_mjd2000:.7f}", mjd2000_to_iso(imp.epoch_mjd2000),
-                      " ".join(f"{x:+.4f}" for x in imp.dv_rtn_mps), " ".join(f"{x:+.4f}" for x in eci[k]),
-                      f"{imp.dv_norm:.4f}")
+    rows = [[str(k + 1), f"{imp.epoch_mjd2000:.7f}", mjd2000_to_iso(imp.epoch_mjd2000),
+             " ".join(f"{x:+.4f}" for x in imp.dv_rtn_mps), " ".join(f"{x:+.4f}" for x in eci[k]),
+             f"{imp.dv_norm:.4f}"] for k, imp in enumerate(plan.impulses)]
     if not len(plan):
-        table.add_row("", "no maneuver", "", "", "", "")
-    return table
+        rows.append(["", "", "no maneuver", "", "", ""])
+    return fitted_table(columns, rows, width, title="Maneuver plan", title_justify="left")
 
 
 def print_simulation(console: Console, environment: Environment, plan: ManeuverPlan | None,
@@ -89,53 +158,54 @@ def print_simulation(console: Console, environment: Environment, plan: ManeuverP
            f"Pc method {sit.model.pc_method}, propagator {sit.model.propagator}, " \
            f"gate {sit.model.screening_distance_m:g} m"
     console.print(head)
-    rows = []
+    rows, width = [], console.width
     if nominal is not None:
-        console.print(conjunction_table(sit, nominal, "Conjunctions without maneuvers"))
+        console.print(conjunction_table(sit, nominal, "Conjunctions without maneuvers", width))
         rows.append(("without maneuvers", nominal))
     if plan is not None:
-        console.print(plan_table(environment, plan))
-        console.print(conjunction_table(sit, outcome, "Conjunctions with the plan"))
+        console.print(plan_table(environment, plan, width))
+        console.print(conjunction_table(sit, outcome, "Conjunctions with the plan", width))
         rows.append(("with the plan", outcome))
-    console.print(result_table(sit, rows))
+    console.print(result_table(sit, rows, width))
     for v in outcome.violations:
         console.print(f"[bold yellow]warning:[/] the plan breaks a restriction: {escape(v)}")
 
 
 def print_cdm_assessments(console: Console, assessments) -> None:
     """One table per CDM conjunction: TCA, miss distance, relative speed, HBR, our Pc beside the CDM's."""
+    columns = (("primary", "left", _WRAP), ("secondary", "left", _WRAP), ("TCA (UTC)", "left", 0),
+               ("miss (m)", "right", 0), ("rel. speed (m/s)", "right", 2), ("HBR (m)", "right", 1),
+               ("Pc", "right", 0), ("CDM Pc", "right", 0), ("2D Pc valid", "right", 3))
     for a in assessments:
         c = a.conjunction
-        table = Table(title=escape(c.file), title_justify="left",
-                      caption=f"HBR from {escape(a.hbr_source)}", caption_justify="left")
-        for head in ("primary", "secondary", "TCA (UTC)", "miss (m)", "rel. speed (m/s)", "HBR (m)",
-                     f"Pc ({a.method})", "CDM Pc", "2D Pc valid"):
-            left = head in ("primary", "secondary", "TCA (UTC)")
-            table.add_column(head, justify="left" if left else "right", no_wrap=head == "TCA (UTC)")
-        cdm_pc = "-" if c.cdm_pc is None else f"{c.cdm_pc:.4g}" + (f" ({c.cdm_pc_method})" if c.cdm_pc_method else "")
+        cdm_pc = "-" if c.cdm_pc is None else f"{c.cdm_pc:.4g}"
         speed = "-" if c.relative_speed_mps != c.relative_speed_mps else f"{c.relative_speed_mps:.4g}"
-        table.add_row(escape(c.primary.label), escape(c.secondary.label), c.tca_utc, f"{c.miss_distance_m:.1f}",
-                      speed, f"{a.hbr_m:.4g}", f"{a.pc:.4g}", cdm_pc, "yes" if a.valid_2d else "[yellow]no[/yellow]")
-        console.print(table)
+        row = [escape(c.primary.label), escape(c.secondary.label), c.tca_utc, f"{c.miss_distance_m:.1f}", speed,
+               f"{a.hbr_m:.4g}", f"{a.pc:.4g}", cdm_pc, "yes" if a.valid_2d else "[yellow]no[/yellow]"]
+        console.print(fitted_table(columns, [row], console.width, title=escape(c.file), title_justify="left",
+                                   caption=f"Pc by {a.method}"
+                                           + (f", the CDM's by {escape(c.cdm_pc_method)}" if c.cdm_pc_method else "")
+                                           + f"; HBR {a.hbr_m:.4g} m from {escape(a.hbr_source)}",
+                                   caption_justify="left"))
 
 
 def print_rescreen(console: Console, rescreened) -> None:
     """The last re-screen of a plan against a catalog: each approach within the screening
     distance, its Pc with and without the maneuver, and whether the situation holds the object."""
     report = rescreened.report
-    table = Table(title=f"Re-screen of the plan against {escape(str(report.catalog))} ({report.n_objects} objects, "
-                        f"approaches within {report.threshold_m / 1e3:g} km)", title_justify="left")
-    for head in ("NORAD", "name", "TCA (UTC)", "miss (m)", "rel. speed (m/s)", "Pc", "Pc of the pass unmaneuvered",
-                 "in reward"):
-        table.add_column(head, justify="left" if head in ("name", "TCA (UTC)") else "right",
-                         no_wrap=head == "TCA (UTC)")
+    columns = (("NORAD", "right", 0), ("name", "left", _WRAP), ("TCA (UTC)", "left", 0), ("miss (m)", "right", 0),
+               ("rel. speed (m/s)", "right", 2), ("Pc", "right", 0), ("Pc of the pass unmaneuvered", "right", 1),
+               ("in reward", "right", 0))
+    rows = []
     for a in sorted(report.approaches, key=lambda a: -a.pc)[:10]:
         style = "red" if a.dangerous and not a.counted else ("yellow" if a.dangerous else "")
         pc = f"[{style}]{a.pc:.3g}[/{style}]" if style else f"{a.pc:.3g}"
-        table.add_row(str(a.norad), escape(a.name), a.tca_utc, f"{a.miss_m:.1f}", f"{a.rel_speed_m_s:.1f}", pc,
-                      f"{a.nominal_pc:.3g}", "yes" if a.counted else ("beyond gate" if a.modelled else "no"))
+        rows.append([str(a.norad), escape(a.name), a.tca_utc, f"{a.miss_m:.1f}", f"{a.rel_speed_m_s:.1f}", pc,
+                     f"{a.nominal_pc:.3g}", "yes" if a.counted else ("beyond gate" if a.modelled else "no")])
     shown = f"the 10 highest Pc of {len(report.approaches)} approaches; " if len(report.approaches) > 10 else ""
-    table.caption = (f"{shown}re-screened total Pc {report.total_pc:.3g} (TLE-level sigmas); in reward: the "
-                     "situation reproduces this approach and counts its Pc")
-    table.caption_justify = "left"
-    console.print(table)
+    caption = (f"{shown}re-screened total Pc {report.total_pc:.3g} (TLE-level sigmas); in reward: the "
+               "situation reproduces this approach and counts its Pc")
+    console.print(fitted_table(columns, rows, console.width,
+                               title=f"Re-screen of the plan against {escape(str(report.catalog))} "
+                                     f"({report.n_objects} objects, approaches within {report.threshold_m / 1e3:g} km)",
+                               title_justify="left", caption=caption, caption_justify="left"))

@@ -6,8 +6,10 @@
 Figures (see docs/report.md for how to read them): the distance to each object over time, the
 encounter plane of each conjunction that matters, the maneuver trade space (total Pc over burn
 epoch x along-track dv) and the reward components, each before and after the maneuver; tables of
-the plan, the conjunctions and the result values. Every number comes from
-:class:`~spacenav.engine.Environment` (:mod:`spacenav.report.data`); the output is deterministic.
+the plan, the conjunctions and the result values; the provenance (inputs and their SHA-256, version,
+settings, each object's hard-body radius and covariance source: :mod:`spacenav.report.provenance`).
+Every number comes from :class:`~spacenav.engine.Environment` (:mod:`spacenav.report.data`); the
+output is deterministic but for the provenance's creation time.
 """
 
 from __future__ import annotations
@@ -19,17 +21,21 @@ from ..model import ManeuverPlan
 from .data import EncounterPair, ReportData, TradeSpace, collect, trade_space
 from .figures import FIGURES
 from .html import render_html
+from .provenance import Provenance, gather_provenance
 
-__all__ = ["FIGURES", "EncounterPair", "ReportData", "TradeSpace", "collect", "trade_space", "write_report"]
+__all__ = ["FIGURES", "EncounterPair", "Provenance", "ReportData", "TradeSpace", "collect", "gather_provenance",
+           "trade_space", "write_report"]
 
 
 def write_report(environment: Environment, plan: ManeuverPlan | None, out_dir: str | Path, *, title: str = "",
-                 agent: str | None = None) -> Path:
+                 agent: str | None = None, provenance: Provenance | None = None) -> Path:
     """Write ``out_dir/report.html`` and the figures ``out_dir/<name>.png`` (names: :data:`FIGURES`).
 
     plan : the plan to report; None (or a plan of no impulse) reports the unmaneuvered case only.
     title : the page's title (default: the situation's name).
     agent : the agent that found the plan, for the page's header.
+    provenance : what the page says it was made from (:func:`gather_provenance`); default: no
+        input file, created now.
     Returns the HTML file's path. ``out_dir`` is created if needed.
     """
     out = Path(out_dir)
@@ -39,5 +45,7 @@ def write_report(environment: Environment, plan: ManeuverPlan | None, out_dir: s
     for name, png in images.items():
         (out / f"{name}.png").write_bytes(png)
     path = out / "report.html"
-    path.write_text(render_html(data, images, title=title, agent=agent), encoding="utf-8")
+    if provenance is None:
+        provenance = gather_provenance((), environment, agent=agent)
+    path.write_text(render_html(data, images, provenance, title=title, agent=agent), encoding="utf-8")
     return path

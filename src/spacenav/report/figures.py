@@ -10,9 +10,9 @@ from __future__ import annotations
 import io
 
 import numpy as np
-from matplotlib.figure import Figure
+from matplotlib.figure import Figure, SubFigure
 from matplotlib.lines import Line2D
-from matplotlib.patches import Circle, Ellipse, Patch
+from matplotlib.patches import Circle, Ellipse, Patch, Rectangle
 
 from ..epochs import mjd2000_to_iso
 from ..model import SECONDS_PER_DAY
@@ -25,10 +25,16 @@ BURN = "C1"
 DPI = 110
 TIMES = "\N{MULTIPLICATION SIGN}"
 SIGMA = "\N{GREEK SMALL LETTER SIGMA}"
-#: corners (axes fraction) for the hard-body inset, in order of preference; the bottom ones last
-#: (the bottom centre may hold a note)
-INSET_CORNERS = ((0.62, 0.58), (0.03, 0.58), (0.03, 0.03), (0.62, 0.03))
-INSET_SIZE = 0.34
+PLUS_MINUS = "\N{PLUS-MINUS SIGN}"
+#: encounter-plane passes per row of the figure
+ENCOUNTER_COLUMNS = 2
+#: the hard-body zoom beside an encounter plane: the plane is this many times as wide
+ZOOM_WIDTH_RATIO = 1.7
+#: the zoom's half-width: this times the relevant miss distance (or 1-sigma minor axis), kept between
+#: ZOOM_MIN_HBR and ZOOM_MAX_HBR hard-body radii
+ZOOM_MARGIN = 1.3
+ZOOM_MIN_HBR = 4.0
+ZOOM_MAX_HBR = 10.0
 
 
 def text(value: str) -> str:
@@ -163,93 +169,118 @@ def _ellipses(ax, plane, style: dict, zorder: int) -> None:
                              lw=1.1, alpha=alpha, zorder=zorder, color=style["color"], ls=style["ls"]))
 
 
-def _miss_marker(ax, plane, style: dict, face: str) -> None:
-    ax.plot(*plane.miss_m, "o", ms=6, mec=style["color"], mfc=face, zorder=6)
+def _miss_marker(ax, plane, style: dict, face: str, size: float = 6) -> None:
+    ax.plot(*plane.miss_m, "o", ms=size, mec=style["color"], mfc=face, zorder=6)
 
 
-def _encounter_panel(ax, pair: EncounterPair, data: ReportData) -> None:
-    sides = [(pair.before, BEFORE, "white"), (pair.after, AFTER, AFTER["color"])]
-    planes = [p for p, _, _ in sides if p is not None]
+def _zoom_half_width(pair: EncounterPair) -> float:
+    """Half-width (m) of a pass's hard-body zoom: wide enough for the disc and the miss point (or, for a
+    miss inside the disc, the 1-sigma ellipse's minor axis) of the pass's highest-Pc case, at least
+    :data:`ZOOM_MIN_HBR` and at most :data:`ZOOM_MAX_HBR` hard-body radii (so the disc stays readable)."""
+    planes = [p for p in (pair.before, pair.after) if p is not None]
+    relevant = max(planes, key=lambda p: p.conjunction.pc)
+    hbr = relevant.hbr_m
+    miss = float(np.hypot(*relevant.miss_m))
+    sigma_minor = float(np.sqrt(max(np.linalg.eigvalsh(relevant.covariance_m2)[0], 0.0)))
+    return float(np.clip(ZOOM_MARGIN * max(miss, sigma_minor), ZOOM_MIN_HBR * hbr, ZOOM_MAX_HBR * hbr))
+
+
+def _encounter_axes(ax, pair: EncounterPair, half_width_m: float, zoom: bool) -> None:
+    """The pass's ellipses, miss points and hard-body disc on ``ax``, square, +-``half_width_m`` m;
+    ``zoom``: smaller markers, no axis labels and no cross at the origin (the disc is visible)."""
+    hbr = (pair.before or pair.after).hbr_m
+    for plane, style, face in ((pair.before, BEFORE, "white"), (pair.after, AFTER, AFTER["color"])):
+        if plane is not None:
+            _ellipses(ax, plane, style, zorder=3)
+            _miss_marker(ax, plane, style, face, size=4 if zoom else 6)
+    ax.add_patch(Circle((0.0, 0.0), hbr, color=HARD_BODY, alpha=0.55, lw=0, zorder=4))
+    if not zoom:
+        ax.plot(0.0, 0.0, "+", color=HARD_BODY, ms=8, zorder=5)
+    ax.set_xlim(-half_width_m, half_width_m)
+    ax.set_ylim(-half_width_m, half_width_m)
+    ax.set_aspect("equal")
+    ax.grid(alpha=0.25)
+    ax.tick_params(labelsize="x-small")
+    if not zoom:
+        ax.set_xlabel("x: radial, in the plane (m)", fontsize="small")
+        ax.set_ylabel(f"y = z {TIMES} x (m)", fontsize="small")
+
+
+def _encounter_panel(panel: SubFigure, pair: EncounterPair, data: ReportData) -> None:
+    """One pass: the encounter plane (label ``encounter plane``) and, when the hard-body disc is
+    under 5 % of it, a zoom panel beside it (label ``hard-body zoom``; its square is dotted in the
+    plane), so no inset covers an ellipse."""
+    planes = [p for p in (pair.before, pair.after) if p is not None]
     hbr = planes[0].hbr_m
     extent = max(max(float(np.hypot(*p.miss_m)) + 3.3 * float(np.sqrt(np.linalg.eigvalsh(p.covariance_m2)[-1]))
                      for p in planes), 5.0 * hbr)
-    for plane, style, face in sides:
-        if plane is not None:
-            _ellipses(ax, plane, style, zorder=3)
-            _miss_marker(ax, plane, style, face)
-    ax.add_patch(Circle((0.0, 0.0), hbr, color=HARD_BODY, alpha=0.55, lw=0, zorder=4))
-    ax.plot(0.0, 0.0, "+", color=HARD_BODY, ms=8, zorder=5)
-    ax.set_xlim(-extent, extent)
-    ax.set_ylim(-extent, extent)
-    ax.set_aspect("equal")
-    ax.grid(alpha=0.25)
-    ax.set_xlabel("x: radial, in the plane (m)", fontsize="small")
-    ax.set_ylabel(f"y = z {TIMES} x (m)", fontsize="small")
-    ax.tick_params(labelsize="x-small")
+    zoom_width = _zoom_half_width(pair) if hbr < 0.05 * extent else None
+    if zoom_width is None:
+        ax = panel.subplots()
+    else:
+        ax, zoom = panel.subplots(1, 2, width_ratios=(ZOOM_WIDTH_RATIO, 1.0))
+    ax.set_label("encounter plane")
+    _encounter_axes(ax, pair, extent, zoom=False)
     pcs = " → ".join("beyond gate" if p is None else f"{p.conjunction.pc:.2e}"
                      for p in (pair.before, pair.after)[: 2 if data.plan is not None else 1])
-    ax.set_title(f"{text(pair.object)}, TCA {mjd2000_to_iso(pair.tca_mjd2000, 0)}\nPc {pcs}", fontsize="small")
-    note = data.plan is not None and None in (pair.before, pair.after)
-    if note:
+    panel.suptitle(f"{text(pair.object)}, TCA {mjd2000_to_iso(pair.tca_mjd2000, 0)}\nPc {pcs}", fontsize="small")
+    if data.plan is not None and None in (pair.before, pair.after):
         which = "after the maneuver" if pair.after is None else "without the maneuver"
         ax.text(0.5, 0.02, f"{which}: no approach within {data.environment.gate:g} m", transform=ax.transAxes,
                 ha="center", va="bottom", fontsize="x-small", color="0.2")
-    if hbr < 0.05 * extent:
-        _hard_body_inset(ax, pair, hbr, extent, top_only=note)
+    if zoom_width is None:
+        return
+    zoom.set_label("hard-body zoom")
+    _encounter_axes(zoom, pair, zoom_width, zoom=True)
+    zoom.set_title(f"zoom {PLUS_MINUS}{zoom_width:.3g} m\nHBR {hbr:.3g} m", fontsize="x-small", pad=3)
+    ax.add_patch(Rectangle((-zoom_width, -zoom_width), 2.0 * zoom_width, 2.0 * zoom_width, fill=False, lw=0.8,
+                           ls=":", color="0.25", zorder=2))
 
 
-def _hard_body_inset(ax, pair: EncounterPair, hbr: float, extent: float, top_only: bool) -> None:
-    """A zoom on the hard-body disc (drawn to scale it is a few pixels) in the first corner of
-    :data:`INSET_CORNERS` that hides no miss point (of a panel spanning +-extent m)."""
-    points = [(p.miss_m + extent) / (2.0 * extent) for p in (pair.before, pair.after) if p is not None]
-    corners = INSET_CORNERS[:2] if top_only else INSET_CORNERS
-
-    def free(corner) -> bool:
-        x0, y0 = corner
-        return not any(x0 - 0.03 < x < x0 + INSET_SIZE + 0.03 and y0 - 0.03 < y < y0 + INSET_SIZE + 0.08
-                       for x, y in points)
-
-    corner_x, corner_y = next((c for c in corners if free(c)), corners[0])
-    inset = ax.inset_axes((corner_x, corner_y, INSET_SIZE, INSET_SIZE))
-    half = 4.0 * hbr
-    inset.add_patch(Circle((0.0, 0.0), hbr, color=HARD_BODY, alpha=0.55, lw=0))
-    for plane, style, face in ((pair.before, BEFORE, "white"), (pair.after, AFTER, AFTER["color"])):
-        if plane is not None and np.all(np.abs(plane.miss_m) < half):
-            _miss_marker(inset, plane, style, face)
-    inset.set_xlim(-half, half)
-    inset.set_ylim(-half, half)
-    inset.set_aspect("equal")
-    inset.set_xticks([])
-    inset.set_yticks([])
-    inset.set_title(f"zoom: HBR {hbr:.3g} m", fontsize="x-small", pad=2)
+def _legend_within(fig: Figure, handles: list) -> None:
+    """A figure legend above the panels in as many columns (at most one per handle) as fit the figure's width."""
+    for ncols in range(len(handles), 0, -1):
+        legend = fig.legend(handles=handles, loc="outside upper center", ncols=ncols, fontsize="small",
+                            frameon=False)
+        fig.draw_without_rendering()
+        box = legend.get_window_extent()
+        if ncols == 1 or (box.x0 >= 0.0 and box.x1 <= fig.bbox.width):
+            return
+        legend.remove()
 
 
-def encounter_figure(data: ReportData) -> bytes:
-    """One encounter-plane panel per pass of :attr:`ReportData.encounters`: the miss point and its
-    1/2/3-sigma covariance ellipses before (dashed) and after (solid), the hard-body disc at the
-    origin (the protected object)."""
+def encounter_plane_figure(data: ReportData) -> Figure:
+    """One encounter-plane panel per pass of :attr:`ReportData.encounters` (at most
+    :data:`ENCOUNTER_COLUMNS` a row): the miss point and its 1/2/3-sigma covariance ellipses before
+    (dashed) and after (solid), the hard-body disc at the origin (the protected object), and a zoom
+    beside the plane when the disc is tiny."""
     pairs = data.encounters
     if not pairs:
-        fig = Figure(figsize=(6.0, 1.5))
+        fig = Figure(figsize=(6.0, 1.5), dpi=DPI)
         fig.text(0.5, 0.5, f"No approach within {data.environment.gate:g} m: no encounter plane to show.",
                  ha="center", va="center")
-        return _png(fig)
-    cols = min(3, len(pairs))
+        return fig
+    cols = min(ENCOUNTER_COLUMNS, len(pairs))
     rows = -(-len(pairs) // cols)
-    fig = Figure(figsize=(4.1 * cols, 4.2 * rows + 0.7), layout="constrained")
-    axes = fig.subplots(rows, cols, squeeze=False).ravel()
-    for ax, pair in zip(axes, pairs, strict=False):
-        _encounter_panel(ax, pair, data)
-    for ax in axes[len(pairs):]:
-        ax.set_axis_off()
+    fig = Figure(figsize=(5.8 * cols, 3.5 * rows + 0.7), dpi=DPI, layout="constrained")
+    panels = fig.subfigures(rows, cols, squeeze=False).ravel()
+    for panel, pair in zip(panels, pairs, strict=False):
+        _encounter_panel(panel, pair, data)
     handles = [Line2D([], [], marker="o", mec=BEFORE["color"], mfc="white", lw=1.1, **BEFORE,
                       label=f"without maneuver: miss point, 1/2/3{SIGMA}"),
                Patch(color=HARD_BODY, alpha=0.55, label="hard-body disc (to scale)")]
     if data.plan is not None:
         handles.insert(1, Line2D([], [], marker="o", mec=AFTER["color"], mfc=AFTER["color"], lw=1.1, **AFTER,
                                  label=f"with the plan: miss point, 1/2/3{SIGMA}"))
-    fig.legend(handles=handles, loc="outside upper center", ncols=len(handles), fontsize="small", frameon=False)
-    return _png(fig)
+    if any(ax.get_label() == "hard-body zoom" for ax in fig.get_axes()):
+        handles.append(Line2D([], [], ls=":", lw=0.8, color="0.25", label="zoomed square"))
+    _legend_within(fig, handles)
+    return fig
+
+
+def encounter_figure(data: ReportData) -> bytes:
+    """:func:`encounter_plane_figure` as PNG."""
+    return _png(encounter_plane_figure(data))
 
 
 # ----------------------------------------------------------------------------- trade space

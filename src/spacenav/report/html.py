@@ -6,11 +6,11 @@ from __future__ import annotations
 import base64
 from html import escape
 
-from .. import __version__
 from ..engine import SAME_PASS_S, Outcome
 from ..epochs import mjd2000_to_iso
 from ..model import ELEMENT_NAMES, REWARD_COMPONENTS
 from .data import ReportData
+from .provenance import Provenance
 
 CSS = """
 body { font-family: system-ui, -apple-system, "Segoe UI", sans-serif; margin: 2em auto; max-width: 1100px;
@@ -134,8 +134,9 @@ def _captions(data: ReportData) -> dict[str, str]:
             "(z). x is the protected object's radial direction projected on that plane, y = z &times; x; the axes "
             "are the same before and after the maneuver. The circle marks where the other object passes "
             "relative to the protected one; the ellipses are 1, 2 and 3 sigma of the combined position "
-            "covariance around it. The red disc at the origin is the hard body (drawn to scale; the inset "
-            "zooms on it when it is tiny): the Pc is the probability mass of the Gaussian inside that disc. "
+            "covariance around it. The red disc at the origin is the hard body (drawn to scale; when it is "
+            "tiny, the panel beside the plane zooms on the dotted square around it, wide enough for the miss "
+            "point of the pass's highest-Pc case): the Pc is the probability mass of the Gaussian inside that disc. "
             "An avoidance maneuver moves the miss point away from the disc, measured in sigmas. Passes before "
             f"and after are matched by object and TCA (within {SAME_PASS_S:g} s)."),
         "trade_space": (
@@ -156,8 +157,23 @@ def _captions(data: ReportData) -> dict[str, str]:
     }
 
 
-def render_html(data: ReportData, images: dict[str, bytes], *, title: str = "", agent: str | None = None) -> str:
-    """The report page (str) from the data and the figures' PNG bytes (name -> bytes)."""
+def _provenance_section(provenance: Provenance) -> str:
+    """When and from what the report was made: inputs with SHA-256, version, settings, sources."""
+    inputs = (_table(["role", "file", "SHA-256"], [[(f.role, False), (f.name, False), (f.sha256, False)]
+                                                   for f in provenance.inputs])
+              if provenance.inputs else "<p>Inputs: none (a situation given in Python, not read from a file).</p>")
+    settings = _table(["setting", "value"], [[(name, False), (value, False)] for name, value in provenance.settings])
+    objects = _table(["object", "hard-body radius (m)", "HBR source", "covariance source"],
+                     [[(o.name, False), ("-" if o.hbr_m is None else f"{o.hbr_m:.6g}", True), (o.hbr_source, False),
+                       (o.covariance_source, False)] for o in provenance.objects])
+    return "".join([
+        f'<p class="meta">Created {escape(provenance.created_utc)} by SpaceNav {escape(provenance.spacenav_version)}; '
+        f"{escape(provenance.rescreening)}.</p>", inputs, settings, objects])
+
+
+def render_html(data: ReportData, images: dict[str, bytes], provenance: Provenance, *, title: str = "",
+                agent: str | None = None) -> str:
+    """The report page (str) from the data, the figures' PNG bytes (name -> bytes) and the provenance."""
     sit = data.environment.situation
     model = sit.model
     name = title or sit.name or "situation"
@@ -168,7 +184,8 @@ def render_html(data: ReportData, images: dict[str, bytes], *, title: str = "", 
     meta = (f"{len(sit.objects)} objects, {mjd2000_to_iso(sit.start_mjd2000, 0)} to "
             f"{mjd2000_to_iso(sit.end_mjd2000, 0)} ({sit.duration_s / 3600:.2f} h); Pc method {model.pc_method}, "
             f"propagator {model.propagator}, screening distance {model.screening_distance_m:g} m; plan: {origin}. "
-            f"SpaceNav {__version__}.")
+            f"SpaceNav {provenance.spacenav_version}. Created {provenance.created_utc} from "
+            f"{', '.join(f.name for f in provenance.inputs) or 'no input file'} (see Provenance).")
     captions = _captions(data)
     alts = {"distances": "distance to each object over time", "encounter_planes": "encounter-plane views",
             "trade_space": "maneuver trade space", "reward": "reward components"}
@@ -188,5 +205,6 @@ def render_html(data: ReportData, images: dict[str, bytes], *, title: str = "", 
     parts += ["<h2>Conjunctions without maneuver</h2>", _conjunction_table(data, data.before)]
     if data.after is not None:
         parts += ["<h2>Conjunctions with the plan</h2>", _conjunction_table(data, data.after)]
-    parts += ["<h2>Result values</h2>", _result_table(data), "</body></html>"]
+    parts += ["<h2>Result values</h2>", _result_table(data),
+              "<h2>Provenance</h2>", _provenance_section(provenance), "</body></html>"]
     return "\n".join(parts) + "\n"
