@@ -150,3 +150,15 @@ def test_batch_joins_a_running_cluster(tmp_path):
     unreachable = CliRunner().invoke(app, ["batch", str(paths[0]), "--out", str(tmp_path / "x"),
                                            "--scheduler", "tcp://127.0.0.1:9"])
     assert unreachable.exit_code == 2 and "--scheduler" in unreachable.stderr
+
+
+def test_batch_prints_no_python_warnings_and_records_the_readers(tmp_path):
+    """The Alfano CDM has non-standard units (CdmWarning): the record keeps them, stderr shows no
+    raw Python warning."""
+    alfano = DATA / "cdm" / "cara_AlfanoTestCase01.cdm"
+    result = CliRunner().invoke(app, ["batch", str(alfano), "--out", str(tmp_path / "out"), "--agent", AGENT])
+    assert result.exit_code in (0, 3), result.output
+    assert "Warning" not in result.stderr and "warnings.warn" not in result.stderr
+    (record,) = [json.loads(line) for line in (tmp_path / "out" / "results.jsonl").read_text().splitlines()]
+    assert record["status"] in ("done", "unmitigated")
+    assert any("RELATIVE_VELOCITY_R" in w for w in record["warnings"])

@@ -402,3 +402,19 @@ def test_slow_encounters_with_the_3d_method_match_caras_nc3d():
     assert worldview["pc"] == pytest.approx(1.521114715408984e-4, rel=1e-3)
     assert omitron["pc"] == pytest.approx(1.9271201e-05, rel=1e-3)
     assert not worldview["pc_2d_valid"] and not omitron["pc_2d_valid"]
+
+
+def test_cdm_json_has_the_danger_flag_and_flags_a_pc_far_from_the_cdms():
+    """CDMExample2's HBR comes from AREA_PC; the originator's Pc (4.835e-05) is 3.5e4 times ours: the
+    JSON and the warning say so and name the likely cause. TERRA agrees with its CDM (no flag)."""
+    result = CliRunner().invoke(app, ["cdm", str(TERRA), str(EXAMPLE2), "--json", "--pc-max", "1e-3"])
+    assert result.exit_code == 0, result.output
+    terra, example2 = json.loads(result.stdout)["conjunctions"]
+    assert terra["pc_disagreement"] is None and terra["pc_ratio_to_cdm"] == pytest.approx(1.0, abs=1e-3)
+    assert terra["dangerous"] and terra["pc_threshold"] == 1e-3
+    assert terra["tca_mjd2000"] == pytest.approx(_read(TERRA).tca_mjd2000, abs=1e-9)
+    assert example2["hbr_source"].startswith("AREA_PC") and not example2["dangerous"]
+    assert example2["pc_ratio_to_cdm"] > 2.0 and "AREA_PC" in example2["pc_disagreement"]
+    text = CliRunner().invoke(app, ["cdm", str(TERRA), str(EXAMPLE2)])
+    assert "AREA_PC" in text.stderr and "differ by a factor" in text.stderr
+    assert "differ by" not in text.stderr.split("orekit_CDMExample2")[0]  # nothing about TERRA

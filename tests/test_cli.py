@@ -336,3 +336,59 @@ def test_tables_show_pc_miss_tca_and_dv_in_full_at_any_width(columns):
     for a in assessed:
         for cell in (f"{a['pc']:.4g}", f"{a['cdm_pc']:.4g}", f"{a['miss_distance_m']:.1f}", a["tca_utc"]):
             assert cell in text, cell
+
+
+# ----------------------------------------------------------------------------- machine output (issue 14, item 10)
+
+def test_json_conjunctions_carry_utc_danger_and_threshold_and_optimize_the_unmaneuvered_outcome():
+    from spacenav.epochs import mjd2000_to_iso
+    from spacenav.io.scenario import read_scenario
+
+    example = str(EXAMPLES / "five_debris.toml")
+    threshold = read_scenario(EXAMPLES / "five_debris.toml").danger_pc
+    simulated = json.loads(run("simulate", example, "--json").stdout)
+    optimized = json.loads(run("optimize", example, "--json").stdout)
+    for outcome in (simulated, optimized["outcome"], optimized["outcome_without_maneuver"]):
+        assert outcome["conjunctions"]
+        for c in outcome["conjunctions"]:
+            assert c["tca_utc"] == mjd2000_to_iso(c["tca_mjd2000"])
+            assert c["pc_threshold"] == threshold and c["dangerous"] == (c["pc"] > threshold)
+    assert optimized["outcome_without_maneuver"]["total_pc"] == simulated["total_pc"]
+    assert all(c["dangerous"] for c in simulated["conjunctions"])  # five dangerous debris
+    assert not any(c["dangerous"] for c in optimized["outcome"]["conjunctions"])
+
+
+# ----------------------------------------------------------------------------- CDMs everywhere (issue 14, item 9)
+
+def test_convert_writes_the_situation_of_cdms(tmp_path):
+    """The converted CDM situation is the one `cdm` builds: same Pc (the CDM's geometry)."""
+    terra = Path(__file__).parent / "data" / "cdm" / "cara_000025994_conj_000037558_20210324_151047_20210323_154356.cdm"
+    target = tmp_path / "terra.toml"
+    assert run("convert", str(terra), str(target)).returncode == 0
+    simulated = json.loads(run("simulate", str(target), "--json").stdout)
+    assessed = json.loads(run("cdm", str(terra), "--json").stdout)["conjunctions"][0]
+    assert simulated["total_pc"] == pytest.approx(assessed["pc"], rel=1e-6)
+    mixed = run("convert", str(terra), str(EXAMPLES / "five_debris.toml"), str(tmp_path / "x.toml"))
+    assert mixed.returncode == 2 and "SOURCES" in mixed.stderr
+
+
+def test_batch_writes_an_opm_and_an_oem_per_situation(tmp_path):
+    import ccsds_ndm
+
+    terra = Path(__file__).parent / "data" / "cdm" / "cara_000025994_conj_000037558_20210324_151047_20210323_154356.cdm"
+    out = tmp_path / "out"
+    done = run("batch", str(terra), str(EXAMPLES / "five_debris.toml"), "--out", str(out), "--ccsds",
+               "--agent", "ce-out-of-plane-auto")
+    assert done.returncode == 0, done.stderr
+    records = [json.loads(line) for line in (out / "results.jsonl").read_text().splitlines()]
+    assert len(records) == 2
+    for record in records:
+        opm, oem = (Path(p) for p in record["written"])
+        assert opm.suffix == ".opm" and oem.suffix == ".oem" and opm.with_suffix(".json").exists()
+        blocks = ccsds_ndm.from_file(str(opm)).segment.data.maneuver_parameters
+        assert len(blocks) == len(record["plan"])
+        dv = [[b.man_dv_1 * 1e3, b.man_dv_2 * 1e3, b.man_dv_3 * 1e3] for b in blocks]
+        np.testing.assert_allclose(dv, [i["dv_rtn_mps"] for i in record["plan"]], rtol=1e-12)
+        assert len(ccsds_ndm.from_file(str(oem)).segments[0].data.state_vector_numpy) > 10
+    cdm_record = next(r for r in records if r["situation"].startswith("cdm:"))
+    assert ccsds_ndm.from_file(cdm_record["written"][0]).segment.metadata.object_id == "1999-068A"

@@ -246,13 +246,21 @@ def test_same_approaches_whatever_the_grid_step(real):
     assert [r.step_s for r in runs] == [300.0, 600.0, 1200.0, 1800.0]
 
 
-def test_workers_give_the_same_result(real):
+def test_workers_give_the_same_result_and_report_their_progress(real):
     pi = real.index_of(ISS)
-    one = screen(real, pi, START, 1.0)
-    two = screen(real, pi, START, 1.0, workers=2)
+    calls: dict[int, list] = {1: [], 2: []}
+    one = screen(real, pi, START, 1.0, progress=lambda *c: calls[1].append(c))
+    two = screen(real, pi, START, 1.0, workers=2, progress=lambda *c: calls[2].append(c))
     assert [(a.norad, a.tca_mjd2000, a.miss_m) for a in one.approaches] == \
         [(a.norad, a.tca_mjd2000, a.miss_m) for a in two.approaches]
     assert one.colocated == two.colocated and one.n_after_radial == two.n_after_radial
+    # the progress of `spacenav screen`'s bar (issue 14, item 12): every chunk, then every window, counted up
+    for reported, result in ((calls[1], one), (calls[2], two)):
+        coarse = [(d, t) for stage, d, t in reported if stage == "coarse"]
+        refine = [(d, t) for stage, d, t in reported if stage == "refine"]
+        assert [stage for stage, _, _ in reported] == ["coarse"] * len(coarse) + ["refine"] * len(refine)
+        assert [d for d, _ in coarse] == list(range(1, len(coarse) + 1)) and coarse[-1][0] == coarse[-1][1] > 1
+        assert [d for d, _ in refine] == list(range(1, result.n_windows + 1))
 
 
 # ----------------------------------------------------------------------------- what is reported

@@ -34,6 +34,10 @@ SSO = EXAMPLES / "sun_synchronous_covariance.toml"
 STARLINK = ROOT / "src" / "spacenav" / "data" / "examples" / "starlink_1008_screen.toml"
 TERRA = ROOT / "tests" / "data" / "cdm" / "cara_000025994_conj_000037558_20210324_151047_20210323_154356.cdm"
 ENV_FILE = ROOT / "tests" / "data" / "original" / "examples" / "test.env"
+CDM_DIR = ROOT / "tests" / "data" / "cdm"
+CATALOG_DIR = ROOT / "tests" / "data" / "catalog"
+STATIONS = CATALOG_DIR / "stations.tle"  # 90 objects, 3-line TLEs
+F9_HISTORY = CATALOG_DIR / "f9_upper_stage_62878_decay_2025-02.txt"  # 25 TLEs of one object, two of one epoch
 
 
 @pytest.fixture
@@ -368,6 +372,118 @@ def test_cdm_uploads_simulate(client):
     with_hbr = client.post("/api/scenario", files=upload(ROOT / "tests" / "data" / "cdm" / "orekit_CDMExample1.txt"),
                            data={"hbr_m": "10"})
     assert with_hbr.status_code == 200 and with_hbr.json()["scenario"]["objects"][0]["radius_m"] == 10.0
+
+
+def test_cdm_upload_shows_what_spacenav_cdm_shows(client):
+    """Issue 14, item 9: the web app showed a CDM's situation without the CDM's own Pc, the source of
+    the hard-body radius or the 2D-validity flag that ``spacenav cdm`` prints. The upload now lists
+    each CDM's assessment, the CLI's JSON row (spacenav.io.cdm.assess)."""
+    from spacenav.io.cdm import assess, read_cdm
+
+    terra = client.post("/api/scenario", files=upload(TERRA)).json()
+    assert terra["kind"] == "scenario"
+    (row,) = terra["cdm"]
+    expected = assess(read_cdm(TERRA), "foster").as_json()
+    assert row == {**expected, "file": TERRA.name}
+    assert row["cdm_pc"] is not None and row["pc"] == pytest.approx(0.021173811560368256, rel=1e-5)
+    assert row["hbr_source"] == "COMMENT HBR" and row["pc_2d_valid"] in (True, False)
+
+    no_hbr = CDM_DIR / "orekit_CDMExample1.txt"  # a CDM without an HBR: the upload's hbr_m gives it
+    given = client.post("/api/scenario", files=upload(no_hbr), data={"hbr_m": "7.5"}).json()
+    (row,) = given["cdm"]
+    assert row["hbr_m"] == 7.5 and row["hbr_source"] == "--hbr"
+    assert given["scenario"]["objects"][0]["radius_m"] == 7.5
+    assert client.post("/api/scenario", files=upload(FIVE)).json()["cdm"] == []  # no CDM, no rows
+
+
+def test_a_tle_set_uploaded_as_txt_is_read_as_a_catalog(client):
+    """Issue 14, item 12: a TLE ``.txt`` file uploaded in the web app was rejected as "not a valid CDM".
+    It is read as a TLE set (a catalog to re-screen plans against); a ``.txt`` CDM is still a CDM."""
+    stations = client.post("/api/scenario", files=upload(STATIONS, "stations.txt"))
+    assert stations.status_code == 200, stations.text
+    body = stations.json()
+    assert body["kind"] == "catalog" and body["scenario"] is None and body["name"] == "stations.txt"
+    assert body["catalog"]["objects"] == 90 and body["catalog"]["file"] == "stations.txt"
+    assert body["catalog"]["sample"][0] == {"norad": 25544, "name": "ISS (ZARYA)"}
+    first, last = body["catalog"]["first_epoch_utc"], body["catalog"]["last_epoch_utc"]
+    assert first.startswith("2017-11") and last >= first
+    cdm_txt = client.post("/api/scenario", files=upload(CDM_DIR / "orekit_CDMExample1.txt"), data={"hbr_m": "5"})
+    assert cdm_txt.json()["kind"] == "scenario"
+    mixed = client.post("/api/scenario", files=[("file", ("stations.txt", STATIONS.read_bytes())),
+                                                ("file", (TERRA.name, TERRA.read_bytes()))])
+    assert mixed.status_code == 422 and "TLE set alone" in mixed.json()["detail"]
+
+
+def test_catalog_uploads_offer_the_duplicates_choice(client):
+    """Issue 14, item 5: a TLE history (several element sets of one NORAD id) could not be read in the
+    web app; the CLI has --duplicates. Both catalog uploads take ``duplicates`` (error | latest | keep)."""
+    refused = client.post("/api/scenario", files=upload(F9_HISTORY))
+    assert refused.status_code == 422
+    assert refused.json()["detail"].startswith(F9_HISTORY.name) and "duplicates" in refused.json()["detail"]
+    counts = {}
+    for mode in ("latest", "keep"):
+        for endpoint in ("/api/scenario", "/api/catalog"):
+            answer = client.post(endpoint, files=upload(F9_HISTORY), data={"duplicates": mode})
+            assert answer.status_code == 200, answer.text
+            summary = answer.json()["catalog"] if endpoint == "/api/scenario" else answer.json()
+            assert summary["duplicates"] == mode
+            counts[mode, endpoint] = summary["objects"]
+    assert counts == {("latest", "/api/scenario"): 1, ("latest", "/api/catalog"): 1,
+                      ("keep", "/api/scenario"): 25, ("keep", "/api/catalog"): 25}
+    bad = client.post("/api/catalog", files=upload(F9_HISTORY), data={"duplicates": "newest"})
+    assert bad.status_code == 422 and "duplicates" in bad.json()["detail"]
+    wrong = client.post("/api/catalog", files={"file": ("x.toml", b"a = 1")})
+    assert wrong.status_code == 415
+
+
+def test_optimize_takes_the_earliest_burn(client):
+    """Issue 14, item 9: the web optimize form lacked the CLI's earliest maneuver epoch (spacenav cdm
+    --earliest). ``earliest`` (UTC or MJD2000) opens the maneuver window there: the burn follows it."""
+    five = scenario_of(client, "five_debris")
+    earliest = "2018-01-26T23:30:00"
+    job = wait_for(client, client.post("/api/optimize", json={"scenario": five, "agent": "gs",
+                                                               "earliest": earliest}).json()["id"])
+    assert job["status"] in ("done", "unmitigated"), job["error"]
+    from spacenav.epochs import iso_to_mjd2000
+
+    opens = iso_to_mjd2000(earliest)
+    stored = client.get(f"/api/runs/{job['id']}").json()["scenario"]
+    assert stored["requirements"]["maneuver_window_mjd2000"][0] == pytest.approx(opens)
+    assert all(i["epoch_mjd2000"] >= opens - 1e-9 for i in job["plan"]) and job["plan"]
+    free = wait_for(client, client.post("/api/optimize", json={"scenario": five, "agent": "gs"}).json()["id"])
+    assert free["plan"][0]["epoch_mjd2000"] < opens  # without it the grid search burns earlier
+    assert free["situation"] == job["situation"]  # a plan of the situation shown, whatever its settings
+    outside = client.post("/api/optimize", json={"scenario": five, "agent": "gs", "earliest": "2030-01-01T00:00:00"})
+    assert outside.status_code == 422 and "field 'earliest'" in outside.json()["detail"]
+    garbage = client.post("/api/optimize", files=upload(FIVE), data={"agent": "gs", "earliest": "soon"})
+    assert garbage.status_code == 422 and "is not an epoch" in garbage.json()["detail"]
+
+
+def test_optimize_with_a_catalog_rescreens_the_plan(client, tmp_path):
+    """Issue 14, item 9: the CLI re-screens a plan against a catalog (--catalog, --duplicates,
+    --rescreen-km, --max-rounds); the web optimize now takes a ``catalog`` file part and those fields, and
+    the job records the re-screen (spacenav.rescreen.optimize_rescreened)."""
+    from spacenav.catalog import load_catalog, write_omm_csv
+
+    starlink = read_scenario(STARLINK)
+    full = load_catalog(CATALOG_DIR / "celestrak_active_omm_2026-07-10.csv")
+    ids = [starlink.protected.norad] + [o.norad for o in starlink.objects]
+    small = write_omm_csv(full.subset([full.index_of(n) for n in ids]), tmp_path / "neighbours.csv")
+    files = {"file": (STARLINK.name, STARLINK.read_bytes()), "catalog": (small.name, small.read_bytes())}
+    created = client.post("/api/optimize", files=files, data={"agent": "gs", "rescreen_km": "20", "max_rounds": "2"})
+    assert created.status_code == 202, created.text
+    job = wait_for(client, created.json()["id"], timeout_s=120)
+    assert job["status"] in ("done", "unmitigated"), job["error"]
+    rescreen = job["rescreen"]
+    assert rescreen["catalog"] == "neighbours.csv" and rescreen["protected_norad"] == starlink.protected.norad
+    assert rescreen["threshold_m"] == 20e3 and 1 <= rescreen["rounds"] <= 2 and rescreen["approaches"]
+    plain = wait_for(client, client.post("/api/optimize", files=upload(STARLINK), data={"agent": "gs"}).json()["id"])
+    assert plain["rescreen"] is None
+
+    stations = {"file": (STARLINK.name, STARLINK.read_bytes()), "catalog": ("stations.tle", STATIONS.read_bytes())}
+    unrelated = client.post("/api/optimize", files=stations, data={"agent": "gs"})
+    assert unrelated.status_code == 422, unrelated.text  # checked before the job: the protected object is missing
+    assert unrelated.json()["detail"].startswith("stations.tle") and "44714" in unrelated.json()["detail"]
 
 
 # ----------------------------------------------------------------------------- persistence

@@ -11,7 +11,7 @@
   shared disk.
 - **Results.** Every finished task is written by this process (never by a worker) as one JSON line
   of ``DIR/results.jsonl`` — ``{"situation", "agent", "status": "done" | "unmitigated" | "failed",
-  "plan", "objective", "pc_max", "outcome", "verdict", "wall_s", ...}`` (``unmitigated``: a plan was
+  "plan", "objective", "pc_max", "outcome", "verdict", "warnings", "wall_s", ...}`` (``unmitigated``: a plan was
   made but leaves the total Pc above the threshold, :mod:`spacenav.verdict`) — flushed and fsynced at once, plus
   ``DIR/plans/<situation>.<agent>.json`` (``<situation>.<agent>.<objective>.json`` for min-dv).
   A line is written only for a task's final result, so each (situation, agent, objective)
@@ -33,6 +33,7 @@ import json
 import os
 import re
 import time
+import warnings
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -67,7 +68,7 @@ def batch_inputs(paths: Iterable[str | Path]) -> list[BatchInput]:
     Raises SpaceNavError naming the path for a missing file or an unknown extension; a CDM that
     cannot be read becomes its own (failing) situation, so the rest of the batch still runs.
     """
-    from .io.cdm import parse_cdm
+    from .io.cdm import CdmWarning, parse_cdm
 
     files: list[Path] = []
     for raw in paths:
@@ -88,7 +89,9 @@ def batch_inputs(paths: Iterable[str | Path]) -> list[BatchInput]:
             out.append(BatchInput(str(path), (upload,)))
         elif suffix in CDM_SUFFIXES:
             try:
-                primary = parse_cdm(data.decode("utf-8", errors="replace"), source=str(path)).primary.label
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", CdmWarning)  # the situation's task reports them
+                    primary = parse_cdm(data.decode("utf-8", errors="replace"), source=str(path)).primary.label
             except SpaceNavError:
                 out.append(BatchInput(str(path), (upload,)))  # fails in its task, with the reader's message
                 continue
@@ -105,12 +108,14 @@ def batch_inputs(paths: Iterable[str | Path]) -> list[BatchInput]:
 
 
 def run_situation(item: BatchInput, agent: str, seed: int = 0, maneuvers: int = 1, objective: str = "reward",
-                  pc_max: float | None = None) -> dict[str, Any]:
-    """Optimize one situation (runs on a worker) for ``objective`` (``Situation.with_objective``).
-    Never raises for a bad input or an agent's exception: the record then has
+                  pc_max: float | None = None, ccsds: bool = False) -> dict[str, Any]:
+    """Optimize one situation (runs on a worker) for ``objective`` (``Situation.with_objective``);
+    with ``ccsds`` the record also carries the plan's OPM and OEM texts (key ``"_ccsds"``, written to
+    files by the client). Never raises for a bad input or an agent's exception: the record then has
     ``status = "failed"`` and ``error``."""
     from .agents import optimize
     from .engine import Environment
+    from .io.ccsds_plan import oem_text, opm_text
     from .io.inputs import situation_from_files
     from .io.plans import plan_to_json_data
     from .verdict import verdict
@@ -127,7 +132,10 @@ def run_situation(item: BatchInput, agent: str, seed: int = 0, maneuvers: int = 
                       plan=plan_to_json_data(result.plan), outcome=result.outcome.to_json_dict(),
                       verdict=judged.to_json_dict(),
                       outcome_without_maneuver=env.evaluate(None)[0].to_json_dict(),
-                      evaluations=result.evaluations, message=result.message)
+                      evaluations=result.evaluations, message=result.message, warnings=list(submission.warnings))
+        if ccsds:
+            record["_ccsds"] = {"opm": opm_text(env, result.plan, **submission.ccsds_names),
+                                "oem": oem_text(env, result.plan, **submission.ccsds_names)}
     except SpaceNavError as err:
         record.update(status="failed", error=str(err))
     except Exception as err:  # an agent's or the engine's bug must not stop the batch
@@ -247,10 +255,12 @@ def _plan_file(out: Path, record: dict[str, Any]) -> Path:
 def run_batch(inputs: Sequence[BatchInput], agent: str, out: str | Path, *, seed: int = 0, maneuvers: int = 1,
               objective: str = "reward", pc_max: float | None = None, workers: int | None = None,
               scheduler: str | None = None, client: Any = None,
-              retry_failed: bool = False,
+              retry_failed: bool = False, ccsds: bool = False,
               on_result: Callable[[dict[str, Any], int, int], None] | None = None) -> BatchSummary:
     """Optimize every input with ``agent`` for ``objective`` (``Situation.with_objective``) as one
-    Dask task each; stream the results to ``out``.
+    Dask task each; stream the results to ``out``. With ``ccsds``, each plan is also written as a
+    CCSDS OPM and its maneuvered trajectory as an OEM beside its JSON plan file
+    (:func:`spacenav.io.ccsds_plan.opm_text`, 1000 kg and 220 s for MAN_DELTA_MASS).
 
     ``on_result(record, finished, total)`` is called after each line is written (for progress bars).
     Returns the summary; see the module text for the files, resume and failure semantics.
@@ -274,15 +284,18 @@ def run_batch(inputs: Sequence[BatchInput], agent: str, out: str | Path, *, seed
     summary = BatchSummary(skipped=len(inputs) - len(pending), out=out)
     with results.open("a", encoding="utf-8") as sink:
         for count, (k, record, error) in enumerate(
-                map_tasks(run_situation, pending, agent, seed, maneuvers, objective, pc_max, workers=workers,
+                map_tasks(run_situation, pending, agent, seed, maneuvers, objective, pc_max, ccsds, workers=workers,
                           scheduler=scheduler, client=client), 1):
             if record is None:
                 record = {"situation": pending[k].key, "agent": agent, "seed": seed, "objective": objective,
                           "pc_max": pc_max, "status": "failed",
                           "error": f"the task could not run: {type(error).__name__}: {error}", "wall_s": None}
             if record["status"] in ("done", "unmitigated"):
-                _plan_file(out, record).write_text(json.dumps(record["plan"], indent=2) + "\n",
-                                                                       encoding="utf-8")
+                plan_file = _plan_file(out, record)
+                plan_file.write_text(json.dumps(record["plan"], indent=2) + "\n", encoding="utf-8")
+                for kind, text in record.pop("_ccsds", {}).items():
+                    plan_file.with_suffix(f".{kind}").write_text(text, encoding="utf-8")
+                    record.setdefault("written", []).append(str(plan_file.with_suffix(f".{kind}")))
                 if record["status"] == "done":
                     summary.done += 1
                 else:

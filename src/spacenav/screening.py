@@ -68,6 +68,7 @@ from __future__ import annotations
 import math
 import multiprocessing
 import time
+from collections.abc import Callable, Iterable
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -413,12 +414,22 @@ def _coarse_chunk(indices: np.ndarray) -> tuple[list[np.ndarray], list[tuple[int
     return [obj, piece], errors, colocated
 
 
-def _run_coarse(chunks: list[np.ndarray], workers: int) -> list[tuple]:
+def _run_coarse(chunks: list[np.ndarray], workers: int,
+                on_chunk: Callable[[int, int], None] | None = None) -> list[tuple]:
+    """The coarse stage of every chunk of objects, in chunk order; ``on_chunk(done, total)`` after each."""
+    def collect(parts: Iterable[tuple]) -> list[tuple]:
+        out = []
+        for part in parts:
+            out.append(part)
+            if on_chunk is not None:
+                on_chunk(len(out), len(chunks))
+        return out
+
     if workers > 1 and len(chunks) > 1 and "fork" in multiprocessing.get_all_start_methods():
         ctx = multiprocessing.get_context("fork")
         with ctx.Pool(min(workers, len(chunks))) as pool:
-            return pool.map(_coarse_chunk, chunks, chunksize=1)
-    return [_coarse_chunk(c) for c in chunks]
+            return collect(pool.imap(_coarse_chunk, chunks, chunksize=1))
+    return collect(_coarse_chunk(c) for c in chunks)
 
 
 # ----------------------------------------------------------------------------- refinement
@@ -518,7 +529,7 @@ def _window_minima(p_sat: Any, s_sat: Any, jd0: float, fr0: float, ta: float, tb
 
 def screen(catalog: Catalog, protected_index: int, start_mjd2000: float, days: float,
            threshold_m: float = 10_000.0, step_s: float | None = None, workers: int = 1,
-           protected_motion: Any = None) -> ScreenResult:
+           protected_motion: Any = None, progress: Callable[[str, int, int], None] | None = None) -> ScreenResult:
     """Every close approach of one catalog object with all the others.
 
     Parameters
@@ -538,6 +549,8 @@ def screen(catalog: Catalog, protected_index: int, start_mjd2000: float, days: f
         element set, e.g. after a maneuver (:class:`spacenav.rescreen.ManeuveredSatrec`):
         any object with ``Satrec.sgp4_array``'s signature and units (TEME, km, km/s).
         The protected object's catalog entry is still left out of the screen.
+    progress : called as ``progress(stage, done, total)``: stage "coarse" after each chunk of
+        objects on the coarse grid, "refine" after each candidate window refined on SGP4.
 
     Returns
     -------
@@ -615,7 +628,8 @@ def screen(catalog: Catalog, protected_index: int, start_mjd2000: float, days: f
         size = max(16, min(size, -(-len(cand) // (4 * workers))))
     chunks = [cand[i:i + size] for i in range(0, len(cand), size)]
     try:
-        parts = _run_coarse(chunks, workers)
+        parts = _run_coarse(chunks, workers, None if progress is None else
+                            lambda done, total: progress("coarse", done, total))
     finally:
         _JOB.clear()
     objs = np.concatenate([p[0][0] for p in parts]) if parts else np.empty(0, np.int64)
@@ -635,12 +649,14 @@ def screen(catalog: Catalog, protected_index: int, start_mjd2000: float, days: f
     hp = h / N_PIECES
     n_max = math.sqrt(MU_WGS72 / max(rp_lo - 100e3, 6.0e6) ** 3)  # mean motion at the lowest radius met
     found: list[tuple[int, float]] = []
-    for a, b in zip(starts, ends, strict=True):
+    for k, (a, b) in enumerate(zip(starts, ends, strict=True), start=1):
         i = int(objs[a])
         ta = max(0.0, pieces[a] * hp)
         tb = min(span, (pieces[b] + 1) * hp)
         for tca in _window_minima(p_sat, catalog.satrecs[i], jd0, fr0, ta, tb, n_max):
             found.append((i, tca))
+        if progress is not None:
+            progress("refine", k, len(starts))
     approaches = []
     for i, tca in sorted(found, key=lambda x: x[1]):
         fr = np.array([fr0 + tca / DAY_S])

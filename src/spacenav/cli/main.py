@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import contextlib
 import functools
 import json
 import os
@@ -14,7 +13,14 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 from rich.console import Console
 from rich.markup import escape as escape_markup
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
 
 from .. import __version__
 from ..errors import SpaceNavError
@@ -210,6 +216,7 @@ def optimize(
     if out is not None:
         write_plan(result.plan, out)
     judged = verdict(env.situation, result.outcome, result.plan)
+    nominal = env.evaluate(None)[0]
     if as_json:
         print(json.dumps({
             "agent": agent,
@@ -217,6 +224,7 @@ def optimize(
             "pc_max": env.situation.danger_pc,
             "plan": plan_to_json_data(result.plan),
             "outcome": result.outcome.to_json_dict(),
+            "outcome_without_maneuver": nominal.to_json_dict(),
             "verdict": judged.to_json_dict(),
             "evaluations": result.evaluations,
             "wall_s": result.wall_s,
@@ -224,7 +232,7 @@ def optimize(
             "rescreen": None if rescreened is None else rescreened.to_dict(),
         }))
     else:
-        _print_result(env, agent, result, env.evaluate(None)[0], judged, rescreened)
+        _print_result(env, agent, result, nominal, judged, rescreened)
         if out is not None:
             Console(stderr=True).print(f"wrote {out}")
     if not judged.mitigated:
@@ -284,6 +292,15 @@ def _print_result(env: Environment, agent: str, result, nominal, judged, rescree
     summary = f"{agent}: reward {result.reward:.6g}, {result.evaluations} plans evaluated in {result.wall_s:.2f} s"
     console.print(summary + (f"; {escape_markup(result.message)}" if result.message else ""), highlight=False)
     console.print(escape_markup(judged.line()), style="green" if judged.mitigated else "bold red", highlight=False)
+
+
+def _counted_progress(name: str, *, disable: bool = False, info: bool = False) -> Progress:
+    """A progress bar on stderr for counted work: done/total, elapsed and remaining time (and the
+    task's ``info`` field when ``info``)."""
+    columns = [TextColumn(f"[bold]{name}[/] {{task.description}}"), BarColumn(), MofNCompleteColumn(),
+               *([TextColumn("{task.fields[info]}")] if info else []), TimeElapsedColumn(), TextColumn("ETA"),
+               TimeRemainingColumn()]
+    return Progress(*columns, console=Console(stderr=True), transient=True, disable=disable)
 
 
 def _run_agent(env: Environment, agent: str, seed: int, maneuvers: int, return_impulse: bool, quiet: bool):
@@ -346,8 +363,7 @@ def benchmark(
     if out is not None:
         _make_directory(out)  # before the work, not after it
     cases = generate_situations(seed, situations, objects)
-    with Progress(TextColumn("[bold]benchmark"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                  console=Console(stderr=True), transient=True, disable=as_json) as bar:
+    with _counted_progress("benchmark", disable=as_json) as bar:
         task = bar.add_task("situations", total=len(cases))
         records = bench.run_benchmark(cases, names, seed=seed, workers=workers, scheduler=scheduler,
                                       progress=lambda done: bar.update(task, completed=done))
@@ -398,6 +414,7 @@ def cdm(
     With --optimize: the maneuver plan for the situation they describe (and --opm / --oem files)."""
     from ..collision import get_method
     from ..io.cdm import CdmWarning, assess, read_cdm
+    from ..model import DEFAULT_DANGER_PC
 
     get_method(method)  # an unknown method is a usage error before any file is read
     _check_objective(objective, pc_max)
@@ -411,7 +428,8 @@ def cdm(
         except SpaceNavError as err:
             errors.append({"file": str(path), "message": str(err)})
     if as_json:
-        out = {"conjunctions": [a.as_json() for a in results], "errors": errors}
+        danger_pc = DEFAULT_DANGER_PC if pc_max is None else pc_max
+        out = {"conjunctions": [a.as_json(danger_pc) for a in results], "errors": errors}
         if plan_it and results:
             out.update(_plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, mass_kg, isp_s,
                                        True, method, (catalog, duplicates), rescreen_km, max_rounds, objective,
@@ -432,6 +450,10 @@ def cdm(
             more = f" (and {len(notes) - 2} more)" if len(notes) > 2 else ""
             err_console.print(f"warning: {escape_markup(a.conjunction.file)}: {escape_markup('; '.join(notes[:2]))}"
                               f"{more}", style="yellow", highlight=False)
+        disagreement = a.disagreement()
+        if disagreement:
+            err_console.print(f"warning: {escape_markup(a.conjunction.file)}: {escape_markup(disagreement)}",
+                              style="yellow", highlight=False)
         if not a.valid_2d and get_method(method).inputs == "encounter-plane":
             err_console.print(f"warning: {escape_markup(a.conjunction.file)}: the 2D Pc may be wrong: "
                               f"{escape_markup(a.reasons_2d[0])} — use --method nc3d", style="yellow",
@@ -479,6 +501,21 @@ def _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, ma
             "outcome_without_maneuver": nominal.to_json_dict(), "evaluations": result.evaluations,
             "wall_s": result.wall_s, "written": written,
             "rescreen": None if rescreened is None else rescreened.to_dict()}
+
+
+def _read_cdms(paths: list[Path]) -> list:
+    """The CDMs' conjunctions (:func:`spacenav.io.cdm.read_cdm`); what the reader noticed is printed as
+    one warning line per note on stderr, not as Python warnings. A bad file raises (exit status 2)."""
+    from ..io.cdm import CdmWarning, read_cdm
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", CdmWarning)  # kept in each conjunction's warnings
+        cdms = [read_cdm(path) for path in paths]
+    for conjunction in cdms:
+        for note in conjunction.warnings:
+            Console(stderr=True).print(f"warning: {escape_markup(conjunction.file)}: {escape_markup(note)}",
+                                       style="yellow", highlight=False)
+    return cdms
 
 
 def _situation_of_cdms(conjunctions, hbr: float | None, earliest: str | None, lead_days: float, method: str):
@@ -539,8 +576,15 @@ def screen(
     if out is not None and out.suffix.lower() not in (".toml", ".json"):
         raise SpaceNavError("the situation is written as .toml or .json", field="--out", value=str(out))
     _note_first_compile()
-    with Console(stderr=True).status("screening", spinner="dots") if not as_json else contextlib.nullcontext():
-        result = run_screen(objects, index, start_mjd, days, threshold_m=threshold_km * 1e3, workers=workers)
+    with _counted_progress("screen", disable=as_json) as bar:
+        task = bar.add_task("coarse grid", total=None)
+        stages = {"coarse": "coarse grid (object chunks)", "refine": "refine (candidate windows)"}
+
+        def progress(stage: str, done: int, total: int) -> None:
+            bar.update(task, description=stages[stage], completed=done, total=total)
+
+        result = run_screen(objects, index, start_mjd, days, threshold_m=threshold_km * 1e3, workers=workers,
+                            progress=progress)
     if out is not None and result.approaches:
         write_scenario(situation_from_screen(result, objects, sigma_rtn_m=sigmas, hbr_m=hbr), out)
     approaches = [{"norad": a.norad, "name": a.name, "tca_utc": a.tca_utc, "miss_distance_m": a.miss_m,
@@ -595,6 +639,8 @@ def batch(
     as_json: Annotated[bool, typer.Option("--json", help="Print the summary as one JSON object")] = False,
     objective: Annotated[str, OBJECTIVE_OPTION] = "reward",
     pc_max: Annotated[float | None, PC_MAX_OPTION] = None,
+    ccsds: Annotated[bool, typer.Option("--ccsds", help="Also write each plan as a CCSDS OPM and its maneuvered "
+                                        "trajectory as an OEM (plans/*.opm, plans/*.oem)")] = False,
 ) -> None:
     """Optimize many situations, one Dask task each; results stream to --out as JSON lines."""
     from ..batch import batch_inputs, check_pool, run_batch
@@ -604,16 +650,15 @@ def batch(
     check_pool(workers, scheduler)
     items = batch_inputs(inputs)
     _note_first_compile()
-    with Progress(TextColumn("[bold]batch"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[info]}"),
-                  TimeElapsedColumn(), console=Console(stderr=True), transient=True, disable=as_json) as bar:
-        task = bar.add_task("situations", total=None, info="")
+    with _counted_progress("batch", disable=as_json, info=True) as bar:
+        task = bar.add_task("situations", total=len(items), info="")
 
         def progress(record: dict, finished: int, total: int) -> None:
             bar.update(task, completed=finished, total=total, info=f"{record['situation']}: {record['status']}")
 
         summary = run_batch(items, agent, out, seed=seed, maneuvers=maneuvers, objective=objective, pc_max=pc_max,
-                            workers=workers, scheduler=scheduler,
-                            retry_failed=retry_failed, on_result=progress)
+                            workers=workers, scheduler=scheduler, retry_failed=retry_failed, ccsds=ccsds,
+                            on_result=progress)
     if as_json:
         print(json.dumps(summary.to_dict()))
     else:
@@ -657,7 +702,6 @@ def report(
     ``spacenav simulate`` reads a scenario and ``spacenav cdm`` reads CDMs."""
     from ..collision import get_method
     from ..engine import Environment
-    from ..io.cdm import CdmWarning, read_cdm
     from ..io.inputs import ACCEPTED, CDM_SUFFIXES, SCENARIO_SUFFIXES
     from ..io.plans import read_plan
     from ..report import gather_provenance, write_report
@@ -671,13 +715,7 @@ def report(
     suffixes = {path.suffix.lower() for path in inputs}
     cdms = []
     if suffixes <= set(CDM_SUFFIXES):
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", CdmWarning)  # kept in the conjunction's warnings
-            cdms = [read_cdm(path) for path in inputs]
-        for conjunction in cdms:
-            for note in conjunction.warnings:
-                Console(stderr=True).print(f"warning: {escape_markup(conjunction.file)}: {escape_markup(note)}",
-                                           style="yellow", highlight=False)
+        cdms = _read_cdms(inputs)
         situation = _situation_of_cdms(cdms, hbr, earliest, 1.0 if lead_days is None else lead_days,  # cdm's default
                                        method or "foster")
         env = Environment(situation)
@@ -719,13 +757,31 @@ def serve(
 @app.command()
 @user_errors
 def convert(
-    source: Annotated[Path, typer.Argument(help="Scenario to read: .toml, .json or .env")],
+    sources: Annotated[list[Path], typer.Argument(help="Scenario to read (.toml, .json or .env), or CCSDS CDM files "
+                                                  "of one primary object (.cdm, .kvn, .txt, .xml)")],
     target: Annotated[Path, typer.Argument(help="Scenario to write: .toml or .json")],
+    hbr: Annotated[float | None, typer.Option("--hbr", min=0.0, help="CDMs: hard-body radius (m) for CDMs that "
+                                              "give none, as spacenav cdm --hbr")] = None,
+    earliest: Annotated[str | None, typer.Option("--earliest", help="CDMs: earliest maneuver epoch, UTC or "
+                                                 "MJD2000 days (default: the start)")] = None,
+    lead_days: Annotated[float, typer.Option("--lead-days", min=0.01, help="CDMs: the situation starts this long "
+                                             "before the earliest TCA (days)")] = 1.0,
+    method: Annotated[str, typer.Option("--method", help="CDMs: Pc method of the situation")] = "foster",
 ) -> None:
-    """Convert a scenario between formats (e.g. an original .env to TOML)."""
+    """Convert a scenario between formats (e.g. an original .env to TOML), or write the situation
+    CDMs describe (as spacenav cdm --optimize builds it) as a scenario file."""
+    from ..io.inputs import ACCEPTED, CDM_SUFFIXES, SCENARIO_SUFFIXES
     from ..io.scenario import read_scenario, write_scenario
 
-    write_scenario(read_scenario(source), target)
+    suffixes = {path.suffix.lower() for path in sources}
+    if len(sources) == 1 and suffixes <= set(SCENARIO_SUFFIXES):
+        situation = read_scenario(sources[0])
+    elif suffixes <= set(CDM_SUFFIXES):
+        cdms = _read_cdms(sources)
+        situation = _situation_of_cdms(cdms, hbr, earliest, lead_days, method)
+    else:
+        raise SpaceNavError(f"give {ACCEPTED}", field="SOURCES", value=[str(path) for path in sources])
+    write_scenario(situation, target)
     Console(stderr=True).print(f"wrote {target}")
 
 

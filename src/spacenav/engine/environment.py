@@ -501,6 +501,7 @@ class Environment:
             approach_kind=app["kind"],
             approach_states=app["states"],
             plans=plan_list,
+            danger_pc=self.situation.danger_pc,
         )
 
     def _approaches(self, prot_grid, tau, pre, post, obj_imp, seg_state, seg_t, k_start) -> dict[str, np.ndarray]:

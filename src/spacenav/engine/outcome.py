@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from ..epochs import mjd2000_to_iso
 from ..model import ELEMENT_NAMES, NONSINGULAR_NAMES, ManeuverPlan
 
 #: How a close approach was found (``Conjunction.kind``).
@@ -47,15 +48,21 @@ class Conjunction:
     pc: float
     kind: str = "tca"
 
-    def to_json_dict(self) -> dict[str, Any]:
-        return {
+    def to_json_dict(self, danger_pc: float | None = None) -> dict[str, Any]:
+        """JSON-ready form; with the situation's Pc threshold ``danger_pc``, also whether the
+        conjunction is dangerous (Pc above it) and the threshold itself."""
+        out = {
             "object": self.object,
             "tca_mjd2000": self.tca_mjd2000,
+            "tca_utc": mjd2000_to_iso(self.tca_mjd2000),
             "miss_distance_m": self.miss_distance_m,
             "relative_speed_mps": self.relative_speed_mps,
             "pc": self.pc,
             "kind": self.kind,
         }
+        if danger_pc is not None:
+            out |= {"dangerous": bool(self.pc > danger_pc), "pc_threshold": danger_pc}
+        return out
 
 
 @dataclass(frozen=True)
@@ -70,11 +77,14 @@ class Outcome:
     reward_components: dict[str, float]
     violations: tuple[str, ...] = ()
     plan: ManeuverPlan | None = field(default=None, compare=False)
+    #: the situation's Pc threshold: a conjunction above it is dangerous
+    danger_pc: float | None = None
 
     def to_json_dict(self) -> dict[str, Any]:
-        """JSON-ready form; a NaN value (e.g. after an escape burn) becomes null."""
+        """JSON-ready form; a NaN value (e.g. after an escape burn) becomes null. Each conjunction
+        carries its UTC TCA and, when the threshold is known, its danger flag and the threshold."""
         return _no_nan({
-            "conjunctions": [c.to_json_dict() for c in self.conjunctions],
+            "conjunctions": [c.to_json_dict(self.danger_pc) for c in self.conjunctions],
             "total_pc": self.total_pc,
             "fuel_mps": self.fuel_mps,
             "deviations": dict(self.deviations),
@@ -112,6 +122,8 @@ class OutcomeBatch:
     #: (P, 2) change of the eccentricity vector and of the mean argument of latitude (rad)
     #: (spacenav.core.kepler.nonsingular_deviations)
     nonsingular_deviations: np.ndarray | None = None
+    #: the situation's Pc threshold (Situation.danger_pc)
+    danger_pc: float | None = None
 
     def __len__(self) -> int:
         return int(self.total_pc.shape[0])
@@ -143,6 +155,7 @@ class OutcomeBatch:
             plans=plans,
             nonsingular_deviations=None if any(p.nonsingular_deviations is None for p in parts)
             else np.concatenate([p.nonsingular_deviations for p in parts]),
+            danger_pc=first.danger_pc,
         )
 
     def __getitem__(self, i: int) -> Outcome:
@@ -172,6 +185,7 @@ class OutcomeBatch:
             reward_components={n: float(v[i]) for n, v in self.reward_components.items()},
             violations=self.violations[i],
             plan=None if self.plans is None else self.plans[i],
+            danger_pc=self.danger_pc,
         )
 
     def __iter__(self):

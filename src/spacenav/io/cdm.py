@@ -33,6 +33,7 @@ import numpy as np
 from ..core import frames
 from ..epochs import JD_MJD2000, iso_to_mjd2000
 from ..errors import FormatError, ScenarioError
+from ..model import DEFAULT_DANGER_PC
 
 INERTIAL_FRAMES = ("EME2000", "J2000", "GCRF", "ICRF")
 EARTH_FIXED_FRAMES = ("ITRF", "ITRF2000", "ITRF-93", "ITRF-97", "ITRF2008", "ITRF2014", "ITRF2020")
@@ -472,6 +473,12 @@ def situation_from_cdms(conjunctions: Sequence[Conjunction], *, hbr_m: float | N
     return situation.with_requirements(maneuver_window_mjd2000=(start, first_tca - 1.0 / 86400.0))
 
 
+#: our Pc and the CDM's disagree when one is more than this many times the other
+PC_DISAGREEMENT = 2.0
+#: Pc values both below this agree whatever their ratio (numerical noise of the methods)
+NEGLIGIBLE_PC = 1e-10
+
+
 @dataclass(frozen=True)
 class Assessment:
     """Our Pc of one CDM's conjunction, beside the CDM's own numbers."""
@@ -484,12 +491,50 @@ class Assessment:
     valid_2d: bool
     reasons_2d: tuple[str, ...]
 
-    def as_json(self) -> dict:
+    def ratio_to_cdm(self) -> float | None:
+        """max(ours, CDM's) / min(ours, CDM's): how far our Pc is from the CDM's (inf when one of
+        them is 0 and the other is not negligible, None when the CDM gives no Pc)."""
+        theirs = self.conjunction.cdm_pc
+        if theirs is None or not math.isfinite(theirs):
+            return None
+        low, high = sorted((self.pc, theirs))
+        if high < NEGLIGIBLE_PC:
+            return 1.0
+        return math.inf if low <= 0.0 else high / low
+
+    def disagreement(self) -> str | None:
+        """A sentence when our Pc and the CDM's differ by more than :data:`PC_DISAGREEMENT`, with
+        the likely cause; None when they agree or the CDM gives no Pc."""
+        ratio = self.ratio_to_cdm()
+        if ratio is None or ratio <= PC_DISAGREEMENT:
+            return None
         c = self.conjunction
+        if self.hbr_source.startswith("AREA_PC"):
+            cause = ("the hard-body radius was taken from AREA_PC (sqrt(AREA_PC/pi) per object); the originator's "
+                     "HBR is likely different: give it with --hbr")
+        elif self.hbr_source == "--hbr":
+            cause = f"the hard-body radius is the --hbr value ({self.hbr_m:g} m); the originator's is likely different"
+        elif not self.valid_2d:
+            cause = "the 2D Pc is not valid for this encounter (see the 2D validity check): try --method nc3d"
+        elif c.cdm_pc_method and "FOSTER" not in c.cdm_pc_method.upper() and self.method == "foster":
+            cause = f"the CDM's Pc is by another method ({c.cdm_pc_method})"
+        else:
+            cause = "the covariances or the hard-body radius are used differently"
+        factor = "a factor over 1e6" if ratio > 1e6 else f"a factor {ratio:.3g}"
+        return f"our Pc {self.pc:.4g} and the CDM's {c.cdm_pc:.4g} differ by {factor}: likely {cause}"
+
+    def as_json(self, danger_pc: float = DEFAULT_DANGER_PC) -> dict:
+        """JSON-ready form, with the danger flag against ``danger_pc`` and the disagreement with the CDM's Pc."""
+        c = self.conjunction
+        ratio = self.ratio_to_cdm()
         return {"file": c.file, "primary": c.primary.label, "object": c.secondary.label, "tca_utc": c.tca_utc,
+                "tca_mjd2000": c.tca_mjd2000,
                 "miss_distance_m": c.miss_distance_m, "relative_speed_mps": c.relative_speed_mps,
                 "hbr_m": self.hbr_m, "hbr_source": self.hbr_source, "method": self.method, "pc": self.pc,
-                "cdm_pc": c.cdm_pc, "cdm_pc_method": c.cdm_pc_method, "pc_2d_valid": self.valid_2d,
+                "dangerous": bool(self.pc > danger_pc), "pc_threshold": danger_pc,
+                "cdm_pc": c.cdm_pc, "cdm_pc_method": c.cdm_pc_method,
+                "pc_ratio_to_cdm": None if ratio is None or not math.isfinite(ratio) else ratio,
+                "pc_disagreement": self.disagreement(), "pc_2d_valid": self.valid_2d,
                 "pc_2d_reasons": list(self.reasons_2d), "warnings": list(c.warnings)}
 
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 import tempfile
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
@@ -20,7 +21,7 @@ from typing import Any
 
 from ..errors import FormatError, PlanError, SpaceNavError
 from ..model import ManeuverPlan, Situation
-from .cdm import parse_cdm, situation_from_cdms
+from .cdm import CdmWarning, parse_cdm, situation_from_cdms
 from .original import read_env
 from .plans import plan_from_json_data, read_plan
 from .scenario import loads_json, loads_toml, parse_json, situation_from_dict
@@ -53,6 +54,8 @@ class Submission:
     name: str
     source: str  #: the file name (or "request body") for messages
     warnings: tuple[str, ...] = ()
+    #: OBJECT_NAME / OBJECT_ID for OPM/OEM files of the plan (from the CDMs; empty: the defaults)
+    ccsds_names: dict[str, str] = dataclasses.field(default_factory=dict)
 
 
 def safe_name(filename: str | None) -> str:
@@ -122,10 +125,14 @@ def situation_from_files(files: Sequence[UploadedFile], *, hbr_m: float | None =
             situation = loads_json(_text(upload), source=upload.name)
         situation = _named(situation, upload.name)
         return Submission(situation, situation.name, upload.name)
-    conjunctions = [parse_cdm(_text(u), source=u.name) for u in files]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", CdmWarning)  # kept in each conjunction's warnings, returned below
+        conjunctions = [parse_cdm(_text(u), source=u.name) for u in files]
     situation = situation_from_cdms(conjunctions, hbr_m=hbr_m)
     notes = tuple(f"{c.file}: {note}" for c in conjunctions for note in c.warnings)
-    return Submission(situation, situation.name, files[0].name, notes)
+    primary = conjunctions[0].primary
+    names = {"object_name": primary.name or primary.label, "object_id": primary.ccsds_object_id}
+    return Submission(situation, situation.name, files[0].name, notes, names)
 
 
 def situation_from_json(data: Any, *, where: str | None = None) -> Submission:

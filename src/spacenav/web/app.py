@@ -37,6 +37,7 @@ from starlette.types import ASGIApp, Receive, Scope, Send
 from .. import __version__
 from ..agents import AGENTS, check_agent
 from ..engine import Environment
+from ..epochs import mjd2000_to_iso, parse_epoch
 from ..errors import FormatError, SpaceNavError
 from ..generator import generate_situations
 from ..io.ccsds_plan import write_opm
@@ -58,6 +59,7 @@ from ..model import ManeuverPlan, Situation
 from . import schemas
 from .jobs import JobRequest, JobRunner
 from .store import FINISHED_WITH_PLAN, INTERRUPTED, RunStore, situation_key
+from .uploads import catalog_summary, cdm_assessments, is_tle_set, read_catalog
 from .views import build_view
 
 logger = logging.getLogger("spacenav.web")
@@ -267,19 +269,48 @@ def generate(body: schemas.GenerateRequest = schemas.GenerateRequest()) -> dict:
     return {"scenario": situation_to_dict(generate_situations(body.seed, 1, body.objects)[0])}
 
 
-@router.post("/scenario", response_model=schemas.ScenarioDocument, responses=_errors(413, 415, 422),
-             openapi_extra=_request_body("A scenario file or CDMs to turn into the native schema",
-                                         schemas.ScenarioForm))
+@router.post("/scenario", response_model=schemas.UploadDocument, responses=_errors(413, 415, 422),
+             openapi_extra=_request_body("A scenario file or CDMs to turn into the native schema, or a TLE set "
+                                         "(a catalog)", schemas.ScenarioUploadForm))
 async def scenario(request: Request) -> dict:
     """Read an upload (a .toml/.json/.env scenario, or CCSDS CDMs of one primary) into the native schema,
-    so the UI keeps one representation."""
+    so the UI keeps one representation; CDMs come with their assessments as ``spacenav cdm`` shows
+    them. A TLE set (a ``.tle`` file, or a ``.txt`` file that is not a CDM) is read as a catalog."""
     data = await read_request(request, json_allowed=False)
 
     def work() -> dict:
-        options = form_fields(data, schemas.ScenarioForm)
-        submission = situation_from_files(data.files.get("file", []), hbr_m=options.hbr_m)
-        return {"name": submission.name, "scenario": situation_to_dict(submission.situation),
-                "warnings": list(submission.warnings)}
+        options = form_fields(data, schemas.ScenarioUploadForm)
+        files = data.files.get("file", [])
+        if any(is_tle_set(f) for f in files):
+            if len(files) > 1:
+                raise SpaceNavError("give a TLE set alone, not with other files", field="file",
+                                    value=[f.name for f in files])
+            catalog = read_catalog(files[0], options.duplicates)
+            return {"kind": "catalog", "name": files[0].name, "scenario": None, "warnings": [],
+                    "catalog": catalog_summary(catalog, options.duplicates)}
+        submission = situation_from_files(files, hbr_m=options.hbr_m)
+        return {"kind": "scenario", "name": submission.name, "scenario": situation_to_dict(submission.situation),
+                "warnings": list(submission.warnings),
+                "cdm": cdm_assessments(files, options.hbr_m, submission.situation.model.pc_method)}
+
+    return await run_in_threadpool(work)
+
+
+@router.post("/catalog", response_model=schemas.CatalogSummary, responses=_errors(413, 415, 422),
+             openapi_extra=_request_body("One TLE/OMM catalog file (.tle, .txt, .csv, .json, .xml)",
+                                         schemas.CatalogForm))
+async def catalog(request: Request) -> dict:
+    """Read a catalog to re-screen plans against (``spacenav optimize --catalog``): what it holds, or
+    the reader's message (file, line, field)."""
+    data = await read_request(request, json_allowed=False)
+
+    def work() -> dict:
+        options = form_fields(data, schemas.CatalogForm)
+        files = data.files.get("file", [])
+        if len(files) != 1:
+            raise SpaceNavError("give one catalog file", field="file", value=[f.name for f in files],
+                                has_value=bool(files))
+        return catalog_summary(read_catalog(files[0], options.duplicates), options.duplicates)
 
     return await run_in_threadpool(work)
 
@@ -344,9 +375,42 @@ async def simulate(request: Request, store: StoreDep) -> dict:
 
 # ----------------------------------------------------------------------------- optimize and jobs
 
+def with_earliest_burn(situation: Situation, earliest: str | None) -> Situation:
+    """The situation with its maneuver window opening at ``earliest`` (UTC or MJD2000 days; None: as it
+    is), as ``spacenav cdm --earliest`` opens it; the window keeps its end."""
+    if earliest is None or not earliest.strip():
+        return situation
+    opens = parse_epoch(earliest.strip(), "earliest")
+    start, closes = situation.start_mjd2000, situation.maneuver_window[1]
+    if not start <= opens < closes:
+        raise SpaceNavError(f"the earliest burn must lie between the situation start {mjd2000_to_iso(start, 0)} and "
+                            f"the end of the maneuver window {mjd2000_to_iso(closes, 0)}", field="earliest",
+                            value=earliest)
+    return situation.with_requirements(maneuver_window_mjd2000=(opens, closes))
+
+
+def _rescreen_catalog(data: RequestData, options: schemas.OptimizeForm, situation: Situation):
+    """The catalog part of a multipart optimize request (None without one), checked to hold the
+    protected object near the situation's days, as ``spacenav optimize --catalog`` checks it first."""
+    from ..rescreen import _protected_index
+
+    uploads = data.files.get("catalog", [])
+    if not uploads:
+        return None
+    if len(uploads) > 1:
+        raise SpaceNavError("give one catalog file", field="catalog", value=[f.name for f in uploads])
+    catalog = read_catalog(uploads[0], options.duplicates)
+    try:
+        _protected_index(situation, catalog, None)
+    except SpaceNavError as err:
+        raise err.with_source(uploads[0].name) from None
+    return catalog
+
+
 @router.post("/optimize", status_code=202, response_model=schemas.JobCreated, responses=_errors(413, 415, 422),
-             openapi_extra=_request_body("A scenario upload with the agent's settings as form fields, or a JSON "
-                                         "body {scenario, agent, seed, maneuvers, return_impulse, objective, pc_max}",
+             openapi_extra=_request_body("A scenario upload with the agent's settings as form fields (and a file part "
+                                         "'catalog' to re-screen the plan against), or a JSON body {scenario, agent, "
+                                         "seed, maneuvers, return_impulse, objective, pc_max, earliest}",
                                          schemas.OptimizeForm, schemas.OptimizeJSON))
 async def optimize(request: Request, store: StoreDep, jobs: JobsDep) -> dict:
     """Start an optimization job (202 with its id; poll ``GET /api/jobs/{id}``). The scenario, the agent
@@ -354,21 +418,27 @@ async def optimize(request: Request, store: StoreDep, jobs: JobsDep) -> dict:
     data = await read_request(request)
 
     def work() -> str:
+        catalog, rescreen = None, {}
         if data.is_json:
             submission, options = json_submission(data.json, schemas.OptimizeJSON)
             check_agent(options.agent)
         else:
-            options = form_fields(data, schemas.OptimizeForm)
+            options = form_fields(data, schemas.OptimizeForm, ("file", "catalog"))
             check_agent(options.agent)
             submission = situation_from_files(data.files.get("file", []), hbr_m=options.hbr_m)
-        # the plan is for the situation as submitted (its key, as /simulate gives it), whatever the objective
+            rescreen = {"rescreen_km": options.rescreen_km, "max_rounds": options.max_rounds}
+        # the plan is for the situation as submitted (its key, as /simulate gives it), whatever the settings
         key = situation_key(situation_to_dict(submission.situation))
-        submission = replace(submission, situation=submission.situation.with_objective(options.objective,
-                                                                                       options.pc_max))
+        planned = with_earliest_burn(submission.situation.with_objective(options.objective, options.pc_max),
+                                     options.earliest)
+        submission = replace(submission, situation=planned)
+        if not data.is_json:
+            catalog = _rescreen_catalog(data, options, planned)
         env = environment(submission)
         run_id = store.create(kind="optimize", name=submission.name, scenario=situation_to_dict(submission.situation),
                               agent=options.agent, seed=options.seed, maneuvers=options.maneuvers, situation=key)
-        jobs.submit(JobRequest(run_id, env, options.agent, options.seed, options.maneuvers, options.return_impulse))
+        jobs.submit(JobRequest(run_id, env, options.agent, options.seed, options.maneuvers, options.return_impulse,
+                               catalog=catalog, **rescreen))
         return {"id": run_id, "situation": key}
 
     return await run_in_threadpool(work)

@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from ..agents import optimize
+from ..catalog import Catalog
 from ..engine import Environment
 from ..errors import SpaceNavError
 from ..io.plans import plan_to_json_data
@@ -54,6 +55,9 @@ class JobRequest:
     seed: int
     maneuvers: int
     return_impulse: bool = False
+    catalog: Catalog | None = None  #: re-screen the plan against it and plan again (spacenav.rescreen)
+    rescreen_km: float = 10.0
+    max_rounds: int = 3
 
 
 class _ProgressTracker:
@@ -89,10 +93,22 @@ class _ProgressTracker:
 
 
 def optimization_result(env: Environment, request: JobRequest, progress=None) -> dict[str, Any]:
-    """Optimize and return the stored result: plan (RTN JSON), outcome, nominal, view, wall_s,
-    message and evaluations."""
-    result = optimize(env, request.agent, seed=request.seed, maneuvers=request.maneuvers,
-                      return_impulse=request.return_impulse, progress=progress)
+    """Optimize (with a catalog: re-screened, planning again while it meets a dangerous object outside
+    the situation, as ``spacenav optimize --catalog``) and return the stored result: plan (RTN JSON),
+    outcome, verdict, nominal, view, rescreen, wall_s, message and evaluations."""
+    from ..rescreen import optimize_rescreened
+
+    def plan(on: Environment):
+        return optimize(on, request.agent, seed=request.seed, maneuvers=request.maneuvers,
+                        return_impulse=request.return_impulse, progress=progress)
+
+    rescreened = None
+    if request.catalog is None:
+        result = plan(env)
+    else:  # the final situation holds the catalog objects the re-screen added
+        rescreened = optimize_rescreened(env, request.catalog, plan, threshold_m=request.rescreen_km * 1e3,
+                                         max_rounds=request.max_rounds)
+        env, result = rescreened.environment, rescreened.result
     nominal = env.evaluate(None)
     return {
         "plan": plan_to_json_data(result.plan),
@@ -100,6 +116,7 @@ def optimization_result(env: Environment, request: JobRequest, progress=None) ->
         "verdict": verdict(env.situation, result.outcome, result.plan).to_json_dict(),
         "nominal": nominal[0].to_json_dict(),
         "view": build_view(env, result.plan, nominal=nominal),
+        "rescreen": None if rescreened is None else rescreened.to_dict(),
         "wall_s": result.wall_s,
         "message": result.message,
         "evaluations": result.evaluations,

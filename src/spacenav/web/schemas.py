@@ -46,6 +46,55 @@ class ScenarioDocument(BaseModel):
     warnings: list[str] = Field(default_factory=list, description="notes from reading CCSDS CDMs (units, NaN values)")
 
 
+class CdmAssessment(BaseModel):
+    """One CDM's conjunction as ``spacenav cdm --json`` shows it (spacenav.io.cdm.Assessment.as_json; the
+    keys it adds beyond these pass through)."""
+
+    model_config = ConfigDict(extra="allow")
+    file: str
+    primary: str
+    object: str = Field(description="the secondary object")
+    tca_utc: str
+    miss_distance_m: float
+    relative_speed_mps: float | None
+    hbr_m: float
+    hbr_source: str = Field(description="where the hard-body radius came from: 'COMMENT HBR', 'Exclusion Volume "
+                            "Radius comments', '--hbr' (the upload's hbr_m field) or 'AREA_PC of both objects'")
+    method: str = Field(description="the Pc method of our Pc")
+    pc: float = Field(description="our Pc")
+    cdm_pc: float | None = Field(description="the CDM's own COLLISION_PROBABILITY")
+    cdm_pc_method: str | None
+    pc_2d_valid: bool = Field(description="CARA's check that a 2D (encounter-plane) Pc is trustworthy here")
+    pc_2d_reasons: list[str]
+    warnings: list[str]
+
+
+class CatalogSummary(BaseModel):
+    """A TLE/OMM catalog as read (spacenav.catalog.load_catalog)."""
+
+    file: str
+    objects: int = Field(description="element sets kept")
+    duplicates: Literal["error", "latest", "keep"] = Field(description="the duplicate policy it was read with")
+    first_epoch_utc: str
+    last_epoch_utc: str
+    sample: list[dict[str, Any]] = Field(description="the first objects: {norad, name}")
+
+
+class UploadDocument(BaseModel):
+    """POST /api/scenario: a scenario (from a scenario file or CDMs), or a catalog (a TLE set)."""
+
+    kind: Literal["scenario", "catalog"]
+    name: str = Field(description="the situation's name (the file name's stem when the file gives none); the "
+                      "catalog's file name")
+    scenario: dict[str, Any] | None = Field(description="the native scenario schema (docs/scenario-format.md); "
+                                            "null for a catalog")
+    warnings: list[str] = Field(default_factory=list, description="notes from reading CCSDS CDMs (units, NaN values)")
+    cdm: list[CdmAssessment] = Field(default_factory=list, description="for CDMs: each CDM's conjunction with "
+                                     "our Pc beside the CDM's (spacenav cdm)")
+    catalog: CatalogSummary | None = Field(None, description="for a TLE set (a .txt or .tle file that is not a "
+                                           "CDM): the catalog read, to re-screen plans against")
+
+
 class GenerateRequest(BaseModel):
     """A random dangerous situation of the paper's experiment (spacenav.generator, Appendix A)."""
 
@@ -85,6 +134,9 @@ class OptimizeOptions(BaseModel):
                                                    "Pc to pc_max or below (spacenav optimize --objective)")
     pc_max: float | None = Field(None, gt=0.0, lt=1.0, description="Pc the plan must reach: replaces the situation's "
                                  "Pc threshold (spacenav optimize --pc-max)")
+    earliest: str | None = Field(None, description="earliest burn: UTC (2021-03-24T06:00:00) or MJD2000 days; opens "
+                                 "the maneuver window there (spacenav cdm --earliest)",
+                                 examples=["2018-01-26T22:00:00"])
 
 
 class OptimizeJSON(OptimizeOptions):
@@ -103,10 +155,13 @@ class Impulse(BaseModel):
 class Conjunction(BaseModel):
     object: str
     tca_mjd2000: float
+    tca_utc: str = Field(description="the TCA in UTC, ISO 8601 with milliseconds and Z")
     miss_distance_m: float
     relative_speed_mps: float
     pc: float | None
     kind: str = Field(description="tca (a true minimum), start / end (at the interval's boundary), impulse (at a burn)")
+    dangerous: bool | None = Field(None, description="Pc above the situation's threshold")
+    pc_threshold: float | None = Field(None, description="the situation's Pc threshold")
 
 
 class Outcome(BaseModel):
@@ -248,6 +303,9 @@ class Job(BaseModel):
     finished: str | None
     plan: list[Impulse] | None = None
     outcome: Outcome | None = None
+    rescreen: dict[str, Any] | None = Field(None, description="with a catalog: the last re-screen of the plan "
+                                            "(spacenav.rescreen.RescreenedPlan.to_dict: approaches, rounds, "
+                                            "added_objects)")
     verdict: dict[str, Any] | None = Field(None, description="whether the plan mitigates the situation "
                                            "(spacenav.verdict: status, threshold_pc, total_pc, above_threshold, "
                                            "reasons, line); the run's status is 'unmitigated' when it does not")
@@ -277,5 +335,27 @@ class SimulateForm(ScenarioForm):
                              "(.json, .csv, an action table) may be sent as a file part named 'plan' instead")
 
 
-class OptimizeForm(OptimizeOptions, ScenarioForm):
-    pass
+Duplicates = Literal["error", "latest", "keep"]
+
+
+class CatalogForm(BaseModel):
+    """How a TLE/OMM catalog upload is read."""
+
+    model_config = ConfigDict(extra="forbid")
+    duplicates: Duplicates = Field("error", description="a catalog with several element sets of one NORAD id (a TLE "
+                                   "history): 'error', 'latest' (the newest set of each object) or 'keep' (all); "
+                                   "spacenav optimize --duplicates")
+
+
+class ScenarioUploadForm(ScenarioForm, CatalogForm):
+    """Form fields of POST /api/scenario: hbr_m for CDMs, duplicates for a TLE set."""
+
+
+class OptimizeForm(OptimizeOptions, ScenarioForm, CatalogForm):
+    """Form fields of a multipart POST /api/optimize; with a file part ``catalog`` (TLE/OMM) the plan is
+    re-screened against it and planned again while it meets a dangerous object outside the situation."""
+
+    rescreen_km: float = Field(10.0, ge=0.01, description="screening distance of the re-screen, km "
+                               "(spacenav optimize --rescreen-km)")
+    max_rounds: int = Field(3, ge=1, le=10, description="most plans made while re-screening finds new dangerous "
+                            "objects (spacenav optimize --max-rounds)")

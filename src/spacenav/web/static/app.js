@@ -19,6 +19,9 @@ const state = {
   jobs: new Map(), // job id -> last job status
   selected: null, // "baseline" or a run id
   conj: null, // {object, tca_mjd2000} of the conjunction shown in the b-plane
+  cdm: [], // for a CDM upload: each CDM's assessment (our Pc beside the CDM's), as `spacenav cdm`
+  catalog: null, // {file, summary}: the TLE/OMM catalog plans are re-screened against
+  sort: { "before-table": { key: "pc", descending: true }, "after-table": { key: "pc", descending: true } },
   playing: false,
   lastFrame: null,
 };
@@ -67,7 +70,10 @@ async function api(path, options = {}) {
   return data;
 }
 
+/** The error bar (level "error": an input the server refused) or the notes bar ("warn"). It never
+ *  looks like the alert banner: that one is about the situation, this one about what was given. */
 function showError(message, level = "error") {
+  $("error-label").textContent = level === "error" ? "Input error" : "Note";
   $("error-text").textContent = message;
   $("error-banner").className = `banner ${level}`;
   $("error-banner").hidden = false;
@@ -102,6 +108,18 @@ async function init() {
   $("upload-input").addEventListener("change", () => { if ($("upload-input").files.length) uploadFiles(); });
   $("generate").addEventListener("click", generate);
   $("run-agent").addEventListener("click", runAgent);
+  $("catalog-input").addEventListener("change", () => {
+    const file = $("catalog-input").files[0];
+    if (file) readCatalog(file, "/api/catalog");
+  });
+  $("duplicates-select").addEventListener("change", () => {
+    if (state.catalog) readCatalog(state.catalog.file, "/api/catalog");
+  });
+  for (const id of ["before-table", "after-table"]) {
+    for (const th of $(id).tHead.querySelectorAll("th[data-sort]")) {
+      th.addEventListener("click", () => sortTable(id, th.dataset.sort));
+    }
+  }
 
   try {
     scene = new Scene3D($("canvas3d"), {
@@ -149,13 +167,64 @@ async function uploadFiles() {
     showError("Choose one or more files first (a TOML, JSON or .env scenario, or CDMs).");
     return;
   }
+  const hbr = $("hbr-input");
+  hbr.classList.remove("needed");
   await busy("reading files", async () => {
     const form = new FormData();
     for (const file of files) form.append("file", file, file.name);
-    const data = await api("/api/scenario", { method: "POST", body: form });
-    await openScenario(data.scenario, data.name);
+    if (hbr.value.trim()) form.append("hbr_m", hbr.value.trim());
+    form.append("duplicates", $("duplicates-select").value);
+    let data;
+    try {
+      data = await api("/api/scenario", { method: "POST", body: form });
+    } catch (err) {
+      if (/hard-body radius/.test(err.message)) { // a CDM without one: the HBR field gives it
+        hbr.classList.add("needed");
+        hbr.focus();
+        throw new ApiError(`${err.message} — enter it in the HBR field and upload again`);
+      }
+      throw err;
+    }
+    if (data.kind === "catalog") {
+      setCatalog(files[0], data.catalog);
+      showError(`${data.name} is a TLE set (${data.catalog.objects} objects): kept as the catalog plans are `
+        + "re-screened against (Plan settings).", "warn");
+      return;
+    }
+    await openScenario(data.scenario, data.name, data.cdm || []);
     if (data.warnings && data.warnings.length) showError(`Read with notes: ${data.warnings.join("; ")}`, "warn");
   });
+}
+
+/** Read a catalog file on the server (its summary, or the reader's message) and keep it for re-screening. */
+async function readCatalog(file, endpoint) {
+  await busy(`reading ${file.name}`, async () => {
+    const form = new FormData();
+    form.append("file", file, file.name);
+    form.append("duplicates", $("duplicates-select").value);
+    try {
+      setCatalog(file, await api(endpoint, { method: "POST", body: form }));
+    } catch (err) {
+      setCatalog(null, null);
+      throw err;
+    }
+  });
+}
+
+function setCatalog(file, summary) {
+  state.catalog = file ? { file, summary } : null;
+  const status = $("catalog-status");
+  clear(status);
+  if (!state.catalog) {
+    status.textContent = "No catalog: plans are not re-screened.";
+    delete status.dataset.objects;
+    return;
+  }
+  status.dataset.objects = String(summary.objects);
+  status.append(`Re-screen against ${summary.file}: ${summary.objects} object${summary.objects === 1 ? "" : "s"}, `
+    + `epochs ${summary.first_epoch_utc} … ${summary.last_epoch_utc} (duplicates: ${summary.duplicates}) `,
+  el("button", { type: "button", class: "link", text: "remove", onclick: () => setCatalog(null, null) }));
+  $("agent-settings").open = true;
 }
 
 async function generate() {
@@ -167,8 +236,8 @@ async function generate() {
   });
 }
 
-/** Simulate the situation without maneuver and show it. */
-async function openScenario(scenario, name) {
+/** Simulate the situation without maneuver and show it (`cdm`: the CDMs' assessments of a CDM upload). */
+async function openScenario(scenario, name, cdm = []) {
   const result = await api("/api/simulate", { json: { scenario } });
   state.scenario = scenario;
   state.name = result.name || name || scenario.name || "scenario";
@@ -178,6 +247,7 @@ async function openScenario(scenario, name) {
   state.runs = new Map();
   state.details = new Map();
   state.selected = "baseline";
+  state.cdm = cdm;
   const first = mostDangerous(state.baseline.outcome.conjunctions);
   state.conj = first ? { object: first.object, tca_mjd2000: first.tca_mjd2000 } : null;
   $("run-agent").disabled = false;
@@ -228,15 +298,32 @@ async function runAgent() {
   const seed = Number.parseInt($("seed-input").value, 10) || 0;
   const objective = $("objective-select").value;
   const pcText = $("pc-max-input").value.trim();
-  const body = { scenario: state.scenario, agent, seed, objective };
+  const maneuversText = $("maneuvers-input").value.trim();
+  const body = { scenario: state.scenario, agent, seed, objective, return_impulse: $("return-input").checked };
   if (pcText) body.pc_max = Number.isFinite(Number(pcText)) ? Number(pcText) : pcText; // the server names a bad value
+  if (maneuversText) body.maneuvers = Number.isInteger(Number(maneuversText)) ? Number(maneuversText) : maneuversText;
+  const earliest = $("earliest-input").value.trim();
+  if (earliest) body.earliest = earliest;
   await busy(`starting ${agent}`, async () => {
-    const data = await api("/api/optimize", { json: body });
+    const data = await api("/api/optimize", state.catalog ? { method: "POST", body: optimizeForm(body) } : { json: body });
     const job = { id: data.id, status: "queued", agent, seed, name: state.name, situation: data.situation, progress: null };
     state.jobs.set(job.id, job);
     renderJobs();
     pollJob(job.id);
   });
+}
+
+/** The optimize request as multipart: the scenario as a JSON file beside the catalog to re-screen against. */
+function optimizeForm(body) {
+  const form = new FormData();
+  const { scenario, ...settings } = body;
+  const stem = String(state.name || "scenario").replace(/[^A-Za-z0-9_.-]+/g, "_");
+  form.append("file", new Blob([JSON.stringify(scenario)], { type: "application/json" }), `${stem}.json`);
+  form.append("catalog", state.catalog.file, state.catalog.file.name);
+  for (const [key, value] of Object.entries(settings)) form.append(key, String(value));
+  form.append("duplicates", $("duplicates-select").value);
+  form.append("rescreen_km", $("rescreen-km-input").value.trim() || "10");
+  return form;
 }
 
 async function pollJob(id) {
@@ -255,7 +342,10 @@ async function pollJob(id) {
     const runId = job.run_id || job.id;
     if (job.situation && job.situation === state.situation) {
       if (job.outcome && job.view) {
-        state.details.set(runId, { id: runId, agent: job.agent, plan: job.plan, outcome: job.outcome, nominal: job.nominal, view: job.view, message: job.message });
+        state.details.set(runId, {
+          id: runId, agent: job.agent, status: job.status, plan: job.plan, outcome: job.outcome, nominal: job.nominal,
+          view: job.view, message: job.message, verdict: job.verdict, rescreen: job.rescreen,
+        });
       }
       try {
         await refreshRuns();
@@ -312,20 +402,21 @@ function renderPlans() {
   const runs = [...state.runs.values()].sort((a, b) => String(a.created || "").localeCompare(String(b.created || "")));
   for (const run of runs) {
     const label = `${run.agent || run.kind}${run.seed !== undefined && run.seed !== null ? ` · seed ${run.seed}` : ""}`;
-    list.append(planItem(run.id, label, run.total_pc, run.fuel_mps, run.reward, run.id));
+    list.append(planItem(run.id, label, run.total_pc, run.fuel_mps, run.reward, run.id, run.status));
   }
 }
 
-function planItem(key, label, totalPc, fuel, reward, runId) {
+function planItem(key, label, totalPc, fuel, reward, runId, status = null) {
   const level = pcLevel(totalPc, state.threshold);
   const li = el("li", {
     class: state.selected === key ? "selected" : "",
-    dataset: { runId: key, level, totalPc: String(totalPc) },
+    dataset: { runId: key, level, totalPc: String(totalPc), status: status || "" },
     "aria-selected": state.selected === key ? "true" : "false",
     onclick: () => selectPlan(key),
   },
   el("div", { class: "title" },
     el("span", { text: label }),
+    status === "unmitigated" ? el("span", { class: "badge danger", text: "not mitigated" }) : null,
     el("span", { class: `pc pc-${level}`, text: fmtPc(totalPc) })),
   el("div", { class: "vals" },
     el("span", {}, "total Pc ", el("b", { text: fmtPc(totalPc) })),
@@ -336,19 +427,31 @@ function planItem(key, label, totalPc, fuel, reward, runId) {
     li.append(el("div", { class: "exports" },
       "export ",
       exportLink(`/api/runs/${encodeURIComponent(runId)}/plan.json`, `${safe}.json`, "JSON"),
-      exportLink(`/api/runs/${encodeURIComponent(runId)}/plan.opm`, `${safe}.opm`, "OPM")));
+      exportLink(`/api/runs/${encodeURIComponent(runId)}/plan.opm`, `${safe}.opm`, "OPM", opmQuery)));
   }
   return li;
 }
 
-function exportLink(href, filename, text) {
+/** The OPM export's spacecraft mass and Isp (for MAN_DELTA_MASS) from the plan panel's fields. */
+function opmQuery() {
+  const query = new URLSearchParams();
+  const mass = $("mass-input").value.trim();
+  const isp = $("isp-input").value.trim();
+  if (mass) query.set("mass_kg", mass);
+  if (isp) query.set("isp_s", isp);
+  return query.toString();
+}
+
+/** A download link; `query()` adds the current settings to the address when it is followed. */
+function exportLink(href, filename, text, query = () => "") {
   return el("a", {
     href, download: filename, text, dataset: { format: text.toLowerCase() },
     onclick: async (event) => {
       event.preventDefault();
       event.stopPropagation();
       await busy(`exporting ${text}`, async () => {
-        const response = await fetch(href);
+        const settings = query();
+        const response = await fetch(settings ? `${href}?${settings}` : href);
         if (!response.ok) {
           let detail = response.statusText;
           try {
@@ -397,6 +500,7 @@ function currentView() {
 
 function renderAll() {
   renderAlertBanner();
+  renderCdm();
   renderPlans();
   renderTables();
   renderResults();
@@ -417,6 +521,8 @@ function renderSummary() {
   $("scenario-summary").textContent = parts.join("  ·  ");
 }
 
+/** The alert banner: what the situation is without maneuver, and with a plan selected whether the plan
+ *  clears it (green) or not (red: the conjunctions that stay above the threshold, and why). */
 function renderAlertBanner() {
   const banner = $("alert-banner");
   clear(banner);
@@ -424,39 +530,76 @@ function renderAlertBanner() {
     banner.hidden = true;
     return;
   }
+  const run = currentRun();
+  const [level, ...lines] = run && run.outcome ? planBanner(run) : situationBanner();
+  banner.className = `banner ${level}`;
+  banner.dataset.level = level;
+  banner.append(el("span", { class: "label", text: { danger: "⚠ ALERT", caution: "CAUTION", ok: "OK" }[level] }),
+    el("span", { text: lines[0] }));
+  for (const line of lines.slice(1)) banner.append(el("span", { class: "sub", text: line }));
+  banner.hidden = false;
+}
+
+/** [level, text] of the situation without maneuver: danger when a conjunction is above the threshold,
+ *  caution when none is but their total Pc is, ok otherwise. */
+function situationBanner() {
   const conj = state.baseline.outcome.conjunctions || [];
   const above = conj.filter((c) => c.pc > state.threshold);
   const total = state.baseline.outcome.total_pc;
-  const run = currentRun();
   if (above.length) {
     const worst = mostDangerous(above);
-    banner.className = "banner danger";
-    banner.dataset.level = "danger";
-    banner.append(el("span", {
-      text: `ALERT — ${above.length} conjunction${above.length === 1 ? "" : "s"} above the Pc threshold ${fmtPc(state.threshold)}: `
-        + `highest Pc ${fmtPc(worst.pc)}, ${worst.object} at ${utc(worst.tca_mjd2000)} UTC; total Pc ${fmtPc(total)} without maneuver.`,
-    }));
-  } else if (total > state.threshold) {
-    banner.className = "banner danger";
-    banner.dataset.level = "danger";
-    banner.append(el("span", {
-      text: `ALERT — total Pc ${fmtPc(total)} above the threshold ${fmtPc(state.threshold)} without maneuver `
-        + `(${conj.length} approaches, none above it alone).`,
-    }));
-  } else {
-    banner.className = "banner ok";
-    banner.dataset.level = "ok";
-    banner.append(el("span", { text: `No conjunction above the Pc threshold ${fmtPc(state.threshold)} (total Pc ${fmtPc(total)}).` }));
+    return ["danger", `${above.length} conjunction${above.length === 1 ? "" : "s"} above the Pc threshold `
+      + `${fmtPc(state.threshold)}: highest Pc ${fmtPc(worst.pc)}, ${worst.object} at ${utc(worst.tca_mjd2000)} UTC; `
+      + `total Pc ${fmtPc(total)} without maneuver.`];
   }
-  if (run && run.outcome) {
-    const ok = run.outcome.total_pc <= state.threshold;
-    banner.append(el("span", {
-      class: "sub",
-      text: ` Selected plan (${run.agent || "plan"}): total Pc ${fmtPc(run.outcome.total_pc)}, fuel ${num(run.outcome.fuel_mps, 3)} m/s`
-        + (ok ? " — below the threshold." : " — still above the threshold."),
-    }));
+  if (total > state.threshold) {
+    return ["caution", `No conjunction is above the Pc threshold ${fmtPc(state.threshold)} alone, but together `
+      + `(${conj.length} approaches) their total Pc ${fmtPc(total)} is above it.`];
   }
-  banner.hidden = false;
+  return ["ok", `No conjunction above the Pc threshold ${fmtPc(state.threshold)} (total Pc ${fmtPc(total)}).`];
+}
+
+/** [level, text, details…] of the selected plan, from its verdict (spacenav.verdict): ok when it brings
+ *  the total Pc to the threshold or below, danger ("not mitigated") otherwise. */
+function planBanner(run) {
+  const verdict = run.verdict || null;
+  const threshold = verdict ? verdict.threshold_pc : (run.view ? run.view.threshold_pc : state.threshold);
+  const total = run.outcome.total_pc;
+  const mitigated = verdict ? verdict.mitigated : total <= threshold;
+  const who = `${run.agent || "the"} plan`;
+  const cost = `fuel ${num(run.outcome.fuel_mps, 3)} m/s`;
+  if (mitigated) {
+    const before = (state.baseline.outcome.conjunctions || []).filter((c) => c.pc > state.threshold).length;
+    return ["ok", `Mitigated — ${who} clears every conjunction: total Pc ${fmtPc(total)} ≤ threshold `
+      + `${fmtPc(threshold)} (${before} above it without maneuver, total Pc ${fmtPc(state.baseline.outcome.total_pc)}); ${cost}.`];
+  }
+  const above = verdict ? verdict.above_threshold : (run.outcome.conjunctions || []).filter((c) => c.pc > threshold);
+  const named = above.map((c) => `${c.object} (TCA ${utc(c.tca_mjd2000)} UTC, Pc ${fmtPc(c.pc)})`);
+  const lines = [`NOT mitigated — ${who} leaves the total Pc ${fmtPc(total)} above the threshold ${fmtPc(threshold)}; ${cost}.`,
+    named.length ? `Still above it: ${named.join(", ")}.` : "No single conjunction is above it: their total is."];
+  if (verdict && verdict.reasons && verdict.reasons.length) lines.push(`Why: ${verdict.reasons.join("; ")}.`);
+  return ["danger", ...lines];
+}
+
+/** The CDMs of a CDM upload as `spacenav cdm` lists them: our Pc beside the CDM's, the HBR and its source. */
+function renderCdm() {
+  const rows = state.cdm || [];
+  $("cdm-section").hidden = !rows.length;
+  const body = clear($("cdm-table").tBodies[0]);
+  const source = (text) => (text === "--hbr" ? "the HBR field" : text);
+  for (const a of rows) {
+    body.append(el("tr", { dataset: { object: a.object, valid2d: String(a.pc_2d_valid) } },
+      el("td", { text: a.object, title: `${a.file}: ${a.primary} × ${a.object}` }),
+      el("td", { text: a.tca_utc.replace("T", " ").slice(0, 19) }),
+      el("td", { class: "num", text: num(a.hbr_m, 2) }),
+      el("td", { class: "hbr-source", text: source(a.hbr_source) }),
+      el("td", { class: "num" }, el("span", { class: `pc pc-${pcLevel(a.pc, state.threshold)}`, text: fmtPc(a.pc) })),
+      el("td", { class: "num", text: a.cdm_pc === null ? "—" : `${fmtPc(a.cdm_pc)}${a.cdm_pc_method ? ` (${a.cdm_pc_method})` : ""}` }),
+      el("td", {
+        class: a.pc_2d_valid ? "" : "warn", text: a.pc_2d_valid ? "yes" : "no",
+        title: (a.pc_2d_reasons || []).join("; ") || "the encounter is short and fast enough for a 2D Pc",
+      })));
+  }
 }
 
 function renderTables() {
@@ -477,9 +620,43 @@ function renderTables() {
   }
 }
 
+/** Sort keys of the conjunction tables (their headers' data-sort). */
+const SORT_KEYS = {
+  object: (c) => c.object,
+  tca: (c) => c.tca_mjd2000,
+  miss: (c) => c.miss_distance_m,
+  speed: (c) => c.relative_speed_mps,
+  pc: (c) => c.pc,
+};
+
+/** Click on a header: sort by that column (again: reverse the order). Pc starts descending. */
+function sortTable(tableId, key) {
+  const current = state.sort[tableId];
+  const descending = current.key === key ? !current.descending : key === "pc";
+  state.sort[tableId] = { key, descending };
+  renderTables();
+}
+
+/** The rows in the table's order (default: the highest Pc first); missing values last. */
+function sortedRows(tableId, conjunctions) {
+  const { key, descending } = state.sort[tableId];
+  const value = SORT_KEYS[key];
+  const missing = (v) => v === null || v === undefined || (typeof v === "number" && !Number.isFinite(v));
+  return [...(conjunctions || [])].sort((a, b) => {
+    const [va, vb] = [value(a), value(b)];
+    if (missing(va) || missing(vb)) return missing(va) - missing(vb);
+    const order = typeof va === "string" ? va.localeCompare(vb) : va - vb;
+    return (descending ? -order : order) || a.tca_mjd2000 - b.tca_mjd2000;
+  });
+}
+
 function fillConjTable(table, conjunctions, emptyText) {
   const body = clear(table.tBodies[0]);
-  const rows = [...(conjunctions || [])].sort((a, b) => a.tca_mjd2000 - b.tca_mjd2000);
+  const { key, descending } = state.sort[table.id];
+  for (const th of table.tHead.querySelectorAll("th[data-sort]")) {
+    th.setAttribute("aria-sort", th.dataset.sort === key ? (descending ? "descending" : "ascending") : "none");
+  }
+  const rows = sortedRows(table.id, conjunctions);
   if (!rows.length) {
     body.append(el("tr", { class: "empty" }, el("td", { class: "empty", colspan: 5, text: emptyText })));
     return;
@@ -493,7 +670,7 @@ function fillConjTable(table, conjunctions, emptyText) {
       onclick: () => selectConjunction(c),
     },
     el("td", { text: c.object + (c.kind && c.kind !== "tca" ? ` (${c.kind})` : ""), title: c.object }),
-    el("td", { text: utc(c.tca_mjd2000) }),
+    el("td", { text: utc(c.tca_mjd2000).slice(5), title: `${utc(c.tca_mjd2000)} UTC` }), // MM-DD hh:mm:ss
     el("td", { class: "num", text: num(c.miss_distance_m, 1) }),
     el("td", { class: "num", text: num(c.relative_speed_mps, 1) }),
     el("td", { class: "num" }, el("span", { class: `pc pc-${level}`, text: fmtPc(c.pc) }))));
@@ -548,6 +725,16 @@ function renderResults() {
   const violations = clear($("violations"));
   for (const v of (after && after.violations) || []) violations.append(el("li", { text: v }));
   $("plan-message").textContent = run && run.message ? run.message : "";
+  $("rescreen-summary").textContent = run && run.rescreen ? rescreenText(run.rescreen) : "";
+}
+
+/** One line on a plan's re-screen against the catalog (spacenav.rescreen). */
+function rescreenText(r) {
+  const added = (r.added_objects || []).flat();
+  return `Re-screened against ${r.catalog} (${r.objects} objects, within ${num(r.threshold_m / 1000, 1)} km): `
+    + `${r.approaches.length} approach${r.approaches.length === 1 ? "" : "es"}, total Pc ${fmtPc(r.total_pc)}, `
+    + `${r.uncounted_dangerous} dangerous not counted in the reward; ${r.rounds} round${r.rounds === 1 ? "" : "s"}`
+    + (added.length ? `, added ${added.join(", ")}` : "") + ".";
 }
 
 function renderBurns() {

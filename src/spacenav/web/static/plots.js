@@ -1,11 +1,22 @@
 // The 2D views on <canvas>: relative distance over time (log scale) and the b-plane.
 
 import { colorOf, cssColor, distance as fmtDistance, elapsed, pc as fmtPc } from "./format.js";
+import { placeLabels } from "./labels.js";
 
 const FONT = '11px ui-monospace, "DejaVu Sans Mono", monospace';
 const AXIS = "#8391ab";
 const GRID = "rgba(131,145,171,0.16)";
 const TEXT = "#d7deea";
+/** Height (px) of one line of FONT, for label boxes. */
+const LINE_PX = 13;
+
+/** The text shortened with "…" to fit maxWidth px in the context's font. */
+function fitText(ctx, text, maxWidth) {
+  if (ctx.measureText(text).width <= maxWidth) return text;
+  let cut = text;
+  while (cut.length > 1 && ctx.measureText(`${cut}…`).width > maxWidth) cut = cut.slice(0, -1);
+  return `${cut}…`;
+}
 
 /** Size the canvas backing store to its CSS box (crisp lines); returns [ctx, width, height]. */
 function prepare(canvas) {
@@ -289,16 +300,10 @@ export function drawBPlane(canvas, before, after, threshold, planSelected) {
   ctx.moveTo(cx + 0.5, pad);
   ctx.lineTo(cx + 0.5, h - pad);
   ctx.stroke();
-  ctx.fillStyle = AXIS;
-  ctx.textAlign = "right";
-  ctx.textBaseline = "top";
-  ctx.fillText("x (radial) →", w - 6, cy + 3);
-  ctx.textAlign = "left";
-  ctx.textBaseline = "top";
-  ctx.fillText("↑ y", cx + 4, pad);
 
   // covariance ellipses centred on the miss point (the other object's position relative to ours)
   const [mx, my] = bp.miss_m;
+  const labels = []; // {text, color, x, y}: placed after everything is drawn, without overlaps
   [3, 2, 1].forEach((k) => {
     ctx.strokeStyle = `rgba(79,195,247,${0.35 + 0.2 * (3 - k)})`;
     ctx.fillStyle = `rgba(79,195,247,${0.05 + 0.04 * (3 - k)})`;
@@ -307,40 +312,30 @@ export function drawBPlane(canvas, before, after, threshold, planSelected) {
     ctx.ellipse(X(mx), Y(my), Math.max(0.5, k * s1 * scale), Math.max(0.5, k * s2 * scale), -angle, 0, 2 * Math.PI);
     ctx.fill();
     ctx.stroke();
-    ctx.fillStyle = "rgba(79,195,247,0.9)";
-    ctx.textAlign = "left";
-    ctx.textBaseline = "middle";
-    const lx = X(mx) + k * s1 * scale * Math.cos(angle);
-    const ly = Y(my) - k * s1 * scale * Math.sin(angle);
-    ctx.fillText(`${k}σ`, lx + 3, ly);
   });
 
   // hard-body disc at the origin (drawn at least 3 px so it stays visible)
+  const hbrPx = Math.max(3, bp.hbr_m * scale);
   ctx.fillStyle = "rgba(255,59,48,0.55)";
   ctx.strokeStyle = "#ff3b30";
   ctx.beginPath();
-  ctx.arc(cx, cy, Math.max(3, bp.hbr_m * scale), 0, 2 * Math.PI);
+  ctx.arc(cx, cy, hbrPx, 0, 2 * Math.PI);
   ctx.fill();
   ctx.stroke();
-  ctx.fillStyle = "#ff7b72";
-  ctx.textAlign = "right";
-  ctx.textBaseline = "top";
-  ctx.fillText(`HBR ${fmtDistance(bp.hbr_m)}`, cx - 6, cy + 6);
 
-  const point = (p, color, label) => {
+  const marks = []; // boxes of the drawn points: no label covers them
+  const point = (p, color) => {
     ctx.fillStyle = color;
     ctx.strokeStyle = "#000";
     ctx.beginPath();
     ctx.arc(X(p[0]), Y(p[1]), 5, 0, 2 * Math.PI);
     ctx.fill();
     ctx.stroke();
-    ctx.fillStyle = color;
-    ctx.textAlign = "left";
-    ctx.textBaseline = "bottom";
-    ctx.fillText(label, X(p[0]) + 7, Y(p[1]) - 3);
+    marks.push({ x: X(p[0]) - 5, y: Y(p[1]) - 5, w: 10, h: 10 });
   };
   const legend = [];
   const beforeColor = before.pc > threshold ? "#ff3b30" : "#3fdc6a";
+  let afterColor = null;
   if (afterBp) {
     ctx.strokeStyle = "rgba(255,255,255,0.5)";
     ctx.setLineDash([3, 3]);
@@ -350,29 +345,44 @@ export function drawBPlane(canvas, before, after, threshold, planSelected) {
     ctx.stroke();
     ctx.setLineDash([]);
   }
-  point(bp.miss_m, beforeColor, "before");
+  point(bp.miss_m, beforeColor);
   legend.push([beforeColor, `before: miss ${fmtDistance(Math.hypot(...bp.miss_m))}, Pc ${fmtPc(before.pc)}`]);
   if (afterBp) {
-    const afterColor = after.pc > threshold ? "#ff3b30" : "#00e5ff";
-    point(afterBp.miss_m, afterColor, "after");
+    afterColor = after.pc > threshold ? "#ff3b30" : "#00e5ff";
+    point(afterBp.miss_m, afterColor);
     legend.push([afterColor, `after: miss ${fmtDistance(Math.hypot(...afterBp.miss_m))}, Pc ${fmtPc(after.pc)}`]);
   } else if (planSelected) {
     legend.push(["#7ee787", after ? `after: ${after.kind} approach, no b-plane` : "after: no approach within the gate"]);
   }
-  legend.push(["#4fc3f7", `1/2/3σ covariance, σ ${fmtDistance(s1)} × ${fmtDistance(s2)}`]);
+  legend.push(["#4fc3f7", `σ ${fmtDistance(s1)} × ${fmtDistance(s2)} (1/2/3σ)`]);
+
+  // labels, most important first: the miss points, the HBR, the sigma levels, the axes
+  labels.push({ text: "before", color: beforeColor, x: X(bp.miss_m[0]), y: Y(bp.miss_m[1]) });
+  if (afterBp) labels.push({ text: "after", color: afterColor, x: X(afterBp.miss_m[0]), y: Y(afterBp.miss_m[1]) });
+  labels.push({ text: `HBR ${fmtDistance(bp.hbr_m)}`, color: "#ff7b72", x: cx - hbrPx * 0.7, y: cy + hbrPx * 0.7 });
+  [1, 2, 3].forEach((k) => {
+    labels.push({ text: `${k}σ`, color: "rgba(79,195,247,0.9)",
+      x: X(mx) + k * s1 * scale * Math.cos(angle), y: Y(my) - k * s1 * scale * Math.sin(angle) });
+  });
+  labels.push({ text: "x (radial) →", color: AXIS, x: w - pad, y: cy });
+  labels.push({ text: "↑ y", color: AXIS, x: cx, y: pad });
+
+  // fixed boxes: the legend (top left, cut to the canvas width) and the scale bar (bottom left)
   ctx.textAlign = "left";
   ctx.textBaseline = "top";
+  const fixed = [];
   legend.forEach(([color, text], i) => {
+    const shown = fitText(ctx, text, w - 26);
+    const box = { x: 4, y: 3 + 14 * i, w: ctx.measureText(shown).width + 18, h: 14 };
     ctx.fillStyle = "rgba(18,24,38,0.75)";
-    ctx.fillRect(4, 3 + 14 * i, ctx.measureText(text).width + 18, 14);
+    ctx.fillRect(box.x, box.y, box.w, box.h);
     ctx.fillStyle = color;
     ctx.beginPath();
     ctx.arc(10, 10 + 14 * i, 3.5, 0, 2 * Math.PI);
     ctx.fill();
-    ctx.fillText(text, 18, 4 + 14 * i);
+    ctx.fillText(shown, 18, 4 + 14 * i);
+    fixed.push({ ...box, text: shown });
   });
-
-  // scale bar
   const bar = niceLength((w - 2 * pad) / 5 / scale);
   const bx = 14;
   const by = h - 14;
@@ -386,11 +396,27 @@ export function drawBPlane(canvas, before, after, threshold, planSelected) {
   ctx.moveTo(bx + bar * scale, by - 4);
   ctx.lineTo(bx + bar * scale, by + 4);
   ctx.stroke();
+  const barText = fmtDistance(bar);
   ctx.fillStyle = TEXT;
-  ctx.textAlign = "left";
-  ctx.textBaseline = "bottom";
-  ctx.fillText(fmtDistance(bar), bx, by - 5);
+  ctx.fillText(barText, bx, by - 5 - LINE_PX);
+  fixed.push({ x: bx - 1, y: by - 5 - LINE_PX, w: Math.max(bar * scale, ctx.measureText(barText).width) + 2,
+    h: LINE_PX + 10, text: barText });
 
+  const items = labels.map((l) => ({ ...l, w: ctx.measureText(l.text).width + 2, h: LINE_PX }));
+  const boxes = placeLabels(items, w, h, [...fixed, ...marks]);
+  const drawn = [...fixed];
+  items.forEach((item, k) => {
+    const box = boxes[k];
+    if (!box) return; // no room without covering another label: left out
+    ctx.fillStyle = item.color;
+    ctx.fillText(item.text, box.x + 1, box.y);
+    drawn.push({ ...box, text: item.text });
+  });
+  // where every label went (CSS px of the canvas box), for the end-to-end test
+  canvas.dataset.labels = JSON.stringify(drawn.map((b) => ({
+    text: b.text, x: Math.round(b.x * 10) / 10, y: Math.round(b.y * 10) / 10, w: Math.round(b.w * 10) / 10,
+    h: Math.round(b.h * 10) / 10,
+  })));
 }
 
 export { elapsed };

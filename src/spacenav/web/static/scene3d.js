@@ -5,11 +5,16 @@
 import * as THREE from "three";
 import { OrbitControls } from "three/addons/controls/OrbitControls.js";
 import { colorOf, elapsed, pc as fmtPc, distance as fmtDistance, utc } from "./format.js";
+import { placeLabels } from "./labels.js";
 
 const KM = 1 / 1000; // scene units per km
 const EARTH_RADIUS_KM = 6378.137;
 const R_E = EARTH_RADIUS_KM * KM;
 const DEG = Math.PI / 180;
+/** Conjunction labels shown without hovering: the most dangerous ones (highest Pc). */
+const MAX_CONJUNCTION_LABELS = 6;
+/** A conjunction marker within this many px of the mouse shows its label. */
+const HOVER_PX = 14;
 
 const COLORS = {
   nominal: 0xb8c2d6,
@@ -227,6 +232,9 @@ export class Scene3D {
     this.dynamic = new THREE.Group();
     this.scene.add(this.dynamic);
     this.labels = [];
+    this.hovered = null; // the conjunction label under the mouse
+    canvas.addEventListener("mousemove", (event) => this._hover(event));
+    canvas.addEventListener("mouseleave", () => this._hover(null));
 
     const resize = () => this.resize();
     new ResizeObserver(resize).observe(dom.container);
@@ -319,12 +327,18 @@ export class Scene3D {
     return sprite;
   }
 
-  _label(text, cls, position) {
+  /**
+   * A DOM label over the view at a 3D point. Labels are placed by priority (lower first) without
+   * overlapping; `shown: false` keeps one hidden until the mouse is over its point.
+   */
+  _label(text, cls, position, { kind, priority, shown = true }) {
     const div = document.createElement("div");
     div.textContent = text;
     div.className = cls;
+    div.dataset.kind = kind;
+    div.style.display = "none";
     this.dom.labels.append(div);
-    const label = { div, position, visible: true };
+    const label = { div, position, kind, priority, shown, visible: false, size: null };
     this.labels.push(label);
     return label;
   }
@@ -339,6 +353,7 @@ export class Scene3D {
     this.scene.add(this.dynamic);
     for (const label of this.labels) label.div.remove();
     this.labels = [];
+    this.hovered = null;
   }
 
   /**
@@ -381,11 +396,12 @@ export class Scene3D {
     }
     this.satellite = this._sprite(maneuvered ? COLORS.maneuvered : COLORS.satellite, this.textures.both, 0.028);
     g.add(this.satellite);
-    this.satelliteLabel = this._label(view.protected.name, "sat", new THREE.Vector3());
+    this.satelliteLabel = this._label(view.protected.name, "sat", new THREE.Vector3(), { kind: "satellite", priority: 0.5 });
 
     // conjunction markers and the collision effect of each dangerous one
     this.conjunctions = [];
     const list = view.conjunctions || [];
+    const byPc = [...list].sort((a, b) => (b.pc ?? -1) - (a.pc ?? -1)); // the most dangerous first
     list.forEach((c) => {
       const level = c.dangerous ? "danger" : (c.pc > threshold / 10 ? "amber" : "safe");
       const color = level === "danger" ? COLORS.danger : level === "amber" ? COLORS.amber : COLORS.safe;
@@ -409,8 +425,9 @@ export class Scene3D {
       flash.position.copy(position);
       flash.visible = false;
       g.add(flash);
-      const showLabel = c.dangerous || list.length <= 12;
-      const label = showLabel ? this._label(`${c.object} · Pc ${fmtPc(c.pc)}`, level === "danger" ? "danger" : "safe", position) : null;
+      const rank = byPc.indexOf(c);
+      const label = this._label(`${c.object} · Pc ${fmtPc(c.pc)}`, level === "danger" ? "danger" : "safe", position,
+        { kind: "conjunction", priority: rank, shown: rank < MAX_CONJUNCTION_LABELS });
       this.conjunctions.push({ data: c, position, marker, effect, flash, label });
     });
 
@@ -426,7 +443,7 @@ export class Scene3D {
         g.add(arrow);
       }
       const dv = Math.hypot(...b.dv_rtn_mps);
-      this._label(`burn Δv ${dv.toFixed(3)} m/s`, "", position);
+      this._label(`burn Δv ${dv.toFixed(3)} m/s`, "", position, { kind: "burn", priority: 1.5 });
     });
 
     this._legend(view);
@@ -588,23 +605,79 @@ export class Scene3D {
     alert.hidden = false;
   }
 
+  /** The label's size in px (measured once it can be: the view must be laid out). */
+  _size(label) {
+    if (!label.size || !label.size.w) {
+      const shown = label.div.style.display;
+      label.div.style.display = "";
+      label.size = { w: label.div.offsetWidth, h: label.div.offsetHeight };
+      label.div.style.display = shown;
+    }
+    return label.size;
+  }
+
+  /** Place the labels of visible points without overlaps, inside the view; hide the others. */
   _updateLabels() {
     const rect = this.dom.container.getBoundingClientRect();
     const v = new THREE.Vector3();
+    const wanted = [];
     for (const label of this.labels) {
+      if (!label.shown && label !== this.hovered) continue;
       v.copy(label.position).project(this.camera);
-      const behind = v.z > 1;
-      // hide a label whose point is behind the Earth
-      const occluded = this._occluded(label.position);
-      const visible = !behind && !occluded && Math.abs(v.x) <= 1.05 && Math.abs(v.y) <= 1.05;
+      // a point behind the camera, behind the Earth or outside the view has no label
+      if (v.z > 1 || Math.abs(v.x) > 1 || Math.abs(v.y) > 1 || this._occluded(label.position)) continue;
+      const size = this._size(label);
+      wanted.push({ label, x: ((v.x + 1) / 2) * rect.width, y: ((1 - v.y) / 2) * rect.height, ...size });
+    }
+    wanted.sort((a, b) => (a.label === this.hovered ? -1 : a.label.priority) - (b.label === this.hovered ? -1 : b.label.priority));
+    const boxes = placeLabels(wanted, rect.width, rect.height, this._overlayBoxes(rect));
+    const placed = new Map(wanted.map((item, k) => [item.label, boxes[k]]));
+    for (const label of this.labels) {
+      const box = placed.get(label) || null;
+      const visible = box !== null;
       if (visible !== label.visible) {
         label.div.style.display = visible ? "" : "none";
         label.visible = visible;
       }
       if (visible) {
-        label.div.style.left = `${((v.x + 1) / 2) * rect.width}px`;
-        label.div.style.top = `${((1 - v.y) / 2) * rect.height}px`;
+        label.div.style.left = `${box.x}px`;
+        label.div.style.top = `${box.y}px`;
       }
+    }
+  }
+
+  /** The boxes of the legend and the TCA alert over the view (relative to it): no label covers them. */
+  _overlayBoxes(rect) {
+    const boxes = [];
+    for (const node of [this.dom.legend, this.dom.alert]) {
+      if (!node || node.hidden) continue;
+      const r = node.getBoundingClientRect();
+      if (r.width && r.height) boxes.push({ x: r.left - rect.left, y: r.top - rect.top, w: r.width, h: r.height });
+    }
+    return boxes;
+  }
+
+  /** Show the label of the conjunction marker under the mouse (event null: the mouse left). */
+  _hover(event) {
+    let best = null;
+    if (event) {
+      const rect = this.canvas.getBoundingClientRect();
+      const mx = event.clientX - rect.left;
+      const my = event.clientY - rect.top;
+      const v = new THREE.Vector3();
+      let bestD = HOVER_PX;
+      for (const c of this.conjunctions || []) {
+        v.copy(c.position).project(this.camera);
+        const d = Math.hypot(((v.x + 1) / 2) * rect.width - mx, ((1 - v.y) / 2) * rect.height - my);
+        if (v.z <= 1 && d < bestD) {
+          bestD = d;
+          best = c.label;
+        }
+      }
+    }
+    if (best !== this.hovered) {
+      this.hovered = best;
+      this.needsRender = true;
     }
   }
 
