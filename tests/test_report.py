@@ -305,3 +305,18 @@ def test_cli_report_rejects_mixed_inputs_and_cdm_options_for_a_scenario(tmp_path
     hbr = runner.invoke(app, ["report", str(SCENARIO), "--hbr", "3", "--out", out])
     assert hbr.exit_code == 2 and "--hbr" in hbr.output and "CDM inputs only" in hbr.output
     assert not (tmp_path / "x").exists()
+
+
+def test_a_report_of_a_plan_gives_its_verdict_and_exit_status(tmp_path):
+    """Issue 14, item 2: a report of a plan says whether it mitigates, in the page and on the
+    terminal, and exits 3 when it does not (a 1 mm/s dv cap leaves five_debris dangerous)."""
+    example = ROOT / "examples" / "five_debris.toml"
+    capped = tmp_path / "capped.toml"
+    capped.write_text("\n".join("max_dv_per_impulse_mps = 0.001" if line.startswith("max_dv_per_impulse_mps")
+                                else line for line in example.read_text().splitlines()) + "\n")
+    for scenario, status, words in ((example, 0, "verdict: mitigated"), (capped, 3, "verdict: NOT mitigated")):
+        out = tmp_path / scenario.stem
+        result = CliRunner().invoke(app, ["report", str(scenario), "--agent", "gs", "--out", str(out)])
+        assert result.exit_code == status, result.output
+        assert words in result.stdout
+        assert words in html.unescape((out / "report.html").read_text())

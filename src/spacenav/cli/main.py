@@ -705,6 +705,7 @@ def report(
     from ..io.inputs import ACCEPTED, CDM_SUFFIXES, SCENARIO_SUFFIXES
     from ..io.plans import read_plan
     from ..report import gather_provenance, write_report
+    from ..verdict import verdict
 
     if plan is not None and agent is not None:
         raise SpaceNavError("give --plan or --agent, not both", field="--plan", value=str(plan))
@@ -738,6 +739,12 @@ def report(
     path = write_report(env, maneuver, out, title=situation.name or inputs[0].stem, agent=agent,
                         provenance=provenance)
     Console(stderr=True).print(f"wrote {path}")
+    if maneuver is not None:  # a plan was reported: say whether it mitigates (exit status 3 if not)
+        judged = verdict(env.situation, env.evaluate(maneuver)[0], maneuver)
+        _console().print(escape_markup(judged.line()), style="green" if judged.mitigated else "bold red",
+                         highlight=False)
+        if not judged.mitigated:
+            raise typer.Exit(EXIT_NOT_MITIGATED)
 
 
 @app.command()

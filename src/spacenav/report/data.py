@@ -14,6 +14,7 @@ import numpy as np
 from ..agents import Danger, assess_danger, max_dv
 from ..engine import SAME_PASS_S, EncounterPlane, Environment, Outcome, OutcomeBatch, PlanBatch
 from ..model import SECONDS_PER_DAY, ManeuverPlan
+from ..verdict import Verdict, verdict
 
 #: Encounter-plane panels: at most this many passes, the highest Pc (before or after) first.
 MAX_ENCOUNTER_PANELS = 6
@@ -92,6 +93,8 @@ class ReportData:
     distances_after_m: np.ndarray | None
     encounters: list[EncounterPair]
     trade: TradeSpace
+    #: mitigated or not, for the plan (or doing nothing): :func:`spacenav.verdict.verdict`
+    verdict: Verdict
 
 
 def collect(environment: Environment, plan: ManeuverPlan | None) -> ReportData:
@@ -117,6 +120,7 @@ def collect(environment: Environment, plan: ManeuverPlan | None) -> ReportData:
         distances_after_m=None if plan is None else environment.relative_distances(plan, times),
         encounters=pair_encounters(planes_before, planes_after),
         trade=trade_space(environment, plan),
+        verdict=verdict(environment.situation, before if after is None else after, plan),
     )
 
 

@@ -25,6 +25,7 @@ tr.danger td { background: #fde8e8; }
 figure { margin: 1em 0 2em; } figure img { max-width: 100%; border: 1px solid #e3e3e3; }
 figcaption { color: #333; font-size: 0.92em; max-width: 60em; }
 .warn { color: #9a3b00; }
+.ok { color: #1d6b2c; }
 """
 
 
@@ -197,7 +198,9 @@ def render_html(data: ReportData, images: dict[str, bytes], provenance: Provenan
         "<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
         f"<title>SpaceNav report: {escape(name)}</title><style>{CSS}</style></head><body>",
         f"<h1>SpaceNav report: {escape(name)}</h1>", f'<p class="meta">{escape(meta)}</p>',
-        "<h2>Summary</h2>", _summary_table(data), violations,
+        "<h2>Summary</h2>",
+        f'<p class="{"ok" if data.verdict.mitigated else "warn"}"><strong>{escape(data.verdict.line())}</strong></p>',
+        _summary_table(data), violations,
         "<h2>Maneuver plan</h2>", _plan_table(data),
     ]
     for key in images:
