@@ -302,3 +302,41 @@ def test_bad_tle_line2_first(tmp_path):
     lines = _tle_lines()[:3]
     (tmp_path / "bad.tle").write_text("\n".join([lines[2], lines[1]]) + "\n")
     _expect(tmp_path / "bad.tle", "bad.tle:1", "TLE line 2 without a line 1")
+
+
+# ----------------------------------------------------------------------------- hostile catalogs (issue 15)
+
+@pytest.mark.parametrize(("column", "value", "reason"), [
+    ("EPOCH", "1800-01-01T00:00:00", "between 1957-01-01 and 2100-01-01"),
+    ("EPOCH", "3000-01-01T00:00:00", "between 1957-01-01 and 2100-01-01"),
+    ("NORAD_CAT_ID", str(2**63), "between 1 and 999,999,999"),
+    ("NORAD_CAT_ID", "9" * 5000, "between 1 and 999,999,999"),
+    ("MEAN_MOTION", "0.0001", "semi-major axis"),
+    ("MEAN_MOTION", "1" + "0" * 5000, "is not finite"),
+])
+def test_csv_values_outside_the_accepted_ranges(tmp_path, column, value, reason):
+    """Before: epochs of 1800/3000 were screened, a NORAD id >= 2**63 raised OverflowError, 5000 digits
+    ValueError ('Exceeds the limit'); now each is the one-line error naming the record and field."""
+    header, rows = _csv_rows(3)
+    rows[1] = dict(rows[1], **{column: value})
+    err = _expect(_write_csv(tmp_path / "bad.csv", header, rows), "bad.csv:3", f"field '{column}'", reason)
+    assert "\n" not in str(err) and len(str(err)) < 600
+
+
+def test_json_catalog_with_huge_integers_or_deep_nesting(tmp_path):
+    _, rows = _csv_rows(2)
+    js = [dict(r) for r in rows]
+    js[0]["NORAD_CAT_ID"] = 2**70
+    (tmp_path / "big.json").write_text(json.dumps(js))
+    _expect(tmp_path / "big.json", "(record 1)", "field 'NORAD_CAT_ID'", "between 1 and 999,999,999")
+    (tmp_path / "digits.json").write_text('[{"NORAD_CAT_ID": ' + "1" * 5000 + "}]")
+    _expect(tmp_path / "digits.json", "not valid JSON")
+    (tmp_path / "deep.json").write_text("[" * 100_000 + "]" * 100_000)
+    _expect(tmp_path / "deep.json", "nested too deeply")
+
+
+def test_a_nul_byte_in_a_tle_column_is_a_clear_error(tmp_path):
+    lines = _tle_lines()[:3]
+    lines[1] = lines[1][:20] + "\x00" + lines[1][21:]
+    (tmp_path / "nul.tle").write_text("\n".join(lines) + "\n")
+    _expect(tmp_path / "nul.tle", "nul.tle:2", "non-printable character in column 21")

@@ -418,3 +418,88 @@ def test_cdm_json_has_the_danger_flag_and_flags_a_pc_far_from_the_cdms():
     text = CliRunner().invoke(app, ["cdm", str(TERRA), str(EXAMPLE2)])
     assert "AREA_PC" in text.stderr and "differ by a factor" in text.stderr
     assert "differ by" not in text.stderr.split("orekit_CDMExample2")[0]  # nothing about TERRA
+
+
+# ----------------------------------------------------------------------------- hostile CDMs (issue 15)
+
+def _set(text: str, key: str, value: str, occurrence: int = 1, unit: str | None = None) -> str:
+    """The CDM text with the ``occurrence``-th ``key = ...`` line's value replaced (keeping its unit)."""
+    lines = text.splitlines()
+    seen = 0
+    for k, line in enumerate(lines):
+        if re.match(rf"^{key}\s*=", line):
+            seen += 1
+            if seen == occurrence:
+                old_unit = re.search(r"\[([^\]]*)\]\s*$", line)
+                shown = unit if unit is not None else (old_unit.group(1) if old_unit else None)
+                lines[k] = f"{key} = {value}" + (f" [{shown}]" if shown else "")
+                return "\n".join(lines) + "\n"
+    raise AssertionError(f"no {key} in the CDM")
+
+
+@pytest.mark.parametrize(("key", "value", "occurrence", "words"), [
+    ("TCA", "1800-01-01T00:00:00.000", 1, "1957-01-01"),
+    ("TCA", "3000-01-01T00:00:00.000", 1, "2100-01-01"),
+    ("RELATIVE_SPEED", "-11073.0", 1, "relative speed"),
+    ("MISS_DISTANCE", "1" + "0" * 5000, 1, "finite"),
+    ("CNDOT_NDOT", "1e308", 1, "variance must be at most"),
+    ("CTDOT_R", "1e308", 2, "larger than its variances allow"),
+    ("X", "1.0e6", 1, "|r| must be"),
+    ("X_DOT", "300.0", 2, "|v| must be"),
+], ids=["tca-1800", "tca-3000", "negative-speed", "huge-miss", "huge-velocity-variance", "huge-cross-term",
+        "inside-the-earth", "faster-than-escape"])
+def test_values_outside_the_accepted_ranges_are_errors(tmp_path, key, value, occurrence, words):
+    message = _bad(_set(TERRA.read_text(), key, value, occurrence), tmp_path)
+    where = "covariance" if key.startswith("C") and key != "CNDOT" else key.split("_")[0]
+    assert words in message and where in message and "\n" not in message
+
+
+def test_an_hbr_comment_of_1e308_is_an_error_and_a_huge_hbr_option_too(tmp_path):
+    text = re.sub(r"HBR\s*=\s*[0-9.]+", "HBR = 1e308", TERRA.read_text(), count=1)
+    assert "the radius must be between 0 and 1000 m" in _bad(text, tmp_path)
+    result = CliRunner().invoke(app, ["cdm", str(EXAMPLE1), "--hbr", "1e308", "--json"])
+    assert result.exit_code == 1 and "--hbr" in json.loads(result.stdout)["errors"][0]["message"]
+
+
+def test_zero_relative_velocity_is_an_error_not_a_nan_pc(tmp_path):
+    """The secondary's state equal to the primary's: no encounter (before: Pc NaN in --json)."""
+    text = TERRA.read_text()
+    primary = {k: re.findall(rf"^{k}\s*=\s*([-+0-9.eE]+)", text, flags=re.MULTILINE)[0]
+               for k in ("X", "Y", "Z", "X_DOT", "Y_DOT", "Z_DOT")}
+    for key, value in primary.items():
+        text = _set(text, key, value, 2)
+    message = _bad(text, tmp_path)
+    assert "same velocity" in message and "OBJECT2" in message
+
+
+def test_a_partial_drag_covariance_row_does_not_panic(tmp_path):
+    """ccsds-ndm-py panics (pyo3 PanicException, a BaseException) on the whole-matrix accessor when
+    only part of the optional drag rows is given; the reader reads the 6x6 element by element."""
+    lines = TERRA.read_text().splitlines()
+    k = next(i for i, line in enumerate(lines) if line.startswith("CNDOT_NDOT"))
+    path = tmp_path / "partial_drag.cdm"
+    path.write_text("\n".join([*lines[: k + 1], "CDRG_R = 1.0", *lines[k + 1:]]) + "\n")
+    c = _read(path)
+    np.testing.assert_array_equal(c.primary.covariance_rtn, _read(TERRA).primary.covariance_rtn)
+
+
+def test_json_is_strict_when_the_cdm_has_no_relative_speed():
+    """RELATIVE_SPEED is optional in CDM 1.0 (Orekit's CDMExample1 has none): null, never NaN."""
+    result = CliRunner().invoke(app, ["cdm", str(EXAMPLE1), "--hbr", "5", "--json"])
+    assert result.exit_code == 0
+    strict = json.loads(result.stdout, parse_constant=lambda name: pytest.fail(f"{name} in the JSON"))
+    assert strict["conjunctions"][0]["relative_speed_mps"] is None
+
+
+def test_xml_cdms_get_the_unit_and_nan_checks_of_kvn(tmp_path):
+    """XML CDM (ccsds-ndm-py writes TERRA as XML): MISS_DISTANCE NaN or in km is an error, as in KVN."""
+    import ccsds_ndm
+
+    xml = ccsds_ndm.Cdm.from_str(TERRA.read_text()).to_str("xml")
+    good = tmp_path / "terra.xml"
+    good.write_text(xml)
+    assert _read(good).miss_distance_m == pytest.approx(108.0)
+    nan = re.sub(r"(<MISS_DISTANCE[^>]*>)[^<]*<", r"\1NaN<", xml, count=1)
+    assert "MISS_DISTANCE is NaN" in _bad(nan, tmp_path, "nan.xml")
+    km = re.sub(r"<MISS_DISTANCE[^>]*>", '<MISS_DISTANCE units="km">', xml, count=1)
+    assert "MISS_DISTANCE is in [km]" in _bad(km, tmp_path, "km.xml")

@@ -194,7 +194,7 @@ def test_objects_with_states_move_by_two_body_in_an_sgp4_situation(stations):
 
 
 def test_decayed_object_is_a_clear_error():
-    f9 = load_catalog(DATA / "f9_upper_stage_62878_decay_2025-02.txt", duplicates="latest")
+    f9 = load_catalog(DATA / "f9_upper_stage_62878_decay_2025-02.txt", duplicates="keep")  # its whole history
     last = int(np.argmax(f9.epoch_mjd2000))
     elements = MeanElements.from_satrec(f9.satrecs[last], int(f9.norad[last]))
     obj = SpaceObject.from_mean_elements("F9 stage", elements, 1.0, SIGMA)

@@ -40,7 +40,7 @@ CASES = [
     ("e = 0.0012", "e = 1.2", "protected.elements.e", "1.2", "eccentricity"),
     ("e = 0.0012", "e = nan", "protected.elements.e", "nan", "finite"),
     ("a = 6878137.0", "a = inf", "protected.elements.a", "inf", "finite"),
-    ('radius_m = 0.5', 'radius_m = -0.5', "objects[0].radius_m", "-0.5", "non-negative"),
+    ('radius_m = 0.5', 'radius_m = -0.5', "objects[0].radius_m", "-0.5", "between 0 and 1000 m"),
     ("[1200.0, 90000.0, 0.0]", "[1300.0, 90000.0, 0.0]", "objects[0].uncertainty.covariance[", "1200.0", "symmetric"),
     ('name = "DEBRIS-B"\n', 'nam = "DEBRIS-B"\n', "objects[1].nam", "DEBRIS-B", "unknown field"),
     ("epoch_mjd2000 = 9500.61\n", "\n", "objects[1].epoch_mjd2000", None, "missing"),
@@ -173,7 +173,7 @@ MORE_CASES = [
     ("[2500.0, 1200.0, 0.0],\n    [1200.0, 90000.0, 0.0]", "[2500.0, 1e6, 0.0],\n    [1e6, 90000.0, 0.0]",
      "objects[0].uncertainty.covariance", "positive semi-definite"),
     ('frame = "RTN"', 'frame = "ECI"\nsigma_rtn_m = [1.0, 2.0, 3.0]', "objects[0].uncertainty", "exactly one"),
-    ("start_mjd2000 = 9500.0", "start_mjd2000 = -1e9", "start_mjd2000", "between 1900 and 2200"),
+    ("start_mjd2000 = 9500.0", "start_mjd2000 = -1e9", "start_mjd2000", "between -15705 and 36525 MJD2000"),
     ("raan = 0.6981317007977318", "raan = 40.0e3", "protected.elements.raan", "radians"),
     ("sigma_rtn_m = [30.0, 120.0, 20.0]", "sigma_rtn_m = [30.0, 1e300, 20.0]", "sigma_rtn_m[1]", "must be in"),
     ("schema_version = 1", "schema_version = true", "schema_version", "unsupported"),
@@ -250,3 +250,12 @@ def test_env_numbers_are_strict(tmp_path):
     with pytest.raises(SpaceNavError) as info:
         read_env(path)
     assert all(w in str(info.value) for w in (str(path), "line 1", "6601_1"))
+
+
+def test_the_accepted_ranges_table_is_documented():
+    """docs/scenario-format.md lists every quantity of spacenav.ranges.RANGES with its bounds."""
+    from spacenav.ranges import RANGES, _number_text
+
+    text = (Path(__file__).resolve().parents[1] / "docs" / "scenario-format.md").read_text()
+    for name, accepted in RANGES.items():
+        assert f"| `{name}` | {_number_text(accepted.low)} to {_number_text(accepted.high)} |" in text, name

@@ -39,6 +39,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from . import strict_json
 from .errors import SpaceNavError
 from .io.inputs import CDM_SUFFIXES, SCENARIO_SUFFIXES, UploadedFile
 
@@ -292,7 +293,7 @@ def run_batch(inputs: Sequence[BatchInput], agent: str, out: str | Path, *, seed
                           "error": f"the task could not run: {type(error).__name__}: {error}", "wall_s": None}
             if record["status"] in ("done", "unmitigated"):
                 plan_file = _plan_file(out, record)
-                plan_file.write_text(json.dumps(record["plan"], indent=2) + "\n", encoding="utf-8")
+                plan_file.write_text(strict_json.dumps(record["plan"], indent=2) + "\n", encoding="utf-8")
                 for kind, text in record.pop("_ccsds", {}).items():
                     plan_file.with_suffix(f".{kind}").write_text(text, encoding="utf-8")
                     record.setdefault("written", []).append(str(plan_file.with_suffix(f".{kind}")))
@@ -302,7 +303,7 @@ def run_batch(inputs: Sequence[BatchInput], agent: str, out: str | Path, *, seed
                     summary.unmitigated.append((record["situation"], record["verdict"]["line"]))
             else:
                 summary.failed.append((record["situation"], record["error"]))
-            sink.write(json.dumps(record) + "\n")
+            sink.write(strict_json.dumps(record) + "\n")
             sink.flush()
             os.fsync(sink.fileno())
             if on_result is not None:

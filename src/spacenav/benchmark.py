@@ -18,12 +18,12 @@ own seed).
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
 
+from . import strict_json
 from .agents import check_agent, optimize
 from .batch import map_tasks
 from .engine import Environment
@@ -175,7 +175,7 @@ def write_outputs(records: Sequence[dict], table: dict, out: Path) -> list[Path]
                     + f",{row['mean_wall_s']:.6g},{row['mean_fuel_mps']:.6g}\n")
     with paths[2].open("w") as f:
         for r in records:
-            f.write(json.dumps(r) + "\n")
+            f.write(strict_json.dumps(r) + "\n")
     _figure(records, paths[3])
     return paths
 

@@ -36,8 +36,10 @@ from typing import Any, Literal
 import numpy as np
 from sgp4.api import WGS72, Satrec, SatrecArray
 
+from .constants import MU_EARTH
 from .epochs import JD_MJD2000
 from .errors import ScenarioError
+from .ranges import RANGES, shown
 
 __all__ = ["MAX_SGP4_SATNUM", "OMM_FIELDS", "Catalog", "load_catalog", "omm_record", "satrec_from_omm",
            "satrec_from_tle", "write_omm_csv"]
@@ -46,6 +48,7 @@ MAX_SGP4_SATNUM = 339999
 """Largest satellite number sgp4 accepts (Alpha-5 ``Z9999``)."""
 
 _SGP4_EPOCH0 = datetime(1949, 12, 31, tzinfo=UTC)  # origin of sgp4init's epoch (days)
+_MJD2000_EPOCH = datetime(2000, 1, 1, tzinfo=UTC)
 _DEG = math.pi / 180.0
 _NDOT_UNITS = 1036800.0 / math.pi  # rev/day^2 -> rad/min^2 (halved, as in SGP4.cpp)
 _NDDOT_UNITS = 2985984000.0 / 2.0 / math.pi  # rev/day^3 -> rad/min^3 (sixth, as in SGP4.cpp)
@@ -354,7 +357,10 @@ def _number(rec: Mapping[str, Any], key: str, err: Callable[..., ScenarioError])
     if isinstance(value, bool):
         raise err("is not a number", key, value)
     if isinstance(value, int | float):
-        x = float(value)
+        try:
+            x = float(value)
+        except OverflowError:
+            raise err("is not finite (too large)", key, shown(value)) from None
     else:
         text = str(value).strip()
         if not _NUMBER.match(text):
@@ -370,14 +376,19 @@ def _norad(rec: Mapping[str, Any], err: Callable[..., ScenarioError]) -> int:
     if key not in rec or rec[key] is None:
         raise err("is missing (required)", key, None, has_value=False)
     value = rec[key]
-    if isinstance(value, bool) or (isinstance(value, float) and not value.is_integer()):
+    if isinstance(value, bool) or (isinstance(value, float) and not (math.isfinite(value) and value.is_integer())):
         raise err("is not an integer", key, value)
-    text = str(int(value)) if isinstance(value, int | float) else str(value).strip()
-    if not _INTEGER.match(text):
-        raise err("is not an integer", key, value)
-    n = int(text)
-    if n <= 0:
-        raise err("must be a positive integer", key, value)
+    if isinstance(value, int | float):
+        n = int(value)
+    else:
+        text = str(value).strip()
+        if not _INTEGER.match(text):
+            raise err("is not an integer", key, shown(value))
+        if len(text.lstrip("+-0")) > 9:  # NORAD numbers have at most nine digits
+            raise err(f"must be {RANGES['norad'].describe()} ({RANGES['norad'].why})", key, shown(value))
+        n = int(text)
+    if not RANGES["norad"].low <= n <= RANGES["norad"].high:
+        raise err(f"must be {RANGES['norad'].describe()} ({RANGES['norad'].why})", key, shown(value))
     return n
 
 
@@ -407,6 +418,16 @@ def _epoch(rec: Mapping[str, Any], err: Callable[..., ScenarioError]) -> datetim
     return dt
 
 
+def _orbit_size_problem(mean_motion_rad_s: float) -> str | None:
+    """Why a mean motion (rad/s) is no orbit of the Earth (its semi-major axis, by Kepler's third
+    law, outside the accepted range of :mod:`spacenav.ranges`); None when it is one."""
+    a_m = (MU_EARTH / mean_motion_rad_s**2) ** (1.0 / 3.0)
+    accepted = RANGES["semi_major_axis_m"]
+    if accepted.low <= a_m <= accepted.high:
+        return None
+    return f"is a semi-major axis of {a_m:.6g} m; it must be {accepted.describe()} (an orbit of the Earth)"
+
+
 def _satrec_from_omm(rec: Mapping[str, Any], err: Callable[..., ScenarioError]) -> tuple[Satrec, int, str]:
     """Satrec, NORAD id and name of one OMM record (keys as in CelesTrak's CSV)."""
     for key, expected in (("CENTER_NAME", "EARTH"), ("REF_FRAME", "TEME"), ("TIME_SYSTEM", "UTC")):
@@ -421,9 +442,16 @@ def _satrec_from_omm(rec: Mapping[str, Any], err: Callable[..., ScenarioError]) 
         raise err("is 4 (SGP4-XP elements; SGP4 would propagate them wrongly)", "EPHEMERIS_TYPE", ephtype)
     norad = _norad(rec, err)
     epoch = _epoch(rec, err)
+    epoch_mjd2000 = (epoch - _MJD2000_EPOCH).total_seconds() / 86400.0
+    accepted = RANGES["epoch_mjd2000"]
+    if not accepted.low <= epoch_mjd2000 <= accepted.high:
+        raise err(f"must lie between 1957-01-01 and 2100-01-01 ({accepted.why})", "EPOCH", rec["EPOCH"])
     n_rev_day = _number(rec, "MEAN_MOTION", err)
     if n_rev_day <= 0.0:
         raise err("must be positive (rev/day)", "MEAN_MOTION", rec["MEAN_MOTION"])
+    problem = _orbit_size_problem(n_rev_day * 2.0 * math.pi / 86400.0)
+    if problem:
+        raise err(problem, "MEAN_MOTION", rec["MEAN_MOTION"])
     ecc = _number(rec, "ECCENTRICITY", err)
     if not 0.0 <= ecc < 1.0:
         raise err("must be in [0, 1)", "ECCENTRICITY", rec["ECCENTRICITY"])
@@ -501,6 +529,10 @@ def _read_json(text: str, source: str):
         data = json.loads(text)
     except json.JSONDecodeError as e:
         raise ScenarioError(f"not valid JSON: {e.msg} (column {e.colno})", source=f"{source}:{e.lineno}") from None
+    except RecursionError:
+        raise ScenarioError("not valid JSON: nested too deeply", source=source) from None
+    except ValueError as e:  # an integer beyond Python's digit limit
+        raise ScenarioError(f"not valid JSON: {e}", source=source) from None
     if isinstance(data, dict):
         data = [data]
     if not isinstance(data, list):
@@ -617,6 +649,10 @@ def _check_tle_line(line: str, number: int, place: str) -> None:
     if line[0] != str(number) or line[1] != " ":
         raise ScenarioError(f"TLE line {number} must start with '{number} '", field=f"line {number}", value=line,
                             source=place)
+    if not line.isascii() or not line.isprintable():  # a NUL byte or a control character in a column
+        column = next(k for k, c in enumerate(line, 1) if not (c.isascii() and c.isprintable()))
+        raise ScenarioError(f"TLE line {number} has a non-printable character in column {column}",
+                            field=f"line {number}", value=line.encode("unicode_escape").decode(), source=place)
     for key, c0, c1, kind in _TLE_L1 if number == 1 else _TLE_L2:
         text = line[c0 - 1:c1]
         s = text.strip()
@@ -683,6 +719,9 @@ def _read_tle(text: str, source: str):
             raise ScenarioError("must be positive (rev/day)", field="MEAN_MOTION", value=l2[52:63],
                                 source=f"{source}:{k2}")
         sat = Satrec.twoline2rv(l1, l2, WGS72)
+        problem = _orbit_size_problem(sat.no_kozai / 60.0)
+        if problem:
+            raise ScenarioError(problem, field="MEAN_MOTION", value=l2[52:63], source=f"{source}:{k2}")
         sats.append(sat)
         ids.append(int(sat.satnum))
         names.append(name)

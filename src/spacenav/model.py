@@ -17,6 +17,8 @@ import numpy as np
 from .constants import MU_EARTH, SECONDS_PER_DAY
 from .core import frames, kepler
 from .errors import PlanError, ScenarioError, SpaceNavError
+from .ranges import RANGES, check_covariance_bounds, check_number
+from .ranges import check as check_range
 
 #: Reward components, in the order of the paper's tables, and their units.
 REWARD_COMPONENTS: dict[str, str] = {
@@ -36,7 +38,7 @@ NONSINGULAR_NAMES = ("e_vector", "arg_latitude")
 #: Largest accepted angle magnitude (rad), a guard against lost precision.
 MAX_ANGLE_RAD = 1000 * 2 * math.pi
 #: Largest accepted position standard deviation (m): beyond, Pc is meaningless.
-MAX_SIGMA_M = 1e8
+MAX_SIGMA_M = RANGES["sigma_m"].high
 
 #: Pc above which a conjunction is dangerous when the reward has no Pc threshold (the paper's).
 DEFAULT_DANGER_PC = 1e-4
@@ -57,28 +59,8 @@ ORIGINAL_THRESHOLDS: dict[str, float | None] = {
 
 # ----------------------------------------------------------------------------- checks
 
-def check_number(value: Any, name: str, *, cls: type[SpaceNavError] = ScenarioError) -> float:
-    """``value`` as a float; anything but a finite real number raises ``cls`` naming ``name``."""
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        raise cls("must be a number", field=name, value=value)
-    try:
-        x = float(value)
-    except OverflowError:
-        raise cls("must be a finite number (this one is too large)", field=name, value=value) from None
-    if not math.isfinite(x):
-        raise cls("must be finite (not NaN or inf)", field=name, value=value)
-    return x
-
-
-#: Epochs must lie between 1900 and 2200 (MJD2000 days), the range of a real tool.
-EPOCH_RANGE_MJD2000 = (-36525.0, 73049.0)
-
-
 def _epoch(value: Any, name: str, *, cls: type[SpaceNavError] = ScenarioError) -> float:
-    x = check_number(value, name, cls=cls)
-    if not EPOCH_RANGE_MJD2000[0] <= x <= EPOCH_RANGE_MJD2000[1]:
-        raise cls("epoch must lie between 1900 and 2200 (MJD2000 -36525 to 73049)", field=name, value=value)
-    return x
+    return check_range("epoch_mjd2000", value, name, cls=cls, what="epoch must lie")
 
 
 def check_vector(value: Any, name: str, n: int = 3, *, cls: type[SpaceNavError] = ScenarioError) -> tuple[float, ...]:
@@ -104,9 +86,9 @@ def check_objective(objective: Any, pc_max: Any = None) -> tuple[str, float | No
         raise ScenarioError(f"unknown objective (known: {', '.join(OBJECTIVES)})", field="objective", value=objective)
     if pc_max is None:
         return objective, None
-    x = check_number(pc_max, "pc_max")
-    if not 0.0 < x < 1.0:
-        raise ScenarioError("must be a probability between 0 and 1 (exclusive)", field="pc_max", value=pc_max)
+    x = check_range("pc_threshold", pc_max, "pc_max")
+    if not x < 1.0:
+        raise ScenarioError("must be a probability below 1", field="pc_max", value=pc_max)
     return objective, x
 
 
@@ -130,8 +112,7 @@ class KeplerianElements:
             if abs(getattr(self, name)) > MAX_ANGLE_RAD:
                 raise ScenarioError(f"angle must be within +-{MAX_ANGLE_RAD:g} rad (radians, not degrees?)",
                                     field=name, value=getattr(self, name))
-        if self.a <= 0:
-            raise ScenarioError("semi-major axis must be positive (elliptic orbit)", field="a", value=self.a)
+        check_range("semi_major_axis_m", self.a, "a", what="semi-major axis must be")
         if not 0 <= self.e < 1:
             raise ScenarioError("eccentricity must be in [0, 1) (elliptic orbit)", field="e", value=self.e)
 
@@ -149,8 +130,8 @@ class CartesianState:
     def __post_init__(self) -> None:
         object.__setattr__(self, "r_m", check_vector(self.r_m, "r_m"))
         object.__setattr__(self, "v_mps", check_vector(self.v_mps, "v_mps"))
-        if np.linalg.norm(self.r_m) == 0:
-            raise ScenarioError("position must not be the origin", field="r_m", value=list(self.r_m))
+        check_range("position_m", float(np.linalg.norm(self.r_m)), "r_m", what="|r| must be")
+        check_range("speed_mps", float(np.linalg.norm(self.v_mps)), "v_mps", what="|v| must be")
 
     def as_array(self) -> np.ndarray:
         return np.array(self.r_m + self.v_mps)
@@ -181,8 +162,9 @@ class MeanElements:
                                 has_value=False)
         if self.tle is not None:
             lines = self.tle
-            if isinstance(lines, (str, bytes)) or not isinstance(lines, Sequence) or len(lines) != 2:
-                raise ScenarioError("must be the two lines of a TLE", field="tle", value=lines)
+            if isinstance(lines, (str, bytes)) or not isinstance(lines, Sequence) or len(lines) != 2 \
+                    or not all(isinstance(line, str) for line in lines):
+                raise ScenarioError("must be the two lines of a TLE (two strings)", field="tle", value=lines)
             try:
                 sat = satrec_from_tle(lines[0], lines[1])
             except SpaceNavError as err:
@@ -283,6 +265,7 @@ class Uncertainty:
             if lowest < -1e-9 * scale:
                 raise ScenarioError(f"position covariance must be positive semi-definite (smallest eigenvalue "
                                     f"{lowest:.6g} m^2)", field="covariance", value=[list(r) for r in mat[:3]])
+            check_covariance_bounds(arr, "covariance")
             object.__setattr__(self, "covariance", mat)
 
     def position_covariance(self) -> np.ndarray:
@@ -338,7 +321,7 @@ class SpaceObject:
         if not isinstance(self.name, str) or not self.name.strip():
             raise ScenarioError("name must be a non-empty string", field="name", value=self.name)
         object.__setattr__(self, "epoch_mjd2000", _epoch(self.epoch_mjd2000, "epoch_mjd2000"))
-        object.__setattr__(self, "radius_m", _positive(self.radius_m, "radius_m", allow_zero=True))
+        object.__setattr__(self, "radius_m", check_range("radius_m", self.radius_m, "radius_m"))
         if not isinstance(self.state, (KeplerianElements, CartesianState, MeanElements)):
             raise ScenarioError("state must be Keplerian elements, a Cartesian state or SGP4 mean elements",
                                 field="state", value=self.state)
@@ -349,10 +332,10 @@ class SpaceObject:
             if self.norad is None:
                 object.__setattr__(self, "norad", self.state.norad)
         if self.norad is not None:
-            if isinstance(self.norad, bool) or not isinstance(self.norad, (int, np.integer)) or self.norad <= 0:
+            if isinstance(self.norad, bool) or not isinstance(self.norad, (int, np.integer)):
                 raise ScenarioError("must be a positive integer (NORAD catalog number)", field="norad",
                                     value=self.norad)
-            object.__setattr__(self, "norad", int(self.norad))
+            object.__setattr__(self, "norad", int(check_range("norad", self.norad, "norad")))
         if self.uncertainty is not None and not isinstance(self.uncertainty, Uncertainty):
             raise ScenarioError("uncertainty must be an Uncertainty", field="uncertainty", value=self.uncertainty)
         if self.pass_window_mjd2000 is not None:
@@ -372,8 +355,14 @@ class SpaceObject:
         """(6,) ECI state (m, m/s) at the object's own epoch; checks the orbit is elliptic."""
         if isinstance(self.state, KeplerianElements):
             r, v = kepler.elements_to_rv(self.state.as_array(), mu)
-            return np.concatenate([r, v])
+            sv = np.concatenate([r, v])
+            check_range("position_m", float(np.linalg.norm(r)), "a", what="the position (|r|) must be")
+            check_range("speed_mps", float(np.linalg.norm(v)), "a", what="the speed (|v|) must be")
+            return sv
         sv = self.state.eme2000_state() if isinstance(self.state, MeanElements) else self.state.as_array()
+        if isinstance(self.state, MeanElements):
+            check_range("position_m", float(np.linalg.norm(sv[:3])), "tle", what="the position at the epoch must be")
+            check_range("speed_mps", float(np.linalg.norm(sv[3:])), "tle", what="the speed at the epoch must be")
         energy = 0.5 * sv[3:] @ sv[3:] - mu / np.linalg.norm(sv[:3])
         velocity = [float(x) for x in sv[3:]]
         if energy >= 0:
@@ -418,10 +407,14 @@ class Requirements:
         for key in REWARD_COMPONENTS:
             clean.setdefault(key, None)
         object.__setattr__(self, "thresholds", clean)
+        if clean.get("pc") is not None:
+            check_range("pc_threshold", clean["pc"], "thresholds.pc")
+        if clean.get("fuel") is not None:
+            check_range("dv_mps", clean["fuel"], "thresholds.fuel")
         for name in ("max_dv_per_impulse_mps", "fuel_budget_mps"):
             val = getattr(self, name)
             if val is not None:
-                object.__setattr__(self, name, _positive(val, name, allow_zero=True))
+                object.__setattr__(self, name, check_range("dv_mps", val, name))
         if self.maneuver_window_mjd2000 is not None:
             w = check_vector(self.maneuver_window_mjd2000, "maneuver_window_mjd2000", 2)
             if w[1] < w[0]:
@@ -467,7 +460,7 @@ class ModelSettings:
         object.__setattr__(self, "mu", _positive(self.mu, "mu"))
         if self.hard_body_radius_m is not None:
             object.__setattr__(self, "hard_body_radius_m",
-                               _positive(self.hard_body_radius_m, "hard_body_radius_m", allow_zero=True))
+                               check_range("radius_m", self.hard_body_radius_m, "hard_body_radius_m"))
         if self.grid_step_s is not None:
             object.__setattr__(self, "grid_step_s", _positive(self.grid_step_s, "grid_step_s"))
 
@@ -506,12 +499,18 @@ class Situation:
             k = len(names) - 2 - names[::-1].index(name)  # the later of the duplicates
             raise ScenarioError(f"object names must be unique ({name!r} is used twice)", field=f"objects[{k}].name",
                                 value=name)
-        # Every state must be an elliptic orbit under the situation's mu.
+        # Every state must be an elliptic orbit under the situation's mu, and no two objects the same.
+        seen: dict[tuple[float, ...], str] = {}
         for label, obj in [("protected", self.protected)] + [(f"objects[{k}]", o) for k, o in enumerate(objs)]:
             try:
-                obj.state_vector(self.model.mu)
+                state = obj.state_vector(self.model.mu)
             except SpaceNavError as err:
                 raise err.within(label) from None
+            key = (round(obj.epoch_mjd2000, 9), *np.round(state, 3))
+            if key in seen:
+                raise ScenarioError(f"has the same state at the same epoch as {seen[key]}: one object given twice, "
+                                    "or no relative motion to assess", field=f"{label}.state", value=obj.name)
+            seen[key] = f"object {obj.name!r}" if seen else f"the protected object {obj.name!r}"
         window = self.requirements.maneuver_window_mjd2000
         if window is not None and (window[0] < start - 1e-9 or window[1] > end + 1e-9):
             raise ScenarioError(f"maneuver window must lie inside the interval [{start}, {end}]",

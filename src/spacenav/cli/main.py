@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import functools
-import json
 import os
 import sys
 import warnings
@@ -22,7 +21,7 @@ from rich.progress import (
     TimeRemainingColumn,
 )
 
-from .. import __version__
+from .. import __version__, strict_json
 from ..errors import SpaceNavError
 from ..plugin_names import AGENT_NAMES, DEFAULT_AGENT, PC_METHOD_NAMES
 
@@ -110,7 +109,7 @@ def simulate(
         check_no_escape(maneuver, outcome, str(plan))
     notes = _validity_warnings(env, batch)
     if as_json:
-        print(json.dumps({**outcome.to_json_dict(), "warnings": notes}))
+        print(strict_json.dumps({**outcome.to_json_dict(), "warnings": notes}))
         return
     nominal = env.evaluate(None)[0] if maneuver is not None else outcome
     print_simulation(_console(), env, maneuver, outcome, nominal)
@@ -218,7 +217,7 @@ def optimize(
     judged = verdict(env.situation, result.outcome, result.plan)
     nominal = env.evaluate(None)[0]
     if as_json:
-        print(json.dumps({
+        print(strict_json.dumps({
             "agent": agent,
             "objective": objective,
             "pc_max": env.situation.danger_pc,
@@ -374,7 +373,7 @@ def benchmark(
         except OSError as err:
             raise SpaceNavError(f"cannot write the results: {err.strerror}", field="--out", value=str(out)) from None
     if as_json:
-        print(json.dumps({"situations": situations, "agents": table}))
+        print(strict_json.dumps({"situations": situations, "agents": table}))
         return
     print(bench.report_markdown(records))
     if out is not None:
@@ -434,7 +433,7 @@ def cdm(
             out.update(_plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, mass_kg, isp_s,
                                        True, method, (catalog, duplicates), rescreen_km, max_rounds, objective,
                                        pc_max))
-        print(json.dumps(out))
+        print(strict_json.dumps(out))
         if errors:
             raise typer.Exit(1)
         if plan_it and results and out["verdict"]["status"] != "mitigated":
@@ -590,7 +589,7 @@ def screen(
     approaches = [{"norad": a.norad, "name": a.name, "tca_utc": a.tca_utc, "miss_distance_m": a.miss_m,
                    "relative_speed_mps": a.rel_speed_m_s} for a in result.approaches]
     if as_json:
-        print(json.dumps({"protected": {"norad": result.protected_norad, "name": result.protected_name},
+        print(strict_json.dumps({"protected": {"norad": result.protected_norad, "name": result.protected_name},
                           "start_mjd2000": result.start_mjd2000, "days": result.days,
                           "threshold_m": result.threshold_m, "approaches": approaches,
                           "skipped": [{"norad": k.norad, "name": k.name, "message": k.message} for k in result.skipped],
@@ -660,7 +659,7 @@ def batch(
                             workers=workers, scheduler=scheduler, retry_failed=retry_failed, ccsds=ccsds,
                             on_result=progress)
     if as_json:
-        print(json.dumps(summary.to_dict()))
+        print(strict_json.dumps(summary.to_dict()))
     else:
         console = _console()
         console.print(f"{summary.done} done (mitigated), {len(summary.unmitigated)} not mitigated, "

@@ -9,20 +9,10 @@ import numpy as np
 
 from ..epochs import mjd2000_to_iso
 from ..model import ELEMENT_NAMES, NONSINGULAR_NAMES, ManeuverPlan
+from ..strict_json import finite_or_none
 
 #: How a close approach was found (``Conjunction.kind``).
 APPROACH_KINDS = ("tca", "start", "end", "impulse")
-
-
-def _no_nan(value: Any) -> Any:
-    """Replace float NaN/inf by None in nested dicts and lists (strict JSON has no NaN)."""
-    if isinstance(value, dict):
-        return {k: _no_nan(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_no_nan(v) for v in value]
-    if isinstance(value, float) and not np.isfinite(value):
-        return None
-    return value
 
 
 #: Two close approaches of one object with TCAs closer than this (s) are the same pass, e.g. before
@@ -83,7 +73,7 @@ class Outcome:
     def to_json_dict(self) -> dict[str, Any]:
         """JSON-ready form; a NaN value (e.g. after an escape burn) becomes null. Each conjunction
         carries its UTC TCA and, when the threshold is known, its danger flag and the threshold."""
-        return _no_nan({
+        return finite_or_none({
             "conjunctions": [c.to_json_dict(self.danger_pc) for c in self.conjunctions],
             "total_pc": self.total_pc,
             "fuel_mps": self.fuel_mps,

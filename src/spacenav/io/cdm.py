@@ -32,8 +32,10 @@ import numpy as np
 
 from ..core import frames
 from ..epochs import JD_MJD2000, iso_to_mjd2000
-from ..errors import FormatError, ScenarioError
+from ..errors import FormatError, ScenarioError, SpaceNavError
 from ..model import DEFAULT_DANGER_PC
+from ..ranges import check as check_range
+from ..ranges import check_covariance_bounds
 
 INERTIAL_FRAMES = ("EME2000", "J2000", "GCRF", "ICRF")
 EARTH_FIXED_FRAMES = ("ITRF", "ITRF2000", "ITRF-93", "ITRF-97", "ITRF2008", "ITRF2014", "ITRF2020")
@@ -91,7 +93,9 @@ class CdmObject:
     def norad(self) -> int | None:
         """The designator as a NORAD catalog number, None when it is not one (e.g. ``UNKNOWN``)."""
         text = self.designator.strip()
-        return int(text) if text.isdigit() and int(text) > 0 else None
+        if not (text.isdigit() and len(text.lstrip("0")) <= 9):  # NORAD numbers have at most nine digits
+            return None
+        return int(text) or None
 
     @property
     def label(self) -> str:
@@ -134,13 +138,16 @@ class Conjunction:
             return self.hbr_comment_m, "COMMENT HBR"
         radii = [o.exclusion_radius_m for o in (self.primary, self.secondary)]
         if all(r is not None for r in radii):
-            return float(sum(radii)), "Exclusion Volume Radius comments"
+            return self._hbr(sum(radii), "the Exclusion Volume Radius comments"), "Exclusion Volume Radius comments"
         if given is not None:
-            return float(given), "--hbr"
+            return check_range("radius_m", given, "--hbr", what="the hard-body radius must be"), "--hbr"
         areas = [o.area_pc_m2 for o in (self.primary, self.secondary)]
         if all(a is not None and a >= 0 for a in areas):
-            return float(sum(math.sqrt(a / math.pi) for a in areas)), "AREA_PC of both objects"
+            return self._hbr(sum(math.sqrt(a / math.pi) for a in areas), "AREA_PC"), "AREA_PC of both objects"
         return None, ""
+
+    def _hbr(self, value: float, field: str) -> float:
+        return check_range("radius_m", value, field, source=self.file, what="the hard-body radius must be")
 
     def required_hbr_m(self, given: float | None = None) -> tuple[float, str]:
         """:meth:`hbr_m`, or a ScenarioError naming the file when no hard-body radius is known."""
@@ -177,18 +184,26 @@ def parse_cdm(text: str, source: str = "<cdm>") -> Conjunction:
     import ccsds_ndm
 
     notes: list[str] = []
+    if "\x00" in text:
+        raise FormatError("has a NUL byte: not a text CDM", source=source, has_value=False)
     is_xml = text.lstrip().startswith("<")
     if not is_xml:
         text = _check_kvn(text, source, notes)
+    else:
+        _check_xml(text, source, notes)
     try:
         cdm = ccsds_ndm.Cdm.from_str(text)
-    except (ValueError, ccsds_ndm.NdmError) as err:
+    except (KeyboardInterrupt, SystemExit):
+        raise
+    except BaseException as err:  # the parser (Rust) panics with a BaseException on some inputs
         raise FormatError(f"is not a valid CDM: {_library_message(err)}", source=source, has_value=False) from None
     comments = _comment_lines(text, is_xml)
     try:
         return _conjunction(cdm, source, comments, notes)
-    except (AttributeError, TypeError, IndexError) as err:  # a structure the library accepted but is incomplete
-        raise FormatError(f"is not a complete CDM ({err})", source=source, has_value=False) from None
+    except (SpaceNavError, KeyboardInterrupt, SystemExit):
+        raise
+    except BaseException as err:  # a structure the library accepted but is incomplete (a panic is a BaseException)
+        raise FormatError(f"is not a complete CDM ({_library_message(err)})", source=source, has_value=False) from None
 
 
 def _library_message(err: Exception) -> str:
@@ -206,19 +221,42 @@ def _check_kvn(text: str, source: str, notes: list[str]) -> str:
             kept.append(line)
             continue
         key, value, unit = m.group(1), m.group(2).strip(), m.group(3)
-        if value.lower() == "nan":
-            if key in USED_UNITS or key in ("TCA", "OBJECT", "OBJECT_DESIGNATOR", "REF_FRAME"):
-                raise FormatError(f"line {number}: {key} is NaN", source=source, field=key, value=value)
-            notes.append(f"line {number}: optional keyword {key} = NaN ignored")
-            continue
-        expected = USED_UNITS.get(key) or OTHER_UNITS.get(key)
-        if expected is not None and unit is not None and unit.strip() not in _UNIT_ALIASES.get(expected, (expected,)):
-            message = f"line {number}: {key} is in [{unit.strip()}], the standard says [{expected}]"
-            if key in USED_UNITS:
-                raise FormatError(message, source=source, field=key, value=f"{value} [{unit.strip()}]")
-            notes.append(message + " (not used)")
-        kept.append(line)
+        if _check_value(key, value, unit, f"line {number}", source, notes):
+            kept.append(line)
     return "\n".join(kept) + "\n"
+
+
+_XML_VALUE = re.compile(r"<([A-Za-z0-9_]+)((?:\s+[A-Za-z_:]+\s*=\s*\"[^\"]*\")*)\s*>([^<]*)</\1\s*>")
+_XML_UNITS = re.compile(r"\bunits\s*=\s*\"([^\"]*)\"")
+
+
+def _check_xml(text: str, source: str, notes: list[str]) -> None:
+    """The checks of :func:`_check_kvn` on an XML CDM's elements (``<KEY units="...">value</KEY>``):
+    units of used values, NaN in used values (an optional NaN element is an error here too: the
+    parser would read it as a number)."""
+    for m in _XML_VALUE.finditer(text):
+        key, attributes, value = m.group(1).upper(), m.group(2), m.group(3).strip()
+        unit = _XML_UNITS.search(attributes)
+        line = text.count("\n", 0, m.start()) + 1
+        if not _check_value(key, value, unit.group(1) if unit else None, f"line {line}", source, notes):
+            raise FormatError(f"line {line}: {key} is NaN", source=source, field=key, value=value)
+
+
+def _check_value(key: str, value: str, unit: str | None, where: str, source: str, notes: list[str]) -> bool:
+    """One keyword's value: False for an optional NaN (dropped with a note); raises FormatError for a
+    NaN in a keyword SpaceNav uses or a used value in the wrong unit (a note for an unused one)."""
+    if value.lower() == "nan":
+        if key in USED_UNITS or key in ("TCA", "OBJECT", "OBJECT_DESIGNATOR", "REF_FRAME"):
+            raise FormatError(f"{where}: {key} is NaN", source=source, field=key, value=value)
+        notes.append(f"{where}: optional keyword {key} = NaN ignored")
+        return False
+    expected = USED_UNITS.get(key) or OTHER_UNITS.get(key)
+    if expected is not None and unit is not None and unit.strip() not in _UNIT_ALIASES.get(expected, (expected,)):
+        message = f"{where}: {key} is in [{unit.strip()}], the standard says [{expected}]"
+        if key in USED_UNITS:
+            raise FormatError(message, source=source, field=key, value=f"{value} [{unit.strip()}]")
+        notes.append(message + " (not used)")
+    return True
 
 
 def _comment_lines(text: str, is_xml: bool) -> list[str]:
@@ -227,11 +265,16 @@ def _comment_lines(text: str, is_xml: bool) -> list[str]:
     return [line.strip()[len("COMMENT"):] for line in text.splitlines() if line.strip().startswith("COMMENT")]
 
 
-def _radius(match: re.Match | None) -> float | None:
+def _radius(match: re.Match | None, source: str, field: str) -> float | None:
+    """A radius comment's value in m (None when the comment is absent), within the accepted range."""
     if match is None:
         return None
-    value = float(match.group(1))
-    return value * 1e3 if (match.group(2) or "m").lower() == "km" else value
+    try:
+        value = float(match.group(1))
+    except ValueError:
+        raise FormatError("is not a number", source=source, field=field, value=match.group(1)) from None
+    value = value * 1e3 if (match.group(2) or "m").lower() == "km" else value
+    return check_range("radius_m", value, field, cls=FormatError, source=source, what="the radius must be")
 
 
 def _conjunction(cdm, source: str, comments: list[str], notes: list[str]) -> Conjunction:
@@ -246,26 +289,40 @@ def _conjunction(cdm, source: str, comments: list[str], notes: list[str]) -> Con
     exclusion: list[float] = []
     for line in comments:
         if hbr is None:
-            hbr = _radius(_HBR.search(line))
-        r = _radius(_EXCLUSION.search(line))
+            hbr = _radius(_HBR.search(line), source, "COMMENT HBR")
+        r = _radius(_EXCLUSION.search(line), source, "COMMENT Exclusion Volume Radius")
         if r is not None:
             exclusion.append(r)
-    objects = [_object(seg, k, tca, source, exclusion[k] if len(exclusion) == 2 else None)
+    objects = [_object(seg, k, tca, source, exclusion[k] if len(exclusion) == 2 else None, notes)
                for k, seg in enumerate(segments)]
+    relative_speed = np.linalg.norm(objects[1].v_eci_mps - objects[0].v_eci_mps)
+    if relative_speed < 1e-6:  # no encounter geometry: the Pc of a conjunction needs the objects to pass
+        raise FormatError("the two objects have the same velocity (relative speed < 1e-6 m/s): no encounter to "
+                          "assess", source=source, field="OBJECT2.X_DOT..Z_DOT",
+                          value=[float(x) for x in objects[1].v_mps / 1e3])
+    miss = check_range("miss_distance_m", rel.miss_distance, "MISS_DISTANCE", cls=FormatError, source=source,
+                       what="the miss distance must be")
+    speed = math.nan  # RELATIVE_SPEED is optional in CDM 1.0
+    if rel.relative_speed is not None:
+        speed = check_range("relative_speed_mps", rel.relative_speed, "RELATIVE_SPEED", cls=FormatError,
+                            source=source, what="the relative speed must be")
     pc = rel.collision_probability
+    if pc is not None and not (math.isfinite(float(pc)) and 0.0 <= float(pc) <= 1.0):
+        notes.append(f"COLLISION_PROBABILITY = {pc} is not a probability (ignored)")
+        pc = None
     method = rel.collision_probability_method
     if notes:
         shown = "; ".join(notes[:3]) + (f"; and {len(notes) - 3} more" if len(notes) > 3 else "")
         warnings.warn(f"{source}: {shown}", CdmWarning, stacklevel=4)
     return Conjunction(
         file=source, message_id=str(cdm.header.message_id), creation_date_utc=str(cdm.header.creation_date),
-        tca_utc=tca_text, tca_mjd2000=tca, miss_distance_m=float(rel.miss_distance),
-        relative_speed_mps=float(rel.relative_speed) if rel.relative_speed is not None else math.nan,
+        tca_utc=tca_text, tca_mjd2000=tca, miss_distance_m=miss, relative_speed_mps=speed,
         cdm_pc=None if pc is None else float(pc), cdm_pc_method=None if method is None else str(method),
         hbr_comment_m=hbr, primary=objects[0], secondary=objects[1], warnings=tuple(notes))
 
 
-def _object(segment, k: int, tca_mjd2000: float, source: str, exclusion_m: float | None) -> CdmObject:
+def _object(segment, k: int, tca_mjd2000: float, source: str, exclusion_m: float | None,
+            notes: list[str]) -> CdmObject:
     meta, data = segment.metadata, segment.data
     label = f"OBJECT{k + 1}"
     frame = str(meta.ref_frame).split(".")[-1].upper()
@@ -273,10 +330,14 @@ def _object(segment, k: int, tca_mjd2000: float, source: str, exclusion_m: float
     if state.shape != (6,) or not np.all(np.isfinite(state)):
         raise FormatError("state vector must be six finite numbers", source=source, field=f"{label}.X..Z_DOT",
                           value=state.tolist())
-    cov = np.asarray(data.covariance_matrix_numpy, dtype=float)[:6, :6]
+    cov = _rtn_covariance(data.covariance_matrix, source, label)
     if not np.all(np.isfinite(cov)):
         raise FormatError("covariance must be finite", source=source, field=f"{label} covariance", value="NaN")
     r, v = state[:3], state[3:]
+    check_range("position_m", float(np.linalg.norm(r)), f"{label}.X..Z", cls=FormatError, source=source,
+                what="|r| must be")
+    check_range("speed_mps", float(np.linalg.norm(v)), f"{label}.X_DOT..Z_DOT", cls=FormatError, source=source,
+                what="|v| must be")
     if frame in INERTIAL_FRAMES:
         r_eci, v_eci = r, v
     elif frame in EARTH_FIXED_FRAMES:
@@ -289,12 +350,35 @@ def _object(segment, k: int, tca_mjd2000: float, source: str, exclusion_m: float
     if lowest < -1e-6 * scale:
         raise FormatError(f"position covariance is not positive semi-definite (smallest eigenvalue {lowest:.6g} m^2)",
                           source=source, field=f"{label}.CR_R..CN_N", value=np.round(cov[:3, :3], 6).tolist())
+    # |c_jk| <= sqrt(c_jj c_kk) holds for every covariance; published example CDMs break it by up to
+    # 1.44 (Orekit's CDMExample1), so up to 10 it is a warning, beyond it an error
+    check_covariance_bounds(cov, f"{label} covariance", cls=FormatError, source=source, rtol=9.0)
+    sigma = np.sqrt(np.maximum(np.diag(cov), 0.0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        correlation = np.nan_to_num(np.abs(cov) / np.outer(sigma, sigma), nan=0.0, posinf=0.0)
+    if correlation.max() > 1.0 + 1e-3:
+        j, i = np.unravel_index(int(np.argmax(correlation)), correlation.shape)
+        notes.append(f"{label} covariance [{j}][{i}] is {correlation.max():.3g} times what its variances allow: not "
+                     "a valid covariance (used as given)")
     return CdmObject(
         designator=str(meta.object_designator), name=str(meta.object_name or "").strip(), ref_frame=frame,
         r_m=r, v_mps=v, r_eci_m=np.asarray(r_eci), v_eci_mps=np.asarray(v_eci), covariance_rtn=cov,
         covariance_eci=frames.covariance_rtn_to_eci(cov, np.asarray(r_eci), np.asarray(v_eci)),
         exclusion_radius_m=exclusion_m, area_pc_m2=_area_pc(data),
         international_designator=str(meta.international_designator or "").strip())
+
+
+def _rtn_covariance(matrix, source: str, label: str) -> np.ndarray:
+    """The (6, 6) RTN state covariance from a CDM's CR_R ... CNDOT_NDOT (m^2, m^2/s, m^2/s^2), element
+    by element (the library's whole-matrix accessor panics when optional drag/SRP rows are partial)."""
+    cov = np.empty((6, 6))
+    for i, a in enumerate(_COVARIANCE_ROWS):
+        for j, b in enumerate(_COVARIANCE_ROWS[: i + 1]):
+            value = getattr(matrix, f"c{a}_{b}".lower(), None)
+            if value is None:
+                raise FormatError("is missing", source=source, field=f"{label}.C{a}_{b}", has_value=False)
+            cov[i, j] = cov[j, i] = float(value)
+    return cov
 
 
 def _area_pc(data) -> float | None:
@@ -309,7 +393,7 @@ def _parse_epoch(text: str, source: str, field: str) -> float:
     if mjd is None:
         raise FormatError("is not a CCSDS epoch (YYYY-MM-DDThh:mm:ss[.d] or YYYY-DDDThh:mm:ss[.d])", source=source,
                           field=field, value=text)
-    return mjd
+    return check_range("epoch_mjd2000", mjd, field, cls=FormatError, source=source, what="the epoch must lie")
 
 
 # ----------------------------------------------------------------------------- situations

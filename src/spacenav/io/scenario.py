@@ -204,6 +204,8 @@ def loads_toml(text: str, *, source: str | None = None) -> Situation:
         raise FormatError(f"not valid TOML: {err}", source=source) from None
     except ValueError as err:  # e.g. an integer beyond Python's digit limit
         raise FormatError(f"not valid TOML: {err}", source=source) from None
+    except RecursionError:
+        raise FormatError("not valid TOML: nested too deeply", source=source) from None
     return situation_from_dict(data, source=source)
 
 
@@ -230,6 +232,8 @@ def parse_json(text: str, source: str | None) -> Any:
         if isinstance(err, SpaceNavError):
             raise
         raise FormatError(f"not valid JSON: {err}", source=source) from None
+    except RecursionError:
+        raise FormatError("not valid JSON: nested too deeply", source=source) from None
 
 
 def loads_json(text: str, *, source: str | None = None) -> Situation:
