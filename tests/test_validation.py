@@ -259,3 +259,22 @@ def test_the_accepted_ranges_table_is_documented():
     text = (Path(__file__).resolve().parents[1] / "docs" / "scenario-format.md").read_text()
     for name, accepted in RANGES.items():
         assert f"| `{name}` | {_number_text(accepted.low)} to {_number_text(accepted.high)} |" in text, name
+
+
+def test_an_upload_with_a_very_long_file_name_is_read(tmp_path):
+    """Issue 15: the temporary copy of an upload was named after it, so a name of >= 256 bytes raised
+    OSError ('File name too long'); the copy now has a short name and messages still name the upload."""
+    from spacenav.engine import Environment
+    from spacenav.io.inputs import UploadedFile, plan_from_file, situation_from_files
+
+    original = Path(__file__).parent / "data" / "original"
+    name = "x" * 300 + ".env"
+    submission = situation_from_files([UploadedFile(name, (original / "vr" / "examples" / "test.env").read_bytes())])
+    assert submission.situation.objects
+    plan = Path(__file__).resolve().parents[1] / "examples" / "five_debris_plan.json"
+    env = Environment(situation_from_files([UploadedFile("five_debris.toml", (plan.parent / "five_debris.toml")
+                                                          .read_bytes())]).situation)
+    assert len(plan_from_file(UploadedFile("p" * 300 + ".json", plan.read_bytes()), env).impulses) == 1
+    with pytest.raises(SpaceNavError) as err:
+        plan_from_file(UploadedFile("q" * 300 + ".json", b"{not json"), env)
+    assert "q" * 300 + ".json" in str(err.value)

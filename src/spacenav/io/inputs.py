@@ -86,10 +86,18 @@ def _named(situation: Situation, name: str) -> Situation:
     return situation if situation.name else dataclasses.replace(situation, name=PurePosixPath(name).stem)
 
 
+def _temporary_copy(directory: Path, upload: UploadedFile) -> Path:
+    """The upload written to ``directory`` under a short name with its extension (never the upload's
+    own name: it may be too long for the file system or hold path tricks); messages name the upload."""
+    suffix = _suffix(upload.name)
+    path = directory / f"upload{suffix if len(suffix) <= 16 else ''}"
+    path.write_bytes(upload.data)
+    return path
+
+
 def _read_env(upload: UploadedFile) -> Situation:
     with tempfile.TemporaryDirectory(prefix="spacenav-upload-") as tmp:
-        path = Path(tmp) / upload.name
-        path.write_bytes(upload.data)
+        path = _temporary_copy(Path(tmp), upload)
         try:
             return read_env(path)
         except SpaceNavError as err:
@@ -155,8 +163,7 @@ def plan_from_file(upload: UploadedFile, env) -> ManeuverPlan:
     if _suffix(upload.name) not in PLAN_SUFFIXES:
         raise UnsupportedUploadError("unsupported plan file type (accepted: .json, .csv)", source=upload.name)
     with tempfile.TemporaryDirectory(prefix="spacenav-upload-") as tmp:
-        path = Path(tmp) / upload.name
-        path.write_bytes(upload.data)
+        path = _temporary_copy(Path(tmp), upload)
         try:
             return read_plan(path, env)
         except SpaceNavError as err:
