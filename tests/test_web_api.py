@@ -627,3 +627,220 @@ def test_a_plan_that_leaves_the_situation_dangerous_is_recorded_unmitigated(clie
     ok = wait_for(client, client.post("/api/optimize", json={"scenario": scenario_of(client, "five_debris"),
                                                              "agent": "gs"}).json()["id"])
     assert ok["status"] == "done" and ok["verdict"]["mitigated"] is True
+
+
+# ----------------------------------------------------------------------------- issue 15: load, faults, crash classes
+
+def test_a_full_job_queue_answers_429_with_retry_after(db, monkeypatch):
+    """Issue 15, item 4: the job queue grew without bound. At most ``max_queued_jobs`` wait behind the
+    running job; one more is a 429 (JSON, Retry-After) and stores nothing; once the queue drains,
+    jobs are accepted again."""
+    import threading
+
+    import spacenav.web.jobs as web_jobs
+
+    release = threading.Event()
+    real_optimize = web_jobs.optimize
+
+    def held(*args, **kwargs):  # the running job waits until the test lets it go
+        release.wait(timeout=20)
+        return real_optimize(*args, **kwargs)
+
+    monkeypatch.setattr(web_jobs, "optimize", held)
+    with TestClient(create_app(db, max_queued_jobs=2)) as c:
+        def start():
+            return c.post("/api/optimize", files=upload(FIVE), data={"agent": "gs"})
+
+        running = start().json()["id"]
+        deadline = time.monotonic() + 10
+        while c.get(f"/api/jobs/{running}").json()["status"] != "running" and time.monotonic() < deadline:
+            time.sleep(0.02)
+        queued = [start() for _ in range(2)]
+        assert [q.status_code for q in queued] == [202, 202]
+        refused = start()
+        assert refused.status_code == 429, refused.text
+        assert refused.json() == {"detail": "the job queue is full (2 jobs waiting): try again in "
+                                            f"{refused.headers['retry-after']} s"}
+        assert 1 <= int(refused.headers["retry-after"]) <= 60
+        assert len(c.get("/api/runs").json()["runs"]) == 3  # the refused job was not stored
+        release.set()
+        for job_id in [running] + [q.json()["id"] for q in queued]:
+            assert wait_for(c, job_id)["status"] == "done"
+        assert start().status_code == 202
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+def test_a_server_killed_mid_job_restarts_with_every_finished_run_kept(db, tmp_path):
+    """Issue 15, item 4: ``spacenav serve`` (a real process) is killed with SIGKILL while a job runs and
+    another waits. On restart on the same SQLite file (WAL mode), every finished run is there with its
+    result, the cut-off jobs are failed ("interrupted"), and ``PRAGMA integrity_check`` is ok."""
+    import os
+    import signal
+    import sqlite3
+    import urllib.request
+
+    port = _free_port()
+    base = f"http://127.0.0.1:{port}"
+    log = (tmp_path / "server.log").open("w")
+    env = {key: value for key, value in os.environ.items() if key != "SPACENAV_TOKEN"}  # an open loopback server
+    command = [sys.executable, "-m", "spacenav.cli.main", "serve", "--port", str(port), "--db", str(db)]
+    server = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, env=env)
+    try:
+        def call(path: str, body: dict | None = None) -> dict:
+            request = urllib.request.Request(base + path, data=None if body is None else json.dumps(body).encode(),
+                                             headers={"Content-Type": "application/json"})
+            with urllib.request.urlopen(request, timeout=30) as answer:
+                return json.load(answer)
+
+        deadline = time.monotonic() + 60
+        while True:
+            assert server.poll() is None and time.monotonic() < deadline, (tmp_path / "server.log").read_text()
+            try:
+                call("/api/health")
+                break
+            except OSError:
+                time.sleep(0.1)
+        five = call("/api/examples/five_debris")["scenario"]
+        simulated = call("/api/simulate", five)
+        finished = call("/api/optimize", {"scenario": five, "agent": "gs"})["id"]
+        while call(f"/api/jobs/{finished}")["status"] not in ("done", "failed"):
+            time.sleep(0.05)
+        big = call("/api/generate", {"seed": 0, "objects": 200})["scenario"]  # a job of a few seconds
+        slow = {"scenario": big, "agent": "ce-out-of-plane-auto", "maneuvers": 3}
+        cut = [call("/api/optimize", {**slow, "seed": seed})["id"] for seed in range(2)]
+        while call(f"/api/jobs/{cut[0]}")["progress"]["iteration"] < 1:
+            assert time.monotonic() < deadline + 30
+            time.sleep(0.02)
+        server.send_signal(signal.SIGKILL)
+        server.wait(timeout=10)
+    finally:
+        if server.poll() is None:
+            server.kill()
+            server.wait(timeout=10)
+        log.close()
+    with sqlite3.connect(db) as raw:
+        assert raw.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
+        statuses = dict(raw.execute("SELECT id, status FROM runs").fetchall())
+    assert statuses[cut[0]] == "running" and statuses[cut[1]] == "queued"  # as the kill left them
+
+    with TestClient(create_app(db)) as c:
+        runs = {r["id"]: r for r in c.get("/api/runs").json()["runs"]}
+        assert set(runs) == {simulated["run_id"], finished, *cut}
+        kept = c.get(f"/api/runs/{simulated['run_id']}").json()
+        assert kept["status"] == "done" and kept["outcome"] == simulated["outcome"]
+        job = c.get(f"/api/jobs/{finished}").json()
+        assert job["status"] == "done" and job["plan"]
+        for run_id in cut:
+            assert runs[run_id]["status"] == "failed" and runs[run_id]["error"] == INTERRUPTED
+    with sqlite3.connect(db) as raw:
+        assert raw.execute("PRAGMA integrity_check").fetchall() == [("ok",)]
+
+
+def test_an_upload_with_a_file_name_over_255_bytes_is_read(client):
+    """Fuzzing found: a file name of 256 bytes or more was a 500 (OSError: File name too long), the
+    temporary copy for a path-taking reader being named after the upload. Such uploads are read, by
+    every reader that takes a path; messages still name the upload by its own name."""
+    long_stem = "a" * 300
+    env = client.post("/api/scenario", files={"file": (long_stem + ".env", ENV_FILE.read_bytes())})
+    assert env.status_code == 200, env.text
+    plan_csv = (EXAMPLES / "five_debris_plan.csv").read_bytes()
+    plan = client.post("/api/simulate", files={**upload(FIVE), "plan": (long_stem + ".csv", plan_csv)})
+    assert plan.status_code == 200, plan.text
+    catalog = client.post("/api/catalog", files={"file": ("é" * 200 + ".tle", STATIONS.read_bytes())})
+    assert catalog.status_code == 200, catalog.text
+    assert catalog.json()["file"] == "é" * 200 + ".tle" and catalog.json()["objects"] == 90
+    bad = client.post("/api/catalog", files={"file": (long_stem + ".tle", b"not a TLE\n")})
+    assert bad.status_code == 422 and bad.json()["detail"].startswith(long_stem + ".tle")
+    assert "/tmp" not in bad.json()["detail"] and "upload.tle" not in bad.json()["detail"]
+
+
+def _panicking_cdm() -> bytes:
+    """Orekit's example CDM 2 without its first CDRG_R row: part of the optional drag covariance rows,
+    on which the ccsds-ndm parser panics (pyo3_runtime.PanicException, a BaseException)."""
+    lines = (CDM_DIR / "orekit_CDMExample2.txt").read_text().splitlines(keepends=True)
+    first = next(k for k, line in enumerate(lines) if line.startswith("CDRG_R"))
+    return "".join(lines[:first] + lines[first + 1:]).encode()
+
+
+class _ExtensionPanic(BaseException):
+    """Stands for pyo3's PanicException: a BaseException, not an Exception."""
+
+
+def test_a_parser_panic_is_a_one_line_4xx_and_other_base_exceptions_a_json_500(db, monkeypatch):
+    """Fuzzing found: the CDM parser's PanicException (a BaseException, raised when part of the optional
+    drag/SRP covariance rows is present) escaped every handler: a plain-text 500. A reader's crash on
+    an upload is now a JSON 422 naming the file; a BaseException anywhere else a one-line JSON 500, and
+    one in a job fails the job (it was left "running")."""
+    import spacenav.web.app as web_app
+    import spacenav.web.jobs as web_jobs
+
+    with TestClient(create_app(db), raise_server_exceptions=False) as c:
+        for endpoint in ("/api/scenario", "/api/simulate"):  # read (the CDM reader copes) or refused, never a 500
+            answer = c.post(endpoint, files={"file": ("partial.txt", _panicking_cdm())}, data={"hbr_m": "5"})
+            assert answer.status_code in (200, 422), answer.text
+            assert answer.headers["content-type"] == "application/json"
+            if answer.status_code == 422:
+                assert answer.json()["detail"].startswith("partial.txt") and "\n" not in answer.json()["detail"]
+
+        def panic(*args, **kwargs):
+            raise _ExtensionPanic("called `Option::unwrap()` on a `None` value")
+
+        monkeypatch.setattr(web_app, "situation_from_files", panic)  # whatever the reader does about it
+        answer = c.post("/api/simulate", files=upload(FIVE))
+        assert answer.status_code == 422
+        assert answer.json() == {"detail": "five_debris.toml: cannot be read: the parser failed (_ExtensionPanic: "
+                                           "called `Option::unwrap()` on a `None` value)"}
+        monkeypatch.setattr(web_app, "generate_situations", panic)
+        internal = c.post("/api/generate", json={})
+        assert internal.status_code == 500 and internal.headers["content-type"] == "application/json"
+        assert internal.json() == {"detail": "internal error (_ExtensionPanic): called `Option::unwrap()` on a "
+                                             "`None` value"}
+        monkeypatch.setattr(web_jobs, "optimize", panic)
+        job = wait_for(c, c.post("/api/optimize", json={"scenario": scenario_of(c, "five_debris"),
+                                                         "agent": "gs"}).json()["id"])
+        assert job["status"] == "failed" and job["error"].startswith("internal error (_ExtensionPanic)")
+        assert c.get("/api/health").status_code == 200
+
+
+def _nested_too_deeply(answer, named: str) -> bool:
+    """A one-line 422 that names ``named`` (a field or file) first and says the nesting is too deep."""
+    detail = answer.json()["detail"]
+    return (answer.status_code == 422 and "nested too deeply" in detail and "\n" not in detail
+            and named in detail.split(":")[0])
+
+
+def test_deeply_nested_json_is_a_4xx_naming_the_field(client, monkeypatch):
+    """Fuzzing found: JSON nested a few thousand levels deep (``"[" * 5000``) in the ``plan`` field, a JSON
+    body or a scenario file was a 500 (RecursionError). It is a 422 naming the field or the file, whether
+    the library's reader says so (spacenav.io.scenario.parse_json) or lets the RecursionError through."""
+    import spacenav.io.inputs as inputs
+    import spacenav.web.app as web_app
+
+    deep = "[" * 5000
+
+    def check() -> None:
+        assert _nested_too_deeply(client.post("/api/simulate", files=upload(FIVE), data={"plan": deep}), "plan")
+        for endpoint in ("/api/simulate", "/api/optimize"):
+            body = client.post(endpoint, content=deep.encode(), headers={"content-type": "application/json"})
+            assert _nested_too_deeply(body, "request body"), body.text
+        for name, text in (("deep.json", deep), ("deep.toml", "a = " + deep)):
+            assert _nested_too_deeply(client.post("/api/scenario", files={"file": (name, text.encode())}), name)
+        generate = client.post("/api/generate", content=deep.encode(), headers={"content-type": "application/json"})
+        assert 400 <= generate.status_code < 500 and generate.json()["detail"]
+
+    check()
+
+    def raw_json(text: str, source: str):  # the reader before the library's fix: json.loads' RecursionError
+        return json.loads(text)
+
+    monkeypatch.setattr(web_app, "parse_json", raw_json)
+    monkeypatch.setattr(inputs, "parse_json", raw_json)
+    check()
+    assert client.get("/api/runs").json()["runs"] == []

@@ -66,14 +66,11 @@ def sync_playwright():
     return sync_playwright
 
 
-@pytest.fixture(scope="module")
-def base_url(tmp_path_factory):
-    """The real application on a free loopback port, in a background thread."""
+@contextlib.contextmanager
+def _serve(app):
+    """``app`` under uvicorn on a free loopback port, in a background thread: its base URL."""
     import uvicorn
 
-    from spacenav.web import create_app
-
-    app = create_app(tmp_path_factory.mktemp("web") / "runs.sqlite")
     sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
     sock.bind(("127.0.0.1", 0))
     port = sock.getsockname()[1]
@@ -85,10 +82,54 @@ def base_url(tmp_path_factory):
         if not thread.is_alive() or time.monotonic() > deadline:
             raise RuntimeError("the web application did not start")
         time.sleep(0.05)
-    yield f"http://127.0.0.1:{port}"
-    server.should_exit = True
-    thread.join(timeout=15)
-    sock.close()
+    try:
+        yield f"http://127.0.0.1:{port}"
+    finally:
+        server.should_exit = True
+        thread.join(timeout=15)
+        sock.close()
+
+
+@pytest.fixture(scope="module")
+def base_url(tmp_path_factory):
+    """The real application (no token) on a free loopback port."""
+    from spacenav.web import create_app
+
+    with _serve(create_app(tmp_path_factory.mktemp("web") / "runs.sqlite")) as url:
+        yield url
+
+
+#: Collects the page's Content-Security-Policy violations (the DOM event; Chromium also logs them).
+_CSP_WATCH = """
+window.__cspViolations = [];
+document.addEventListener("securitypolicyviolation", (e) => {
+  const where = `${e.sourceFile}:${e.lineNumber}`;
+  window.__cspViolations.push(`${e.violatedDirective} blocked ${e.blockedURI || "inline"} (${where})`);
+});
+"""
+
+
+def _watch_csp(page) -> list[str]:
+    """Record every CSP violation of ``page`` (from now on); read them with :func:`_csp_violations`."""
+    logged: list[str] = []
+    page.add_init_script(_CSP_WATCH)
+    page.on("console", lambda msg: logged.append(msg.text) if "Content Security Policy" in msg.text else None)
+    return logged
+
+
+def _csp_violations(page, logged: list[str]) -> list[str]:
+    return logged + page.evaluate("window.__cspViolations || []")
+
+
+def _wait_for(page, expression: str, timeout: float = 60_000) -> None:
+    """Wait until the JavaScript ``expression`` is true in ``page``. Playwright's own
+    ``wait_for_function`` compiles its predicate with ``new Function``, which the page's policy
+    forbids (no 'unsafe-eval'); ``page.evaluate`` goes through the DevTools protocol instead."""
+    deadline = time.monotonic() + timeout / 1000
+    while not page.evaluate(expression):
+        if time.monotonic() > deadline:
+            raise AssertionError(f"not true after {timeout / 1000:g} s: {expression}")
+        time.sleep(0.05)
 
 
 def _png(data: bytes) -> np.ndarray:
@@ -158,6 +199,7 @@ def test_ui_end_to_end(sync_playwright, base_url, tmp_path):
             page.on("pageerror", lambda err: errors.append(f"page error: {err}"))
             page.on("console", lambda msg: errors.append(f"console: {msg.text}") if msg.type == "error" else None)
             page.set_default_timeout(60_000)
+            csp = _watch_csp(page)
 
             # the page, its assets (no CDN: every request goes to our server) and the lists
             requests: list[str] = []
@@ -259,9 +301,9 @@ def test_ui_end_to_end(sync_playwright, base_url, tmp_path):
             page.fill("#pc-max-input", "1e-5")
             page.select_option("#agent-select", "auto")
             page.click("#run-agent")
-            page.wait_for_function("document.querySelectorAll('#jobs-list li[data-status=done]').length === 2",
+            _wait_for(page, "document.querySelectorAll('#jobs-list li[data-status=done]').length === 2",
                                    timeout=60_000)
-            page.wait_for_function("document.querySelectorAll('#plans-list li:not([data-run-id=baseline])').length"
+            _wait_for(page, "document.querySelectorAll('#plans-list li:not([data-run-id=baseline])').length"
                                    " === 2", timeout=10_000)
             plans = page.locator("#plans-list li:not([data-run-id=baseline])")
             after_pcs = []
@@ -279,6 +321,8 @@ def test_ui_end_to_end(sync_playwright, base_url, tmp_path):
             }])
             page.wait_for_selector("#error-banner:not([hidden])")
             assert "broken.toml" in page.text_content("#error-text")
+            assert page.locator("#token-form").is_hidden()  # an open server never asks for a token
+            assert not _csp_violations(page, csp)  # everything above ran under the page's strict policy
         finally:
             browser.close()
     unexpected = [e for e in errors if "GPU stall" not in e and "HTTP 4" not in e and "status of 4" not in e]
@@ -304,7 +348,7 @@ def test_ui_lists_only_the_plans_made_for_the_situation_shown(sync_playwright, b
                 page.fill("#gen-seed", "0")
                 page.fill("#gen-objects", str(objects))
                 page.click("#generate")
-                page.wait_for_function(f"document.body.dataset.situation && document.body.dataset.situation !== "
+                _wait_for(page, f"document.body.dataset.situation && document.body.dataset.situation !== "
                                        f"'{before}'")
                 page.wait_for_selector("body[data-scenario=gen-0-0]")
                 page.wait_for_timeout(300)  # the run list is fetched after the situation is shown
@@ -348,6 +392,7 @@ def test_api_docs_render_with_the_network_cut(sync_playwright, base_url):
                     route.abort("internetdisconnected")
 
             page.route("**/*", only_our_server)
+            csp = _watch_csp(page)
             page.goto(base_url + "/docs")
             page.wait_for_selector(".swagger-ui .info .title")
             assert "SpaceNav" in page.text_content(".swagger-ui .info .title")
@@ -357,6 +402,8 @@ def test_api_docs_render_with_the_network_cut(sync_playwright, base_url):
             page.goto(base_url + "/redoc")
             page.wait_for_selector("h1:has-text('SpaceNav')")
             assert all(u.startswith("https://cdn.redoc.ly/redoc/logo") for u in outside), outside
+            violations = _csp_violations(page, csp)  # under their own policy: only the outside logo is refused
+            assert all("cdn.redoc.ly" in v for v in violations), violations
         finally:
             browser.close()
 
@@ -377,9 +424,11 @@ def _page(sync_playwright, base_url, viewport=SMALL_SCREEN):
             page = browser.new_page(viewport=viewport)
             page.on("pageerror", lambda err: errors.append(f"page error: {err}"))
             page.set_default_timeout(60_000)
+            csp = _watch_csp(page)
             page.goto(base_url + "/")
             page.wait_for_selector("body[data-ready=true]")
             yield page
+            errors.extend(f"CSP: {v}" for v in _csp_violations(page, csp))
         finally:
             browser.close()
     assert not errors, errors
@@ -411,9 +460,9 @@ def _run(page, agent: str = AGENT, done: int = 1):
     listed = page.locator(plans).count()
     page.select_option("#agent-select", agent)
     page.click("#run-agent")
-    page.wait_for_function("document.querySelectorAll('#jobs-list li[data-status=done], "
+    _wait_for(page, "document.querySelectorAll('#jobs-list li[data-status=done], "
                            f"#jobs-list li[data-status=unmitigated]').length === {done}", timeout=60_000)
-    page.wait_for_function(f"document.querySelectorAll('{plans}').length > {listed}")
+    _wait_for(page, f"document.querySelectorAll('{plans}').length > {listed}")
     return page.locator(plans).last  # the list is oldest first
 
 
@@ -639,7 +688,7 @@ def test_a_cdm_shows_its_own_numbers_and_asks_for_a_missing_hbr(sync_playwright,
 
         page.fill("#hbr-input", "")
         _upload(page, terra.name, terra.read_bytes())
-        page.wait_for_function("document.querySelector('#cdm-table tbody td.hbr-source')?.textContent"
+        _wait_for(page, "document.querySelector('#cdm-table tbody td.hbr-source')?.textContent"
                                " === 'COMMENT HBR'")
         cells = page.locator("#cdm-table tbody tr").first.locator("td").all_text_contents()
         ours, theirs = cells[4], cells[5]
@@ -707,5 +756,37 @@ def test_a_tle_txt_upload_is_the_catalog_plans_are_rescreened_against(sync_playw
         page.set_input_files("#catalog-input", str(neighbours))
         page.wait_for_selector(f"#catalog-status[data-objects='{len(ids)}']")
         _run(page).click()
-        page.wait_for_function("document.querySelector('#rescreen-summary').textContent.includes('neighbours.csv')")
+        _wait_for(page, "document.querySelector('#rescreen-summary').textContent.includes('neighbours.csv')")
         assert "Re-screened against neighbours.csv" in page.text_content("#rescreen-summary")
+
+
+# ----------------------------------------------------------------------------- issue 15: the access token
+
+def test_a_server_with_a_token_asks_for_it_and_the_ui_sends_it(sync_playwright, tmp_path):
+    """Issue 15, item 5: a server started with --token answers 401 to every /api request without it. The
+    page still loads, shows the token field, keeps the token in sessionStorage and sends it with every
+    request: the examples load and a simulation runs; a new tab (a fresh session) asks again."""
+    from spacenav.web import create_app
+
+    token = "e2e-token-0123456789"
+    with _serve(create_app(tmp_path / "runs.sqlite", token=token)) as url, \
+            _page(sync_playwright, url) as page:
+        form = page.locator("#token-form")
+        form.wait_for(state="visible")
+        assert "HTTP 401" in page.text_content("#error-text")
+        assert page.locator("#example-select option").count() == 0
+        sent: list[str | None] = []
+        page.on("request", lambda req: sent.append(req.headers.get("authorization")) if "/api/" in req.url else None)
+        page.fill("#token-input", token)
+        page.click("#token-submit")
+        _wait_for(page, "document.querySelectorAll('#example-select option').length > 0")
+        assert page.evaluate("sessionStorage.getItem('spacenav-token')") == token
+        assert form.is_hidden()
+        page.select_option("#example-select", EXAMPLE)
+        page.click("#load-example")
+        page.wait_for_selector(f"body[data-scenario={EXAMPLE}]")
+        assert sent and set(sent) == {f"Bearer {token}"}, sent
+        other = page.context.browser.new_page()  # another session: no token kept
+        other.goto(url + "/")
+        other.locator("#token-form").wait_for(state="visible")
+        other.close()

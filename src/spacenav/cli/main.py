@@ -753,11 +753,16 @@ def serve(
     port: Annotated[int, typer.Option("--port", min=1, max=65535, help="Port")] = 8000,
     db: Annotated[Path, typer.Option("--db", help="SQLite file for situations, jobs and results (created on "
                                      "first start)")] = Path("spacenav.sqlite"),
+    token: Annotated[str | None, typer.Option("--token", envvar="SPACENAV_TOKEN", show_envvar=True,
+                                              help="Access token every /api request must send (Authorization: "
+                                              "Bearer); required with a --host other than loopback")] = None,
+    max_queued_jobs: Annotated[int, typer.Option("--max-queued-jobs", min=1, help="Jobs that may wait behind the "
+                                                 "running one (HTTP 429 beyond)")] = 64,
 ) -> None:
     """The web application: 3D view, conjunction tables, agents as background jobs, REST API."""
     from ..web import serve as run_server
 
-    run_server(host=host, port=port, db_path=db)
+    run_server(host=host, port=port, db_path=db, token=token, max_queued_jobs=max_queued_jobs)
 
 
 @app.command()

@@ -99,9 +99,12 @@ def _read_env(upload: UploadedFile) -> Situation:
     with tempfile.TemporaryDirectory(prefix="spacenav-upload-") as tmp:
         path = _temporary_copy(Path(tmp), upload)
         try:
-            return read_env(path)
+            situation = read_env(path)
         except SpaceNavError as err:
             raise _renamed(err, upload.name) from None
+    if situation.name == path.stem:  # the reader named it after the copy: name it after the upload
+        situation = dataclasses.replace(situation, name=PurePosixPath(upload.name).stem)
+    return situation
 
 
 def situation_from_files(files: Sequence[UploadedFile], *, hbr_m: float | None = None) -> Submission:

@@ -1,12 +1,15 @@
 """The web application: the REST API (FastAPI) and the single-page UI's assets.
 
-    spacenav serve [--host 127.0.0.1] [--port 8000] [--db spacenav.sqlite]
+    spacenav serve [--host 127.0.0.1] [--port 8000] [--db spacenav.sqlite] [--token T] [--max-queued-jobs 64]
     app = create_app(Path("runs.sqlite"))          # e.g. fastapi.testclient.TestClient(app)
 
 The endpoints, their bodies and examples are in ``docs/web-api.md`` (and in the OpenAPI document,
 ``/openapi.json``, browsable at ``/docs``). Every computation is the engine's (``Environment``,
 ``optimize``); every input is read by the project's readers, so a bad upload gets the message the
-command line prints, as ``{"detail": "..."}`` with a 4xx status, and the server keeps serving.
+command line prints, as ``{"detail": "..."}`` with a 4xx status, and the server keeps serving;
+a reader's crash on an input is a 4xx naming it (:func:`~spacenav.web.uploads.reader_guard`), any
+other failure a one-line 500 (:class:`InternalErrors`). With a token (``create_app(token=...)``) every
+``/api`` request needs it; the security headers are :mod:`spacenav.web.security`'s.
 """
 
 from __future__ import annotations
@@ -23,9 +26,11 @@ from importlib import resources
 from pathlib import Path
 from typing import Annotated, Any, TypeVar
 
-from fastapi import APIRouter, Depends, FastAPI, HTTPException, Query, Request
+from fastapi import APIRouter, Depends, FastAPI, HTTPException, Query, Request, Security
+from fastapi import Path as PathParam
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, HTMLResponse, JSONResponse, Response
+from fastapi.security import HTTPBearer
 from fastapi.staticfiles import StaticFiles
 from fastapi_offline import FastAPIOffline
 from pydantic import BaseModel, ValidationError
@@ -57,9 +62,17 @@ from ..io.plans import plan_from_json_data, plan_to_json_data, write_plan
 from ..io.scenario import loads_toml, parse_json, situation_from_dict, situation_to_dict
 from ..model import ManeuverPlan, Situation
 from . import schemas
-from .jobs import JobRequest, JobRunner
-from .store import FINISHED_WITH_PLAN, INTERRUPTED, RunStore, situation_key
-from .uploads import catalog_summary, cdm_assessments, is_tle_set, read_catalog
+from .jobs import DEFAULT_MAX_QUEUED, JobRequest, JobRunner, QueueFullError
+from .security import BearerToken, SecurityHeaders, check_exposure, inline_script_hashes, page_policy
+from .store import FINISHED_WITH_PLAN, INTERRUPTED, RUN_ID, RunStore, situation_key
+from .uploads import (
+    CONTROL_FLOW,
+    catalog_summary,
+    cdm_assessments,
+    is_tle_set,
+    read_catalog,
+    reader_guard,
+)
 from .views import build_view
 
 logger = logging.getLogger("spacenav.web")
@@ -106,6 +119,39 @@ class BodySizeLimit:
         await self.app(scope, limited, send)
 
 
+class InternalErrors:
+    """ASGI middleware: a request's unexpected failure, an Exception or a BaseException of a compiled
+    extension (pyo3's ``PanicException``), is logged with its traceback and answered
+    ``500 {"detail": "internal error (<type>): <message>"}`` (one line) while the answer has not
+    started; the interpreter's own stops (KeyboardInterrupt, SystemExit, cancellation) pass."""
+
+    def __init__(self, app: ASGIApp) -> None:
+        self.app = app
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        started = False
+
+        async def tracked(message: dict) -> None:
+            nonlocal started
+            started = started or message["type"] == "http.response.start"
+            await send(message)
+
+        try:
+            await self.app(scope, receive, tracked)
+        except CONTROL_FLOW:
+            raise
+        except BaseException as err:
+            logger.error("%s %s failed", scope.get("method"), scope.get("path"), exc_info=err)
+            if started:
+                raise
+            message = " ".join(str(err).split())[:300]
+            await JSONResponse({"detail": f"internal error ({type(err).__name__}): {message}"},
+                               status_code=500)(scope, receive, send)
+
+
 @dataclass
 class RequestData:
     """A request body: multipart files and text fields, or parsed JSON."""
@@ -133,7 +179,8 @@ async def read_request(request: Request, *, json_allowed: bool = True) -> Reques
             text = (await request.body()).decode("utf-8")
         except UnicodeDecodeError:
             raise FormatError("not UTF-8 text", source="request body") from None
-        return RequestData(json=parse_json(text, "request body"), is_json=True)
+        with reader_guard(source="request body"):
+            return RequestData(json=parse_json(text, "request body"), is_json=True)
     accepted = "multipart/form-data (files in the field 'file')" + (" or application/json" if json_allowed else "")
     raise UnsupportedUploadError(f"send {accepted}", field="Content-Type", value=content_type or None,
                                  has_value=bool(content_type))
@@ -174,6 +221,12 @@ def json_submission(body: Any, model: type[M]) -> tuple[Submission, M]:
     return submission, model.model_validate({"scenario": body})
 
 
+def uploaded_situation(files: list[UploadedFile], hbr_m: float | None) -> Submission:
+    """The situation of the ``file`` parts (``situation_from_files``); a reader's crash names the files."""
+    with reader_guard(source=", ".join(f.name for f in files) or None):
+        return situation_from_files(files, hbr_m=hbr_m)
+
+
 def environment(submission: Submission) -> Environment:
     """The submission's Environment (its set-up errors name the file, as the command line's)."""
     try:
@@ -197,7 +250,8 @@ def _request_body(description: str, form: type[BaseModel], json_model: type[Base
 def _errors(*codes: int) -> dict[int | str, dict[str, Any]]:
     words = {404: "unknown id or name", 409: "the run has no plan yet", 413: "request body over the size limit",
              415: "unsupported file type or content type",
-             422: "invalid input: the command line's one-line message (file, field, value, reason)"}
+             422: "invalid input: the command line's one-line message (file, field, value, reason)",
+             429: "the job queue is full: try again after the Retry-After header's seconds"}
     return {code: {"model": schemas.ErrorResponse, "description": words[code]} for code in codes}
 
 
@@ -288,7 +342,7 @@ async def scenario(request: Request) -> dict:
             catalog = read_catalog(files[0], options.duplicates)
             return {"kind": "catalog", "name": files[0].name, "scenario": None, "warnings": [],
                     "catalog": catalog_summary(catalog, options.duplicates)}
-        submission = situation_from_files(files, hbr_m=options.hbr_m)
+        submission = uploaded_situation(files, options.hbr_m)
         return {"kind": "scenario", "name": submission.name, "scenario": situation_to_dict(submission.situation),
                 "warnings": list(submission.warnings),
                 "cdm": cdm_assessments(files, options.hbr_m, submission.situation.model.pc_method)}
@@ -345,6 +399,18 @@ def simulate_submission(submission: Submission, read_plan_for: Callable[[Environ
     return {"run_id": run_id, "name": submission.name, "situation": key, **result}
 
 
+def _plan_file(upload: UploadedFile, env: Environment) -> ManeuverPlan:
+    """The plan of a ``plan`` file part; a reader's crash names the file."""
+    with reader_guard(source=upload.name):
+        return plan_from_file(upload, env)
+
+
+def _plan_text(text: str, env: Environment) -> ManeuverPlan:
+    """The plan of the ``plan`` text field; a reader's crash names the field."""
+    with reader_guard(field="plan"):
+        return plan_from_text(text, env)
+
+
 @router.post("/simulate", response_model=schemas.SimulateResult, responses=_errors(413, 415, 422),
              openapi_extra=_request_body("A scenario upload (and a plan), or a JSON body: a native scenario dict "
                                          "or {scenario, plan}", schemas.SimulateForm, schemas.SimulateJSON))
@@ -359,15 +425,15 @@ async def simulate(request: Request, store: StoreDep) -> dict:
             read = (lambda env: plan_from_json_data(body.plan, env, source="plan")) if body.plan else None
             return simulate_submission(submission, read, "plan", store)
         options = form_fields(data, schemas.SimulateForm, ("file", "plan"))
-        submission = situation_from_files(data.files.get("file", []), hbr_m=options.hbr_m)
+        submission = uploaded_situation(data.files.get("file", []), options.hbr_m)
         plan_files = data.files.get("plan", [])
         text = (options.plan or "").strip()
         if len(plan_files) > 1 or (plan_files and text):
             raise SpaceNavError("give one plan, as text or as one file", field="plan", has_value=False)
         if plan_files:
-            return simulate_submission(submission, lambda env: plan_from_file(plan_files[0], env),
-                                       plan_files[0].name, store)
-        read = (lambda env: plan_from_text(text, env)) if text else None
+            return simulate_submission(submission, lambda env: _plan_file(plan_files[0], env), plan_files[0].name,
+                                       store)
+        read = (lambda env: _plan_text(text, env)) if text else None
         return simulate_submission(submission, read, "plan", store)
 
     return await run_in_threadpool(work)
@@ -407,14 +473,15 @@ def _rescreen_catalog(data: RequestData, options: schemas.OptimizeForm, situatio
     return catalog
 
 
-@router.post("/optimize", status_code=202, response_model=schemas.JobCreated, responses=_errors(413, 415, 422),
+@router.post("/optimize", status_code=202, response_model=schemas.JobCreated, responses=_errors(413, 415, 422, 429),
              openapi_extra=_request_body("A scenario upload with the agent's settings as form fields (and a file part "
                                          "'catalog' to re-screen the plan against), or a JSON body {scenario, agent, "
                                          "seed, maneuvers, return_impulse, objective, pc_max, earliest}",
                                          schemas.OptimizeForm, schemas.OptimizeJSON))
 async def optimize(request: Request, store: StoreDep, jobs: JobsDep) -> dict:
     """Start an optimization job (202 with its id; poll ``GET /api/jobs/{id}``). The scenario, the agent
-    and the settings are checked first: bad input is a 4xx, not a failed job."""
+    and the settings are checked first: bad input is a 4xx, not a failed job. A full queue is a 429
+    with ``Retry-After``; nothing is stored then."""
     data = await read_request(request)
 
     def work() -> str:
@@ -425,7 +492,7 @@ async def optimize(request: Request, store: StoreDep, jobs: JobsDep) -> dict:
         else:
             options = form_fields(data, schemas.OptimizeForm, ("file", "catalog"))
             check_agent(options.agent)
-            submission = situation_from_files(data.files.get("file", []), hbr_m=options.hbr_m)
+            submission = uploaded_situation(data.files.get("file", []), options.hbr_m)
             rescreen = {"rescreen_km": options.rescreen_km, "max_rounds": options.max_rounds}
         # the plan is for the situation as submitted (its key, as /simulate gives it), whatever the settings
         key = situation_key(situation_to_dict(submission.situation))
@@ -435,13 +502,30 @@ async def optimize(request: Request, store: StoreDep, jobs: JobsDep) -> dict:
         if not data.is_json:
             catalog = _rescreen_catalog(data, options, planned)
         env = environment(submission)
-        run_id = store.create(kind="optimize", name=submission.name, scenario=situation_to_dict(submission.situation),
-                              agent=options.agent, seed=options.seed, maneuvers=options.maneuvers, situation=key)
-        jobs.submit(JobRequest(run_id, env, options.agent, options.seed, options.maneuvers, options.return_impulse,
-                               catalog=catalog, **rescreen))
-        return {"id": run_id, "situation": key}
+
+        def queued_job() -> JobRequest:
+            run_id = store.create(kind="optimize", name=submission.name,
+                                  scenario=situation_to_dict(submission.situation), agent=options.agent,
+                                  seed=options.seed, maneuvers=options.maneuvers, situation=key)
+            return JobRequest(run_id, env, options.agent, options.seed, options.maneuvers, options.return_impulse,
+                              catalog=catalog, **rescreen)
+
+        return {"id": jobs.submit(queued_job).run_id, "situation": key}
 
     return await run_in_threadpool(work)
+
+
+def run_id_param(run_id: Annotated[str, PathParam(description="a run id as /simulate and /optimize return it (32 "
+                                                                "lowercase hex digits)")]) -> str:
+    """The ``{run_id}`` of a route, checked against the form the store creates: anything else is a 404
+    before the store is asked."""
+    if not RUN_ID.fullmatch(run_id):
+        shown = run_id if len(run_id) <= 40 else run_id[:37] + "..."
+        raise HTTPException(404, f"no run with id {shown!r} (a run id is 32 lowercase hex digits)")
+    return run_id
+
+
+RunIdDep = Annotated[str, Depends(run_id_param)]
 
 
 def _run_or_404(store: RunStore, run_id: str, *, scenario: bool = True) -> dict:
@@ -452,7 +536,7 @@ def _run_or_404(store: RunStore, run_id: str, *, scenario: bool = True) -> dict:
 
 
 @router.get("/jobs/{run_id}", response_model=schemas.Job, responses=_errors(404))
-def job(run_id: str, store: StoreDep) -> dict:
+def job(run_id: RunIdDep, store: StoreDep) -> dict:
     """A job's status and progress; when done, its plan, outcome, nominal outcome and view."""
     return _run_or_404(store, run_id, scenario=False)
 
@@ -462,8 +546,9 @@ def job(run_id: str, store: StoreDep) -> dict:
 @router.get("/runs", response_model=schemas.Runs)
 def runs(store: StoreDep,
          name: Annotated[str | None, Query(description="only the runs of situations of this name")] = None,
-         situation: Annotated[str | None, Query(description="only the runs made for the situation of this key (as "
-                                                "/simulate and /optimize return it: a hash of its content)")] = None,
+         situation: Annotated[str | None, Query(pattern="^[0-9a-f]{64}$", description="only the runs made for the "
+                                                "situation of this key (as /simulate and /optimize return it: a "
+                                                "hash of its content, 64 hex digits)")] = None,
          limit: Annotated[int, Query(ge=1, le=1000)] = 100) -> dict:
     """The stored runs (simulations and jobs), newest first. Match plans to a situation by ``situation``:
     situations of one name may differ in objects, epochs or requirements."""
@@ -471,7 +556,7 @@ def runs(store: StoreDep,
 
 
 @router.get("/runs/{run_id}", response_model=schemas.RunDetail, responses=_errors(404))
-def run(run_id: str, store: StoreDep) -> dict:
+def run(run_id: RunIdDep, store: StoreDep) -> dict:
     """Everything stored about a run, its scenario included."""
     return _run_or_404(store, run_id)
 
@@ -492,7 +577,7 @@ def _attachment(record: dict, suffix: str) -> dict[str, str]:
 @router.get("/runs/{run_id}/plan.json", response_class=Response, responses={
     200: {"content": {"application/json": {}}, "description": "the plan file, as `spacenav optimize --out plan.json` "
           "writes it"}, **_errors(404, 409)})
-def plan_json(run_id: str, store: StoreDep) -> Response:
+def plan_json(run_id: RunIdDep, store: StoreDep) -> Response:
     """The run's plan as a plan JSON file."""
     record, plan = _done_run(store, run_id)
     with tempfile.TemporaryDirectory(prefix="spacenav-") as tmp:
@@ -505,7 +590,7 @@ def plan_json(run_id: str, store: StoreDep) -> Response:
 @router.get("/runs/{run_id}/plan.opm", response_class=Response, responses={
     200: {"content": {"text/plain": {}}, "description": "a CCSDS OPM (KVN) with one maneuver block per impulse"},
     **_errors(404, 409, 422)})
-def plan_opm(run_id: str, store: StoreDep,
+def plan_opm(run_id: RunIdDep, store: StoreDep,
              mass_kg: Annotated[float, Query(gt=0, description="spacecraft mass for MAN_DELTA_MASS")] = 1000.0,
              isp_s: Annotated[float, Query(gt=0, description="specific impulse for MAN_DELTA_MASS")] = 220.0,
              ) -> Response:
@@ -536,22 +621,25 @@ async def _on_validation_error(request: Request, err: Exception) -> JSONResponse
     return JSONResponse({"detail": str(_user_error(err.errors()[0]))}, status_code=422)
 
 
-async def _on_internal_error(request: Request, err: Exception) -> JSONResponse:
-    message = " ".join(str(err).split())[:300]
-    return JSONResponse({"detail": f"internal error ({type(err).__name__}): {message}"}, status_code=500)
+async def _on_queue_full(request: Request, err: Exception) -> JSONResponse:
+    assert isinstance(err, QueueFullError)
+    return JSONResponse({"detail": str(err)}, status_code=429, headers={"Retry-After": str(err.retry_after_s)})
 
 
-def create_app(db_path: str | Path = DEFAULT_DB, *, max_request_bytes: int = MAX_REQUEST_BYTES) -> FastAPI:
+def create_app(db_path: str | Path = DEFAULT_DB, *, max_request_bytes: int = MAX_REQUEST_BYTES,
+               max_queued_jobs: int = DEFAULT_MAX_QUEUED, token: str | None = None) -> FastAPI:
     """The SpaceNav web application on the SQLite file ``db_path`` (created with its schema if missing).
 
     Runs a previous server left queued or running are marked failed ("interrupted: ...") here, before
     any request. On shutdown the running job stops at its next iteration and is marked failed too.
+    At most ``max_queued_jobs`` jobs wait (429 beyond). ``token``: every ``/api`` request must send
+    ``Authorization: Bearer <token>`` (None: the API is open, for a server on loopback).
     """
     store = RunStore(db_path)
     interrupted = store.fail_unfinished(INTERRUPTED)
     if interrupted:
         logger.warning("%d job(s) of a previous server were cut off: marked failed", interrupted)
-    jobs = JobRunner(store)
+    jobs = JobRunner(store, max_queued_jobs)
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
@@ -566,27 +654,39 @@ def create_app(db_path: str | Path = DEFAULT_DB, *, max_request_bytes: int = MAX
                               "maneuvers as background jobs, browse stored runs. See docs/web-api.md.")
     app.state.store = store
     app.state.jobs = jobs
+    # the last added is the outermost: every answer, a 401, 413 or 500 too, gets the security headers
     app.add_middleware(BodySizeLimit, max_bytes=max_request_bytes)
+    if token is not None:
+        app.add_middleware(BearerToken, token=token)
+    app.add_middleware(InternalErrors)
+    page = STATIC_DIR / "index.html"
+    app.add_middleware(SecurityHeaders, page_csp=page_policy(inline_script_hashes(page.read_text(encoding="utf-8"))
+                                                             if page.is_file() else ()))
     app.add_exception_handler(SpaceNavError, _on_user_error)
     app.add_exception_handler(RequestValidationError, _on_validation_error)
-    app.add_exception_handler(Exception, _on_internal_error)
-    app.include_router(router)
+    app.add_exception_handler(QueueFullError, _on_queue_full)
+    # with a token, the OpenAPI document declares the Bearer scheme (the /docs page's Authorize button);
+    # BearerToken enforces it
+    app.include_router(router, dependencies=[Security(HTTPBearer(auto_error=False))] if token is not None else [])
     if STATIC_DIR.is_dir():
         app.mount("/static", StaticFiles(directory=STATIC_DIR), name="static")
 
     @app.get("/", include_in_schema=False, response_model=None)
     def index() -> FileResponse | HTMLResponse:
-        page = STATIC_DIR / "index.html"
         return FileResponse(page) if page.is_file() else HTMLResponse(_NO_UI)
 
     return app
 
 
-def serve(host: str = "127.0.0.1", port: int = 8000, db_path: str | Path = DEFAULT_DB) -> None:
-    """Run the web application with uvicorn until interrupted (``spacenav serve``)."""
+def serve(host: str = "127.0.0.1", port: int = 8000, db_path: str | Path = DEFAULT_DB, *, token: str | None = None,
+          max_queued_jobs: int = DEFAULT_MAX_QUEUED) -> None:
+    """Run the web application with uvicorn until interrupted (``spacenav serve``). A ``host`` other
+    than loopback needs a ``token`` (SpaceNavError naming ``--host`` otherwise)."""
     import uvicorn
 
+    check_exposure(host, token)
     logging.basicConfig(level=logging.INFO, format="%(levelname)s:     %(name)s: %(message)s")
-    app = create_app(Path(db_path))
-    logger.info("SpaceNav %s on http://%s:%d/ (runs stored in %s)", __version__, host, port, db_path)
+    app = create_app(Path(db_path), max_queued_jobs=max_queued_jobs, token=token)
+    access = "the API needs the token" if token is not None else "no token: the API is open to this machine"
+    logger.info("SpaceNav %s on http://%s:%d/ (runs stored in %s; %s)", __version__, host, port, db_path, access)
     uvicorn.run(app, host=host, port=port)

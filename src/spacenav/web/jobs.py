@@ -6,20 +6,25 @@ one-line message; nothing is lost silently:
 
 - a :class:`SpaceNavError` (bad input the checks before the job could not see) fails the job with
   the same message the command line prints;
-- any other exception fails it with a one-line message, its traceback goes to the server log;
+- any other exception fails it with a one-line message, its traceback goes to the server log (so
+  does a BaseException of a compiled extension, e.g. pyo3's ``PanicException``);
 - on server shutdown the running job stops at its next iteration and it and every queued job are
   marked failed with :data:`~spacenav.web.store.INTERRUPTED`; a job cut off by a crash is marked
   so at the next start (:func:`~spacenav.web.app.create_app`).
 
 One worker thread: numba releases the GIL in the kernels, so requests stay responsive, and one
-job at a time keeps each job's wall time predictable on a small machine.
+job at a time keeps each job's wall time predictable on a small machine. At most ``max_queued``
+jobs wait behind the running one: :meth:`JobRunner.submit` raises :class:`QueueFullError` (HTTP 429)
+beyond, instead of letting the queue grow without bound.
 """
 
 from __future__ import annotations
 
 import logging
+import math
 import threading
 import time
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import Any
@@ -33,16 +38,28 @@ from ..errors import SpaceNavError
 from ..io.plans import plan_to_json_data
 from ..verdict import verdict
 from .store import INTERRUPTED, RunStore
+from .uploads import CONTROL_FLOW
 from .views import build_view
 
 logger = logging.getLogger("spacenav.web")
 
 #: Least time between two progress writes of one job (s).
 PROGRESS_INTERVAL_S = 0.25
+#: Jobs that may wait behind the running one (``spacenav serve --max-queued-jobs``).
+DEFAULT_MAX_QUEUED = 64
 
 
 class JobInterruptedError(Exception):
     """Raised inside a running job when the server stops."""
+
+
+class QueueFullError(Exception):
+    """The job queue holds its maximum of waiting jobs; ``retry_after_s``: when a place should be free
+    (the last job's wall time: one place frees whenever a job ends)."""
+
+    def __init__(self, waiting: int, retry_after_s: int) -> None:
+        self.waiting, self.retry_after_s = waiting, retry_after_s
+        super().__init__(f"the job queue is full ({waiting} jobs waiting): try again in {retry_after_s} s")
 
 
 @dataclass(frozen=True)
@@ -124,16 +141,30 @@ def optimization_result(env: Environment, request: JobRequest, progress=None) ->
 
 
 class JobRunner:
-    """Runs optimization jobs on one background thread and records them in ``store``."""
+    """Runs optimization jobs on one background thread and records them in ``store``; at most
+    ``max_queued`` wait behind the running one."""
 
-    def __init__(self, store: RunStore) -> None:
+    def __init__(self, store: RunStore, max_queued: int = DEFAULT_MAX_QUEUED) -> None:
+        if max_queued < 1:
+            raise ValueError(f"max_queued must be at least 1, not {max_queued}")
         self.store = store
+        self.max_queued = max_queued
         self._stopping = threading.Event()
         self._executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="spacenav-job")
+        self._lock = threading.Lock()
+        self._waiting = 0
+        self._last_wall_s = 1.0
 
-    def submit(self, request: JobRequest) -> None:
-        """Queue a job (its run must exist in the store, status ``queued``)."""
-        self._executor.submit(self._run, request)
+    def submit(self, create: Callable[[], JobRequest]) -> JobRequest:
+        """Queue the job ``create()`` returns (it creates the job's run in the store, status ``queued``),
+        or raise :class:`QueueFullError` without calling it when ``max_queued`` jobs are waiting."""
+        with self._lock:
+            if self._waiting >= self.max_queued:
+                raise QueueFullError(self._waiting, min(60, max(1, math.ceil(self._last_wall_s))))
+            request = create()
+            self._waiting += 1
+            self._executor.submit(self._run, request)
+        return request
 
     def shutdown(self) -> None:
         """Stop: the running job ends at its next iteration; it and the queued ones are marked failed."""
@@ -143,6 +174,9 @@ class JobRunner:
 
     def _run(self, request: JobRequest) -> None:
         run_id = request.run_id
+        with self._lock:
+            self._waiting -= 1
+        started = time.monotonic()
         try:
             if self._stopping.is_set():
                 raise JobInterruptedError
@@ -155,6 +189,11 @@ class JobRunner:
             self.store.fail(run_id, INTERRUPTED)
         except SpaceNavError as err:
             self.store.fail(run_id, str(err))
-        except Exception as err:
+        except CONTROL_FLOW:
+            self.store.fail(run_id, INTERRUPTED)
+            raise
+        except BaseException as err:  # an Exception, or an extension's BaseException (PanicException)
             logger.exception("job %s (%s) failed", run_id, request.agent)
             self.store.fail(run_id, f"internal error ({type(err).__name__}): {' '.join(str(err).split())}"[:500])
+        finally:
+            self._last_wall_s = time.monotonic() - started

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 import sqlite3
 import threading
 import uuid
@@ -31,6 +32,9 @@ RunKind = Literal["simulate", "optimize"]
 #: ``unmitigated``: the job made a plan, but it leaves the total Pc above the threshold (spacenav.verdict)
 RunStatus = Literal["queued", "running", "done", "unmitigated", "failed"]
 FINISHED_WITH_PLAN = ("done", "unmitigated")
+
+#: The form of a run id (:meth:`RunStore.create`: ``uuid4().hex``); routes refuse any other.
+RUN_ID = re.compile(r"[0-9a-f]{32}")
 
 #: The error of a job that a server stop cut off (set on shutdown and on the next start).
 INTERRUPTED = "interrupted: the server stopped before the job finished"

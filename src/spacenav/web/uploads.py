@@ -7,20 +7,25 @@
   (the two share the extension: Orekit's example CDMs are ``.txt`` files).
 - :func:`read_catalog` / :func:`catalog_summary`: a catalog upload read by
   :func:`spacenav.catalog.load_catalog` with the ``duplicates`` policy (``--duplicates``).
+- :func:`reader_guard`: a reader's crash on an input as a bad-input error naming the input.
+
+Temporary copies for readers that take a path are named ``upload<suffix>``, never after the upload.
 """
 
 from __future__ import annotations
 
+import asyncio
 import dataclasses
 import tempfile
 import warnings
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path, PurePosixPath
 from typing import Any
 
 from ..catalog import Catalog, load_catalog
 from ..epochs import mjd2000_to_iso
-from ..errors import SpaceNavError
+from ..errors import FormatError, SpaceNavError
 from ..io.cdm import CdmWarning, assess, parse_cdm
 from ..io.inputs import CDM_SUFFIXES, UnsupportedUploadError, UploadedFile
 
@@ -33,6 +38,26 @@ SAMPLE_OBJECTS = 10
 #: What a CDM's text holds and a TLE set's never does: the mandatory first keyword of a KVN CDM, the
 #: root element of an XML one.
 _CDM_MARKS = ("CCSDS_CDM_VERS", "<cdm")
+#: The interpreter's own BaseExceptions, never turned into an answer: they stop the server or a task.
+CONTROL_FLOW = (KeyboardInterrupt, SystemExit, GeneratorExit, asyncio.CancelledError)
+
+
+@contextmanager
+def reader_guard(*, source: str | None = None, field: str | None = None) -> Iterator[None]:
+    """Around a reader of one input (a file named ``source``, a text ``field``): its crashes become a
+    :class:`FormatError` (422) naming that input, not an internal error: a RecursionError (nesting
+    deeper than Python's recursion limit, e.g. ``"[" * 5000``), and a BaseException that is not an
+    Exception, which compiled extensions raise (pyo3's ``PanicException`` from the CCSDS parser)."""
+    try:
+        yield
+    except RecursionError:
+        raise FormatError("nested too deeply to be read", source=source, field=field, has_value=False) from None
+    except (Exception, *CONTROL_FLOW):
+        raise
+    except BaseException as err:
+        message = " ".join(str(err).split())[:200]
+        raise FormatError(f"cannot be read: the parser failed ({type(err).__name__}: {message})", source=source,
+                          field=field, has_value=False) from None
 
 
 def _suffix(name: str) -> str:
@@ -58,10 +83,11 @@ def read_catalog(upload: UploadedFile, duplicates: str = "error") -> Catalog:
         raise UnsupportedUploadError(f"unsupported catalog file type (accepted: {', '.join(CATALOG_SUFFIXES)})",
                                      source=upload.name)
     with tempfile.TemporaryDirectory(prefix="spacenav-upload-") as tmp:
-        path = Path(tmp) / upload.name
+        path = Path(tmp) / f"upload{_suffix(upload.name)}"  # the reader picks the format by the extension
         path.write_bytes(upload.data)
         try:
-            catalog = load_catalog(path, duplicates=duplicates, option="duplicates")
+            with reader_guard(source=upload.name):
+                catalog = load_catalog(path, duplicates=duplicates, option="duplicates")
         except SpaceNavError as err:
             err.source = None  # the reader saw the temporary copy: name the upload instead
             raise err.with_source(upload.name) from None
@@ -85,7 +111,7 @@ def cdm_assessments(files: Sequence[UploadedFile], hbr_m: float | None, method: 
     for upload in files:
         if _suffix(upload.name) not in CDM_SUFFIXES:
             continue
-        with warnings.catch_warnings():
+        with warnings.catch_warnings(), reader_guard(source=upload.name):
             warnings.simplefilter("ignore", CdmWarning)  # kept in the conjunction's warnings
             conjunction = parse_cdm(upload.data.decode("utf-8"), source=upload.name)
         out.append(assess(conjunction, method, hbr_m).as_json())

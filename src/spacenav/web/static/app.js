@@ -34,6 +34,32 @@ const FINISHED = ["done", "unmitigated"];
 
 class ApiError extends Error {}
 
+/** Where the page keeps the server's access token (for this tab only: sessionStorage). */
+const TOKEN_KEY = "spacenav-token";
+
+/** `headers` with the access token, when one was given: `Authorization: Bearer <token>`. */
+function withToken(headers = {}) {
+  const token = sessionStorage.getItem(TOKEN_KEY);
+  return token ? { ...headers, Authorization: `Bearer ${token}` } : headers;
+}
+
+/** A 401 answer: the server was started with a token; show the field that asks for it. */
+function askForToken() {
+  $("token-form").hidden = false;
+  $("token-input").focus();
+}
+
+/** The token field: keep the token for this tab and start again with it. */
+function setupTokenForm() {
+  $("token-form").addEventListener("submit", (event) => {
+    event.preventDefault();
+    const token = $("token-input").value.trim();
+    if (!token) return;
+    sessionStorage.setItem(TOKEN_KEY, token);
+    window.location.reload();
+  });
+}
+
 function detailText(detail) {
   if (typeof detail === "string") return detail;
   if (Array.isArray(detail)) {
@@ -43,7 +69,7 @@ function detailText(detail) {
 }
 
 async function api(path, options = {}) {
-  const init = { ...options };
+  const init = { ...options, headers: withToken(options.headers) };
   if (init.json !== undefined) {
     init.method = init.method || "POST";
     init.headers = { "Content-Type": "application/json", ...(init.headers || {}) };
@@ -64,6 +90,7 @@ async function api(path, options = {}) {
     data = null;
   }
   if (!response.ok) {
+    if (response.status === 401) askForToken();
     const detail = data && data.detail !== undefined ? detailText(data.detail) : text || response.statusText;
     throw new ApiError(`${detail} (HTTP ${response.status})`);
   }
@@ -102,6 +129,7 @@ async function busy(label, work) {
 // ------------------------------------------------------------------ loading
 
 async function init() {
+  setupTokenForm();
   $("error-close").addEventListener("click", clearError);
   $("load-example").addEventListener("click", loadExample);
   $("upload-button").addEventListener("click", uploadFiles);
@@ -451,8 +479,9 @@ function exportLink(href, filename, text, query = () => "") {
       event.stopPropagation();
       await busy(`exporting ${text}`, async () => {
         const settings = query();
-        const response = await fetch(settings ? `${href}?${settings}` : href);
+        const response = await fetch(settings ? `${href}?${settings}` : href, { headers: withToken() });
         if (!response.ok) {
+          if (response.status === 401) askForToken();
           let detail = response.statusText;
           try {
             const data = await response.json();
