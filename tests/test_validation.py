@@ -278,3 +278,36 @@ def test_an_upload_with_a_very_long_file_name_is_read(tmp_path):
     with pytest.raises(SpaceNavError) as err:
         plan_from_file(UploadedFile("q" * 300 + ".json", b"{not json"), env)
     assert "q" * 300 + ".json" in str(err.value)
+
+
+def test_a_5000_digit_number_in_a_text_file_is_not_read_as_infinity(tmp_path):
+    """float() turns 5000 digits into inf; the text readers' number check now refuses it."""
+    from spacenav.engine import Environment
+    from spacenav.io.plans import read_plan
+    from spacenav.io.scenario import read_scenario
+
+    examples = Path(__file__).resolve().parents[1] / "examples"
+    lines = (examples / "five_debris_plan.csv").read_text().splitlines()
+    fields = lines[1].split(",")
+    fields[-1] = "1" + "0" * 5000
+    bad = tmp_path / "plan.csv"
+    bad.write_text("\n".join([lines[0], ",".join(fields), *lines[2:]]) + "\n")
+    with pytest.raises(SpaceNavError, match="not a finite number") as err:
+        read_plan(bad, Environment(read_scenario(examples / "five_debris.toml")))
+    assert "digits" in str(err.value) or "..." in str(err.value)  # shown shortened, not as 5000 digits
+
+
+def test_an_input_larger_than_the_limit_is_a_clear_error(tmp_path, monkeypatch):
+    import spacenav.io.files
+    from spacenav.catalog import load_catalog
+    from spacenav.io.cdm import read_cdm
+    from spacenav.io.scenario import read_scenario
+
+    monkeypatch.setattr(spacenav.io.files, "MAX_INPUT_BYTES", 1000)
+    big = tmp_path / "big.toml"
+    big.write_text("#" * 2000)
+    for reader, suffix in ((read_scenario, ".toml"), (read_cdm, ".cdm"), (load_catalog, ".csv")):
+        path = big.rename(big.with_suffix(suffix))
+        with pytest.raises(SpaceNavError, match="larger than an input can be"):
+            reader(path)
+        big = path

@@ -39,6 +39,7 @@ from sgp4.api import WGS72, Satrec, SatrecArray
 from .constants import MU_EARTH
 from .epochs import JD_MJD2000
 from .errors import ScenarioError
+from .io.files import read_bytes
 from .ranges import RANGES, shown
 
 __all__ = ["MAX_SGP4_SATNUM", "OMM_FIELDS", "Catalog", "load_catalog", "omm_record", "satrec_from_omm",
@@ -210,10 +211,7 @@ def load_catalog(path: str | Path, *, fmt: str | None = None,
         field and value.
     """
     source = str(path)
-    try:
-        raw = Path(path).read_bytes()
-    except OSError as err:
-        raise ScenarioError(f"cannot read file: {err.strerror}", source=source) from None
+    raw = read_bytes(path, cls=ScenarioError)
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as err:

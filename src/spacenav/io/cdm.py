@@ -36,6 +36,7 @@ from ..errors import FormatError, ScenarioError, SpaceNavError
 from ..model import DEFAULT_DANGER_PC
 from ..ranges import check as check_range
 from ..ranges import check_covariance_bounds
+from .files import read_text
 
 INERTIAL_FRAMES = ("EME2000", "J2000", "GCRF", "ICRF")
 EARTH_FIXED_FRAMES = ("ITRF", "ITRF2000", "ITRF-93", "ITRF-97", "ITRF2008", "ITRF2014", "ITRF2020")
@@ -169,14 +170,7 @@ def read_cdm(path: str | Path) -> Conjunction:
     valid CDM (truncated, a mandatory keyword missing, a wrong unit on a value SpaceNav uses,
     a number that is not one, a covariance that is not positive semi-definite).
     """
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as err:
-        raise FormatError(f"cannot read the file: {err.strerror}", source=str(path), has_value=False) from None
-    except UnicodeDecodeError:
-        raise FormatError("is not a text file (UTF-8)", source=str(path), has_value=False) from None
-    return parse_cdm(text, source=str(path))
+    return parse_cdm(read_text(path), source=str(path))
 
 
 def parse_cdm(text: str, source: str = "<cdm>") -> Conjunction:

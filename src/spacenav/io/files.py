@@ -6,15 +6,31 @@ import math
 import re
 from pathlib import Path
 
-from ..errors import FormatError
+from ..errors import FormatError, SpaceNavError
+from ..ranges import shown
+
+#: Largest input file read (bytes): a whole CelesTrak catalog is ~30 MB as OMM CSV, a CDM a few kB.
+MAX_INPUT_BYTES = 256 * 1024 * 1024
+
+
+def read_bytes(path: str | Path, *, cls: type[SpaceNavError] = FormatError) -> bytes:
+    """The bytes of an input file; a missing, unreadable or larger than :data:`MAX_INPUT_BYTES` file is
+    a ``cls`` error naming it."""
+    path = Path(path)
+    try:
+        size = path.stat().st_size
+        if size > MAX_INPUT_BYTES:
+            raise cls(f"is {size / 2**20:.0f} MiB: larger than an input can be ({MAX_INPUT_BYTES / 2**20:.0f} MiB)",
+                      source=str(path), has_value=False)
+        return path.read_bytes()
+    except OSError as err:
+        raise cls(f"cannot read file: {err.strerror}", source=str(path)) from None
 
 
 def read_text(path: str | Path) -> str:
-    """The text of a file; a missing or unreadable file is a :class:`FormatError`."""
+    """The UTF-8 text of an input file (:func:`read_bytes`); other bytes are a :class:`FormatError`."""
     try:
-        return Path(path).read_text()
-    except OSError as err:
-        raise FormatError(f"cannot read file: {err.strerror}", source=str(path)) from None
+        return read_bytes(path).decode("utf-8")
     except UnicodeDecodeError:
         raise FormatError("not a text file (cannot decode it as UTF-8)", source=str(path)) from None
 
@@ -35,6 +51,7 @@ def parse_number(text: str, *, field: str, lineno: int, source: str, allow_nan: 
     allowed); anything else is a :class:`FormatError` naming the line, field and text."""
     if allow_nan and text.strip().lower() == "nan":
         return math.nan
-    if not _NUMBER.match(text):
-        raise FormatError(f"line {lineno}: not a finite number", field=field, value=text.strip(), source=source)
+    if not _NUMBER.match(text) or not math.isfinite(float(text)):  # 5000 digits match, and are inf
+        raise FormatError(f"line {lineno}: not a finite number", field=field, value=shown(text.strip()),
+                          source=source)
     return float(text)
