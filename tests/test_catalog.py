@@ -340,3 +340,21 @@ def test_a_nul_byte_in_a_tle_column_is_a_clear_error(tmp_path):
     lines[1] = lines[1][:20] + "\x00" + lines[1][21:]
     (tmp_path / "nul.tle").write_text("\n".join(lines) + "\n")
     _expect(tmp_path / "nul.tle", "nul.tle:2", "non-printable character in column 21")
+
+
+def test_elements_that_are_no_orbit_at_their_epoch_are_refused(tmp_path):
+    """Fuzzing found: MEAN_MOTION 1e-300 divided by zero (its square underflows), BSTAR 1e308 gave a NaN
+    SGP4 state with error code 0, a TLE day of year past 366 an epoch in 2101, and OMM JSON records
+    took duplicate keys. Each is now the one-line error naming the record."""
+    header, rows = _csv_rows(3)
+    for column, value, words in (("MEAN_MOTION", "1e-300", "semi-major axis of inf"),
+                                 ("BSTAR", "1e308", "SGP4 gives no state")):
+        bad = [dict(r) for r in rows]
+        bad[1][column] = value
+        _expect(_write_csv(tmp_path / f"{column}.csv", header, bad), f"{column}.csv:3", words)
+    lines = _tle_lines()[:3]
+    lines[1] = _fix_checksum(lines[1][:20] + "000000031000" + lines[1][32:])
+    (tmp_path / "day.tle").write_text("\n".join(lines) + "\n")
+    _expect(tmp_path / "day.tle", "day.tle:2", "epoch must lie between 1957-01-01 and 2100-01-01")
+    (tmp_path / "dup.json").write_text(json.dumps([dict(rows[0])])[:-2] + ', "MEAN_MOTION": 15.0}]')
+    _expect(tmp_path / "dup.json", "duplicate key", "MEAN_MOTION")

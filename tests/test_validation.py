@@ -311,3 +311,26 @@ def test_an_input_larger_than_the_limit_is_a_clear_error(tmp_path, monkeypatch):
         with pytest.raises(SpaceNavError, match="larger than an input can be"):
             reader(path)
         big = path
+
+
+def test_fuzzing_finds_of_the_scenario_plan_and_cdm_readers(tmp_path):
+    """mu = 1e-320 divided by zero in the propagator; a CSV plan with a 200,000-character field raised
+    csv.Error; a KVN line with 100,000 blanks made the line pattern backtrack for minutes."""
+    from spacenav.io.cdm import _kvn_line
+    from spacenav.io.plans import plan_from_csv_text
+    from spacenav.model import ModelSettings
+
+    with pytest.raises(ScenarioError, match="gravitational parameter"):
+        ModelSettings(mu=1e-320)
+    with pytest.raises(SpaceNavError, match="not a valid CSV file"):
+        plan_from_csv_text("epoch_mjd2000,dv_r_mps,dv_t_mps,dv_n_mps\n" + "x" * 200_000 + ",0,0,0\n", source="p.csv")
+    assert _kvn_line("X = " + " " * 100_000 + "1.5 [km]" + " " * 100_000) == ("X", "1.5", "km")
+    assert _kvn_line("COMMENT HBR = 20 m") is None and _kvn_line("not a keyword line") is None
+
+
+def test_an_impulse_beyond_the_dv_range_is_a_plan_error():
+    from spacenav.model import Impulse
+
+    with pytest.raises(PlanError, match=r"\|dv\| must be between 0 and 10000 m/s"):
+        Impulse(6601.0, (1e5, 0.0, 0.0))
+    assert Impulse(6601.0, (0.1, -0.2, 0.0)).dv_norm == pytest.approx(0.2236, abs=1e-4)

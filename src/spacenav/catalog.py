@@ -224,6 +224,7 @@ def load_catalog(path: str | Path, *, fmt: str | None = None,
     sats, ids, names, places = reader(text, source)
     if not sats:
         raise ScenarioError(f"no element sets found (read as {kind.upper()})", source=source)
+    _check_states_at_epoch(sats, ids, places)
     keep = _resolve_duplicates(sats, ids, places, duplicates, source, option)
     if keep is not None:
         sats = [sats[i] for i in keep]
@@ -416,10 +417,37 @@ def _epoch(rec: Mapping[str, Any], err: Callable[..., ScenarioError]) -> datetim
     return dt
 
 
+def _check_states_at_epoch(sats: list[Satrec], ids: list[int], places: list[str]) -> None:
+    """Every element set's SGP4 state at its own epoch must exist and lie within the accepted ranges
+    (elements SGP4 initializes without an error code can still give NaN, e.g. BSTAR = 1e308), and
+    its epoch must lie in the accepted span (a TLE's day of year can point past 2100)."""
+    accepted = RANGES["epoch_mjd2000"]
+    epochs = np.array([s.jdsatepoch - JD_MJD2000 + s.jdsatepochF for s in sats])
+    states = [s.sgp4(s.jdsatepoch, s.jdsatepochF) for s in sats]  # each at its own epoch (~2 us each)
+    err = np.array([e for e, _, _ in states])
+    with np.errstate(all="ignore"):
+        r_m = np.linalg.norm(np.array([r for _, r, _ in states], dtype=float), axis=1) * 1e3
+        v_mps = np.linalg.norm(np.array([v for _, _, v in states], dtype=float), axis=1) * 1e3
+    position, speed = RANGES["position_m"], RANGES["speed_mps"]
+    bad = ~((epochs >= accepted.low) & (epochs <= accepted.high) & (err == 0) & (r_m >= position.low)
+            & (r_m <= position.high) & (v_mps <= speed.high))
+    if bad.any():
+        i = int(np.argmax(bad))
+        if not accepted.low <= epochs[i] <= accepted.high:
+            reason, field, value = (f"epoch must lie between 1957-01-01 and 2100-01-01 ({accepted.why})", "EPOCH",
+                                    float(epochs[i]))
+        else:
+            reason = (f"SGP4 gives no state within the accepted ranges at the element epoch (|r| = {r_m[i]:.6g} m, "
+                      f"|v| = {v_mps[i]:.6g} m/s, SGP4 error {int(err[i])}): the elements are not an orbit")
+            field, value = "elements", ids[i]
+        raise ScenarioError(reason, field=field, value=value, source=places[i])
+
+
 def _orbit_size_problem(mean_motion_rad_s: float) -> str | None:
     """Why a mean motion (rad/s) is no orbit of the Earth (its semi-major axis, by Kepler's third
     law, outside the accepted range of :mod:`spacenav.ranges`); None when it is one."""
-    a_m = (MU_EARTH / mean_motion_rad_s**2) ** (1.0 / 3.0)
+    squared = mean_motion_rad_s**2
+    a_m = (MU_EARTH / squared) ** (1.0 / 3.0) if squared > 0.0 else math.inf  # 1e-300 squared is 0
     accepted = RANGES["semi_major_axis_m"]
     if accepted.low <= a_m <= accepted.high:
         return None
@@ -523,12 +551,21 @@ def _read_csv(text: str, source: str):
 
 
 def _read_json(text: str, source: str):
+    def no_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+        record = dict(pairs)
+        if len(record) != len(pairs):
+            key = next(k for k in record if [p[0] for p in pairs].count(k) > 1)
+            raise ScenarioError("duplicate key in a JSON object", field=key, value=record[key], source=source)
+        return record
+
     try:
-        data = json.loads(text)
+        data = json.loads(text, object_pairs_hook=no_duplicates)
     except json.JSONDecodeError as e:
         raise ScenarioError(f"not valid JSON: {e.msg} (column {e.colno})", source=f"{source}:{e.lineno}") from None
     except RecursionError:
         raise ScenarioError("not valid JSON: nested too deeply", source=source) from None
+    except ScenarioError:
+        raise
     except ValueError as e:  # an integer beyond Python's digit limit
         raise ScenarioError(f"not valid JSON: {e}", source=source) from None
     if isinstance(data, dict):

@@ -457,7 +457,7 @@ class ModelSettings:
                                     field=name, value=val)
         object.__setattr__(self, "screening_distance_m", _positive(self.screening_distance_m,
                                                                    "screening_distance_m"))
-        object.__setattr__(self, "mu", _positive(self.mu, "mu"))
+        object.__setattr__(self, "mu", check_range("mu_m3_s2", self.mu, "mu"))
         if self.hard_body_radius_m is not None:
             object.__setattr__(self, "hard_body_radius_m",
                                check_range("radius_m", self.hard_body_radius_m, "hard_body_radius_m"))
@@ -564,6 +564,7 @@ class Impulse:
     def __post_init__(self) -> None:
         object.__setattr__(self, "epoch_mjd2000", _epoch(self.epoch_mjd2000, "epoch_mjd2000", cls=PlanError))
         object.__setattr__(self, "dv_rtn_mps", check_vector(self.dv_rtn_mps, "dv_rtn_mps", cls=PlanError))
+        check_range("dv_mps", float(np.linalg.norm(self.dv_rtn_mps)), "dv_rtn_mps", cls=PlanError, what="|dv| must be")
 
     @property
     def dv_norm(self) -> float:

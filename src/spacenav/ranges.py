@@ -36,7 +36,7 @@ class AcceptedRange:
 
 def _number_text(x: float) -> str:
     """A bound as people read it: 6,300,000 and 999,999,999, not 6.3e+06 and 1e+09; 1e-15 stays."""
-    return f"{x:,.0f}" if float(x).is_integer() and abs(x) >= 1e5 else f"{x:g}"
+    return f"{x:,.0f}" if float(x).is_integer() and 1e5 <= abs(x) < 1e10 else f"{x:g}"
 
 
 #: The table (docs/scenario-format.md, "Accepted ranges").
@@ -58,6 +58,8 @@ RANGES: dict[str, AcceptedRange] = {
                                                    "finite (Pc / threshold <= 1e15)"),
     "dv_mps": AcceptedRange(0.0, 1.0e4, "m/s", "an impulse, a delta-v cap or a fuel budget"),
     "norad": AcceptedRange(1, 999_999_999, "", "a NORAD catalog number (OMM allows nine digits)"),
+    "mu_m3_s2": AcceptedRange(3.98e14, 3.99e14, "m^3/s^2", "the Earth's gravitational parameter (3.986004418e14, "
+                                                           "EGM2008); another value is a unit slip (km^3/s^2?)"),
 }
 
 

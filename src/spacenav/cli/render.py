@@ -179,7 +179,7 @@ def print_cdm_assessments(console: Console, assessments) -> None:
     for a in assessments:
         c = a.conjunction
         cdm_pc = "-" if c.cdm_pc is None else f"{c.cdm_pc:.4g}"
-        speed = "-" if c.relative_speed_mps != c.relative_speed_mps else f"{c.relative_speed_mps:.4g}"
+        speed = "-" if c.relative_speed_mps is None else f"{c.relative_speed_mps:.4g}"
         row = [escape(c.primary.label), escape(c.secondary.label), c.tca_utc, f"{c.miss_distance_m:.1f}", speed,
                f"{a.hbr_m:.4g}", f"{a.pc:.4g}", cdm_pc, "yes" if a.valid_2d else "[yellow]no[/yellow]"]
         console.print(fitted_table(columns, [row], console.width, title=escape(c.file), title_justify="left",

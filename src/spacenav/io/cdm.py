@@ -55,7 +55,7 @@ OTHER_UNITS = {
     "RELATIVE_VELOCITY_R": "m/s", "RELATIVE_VELOCITY_T": "m/s", "RELATIVE_VELOCITY_N": "m/s",
 }
 _UNIT_ALIASES = {"m**2/s**2": ("m**2/s**2", "m^2/s^2"), "m**2/s": ("m**2/s", "m^2/s"), "m**2": ("m**2", "m^2")}
-_KVN_LINE = re.compile(r"^\s*([A-Z0-9_]+)\s*=\s*(.*?)\s*(?:\[([^\]]*)\])?\s*$")
+_KVN_KEY = re.compile(r"([A-Z0-9_]+)\s*=(.*)", re.DOTALL)
 _HBR = re.compile(r"\bHBR\s*=\s*([-+0-9.eE]+)\s*(?:\[?\s*(m|km)\s*\]?)?", re.IGNORECASE)
 _EXCLUSION = re.compile(r"Exclusion\s+Volume\s+Radius\s*=\s*([-+0-9.eE]+)\s*(?:\[?\s*(m|km)\s*\]?)?", re.IGNORECASE)
 
@@ -122,7 +122,7 @@ class Conjunction:
     tca_utc: str
     tca_mjd2000: float
     miss_distance_m: float
-    relative_speed_mps: float
+    relative_speed_mps: float | None  #: None when the CDM has no RELATIVE_SPEED (optional in CDM 1.0)
     cdm_pc: float | None
     cdm_pc_method: str | None
     hbr_comment_m: float | None
@@ -210,14 +210,30 @@ def _check_kvn(text: str, source: str, notes: list[str]) -> str:
     text to parse."""
     kept = []
     for number, line in enumerate(text.splitlines(), 1):
-        m = _KVN_LINE.match(line)
-        if not m or m.group(1) == "COMMENT" or line.lstrip().startswith("COMMENT"):
+        parsed = _kvn_line(line)
+        if parsed is None or parsed[0] == "COMMENT":
             kept.append(line)
             continue
-        key, value, unit = m.group(1), m.group(2).strip(), m.group(3)
-        if _check_value(key, value, unit, f"line {number}", source, notes):
+        if _check_value(*parsed, f"line {number}", source, notes):
             kept.append(line)
     return "\n".join(kept) + "\n"
+
+
+def _kvn_line(line: str) -> tuple[str, str, str | None] | None:
+    """(keyword, value, unit or None) of a ``KEY = value [unit]`` line, None for other lines; linear
+    in the line's length (a regular expression with optional parts backtracks on long blank runs)."""
+    stripped = line.strip()
+    if stripped.startswith("COMMENT"):
+        return None
+    m = _KVN_KEY.match(stripped)
+    if m is None:
+        return None
+    rest = m.group(2).strip()
+    unit = None
+    if rest.endswith("]") and "[" in rest:
+        at = rest.rindex("[")
+        rest, unit = rest[:at].strip(), rest[at + 1:-1]
+    return m.group(1), rest, unit
 
 
 _XML_VALUE = re.compile(r"<([A-Za-z0-9_]+)((?:\s+[A-Za-z_:]+\s*=\s*\"[^\"]*\")*)\s*>([^<]*)</\1\s*>")
@@ -296,7 +312,7 @@ def _conjunction(cdm, source: str, comments: list[str], notes: list[str]) -> Con
                           value=[float(x) for x in objects[1].v_mps / 1e3])
     miss = check_range("miss_distance_m", rel.miss_distance, "MISS_DISTANCE", cls=FormatError, source=source,
                        what="the miss distance must be")
-    speed = math.nan  # RELATIVE_SPEED is optional in CDM 1.0
+    speed = None  # RELATIVE_SPEED is optional in CDM 1.0
     if rel.relative_speed is not None:
         speed = check_range("relative_speed_mps", rel.relative_speed, "RELATIVE_SPEED", cls=FormatError,
                             source=source, what="the relative speed must be")

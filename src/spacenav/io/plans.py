@@ -80,7 +80,10 @@ def plan_from_json_data(data: Any, environment: Environment | None = None, *, so
 
 def plan_from_csv_text(text: str, environment: Environment | None = None, *, source: str = "<csv>") -> ManeuverPlan:
     reader = csv.reader(io.StringIO(text))
-    lines = [(k + 1, row) for k, row in enumerate(reader) if row and any(c.strip() for c in row)]
+    try:
+        lines = [(k + 1, row) for k, row in enumerate(reader) if row and any(c.strip() for c in row)]
+    except csv.Error as err:  # e.g. a field beyond the csv module's size limit, a stray carriage return
+        raise FormatError(f"line {reader.line_num}: not a valid CSV file ({err})", source=source) from None
     if not lines:
         raise FormatError("plan file is empty", source=source)
     header = tuple(c.strip() for c in lines[0][1])
