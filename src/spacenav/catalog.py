@@ -37,7 +37,7 @@ import numpy as np
 from sgp4.api import WGS72, Satrec, SatrecArray
 
 from .constants import MU_EARTH
-from .epochs import JD_MJD2000
+from .epochs import JD_MJD2000, mjd2000_to_iso
 from .errors import ScenarioError
 from .io.files import read_bytes
 from .ranges import RANGES, shown
@@ -49,7 +49,6 @@ MAX_SGP4_SATNUM = 339999
 """Largest satellite number sgp4 accepts (Alpha-5 ``Z9999``)."""
 
 _SGP4_EPOCH0 = datetime(1949, 12, 31, tzinfo=UTC)  # origin of sgp4init's epoch (days)
-_MJD2000_EPOCH = datetime(2000, 1, 1, tzinfo=UTC)
 _DEG = math.pi / 180.0
 _NDOT_UNITS = 1036800.0 / math.pi  # rev/day^2 -> rad/min^2 (halved, as in SGP4.cpp)
 _NDDOT_UNITS = 2985984000.0 / 2.0 / math.pi  # rev/day^3 -> rad/min^3 (sixth, as in SGP4.cpp)
@@ -377,17 +376,19 @@ def _norad(rec: Mapping[str, Any], err: Callable[..., ScenarioError]) -> int:
     value = rec[key]
     if isinstance(value, bool) or (isinstance(value, float) and not (math.isfinite(value) and value.is_integer())):
         raise err("is not an integer", key, value)
+    accepted = RANGES["norad"]
+    out_of_range = err(f"must be {accepted.describe()} ({accepted.why})", key, shown(value))
     if isinstance(value, int | float):
         n = int(value)
     else:
         text = str(value).strip()
         if not _INTEGER.match(text):
             raise err("is not an integer", key, shown(value))
-        if len(text.lstrip("+-0")) > 9:  # NORAD numbers have at most nine digits
-            raise err(f"must be {RANGES['norad'].describe()} ({RANGES['norad'].why})", key, shown(value))
+        if len(text.lstrip("+-0")) > 9:  # NORAD numbers have at most nine digits (and int() of 5000 fails)
+            raise out_of_range
         n = int(text)
-    if not RANGES["norad"].low <= n <= RANGES["norad"].high:
-        raise err(f"must be {RANGES['norad'].describe()} ({RANGES['norad'].why})", key, shown(value))
+    if not accepted.low <= n <= accepted.high:
+        raise out_of_range
     return n
 
 
@@ -435,7 +436,7 @@ def _check_states_at_epoch(sats: list[Satrec], ids: list[int], places: list[str]
         i = int(np.argmax(bad))
         if not accepted.low <= epochs[i] <= accepted.high:
             reason, field, value = (f"epoch must lie between 1957-01-01 and 2100-01-01 ({accepted.why})", "EPOCH",
-                                    float(epochs[i]))
+                                    mjd2000_to_iso(float(epochs[i])))
         else:
             reason = (f"SGP4 gives no state within the accepted ranges at the element epoch (|r| = {r_m[i]:.6g} m, "
                       f"|v| = {v_mps[i]:.6g} m/s, SGP4 error {int(err[i])}): the elements are not an orbit")
@@ -468,10 +469,6 @@ def _satrec_from_omm(rec: Mapping[str, Any], err: Callable[..., ScenarioError]) 
         raise err("is 4 (SGP4-XP elements; SGP4 would propagate them wrongly)", "EPHEMERIS_TYPE", ephtype)
     norad = _norad(rec, err)
     epoch = _epoch(rec, err)
-    epoch_mjd2000 = (epoch - _MJD2000_EPOCH).total_seconds() / 86400.0
-    accepted = RANGES["epoch_mjd2000"]
-    if not accepted.low <= epoch_mjd2000 <= accepted.high:
-        raise err(f"must lie between 1957-01-01 and 2100-01-01 ({accepted.why})", "EPOCH", rec["EPOCH"])
     n_rev_day = _number(rec, "MEAN_MOTION", err)
     if n_rev_day <= 0.0:
         raise err("must be positive (rev/day)", "MEAN_MOTION", rec["MEAN_MOTION"])

@@ -257,10 +257,6 @@ class Uncertainty:
                 k = int(np.argmin(np.diag(arr)))
                 raise ScenarioError("covariance diagonal must be non-negative", field=f"covariance[{k}][{k}]",
                                     value=float(arr[k, k]))
-            if np.max(np.diag(arr)[:3]) > MAX_SIGMA_M**2:
-                k = int(np.argmax(np.diag(arr)[:3]))
-                raise ScenarioError(f"position variance must be at most {MAX_SIGMA_M**2:g} m^2",
-                                    field=f"covariance[{k}][{k}]", value=float(arr[k, k]))
             lowest = float(np.linalg.eigvalsh(arr[:3, :3])[0])
             if lowest < -1e-9 * scale:
                 raise ScenarioError(f"position covariance must be positive semi-definite (smallest eigenvalue "

@@ -13,6 +13,8 @@ import json
 import math
 from typing import Any
 
+import numpy as np
+
 
 def finite_or_none(value: Any) -> Any:
     """``value`` with every non-finite float (Python or numpy) replaced by None, in nested dicts,
@@ -21,16 +23,10 @@ def finite_or_none(value: Any) -> Any:
         return {k: finite_or_none(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
         return [finite_or_none(v) for v in value]
-    if isinstance(value, bool) or value is None or isinstance(value, (str, int)):
-        return value
-    if isinstance(value, float) or hasattr(value, "dtype"):  # numpy scalars
-        try:
-            x = value.item() if hasattr(value, "item") else value
-        except (ValueError, TypeError):
-            return value
-        if isinstance(x, float):
-            return x if math.isfinite(x) else None
-        return x
+    if isinstance(value, np.generic):  # numpy scalars as Python numbers
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
     return value
 
 

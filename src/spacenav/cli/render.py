@@ -54,23 +54,18 @@ def fitted_table(columns: Sequence[Column], rows: Sequence[Sequence[str]], width
     headers of the number columns wrap, then the columns ranked 1, 2, ... are left out in that order
     (the caption says which), then "wrap" columns (names) fold onto several lines.
     """
-    def content(k: int) -> int:  # the widest cell of column k
-        return max([_cell_width(r[k]) for r in rows] + [1])
-
+    content = [max([_cell_width(r[k]) for r in rows] + [1]) for k in range(len(columns))]  # widest cells
+    longest_word = [min(max([len(w) for r in rows for w in Text.from_markup(r[k]).plain.split()] + [len(name)]), 12)
+                    for k, (name, _, _) in enumerate(columns)]  # what rich folds a wrap column to (at most 12)
     headers = [header for header, _, _ in columns]
 
-    def width_of(k: int) -> int:  # wrap columns: their longest word (at most 12), what rich folds them to
-        if columns[k][2] == _WRAP:
-            words = [len(w) for r in rows for w in Text.from_markup(r[k]).plain.split()] + [len(columns[k][0])]
-            return min(max(words), 12)
-        return max(content(k), *(len(line) for line in headers[k].split("\n")))
-
     def needed(kept: list[int]) -> int:  # box: one border per column plus one, one space each side of a cell
-        return 1 + sum(3 + width_of(k) for k in kept)
+        return 1 + sum(3 + (longest_word[k] if columns[k][2] == _WRAP
+                            else max(content[k], *(len(line) for line in headers[k].split("\n")))) for k in kept)
 
     kept = list(range(len(columns)))
     if width is not None and needed(kept) > width:  # first the number columns' headers go onto several lines
-        headers = [header if rank == _WRAP else _wrap_words(header, content(k))
+        headers = [header if rank == _WRAP else _wrap_words(header, content[k])
                    for k, (header, _, rank) in enumerate(columns)]
     ranked = sorted((rank, -k) for k, (_, _, rank) in enumerate(columns) if isinstance(rank, int) and rank > 0)
     dropped = []
