@@ -28,7 +28,7 @@ from scipy.optimize import minimize, minimize_scalar
 
 from .pc_reference import reference_pc
 
-MU = 3.986004418e14  # m^3/s^2, the value of SpaceNav's model (DESIGN.md section 2)
+MU = 3.986004418e14  # m^3/s^2, the value of SpaceNav's model (docs/design.md, Constants)
 
 _GL_R, _GL_WR = np.polynomial.legendre.leggauss(48)
 _N_ANGLE = 96

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from spacenav.agents import AGENTS, ManeuverSpace, assess_danger, optimize
+from spacenav.constants import SECONDS_PER_DAY
 from spacenav.engine import Environment
 from spacenav.generator import generate_situation
-from spacenav.model import SECONDS_PER_DAY
 
 PAPER_NAMES = {"baseline", "gs", "gs-ce", "ce-in-track-half", "ce-in-plane-half", "ce-out-of-plane-half",
                "ce-in-track-auto", "ce-in-plane-auto", "ce-out-of-plane-auto", "cmaes"}

@@ -14,12 +14,12 @@ from spacenav.agents import DEFAULT_AGENT, optimize
 from spacenav.agents.auto import AutoAgent, KnownConjunctions, LinearEncounters, Survey, auto_space
 from spacenav.agents.cma_batch import BatchCMA
 from spacenav.agents.space import ManeuverSpace, assess_danger
+from spacenav.constants import SECONDS_PER_DAY
 from spacenav.engine import Environment, PlanBatch
 from spacenav.errors import SpaceNavError
 from spacenav.generator import generate_situation, generate_situations
 from spacenav.io.original import read_env
 from spacenav.io.plans import plan_from_json_data
-from spacenav.model import SECONDS_PER_DAY
 
 ROOT = Path(__file__).resolve().parents[1]
 ORIGINAL = ROOT / "tests" / "data" / "original" / "data" / "environments" / "generated_sample_1_day"
@@ -118,7 +118,7 @@ def test_valley_burns_sit_where_a_deviation_crosses_zero(env):
     zeros between the scan's epochs: there the deviation is orders of magnitude below its values
     at both neighbouring epochs, and the burn mostly scores better than at either of them."""
     from spacenav.agents.auto import MAGNITUDES, element_deviations, surrogate_values, valley_burns
-    from spacenav.model import ELEMENT_NAMES
+    from spacenav.constants import ELEMENT_NAMES
 
     space = auto_space(env, 1, assess_danger(env))
     lin = Survey.build(space, np.random.default_rng(0), pairs=False).lin

@@ -18,10 +18,19 @@ import pytest
 from sgp4 import omm
 from sgp4.api import Satrec
 
-from spacenav.catalog import MAX_SGP4_SATNUM, Catalog, load_catalog
+from spacenav.catalog import (
+    MAX_SGP4_SATNUM,
+    Catalog,
+    dumps_omm_csv,
+    dumps_omm_xml,
+    load_catalog,
+    loads_catalog,
+    write_omm_csv,
+)
 from spacenav.errors import ScenarioError, SpaceNavError
 
 DATA = Path(__file__).parent / "data" / "catalog"
+ROOT_FUZZ = Path(__file__).parent / "data" / "fuzz"
 CSV_PATH = DATA / "celestrak_active_omm_2026-07-10.csv"
 TLE_PATH = DATA / "stations.tle"
 F9_PATH = DATA / "f9_upper_stage_62878_decay_2025-02.txt"
@@ -46,30 +55,6 @@ def _write_csv(path: Path, header: list[str], rows: list[dict[str, str]]) -> Pat
         w.writeheader()
         w.writerows(rows)
     return path
-
-
-def _xml(rows: list[dict[str, str]]) -> str:
-    """CCSDS OMM XML laid out as CelesTrak serves it (one element per line here)."""
-    meta = ("OBJECT_NAME", "OBJECT_ID")
-    mean = ("EPOCH", "MEAN_MOTION", "ECCENTRICITY", "INCLINATION", "RA_OF_ASC_NODE", "ARG_OF_PERICENTER",
-            "MEAN_ANOMALY")
-    tle = ("EPHEMERIS_TYPE", "CLASSIFICATION_TYPE", "NORAD_CAT_ID", "ELEMENT_SET_NO", "REV_AT_EPOCH", "BSTAR",
-           "MEAN_MOTION_DOT", "MEAN_MOTION_DDOT")
-    out = ['<?xml version="1.0" encoding="UTF-8"?>',
-           '<ndm xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance" '
-           'xsi:noNamespaceSchemaLocation="https://sanaregistry.org/r/ndmxml_unqualified/ndmxml-2.0.0-master-2.0.xsd">']
-    for r in rows:
-        out += ['<omm id="CCSDS_OMM_VERS" version="2.0">', "<header><CREATION_DATE/><ORIGINATOR/></header>",
-                "<body>", "<segment>", "<metadata>"]
-        out += [f"<{k}>{r[k]}</{k}>" for k in meta]
-        out += ["<CENTER_NAME>EARTH</CENTER_NAME>", "<REF_FRAME>TEME</REF_FRAME>", "<TIME_SYSTEM>UTC</TIME_SYSTEM>",
-                "<MEAN_ELEMENT_THEORY>SGP4</MEAN_ELEMENT_THEORY>", "</metadata>", "<data>", "<meanElements>"]
-        out += [f"<{k}>{r[k]}</{k}>" for k in mean]
-        out += ["</meanElements>", "<tleParameters>"]
-        out += [f"<{k}>{r[k]}</{k}>" for k in tle]
-        out += ["</tleParameters>", "</data>", "</segment>", "</body>", "</omm>"]
-    out.append("</ndm>")
-    return "\n".join(out) + "\n"
 
 
 def _positions(sats: list[Satrec], at_epoch: bool = False) -> np.ndarray:
@@ -143,14 +128,14 @@ def test_omm_json_and_xml_equal_csv(tmp_path):
                (int(v) if k in ("NORAD_CAT_ID", "EPHEMERIS_TYPE", "ELEMENT_SET_NO", "REV_AT_EPOCH") else float(v)))
            for k, v in r.items()} for r in rows]
     (tmp_path / "a.json").write_text(json.dumps(js, indent=1))
-    (tmp_path / "a.xml").write_text(_xml(rows))
+    (tmp_path / "a.xml").write_text(dumps_omm_xml(rows))
     for name in ("a.json", "a.xml"):
         cat = load_catalog(tmp_path / name)
         assert cat.norad.tolist() == csv_cat.norad.tolist() and cat.names == csv_cat.names
         assert np.abs(_positions(cat.satrecs) - _positions(csv_cat.satrecs)).max() < 1e-9
     # the XML agrees with sgp4's own OMM XML reader too
     ref = []
-    for fields in omm.parse_xml(io.StringIO(_xml(rows))):
+    for fields in omm.parse_xml(io.StringIO(dumps_omm_xml(rows))):
         s = Satrec()
         omm.initialize(s, fields)
         ref.append(s)
@@ -160,7 +145,7 @@ def test_omm_json_and_xml_equal_csv(tmp_path):
 def test_format_detected_from_content(tmp_path):
     header, rows = _csv_rows(3)
     (tmp_path / "gp.txt").write_text((_write_csv(tmp_path / "x.csv", header, rows)).read_text())
-    (tmp_path / "gp.dat").write_text(_xml(rows))
+    (tmp_path / "gp.dat").write_text(dumps_omm_xml(rows))
     (tmp_path / "gp").write_text(TLE_PATH.read_text())
     assert len(load_catalog(tmp_path / "gp.txt")) == 3
     assert len(load_catalog(tmp_path / "gp.dat")) == 3
@@ -264,13 +249,13 @@ def test_bad_json(tmp_path):
 def test_bad_xml(tmp_path):
     _, rows = _csv_rows(3)
     rows[1] = dict(rows[1], MEAN_MOTION="15.5x")
-    text = _xml(rows)
+    text = dumps_omm_xml(rows)
     line = next(k for k, x in enumerate(text.splitlines(), start=1) if "15.5x" in x)
     (tmp_path / "bad.xml").write_text(text)
     _expect(tmp_path / "bad.xml", f"bad.xml:{line} (OMM #2)", "field 'MEAN_MOTION'", "'15.5x'")
-    (tmp_path / "frame.xml").write_text(_xml(rows[:1]).replace("<REF_FRAME>TEME", "<REF_FRAME>GCRF"))
+    (tmp_path / "frame.xml").write_text(dumps_omm_xml(rows[:1]).replace("<REF_FRAME>TEME", "<REF_FRAME>GCRF"))
     _expect(tmp_path / "frame.xml", "frame.xml:", "field 'REF_FRAME'", "'GCRF'", "must be TEME")
-    (tmp_path / "broken.xml").write_text(_xml(rows[:1]).replace("</meanElements>", "</meanElement>"))
+    (tmp_path / "broken.xml").write_text(dumps_omm_xml(rows[:1]).replace("</meanElements>", "</meanElement>"))
     _expect(tmp_path / "broken.xml", "broken.xml:", "not well-formed XML")
 
 
@@ -358,3 +343,81 @@ def test_elements_that_are_no_orbit_at_their_epoch_are_refused(tmp_path):
     _expect(tmp_path / "day.tle", "day.tle:2", "epoch must lie between 1957-01-01 and 2100-01-01")
     (tmp_path / "dup.json").write_text(json.dumps([dict(rows[0])])[:-2] + ', "MEAN_MOTION": 15.0}]')
     _expect(tmp_path / "dup.json", "duplicate key", "MEAN_MOTION")
+
+
+# ----------------------------------------------------------------------------- text forms
+
+
+def _same_catalog(a: Catalog, b: Catalog, *, written: bool = False) -> None:
+    """The same objects; ``written``: ``b`` read back from omm_record's keywords (the epoch to the
+    microsecond, positions to a few millimetres), else exactly."""
+    assert a.norad.tolist() == b.norad.tolist() and a.names == b.names
+    np.testing.assert_allclose(a.epoch_mjd2000, b.epoch_mjd2000, rtol=0, atol=1e-10 if written else 0)
+    gap_km = np.abs(_positions(a.satrecs, at_epoch=True) - _positions(b.satrecs, at_epoch=True)).max()
+    assert gap_km < (1e-5 if written else 1e-12), gap_km
+
+
+def test_loads_catalog_is_load_catalog_of_the_text_or_bytes(tmp_path):
+    header, rows = _csv_rows(30)
+    csv_path = _write_csv(tmp_path / "a.csv", header, rows)
+    xml_path = tmp_path / "a.xml"
+    xml_path.write_text(dumps_omm_xml(rows))
+    for path in (TLE_PATH, csv_path, xml_path):
+        expected = load_catalog(path)
+        assert expected.source == str(path)
+        text, raw = path.read_text(), path.read_bytes()
+        for given in (text, raw, "\ufeff" + text, b"\xef\xbb\xbf" + raw):
+            got = loads_catalog(given, str(path))
+            _same_catalog(got, expected)
+            assert got.source == str(path)
+        assert loads_catalog(path.read_bytes(), "upload").source == "upload"  # the format from the content then
+        _same_catalog(loads_catalog(path.read_text(), "upload"), expected)
+    assert len(loads_catalog(F9_PATH.read_text(), F9_PATH.name, duplicates="latest")) == len(
+        load_catalog(F9_PATH, duplicates="latest")) == 1
+    _same_catalog(loads_catalog(TLE_PATH.read_text(), "x.csv", fmt="tle"), load_catalog(TLE_PATH))
+
+
+def test_loads_catalog_errors_name_the_source(tmp_path):
+    lines = _tle_lines()[:9]
+    lines[5] = lines[5][:9] + "3" + lines[5][10:]  # a changed digit: the checksum no longer matches
+    text = "\n".join(lines) + "\n"
+    with pytest.raises(ScenarioError) as err:
+        loads_catalog(text, "mine.tle")
+    assert str(err.value).startswith("mine.tle:6, field 'checksum'")
+    (tmp_path / "mine.tle").write_text(text)
+    _expect(tmp_path / "mine.tle", f"{tmp_path / 'mine.tle'}:6, field 'checksum'")
+    with pytest.raises(ScenarioError, match=r"^mine\.tle: not a UTF-8 text file \(byte 2\)$"):
+        loads_catalog(b"1 \xff", "mine.tle")
+    (tmp_path / "latin.tle").write_bytes(b"1 \xff")
+    _expect(tmp_path / "latin.tle", f"{tmp_path / 'latin.tle'}: not a UTF-8 text file (byte 2)")
+    with pytest.raises(ScenarioError, match=r"^mine\.txt:3, field 'NORAD_CAT_ID', value 62878: NORAD id occurs again "
+                                            r"\(first at mine\.txt:1\)"):
+        loads_catalog(F9_PATH.read_bytes(), "mine.txt")
+    with pytest.raises(ScenarioError, match=r"^mine\.txt, field 'dup', value 'newest'"):
+        loads_catalog(F9_PATH.read_bytes(), "mine.txt", duplicates="newest", option="dup")
+
+
+def test_dumps_omm_csv_is_what_write_omm_csv_writes(tmp_path):
+    cat = load_catalog(TLE_PATH)
+    text = dumps_omm_csv(cat)
+    path = write_omm_csv(cat, tmp_path / "omm.csv")
+    assert path.read_bytes() == text.encode()
+    assert text.splitlines()[0].startswith("OBJECT_NAME,NORAD_CAT_ID,EPOCH,")
+    _same_catalog(loads_catalog(text, "omm.csv"), cat, written=True)
+    _same_catalog(load_catalog(path), cat, written=True)
+
+
+def test_dumps_omm_xml_of_a_catalog_reads_back(tmp_path):
+    """One OMM XML writer (CelesTrak's layout) for the library, the tests and tools/fuzz.py's seeds;
+    a catalog's objects are written as omm_record gives them, names escaped."""
+    cat = load_catalog(TLE_PATH).subset(range(12))
+    names = ["A & B <1>", *cat.names[1:]]
+    cat = Catalog.from_satrecs(cat.satrecs, cat.norad, names, source=cat.source)
+    text = dumps_omm_xml(cat)
+    assert "<OBJECT_NAME>A &amp; B &lt;1&gt;</OBJECT_NAME>" in text and "<OBJECT_ID>" not in text
+    back = loads_catalog(text, "omm.xml")
+    _same_catalog(back, cat, written=True)
+    assert back.names[0] == "A & B <1>"
+    (tmp_path / "omm.xml").write_text(text)
+    _same_catalog(load_catalog(tmp_path / "omm.xml"), back)
+    assert (ROOT_FUZZ / "omm_small.xml").read_text() == dumps_omm_xml(_csv_rows(20)[1])  # tools/fuzz.py --make-seeds

@@ -17,7 +17,7 @@ from typer.testing import CliRunner
 from spacenav.cli.main import app
 from spacenav.engine import Environment
 from spacenav.errors import FormatError, ScenarioError
-from spacenav.io.cdm import CdmWarning, assess, parse_cdm, read_cdm, situation_from_cdms
+from spacenav.io.cdm import CdmWarning, assess, loads_cdm, parse_cdm, read_cdm, situation_from_cdms
 
 DATA = Path(__file__).parent / "data" / "cdm"
 TERRA = DATA / "cara_000025994_conj_000037558_20210324_151047_20210323_154356.cdm"
@@ -62,7 +62,7 @@ def test_ion_vs_starlink_itrf_matches_orekit():
     # says 0.004450713 because CSpOC integrates the Gaussian over the square circumscribing the hard-body
     # disc (Orekit's test notes): that is ~4/pi = 1.27 times the disc's probability for a small disc, and
     # 0.004450713 / 0.0034965 = 1.273. Our ITRF -> EME2000 conversion (no EOP) rotates both objects alike,
-    # so the relative geometry, and the Pc, are exact; the RTN frames use v + w x r (DESIGN.md §2).
+    # so the relative geometry, and the Pc, are exact; the RTN frames use v + w x r (docs/design.md, Frames).
     c = _read(ION)
     assert c.primary.ref_frame == "ITRF"
     a = assess(c)
@@ -349,8 +349,8 @@ def test_two_body_departure_from_j2_for_the_terra_cdm():
     """The J2 check the OPM/OEM comments quote, against outside facts: TERRA is sun-synchronous (its
     node advances 360 deg / 365.2422 d = 0.9856 deg/day) and the issue measured ~2,000 km between
     two-body motion and a J2 propagation 24 h before the TCA."""
+    from spacenav.constants import MU_EARTH
     from spacenav.core import kepler
-    from spacenav.model import MU_EARTH
     from spacenav.propagation.model_error import j2_states, two_body_departure_m
 
     terra = _read(TERRA).primary
@@ -503,3 +503,29 @@ def test_xml_cdms_get_the_unit_and_nan_checks_of_kvn(tmp_path):
     assert "MISS_DISTANCE is NaN" in _bad(nan, tmp_path, "nan.xml")
     km = re.sub(r"<MISS_DISTANCE[^>]*>", '<MISS_DISTANCE units="km">', xml, count=1)
     assert "MISS_DISTANCE is in [km]" in _bad(km, tmp_path, "km.xml")
+
+
+@pytest.mark.parametrize("kind", ["kvn", "xml"])
+def test_loads_cdm_is_read_cdm_of_the_text(tmp_path, kind):
+    """The text form of the CDM reader (parse_cdm is its earlier name) gives what the path form gives,
+    and its messages name the source it is given."""
+    import ccsds_ndm
+
+    text = TERRA.read_text() if kind == "kvn" else ccsds_ndm.Cdm.from_str(TERRA.read_text()).to_str("xml")
+    path = tmp_path / f"terra.{'cdm' if kind == 'kvn' else 'xml'}"
+    path.write_text(text)
+    from_path, from_text = _read(path), loads_cdm(text, str(path))
+    assert from_text.file == from_path.file == str(path)
+    assert assess(from_text).as_json() == assess(from_path).as_json()
+    for a, b in ((from_text.primary, from_path.primary), (from_text.secondary, from_path.secondary)):
+        np.testing.assert_array_equal(a.r_eci_m, b.r_eci_m)
+        np.testing.assert_array_equal(a.covariance_eci, b.covariance_eci)
+    assert loads_cdm(text, "mine.cdm").file == "mine.cdm"
+    assert parse_cdm is loads_cdm
+    lines = text.splitlines()
+    with pytest.raises(FormatError) as err:
+        loads_cdm("\n".join(lines[: len(lines) - 20]) + "\n", "mine.cdm")
+    assert str(err.value).startswith("mine.cdm")
+    km = re.sub(r"^(MISS_DISTANCE\s*=\s*\S+)\s*\[m\]", r"\1 [km]", TERRA.read_text(), count=1, flags=re.MULTILINE)
+    with pytest.raises(FormatError, match=r"^mine\.cdm, field 'MISS_DISTANCE'"):
+        loads_cdm(km, "mine.cdm")

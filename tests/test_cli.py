@@ -33,7 +33,11 @@ def test_simulate_json_is_one_object():
     res = run("simulate", str(EXAMPLES / "five_debris.toml"), "--plan", str(EXAMPLES / "five_debris_plan.json"),
               "--json")
     assert res.returncode == 0, res.stderr
-    data = json.loads(res.stdout)
+    answer = json.loads(res.stdout)
+    assert set(answer) == {"plan", "outcome", "outcome_without_maneuver", "warnings"}
+    assert answer["plan"] == json.loads((EXAMPLES / "five_debris_plan.json").read_text())
+    assert answer["outcome"]["total_pc"] < answer["outcome_without_maneuver"]["total_pc"]
+    data = answer["outcome"]
     assert set(data) >= {"conjunctions", "total_pc", "fuel_mps", "deviations", "reward", "reward_components"}
     assert set(data["deviations"]) == {"a", "e", "i", "raan", "argp", "mean_anomaly", "e_vector", "arg_latitude"}
     for conj in data["conjunctions"]:
@@ -49,7 +53,7 @@ def test_simulate_env_with_action_table():
     res = run("simulate", str(ORIGINAL / "examples" / "test.env"), "--plan",
               str(ORIGINAL / "retimed" / "in-plane_all_obj_act.csv"), "--json")
     assert res.returncode == 0, res.stderr
-    data = json.loads(res.stdout)
+    data = json.loads(res.stdout)["outcome"]
     assert data["total_pc"] == pytest.approx(4.3213410222731063e-05, rel=1e-3)
 
 
@@ -92,12 +96,12 @@ def test_convert_env_to_toml(tmp_path):
 
 def test_model_overrides_on_the_command_line():
     env_file = str(ORIGINAL / "examples" / "test.env")
-    chen = json.loads(run("simulate", env_file, "--json").stdout)
-    foster = json.loads(run("simulate", env_file, "--json", "--pc-method", "foster").stdout)
+    chen = json.loads(run("simulate", env_file, "--json").stdout)["outcome"]
+    foster = json.loads(run("simulate", env_file, "--json", "--pc-method", "foster").stdout)["outcome"]
     # the original's scenarios are exact collisions: Foster and Chen-Bai agree closely there
     assert foster["total_pc"] == pytest.approx(chen["total_pc"], rel=1e-2)
     assert foster["total_pc"] != chen["total_pc"]
-    wide = json.loads(run("simulate", env_file, "--json", "--screening-distance-m", "1e6").stdout)
+    wide = json.loads(run("simulate", env_file, "--json", "--screening-distance-m", "1e6").stdout)["outcome"]
     assert len(wide["conjunctions"]) > len(chen["conjunctions"])
     bad = run("simulate", env_file, "--pc-method", "guess")
     assert bad.returncode == 2 and "pc_method" in bad.stderr and "guess" in bad.stderr
@@ -142,7 +146,7 @@ def test_simulate_warns_when_the_2d_pc_is_not_valid(tmp_path):
     res = run("simulate", str(path), "--json")
     assert res.returncode == 0, res.stderr
     data = json.loads(res.stdout)
-    speeds = {c["object"]: c["relative_speed_mps"] for c in data["conjunctions"] if c["kind"] == "tca"}
+    speeds = {c["object"]: c["relative_speed_mps"] for c in data["outcome"]["conjunctions"] if c["kind"] == "tca"}
     assert speeds["SLOW"] < 20 < speeds["FAST"]
     assert len(data["warnings"]) >= 1
     assert all(w.startswith("SLOW at ") for w in data["warnings"])
@@ -159,13 +163,17 @@ def test_optimize_json_and_plan_file(tmp_path):
               "--json", "--out", str(plan_path))
     assert res.returncode == 0, res.stderr
     data = json.loads(res.stdout)
-    assert set(data) >= {"agent", "plan", "outcome", "evaluations", "wall_s"}
+    assert set(data) == {"agent", "objective", "pc_max", "plan", "outcome", "outcome_without_maneuver", "verdict",
+                         "reward", "evaluations", "wall_s", "message", "stopped", "rescreen"}
+    assert set(data["stopped"]) <= {"iterations", "sigma_min"} and data["stopped"]  # why cross-entropy stopped
     assert data["agent"] == "ce-out-of-plane-auto" and data["evaluations"] > 100
     assert data["plan"] and set(data["plan"][0]) == {"epoch_mjd2000", "dv_rtn_mps"}
-    nominal = json.loads(run("simulate", str(EXAMPLES / "five_debris.toml"), "--json").stdout)
+    nominal = json.loads(run("simulate", str(EXAMPLES / "five_debris.toml"), "--json").stdout)["outcome"]
     assert data["outcome"]["reward"] > nominal["reward"]
+    assert data["outcome_without_maneuver"] == nominal
     # the written plan simulates to the same outcome
-    again = json.loads(run("simulate", str(EXAMPLES / "five_debris.toml"), "--plan", str(plan_path), "--json").stdout)
+    again = json.loads(run("simulate", str(EXAMPLES / "five_debris.toml"), "--plan", str(plan_path),
+                           "--json").stdout)["outcome"]
     assert again["reward"] == pytest.approx(data["outcome"]["reward"], rel=1e-9)
     tables = run("optimize", str(EXAMPLES / "five_debris.toml"), "--agent", "gs")
     assert tables.returncode == 0 and "Maneuver plan" in tables.stdout and "Conjunctions with the plan" in tables.stdout
@@ -183,7 +191,7 @@ def test_generate_is_reproducible(tmp_path):
     for name in files:
         assert (a / name).read_text() == (b / name).read_text()
     res = run("simulate", str(a / files[0]), "--json")
-    assert res.returncode == 0 and len(json.loads(res.stdout)["conjunctions"]) >= 1
+    assert res.returncode == 0 and len(json.loads(res.stdout)["outcome"]["conjunctions"]) >= 1
 
 
 def test_benchmark_writes_table_and_records(tmp_path):
@@ -346,7 +354,7 @@ def test_json_conjunctions_carry_utc_danger_and_threshold_and_optimize_the_unman
 
     example = str(EXAMPLES / "five_debris.toml")
     threshold = read_scenario(EXAMPLES / "five_debris.toml").danger_pc
-    simulated = json.loads(run("simulate", example, "--json").stdout)
+    simulated = json.loads(run("simulate", example, "--json").stdout)["outcome"]
     optimized = json.loads(run("optimize", example, "--json").stdout)
     for outcome in (simulated, optimized["outcome"], optimized["outcome_without_maneuver"]):
         assert outcome["conjunctions"]
@@ -365,7 +373,7 @@ def test_convert_writes_the_situation_of_cdms(tmp_path):
     terra = Path(__file__).parent / "data" / "cdm" / "cara_000025994_conj_000037558_20210324_151047_20210323_154356.cdm"
     target = tmp_path / "terra.toml"
     assert run("convert", str(terra), str(target)).returncode == 0
-    simulated = json.loads(run("simulate", str(target), "--json").stdout)
+    simulated = json.loads(run("simulate", str(target), "--json").stdout)["outcome"]
     assessed = json.loads(run("cdm", str(terra), "--json").stdout)["conjunctions"][0]
     assert simulated["total_pc"] == pytest.approx(assessed["pc"], rel=1e-6)
     mixed = run("convert", str(terra), str(EXAMPLES / "five_debris.toml"), str(tmp_path / "x.toml"))

@@ -58,9 +58,10 @@ def test_restrictions_are_reported_not_fatal():
     ]
     out = env.evaluate(plans)
     assert out[0].violations == ()
-    assert any("maximum" in v for v in out[1].violations)
-    assert any("budget" in v for v in out[2].violations)
-    assert any("window" in v for v in out[3].violations)
+    assert [v.code for v in out[1].violations] == ["max_dv"] and "maximum" in out[1].violations[0].message
+    assert [v.code for v in out[2].violations] == ["budget"] and out[2].breaks("budget")
+    assert [v.code for v in out[3].violations] == ["window"] and not out[3].breaks("budget")
+    assert out[1].to_json_dict()["violations"] == [{"code": "max_dv", "message": out[1].violations[0].message}]
 
 
 def test_batch_equals_one_by_one_and_is_deterministic():
@@ -148,7 +149,8 @@ def test_the_two_body_fast_path_is_the_propagator_path():
 def test_escape_burn_is_reported_not_a_silent_number():
     sit = read_scenario(EXAMPLE)
     out = Environment(sit).evaluate([ManeuverPlan((Impulse(9500.1, (0.0, 4000.0, 0.0)),)), ManeuverPlan()])
-    assert any("escape orbit" in v for v in out[0].violations)
+    escape = [v for v in out[0].violations if v.code == "escape"]
+    assert out[0].breaks("escape") and "escape orbit" in escape[0].message
     assert np.isnan(out.reward[0]) and np.isfinite(out.reward[1])
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
@@ -9,9 +10,18 @@ import numpy as np
 import pytest
 
 from spacenav.engine import Environment
-from spacenav.io.original import read_action_table, read_env
-from spacenav.io.plans import plan_from_json_data, read_plan, write_plan
-from spacenav.io.scenario import dumps_json, dumps_toml, loads_json, loads_toml, read_scenario, write_scenario
+from spacenav.errors import FormatError, PlanError, SpaceNavError
+from spacenav.io.original import loads_action_table, loads_env, read_action_table, read_env
+from spacenav.io.plans import dumps_plan, loads_plan, plan_from_json_data, read_plan, write_plan
+from spacenav.io.scenario import (
+    dumps_json,
+    dumps_toml,
+    loads_json,
+    loads_scenario,
+    loads_toml,
+    read_scenario,
+    write_scenario,
+)
 from spacenav.model import ManeuverPlan
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -124,3 +134,99 @@ def test_simulate_json_is_serializable():
     out = Environment(sit).evaluate()[0]
     text = json.dumps(out.to_json_dict())
     assert json.loads(text)["total_pc"] == out.total_pc
+
+
+# ----------------------------------------------------------------------------- text forms of the readers and writers
+
+ENV = ORIGINAL / "examples" / "test.env"
+
+
+@pytest.mark.parametrize("path", [EXAMPLES / "five_debris.toml", EXAMPLES / "five_debris.json", ENV],
+                         ids=lambda p: p.name)
+def test_loads_scenario_is_read_scenario_of_the_text(path):
+    assert loads_scenario(path.read_text(), str(path)) == read_scenario(path)
+    expected = read_scenario(path)
+    if path.suffix == ".env":  # named after the source; a native file names itself
+        expected = dataclasses.replace(expected, name="renamed")
+    assert loads_scenario(path.read_text(), "renamed" + path.suffix.upper()) == expected  # any case of extension
+    text, kind = path.read_text(), path.suffix.lstrip(".")
+    assert loads_scenario(text, "upload", fmt=kind) == loads_scenario(text, "upload" + path.suffix)
+
+
+def test_scenario_text_errors_name_the_source():
+    with pytest.raises(FormatError, match=r"^mine\.toml: not valid TOML"):
+        loads_toml("a = [", "mine.toml")
+    with pytest.raises(FormatError, match=r"^mine\.json: not valid JSON"):
+        loads_json("{", "mine.json")
+    bad = (EXAMPLES / "five_debris.toml").read_text().replace("e = 0.14889210324889154", "e = 1.2")
+    with pytest.raises(SpaceNavError, match=r"^mine\.toml, field 'objects\[0\]\.elements\.e', value 1\.2: "):
+        loads_scenario(bad, "mine.toml")
+    with pytest.raises(FormatError, match=r"^mine\.yaml, field 'extension', value '\.yaml': unknown scenario ext"):
+        loads_scenario("a: 1", "mine.yaml")
+    with pytest.raises(FormatError, match=r"field 'extension'"):  # refused before the file is read
+        read_scenario("/nonexistent/x.yaml")
+
+
+def test_loads_env_is_read_env_named_after_the_source():
+    text = ENV.read_text()
+    assert loads_env(text, str(ENV)) == read_env(ENV)
+    assert read_env(ENV).name == "test"
+    mine = loads_env(text, "mine.env")
+    assert mine.name == "mine" and mine.objects == read_env(ENV).objects and mine.model == read_env(ENV).model
+
+
+def test_loads_env_errors_name_the_source_and_the_field():
+    lines = ENV.read_text().splitlines()
+    assert lines[6] == "10"  # the protected object's fuel
+    bad = "\n".join([*lines[:6], "ten", *lines[7:]]) + "\n"
+    with pytest.raises(FormatError) as err:
+        loads_env(bad, "mine.env")
+    message = str(err.value)
+    assert message.startswith("mine.env, field 'protected (PROTECTED, lines 3-7).protected fuel', value 'ten': ")
+    assert "line 7: not a finite number" in message
+    with pytest.raises(FormatError, match=r"^mine\.env: file is empty or truncated"):
+        loads_env("6600.9, 6601.1\n", "mine.env")
+
+
+def test_loads_action_table_is_read_action_table_of_the_text(tmp_path):
+    path = tmp_path / "t.csv"
+    path.write_text("# dVx,dVy,dVz,time to request\n0,0,0,0.25\n1,2,3,0.5\n0,0,0,0.1\n-1,0,0,nan\n")
+    text_rows, path_rows = loads_action_table(path.read_text(), "t.csv"), read_action_table(path)
+    assert [r[0] for r in text_rows] == [r[0] for r in path_rows] == [0.25, 0.85]
+    np.testing.assert_array_equal(np.array([r[1] for r in text_rows]), np.array([r[1] for r in path_rows]))
+    with pytest.raises(FormatError, match=r"^mine\.csv, field 'time to request', value -1\.0: line 2"):
+        loads_action_table("# dVx,dVy,dVz,time to request\n1,0,0,-1\n0,0,0,nan\n", "mine.csv")
+
+
+@pytest.mark.parametrize("path", [EXAMPLES / "five_debris_plan.json", EXAMPLES / "five_debris_plan.csv",
+                                  ORIGINAL / "retimed" / "in-plane_all_obj_act.csv"], ids=lambda p: p.name)
+def test_loads_plan_is_read_plan_of_the_text(path):
+    env = Environment(read_env(ENV)) if "act" in path.name else None
+    assert loads_plan(path.read_text(), str(path), env) == read_plan(path, env)
+    assert loads_plan(path.read_text(), "upload", env, fmt=path.suffix[1:]) == read_plan(path, env)
+
+
+def test_plan_text_errors_name_the_source():
+    with pytest.raises(FormatError, match=r"^mine\.csv, field 'header', value 'a,b': line 1: header must be"):
+        loads_plan("a,b\n", "mine.csv")
+    with pytest.raises(FormatError, match=r"^mine\.json: not valid JSON"):
+        loads_plan("[", "mine.json")
+    with pytest.raises(PlanError, match=r"^mine\.csv, field 'table': an action table needs the situation"):
+        loads_plan("# dVx,dVy,dVz,time to request\n1,0,0,nan\n", "mine.csv")
+    with pytest.raises(FormatError, match=r"^mine\.txt, field 'extension', value '\.txt': unknown plan extension"):
+        loads_plan("[]", "mine.txt")
+    with pytest.raises(FormatError, match=r"^mine, field 'fmt', value 'yaml': unknown plan format"):
+        loads_plan("[]", "mine", fmt="yaml")
+
+
+def test_dumps_plan_is_what_write_plan_writes(tmp_path):
+    plan = read_plan(EXAMPLES / "five_debris_plan.json")
+    for fmt in ("json", "csv"):
+        write_plan(plan, tmp_path / f"p.{fmt}")
+        assert dumps_plan(plan, fmt) == (tmp_path / f"p.{fmt}").read_text()
+        assert loads_plan(dumps_plan(plan, fmt), f"p.{fmt}") == plan
+    assert dumps_plan(plan) == dumps_plan(plan, "json")
+    with pytest.raises(FormatError, match=r"field 'fmt', value 'toml'"):
+        dumps_plan(plan, "toml")
+    with pytest.raises(FormatError, match=r"p\.toml, field 'extension', value '\.toml': can write \.json or \.csv"):
+        write_plan(plan, tmp_path / "p.toml")

@@ -21,12 +21,13 @@ import pytest
 
 from spacenav.agents import optimize
 from spacenav.batch import batch_inputs, run_batch
+from spacenav.constants import MU_EARTH
 from spacenav.core.kepler import nonsingular_deviations, orbital_period
 from spacenav.engine import Environment
 from spacenav.errors import SpaceNavError
 from spacenav.io.cdm import read_cdm, situation_from_cdms
 from spacenav.io.scenario import read_scenario
-from spacenav.model import MU_EARTH, REWARD_COMPONENTS
+from spacenav.model import REWARD_COMPONENTS
 from spacenav.reward import INFEASIBLE_PENALTY, min_dv_reward
 
 from .min_dv_reference import Encounter, brute_force_check, disc_pc, minimum_burn, nonlinear_pc

@@ -3,7 +3,7 @@
 For every row of ``reference_outputs.csv`` the scenario is read with
 :func:`spacenav.io.original.read_env` (the original's model: Chen-Bai Pc, 2 km gate,
 its thresholds); rows with an action table use the *retimed* table of the same
-name (burns at the epochs the original actually burned at, DESIGN.md section 4).
+name (burns at the epochs the original actually burned at, docs/design.md, Burn timing).
 
 The original sampled the distance every 1e-6 day (0.0864 s) and had no TCA
 solver, so its miss distances are upper bounds of the true minimum and its
@@ -35,9 +35,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from spacenav.constants import ELEMENT_NAMES
 from spacenav.engine import Environment
 from spacenav.io.original import read_action_table, read_env
-from spacenav.model import ELEMENT_NAMES
 
 DATA = Path(__file__).resolve().parent / "data" / "original"
 SAMPLE_STEP_DAYS = 1e-6  # the original's distance sampling step

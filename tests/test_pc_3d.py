@@ -20,12 +20,12 @@ from spacenav.collision import nc3d, pc
 from spacenav.collision.nc3d import Nc3DResult, coppola_bounds, nc3d_single, pc_nc3d
 from spacenav.collision.registry import PC_METHODS
 from spacenav.collision.validity import check_2d_validity
+from spacenav.constants import MU_EARTH
 from spacenav.core import kepler
 from spacenav.core import nc3d_kernels as kern
 from spacenav.core.frames import covariance_rtn_to_eci, rtn_to_eci
 from spacenav.core.sphere_quadrature import gauss_product_rule, sphere_rule
 from spacenav.errors import SpaceNavError
-from spacenav.model import MU_EARTH
 
 DATA = Path(__file__).parent / "data"
 VECTORS = DATA / "pc" / "pc_test_vectors.json"

@@ -99,7 +99,7 @@ def test_rtn_round_trip_and_sigmas():
 
 
 def test_earth_fixed_rtn_uses_the_inertial_velocity():
-    """ITRF states: the along-track axis follows v + w x r (DESIGN.md §2), not the Earth-relative v."""
+    """ITRF states: the along-track axis follows v + w x r (docs/design.md, Frames), not the Earth-relative v."""
     r = np.array([6.9e6, 0.0, 0.0])
     v_fixed = np.array([0.0, 1.0e3, 7.4e3])  # Earth-relative velocity of a ~98 deg orbit
     v_inertial = inertial_velocity(r, v_fixed)

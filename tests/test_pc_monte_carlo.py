@@ -22,7 +22,7 @@ from spacenav.core.monte_carlo import closest_approach
 from spacenav.errors import SpaceNavError
 from tests import pc_vectors
 
-MU = 3.986004418e14  # CARA's GM, equal to spacenav.model.MU_EARTH
+MU = 3.986004418e14  # CARA's GM, equal to spacenav.constants.MU_EARTH
 ALFANO = [f"Alfano2009_case{k:02d}_MonteCarlo" for k in range(1, 13)]
 OMITRON = ["Omitron01HighPc_MC_Kep2body", "Omitron02MaxRadialSigma_MC_Kep2body"]
 

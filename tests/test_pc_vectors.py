@@ -64,7 +64,7 @@ def test_2d_vectors(vector, method):
         return
     rel = tol["value"] if tol["type"] == "RelTol" else 1e-3
     # CARA's own regression values (RelTol 1e-10 on PcCircle's fixed 64-point quadrature) carry that
-    # quadrature's error, ~1e-4 when HBR >> sigma (DESIGN.md §5): compare with 1e-3 there and check
+    # quadrature's error, ~1e-4 when HBR >> sigma (docs/design.md §5): compare with 1e-3 there and check
     # against an independent high-precision integral instead (test_regression_values_carry_cara_error).
     rel = max(rel, 1e-3)
     assert got == pytest.approx(expected, rel=rel)

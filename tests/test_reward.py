@@ -1,4 +1,4 @@
-"""The paper's reward (DESIGN.md section 3) and custom rewards."""
+"""The paper's reward (docs/design.md, Reward) and custom rewards."""
 
 from __future__ import annotations
 

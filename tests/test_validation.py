@@ -94,10 +94,25 @@ def test_object_values_are_checked_when_built():
         Uncertainty(covariance=[[1, 2, 0], [0, 1, 0], [0, 0, 1]])
     with pytest.raises(ScenarioError, match="exactly one"):
         Uncertainty()
-    with pytest.raises(ScenarioError, match="unknown propagator"):
-        ModelSettings(propagator="sgp5")
+    with pytest.raises(ScenarioError, match="name of a propagator"):
+        ModelSettings(propagator=5)
     with pytest.raises(ScenarioError, match="unknown reward component"):
         Requirements(thresholds={"pcc": 1e-4})
+
+
+def test_plugin_names_are_checked_where_they_are_looked_up():
+    """ModelSettings holds names; the engine looks them up in their registries and a miss names the
+    field, the known names and the closest one (Gymnasium's "did you mean")."""
+    sit = read_scenario(EXAMPLE)
+    for field, bad, hint in (("propagator", "sgp5", "sgp4"), ("pc_method", "fostr", "foster"),
+                             ("reward", "treshold", "threshold")):
+        with pytest.raises(SpaceNavError) as info:
+            Environment(sit.with_model(**{field: bad}))
+        assert info.value.field == field and info.value.value == bad
+        assert f"did you mean '{hint}'?" in str(info.value)
+    with pytest.raises(SpaceNavError) as info:
+        Environment(sit.with_model(pc_method="zzzz"))
+    assert "did you mean" not in str(info.value) and "known: " in str(info.value)
 
 
 def test_impulse_outside_interval(tmp_path):
@@ -168,7 +183,7 @@ def test_env_file_errors(tmp_path):
 
 MORE_CASES = [
     ("a = 6878137.0", "a = 1" + "0" * 400, "protected.elements.a", "too large"),
-    ('pc_method = "foster"', 'pc_method = ["foster"]', "model.pc_method", "unknown pc method"),
+    ('pc_method = "foster"', 'pc_method = ["foster"]', "model.pc_method", "must be the name of a pc method"),
     ("e = 0.0012", "e = 0.0012\n", None, None),  # control: unchanged scenario reads
     ("[2500.0, 1200.0, 0.0],\n    [1200.0, 90000.0, 0.0]", "[2500.0, 1e6, 0.0],\n    [1e6, 90000.0, 0.0]",
      "objects[0].uncertainty.covariance", "positive semi-definite"),

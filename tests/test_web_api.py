@@ -147,9 +147,9 @@ def test_simulate_multipart_toml_with_plan_equals_the_engine(client):
     plan = read_plan(FIVE_PLAN, env)
     assert body["name"] == "five_debris"
     assert body["outcome"] == env.evaluate(plan)[0].to_json_dict()
-    assert body["nominal"] == env.evaluate(None)[0].to_json_dict()
+    assert body["outcome_without_maneuver"] == env.evaluate(None)[0].to_json_dict()
     assert plan_from_json_data(body["plan"]) == plan
-    assert body["outcome"]["total_pc"] < body["nominal"]["total_pc"]
+    assert body["outcome"]["total_pc"] < body["outcome_without_maneuver"]["total_pc"]
 
     # the same plan as a CSV file part gives the same numbers
     csv = client.post("/api/simulate", files={**upload(FIVE), "plan": ("plan.csv", (EXAMPLES / "five_debris_plan.csv")
@@ -161,7 +161,7 @@ def test_simulate_json_body_bare_and_with_plan(client):
     scenario = scenario_of(client, "sun_synchronous_covariance")
     env = Environment(read_scenario(SSO))
     bare = client.post("/api/simulate", json=scenario).json()
-    assert bare["outcome"] == bare["nominal"] == env.evaluate(None)[0].to_json_dict()
+    assert bare["outcome"] == bare["outcome_without_maneuver"] == env.evaluate(None)[0].to_json_dict()
     assert bare["plan"] == [] and bare["view"]["protected"]["maneuvered_km"] is None
 
     impulses = [{"epoch_mjd2000": 9500.2, "dv_rtn_mps": [0.0, -0.03, 0.0]}]
@@ -198,7 +198,7 @@ def test_view_is_consistent(client):
     assert burn["t_s"] in view["times_s"] and burn["dv_rtn_mps"] == list(plan.impulses[0].dv_rtn_mps)
     assert burn["t_s"] == pytest.approx((plan.impulses[0].epoch_mjd2000 - 6600.9) * 86400.0)
 
-    for key, outcome in (("conjunctions", "outcome"), ("conjunctions_nominal", "nominal")):
+    for key, outcome in (("conjunctions", "outcome"), ("conjunctions_nominal", "outcome_without_maneuver")):
         assert [c["miss_m"] for c in view[key]] == [c["miss_distance_m"] for c in body[outcome]["conjunctions"]]
     for conj, trajectory in [(c, maneuvered) for c in view["conjunctions"]] + [(c, nominal) for c in
                                                                                 view["conjunctions_nominal"]]:
@@ -221,7 +221,7 @@ def test_view_of_an_sgp4_situation(client):
     view = body["view"]
     radius = np.linalg.norm(np.array(view["protected"]["nominal_km"]), axis=1)
     assert np.all((radius > 6700) & (radius < 6900))  # STARLINK-1008: 15.53 rev/day, ~410 km altitude
-    assert len(view["conjunctions_nominal"]) == len(body["nominal"]["conjunctions"]) == 9
+    assert len(view["conjunctions_nominal"]) == len(body["outcome_without_maneuver"]["conjunctions"]) == 9
     assert view["conjunctions"] == view["conjunctions_nominal"]  # no plan
 
 
@@ -240,8 +240,8 @@ def test_optimize_job_lifecycle_multipart(client):
     plan = plan_from_json_data(job["plan"])
     assert len(plan.impulses) == 1
     assert job["outcome"] == env.evaluate(plan)[0].to_json_dict()  # the stored plan reproduces its outcome
-    assert job["nominal"] == env.evaluate(None)[0].to_json_dict()
-    assert job["outcome"]["total_pc"] < 1e-4 < job["nominal"]["total_pc"]
+    assert job["outcome_without_maneuver"] == env.evaluate(None)[0].to_json_dict()
+    assert job["outcome"]["total_pc"] < 1e-4 < job["outcome_without_maneuver"]["total_pc"]
     assert len(job["view"]["burns"]) == 1 and job["wall_s"] > 0
     assert client.get("/api/jobs/0123456789abcdef").status_code == 404
 
@@ -255,7 +255,7 @@ def test_optimize_json_is_deterministic_and_jobs_queue(client):
     a, b = wait_for(client, first.json()["id"]), wait_for(client, second.json()["id"])
     assert a["status"] == b["status"] == "done"
     assert a["plan"] == b["plan"] and a["outcome"] == b["outcome"]  # same scenario, agent and seed: same plan
-    assert a["plan"] and a["outcome"]["reward"] > a["nominal"]["reward"]
+    assert a["plan"] and a["outcome"]["reward"] > a["outcome_without_maneuver"]["reward"]
 
 
 def test_optimize_rejects_an_unknown_agent_and_bad_settings(client):
@@ -366,7 +366,8 @@ def test_bad_uploads_get_4xx_with_the_cli_message_and_the_server_keeps_serving(c
 
 def test_cdm_uploads_simulate(client):
     body = client.post("/api/simulate", files=upload(TERRA)).json()
-    assert body["nominal"]["total_pc"] == pytest.approx(0.021173811560368256, rel=1e-5)  # as tests/test_cdm.py
+    without = body["outcome_without_maneuver"]
+    assert without["total_pc"] == pytest.approx(0.021173811560368256, rel=1e-5)  # as tests/test_cdm.py
     no_hbr = client.post("/api/scenario", files=upload(ROOT / "tests" / "data" / "cdm" / "orekit_CDMExample1.txt"))
     assert no_hbr.status_code == 422 and "hard-body radius" in no_hbr.json()["detail"]
     with_hbr = client.post("/api/scenario", files=upload(ROOT / "tests" / "data" / "cdm" / "orekit_CDMExample1.txt"),
@@ -844,3 +845,61 @@ def test_deeply_nested_json_is_a_4xx_naming_the_field(client, monkeypatch):
     monkeypatch.setattr(inputs, "parse_json", raw_json)
     check()
     assert client.get("/api/runs").json()["runs"] == []
+
+
+def test_an_uploaded_env_is_named_after_the_uploaded_file(client):
+    """The .env reader takes the text and the upload's name (spacenav.io.original.loads_env): the
+    situation is named after the uploaded file, and a bad field's message names that file."""
+    scenario = client.post("/api/scenario", files={"file": ("mine.env", ENV_FILE.read_bytes())})
+    assert scenario.status_code == 200, scenario.text
+    assert scenario.json()["name"] == "mine" and scenario.json()["scenario"]["name"] == "mine"
+    simulated = client.post("/api/simulate", files={"file": ("mine.env", ENV_FILE.read_bytes())})
+    assert simulated.status_code == 200 and simulated.json()["name"] == "mine"
+    lines = ENV_FILE.read_text().splitlines()
+    bad = "\n".join([*lines[:6], "ten", *lines[7:]]) + "\n"  # the protected object's fuel
+    refused = client.post("/api/scenario", files={"file": ("mine.env", bad.encode())})
+    assert refused.status_code == 422
+    assert refused.json()["detail"].startswith("mine.env, field 'protected (PROTECTED, lines 3-7).protected fuel', "
+                                               "value 'ten': line 7: not a finite number")
+    latin = client.post("/api/scenario", files={"file": ("mine.env", b"6600.9, 6601.1\nosc\n\xff\n")})
+    assert latin.status_code == 422
+    assert latin.json()["detail"] == "mine.env: not a text file (cannot decode it as UTF-8)"
+
+
+def test_uploads_and_exports_write_no_temporary_file(client, monkeypatch):
+    """Uploads are read from their bytes by the text readers and exports are the writers' text: with
+    every tempfile function and Path.write_bytes / write_text failing, each upload and export works,
+    and the readers' messages name the upload."""
+    import pathlib
+    import tempfile
+
+    def no_file(*args, **kwargs):
+        raise AssertionError("a temporary file was written")
+
+    for name in ("TemporaryDirectory", "NamedTemporaryFile", "TemporaryFile", "mkstemp", "mkdtemp"):
+        monkeypatch.setattr(tempfile, name, no_file)
+    monkeypatch.setattr(pathlib.Path, "write_bytes", no_file)
+    monkeypatch.setattr(pathlib.Path, "write_text", no_file)
+    for path in (FIVE, EXAMPLES / "five_debris.json", ENV_FILE, TERRA, STATIONS):
+        answer = client.post("/api/scenario", files=upload(path))
+        assert answer.status_code == 200, answer.text
+    assert client.post("/api/scenario", files=upload(STATIONS)).json()["catalog"]["objects"] == 90
+    for path, mode in ((STATIONS, "error"), (F9_HISTORY, "latest")):
+        answer = client.post("/api/catalog", files=upload(path), data={"duplicates": mode})
+        assert answer.status_code == 200, answer.text
+    history = client.post("/api/catalog", files=upload(F9_HISTORY))
+    assert history.status_code == 422
+    assert history.json()["detail"].startswith(f"{F9_HISTORY.name}:3, field 'NORAD_CAT_ID', value 62878: ")
+    table = ROOT / "tests" / "data" / "original" / "retimed" / "in-plane_all_obj_act.csv"
+    for scenario, plan in ((FIVE, FIVE_PLAN), (FIVE, EXAMPLES / "five_debris_plan.csv"), (ENV_FILE, table)):
+        answer = client.post("/api/simulate", files={**upload(scenario), "plan": (plan.name, plan.read_bytes())})
+        assert answer.status_code == 200, answer.text
+        assert answer.json()["plan"]
+    broken = client.post("/api/simulate", files={**upload(FIVE), "plan": ("mine.csv", b"a,b\n")})
+    assert broken.status_code == 422 and broken.json()["detail"].startswith("mine.csv, field 'header'")
+    run_id = answer.json()["run_id"]
+    exported = client.get(f"/api/runs/{run_id}/plan.json")
+    assert exported.status_code == 200 and plan_from_json_data(json.loads(exported.text))
+    opm = client.get(f"/api/runs/{run_id}/plan.opm")
+    assert opm.status_code == 200 and opm.text.startswith("CCSDS_OPM_VERS")
+    assert client.get(f"/api/runs/{run_id}/plan.opm", params={"mass_kg": "-1"}).status_code == 422

@@ -433,6 +433,7 @@ def make_seeds() -> None:
 
     import ccsds_ndm
 
+    from spacenav.catalog import dumps_omm_xml
     from spacenav.io import cdm as cdm_reader
     from spacenav.io.scenario import dumps_json, dumps_toml, read_scenario
 
@@ -464,22 +465,7 @@ def make_seeds() -> None:
 
     (out / "omm_small.json").write_text(json.dumps([{k: typed(k, v) for k, v in r.items()} for r in rows],
                                                    indent=1) + "\n")
-    meta, mean = ("OBJECT_NAME", "OBJECT_ID"), ("EPOCH", "MEAN_MOTION", "ECCENTRICITY", "INCLINATION",
-                                                "RA_OF_ASC_NODE", "ARG_OF_PERICENTER", "MEAN_ANOMALY")
-    tle = ("EPHEMERIS_TYPE", "CLASSIFICATION_TYPE", "NORAD_CAT_ID", "ELEMENT_SET_NO", "REV_AT_EPOCH", "BSTAR",
-           "MEAN_MOTION_DOT", "MEAN_MOTION_DDOT")
-    lines = ['<?xml version="1.0" encoding="UTF-8"?>',
-             '<ndm xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance" '
-             'xsi:noNamespaceSchemaLocation="https://sanaregistry.org/r/ndmxml_unqualified/ndmxml-2.0.0-master-2.0.xsd">']
-    for r in rows:
-        lines += ['<omm id="CCSDS_OMM_VERS" version="2.0">', "<header><CREATION_DATE/><ORIGINATOR/></header>",
-                  "<body>", "<segment>", "<metadata>"] + [f"<{k}>{r[k]}</{k}>" for k in meta]
-        lines += ["<CENTER_NAME>EARTH</CENTER_NAME>", "<REF_FRAME>TEME</REF_FRAME>", "<TIME_SYSTEM>UTC</TIME_SYSTEM>",
-                  "<MEAN_ELEMENT_THEORY>SGP4</MEAN_ELEMENT_THEORY>", "</metadata>", "<data>", "<meanElements>"]
-        lines += [f"<{k}>{r[k]}</{k}>" for k in mean] + ["</meanElements>", "<tleParameters>"]
-        lines += [f"<{k}>{r[k]}</{k}>" for k in tle] + ["</tleParameters>", "</data>", "</segment>", "</body>",
-                                                          "</omm>"]
-    (out / "omm_small.xml").write_text("\n".join([*lines, "</ndm>"]) + "\n")
+    (out / "omm_small.xml").write_text(dumps_omm_xml(rows))  # as CelesTrak serves it, one element per line
     (out / "sun_synchronous_covariance.json").write_text(
         dumps_json(read_scenario(ROOT / "examples/sun_synchronous_covariance.toml")))
     (out / "stations_mean_elements.toml").write_text(dumps_toml(_mean_elements_situation()))

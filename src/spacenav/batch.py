@@ -116,10 +116,8 @@ def run_situation(item: BatchInput, agent: str, seed: int = 0, maneuvers: int = 
     ``status = "failed"`` and ``error``."""
     from .agents import optimize
     from .engine import Environment
-    from .io.ccsds_plan import oem_text, opm_text
     from .io.inputs import situation_from_files
-    from .io.plans import plan_to_json_data
-    from .verdict import verdict
+    from .planning import plan_situation
 
     t0 = time.perf_counter()
     record: dict[str, Any] = {"situation": item.key, "agent": agent, "seed": seed, "maneuvers": maneuvers,
@@ -127,16 +125,12 @@ def run_situation(item: BatchInput, agent: str, seed: int = 0, maneuvers: int = 
     try:
         submission = situation_from_files(item.files)
         env = Environment(submission.situation.with_objective(objective, pc_max))
-        result = optimize(env, agent, seed=seed, maneuvers=maneuvers)
-        judged = verdict(env.situation, result.outcome, result.plan)
-        record.update(status="done" if judged.mitigated else "unmitigated", name=submission.situation.name,
-                      plan=plan_to_json_data(result.plan), outcome=result.outcome.to_json_dict(),
-                      verdict=judged.to_json_dict(),
-                      outcome_without_maneuver=env.evaluate(None)[0].to_json_dict(),
-                      evaluations=result.evaluations, message=result.message, warnings=list(submission.warnings))
+        planned = plan_situation(env, lambda e: optimize(e, agent, seed=seed, maneuvers=maneuvers),
+                                 ccsds_names=submission.ccsds_names)
+        record.update(planned.to_json_dict(), name=submission.situation.name, warnings=list(submission.warnings),
+                      status="done" if planned.result.verdict.mitigated else "unmitigated")
         if ccsds:
-            record["_ccsds"] = {"opm": opm_text(env, result.plan, **submission.ccsds_names),
-                                "oem": oem_text(env, result.plan, **submission.ccsds_names)}
+            record["_ccsds"] = {"opm": planned.opm_text(), "oem": planned.oem_text()}
     except SpaceNavError as err:
         record.update(status="failed", error=str(err))
     except Exception as err:  # an agent's or the engine's bug must not stop the batch
@@ -266,10 +260,10 @@ def run_batch(inputs: Sequence[BatchInput], agent: str, out: str | Path, *, seed
     ``on_result(record, finished, total)`` is called after each line is written (for progress bars).
     Returns the summary; see the module text for the files, resume and failure semantics.
     """
-    from .agents import check_agent
+    from .agents import get_agent
     from .model import check_objective
 
-    check_agent(agent)
+    get_agent(agent)
     objective, pc_max = check_objective(objective, pc_max)
     out = Path(out)
     try:

@@ -2,7 +2,7 @@
 
 ``run_benchmark(situations, agents, seed, workers)`` optimizes each situation with each
 agent and returns one record per (situation, agent); ``table3(records)`` computes the
-paper's columns (DESIGN.md §3), in percent (``report_markdown`` prints them, with the paper's
+paper's columns (docs/design.md, Table 3), in percent (``report_markdown`` prints them, with the paper's
 agents alone beside the paper's rows when agents beyond the paper's ran too):
 
 - ``top10``: the agent's reward is within 10 % of the best agent's on that situation;
@@ -24,10 +24,9 @@ from pathlib import Path
 import numpy as np
 
 from . import strict_json
-from .agents import check_agent, optimize
+from .agents import get_agent, optimize
 from .batch import map_tasks
 from .engine import Environment
-from .io.plans import plan_to_json_data
 from .model import Situation
 
 PAPER_TABLE3 = {  # the paper's Table 3 (percent)
@@ -51,7 +50,7 @@ def agent_seed(seed: int, situation_index: int, agent: str) -> int:
 
 
 def within_thresholds(outcome) -> bool:
-    """Every reward component within its threshold (a score of at least -1, DESIGN.md §3)."""
+    """Every reward component within its threshold (a score of at least -1, docs/design.md, Reward)."""
     return all(v >= -1.0 - 1e-12 for v in outcome.reward_components.values())
 
 
@@ -61,13 +60,13 @@ def _run_one(args: tuple[int, Situation, Sequence[str], int]) -> list[dict]:
     records = []
     for agent in agents:
         result = optimize(env, agent, seed=agent_seed(seed, index, agent))
-        within = within_thresholds(result.outcome)
+        answer = result.to_json_dict()
         records.append({
             "situation": situation.name, "index": index, "agent": agent, "reward": result.reward,
             "total_pc": result.outcome.total_pc, "fuel_mps": result.outcome.fuel_mps,
-            "within_thresholds": within, "wall_s": result.wall_s, "evaluations": result.evaluations,
-            "impulses": len(result.plan.impulses),
-            "plan": plan_to_json_data(result.plan),
+            "within_thresholds": within_thresholds(result.outcome), "wall_s": result.wall_s,
+            "evaluations": result.evaluations, "impulses": len(result.plan.impulses),
+            "plan": answer["plan"], "stopped": answer["stopped"], "mitigated": result.verdict.mitigated,
         })
     return records
 
@@ -80,7 +79,7 @@ def run_benchmark(situations: Sequence[Situation], agents: Sequence[str], seed: 
     ``spacenav batch``): ``workers`` > 1 local worker processes, or a running cluster at ``scheduler``.
     """
     for agent in agents:
-        check_agent(agent)
+        get_agent(agent)
     jobs = [(k, s, tuple(agents), seed) for k, s in enumerate(situations)]
     out: list[list[dict]] = [[] for _ in jobs]
     for done, (k, records, error) in enumerate(

@@ -1,7 +1,8 @@
 """Catalogs of SGP4 mean elements: CelesTrak OMM (CSV, JSON, XML) and TLE files.
 
->>> from spacenav.catalog import load_catalog
+>>> from spacenav.catalog import load_catalog, loads_catalog
 >>> cat = load_catalog("gp.csv")
+>>> cat = loads_catalog(text, "gp.csv")      # the same from the file's text (or bytes)
 >>> iss = cat.index_of(25544)
 >>> cat.names[iss], cat.perigee_radius_m[iss]
 
@@ -36,14 +37,14 @@ from typing import Any, Literal
 import numpy as np
 from sgp4.api import WGS72, Satrec, SatrecArray
 
-from .constants import MU_EARTH
+from .constants import MU_EARTH, SECONDS_PER_DAY
 from .epochs import JD_MJD2000, mjd2000_to_iso
 from .errors import ScenarioError
 from .io.files import read_bytes
 from .ranges import RANGES, shown
 
-__all__ = ["MAX_SGP4_SATNUM", "OMM_FIELDS", "Catalog", "load_catalog", "omm_record", "satrec_from_omm",
-           "satrec_from_tle", "write_omm_csv"]
+__all__ = ["MAX_SGP4_SATNUM", "OMM_FIELDS", "Catalog", "dumps_omm_csv", "dumps_omm_xml", "load_catalog",
+           "loads_catalog", "omm_record", "satrec_from_omm", "satrec_from_tle", "write_omm_csv"]
 
 MAX_SGP4_SATNUM = 339999
 """Largest satellite number sgp4 accepts (Alpha-5 ``Z9999``)."""
@@ -209,12 +210,24 @@ def load_catalog(path: str | Path, *, fmt: str | None = None,
         For a file that cannot be read or parsed, naming file, line (or record),
         field and value.
     """
-    source = str(path)
-    raw = read_bytes(path, cls=ScenarioError)
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError as err:
-        raise ScenarioError(f"not a UTF-8 text file (byte {err.start})", source=source) from None
+    return loads_catalog(read_bytes(path, cls=ScenarioError), str(path), fmt=fmt, duplicates=duplicates,
+                         option=option)
+
+
+def loads_catalog(text: str | bytes, source: str = "<catalog>", *, fmt: str | None = None,
+                  duplicates: Literal["error", "latest", "keep"] = "error", option: str = "duplicates") -> Catalog:
+    """A catalog from the text (or the UTF-8 bytes) of a catalog file: :func:`load_catalog` without
+    the file. ``source`` is the file's name: messages name it (with the line or record), its
+    extension picks the format as :func:`load_catalog`'s path does (otherwise the content does, or
+    ``fmt``), and it becomes :attr:`Catalog.source`. A leading byte-order mark is skipped; bytes that
+    are not UTF-8 are a :class:`ScenarioError` naming ``source``."""
+    if isinstance(text, bytes | bytearray):
+        try:
+            text = bytes(text).decode("utf-8-sig")
+        except UnicodeDecodeError as err:
+            raise ScenarioError(f"not a UTF-8 text file (byte {err.start})", source=source) from None
+    else:
+        text = text.removeprefix("\ufeff")
     kind = fmt.lower() if fmt else _detect_format(source, text)
     if kind not in _FORMATS:
         raise ScenarioError(f"unknown catalog format (expected one of {', '.join(_FORMATS)})", field="fmt",
@@ -287,16 +300,61 @@ def omm_record(satrec: Satrec, norad: int, name: str = "") -> dict[str, Any]:
     }
 
 
+def _omm_records(catalog: Catalog) -> list[dict[str, Any]]:
+    return [omm_record(s, n, name) for s, n, name in zip(catalog.satrecs, catalog.norad, catalog.names, strict=True)]
+
+
+def dumps_omm_csv(catalog: Catalog) -> str:
+    """``catalog`` as the text of a CelesTrak-style OMM CSV (the keys of :func:`omm_record`, CRLF line
+    ends as the csv module writes them), which :func:`loads_catalog` reads back to the same element sets."""
+    rows = _omm_records(catalog)
+    buf = io.StringIO(newline="")
+    writer = csv.DictWriter(buf, fieldnames=list(rows[0]))
+    writer.writeheader()
+    writer.writerows(rows)
+    return buf.getvalue()
+
+
 def write_omm_csv(catalog: Catalog, path: str | Path) -> Path:
-    """Write ``catalog`` as a CelesTrak-style OMM CSV (the keys of :func:`omm_record`), which
-    :func:`load_catalog` reads back to the same element sets."""
+    """Write ``catalog`` as a CelesTrak-style OMM CSV (:func:`dumps_omm_csv`); returns the path."""
     path = Path(path)
-    rows = [omm_record(s, n, name) for s, n, name in zip(catalog.satrecs, catalog.norad, catalog.names, strict=True)]
     with path.open("w", newline="", encoding="utf-8") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
+        f.write(dumps_omm_csv(catalog))
     return path
+
+
+_OMM_XML_METADATA = ("OBJECT_NAME", "OBJECT_ID")
+_OMM_XML_MEAN = ("EPOCH", "MEAN_MOTION", "ECCENTRICITY", "INCLINATION", "RA_OF_ASC_NODE", "ARG_OF_PERICENTER",
+                 "MEAN_ANOMALY")
+_OMM_XML_TLE = ("EPHEMERIS_TYPE", "CLASSIFICATION_TYPE", "NORAD_CAT_ID", "ELEMENT_SET_NO", "REV_AT_EPOCH", "BSTAR",
+                "MEAN_MOTION_DOT", "MEAN_MOTION_DDOT")
+
+
+def dumps_omm_xml(records: Catalog | Iterable[Mapping[str, Any]]) -> str:
+    """CCSDS OMM XML text laid out as CelesTrak serves it (one element per line): one ``<omm>`` per
+    object of a catalog (the keywords of :func:`omm_record`) or per OMM record (a mapping of
+    keywords, e.g. a row of CelesTrak's OMM CSV, written as given: ``str`` of each value, escaped).
+    The keywords of CelesTrak's XML a record lacks (OBJECT_ID, EPHEMERIS_TYPE, ...) are left out;
+    :func:`loads_catalog` reads the text back."""
+    from xml.sax.saxutils import escape
+
+    rows = _omm_records(records) if isinstance(records, Catalog) else records
+
+    def elements(record: Mapping[str, Any], keys: tuple[str, ...]) -> list[str]:
+        return [f"<{k}>{escape(str(record[k]))}</{k}>" for k in keys if k in record]
+
+    out = ['<?xml version="1.0" encoding="UTF-8"?>',
+           '<ndm xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance" '
+           'xsi:noNamespaceSchemaLocation="https://sanaregistry.org/r/ndmxml_unqualified/ndmxml-2.0.0-master-2.0.xsd">']
+    for r in rows:
+        out += ['<omm id="CCSDS_OMM_VERS" version="2.0">', "<header><CREATION_DATE/><ORIGINATOR/></header>",
+                "<body>", "<segment>", "<metadata>", *elements(r, _OMM_XML_METADATA)]
+        out += ["<CENTER_NAME>EARTH</CENTER_NAME>", "<REF_FRAME>TEME</REF_FRAME>", "<TIME_SYSTEM>UTC</TIME_SYSTEM>",
+                "<MEAN_ELEMENT_THEORY>SGP4</MEAN_ELEMENT_THEORY>", "</metadata>", "<data>", "<meanElements>"]
+        out += [*elements(r, _OMM_XML_MEAN), "</meanElements>", "<tleParameters>", *elements(r, _OMM_XML_TLE)]
+        out += ["</tleParameters>", "</data>", "</segment>", "</body>", "</omm>"]
+    out.append("</ndm>")
+    return "\n".join(out) + "\n"
 
 
 def _detect_format(source: str, text: str) -> str:
@@ -472,7 +530,7 @@ def _satrec_from_omm(rec: Mapping[str, Any], err: Callable[..., ScenarioError]) 
     n_rev_day = _number(rec, "MEAN_MOTION", err)
     if n_rev_day <= 0.0:
         raise err("must be positive (rev/day)", "MEAN_MOTION", rec["MEAN_MOTION"])
-    problem = _orbit_size_problem(n_rev_day * 2.0 * math.pi / 86400.0)
+    problem = _orbit_size_problem(n_rev_day * 2.0 * math.pi / SECONDS_PER_DAY)
     if problem:
         raise err(problem, "MEAN_MOTION", rec["MEAN_MOTION"])
     ecc = _number(rec, "ECCENTRICITY", err)
@@ -487,7 +545,7 @@ def _satrec_from_omm(rec: Mapping[str, Any], err: Callable[..., ScenarioError]) 
     bstar = _number(rec, "BSTAR", err)
     ndot = _number(rec, "MEAN_MOTION_DOT", err)
     nddot = _number(rec, "MEAN_MOTION_DDOT", err)
-    epoch_days = (epoch - _SGP4_EPOCH0).total_seconds() / 86400.0  # exactly as sgp4.omm.initialize
+    epoch_days = (epoch - _SGP4_EPOCH0).total_seconds() / SECONDS_PER_DAY  # exactly as sgp4.omm.initialize
     sat = Satrec()
     sat.sgp4init(WGS72, "i", norad if norad <= MAX_SGP4_SATNUM else 0, epoch_days, bstar, ndot / _NDOT_UNITS,
                  nddot / _NDDOT_UNITS, ecc, argp * _DEG, incl * _DEG, mean_anomaly * _DEG,

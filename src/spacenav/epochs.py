@@ -9,6 +9,8 @@ from __future__ import annotations
 import math
 from datetime import UTC, datetime, timedelta
 
+from .constants import SECONDS_PER_DAY
+
 MJD2000_ORIGIN = datetime(2000, 1, 1, tzinfo=UTC)
 JD_MJD2000 = 2451544.5  #: Julian date of MJD2000 = 0
 
@@ -38,7 +40,7 @@ def datetime_to_mjd2000(dt: datetime) -> float:
     """MJD2000 days of a datetime (naive datetimes are taken as UTC)."""
     if dt.tzinfo is None:
         dt = dt.replace(tzinfo=UTC)
-    return (dt - MJD2000_ORIGIN).total_seconds() / 86400.0
+    return (dt - MJD2000_ORIGIN).total_seconds() / SECONDS_PER_DAY
 
 
 ISO_FORMATS = ("%Y-%m-%dT%H:%M:%S.%f", "%Y-%m-%dT%H:%M:%S", "%Y-%m-%d", "%Y-%jT%H:%M:%S.%f", "%Y-%jT%H:%M:%S")

@@ -7,6 +7,8 @@ the command line can print it as one line without a traceback.
 
 from __future__ import annotations
 
+import difflib
+from collections.abc import Iterable
 from typing import Any
 
 
@@ -75,3 +77,16 @@ class FormatError(SpaceNavError):
 def missing(field: str, source: str | None = None, cls: type[SpaceNavError] = ScenarioError) -> SpaceNavError:
     """Error for a mandatory field that is absent."""
     return cls("is missing (required)", field=field, source=source, has_value=False)
+
+
+def unknown_name(kind: str, value: Any, known: Iterable[str], field: str,
+                 cls: type[SpaceNavError] = SpaceNavError) -> SpaceNavError:
+    """Error for a name that no registry holds: the known names and, for a near miss, the closest
+    one ("unknown propagator (known: kepler, sgp4); did you mean 'sgp4'?"), as Gymnasium's
+    ``make`` says for an environment id."""
+    names = sorted(known)
+    hint = ""
+    if isinstance(value, str):
+        close = difflib.get_close_matches(value, names, n=1, cutoff=0.6)
+        hint = f"; did you mean '{close[0]}'?" if close else ""
+    return cls(f"unknown {kind} (known: {', '.join(names)}){hint}", field=field, value=value)

@@ -6,7 +6,7 @@ with random elements; a warning one orbital period before the first dangerous
 conjunction; nine more objects whose orbits almost cross the protected one at
 random times; a simulated interval of 24 h plus one orbital period.
 
-Decisions where the paper is loose (DESIGN.md section 3):
+Decisions where the paper is loose (docs/design.md, The paper's experiment):
 
 - inclination i ~ U(0, pi), not the paper's U(0, 2 pi), so elements stay valid;
 - a debris velocity is horizontal at its conjunction point: the protected
@@ -37,9 +37,52 @@ from .model import (
     Uncertainty,
 )
 
-#: Per-axis RTN position sigmas (m) of the paper's Chen-Bai setting (DESIGN.md section 4).
+#: Per-axis RTN position sigmas (m) of the paper's Chen-Bai setting (docs/design.md, The paper's experiment).
 PROTECTED_SIGMA_M = 50.0
 OBJECT_SIGMA_M = 300.0
+
+
+def _protected_object(rng: np.random.Generator, start_mjd2000: float) -> tuple[SpaceObject, np.ndarray, float]:
+    """The protected object drawn as the paper's Appendix A says (elements at ``start_mjd2000``).
+    Returns (it, its Keplerian elements (6,) (a in m, angles in rad), its period in s)."""
+    two_pi = 2.0 * np.pi
+    elements = np.array([
+        rng.uniform(7e6, 8e6),
+        rng.uniform(0.0, 0.003),
+        rng.uniform(0.0, np.pi),
+        rng.uniform(0.0, two_pi),
+        rng.uniform(0.0, two_pi),
+        rng.uniform(0.0, two_pi),
+    ])
+    period_s = float(kepler.orbital_period(elements[0], MU_EARTH))
+    protected = SpaceObject(
+        "PROTECTED", start_mjd2000, KeplerianElements(*elements),
+        radius_m=rng.uniform(0.3, 55.0), uncertainty=Uncertainty((PROTECTED_SIGMA_M,) * 3),  # RTN sigmas
+    )
+    return protected, elements, period_s
+
+
+def _debris_object(rng: np.random.Generator, k: int, epoch_mjd2000: float, protected_state: np.ndarray,
+                   speed_spread: float) -> SpaceObject:
+    """Debris object k in conjunction with the protected object, whose state there is
+    ``protected_state`` (6,) (m, m/s), at ``epoch_mjd2000``, drawn as :func:`generate_situation` says."""
+    r_p, v_p = protected_state[:3], protected_state[3:]
+    r = r_p + rng.normal(0.0, 50.0 if k == 0 else 500.0, 3)
+    # Horizontal frame at the debris position: radial, along-track, normal.
+    radial = r / np.linalg.norm(r)
+    along = v_p - (v_p @ radial) * radial
+    along /= np.linalg.norm(along)
+    normal = np.cross(radial, along)
+    alpha = rng.uniform(0.5, 2.64)
+    direction = np.cos(alpha) * along + np.sin(alpha) * normal
+    speed_p = float(np.linalg.norm(v_p))
+    speed = speed_p * rng.normal(1.0, speed_spread)
+    sign = rng.choice((-1.0, 1.0))
+    return SpaceObject(
+        f"DEBRIS{k}", epoch_mjd2000,
+        CartesianState(tuple(r), tuple(sign * speed * direction)),
+        radius_m=rng.uniform(0.05, 1.0), uncertainty=Uncertainty((OBJECT_SIGMA_M,) * 3),  # RTN sigmas
+    )
 
 
 def generate_situation(
@@ -84,52 +127,21 @@ def generate_situation(
     """
     if n_objects < 0:
         raise ValueError(f"n_objects must be non-negative, got {n_objects}")
-    mu = MU_EARTH
-    two_pi = 2.0 * np.pi
-    elements = np.array([
-        rng.uniform(7e6, 8e6),
-        rng.uniform(0.0, 0.003),
-        rng.uniform(0.0, np.pi),
-        rng.uniform(0.0, two_pi),
-        rng.uniform(0.0, two_pi),
-        rng.uniform(0.0, two_pi),
-    ])
-    period_s = float(kepler.orbital_period(elements[0], mu))
+    protected, elements, period_s = _protected_object(rng, start_mjd2000)
     duration_s = period_s + SECONDS_PER_DAY
-    protected = SpaceObject(
-        "PROTECTED", start_mjd2000, KeplerianElements(*elements),
-        radius_m=rng.uniform(0.3, 55.0), uncertainty=Uncertainty((PROTECTED_SIGMA_M,) * 3),  # RTN sigmas
-    )
 
     # conjunction epochs (s from the start): the first after one period (the warning time), the
     # others uniform over the 24 h after it, so that the first is the first (see the docstring)
     t_conj = np.concatenate([[period_s], rng.uniform(period_s, duration_s, n_objects - 1)]) if n_objects \
         else np.zeros(0)
-    r0, v0 = kepler.elements_to_rv(elements, mu)
-    states = kepler.propagate(np.concatenate([r0, v0])[None], t_conj[None], mu)[0]
-    objects = []
-    for k, (t, state) in enumerate(zip(t_conj, states, strict=True)):
-        r_p, v_p = state[:3], state[3:]
-        r = r_p + rng.normal(0.0, 50.0 if k == 0 else 500.0, 3)
-        # Horizontal frame at the debris position: radial, along-track, normal.
-        radial = r / np.linalg.norm(r)
-        along = v_p - (v_p @ radial) * radial
-        along /= np.linalg.norm(along)
-        normal = np.cross(radial, along)
-        alpha = rng.uniform(0.5, 2.64)
-        direction = np.cos(alpha) * along + np.sin(alpha) * normal
-        speed_p = float(np.linalg.norm(v_p))
-        speed = speed_p * rng.normal(1.0, speed_spread)
-        sign = rng.choice((-1.0, 1.0))
-        objects.append(SpaceObject(
-            f"DEBRIS{k}", start_mjd2000 + t / SECONDS_PER_DAY,
-            CartesianState(tuple(r), tuple(sign * speed * direction)),
-            radius_m=rng.uniform(0.05, 1.0), uncertainty=Uncertainty((OBJECT_SIGMA_M,) * 3),  # RTN sigmas
-        ))
+    r0, v0 = kepler.elements_to_rv(elements, MU_EARTH)
+    states = kepler.propagate(np.concatenate([r0, v0])[None], t_conj[None], MU_EARTH)[0]
+    objects = tuple(_debris_object(rng, k, start_mjd2000 + t / SECONDS_PER_DAY, state, speed_spread)
+                    for k, (t, state) in enumerate(zip(t_conj, states, strict=True)))
 
     return Situation(
         protected=protected,
-        objects=tuple(objects),
+        objects=objects,
         start_mjd2000=start_mjd2000,
         end_mjd2000=start_mjd2000 + duration_s / SECONDS_PER_DAY,
         requirements=Requirements(thresholds=dict(PAPER_THRESHOLDS), max_dv_per_impulse_mps=10.0),

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from .constants import MU_EARTH, SECONDS_PER_DAY
+from .constants import ELEMENT_NAMES, MU_EARTH, SECONDS_PER_DAY
 from .core import frames, kepler
 from .errors import PlanError, ScenarioError, SpaceNavError
 from .ranges import RANGES, check_covariance_bounds, check_number
@@ -31,10 +31,6 @@ REWARD_COMPONENTS: dict[str, str] = {
     "argp": "rad",
     "mean_anomaly": "rad",
 }
-ELEMENT_NAMES = ("a", "e", "i", "raan", "argp", "mean_anomaly")
-#: Deviations in non-singular elements beside them: the change of the eccentricity vector and of
-#: the mean argument of latitude (rad) (spacenav.core.kepler.nonsingular_deviations).
-NONSINGULAR_NAMES = ("e_vector", "arg_latitude")
 #: Largest accepted angle magnitude (rad), a guard against lost precision.
 MAX_ANGLE_RAD = 1000 * 2 * math.pi
 #: Largest accepted position standard deviation (m): beyond, Pc is meaningless.
@@ -50,7 +46,7 @@ PAPER_THRESHOLDS: dict[str, float | None] = {
     "pc": 1e-4, "fuel": 1.0, "a": 200.0, "e": 0.01, "i": 0.01, "raan": 0.01, "argp": 0.01,
     "mean_anomaly": None,
 }
-#: Thresholds of the original project's code (DESIGN.md section 4).
+#: Thresholds of the original project's code (docs/design.md, The original's model).
 ORIGINAL_THRESHOLDS: dict[str, float | None] = {
     "pc": 1e-4, "fuel": 10.0, "a": 100.0, "e": 0.01, "i": 0.01, "raan": 0.01, "argp": 0.01,
     "mean_anomaly": None,
@@ -205,7 +201,7 @@ class MeanElements:
 
     def eme2000_state(self) -> np.ndarray:
         """(6,) osculating EME2000 state (m, m/s) at the element epoch."""
-        from .propagation.sgp4 import sgp4_eme2000
+        from .teme import sgp4_eme2000
 
         return sgp4_eme2000([self._satrec], self.epoch_mjd2000, np.zeros(1), names=["elements"])[0, 0]
 
@@ -425,6 +421,8 @@ class ModelSettings:
 
     propagator : name in ``spacenav.propagation.PROPAGATORS``.
     pc_method : name in ``spacenav.collision.PC_METHODS``.
+    (The names are looked up, and an unknown one reported, where they are used:
+    :func:`spacenav.engine.model_plugins`; readers of situation files check them on reading.)
     screening_distance_m : a close approach is reported when its miss distance is
         at or below this (the original project's 2 km gate).
     mu : gravitational parameter (m^3/s^2).
@@ -442,15 +440,10 @@ class ModelSettings:
     grid_step_s: float | None = None
 
     def __post_init__(self) -> None:
-        from .collision import PC_METHODS
-        from .propagation import PROPAGATORS
-        from .reward import REWARDS
-
-        for name, registry in (("propagator", PROPAGATORS), ("pc_method", PC_METHODS), ("reward", REWARDS)):
-            val = getattr(self, name)
-            if not isinstance(val, str) or val not in registry:
-                raise ScenarioError(f"unknown {name.replace('_', ' ')} (known: {', '.join(sorted(registry))})",
-                                    field=name, value=val)
+        for name, kind in (("propagator", "propagator"), ("pc_method", "Pc method"), ("reward", "reward")):
+            val = getattr(self, name)  # a name; looked up (and checked) by the engine: model_plugins
+            if not isinstance(val, str) or not val:
+                raise ScenarioError(f"must be the name of a {kind} (a string)", field=name, value=val)
         object.__setattr__(self, "screening_distance_m", _positive(self.screening_distance_m,
                                                                    "screening_distance_m"))
         object.__setattr__(self, "mu", check_range("mu_m3_s2", self.mu, "mu"))

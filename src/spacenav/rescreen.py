@@ -40,10 +40,11 @@ from typing import Any
 import numpy as np
 
 from .catalog import Catalog
+from .constants import SECONDS_PER_DAY
 from .engine.outcome import SAME_PASS_S
 from .epochs import JD_MJD2000
 from .errors import ScenarioError
-from .model import SECONDS_PER_DAY, ManeuverPlan, MeanElements, Situation, SpaceObject, Uncertainty
+from .model import ManeuverPlan, MeanElements, Situation, SpaceObject, Uncertainty
 from .propagation.sgp4 import TemeRotation, add_two_body_deviation, sgp4_eme2000
 from .screening import DEFAULT_HBR_M, DEFAULT_SIGMA_RTN_M, Approach, screen
 

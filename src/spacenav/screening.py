@@ -527,6 +527,190 @@ def _window_minima(p_sat: Any, s_sat: Any, jd0: float, fr0: float, ta: float, tb
 # ----------------------------------------------------------------------------- entry point
 
 
+@dataclass(frozen=True)
+class _ProtectedMotion:
+    """The protected object over the window, as every stage of :func:`screen` needs it.
+
+    Attributes
+    ----------
+    sat : its SGP4 trajectory (``Satrec.sgp4_array``'s signature, TEME km, km/s).
+    jd0, fr0 : window start as a two-part UTC Julian date.
+    span_s : window length (s).
+    probe_r, probe_v : (3 F, 3) states (m, m/s) every PROTECTED_SAMPLE_S s (F epochs), minus, at
+        and plus PROBE_TAU_S, as :func:`velocity_inconsistency` takes them.
+    radius_lo, radius_hi : its radius range over the window, widened by 1 km (m).
+    t_grid : (K,) coarse grid, s from the start.
+    r_grid, v_grid : (K, 3) states on the grid (m, m/s).
+    step_s : grid step h (s).
+    """
+
+    sat: Any
+    jd0: float
+    fr0: float
+    span_s: float
+    probe_r: np.ndarray
+    probe_v: np.ndarray
+    radius_lo: float
+    radius_hi: float
+    t_grid: np.ndarray
+    r_grid: np.ndarray
+    v_grid: np.ndarray
+    step_s: float
+
+
+def _checked_arguments(n_obj: int, protected_index: Any, start_mjd2000: Any, days: Any, threshold_m: Any,
+                       step_s: Any, workers: Any) -> tuple[int, float]:
+    """:func:`screen`'s arguments checked: (protected position, largest grid step in s);
+    ScenarioError for the first bad one."""
+    if isinstance(protected_index, bool) or not isinstance(protected_index, int | np.integer) \
+            or not 0 <= int(protected_index) < n_obj:
+        raise ScenarioError(f"must be an object position in the catalog (0..{n_obj - 1}); use "
+                            "catalog.index_of(norad)", field="protected_index", value=protected_index)
+    pi = int(protected_index)
+    for name, value in (("start_mjd2000", start_mjd2000), ("days", days), ("threshold_m", threshold_m)):
+        if not isinstance(value, int | float | np.floating | np.integer) or not math.isfinite(value):
+            raise ScenarioError("must be a finite number", field=name, value=value)
+    if days <= 0:
+        raise ScenarioError("must be positive", field="days", value=days)
+    if threshold_m <= 0:
+        raise ScenarioError("must be positive", field="threshold_m", value=threshold_m)
+    h_max = DEFAULT_STEP_S if step_s is None else step_s
+    if not isinstance(h_max, int | float | np.floating) or not math.isfinite(h_max) or h_max <= 0:
+        raise ScenarioError("must be a positive number of seconds", field="step_s", value=step_s)
+    if not isinstance(workers, int) or workers < 1:
+        raise ScenarioError("must be a positive integer", field="workers", value=workers)
+    return pi, h_max
+
+
+def _protected_motion(p_sat: Any, jd0: float, fr0: float, span: float, h_max: float, start_mjd2000: float,
+                      pi: int, source: Any) -> _ProtectedMotion:
+    """The protected object's radius range, velocity probes and grid states over a window of
+    ``span`` s (grid step at most ``h_max`` s); ScenarioError where SGP4 cannot propagate it."""
+    tf = np.linspace(0.0, span, math.ceil(span / PROTECTED_SAMPLE_S) + 1)
+    err, r, v = _states(p_sat, jd0, fr0 + np.concatenate([tf - PROBE_TAU_S, tf, tf + PROBE_TAU_S]) / DAY_S)
+    if err.any():
+        k = int(np.argmax(err != 0)) % len(tf)
+        code = int(err[err != 0][0])
+        raise ScenarioError(f"SGP4 cannot propagate the protected object over the window: error {code} "
+                            f"({SGP4_ERRORS.get(code, 'unknown')}) near "
+                            f"{mjd2000_to_iso(start_mjd2000 + tf[k] / DAY_S)}", field="protected_index",
+                            value=pi, source=source)
+    n_f = len(tf)
+    radius = np.sqrt(np.einsum("ni,ni->n", r[n_f:2 * n_f], r[n_f:2 * n_f]))
+    rp_lo = float(radius.min()) - 1000.0  # 10 s sampling misses extremes by < 0.2 km
+    rp_hi = float(radius.max()) + 1000.0
+    n_steps = max(1, math.ceil(span / h_max))
+    tg = np.linspace(0.0, span, n_steps + 1)
+    _, rp, vp = _states(p_sat, jd0, fr0 + tg / DAY_S)
+    return _ProtectedMotion(sat=p_sat, jd0=jd0, fr0=fr0, span_s=span, probe_r=r, probe_v=v, radius_lo=rp_lo,
+                            radius_hi=rp_hi, t_grid=tg, r_grid=rp, v_grid=vp, step_s=span / n_steps)
+
+
+def _radial_filter(catalog: Catalog, prot: _ProtectedMotion, pi: int, dist: float
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Stage 1: the objects whose secular radius range comes within ``dist`` m of the protected
+    one's. Returns (candidates (M,) catalog positions, and q_lo, e_max, deep (N,) of
+    :func:`secular_radius_bounds` for the whole catalog)."""
+    q_lo, q_hi, e_max, deep, _ = secular_radius_bounds(catalog, prot.jd0, prot.fr0, prot.span_s)
+    keep = (q_lo <= prot.radius_hi + dist) & (q_hi >= prot.radius_lo - dist)
+    keep[pi] = False
+    return np.nonzero(keep)[0], q_lo, e_max, deep
+
+
+def _coarse_stage(catalog: Catalog, prot: _ProtectedMotion, pi: int, cand: np.ndarray, q_lo: np.ndarray,
+                  e_max: np.ndarray, deep: np.ndarray, dist: float, workers: int,
+                  progress: Callable[[str, int, int], None] | None
+                  ) -> tuple[np.ndarray, np.ndarray, list[tuple[int, int, int]], list[tuple[int, float, float]]]:
+    """Stages 2-3, coarse grid and pieces, for the candidates ``cand`` (M,) (q_lo, e_max, deep
+    (N,) as :func:`secular_radius_bounds` gives them). Returns (objects (m,), global piece numbers
+    (m,)) of the surviving pieces, the SGP4 errors and the co-located objects, as
+    :func:`_coarse_chunk` does."""
+    h = prot.step_s
+    dv_p = velocity_error_bound(velocity_inconsistency(prot.probe_r[None], prot.probe_v[None]), deep[pi:pi + 1])
+    eps_p = float(hermite_error_bound(q_lo[pi:pi + 1], e_max[pi:pi + 1], h, dv_p)[0])
+    t_all = np.concatenate([prot.t_grid, probe_offsets(prot.span_s)])
+    _JOB.update(satrecs=catalog.satrecs, jd=np.full(t_all.shape, prot.jd0), fr=prot.fr0 + t_all / DAY_S,
+                rp=prot.r_grid, vp=prot.v_grid, h=h, dist=dist, eps_p=eps_p, q_lo=q_lo, e_max=e_max, deep=deep)
+    size = max(64, min(2048, _CHUNK_ELEMENTS // len(t_all)))
+    if workers > 1:  # several chunks per worker so that they finish together
+        size = max(16, min(size, -(-len(cand) // (4 * workers))))
+    chunks = [cand[i:i + size] for i in range(0, len(cand), size)]
+    try:
+        parts = _run_coarse(chunks, workers, None if progress is None else
+                            lambda done, total: progress("coarse", done, total))
+    finally:
+        _JOB.clear()
+    objs = np.concatenate([p[0][0] for p in parts]) if parts else np.empty(0, np.int64)
+    pieces = np.concatenate([p[0][1] for p in parts]) if parts else np.empty(0, np.int64)
+    errors = [e for p in parts for e in p[1]]
+    coloc = [c for p in parts for c in p[2]]
+    return objs, pieces, errors, coloc
+
+
+def _piece_windows(objs: np.ndarray, pieces: np.ndarray, prot: _ProtectedMotion) -> list[tuple[int, float, float]]:
+    """Windows of consecutive surviving pieces (objs, pieces (m,) as :func:`_coarse_stage` gives
+    them): (object, start, end) in s from the window start, by object then time."""
+    order = np.lexsort((pieces, objs))
+    objs, pieces = objs[order], pieces[order]
+    new = np.ones(len(objs), bool)
+    new[1:] = (objs[1:] != objs[:-1]) | (pieces[1:] != pieces[:-1] + 1)
+    starts = np.nonzero(new)[0]
+    ends = np.append(starts[1:], len(objs)) - 1 if len(objs) else starts
+    hp = prot.step_s / N_PIECES
+    return [(int(objs[a]), max(0.0, pieces[a] * hp), min(prot.span_s, (pieces[b] + 1) * hp))
+            for a, b in zip(starts, ends, strict=True)]
+
+
+def _refine_windows(catalog: Catalog, prot: _ProtectedMotion, windows: list[tuple[int, float, float]],
+                    progress: Callable[[str, int, int], None] | None) -> list[tuple[int, float]]:
+    """Stage 4: (object, TCA in s) of every distance minimum inside the windows (object, start s,
+    end s), refined on SGP4; ``progress("refine", k, len(windows))`` after each window."""
+    n_max = math.sqrt(MU_WGS72 / max(prot.radius_lo - 100e3, 6.0e6) ** 3)  # mean motion at the lowest radius met
+    found: list[tuple[int, float]] = []
+    for k, (i, ta, tb) in enumerate(windows, start=1):
+        for tca in _window_minima(prot.sat, catalog.satrecs[i], prot.jd0, prot.fr0, ta, tb, n_max):
+            found.append((i, tca))
+        if progress is not None:
+            progress("refine", k, len(windows))
+    return found
+
+
+def _close_approaches(catalog: Catalog, prot: _ProtectedMotion, found: list[tuple[int, float]],
+                      start_mjd2000: float, dist: float) -> list[Approach]:
+    """The :class:`Approach` of each (object, TCA in s) in ``found`` with a miss below ``dist`` m,
+    by TCA, with both states converted to EME2000."""
+    approaches = []
+    for i, tca in sorted(found, key=lambda x: x[1]):
+        fr = np.array([prot.fr0 + tca / DAY_S])
+        _, r1, v1 = _states(prot.sat, prot.jd0, fr)
+        _, r2, v2 = _states(catalog.satrecs[i], prot.jd0, fr)
+        miss = float(np.linalg.norm(r2[0] - r1[0]))
+        if not miss < dist:
+            continue
+        tca_mjd = start_mjd2000 + tca / DAY_S
+        jd_tt = JD_MJD2000 + tca_mjd + TT_MINUS_UTC_S / DAY_S
+        (rp_e, r2_e), (vp_e, v2_e) = teme_to_eme2000(np.concatenate([r1, r2]), np.concatenate([v1, v2]), jd_tt)
+        approaches.append(Approach(index=i, norad=int(catalog.norad[i]), name=catalog.names[i],
+                                   tca_mjd2000=float(tca_mjd), tca_utc=mjd2000_to_iso(tca_mjd, digits=6),
+                                   miss_m=miss, rel_speed_m_s=float(np.linalg.norm(v2[0] - v1[0])),
+                                   r_protected_m=rp_e, v_protected_m_s=vp_e, r_object_m=r2_e, v_object_m_s=v2_e))
+    return approaches
+
+
+def _skipped_and_colocated(catalog: Catalog, errors: list[tuple[int, int, int]],
+                           coloc: list[tuple[int, float, float]], start_mjd2000: float, t_grid: np.ndarray
+                           ) -> tuple[list[SkippedObject], list[ColocatedObject]]:
+    """The coarse stage's SGP4 errors (object, code, grid point of ``t_grid`` (K,) s) and co-located
+    objects (object, min, max distance in m) as result records, by object."""
+    skipped = [SkippedObject(index=i, norad=int(catalog.norad[i]), name=catalog.names[i], code=code,
+                             message=SGP4_ERRORS.get(code, f"SGP4 error {code}"),
+                             first_error_mjd2000=float(start_mjd2000 + t_grid[k] / DAY_S))
+               for i, code, k in sorted(errors)]
+    colocated = [ColocatedObject(index=i, norad=int(catalog.norad[i]), name=catalog.names[i], min_distance_m=lo,
+                                 max_distance_m=hi) for i, lo, hi in sorted(coloc)]
+    return skipped, colocated
+
+
 def screen(catalog: Catalog, protected_index: int, start_mjd2000: float, days: float,
            threshold_m: float = 10_000.0, step_s: float | None = None, workers: int = 1,
            protected_motion: Any = None, progress: Callable[[str, int, int], None] | None = None) -> ScreenResult:
@@ -565,126 +749,33 @@ def screen(catalog: Catalog, protected_index: int, start_mjd2000: float, days: f
     timings: dict[str, float] = {}
     t_start = time.perf_counter()
     n_obj = len(catalog)
-    if isinstance(protected_index, bool) or not isinstance(protected_index, int | np.integer) \
-            or not 0 <= int(protected_index) < n_obj:
-        raise ScenarioError(f"must be an object position in the catalog (0..{n_obj - 1}); use "
-                            "catalog.index_of(norad)", field="protected_index", value=protected_index)
-    pi = int(protected_index)
-    for name, value in (("start_mjd2000", start_mjd2000), ("days", days), ("threshold_m", threshold_m)):
-        if not isinstance(value, int | float | np.floating | np.integer) or not math.isfinite(value):
-            raise ScenarioError("must be a finite number", field=name, value=value)
-    if days <= 0:
-        raise ScenarioError("must be positive", field="days", value=days)
-    if threshold_m <= 0:
-        raise ScenarioError("must be positive", field="threshold_m", value=threshold_m)
-    h_max = DEFAULT_STEP_S if step_s is None else step_s
-    if not isinstance(h_max, int | float | np.floating) or not math.isfinite(h_max) or h_max <= 0:
-        raise ScenarioError("must be a positive number of seconds", field="step_s", value=step_s)
-    if not isinstance(workers, int) or workers < 1:
-        raise ScenarioError("must be a positive integer", field="workers", value=workers)
-
+    pi, h_max = _checked_arguments(n_obj, protected_index, start_mjd2000, days, threshold_m, step_s, workers)
     span = float(days) * DAY_S
     dist = float(threshold_m)
     jd0, fr0 = julian_date_split(start_mjd2000)
     p_sat = catalog.satrecs[pi] if protected_motion is None else protected_motion
-    p_norad = int(catalog.norad[pi])
+    prot = _protected_motion(p_sat, jd0, fr0, span, h_max, start_mjd2000, pi, catalog.source)
 
-    # protected object: radius range, velocity inconsistency, grid states
-    tf = np.linspace(0.0, span, math.ceil(span / PROTECTED_SAMPLE_S) + 1)
-    err, r, v = _states(p_sat, jd0, fr0 + np.concatenate([tf - PROBE_TAU_S, tf, tf + PROBE_TAU_S]) / DAY_S)
-    if err.any():
-        k = int(np.argmax(err != 0)) % len(tf)
-        code = int(err[err != 0][0])
-        raise ScenarioError(f"SGP4 cannot propagate the protected object over the window: error {code} "
-                            f"({SGP4_ERRORS.get(code, 'unknown')}) near "
-                            f"{mjd2000_to_iso(start_mjd2000 + tf[k] / DAY_S)}", field="protected_index",
-                            value=pi, source=catalog.source)
-    n_f = len(tf)
-    radius = np.sqrt(np.einsum("ni,ni->n", r[n_f:2 * n_f], r[n_f:2 * n_f]))
-    rp_lo = float(radius.min()) - 1000.0  # 10 s sampling misses extremes by < 0.2 km
-    rp_hi = float(radius.max()) + 1000.0
-    n_steps = max(1, math.ceil(span / h_max))
-    h = span / n_steps
-    tg = np.linspace(0.0, span, n_steps + 1)
-    _, rp, vp = _states(p_sat, jd0, fr0 + tg / DAY_S)
-
-    # stage 1: radial filter
     t0 = time.perf_counter()
-    q_lo, q_hi, e_max, deep, _ = secular_radius_bounds(catalog, jd0, fr0, span)
-    keep = (q_lo <= rp_hi + dist) & (q_hi >= rp_lo - dist)
-    keep[pi] = False
-    cand = np.nonzero(keep)[0]
+    cand, q_lo, e_max, deep = _radial_filter(catalog, prot, pi, dist)
     timings["radial_filter"] = time.perf_counter() - t0
 
-    # stage 2-3: coarse grid and pieces
     t0 = time.perf_counter()
-    dv_p = velocity_error_bound(velocity_inconsistency(r[None], v[None]), deep[pi:pi + 1])
-    eps_p = float(hermite_error_bound(q_lo[pi:pi + 1], e_max[pi:pi + 1], h, dv_p)[0])
-    t_all = np.concatenate([tg, probe_offsets(span)])
-    _JOB.update(satrecs=catalog.satrecs, jd=np.full(t_all.shape, jd0), fr=fr0 + t_all / DAY_S, rp=rp, vp=vp, h=h,
-                dist=dist, eps_p=eps_p, q_lo=q_lo, e_max=e_max, deep=deep)
-    size = max(64, min(2048, _CHUNK_ELEMENTS // len(t_all)))
-    if workers > 1:  # several chunks per worker so that they finish together
-        size = max(16, min(size, -(-len(cand) // (4 * workers))))
-    chunks = [cand[i:i + size] for i in range(0, len(cand), size)]
-    try:
-        parts = _run_coarse(chunks, workers, None if progress is None else
-                            lambda done, total: progress("coarse", done, total))
-    finally:
-        _JOB.clear()
-    objs = np.concatenate([p[0][0] for p in parts]) if parts else np.empty(0, np.int64)
-    pieces = np.concatenate([p[0][1] for p in parts]) if parts else np.empty(0, np.int64)
-    errors = [e for p in parts for e in p[1]]
-    coloc = [c for p in parts for c in p[2]]
+    objs, pieces, errors, coloc = _coarse_stage(catalog, prot, pi, cand, q_lo, e_max, deep, dist, workers, progress)
     timings["coarse"] = time.perf_counter() - t0
 
-    # stage 4: windows of consecutive pieces, refined on SGP4
     t0 = time.perf_counter()
-    order = np.lexsort((pieces, objs))
-    objs, pieces = objs[order], pieces[order]
-    new = np.ones(len(objs), bool)
-    new[1:] = (objs[1:] != objs[:-1]) | (pieces[1:] != pieces[:-1] + 1)
-    starts = np.nonzero(new)[0]
-    ends = np.append(starts[1:], len(objs)) - 1 if len(objs) else starts
-    hp = h / N_PIECES
-    n_max = math.sqrt(MU_WGS72 / max(rp_lo - 100e3, 6.0e6) ** 3)  # mean motion at the lowest radius met
-    found: list[tuple[int, float]] = []
-    for k, (a, b) in enumerate(zip(starts, ends, strict=True), start=1):
-        i = int(objs[a])
-        ta = max(0.0, pieces[a] * hp)
-        tb = min(span, (pieces[b] + 1) * hp)
-        for tca in _window_minima(p_sat, catalog.satrecs[i], jd0, fr0, ta, tb, n_max):
-            found.append((i, tca))
-        if progress is not None:
-            progress("refine", k, len(starts))
-    approaches = []
-    for i, tca in sorted(found, key=lambda x: x[1]):
-        fr = np.array([fr0 + tca / DAY_S])
-        _, r1, v1 = _states(p_sat, jd0, fr)
-        _, r2, v2 = _states(catalog.satrecs[i], jd0, fr)
-        miss = float(np.linalg.norm(r2[0] - r1[0]))
-        if not miss < dist:
-            continue
-        tca_mjd = start_mjd2000 + tca / DAY_S
-        jd_tt = JD_MJD2000 + tca_mjd + TT_MINUS_UTC_S / DAY_S
-        (rp_e, r2_e), (vp_e, v2_e) = teme_to_eme2000(np.concatenate([r1, r2]), np.concatenate([v1, v2]), jd_tt)
-        approaches.append(Approach(index=i, norad=int(catalog.norad[i]), name=catalog.names[i],
-                                   tca_mjd2000=float(tca_mjd), tca_utc=mjd2000_to_iso(tca_mjd, digits=6),
-                                   miss_m=miss, rel_speed_m_s=float(np.linalg.norm(v2[0] - v1[0])),
-                                   r_protected_m=rp_e, v_protected_m_s=vp_e, r_object_m=r2_e, v_object_m_s=v2_e))
+    windows = _piece_windows(objs, pieces, prot)
+    found = _refine_windows(catalog, prot, windows, progress)
+    approaches = _close_approaches(catalog, prot, found, start_mjd2000, dist)
     timings["refine"] = time.perf_counter() - t0
     timings["total"] = time.perf_counter() - t_start
 
-    skipped = [SkippedObject(index=i, norad=int(catalog.norad[i]), name=catalog.names[i], code=code,
-                             message=SGP4_ERRORS.get(code, f"SGP4 error {code}"),
-                             first_error_mjd2000=float(start_mjd2000 + tg[k] / DAY_S))
-               for i, code, k in sorted(errors)]
-    colocated = [ColocatedObject(index=i, norad=int(catalog.norad[i]), name=catalog.names[i], min_distance_m=lo,
-                                 max_distance_m=hi) for i, lo, hi in sorted(coloc)]
-    return ScreenResult(protected_index=pi, protected_norad=p_norad, protected_name=catalog.names[pi],
-                        start_mjd2000=float(start_mjd2000), days=float(days), threshold_m=dist, step_s=h,
+    skipped, colocated = _skipped_and_colocated(catalog, errors, coloc, start_mjd2000, prot.t_grid)
+    return ScreenResult(protected_index=pi, protected_norad=int(catalog.norad[pi]), protected_name=catalog.names[pi],
+                        start_mjd2000=float(start_mjd2000), days=float(days), threshold_m=dist, step_s=prot.step_s,
                         approaches=approaches, skipped=skipped, colocated=colocated, n_objects=n_obj,
-                        n_after_radial=len(cand), n_windows=len(starts), timings_s=timings)
+                        n_after_radial=len(cand), n_windows=len(windows), timings_s=timings)
 
 
 # ----------------------------------------------------------------------------- situations

@@ -5,7 +5,7 @@
     result.plan, result.outcome, result.reward
 
 Names: ``auto`` (the default, beyond the paper: the optimum of the situation's reward over the
-whole maneuver window, see :mod:`spacenav.agents.auto`); the paper's Table 3 agents (DESIGN.md
+whole maneuver window, see :mod:`spacenav.agents.auto`); the paper's Table 3 agents (docs/design.md
 §3) ``baseline``, ``gs``, ``gs-ce``, ``ce-{in-track,in-plane,out-of-plane}-{half,auto}``; and
 ``cmaes`` (beyond the paper).
 CE agents run twice with independent seeds and keep the better result, as the paper
@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..engine.environment import Environment
-from ..errors import SpaceNavError
+from ..errors import SpaceNavError, unknown_name
 from ..plugin_names import DEFAULT_AGENT
 from .auto import LATER_IMPULSES, AutoAgent, Survey, auto_space
 from .base import Agent, OptimizeResult, Progress, best_of, no_danger_result, run
@@ -32,10 +32,24 @@ from .cross_entropy import CrossEntropyAgent
 from .grid_search import BaselineAgent, GridSearchAgent
 from .space import Danger, ManeuverSpace, assess_danger, max_dv
 
-__all__ = ["AGENTS", "DEFAULT_AGENT", "Agent", "AgentSpec", "AutoAgent", "CmaesAgent", "CrossEntropyAgent", "Danger",
-           "ManeuverSpace",
-           "OptimizeResult", "assess_danger", "check_agent", "cross_entropy_runs", "max_dv", "optimize",
-           "register_agent"]
+__all__ = [
+    "AGENTS",
+    "DEFAULT_AGENT",
+    "Agent",
+    "AgentSpec",
+    "AutoAgent",
+    "CmaesAgent",
+    "CrossEntropyAgent",
+    "Danger",
+    "ManeuverSpace",
+    "OptimizeResult",
+    "assess_danger",
+    "cross_entropy_runs",
+    "get_agent",
+    "max_dv",
+    "optimize",
+    "register_agent",
+]
 
 
 @dataclass(frozen=True)
@@ -139,10 +153,13 @@ for _direction in ("in-track", "in-plane", "out-of-plane"):
 register_agent("cmaes", CmaesAgent.summary + ", out-of-plane dv, epoch optimized", _cmaes)
 
 
-def check_agent(name: str) -> None:
-    """SpaceNavError naming the value and the known agents unless ``name`` is registered."""
-    if name not in AGENTS:
-        raise SpaceNavError(f"unknown agent (known: {', '.join(AGENTS)})", field="agent", value=name)
+def get_agent(name: str, field: str = "agent") -> AgentSpec:
+    """The agent registered as ``name``; a SpaceNavError naming ``field``, the known agents and the
+    closest one otherwise."""
+    try:
+        return AGENTS[name]
+    except (KeyError, TypeError):
+        raise unknown_name("agent", name, AGENTS, field) from None
 
 
 def optimize(env: Environment, agent: str = DEFAULT_AGENT, *, seed: int = 0, maneuvers: int = 1,
@@ -166,14 +183,14 @@ def optimize(env: Environment, agent: str = DEFAULT_AGENT, *, seed: int = 0, man
     reward, evaluations, wall time and a message.
     """
     start = time.perf_counter()
-    check_agent(agent)
+    spec = get_agent(agent)
     if not isinstance(maneuvers, int) or maneuvers < 1:
         raise SpaceNavError("must be a whole number >= 1", field="maneuvers", value=maneuvers)
     danger = assess_danger(env)
-    if not danger.any and not (AGENTS[agent].always and danger.total_pc > 0.0):
-        return no_danger_result(env, agent, danger, start)
+    if not danger.any and not (spec.always and danger.total_pc > 0.0):
+        return no_danger_result(env, agent, danger, start).judged(env.situation)
     rng = np.random.default_rng(seed)
-    results = AGENTS[agent].runs(env, rng, maneuvers, return_impulse, danger, budget, progress, agent)
+    results = spec.runs(env, rng, maneuvers, return_impulse, danger, budget, progress, agent)
     best = best_of(results)
     best.wall_s = time.perf_counter() - start
-    return best
+    return best.judged(env.situation)

@@ -50,14 +50,16 @@ The result is never worse than "no maneuver" (the loop's first candidate) nor th
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
+from ..constants import ELEMENT_NAMES, SECONDS_PER_DAY
 from ..core import frames, impulsive, kepler, linear_pc
 from ..engine import PlanBatch
 from ..engine.environment import Environment, deviation_values
 from ..engine.outcome import APPROACH_KINDS
-from ..model import ELEMENT_NAMES, SECONDS_PER_DAY, ManeuverPlan
+from ..model import ManeuverPlan
 from ..reward import DEFAULT_PC_MAX
 from .base import Agent
 from .cma_batch import BatchCMA
@@ -686,6 +688,7 @@ class AutoAgent(Agent):
         self._learned_before = self.model.learned  # passes learned before the ladder (see score)
         self.model_popsize = int(model_popsize)
         self.refine: BatchCMA | None = None
+        self._stopped: dict[str, Any] = {}  # why the search ended: Agent.stop()
         self.stage = "ladder"  # then "relook", "repair" (M > 1), "refine", "polish" (two rounds), "done"
         self.polish_round = 0
 
@@ -998,6 +1001,7 @@ class AutoAgent(Agent):
         self.used += len(x)
         if self.stage == "ladder":
             x0, _ = self._best_rungs(x, rewards, self.relook_starts)
+            self._stopped = {"ladder": "no feasible start"}
             self._ladder_best = x0
             if self.model.learned > self._learned_before:
                 # a maneuver created passes: relook also from the starts the model rated best, which
@@ -1033,17 +1037,20 @@ class AutoAgent(Agent):
         if self.stage == "polish":
             self.polish_round += 1
             if self.polish_round >= 2:
+                self._stopped = {**self._stopped, "polish_rounds": self.polish_round}
                 self.stage = "done"
             return
         a, lam, _ = self._shape
         self.refine.tell(rewards.reshape(a, lam))
         if self.refine.stop() or self.used >= self._budget:
+            self._stopped = ({"refine": "every CMA-ES search converged (tolx or tolfun)"} if self.refine.stop()
+                             else {"refine_evaluations": self.evaluations})
             self.stage = "polish" if self.best_x is not None else "done"
 
-    def stop(self) -> bool:
-        if self.stage == "ladder":
-            return len(self.candidate_x) == 0
-        return self.stage == "done"
+    def stop(self) -> dict[str, Any]:
+        if self.stage == "ladder" and len(self.candidate_x) == 0:
+            return {"ladder": "no candidate plan"}
+        return self._stopped if self.stage == "done" else {}
 
 
 def _appended(base: ManeuverPlan, added: PlanBatch) -> PlanBatch:

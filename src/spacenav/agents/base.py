@@ -15,13 +15,17 @@ import time
 from abc import ABC, abstractmethod
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from ..engine import PlanBatch
 from ..engine.environment import Environment
 from ..engine.outcome import Outcome
-from ..model import ManeuverPlan
+from ..io.plans import plan_to_json_data
+from ..model import ManeuverPlan, Situation
+from ..strict_json import finite_or_none
+from ..verdict import Verdict, verdict
 from .space import Danger, ManeuverSpace, assess_danger
 
 
@@ -49,8 +53,9 @@ class Agent(ABC):
             self.best_x = np.array(x[k])
 
     @abstractmethod
-    def stop(self) -> bool:
-        """True when the agent has nothing more to ask."""
+    def stop(self) -> dict[str, Any]:
+        """Why the agent has nothing more to ask (e.g. ``{"iterations": 30}``), as pycma's
+        ``CMAEvolutionStrategy.stop()`` says it; empty (false) while it has."""
 
     def plans(self, x: np.ndarray) -> PlanBatch:
         """The feasible plans of decision vectors ``x`` (P, dim): the space's decoding by default."""
@@ -68,7 +73,8 @@ class Agent(ABC):
 
 @dataclass
 class OptimizeResult:
-    """What :func:`optimize` returns.
+    """What :func:`optimize` returns: the one answer of every agent, written to JSON by itself
+    (:meth:`to_json_dict`) for the command line, the web app, batches and benchmarks.
 
     plan : the best feasible plan found ("no maneuver" when nothing beats it).
     outcome : its simulation.
@@ -77,6 +83,12 @@ class OptimizeResult:
     wall_s : wall time of the whole optimization (s).
     message : a sentence for the user (e.g. why no maneuver is returned).
     history : best reward after each iteration.
+    outcome_without_maneuver : the simulation of "no maneuver".
+    stopped : why the search stopped, as pycma says it (``{"iterations": 30}``, ``{"tolfun": 1e-11}``,
+        ``{"budget": 2000}`` when the evaluation budget ran out, ``{"no_danger": True}``).
+    verdict : whether the plan mitigates the situation (:func:`spacenav.verdict.verdict`).
+    objective : "reward" or "min-dv" (:data:`spacenav.model.OBJECTIVES`).
+    pc_max : the situation's Pc threshold (:attr:`spacenav.model.Situation.danger_pc`).
     """
 
     agent: str
@@ -87,6 +99,37 @@ class OptimizeResult:
     wall_s: float
     message: str = ""
     history: list[float] = field(default_factory=list)
+    outcome_without_maneuver: Outcome | None = None
+    stopped: dict[str, Any] = field(default_factory=dict)
+    verdict: Verdict | None = None
+    objective: str = "reward"
+    pc_max: float | None = None
+
+    def judged(self, situation: Situation) -> OptimizeResult:
+        """This result with the verdict, objective and Pc threshold of ``situation`` (the one planned)."""
+        self.verdict = verdict(situation, self.outcome, self.plan)
+        self.objective = "min-dv" if situation.model.reward == "min-dv" else "reward"
+        self.pc_max = situation.danger_pc
+        return self
+
+    def to_json_dict(self) -> dict[str, Any]:
+        """JSON-ready form (NaN as null): agent, objective, pc_max, plan, outcome,
+        outcome_without_maneuver, verdict, reward, evaluations, wall_s, message, stopped."""
+        return finite_or_none({
+            "agent": self.agent,
+            "objective": self.objective,
+            "pc_max": self.pc_max,
+            "plan": plan_to_json_data(self.plan),
+            "outcome": self.outcome.to_json_dict(),
+            "outcome_without_maneuver": None if self.outcome_without_maneuver is None
+            else self.outcome_without_maneuver.to_json_dict(),
+            "verdict": None if self.verdict is None else self.verdict.to_json_dict(),
+            "reward": self.reward,
+            "evaluations": self.evaluations,
+            "wall_s": self.wall_s,
+            "message": self.message,
+            "stopped": dict(self.stopped),
+        })
 
 
 Progress = Callable[[int, float, int], None]
@@ -117,11 +160,14 @@ def run(env: Environment, agent: Agent, *, name: str, budget: int | None = None,
     by one batch.
     """
     start = time.perf_counter() if start is None else start
-    nominal = env.evaluate(None)
-    best_reward = float(feasible_rewards(nominal)[0])
-    best_plan, best_outcome = ManeuverPlan(), nominal[0]
+    without_maneuver = env.evaluate(None)
+    best_reward = float(feasible_rewards(without_maneuver)[0])
+    best_plan, best_outcome = ManeuverPlan(), without_maneuver[0]
     evaluations, iteration, history = 1, 0, []
-    while not agent.stop() and (budget is None or evaluations < budget):
+    while True:
+        stopped = agent.stop() or ({"budget": budget} if budget is not None and evaluations >= budget else {})
+        if stopped:
+            break
         x = agent.ask()
         plans, outcomes, rewards = evaluate_vectors(env, agent, x)
         agent.tell(x, agent.score(outcomes, rewards))
@@ -136,16 +182,17 @@ def run(env: Environment, agent: Agent, *, name: str, budget: int | None = None,
             progress(iteration, best_reward, evaluations)
     message = "" if best_plan.impulses else "no maneuver improves on doing nothing"
     return OptimizeResult(name, best_plan, best_outcome, best_reward, evaluations,
-                          time.perf_counter() - start, message, history)
+                          time.perf_counter() - start, message, history, without_maneuver[0], dict(stopped))
 
 
 def no_danger_result(env: Environment, name: str, danger: Danger, start: float) -> OptimizeResult:
     """The "no maneuver" answer for a situation without dangerous conjunctions."""
-    nominal = env.evaluate(None)
-    return OptimizeResult(name, ManeuverPlan(), nominal[0], float(nominal.reward[0]), 1,
+    without_maneuver = env.evaluate(None)[0]
+    return OptimizeResult(name, ManeuverPlan(), without_maneuver, without_maneuver.reward, 1,
                           time.perf_counter() - start,
                           f"no dangerous conjunction (every Pc and the total Pc {danger.total_pc:.3g} are at most "
-                          f"the threshold {danger.pc_threshold:g}): no maneuver")
+                          f"the threshold {danger.pc_threshold:g}): no maneuver",
+                          outcome_without_maneuver=without_maneuver, stopped={"no_danger": True})
 
 
 def best_of(results: list[OptimizeResult]) -> OptimizeResult:

@@ -4,6 +4,7 @@ library (pycma), on the same decision space as the CE agents — beyond the pape
 from __future__ import annotations
 
 import warnings
+from typing import Any
 
 import numpy as np
 
@@ -44,5 +45,5 @@ class CmaesAgent(Agent):
         finite = np.where(np.isfinite(rewards), rewards, np.nanmin(np.where(np.isfinite(rewards), rewards, 0)) - 1e6)
         self.es.tell(self._asked, list(-finite))  # pycma minimizes
 
-    def stop(self) -> bool:
-        return bool(self.es.stop())
+    def stop(self) -> dict[str, Any]:
+        return dict(self.es.stop())  # pycma's own termination criteria, e.g. {"tolfun": 1e-11}

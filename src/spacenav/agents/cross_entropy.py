@@ -20,9 +20,11 @@ timing each epoch starts with a spread of ``epoch_sigma0_periods`` orbital perio
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
-from ..model import SECONDS_PER_DAY
+from ..constants import SECONDS_PER_DAY
 from .base import Agent
 from .space import ManeuverSpace
 
@@ -88,5 +90,9 @@ class CrossEntropyAgent(Agent):
         self.cov = self.cov * self.sigma_decay**2
         self.iteration += 1
 
-    def stop(self) -> bool:
-        return self.iteration >= self.iterations or bool(np.all(self.sigma < self.sigma_min))
+    def stop(self) -> dict[str, Any]:
+        if self.iteration >= self.iterations:
+            return {"iterations": self.iteration}
+        if np.all(self.sigma < self.sigma_min):
+            return {"sigma_min": self.sigma_min}
+        return {}

@@ -9,11 +9,13 @@ remains (each target at most once: the original crashed re-finding an avoided on
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
+from ..constants import SECONDS_PER_DAY
 from ..engine import PlanBatch
 from ..engine.environment import reward_values
-from ..model import SECONDS_PER_DAY
 from .base import Agent
 from .space import ManeuverSpace, dangerous_rows
 
@@ -43,8 +45,8 @@ class GridSearchAgent(Agent):
         super().tell(x, rewards)
         self.done = True
 
-    def stop(self) -> bool:
-        return self.done
+    def stop(self) -> dict[str, Any]:
+        return {"grid_points": self.points} if self.done else {}
 
 
 class BaselineAgent(Agent):
@@ -129,5 +131,5 @@ class BaselineAgent(Agent):
             outcome = self.env.evaluate(None)
         self._next_target(outcome)
 
-    def stop(self) -> bool:
-        return self.target is None
+    def stop(self) -> dict[str, Any]:
+        return {"conjunctions_planned": len(self.targets_done)} if self.target is None else {}

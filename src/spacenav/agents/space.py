@@ -1,6 +1,6 @@
 """The decision space of the maneuver agents: a vector of numbers <-> a maneuver plan.
 
-A :class:`ManeuverSpace` fixes what an agent may choose (DESIGN.md §3):
+A :class:`ManeuverSpace` fixes what an agent may choose (docs/design.md, Agents of the paper):
 
 - **direction**: ``"in-track"`` (dv along the velocity), ``"in-plane"`` (dv in the orbit
   plane: radial and transverse) or ``"out-of-plane"`` (any direction: R, T, N);
@@ -26,10 +26,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..constants import SECONDS_PER_DAY
 from ..core import frames, kepler
 from ..engine import PlanBatch
 from ..engine.environment import Environment
-from ..model import SECONDS_PER_DAY
 
 DIRECTIONS = {"in-track": 1, "in-plane": 2, "out-of-plane": 3}
 TIMINGS = ("half", "auto")

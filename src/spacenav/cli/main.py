@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import os
 import sys
@@ -50,9 +51,9 @@ def _console() -> Console:
 
 
 def _check_agent(name: str) -> None:
-    from ..agents import check_agent
+    from ..agents import get_agent
 
-    check_agent(name)
+    get_agent(name)
 
 
 def _note_first_compile() -> None:
@@ -93,40 +94,20 @@ def simulate(
                                                                "screening distance (m)")] = None,
 ) -> None:
     """Simulate a situation, without or with a maneuver plan: conjunctions and result values."""
-    from ..io.inputs import check_no_escape
     from ..io.plans import read_plan
+    from ..planning import simulate as simulate_plan
     from .render import print_simulation
 
     overrides = {k: v for k, v in (("pc_method", pc_method), ("screening_distance_m", screening_distance_m))
                  if v is not None}
-    situation, env = _load(scenario, overrides)
-    maneuver = read_plan(plan, env) if plan is not None else None
-    if maneuver is not None:
-        maneuver.check(situation, source=str(plan))
-    batch = env.evaluate(maneuver)
-    outcome = batch[0]
-    if maneuver is not None:
-        check_no_escape(maneuver, outcome, str(plan))
-    notes = _validity_warnings(env, batch)
+    _, env = _load(scenario, overrides)
+    sim = simulate_plan(env, read_plan(plan, env) if plan is not None else None, source=str(plan))
     if as_json:
-        print(strict_json.dumps({**outcome.to_json_dict(), "warnings": notes}))
+        print(strict_json.dumps(sim.to_json_dict()))
         return
-    nominal = env.evaluate(None)[0] if maneuver is not None else outcome
-    print_simulation(_console(), env, maneuver, outcome, nominal)
-    for note in notes:
+    print_simulation(_console(), env, sim.plan, sim.outcome, sim.outcome_without_maneuver)
+    for note in sim.warnings:
         Console(stderr=True).print(f"warning: {escape_markup(note)}", style="yellow", highlight=False)
-
-
-def _validity_warnings(env: Environment, batch) -> list[str]:
-    """One sentence per close approach whose 2D Pc is not trustworthy (slow or long encounter)."""
-    if env.pc_method.inputs != "encounter-plane":
-        return []
-    notes = []
-    for conj, check in env.check_2d_validity(batch):
-        if not check.valid:
-            notes.append(f"{conj.object} at {conj.tca_mjd2000:.6f} (MJD2000): the 2D Pc ({env.pc_method.name}) "
-                         f"may be wrong: {check.reasons[0]} — use --pc-method nc3d or monte-carlo")
-    return notes
 
 
 def _make_directory(path: Path) -> None:
@@ -139,7 +120,7 @@ def _make_directory(path: Path) -> None:
 
 def _load(scenario: Path, overrides: dict, objective: str = "reward", pc_max: float | None = None) -> tuple:
     """Read a scenario, apply command-line model overrides and the objective, build its Environment."""
-    from ..engine import Environment
+    from ..engine import Environment, model_plugins
     from ..io.scenario import read_scenario
 
     _check_objective(objective, pc_max)
@@ -147,6 +128,7 @@ def _load(scenario: Path, overrides: dict, objective: str = "reward", pc_max: fl
     if overrides:
         try:
             situation = situation.with_model(**overrides)
+            model_plugins(situation.model)
         except SpaceNavError as err:
             raise err.with_source("command line") from None
     _note_first_compile()
@@ -205,51 +187,41 @@ def optimize(
     """Find the maneuver plan that maximizes the situation's reward, or with --objective min-dv the
     cheapest that meets --pc-max (with --catalog: re-screened against the whole catalog, planning
     again while it meets a dangerous object outside the situation)."""
-    from ..io.plans import plan_to_json_data, write_plan
-    from ..verdict import verdict
+    from ..io.plans import write_plan
 
     _check_agent(agent)
     _, env = _load(scenario, {"pc_method": pc_method} if pc_method else {}, objective, pc_max)
-    env, result, rescreened = _plan(env, agent, seed, maneuvers, return_impulse, as_json, (catalog, duplicates),
-                                    rescreen_km, max_rounds)
+    from ..planning import plan_situation
+
+    run, rescreen = _planner(agent, seed, maneuvers, return_impulse, as_json, catalog, duplicates, rescreen_km,
+                             max_rounds)
+    planned = plan_situation(env, run, **rescreen)
     if out is not None:
-        write_plan(result.plan, out)
-    judged = verdict(env.situation, result.outcome, result.plan)
-    nominal = env.evaluate(None)[0]
+        write_plan(planned.result.plan, out)
     if as_json:
-        print(strict_json.dumps({
-            "agent": agent,
-            "objective": objective,
-            "pc_max": env.situation.danger_pc,
-            "plan": plan_to_json_data(result.plan),
-            "outcome": result.outcome.to_json_dict(),
-            "outcome_without_maneuver": nominal.to_json_dict(),
-            "verdict": judged.to_json_dict(),
-            "evaluations": result.evaluations,
-            "wall_s": result.wall_s,
-            "message": result.message,
-            "rescreen": None if rescreened is None else rescreened.to_dict(),
-        }))
+        print(strict_json.dumps(planned.to_json_dict()))
     else:
-        _print_result(env, agent, result, nominal, judged, rescreened)
+        _print_result(planned)
         if out is not None:
             Console(stderr=True).print(f"wrote {out}")
-    if not judged.mitigated:
+    if not planned.result.verdict.mitigated:
         raise typer.Exit(EXIT_NOT_MITIGATED)
 
 
-def _plan(env: Environment, agent: str, seed: int, maneuvers: int, return_impulse: bool, quiet: bool,
-          catalog: tuple[Path | None, str], rescreen_km: float, max_rounds: int):
-    """Optimize; with a catalog (its path and --duplicates), re-screen and plan again
-    (spacenav.rescreen). Returns (env, result, rescreened or None), env being the final situation's."""
-    catalog, duplicates = catalog
+def _planner(agent: str, seed: int, maneuvers: int, return_impulse: bool, quiet: bool, catalog: Path | None,
+             duplicates: str, rescreen_km: float, max_rounds: int) -> tuple:
+    """What :func:`spacenav.planning.plan_situation` needs from the options: the optimizer (with a
+    progress bar unless ``quiet``) and the re-screen options (the catalog read with --duplicates,
+    the distance, the rounds, a line per round on stderr); no catalog: a note that there is none."""
+    def run(on: Environment):
+        return _run_agent(on, agent, seed, maneuvers, return_impulse, quiet)
+
     if catalog is None:
         if not quiet:
             Console(stderr=True).print("note: the plan is not re-screened against a catalog (give --catalog)",
                                        style="dim", highlight=False)
-        return env, _run_agent(env, agent, seed, maneuvers, return_impulse, quiet=quiet), None
+        return run, {}
     from ..catalog import load_catalog
-    from ..rescreen import optimize_rescreened
 
     objects = load_catalog(catalog, duplicates=duplicates, option="--duplicates")
     err = Console(stderr=True)
@@ -269,18 +241,19 @@ def _plan(env: Environment, agent: str, seed: int, maneuvers: int, return_impuls
         err.print(escape_markup(text + (f"; added {', '.join(added)}; planning again" if added else
                                         f"; stopping after {k} round(s)")), style="yellow", highlight=False)
 
-    out = optimize_rescreened(env, objects, lambda e: _run_agent(e, agent, seed, maneuvers, return_impulse, quiet),
-                              threshold_m=rescreen_km * 1e3, max_rounds=max_rounds, on_round=on_round)
-    return out.environment, out.result, out
+    return run, {"catalog": objects, "rescreen_m": rescreen_km * 1e3, "max_rounds": max_rounds,
+                 "on_round": on_round}
 
 
-def _print_result(env: Environment, agent: str, result, nominal, judged, rescreened=None) -> None:
+def _print_result(planned) -> None:
     """The plan, the before/after tables and result values, the re-screen, a one-line summary and
-    the verdict ``judged`` (:func:`spacenav.verdict.verdict` of the result)."""
+    the verdict of a :class:`spacenav.planning.Planned`."""
     from .render import print_rescreen, print_simulation
 
+    env, result, rescreened = planned.environment, planned.result, planned.rescreened
     console = _console()
-    print_simulation(console, env, result.plan if result.plan.impulses else None, result.outcome, nominal)
+    print_simulation(console, env, result.plan if result.plan.impulses else None, result.outcome,
+                     result.outcome_without_maneuver)
     if rescreened is not None:
         print_rescreen(console, rescreened)
         left = rescreened.report.uncounted_dangerous
@@ -288,8 +261,10 @@ def _print_result(env: Environment, agent: str, result, nominal, judged, rescree
             Console(stderr=True).print(f"warning: after {len(rescreened.reports)} round(s) the plan still has "
                                        f"{len(left)} dangerous approach(es) not counted in its reward (see the "
                                        "re-screen table; --max-rounds)", style="yellow", highlight=False)
-    summary = f"{agent}: reward {result.reward:.6g}, {result.evaluations} plans evaluated in {result.wall_s:.2f} s"
+    summary = (f"{result.agent}: reward {result.reward:.6g}, {result.evaluations} plans evaluated in "
+               f"{result.wall_s:.2f} s")
     console.print(summary + (f"; {escape_markup(result.message)}" if result.message else ""), highlight=False)
+    judged = result.verdict
     console.print(escape_markup(judged.line()), style="green" if judged.mitigated else "bold red", highlight=False)
 
 
@@ -411,11 +386,11 @@ def cdm(
 ) -> None:
     """Our Pc of each CDM's conjunction beside the CDM's own numbers; bad files are reported and skipped.
     With --optimize: the maneuver plan for the situation they describe (and --opm / --oem files)."""
-    from ..collision import get_method
+    from ..collision import get_pc_method
     from ..io.cdm import CdmWarning, assess, read_cdm
     from ..model import DEFAULT_DANGER_PC
 
-    get_method(method)  # an unknown method is a usage error before any file is read
+    get_pc_method(method, "--method")  # an unknown method is a usage error before any file is read
     _check_objective(objective, pc_max)
     _note_first_compile()
     results, errors = [], []
@@ -431,8 +406,7 @@ def cdm(
         out = {"conjunctions": [a.as_json(danger_pc) for a in results], "errors": errors}
         if plan_it and results:
             out.update(_plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, mass_kg, isp_s,
-                                       True, method, (catalog, duplicates), rescreen_km, max_rounds, objective,
-                                       pc_max))
+                                       True, method, catalog, duplicates, rescreen_km, max_rounds, objective, pc_max))
         print(strict_json.dumps(out))
         if errors:
             raise typer.Exit(1)
@@ -453,7 +427,7 @@ def cdm(
         if disagreement:
             err_console.print(f"warning: {escape_markup(a.conjunction.file)}: {escape_markup(disagreement)}",
                               style="yellow", highlight=False)
-        if not a.valid_2d and get_method(method).inputs == "encounter-plane":
+        if not a.valid_2d and get_pc_method(method).inputs == "encounter-plane":
             err_console.print(f"warning: {escape_markup(a.conjunction.file)}: the 2D Pc may be wrong: "
                               f"{escape_markup(a.reasons_2d[0])} — use --method nc3d", style="yellow",
                               highlight=False)
@@ -462,7 +436,7 @@ def cdm(
     planned = None
     if plan_it and results:
         planned = _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, mass_kg, isp_s, False,
-                                  method, (catalog, duplicates), rescreen_km, max_rounds, objective, pc_max)
+                                  method, catalog, duplicates, rescreen_km, max_rounds, objective, pc_max)
     if errors:
         raise typer.Exit(1)
     if planned is not None and planned["verdict"]["status"] != "mitigated":
@@ -470,36 +444,26 @@ def cdm(
 
 
 def _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, mass_kg, isp_s, quiet,
-                    method, catalog, rescreen_km, max_rounds, objective="reward", pc_max=None) -> dict:
-    """Optimize the situation of the CDMs; print it (unless ``quiet``) and write OPM / OEM; the JSON fields."""
-    from ..engine import Environment
-    from ..io.ccsds_plan import write_oem, write_opm
-    from ..io.plans import plan_to_json_data
-    from ..verdict import verdict
+                    method, catalog, duplicates, rescreen_km, max_rounds, objective="reward", pc_max=None) -> dict:
+    """Plan the situation of the CDMs (:func:`spacenav.planning.plan_cdms`); print it (unless
+    ``quiet``) and write the OPM / OEM; the JSON fields."""
+    from ..planning import plan_cdms
 
     _check_agent(agent)
-    conjunctions = [a.conjunction for a in results]
-    situation = _situation_of_cdms(conjunctions, hbr, earliest, lead_days, method).with_objective(objective, pc_max)
-    env, result, rescreened = _plan(Environment(situation), agent, seed, 1, False, quiet, catalog, rescreen_km,
-                                    max_rounds)
-    written, primary = [], conjunctions[0].primary
-    names = {"object_name": primary.name or primary.label, "object_id": primary.ccsds_object_id}
+    run, rescreen = _planner(agent, seed, 1, False, quiet, catalog, duplicates, rescreen_km, max_rounds)
+    with _cdm_options(earliest):
+        planned = plan_cdms([a.conjunction for a in results], run, hbr_m=hbr, earliest_mjd2000=_epoch(earliest),
+                            lead_days=lead_days, pc_method=method, objective=objective, pc_max=pc_max, **rescreen)
+    written = []
     if opm is not None:
-        written.append(str(write_opm(opm, env, result.plan, mass_kg=mass_kg, isp_s=isp_s, **names)))
+        written.append(str(planned.write_opm(opm, mass_kg=mass_kg, isp_s=isp_s)))
     if oem is not None:
-        written.append(str(write_oem(oem, env, result.plan, **names)))
-    nominal = env.evaluate(None)[0]
-    judged = verdict(env.situation, result.outcome, result.plan)
+        written.append(str(planned.write_oem(oem)))
     if not quiet:
-        _print_result(env, agent, result, nominal, judged, rescreened)
+        _print_result(planned)
         for path in written:
             Console(stderr=True).print(f"wrote {path}")
-    return {"agent": agent, "objective": objective, "pc_max": env.situation.danger_pc,
-            "plan": plan_to_json_data(result.plan), "outcome": result.outcome.to_json_dict(),
-            "verdict": judged.to_json_dict(),
-            "outcome_without_maneuver": nominal.to_json_dict(), "evaluations": result.evaluations,
-            "wall_s": result.wall_s, "written": written,
-            "rescreen": None if rescreened is None else rescreened.to_dict()}
+    return {**planned.to_json_dict(), "written": written}
 
 
 def _read_cdms(paths: list[Path]) -> list:
@@ -517,21 +481,33 @@ def _read_cdms(paths: list[Path]) -> list:
     return cdms
 
 
-def _situation_of_cdms(conjunctions, hbr: float | None, earliest: str | None, lead_days: float, method: str):
-    """:func:`spacenav.io.cdm.situation_from_cdms` with the options of ``cdm`` and ``report``: --hbr (m),
-    --earliest (UTC or MJD2000 text), --lead-days (days), --method; a bad epoch names --earliest."""
+def _epoch(earliest: str | None) -> float | None:
+    """--earliest (UTC or MJD2000 text) in MJD2000 days; a bad epoch names --earliest."""
     from ..epochs import parse_epoch
-    from ..io.cdm import situation_from_cdms
 
-    start = None if earliest is None else parse_epoch(earliest, "--earliest")
+    return None if earliest is None else parse_epoch(earliest, "--earliest")
+
+
+@contextlib.contextmanager
+def _cdm_options(earliest: str | None):
+    """An error about the earliest maneuver epoch names the option the user gave (--earliest)."""
     try:
-        return situation_from_cdms(conjunctions, hbr_m=hbr, lead_days=lead_days, pc_method=method,
-                                   earliest_mjd2000=start)
+        yield
     except SpaceNavError as err:
-        if err.field == "earliest":  # name the option the user gave
+        if err.field == "earliest":
             raise SpaceNavError(err.reason.replace("a longer lead time", "--lead-days"), field="--earliest",
                                 value=earliest) from None
         raise
+
+
+def _situation_of_cdms(conjunctions, hbr: float | None, earliest: str | None, lead_days: float, method: str):
+    """:func:`spacenav.io.cdm.situation_from_cdms` with the options of ``cdm`` and ``report``: --hbr (m),
+    --earliest (UTC or MJD2000 text), --lead-days (days), --method; a bad epoch names --earliest."""
+    from ..io.cdm import situation_from_cdms
+
+    with _cdm_options(earliest):
+        return situation_from_cdms(conjunctions, hbr_m=hbr, lead_days=lead_days, pc_method=method,
+                                   earliest_mjd2000=_epoch(earliest))
 
 
 @app.command()
@@ -699,7 +675,7 @@ def report(
     """A self-contained HTML report with figures: distances, encounter planes, the maneuver trade
     space, reward components, the plan and the report's provenance. The inputs are read as
     ``spacenav simulate`` reads a scenario and ``spacenav cdm`` reads CDMs."""
-    from ..collision import get_method
+    from ..collision import get_pc_method
     from ..engine import Environment
     from ..io.inputs import ACCEPTED, CDM_SUFFIXES, SCENARIO_SUFFIXES
     from ..io.plans import read_plan
@@ -711,7 +687,7 @@ def report(
     if agent is not None:
         _check_agent(agent)
     if method is not None:
-        get_method(method)  # an unknown method is a usage error before any file is read
+        get_pc_method(method, "--method")  # an unknown method is a usage error before any file is read
     suffixes = {path.suffix.lower() for path in inputs}
     cdms = []
     if suffixes <= set(CDM_SUFFIXES):

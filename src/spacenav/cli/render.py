@@ -9,9 +9,10 @@ from rich.markup import escape
 from rich.table import Table
 from rich.text import Text
 
+from ..constants import ELEMENT_NAMES, NONSINGULAR_NAMES
 from ..engine import Environment, Outcome
 from ..epochs import mjd2000_to_iso
-from ..model import ELEMENT_NAMES, NONSINGULAR_NAMES, ManeuverPlan, Situation
+from ..model import ManeuverPlan, Situation
 from ..reward import MIN_DV_LIMITS
 
 _LABELS = {"pc": "Pc total", "fuel": "fuel (m/s)", "a": "dev a (m)", "e": "dev e", "i": "dev i (rad)",
@@ -163,7 +164,7 @@ def print_simulation(console: Console, environment: Environment, plan: ManeuverP
         rows.append(("with the plan", outcome))
     console.print(result_table(sit, rows, width))
     for v in outcome.violations:
-        console.print(f"[bold yellow]warning:[/] the plan breaks a restriction: {escape(v)}")
+        console.print(f"[bold yellow]warning:[/] the plan breaks a restriction: {escape(v.message)}")
 
 
 def print_cdm_assessments(console: Console, assessments) -> None:

@@ -19,7 +19,7 @@ import warnings
 
 import numpy as np
 
-from ..errors import SpaceNavError
+from ..errors import SpaceNavError, unknown_name
 from .covariance import (
     CovarianceWarning,
     PcWarning,
@@ -58,6 +58,7 @@ __all__ = [
     "encounter_basis",
     "frame_to_rtn",
     "frisbee_max_pc",
+    "get_pc_method",
     "inertial_velocity",
     "monte_carlo_window",
     "nc3d_single",
@@ -82,13 +83,13 @@ __all__ = [
 ]
 
 
-def get_method(name: str) -> PcMethod:
-    """The registered method ``name``; a SpaceNavError listing the known ones otherwise."""
+def get_pc_method(name: str, field: str = "pc_method") -> PcMethod:
+    """The Pc method registered as ``name``; a SpaceNavError naming ``field``, the known methods and
+    the closest one otherwise."""
     try:
         return PC_METHODS[name]
     except (KeyError, TypeError):
-        raise SpaceNavError(f"unknown Pc method (known: {', '.join(sorted(PC_METHODS))})",
-                            field="method", value=name) from None
+        raise unknown_name("Pc method", name, PC_METHODS, field) from None
 
 
 def _covariance(value, name: str, sizes: tuple[int, ...], used: int) -> np.ndarray:
@@ -136,7 +137,7 @@ def pc_2d(miss, cov, hbr, method: str = "foster", **options):
     with a negative eigenvalue is remediated as CARA does (warning), or gives
     NaN when it cannot be.
     """
-    entry = get_method(method)
+    entry = get_pc_method(method, field="method")
     if entry.inputs != "encounter-plane":
         raise SpaceNavError("needs both objects' states and 6x6 covariances: use spacenav.collision.pc()",
                             field="method", value=method)
@@ -167,7 +168,7 @@ def pc(r1, v1, cov1, r2, v2, cov2, hbr, method: str = "foster", **options):
     -------
     Pc with the broadcast batch shape (a float for scalar input).
     """
-    entry = get_method(method)
+    entry = get_pc_method(method, field="method")
     sizes, used = ((3, 6), 3) if entry.inputs == "encounter-plane" else ((6,), 6)
     r1, v1, r2, v2 = (check_array(a, n, (3,)) for a, n in ((r1, "r1"), (v1, "v1"), (r2, "r2"), (v2, "v2")))
     c1, c2 = _covariance(cov1, "cov1", sizes, used), _covariance(cov2, "cov2", sizes, used)

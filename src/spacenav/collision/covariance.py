@@ -2,7 +2,7 @@
 
 Frames: RTN <-> ECI rotations (block-wise for 6x6 state covariances, the frame's
 rotation rate neglected as CARA's RIC2ECI does), with the Earth-fixed case where
-the RTN frame must be built from the *inertial* velocity v + w x r (DESIGN.md §2;
+the RTN frame must be built from the *inertial* velocity v + w x r (docs/design.md, Frames;
 otherwise the frame is tilted by the Earth's rotation and Pc is off by ~16 % on
 real cases). Combining two objects' covariances, per-axis sigmas, and the
 remediation of non-positive-definite covariances by eigenvalue clipping as NASA

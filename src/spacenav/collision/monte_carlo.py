@@ -54,10 +54,10 @@ from typing import Any, Literal
 
 import numpy as np
 
+from ..constants import MU_EARTH
 from ..core import kepler
 from ..core.monte_carlo import closest_approach
 from ..errors import SpaceNavError
-from ..model import MU_EARTH
 from .inputs import check_array, check_hbr
 from .registry import register_pc_method
 

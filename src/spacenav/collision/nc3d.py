@@ -74,11 +74,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..constants import MU_EARTH
 from ..core import kepler
 from ..core import nc3d_kernels as kern
 from ..core.sphere_quadrature import gauss_product_rule, sphere_rule
 from ..errors import SpaceNavError
-from ..model import MU_EARTH
 from .inputs import check_array, check_hbr, scalar_or_array
 from .registry import register_pc_method
 

@@ -52,9 +52,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..constants import MU_EARTH
 from ..core import nc3d_kernels as kern
 from ..errors import SpaceNavError
-from ..model import MU_EARTH
 from . import nc3d
 from .encounter import project_to_encounter_plane
 from .methods import pc_foster
@@ -192,6 +192,91 @@ def _factor_text(log_factor: float) -> str:
     return f"10^{log_factor / math.log(10.0):.0f}"
 
 
+def _straight_line_encounter(dr: np.ndarray, dv: np.ndarray, speed: float, cov_pos: np.ndarray, hbr: float
+                             ) -> tuple[float, float, float] | None:
+    """Peak of the straight-line encounter: relative position dr (3,) m and velocity dv (3,) m/s
+    (|dv| = speed) at TCA, combined position covariance cov_pos (3, 3) m^2 with its eigenvalues
+    clipped as in Nc3D (hbr in m). Returns (T, sigma_T) in s and Q(T) = M(T)^2 + ln det A, or None
+    when the relative speed is zero."""
+    a_inv = np.empty((3, 3))
+    logdet, _ = kern.clipped_inverse(np.ascontiguousarray(cov_pos), (nc3d.FCLIP * max(hbr, 1e-3)) ** 2, a_inv)
+    vav = float(dv @ a_inv @ dv)
+    if not vav > 0.0 or speed <= 1e-10:
+        return None
+    sigma_lin = 1.0 / math.sqrt(vav)
+    t_lin = -float(dr @ a_inv @ dv) / vav
+    miss = dr + dv * t_lin
+    return t_lin, sigma_lin, float(miss @ a_inv @ miss) + logdet
+
+
+def _curved_encounter(problem, t_lin: float, sigma_lin: float, q_lin: float, speed: float, period_min: float,
+                      reasons: list[str]) -> tuple[tuple[float, float, float, float], tuple[float, float], bool]:
+    """The curved (two-body) encounter next to the straight-line one (T, sigma_T in s, Q, speed in
+    m/s), the reason appended when it does not confirm the short-encounter assumption.
+
+    Returns ((T, sigma_T, |v_rel| in m/s, ln(Nc2D curved / Pc2D straight)), NaN where it did not
+    converge; (centre, spread) in s of the conjunction bounds, the straight-line ones when it did not
+    converge; whether it converged with a minimum).
+    """
+    curved = _curved_minimum(problem, t_lin, sigma_lin, 0.5 * period_min)
+    converged = curved is not None and math.isfinite(curved[1])
+    t_c = s_c = v_c = log_corr = math.nan
+    if curved is None:
+        reasons.append("the curved-trajectory (two-body) analysis did not converge, so the short-encounter "
+                       "assumption cannot be confirmed")
+        t_mid, sigma = t_lin, sigma_lin
+    elif not math.isfinite(curved[1]):
+        reasons.append("the Mahalanobis distance along the curved trajectories has no minimum near TCA "
+                       "(Q'' <= 0): the encounter is extended")
+        t_mid, sigma = curved[0], math.inf
+    else:
+        t_c, s_c, q_c, v_c = curved
+        log_corr = math.log(s_c / sigma_lin) + math.log(v_c / speed) + 0.5 * (q_lin - q_c)
+        t_mid, sigma = t_c, s_c
+    return (t_c, s_c, v_c, log_corr), (t_mid, sigma), converged
+
+
+def _conjunction_bounds(t_mid: float, sigma: float, period_min: float, reasons: list[str]
+                        ) -> tuple[float, float, float, float]:
+    """Conjunction bounds T -/+ sqrt(2) erfcinv(gamma) sigma_T (s) about ``t_mid`` (s), and their
+    duration and offset ratios to ``period_min`` (s); the reasons appended when a ratio exceeds its
+    limit (the ratios are only judged for a finite sigma). Returns (Ta, Tb, duration, offset)."""
+    ta, tb = t_mid - _K_GAMMA * sigma, t_mid + _K_GAMMA * sigma
+    duration = (tb - ta) / period_min
+    offset = max(abs(ta), abs(tb)) / period_min
+    if math.isfinite(sigma):
+        if duration > DURATION_LIMIT:
+            reasons.append(f"the encounter lasts {duration:.3g} of the orbital period (Ta..Tb = {ta:.4g}..{tb:.4g} s), "
+                           f"more than the {DURATION_LIMIT:g} allowed for straight-line relative motion")
+        if offset > OFFSET_LIMIT:
+            reasons.append(f"the encounter reaches {offset:.3g} of the orbital period away from TCA "
+                           f"(Ta..Tb = {ta:.4g}..{tb:.4g} s), more than the {OFFSET_LIMIT:g} allowed")
+    return ta, tb, duration, offset
+
+
+def _nc3d_comparison(r1, v1, c1, r2, v2, c2, dr: np.ndarray, dv: np.ndarray, hbr: float, mu: float,
+                     reasons: list[str]) -> tuple[float, float, float]:
+    """Nc3D and the 2D Foster Pc of the conjunction (as :func:`check_2d_validity` takes it; dr, dv
+    (3,) the relative position, m, and velocity, m/s) and their measured inaccuracy 1 - min / max
+    (NaN when Nc3D did not converge), the reason appended when it exceeds INACCURACY_LIMIT or Nc3D
+    did not converge. Returns (Nc3D, Pc2D, inaccuracy)."""
+    measured = math.nan
+    nc_value = nc3d.pc_nc3d(r1, v1, c1, r2, v2, c2, hbr, mu=mu)
+    miss2, cov2d = project_to_encounter_plane(dr, dv, (c1 + c2)[:3, :3])
+    pc_value = float(pc_foster(miss2, cov2d, np.asarray(hbr)))
+    if not math.isfinite(nc_value):
+        reasons.append("Nc3D did not converge, so it cannot confirm the 2D Pc")
+    elif nc_value > 0.0 or pc_value > 0.0:
+        ratio = max(nc_value, pc_value) / max(min(nc_value, pc_value), 1e-300)
+        measured = 1.0 - 1.0 / ratio
+        if measured > INACCURACY_LIMIT:
+            reasons.append(f"Nc3D = {nc_value:.4g} and the 2D Pc = {pc_value:.4g} differ by a factor "
+                           f"{ratio:.3g} (inaccuracy {measured:.3g} > {INACCURACY_LIMIT:g})")
+    else:
+        measured = 0.0
+    return nc_value, pc_value, measured
+
+
 def check_2d_validity(r1, v1, cov1, r2, v2, cov2, hbr, *, mu: float = MU_EARTH,
                       compare_nc3d: bool = False) -> Validity2D:
     """Check whether the 2D (short-encounter) Pc is valid for one conjunction.
@@ -226,64 +311,22 @@ def check_2d_validity(r1, v1, cov1, r2, v2, cov2, hbr, *, mu: float = MU_EARTH,
     speed = float(np.linalg.norm(dv))
     reasons: list[str] = []
 
-    # straight-line encounter (position covariance eigenvalues clipped as in Nc3D)
-    a_inv = np.empty((3, 3))
-    logdet, _ = kern.clipped_inverse(np.ascontiguousarray((c1 + c2)[:3, :3]), (nc3d.FCLIP * max(hbr, 1e-3)) ** 2,
-                                     a_inv)
-    vav = float(dv @ a_inv @ dv)
-    if not vav > 0.0 or speed <= 1e-10:
+    straight = _straight_line_encounter(dr, dv, speed, (c1 + c2)[:3, :3], hbr)
+    if straight is None:
         reasons.append("relative speed is zero: the encounter never ends, so the 2D (short-encounter) Pc "
                        "is undefined")
         return Validity2D(False, reasons, relative_speed=speed, period_min=period_min,
                           duration_ratio=math.inf, offset_ratio=math.inf)
-    sigma_lin = 1.0 / math.sqrt(vav)
-    t_lin = -float(dr @ a_inv @ dv) / vav
-    miss = dr + dv * t_lin
-    q_lin = float(miss @ a_inv @ miss) + logdet
-
-    curved = _curved_minimum(problem, t_lin, sigma_lin, 0.5 * period_min)
-    converged = curved is not None and math.isfinite(curved[1])
-    t_c = s_c = v_c = log_corr = math.nan
-    if curved is None:
-        reasons.append("the curved-trajectory (two-body) analysis did not converge, so the short-encounter "
-                       "assumption cannot be confirmed")
-        t_mid, sigma = t_lin, sigma_lin
-    elif not math.isfinite(curved[1]):
-        reasons.append("the Mahalanobis distance along the curved trajectories has no minimum near TCA "
-                       "(Q'' <= 0): the encounter is extended")
-        t_mid, sigma = curved[0], math.inf
-    else:
-        t_c, s_c, q_c, v_c = curved
-        log_corr = math.log(s_c / sigma_lin) + math.log(v_c / speed) + 0.5 * (q_lin - q_c)
-        t_mid, sigma = t_c, s_c
-    ta, tb = t_mid - _K_GAMMA * sigma, t_mid + _K_GAMMA * sigma
-    duration = (tb - ta) / period_min
-    offset = max(abs(ta), abs(tb)) / period_min
+    t_lin, sigma_lin, q_lin = straight
+    (t_c, s_c, v_c, log_corr), (t_mid, sigma), converged = _curved_encounter(problem, t_lin, sigma_lin, q_lin, speed,
+                                                                             period_min, reasons)
+    ta, tb, duration, offset = _conjunction_bounds(t_mid, sigma, period_min, reasons)
     inaccuracy = 1.0 - math.exp(-abs(log_corr)) if math.isfinite(log_corr) else math.nan
-    if math.isfinite(sigma):
-        if duration > DURATION_LIMIT:
-            reasons.append(f"the encounter lasts {duration:.3g} of the orbital period (Ta..Tb = {ta:.4g}..{tb:.4g} s), "
-                           f"more than the {DURATION_LIMIT:g} allowed for straight-line relative motion")
-        if offset > OFFSET_LIMIT:
-            reasons.append(f"the encounter reaches {offset:.3g} of the orbital period away from TCA "
-                           f"(Ta..Tb = {ta:.4g}..{tb:.4g} s), more than the {OFFSET_LIMIT:g} allowed")
 
     nc_value = pc_value = None
     measured = math.nan
     if compare_nc3d:
-        nc_value = nc3d.pc_nc3d(r1, v1, c1, r2, v2, c2, hbr, mu=mu)
-        miss2, cov2d = project_to_encounter_plane(dr, dv, (c1 + c2)[:3, :3])
-        pc_value = float(pc_foster(miss2, cov2d, np.asarray(hbr)))
-        if not math.isfinite(nc_value):
-            reasons.append("Nc3D did not converge, so it cannot confirm the 2D Pc")
-        elif nc_value > 0.0 or pc_value > 0.0:
-            ratio = max(nc_value, pc_value) / max(min(nc_value, pc_value), 1e-300)
-            measured = 1.0 - 1.0 / ratio
-            if measured > INACCURACY_LIMIT:
-                reasons.append(f"Nc3D = {nc_value:.4g} and the 2D Pc = {pc_value:.4g} differ by a factor "
-                               f"{ratio:.3g} (inaccuracy {measured:.3g} > {INACCURACY_LIMIT:g})")
-        else:
-            measured = 0.0
+        nc_value, pc_value, measured = _nc3d_comparison(r1, v1, c1, r2, v2, c2, dr, dv, hbr, mu, reasons)
     elif inaccuracy > INACCURACY_LIMIT:  # the small-HBR estimate stands in for the measured ratio
         reasons.append(f"curved and straight-line trajectories give collision numbers differing by a factor "
                        f"{_factor_text(abs(log_corr))} (estimated inaccuracy {inaccuracy:.3g} > {INACCURACY_LIMIT:g})")

@@ -9,6 +9,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from ..constants import SECONDS_PER_DAY
+
 
 def rtn_basis(r: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Rotation matrices whose rows are the R, T, N unit vectors in ECI.
@@ -198,7 +200,7 @@ def covariance_eci_to_rtn(cov_eci: np.ndarray, r: np.ndarray, v: np.ndarray) -> 
 # GMST-82), as in Vallado et al., "Revisiting Spacetrack Report #3" (AIAA 2006-6753)
 # and Vallado's teme2eci / ecef2eci, through pyerfa (no data files, no network).
 # EME2000 and GCRF differ by the frame bias (~23 mas, ~0.8 m at 7000 km), which
-# DESIGN.md lets us ignore ("EME2000/J2000/GCRF treated alike").
+# docs/design.md (Frames) lets us ignore ("EME2000/J2000/GCRF treated alike").
 
 TT_MINUS_UTC_S = 69.184
 """TT - UTC (s): 37 leap seconds + 32.184 s, valid from 2017-01-01 until the next leap second.
@@ -265,7 +267,7 @@ def teme_to_eme2000(r: np.ndarray, v: np.ndarray, jd_tt: np.ndarray | float) -> 
     ----------
     r, v : (..., 3) position (m) and velocity (m/s) in TEME of date.
     jd_tt : Julian date(s) in TT, broadcastable to ``r.shape[:-1]``. From UTC use
-        ``jd_utc + TT_MINUS_UTC_S / 86400``; precession and nutation change so slowly
+        ``jd_utc + TT_MINUS_UTC_S / SECONDS_PER_DAY``; precession and nutation change so slowly
         that a TT error of a minute moves positions by less than a millimetre.
 
     Returns
@@ -325,8 +327,8 @@ def itrf_to_eme2000(r: np.ndarray, v: np.ndarray, jd_utc: np.ndarray | float, *,
     r = np.asarray(r, dtype=float)
     v = np.asarray(v, dtype=float)
     jd = np.broadcast_to(np.asarray(jd_utc, dtype=float), np.broadcast_shapes(r.shape[:-1], v.shape[:-1]))
-    jd_tt = jd + tt_minus_utc_s / 86400.0
-    gast = erfa.gst94(*_split_jd(jd + ut1_minus_utc_s / 86400.0))  # GMST-82 + eqeq94 (rad)
+    jd_tt = jd + tt_minus_utc_s / SECONDS_PER_DAY
+    gast = erfa.gst94(*_split_jd(jd + ut1_minus_utc_s / SECONDS_PER_DAY))  # GMST-82 + eqeq94 (rad)
     tod, _, _ = _tod_to_eme2000(jd_tt)
     m = tod @ _rot3(-np.asarray(gast))
     v_inertial = v + np.cross(np.array([0.0, 0.0, OMEGA_EARTH]), r)

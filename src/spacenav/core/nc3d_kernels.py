@@ -226,6 +226,93 @@ def _linearized_state(xs, jac, e_mean, e_ref, de, out):
         out[i] = acc
 
 @numba.njit(cache=True)
+def _linearized_densities(t, es1, es2, e10, q10, e20, q20, mu, xs1, xs2, de, x1u, x2u, p1, p2, j1, j2):
+    """Both objects' densities at time t (s) linearised about the expansion centres es1, es2 (6,):
+    the Jacobians j1, j2 (6, 6) there, the mean states x1u, x2u (6,) (m, m/s) and the state
+    covariances p1, p2 (6, 6) of the epoch Gaussians N(e10, q10), N(e20, q20); xs1, xs2, de (6,)
+    are scratch."""
+    state_and_jacobian(es1, t, mu, xs1, j1)
+    state_and_jacobian(es2, t, mu, xs2, j2)
+    _linearized_state(xs1, j1, e10, es1, de, x1u)
+    _linearized_state(xs2, j2, e20, es2, de, x2u)
+    _congruence(j1, q10, p1)
+    _congruence(j2, q20, p2)
+
+
+@numba.njit(cache=True)
+def _overlap_position(x1u, x2u, p1, p2, clip, a1inv, a2inv, sig_inv, rhs, mup):
+    """Peak of the product of the two position densities (means x1u[:3], x2u[:3] in m, covariances
+    p1[:3, :3], p2[:3, :3] in m^2, eigenvalues clipped at ``clip``) into mup (3,), and the inverses
+    a1inv, a2inv (3, 3) of the clipped covariances; sig_inv (3, 3) and rhs (3,) are scratch.
+    Returns Sigma_p = (A1^-1 + A2^-1)^-1 (3, 3), m^2."""
+    clipped_inverse(np.ascontiguousarray(p1[:3, :3]), clip, a1inv)
+    clipped_inverse(np.ascontiguousarray(p2[:3, :3]), clip, a2inv)
+    # mu_p = Sigma (A1^-1 r1 + A2^-1 r2) = r1 + Sigma A2^-1 (r2 - r1): the second form keeps the
+    # metre-level offset instead of differencing ~1e13 products (a near-singular A has a huge inverse).
+    for i in range(3):
+        acc = 0.0
+        for k in range(3):
+            sig_inv[i, k] = a1inv[i, k] + a2inv[i, k]
+            acc += a2inv[i, k] * (x2u[k] - x1u[k])
+        rhs[i] = acc
+    sig = np.linalg.inv(sig_inv)
+    for i in range(3):
+        mup[i] = x1u[i] + sig[i, 0] * rhs[0] + sig[i, 1] * rhs[1] + sig[i, 2] * rhs[2]
+    return sig
+
+
+@numba.njit(cache=True)
+def _conditioned_velocity(xu, p, a_inv, mup, out):
+    """Mean velocity (3,) m/s of one object conditioned on its position being mup (3,) m:
+    v + B A^-1 (mu_p - r), with (r, v) = xu (6,), B = p[3:, :3] and a_inv (3, 3) = A^-1."""
+    for i in range(3):
+        acc = xu[3 + i]
+        for k in range(3):
+            for m in range(3):
+                acc += p[3 + i, k] * a_inv[k, m] * (mup[m] - xu[m])
+        out[i] = acc
+
+
+@numba.njit(cache=True)
+def _epoch_centre(mup, vp, t, mu, el_new, es):
+    """The expansion centre (mup, vp) at time t (s) carried back to the epoch, into es (6,)
+    (el_new (6,) scratch). Returns False (es unchanged) for an unbound state."""
+    if not cartesian_to_equinoctial(mup, vp, mu, el_new):
+        return False
+    el_new[5] = (el_new[5] - el_new[0] * t) % TWO_PI
+    es[:] = el_new
+    return True
+
+
+@numba.njit(cache=True)
+def _overlap_converged(it, sig, hbr, mup, mup_old, mup_old2):
+    """Whether the iteration ``it`` of :func:`peak_overlap` has converged: the step of mu_p
+    (mup - mup_old, m) in the Mahalanobis metric of (sig + hbr^2 I) below a tolerance growing
+    from 1e-8 (up to iteration 25) to 1e-3 (from 35), or, after 15, a two-cycle (mup within
+    1e-8 of mup_old2)."""
+    metric = sig.copy()
+    for i in range(3):
+        metric[i, i] += hbr * hbr
+    metric_inv = np.linalg.inv(metric)
+    d = mup - mup_old
+    step2 = d @ metric_inv @ d
+    if it <= 25:
+        tol = 1e-8
+    elif it <= 35:
+        frac = (it - 25) / 10.0
+        tol = math.exp((1.0 - frac) * math.log(1e-8) + frac * math.log(1e-3))
+    else:
+        tol = 1e-3
+    if step2 <= tol:
+        return True
+    if it > 15:
+        d2 = mup - mup_old2
+        if d2 @ metric_inv @ d2 <= 1e-8:  # two-cycle: accept
+            return True
+    return False
+
+
+@numba.njit(cache=True)
 def peak_overlap(t, e10, q10, e20, q20, hbr, mu, fclip, maxiter, x1u, x2u, p1, p2, j1, j2):
     """Linearise both objects' curvilinear densities about their peak-overlap point at time t.
 
@@ -262,71 +349,24 @@ def peak_overlap(t, e10, q10, e20, q20, hbr, mu, fclip, maxiter, x1u, x2u, p1, p
     el_new = np.empty(6)
     final = False
     for it in range(maxiter + 2):
-        state_and_jacobian(es1, t, mu, xs1, j1)
-        state_and_jacobian(es2, t, mu, xs2, j2)
-        _linearized_state(xs1, j1, e10, es1, de, x1u)
-        _linearized_state(xs2, j2, e20, es2, de, x2u)
-        _congruence(j1, q10, p1)
-        _congruence(j2, q20, p2)
+        _linearized_densities(t, es1, es2, e10, q10, e20, q20, mu, xs1, xs2, de, x1u, x2u, p1, p2, j1, j2)
         if final:
             return STATUS_OK
         if it > maxiter:
             return STATUS_NOT_CONVERGED
-        clipped_inverse(np.ascontiguousarray(p1[:3, :3]), clip, a1inv)
-        clipped_inverse(np.ascontiguousarray(p2[:3, :3]), clip, a2inv)
-        # mu_p = Sigma (A1^-1 r1 + A2^-1 r2) = r1 + Sigma A2^-1 (r2 - r1): the second form keeps the
-        # metre-level offset instead of differencing ~1e13 products (a near-singular A has a huge inverse).
-        for i in range(3):
-            acc = 0.0
-            for k in range(3):
-                sig_inv[i, k] = a1inv[i, k] + a2inv[i, k]
-                acc += a2inv[i, k] * (x2u[k] - x1u[k])
-            rhs[i] = acc
-        sig = np.linalg.inv(sig_inv)
-        for i in range(3):
-            mup[i] = x1u[i] + sig[i, 0] * rhs[0] + sig[i, 1] * rhs[1] + sig[i, 2] * rhs[2]
+        sig = _overlap_position(x1u, x2u, p1, p2, clip, a1inv, a2inv, sig_inv, rhs, mup)
         if it > 35:
             for i in range(3):
                 mup[i] = 0.5 * (mup[i] + mup_old[i])
-        # velocities conditioned on the position mu_p: v + B A^-1 (mu_p - r)
-        for i in range(3):
-            acc1 = x1u[3 + i]
-            acc2 = x2u[3 + i]
-            for k in range(3):
-                for m in range(3):
-                    acc1 += p1[3 + i, k] * a1inv[k, m] * (mup[m] - x1u[m])
-                    acc2 += p2[3 + i, k] * a2inv[k, m] * (mup[m] - x2u[m])
-            vp1[i] = acc1
-            vp2[i] = acc2
-        # new expansion centres: (mu_p, v'_k) at t, carried back to the epoch
-        if not cartesian_to_equinoctial(mup, vp1, mu, el_new):
+        # new expansion centres: (mu_p, velocities conditioned on it) at t, carried back to the epoch
+        _conditioned_velocity(x1u, p1, a1inv, mup, vp1)
+        _conditioned_velocity(x2u, p2, a2inv, mup, vp2)
+        if not _epoch_centre(mup, vp1, t, mu, el_new, es1):
             return STATUS_UNBOUND
-        el_new[5] = (el_new[5] - el_new[0] * t) % TWO_PI
-        es1[:] = el_new
-        if not cartesian_to_equinoctial(mup, vp2, mu, el_new):
+        if not _epoch_centre(mup, vp2, t, mu, el_new, es2):
             return STATUS_UNBOUND
-        el_new[5] = (el_new[5] - el_new[0] * t) % TWO_PI
-        es2[:] = el_new
-        if it > 0:
-            metric = sig.copy()
-            for i in range(3):
-                metric[i, i] += hbr * hbr
-            metric_inv = np.linalg.inv(metric)
-            d = mup - mup_old
-            step2 = d @ metric_inv @ d
-            if it <= 25:
-                tol = 1e-8
-            elif it <= 35:
-                frac = (it - 25) / 10.0
-                tol = math.exp((1.0 - frac) * math.log(1e-8) + frac * math.log(1e-3))
-            else:
-                tol = 1e-3
-            if step2 <= tol:
-                final = True
-            elif it > 15:
-                d2 = mup - mup_old2
-                if d2 @ metric_inv @ d2 <= 1e-8:  # two-cycle: accept
-                    final = True
+        if it > 0 and _overlap_converged(it, sig, hbr, mup, mup_old, mup_old2):
+            final = True
         mup_old2[:] = mup_old
         mup_old[:] = mup
     return STATUS_NOT_CONVERGED

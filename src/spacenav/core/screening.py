@@ -260,6 +260,85 @@ def _examine_steps(p, n, flags, j0, seg0, step_of, t, prot_p, obj, imp_t, prot_p
 
 
 @numba.njit(cache=True)
+def _flag_grid_steps(t, prot, obj, p, n, k0, reach, slow_speed, cand):
+    """Pass 1 of :func:`screen` (a tight loop over the grid t (K,) s from step k0 on): the grid
+    steps where plan p (prot (P, K, 6)) may hold a minimum within ``reach`` (m) of object n (obj
+    (N, K, 6)), ascending into cand (K,): a sign change of the range-rate function f = dr . dv
+    not excluded by the speed bound, or a step slower than ``slow_speed`` (m/s). Returns (number
+    of steps flagged, f at grid point k0, f at the last grid point), f in m^2/s."""
+    n_grid = t.shape[0]
+    slow2 = slow_speed * slow_speed
+    reach2 = reach * reach
+    n_cand = 0
+    f_prev = d2_prev = v2_prev = f_first = 0.0
+    for k in range(k0, n_grid):
+        dx0 = obj[n, k, 0] - prot[p, k, 0]
+        dx1 = obj[n, k, 1] - prot[p, k, 1]
+        dx2 = obj[n, k, 2] - prot[p, k, 2]
+        dv0 = obj[n, k, 3] - prot[p, k, 3]
+        dv1 = obj[n, k, 4] - prot[p, k, 4]
+        dv2 = obj[n, k, 5] - prot[p, k, 5]
+        f = dx0 * dv0 + dx1 * dv1 + dx2 * dv2
+        d2 = dx0 * dx0 + dx1 * dx1 + dx2 * dx2
+        v2 = dv0 * dv0 + dv1 * dv1 + dv2 * dv2
+        if k == k0:
+            f_first = f
+        else:
+            keep = f_prev < 0.0 and f >= 0.0
+            if keep:
+                # speed bound rho >= (rho_a + rho_b - V h) / 2, first without square
+                # roots: rho_a + rho_b >= sqrt(rho_a^2 + rho_b^2), (2G + X)^2 <= 8 G^2 + 2 X^2
+                v2max = max(v2_prev, v2)
+                h = t[k] - t[k - 1]
+                x2 = (2.8125 * v2max + 2.25) * h * h  # >= (1.25 |v|max + 1)^2 h^2
+                if d2_prev + d2 > 8.0 * reach2 + 2.0 * x2:
+                    keep = False
+                else:
+                    v_bound = 1.25 * np.sqrt(v2max) + 1.0
+                    keep = np.sqrt(d2_prev) + np.sqrt(d2) - v_bound * h <= 2.0 * reach
+            if keep or v2_prev < slow2 or v2 < slow2:
+                cand[n_cand] = k - 1
+                n_cand += 1
+        f_prev = f
+        d2_prev = d2
+        v2_prev = v2
+    return n_cand, f_first, f_prev
+
+
+@numba.njit(cache=True)
+def _merge_special_steps(cand, n_cand, k0, f_first, f_last, j0, step_of, last_step, special, flagged):
+    """Pass 2 of :func:`screen`: the steps cand[:n_cand] (ascending) merged, in time order and
+    without repeats, into flagged with the few "special" ones: a minimum at the start (f_first > 0
+    at grid point k0 = 0) or at the end (f_last < 0), and the steps split by the burns j0.. of
+    step_of (M,). special (M + 3,) is scratch. Returns the number of steps flagged."""
+    n_imp = step_of.shape[0]
+    n_special = 0
+    if k0 == 0 and f_first > 0.0:
+        special[n_special] = 0
+        n_special += 1
+    for jj in range(j0, n_imp):
+        special[n_special] = step_of[jj]
+        n_special += 1
+    if f_last < 0.0 and k0 <= last_step:
+        special[n_special] = last_step
+        n_special += 1
+    n_flag = 0
+    i = 0
+    jx = 0
+    while i < n_cand or jx < n_special:
+        if jx >= n_special or (i < n_cand and cand[i] <= special[jx]):
+            k = cand[i]
+            i += 1
+        else:
+            k = special[jx]
+            jx += 1
+        if n_flag == 0 or flagged[n_flag - 1] != k:
+            flagged[n_flag] = k
+            n_flag += 1
+    return n_flag
+
+
+@numba.njit(cache=True)
 def screen(t, prot, obj, imp_t, prot_pre, prot_post, obj_imp, gate, margin, slow_speed, k_start, out_i, out_f):
     """Find every candidate close approach of each plan with each object.
 
@@ -291,11 +370,8 @@ def screen(t, prot, obj, imp_t, prot_pre, prot_post, obj_imp, gate, margin, slow
     n_obj = obj.shape[0]
     n_grid = t.shape[0]
     n_imp = imp_t.shape[1]
-    last_step = n_grid - 2
-    slow2 = slow_speed * slow_speed
-    count = 0
     reach = gate + margin
-    reach2 = reach * reach
+    count = 0
     cand = np.empty(n_grid, dtype=np.int64)
     flagged = np.empty(n_grid + n_imp + 2, dtype=np.int64)
     special = np.empty(n_imp + 3, dtype=np.int64)
@@ -305,72 +381,13 @@ def screen(t, prot, obj, imp_t, prot_pre, prot_post, obj_imp, gate, margin, slow
     step_of = np.empty(n_imp, dtype=np.int64)
     for p in range(n_plans):
         j0 = _impulse_steps(t, imp_t[p], step_of)
-        seg0 = j0
         for n in range(n_obj):
-            # pass 1 (tight loop): range-rate function, distance^2 and relative speed^2
-            # on the grid, flagging the steps that may hold a minimum within reach: a
-            # sign change of f not excluded by the speed bound, or a slow step
+            # the steps that may hold a minimum within reach, then the special ones, then each examined
             k0 = k_start[p]
-            n_cand = 0
-            f_prev = d2_prev = v2_prev = f_first = 0.0
-            for k in range(k0, n_grid):
-                dx0 = obj[n, k, 0] - prot[p, k, 0]
-                dx1 = obj[n, k, 1] - prot[p, k, 1]
-                dx2 = obj[n, k, 2] - prot[p, k, 2]
-                dv0 = obj[n, k, 3] - prot[p, k, 3]
-                dv1 = obj[n, k, 4] - prot[p, k, 4]
-                dv2 = obj[n, k, 5] - prot[p, k, 5]
-                f = dx0 * dv0 + dx1 * dv1 + dx2 * dv2
-                d2 = dx0 * dx0 + dx1 * dx1 + dx2 * dx2
-                v2 = dv0 * dv0 + dv1 * dv1 + dv2 * dv2
-                if k == k0:
-                    f_first = f
-                else:
-                    keep = f_prev < 0.0 and f >= 0.0
-                    if keep:
-                        # speed bound rho >= (rho_a + rho_b - V h) / 2, first without square
-                        # roots: rho_a + rho_b >= sqrt(rho_a^2 + rho_b^2), (2G + X)^2 <= 8 G^2 + 2 X^2
-                        v2max = max(v2_prev, v2)
-                        h = t[k] - t[k - 1]
-                        x2 = (2.8125 * v2max + 2.25) * h * h  # >= (1.25 |v|max + 1)^2 h^2
-                        if d2_prev + d2 > 8.0 * reach2 + 2.0 * x2:
-                            keep = False
-                        else:
-                            v_bound = 1.25 * np.sqrt(v2max) + 1.0
-                            keep = np.sqrt(d2_prev) + np.sqrt(d2) - v_bound * h <= 2.0 * reach
-                    if keep or v2_prev < slow2 or v2 < slow2:
-                        cand[n_cand] = k - 1
-                        n_cand += 1
-                f_prev = f
-                d2_prev = d2
-                v2_prev = v2
-            # pass 2: merge in the few "special" steps, in time order: a minimum at the
-            # start or the end of the interval, and the steps split by a burn
-            n_special = 0
-            if k0 == 0 and f_first > 0.0:
-                special[n_special] = 0
-                n_special += 1
-            for jj in range(j0, n_imp):
-                special[n_special] = step_of[jj]
-                n_special += 1
-            if f_prev < 0.0 and k0 <= last_step:
-                special[n_special] = last_step
-                n_special += 1
-            n_flag = 0
-            i = 0
-            jx = 0
-            while i < n_cand or jx < n_special:
-                if jx >= n_special or (i < n_cand and cand[i] <= special[jx]):
-                    k = cand[i]
-                    i += 1
-                else:
-                    k = special[jx]
-                    jx += 1
-                if n_flag == 0 or flagged[n_flag - 1] != k:
-                    flagged[n_flag] = k
-                    n_flag += 1
-            # pass 3: examine each flagged step
-            count = _examine_steps(p, n, flagged[:n_flag], j0, seg0, step_of, t, prot[p], obj, imp_t, prot_pre,
+            n_cand, f_first, f_last = _flag_grid_steps(t, prot, obj, p, n, k0, reach, slow_speed, cand)
+            n_flag = _merge_special_steps(cand, n_cand, k0, f_first, f_last, j0, step_of, n_grid - 2, special,
+                                          flagged)
+            count = _examine_steps(p, n, flagged[:n_flag], j0, j0, step_of, t, prot[p], obj, imp_t, prot_pre,
                                    prot_post, obj_imp, gate, margin, slow_speed, rel_a, rel_b, cf, out_i, out_f,
                                    count)
     return count
@@ -419,6 +436,101 @@ def _burns_reach(coef, imp_t, t_at):
 
 
 @numba.njit(cache=True)
+def _steps_near_at_end(coef, imp_t_p, t, lower_min, step_order, reach, near):
+    """The grid steps that may be within ``reach`` (m) of an object by the end of the interval t
+    (K,) s (the burns' reach grows with time: burns at imp_t_p (M,) s, coefficients coef (M, 3)),
+    in time order into near (K,) (an insertion sort: they are few); lower_min (K - 1,) and
+    step_order (K - 1,) as :func:`screen_reachable` takes them. Returns their number."""
+    bound_end = _burns_reach(coef, imp_t_p, t[t.shape[0] - 1])
+    n_near = 0
+    while n_near < step_order.shape[0] and lower_min[step_order[n_near]] - bound_end <= reach:
+        k = step_order[n_near]
+        i = n_near - 1
+        while i >= 0 and near[i] > k:
+            near[i + 1] = near[i]
+            i -= 1
+        near[i + 1] = k
+        n_near += 1
+    return n_near
+
+
+@numba.njit(cache=True)
+def _reachable_steps(near, n_near, k0, coef, imp_t_p, t, lower, lower_min, reach, flags, n_flags, points):
+    """Which (object, step) pairs among the steps near[:n_near] (ascending, from k0 on) the burns
+    (imp_t_p (M,) s, coefficients coef (M, 3)) can bring within ``reach`` (m) by the step's end:
+    appended per object n to flags[n] (N, K) and counted in n_flags (N,); lower (K - 1, N) and
+    lower_min (K - 1,) as :func:`screen_reachable` takes them. The grid points those steps need go
+    into points (K,) in order; returns their number."""
+    n_obj = lower.shape[1]
+    n_points = 0
+    for i in range(n_near):
+        k = near[i]
+        if k < k0:
+            continue
+        bound = _burns_reach(coef, imp_t_p, t[k + 1])
+        if lower_min[k] - bound > reach:
+            continue
+        for n in range(n_obj):
+            if lower[k, n] - bound <= reach:
+                flags[n, n_flags[n]] = k
+                n_flags[n] += 1
+        if n_points == 0 or points[n_points - 1] < k:
+            points[n_points] = k
+            n_points += 1
+        points[n_points] = k + 1
+        n_points += 1
+    return n_points
+
+
+@numba.njit(cache=True)
+def _protected_at_points(p, points, n_points, t, seg_state, seg_t, nominal, mu, dt, rows, states, prot):
+    """The protected states of plan p at the grid points points[:n_points] (ascending) into the
+    rows of prot (K, 6), one two-body propagation per segment (seg_state (P, S, 6), seg_t (P, S)
+    s) and the unmaneuvered grid states nominal (K, 6) in the first; dt (K,), rows (K,) and
+    states (K, 6) are scratch."""
+    n_seg = seg_t.shape[1]
+    s = 0
+    m = 0
+    for i in range(n_points + 1):
+        if i == n_points or (s + 1 < n_seg and t[points[i]] >= seg_t[p, s + 1]):
+            if m:
+                _propagate_one(seg_state[p, s, :3], seg_state[p, s, 3:], dt[:m], mu, states[:m])
+                for r in range(m):
+                    for c in range(6):
+                        prot[rows[r], c] = states[r, c]
+                m = 0
+            if i == n_points:
+                break
+            while s + 1 < n_seg and t[points[i]] >= seg_t[p, s + 1]:
+                s += 1
+        k = points[i]
+        if s == 0:
+            for c in range(6):
+                prot[k, c] = nominal[k, c]
+        else:
+            dt[m] = t[k] - seg_t[p, s]
+            rows[m] = k
+            m += 1
+
+
+@numba.njit(cache=True)
+def _objects_at_burns(p, n, steps, j0, step_of, t, obj, imp_t, mu, states, obj_imp):
+    """Object n (obj (N, K, 6), on Kepler orbits) at the burns j0.. of plan p (imp_t (P, M) s,
+    grid steps step_of (M,)) that fall in the grid steps ``steps``, from its grid state at the
+    step's start, into obj_imp (P, M, N, 6) (NaN when not elliptic); states (K, 6) is scratch (its
+    first row used)."""
+    n_imp = imp_t.shape[1]
+    for idx in range(steps.shape[0]):
+        k = steps[idx]
+        for j in range(j0, n_imp):
+            if step_of[j] == k:
+                ok, kk = _orbit_constants(obj[n, k, :3], obj[n, k, 3:], mu)
+                _state_near(obj[n, k, :3], obj[n, k, 3:], kk, imp_t[p, j] - t[k], mu, states, 0)
+                for c in range(6):
+                    obj_imp[p, j, n, c] = states[0, c] if ok else np.nan
+
+
+@numba.njit(cache=True)
 def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_post, obj_imp, objects_at_burns,
                      gate, margin, slow_speed, k_start, lower, lower_min, step_order, mu, prot, out_i, out_f):
     """:func:`screen` for two-body protected trajectories, examining only the grid steps a burn can
@@ -443,7 +555,6 @@ def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_po
     otherwise it holds them all.
     """
     n_plans = seg_t.shape[0]
-    n_seg = seg_t.shape[1]
     n_obj = obj.shape[0]
     n_grid = t.shape[0]
     n_imp = imp_t.shape[1]
@@ -465,77 +576,19 @@ def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_po
         j0 = _impulse_steps(t, imp_t[p], step_of)
         for j in range(n_imp):
             _deviation_coefficients(prot_pre[p, j], prot_post[p, j], mu, coef[j])
-        k0 = k_start[p]
         for n in range(n_obj):
             n_flags[n] = 0
-        # the steps that may be within reach by the end (the bound grows with time), put in time
-        # order (an insertion sort: they are few)
-        bound_end = _burns_reach(coef, imp_t[p], t[n_grid - 1])
-        n_near = 0
-        while n_near < step_order.shape[0] and lower_min[step_order[n_near]] - bound_end <= reach:
-            k = step_order[n_near]
-            i = n_near - 1
-            while i >= 0 and near[i] > k:
-                near[i + 1] = near[i]
-                i -= 1
-            near[i + 1] = k
-            n_near += 1
-        # which (object, step) pairs can come within reach, and the grid points they need (in order)
-        n_points = 0
-        for i in range(n_near):
-            k = near[i]
-            if k < k0:
-                continue
-            bound = _burns_reach(coef, imp_t[p], t[k + 1])
-            if lower_min[k] - bound > reach:
-                continue
-            for n in range(n_obj):
-                if lower[k, n] - bound <= reach:
-                    flags[n, n_flags[n]] = k
-                    n_flags[n] += 1
-            if n_points == 0 or points[n_points - 1] < k:
-                points[n_points] = k
-                n_points += 1
-            points[n_points] = k + 1
-            n_points += 1
-        # the protected states at those points, one propagation per segment (the first segment is
-        # the unmaneuvered trajectory)
-        s = 0
-        m = 0
-        for i in range(n_points + 1):
-            if i == n_points or (s + 1 < n_seg and t[points[i]] >= seg_t[p, s + 1]):
-                if m:
-                    _propagate_one(seg_state[p, s, :3], seg_state[p, s, 3:], dt[:m], mu, states[:m])
-                    for r in range(m):
-                        for c in range(6):
-                            prot[rows[r], c] = states[r, c]
-                    m = 0
-                if i == n_points:
-                    break
-                while s + 1 < n_seg and t[points[i]] >= seg_t[p, s + 1]:
-                    s += 1
-            k = points[i]
-            if s == 0:
-                for c in range(6):
-                    prot[k, c] = nominal[k, c]
-            else:
-                dt[m] = t[k] - seg_t[p, s]
-                rows[m] = k
-                m += 1
+        n_near = _steps_near_at_end(coef, imp_t[p], t, lower_min, step_order, reach, near)
+        n_points = _reachable_steps(near, n_near, k_start[p], coef, imp_t[p], t, lower, lower_min, reach, flags,
+                                    n_flags, points)
+        _protected_at_points(p, points, n_points, t, seg_state, seg_t, nominal, mu, dt, rows, states, prot)
         for n in range(n_obj):
+            steps = flags[n, :n_flags[n]]
             if not objects_at_burns:  # the objects at the burns whose steps are examined
-                for idx in range(n_flags[n]):
-                    k = flags[n, idx]
-                    for j in range(j0, n_imp):
-                        if step_of[j] == k:
-                            ok, kk = _orbit_constants(obj[n, k, :3], obj[n, k, 3:], mu)
-                            _state_near(obj[n, k, :3], obj[n, k, 3:], kk, imp_t[p, j] - t[k], mu, states, 0)
-                            for c in range(6):
-                                obj_imp[p, j, n, c] = states[0, c] if ok else np.nan
+                _objects_at_burns(p, n, steps, j0, step_of, t, obj, imp_t, mu, states, obj_imp)
             if n_flags[n]:
-                count = _examine_steps(p, n, flags[n, :n_flags[n]], j0, j0, step_of, t, prot, obj, imp_t,
-                                       prot_pre, prot_post, obj_imp, gate, margin, slow_speed, rel_a, rel_b,
-                                       cf, out_i, out_f, count)
+                count = _examine_steps(p, n, steps, j0, j0, step_of, t, prot, obj, imp_t, prot_pre, prot_post,
+                                       obj_imp, gate, margin, slow_speed, rel_a, rel_b, cf, out_i, out_f, count)
     return count
 
 

@@ -74,6 +74,94 @@ def _free_newton(p0, kp, tp, o0, ko, to, lo, hi, t, mu, tolerance, p, o, t_out, 
 
 
 @numba.njit(cache=True)
+def _states_near_guess(plan_c, obj_c, seg_c, t, seg_state, seg_t, t_grid, obj_grid, h, mu, dt1, p, p0, o0):
+    """The states every Newton step of one candidate propagates from: the protected one (plan_c,
+    segment seg_c of seg_state (P, S, 6), seg_t (P, S) s) at the first guess t (s) into p0 (6,)
+    (p (1, 6) and dt1 (1,) are scratch), and the other object's grid state (obj_grid (N, K, 6),
+    grid t_grid (K,) of step h s) at or before t into o0 (6,). Returns (both elliptic, the Kepler
+    constants of p0 and of o0, the time of o0 in s)."""
+    dt1[0] = t - seg_t[plan_c, seg_c]
+    _propagate_one(seg_state[plan_c, seg_c, :3], seg_state[plan_c, seg_c, 3:], dt1, mu, p)
+    for i in range(6):
+        p0[i] = p[0, i]
+    last = t_grid.shape[0] - 1
+    k = min(max(int(t / h), 0), last)
+    while k > 0 and t_grid[k] > t:
+        k -= 1
+    while k < last and t_grid[k + 1] <= t:
+        k += 1
+    for i in range(6):
+        o0[i] = obj_grid[obj_c, k, i]
+    ok_p, kp = _orbit_constants(p0[:3], p0[3:], mu)
+    ok_o, ko = _orbit_constants(o0[:3], o0[3:], mu)
+    return ok_p and ok_o, kp, ko, t_grid[k]
+
+
+@numba.njit(cache=True)
+def _sampled_bracket(p0, kp, tp, o0, ko, to, sa, sb, guess, a, b, t, mu, p, o):
+    """The true f sampled at BRACKET_SAMPLES points across the (sub-)step [sa, sb] (s): the
+    bracket of its upward zero nearest the guess (s) and that bracket's centre as the new guess.
+    Returns (found, lo, hi, guess) in s; a, b, t unchanged when there is none. States as
+    :func:`_range_rate` takes them."""
+    best = np.inf
+    t_prev = sa
+    f_prev, _ = _range_rate(p0, kp, tp, o0, ko, to, sa, mu, p, o)
+    for j in range(1, BRACKET_SAMPLES):
+        t_next = sa + (sb - sa) * (j / (BRACKET_SAMPLES - 1))
+        f_next, _ = _range_rate(p0, kp, tp, o0, ko, to, t_next, mu, p, o)
+        if f_prev < 0.0 and f_next >= 0.0:
+            centre = 0.5 * (t_prev + t_next)
+            if abs(centre - guess) < best:
+                best = abs(centre - guess)
+                a, b, t = t_prev, t_next, centre
+        t_prev, f_prev = t_next, f_next
+    return best != np.inf, a, b, t
+
+
+@numba.njit(cache=True)
+def _bracketed_newton(p0, kp, tp, o0, ko, to, a, b, t, mu, tolerance, p, o):
+    """Newton steps on f from t (s) kept inside the bracket [a, b] (s), which shrinks as f's sign
+    is seen, bisection when one leaves (at most MAX_STEPS). Returns (converged, t): converged at t
+    when a Newton step is below the tolerance (s), f is zero or the bracket is narrower than the
+    tolerance; the states at t are then in p, o."""
+    done = False
+    for _ in range(MAX_STEPS):
+        f, fp = _range_rate(p0, kp, tp, o0, ko, to, t, mu, p, o)
+        if f < 0.0:
+            a = t
+        if f > 0.0:
+            b = t
+        newton = t - f / fp if fp != 0.0 else np.nan
+        inside = fp > 0.0 and a <= newton <= b
+        # converged at t: a Newton step below the tolerance, or a bracket narrower than it
+        done = (inside and abs(newton - t) < tolerance) or f == 0.0 or b - a < tolerance
+        if done:
+            break
+        t = newton if inside else 0.5 * (a + b)  # bisection when Newton leaves
+    return done, t
+
+
+@numba.njit(cache=True)
+def _safeguarded_search(p0, kp, tp, o0, ko, to, a, b, t, guess, sa, sb, mu, tolerance, p, o):
+    """The TCA (s) of one candidate by the safeguarded search from t (s): the bracket [a, b] (s)
+    checked (when it holds no zero of the true f, the upward zero across the (sub-)step [sa, sb]
+    nearest the screening's guess, s, is bracketed), then :func:`_bracketed_newton`. Returns (a
+    true minimum was bracketed, TCA); the states at the TCA are in p, o."""
+    valid = True
+    f_a, _ = _range_rate(p0, kp, tp, o0, ko, to, a, mu, p, o)
+    f_b, _ = _range_rate(p0, kp, tp, o0, ko, to, b, mu, p, o)
+    if not (f_a < 0.0 and f_b >= 0.0):
+        valid, a, b, t = _sampled_bracket(p0, kp, tp, o0, ko, to, sa, sb, guess, a, b, t, mu, p, o)
+    t = min(max(t, a), b)
+    done = False
+    if valid:
+        done, t = _bracketed_newton(p0, kp, tp, o0, ko, to, a, b, t, mu, tolerance, p, o)
+    if not done:
+        _range_rate(p0, kp, tp, o0, ko, to, t, mu, p, o)
+    return valid, t
+
+
+@numba.njit(cache=True)
 def refine_two_body(plan, obj, seg, kind, lo, hi, guess, step_a, step_b, seg_state, seg_t, t_grid, obj_grid, mu,
                     tolerance, t_out, p_out, o_out, valid):
     """TCA of each candidate (C,) and both states there; see ``Environment._refine``.
@@ -90,28 +178,13 @@ def refine_two_body(plan, obj, seg, kind, lo, hi, guess, step_a, step_b, seg_sta
     p0 = np.empty(6)
     o0 = np.empty(6)
     h = t_grid[1] - t_grid[0] if t_grid.shape[0] > 1 else 1.0
-    last = t_grid.shape[0] - 1
     for c in range(plan.shape[0]):
         a, b, t = lo[c], hi[c], guess[c]
         if kind[c] == KIND_BRACKET:
             t = min(max(t, a), b)
-        # states near the first guess, from which every step propagates
-        dt1[0] = t - seg_t[plan[c], seg[c]]
-        _propagate_one(seg_state[plan[c], seg[c], :3], seg_state[plan[c], seg[c], 3:], dt1, mu, p)
-        for i in range(6):
-            p0[i] = p[0, i]
+        valid[c], kp, ko, to = _states_near_guess(plan[c], obj[c], seg[c], t, seg_state, seg_t, t_grid, obj_grid, h,
+                                                  mu, dt1, p, p0, o0)
         tp = t
-        k = min(max(int(t / h), 0), last)
-        while k > 0 and t_grid[k] > t:
-            k -= 1
-        while k < last and t_grid[k + 1] <= t:
-            k += 1
-        for i in range(6):
-            o0[i] = obj_grid[obj[c], k, i]
-        to = t_grid[k]
-        ok_p, kp = _orbit_constants(p0[:3], p0[3:], mu)
-        ok_o, ko = _orbit_constants(o0[:3], o0[3:], mu)
-        valid[c] = ok_p and ok_o
         if not valid[c]:  # not elliptic (an escape burn): NaN states, as the propagator gives
             t_out[c] = t
             p_out[c, :] = np.nan
@@ -120,44 +193,8 @@ def refine_two_body(plan, obj, seg, kind, lo, hi, guess, step_a, step_b, seg_sta
         if kind[c] != KIND_BRACKET:  # an exact minimum (start, end, impulse)
             _range_rate(p0, kp, tp, o0, ko, to, t, mu, p, o)
         elif not _free_newton(p0, kp, tp, o0, ko, to, a, b, t, mu, tolerance, p, o, t_out, c):
-            # the safeguarded search: the bracket checked (sampled across the step when it holds no
-            # zero of the true f), Newton steps kept inside it, bisection when one leaves
-            f_a, _ = _range_rate(p0, kp, tp, o0, ko, to, a, mu, p, o)
-            f_b, _ = _range_rate(p0, kp, tp, o0, ko, to, b, mu, p, o)
-            if not (f_a < 0.0 and f_b >= 0.0):
-                best = np.inf
-                sa, sb = step_a[c], step_b[c]
-                t_prev = sa
-                f_prev, _ = _range_rate(p0, kp, tp, o0, ko, to, sa, mu, p, o)
-                for j in range(1, BRACKET_SAMPLES):
-                    t_next = sa + (sb - sa) * (j / (BRACKET_SAMPLES - 1))
-                    f_next, _ = _range_rate(p0, kp, tp, o0, ko, to, t_next, mu, p, o)
-                    if f_prev < 0.0 and f_next >= 0.0:
-                        centre = 0.5 * (t_prev + t_next)
-                        if abs(centre - guess[c]) < best:
-                            best = abs(centre - guess[c])
-                            a, b, t = t_prev, t_next, centre
-                    t_prev, f_prev = t_next, f_next
-                if best == np.inf:
-                    valid[c] = False
-            t = min(max(t, a), b)
-            done = False
-            if valid[c]:
-                for _ in range(MAX_STEPS):
-                    f, fp = _range_rate(p0, kp, tp, o0, ko, to, t, mu, p, o)
-                    if f < 0.0:
-                        a = t
-                    if f > 0.0:
-                        b = t
-                    newton = t - f / fp if fp != 0.0 else np.nan
-                    inside = fp > 0.0 and a <= newton <= b
-                    # converged at t: a Newton step below the tolerance, or a bracket narrower than it
-                    done = (inside and abs(newton - t) < tolerance) or f == 0.0 or b - a < tolerance
-                    if done:
-                        break
-                    t = newton if inside else 0.5 * (a + b)  # bisection when Newton leaves
-            if not done:
-                _range_rate(p0, kp, tp, o0, ko, to, t, mu, p, o)
+            valid[c], t = _safeguarded_search(p0, kp, tp, o0, ko, to, a, b, t, guess[c], step_a[c], step_b[c], mu,
+                                              tolerance, p, o)
         else:
             t = t_out[c]
         t_out[c] = t

@@ -1,6 +1,6 @@
 """The environment simulator: evaluate a batch of maneuver plans in one call.
 
-Pipeline for P plans (DESIGN.md sections 1 and 6):
+Pipeline for P plans (docs/design.md, Pipeline and Performance):
 
 1. the other objects' ephemerides on a coarse grid are computed once per
    situation (they do not depend on the plan);
@@ -18,20 +18,28 @@ Pipeline for P plans (DESIGN.md sections 1 and 6):
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..collision import Validity2D, check_2d_validity, get_method, principal_axes, project_to_encounter_plane
+from ..collision import (
+    PcMethod,
+    Validity2D,
+    check_2d_validity,
+    get_pc_method,
+    principal_axes,
+    project_to_encounter_plane,
+)
 from ..collision.encounter import radial_encounter_basis
+from ..constants import ELEMENT_NAMES, NONSINGULAR_NAMES, SECONDS_PER_DAY
 from ..core import frames, kepler, screening
 from ..core import tca as tca_kernel
 from ..errors import PlanError, ScenarioError
-from ..model import ELEMENT_NAMES, NONSINGULAR_NAMES, SECONDS_PER_DAY, Impulse, ManeuverPlan, Situation
-from ..propagation import PROPAGATORS
-from ..reward import REWARDS, RewardFunction
-from .outcome import APPROACH_KINDS, Conjunction, OutcomeBatch
+from ..model import Impulse, ManeuverPlan, ModelSettings, Situation
+from ..propagation import Propagator, get_propagator
+from ..reward import RewardFunction, get_reward
+from .outcome import APPROACH_KINDS, Conjunction, OutcomeBatch, Violation
 
 #: Grid step as a fraction of the shortest orbital period in the situation.
 GRID_STEPS_PER_PERIOD = 32
@@ -160,6 +168,14 @@ def _encounter_velocity(dr: np.ndarray, dv: np.ndarray, kind: np.ndarray) -> np.
     return out
 
 
+def model_plugins(model: ModelSettings) -> tuple[Callable[[Situation], Propagator], PcMethod, RewardFunction]:
+    """The propagator factory, Pc method and reward that ``model`` names, each looked up in its
+    registry: a SpaceNavError naming the field (``propagator``, ``pc_method``, ``reward``), the known
+    names and the closest one when one is not registered. The names are checked here, where they are
+    looked up, so the registries never import the domain model."""
+    return get_propagator(model.propagator), get_pc_method(model.pc_method), get_reward(model.reward)
+
+
 class Environment:
     """Simulator of one :class:`~spacenav.model.Situation`.
 
@@ -177,9 +193,9 @@ class Environment:
     def __init__(self, situation: Situation, reward: RewardFunction | None = None) -> None:
         self.situation = situation
         model = situation.model
-        self.propagator = PROPAGATORS[model.propagator](situation)
-        self.reward_function: RewardFunction = reward or REWARDS[model.reward]
-        self.pc_method = get_method(model.pc_method)
+        propagator, self.pc_method, situation_reward = model_plugins(model)
+        self.propagator = propagator(situation)
+        self.reward_function: RewardFunction = reward or situation_reward
         self.gate = model.screening_distance_m
         self.duration_s = situation.duration_s
         self.object_names = tuple(o.name for o in situation.objects)
@@ -637,18 +653,12 @@ class Environment:
         to a true minimum. With two-body
         trajectories the same steps run in one compiled loop (:mod:`spacenav.core.tca`).
         """
-        n = len(cand_i)
         if self._two_body_throughout:
-            t, p_state, o_state = np.empty(n), np.empty((n, 6)), np.empty((n, 6))
-            valid = np.empty(n, dtype=bool)
-            cols = [np.ascontiguousarray(c) for c in (*cand_i.T, *cand_f[:, [0, 1, 2, 4, 5]].T)]
-            tca_kernel.refine_two_body(*cols, seg_state, seg_t, self.t_grid, self.object_grid,
-                                       self.situation.model.mu, _TCA_TOLERANCE_S, t, p_state, o_state, valid)
-            return t, p_state, o_state, valid
+            return self._refine_two_body(cand_i, cand_f, seg_state, seg_t)
+        n = len(cand_i)
         plan, obj, seg, kind = cand_i.T
         lo = cand_f[:, 0].copy()
         hi = cand_f[:, 1].copy()
-        step_a, step_b = cand_f[:, 4], cand_f[:, 5]
         guess = np.clip(cand_f[:, 2], lo, hi)
         t = guess.copy()
         valid = np.ones(n, dtype=bool)
@@ -657,12 +667,42 @@ class Environment:
         if exact.size:
             p_state[exact], o_state[exact] = self._states(plan[exact], obj[exact], seg[exact], t[exact], seg_state,
                                                           seg_t)
+        active = self._free_newton(np.nonzero(kind == screening.KIND_BRACKET)[0], cand_i, t, lo, hi, p_state,
+                                   o_state, seg_state, seg_t)
+        t[active] = guess[active]
+        # the safeguarded search
+        active = self._checked_brackets(active, cand_i, cand_f, t, lo, hi, valid, seg_state, seg_t)
+        t = np.clip(t, lo, hi)
+        self._bracketed_newton(active, cand_i, t, lo, hi, p_state, o_state, seg_state, seg_t)
+        left = np.nonzero(np.isnan(p_state[:, 0]))[0]  # not converged, or dropped: the states at t
+        if left.size:
+            p_state[left], o_state[left] = self._states(plan[left], obj[left], seg[left], t[left], seg_state, seg_t)
+        return t, p_state, o_state, valid
 
-        def converged(rows, done, ps, os_):
-            p_state[rows[done]], o_state[rows[done]] = ps[done], os_[done]
+    def _refine_two_body(self, cand_i, cand_f, seg_state, seg_t):
+        """:meth:`_refine` when every trajectory is two-body: one compiled loop
+        (:func:`spacenav.core.tca.refine_two_body`). Returns the TCA (C,) s, the states there
+        (C, 6) twice (protected, other; m, m/s) and the mask (C,) of true minima."""
+        n = len(cand_i)
+        t, p_state, o_state = np.empty(n), np.empty((n, 6)), np.empty((n, 6))
+        valid = np.empty(n, dtype=bool)
+        cols = [np.ascontiguousarray(c) for c in (*cand_i.T, *cand_f[:, [0, 1, 2, 4, 5]].T)]
+        tca_kernel.refine_two_body(*cols, seg_state, seg_t, self.t_grid, self.object_grid,
+                                   self.situation.model.mu, _TCA_TOLERANCE_S, t, p_state, o_state, valid)
+        return t, p_state, o_state, valid
 
-        # free Newton steps from the guess
-        active = np.nonzero(kind == screening.KIND_BRACKET)[0]
+    @staticmethod
+    def _keep_converged(p_state, o_state, rows, done, ps, os_):
+        """Store the states ps, os_ (R, 6) of the rows (R,) that converged (done (R,)) in p_state,
+        o_state (C, 6)."""
+        p_state[rows[done]], o_state[rows[done]] = ps[done], os_[done]
+
+    def _free_newton(self, active, cand_i, t, lo, hi, p_state, o_state, seg_state, seg_t):
+        """Free Newton steps on f from t (C,) s for the candidates ``active`` (A,), while they stay
+        in the bracket [lo, hi] (C,) s with f' > 0 (at most ``FREE_STEPS``): converged ones get
+        their TCA in t and states in p_state, o_state (C, 6). Returns the rows (int64) left for
+        the safeguarded search."""
+        plan, obj, seg, _ = cand_i.T
         safeguarded = []
         for _ in range(tca_kernel.FREE_STEPS):
             if active.size == 0:
@@ -671,16 +711,23 @@ class Environment:
             with np.errstate(divide="ignore", invalid="ignore"):
                 step = f / fp
             done = (fp > 0) & (np.abs(step) < _TCA_TOLERANCE_S)
-            converged(active, done, ps, os_)
+            self._keep_converged(p_state, o_state, active, done, ps, os_)
             newton = t[active] - step
             going = (fp > 0) & ~done & (newton >= lo[active]) & (newton <= hi[active])
             safeguarded.append(active[~done & ~going])
             t[active[going]] = newton[going]
             active = active[going]
-        active = np.concatenate([*safeguarded, active]).astype(np.int64)
-        t[active] = guess[active]
-        # the safeguarded search
+        return np.concatenate([*safeguarded, active]).astype(np.int64)
+
+    def _checked_brackets(self, active, cand_i, cand_f, t, lo, hi, valid, seg_state, seg_t):
+        """The brackets [lo, hi] (C,) s of the candidates ``active`` (A,) where the true f does
+        not go from - to +: the true f sampled across the (sub-)step (cand_f's step_a, step_b)
+        and the upward zero nearest the guess t (C,) s bracketed in place
+        (:meth:`_bracket_by_sampling`); where there is none the candidate is marked invalid in
+        valid (C,). Returns the rows left to refine."""
         if active.size:
+            plan, obj, seg, _ = cand_i.T
+            step_a, step_b = cand_f[:, 4], cand_f[:, 5]
             f_lo = self._f(plan[active], obj[active], seg[active], lo[active], seg_state, seg_t)[0]
             f_hi = self._f(plan[active], obj[active], seg[active], hi[active], seg_state, seg_t)[0]
             loose = active[~((f_lo < 0) & (f_hi >= 0))]
@@ -688,7 +735,14 @@ class Environment:
                 found = self._bracket_by_sampling(loose, plan, obj, seg, step_a, step_b, t, lo, hi, seg_state, seg_t)
                 valid[loose[~found]] = False
                 active = np.setdiff1d(active, loose[~found], assume_unique=True)
-        t = np.clip(t, lo, hi)
+        return active
+
+    def _bracketed_newton(self, active, cand_i, t, lo, hi, p_state, o_state, seg_state, seg_t):
+        """Newton steps on f from t (C,) s for the candidates ``active`` (A,), kept inside their
+        brackets [lo, hi] (C,) s, which shrink as f's sign is seen, bisection when one leaves (at
+        most ``MAX_STEPS``). Converged (a Newton step below the tolerance, f = 0 or a bracket
+        narrower than the tolerance): the TCA in t, the states in p_state, o_state (C, 6)."""
+        plan, obj, seg, _ = cand_i.T
         for _ in range(tca_kernel.MAX_STEPS):
             if active.size == 0:
                 break
@@ -700,15 +754,11 @@ class Environment:
                 newton = ta - f / fp
             inside = (fp > 0) & (newton >= lo_a) & (newton <= hi_a)
             done = (inside & (np.abs(newton - ta) < _TCA_TOLERANCE_S)) | (f == 0) | (hi_a - lo_a < _TCA_TOLERANCE_S)
-            converged(active, done, ps, os_)
+            self._keep_converged(p_state, o_state, active, done, ps, os_)
             t_new = np.where(inside, newton, 0.5 * (lo_a + hi_a))  # bisection when Newton leaves
             lo[active], hi[active] = lo_a, hi_a
             t[active[~done]] = t_new[~done]
             active = active[~done]
-        left = np.nonzero(np.isnan(p_state[:, 0]))[0]  # not converged, or dropped: the states at t
-        if left.size:
-            p_state[left], o_state[left] = self._states(plan[left], obj[left], seg[left], t[left], seg_state, seg_t)
-        return t, p_state, o_state, valid
 
     def _pc(self, obj, p_state, o_state, dr, dv):
         """Pc of each approach with the situation's method (spacenav.collision).
@@ -809,7 +859,7 @@ class Environment:
         unmaneuvered ones there (P, 6), angles wrapped to (-pi, pi]."""
         return kepler.element_deviations(final, self._nominal_end_elements, self.situation.model.mu)
 
-    def _violations(self, tau, dv_rtn, fuel, post) -> list[tuple[str, ...]]:
+    def _violations(self, tau, dv_rtn, fuel, post) -> list[tuple[Violation, ...]]:
         """Per plan, the hard restrictions it breaks (window, dv per impulse, fuel budget),
         and whether a burn puts it on an escape orbit (then its values are NaN)."""
         req = self.situation.requirements
@@ -817,19 +867,20 @@ class Environment:
         norms = np.linalg.norm(dv_rtn, axis=2)
         epochs = self.situation.start_mjd2000 + tau / SECONDS_PER_DAY
         checks = [(np.any((norms > 0) & ((epochs < lo - 1e-9) | (epochs > hi + 1e-9)), axis=1),
-                   f"impulse outside the maneuver window [{lo}, {hi}]")]
+                   Violation("window", f"impulse outside the maneuver window [{lo}, {hi}]"))]
         if req.max_dv_per_impulse_mps is not None:
             checks.append((np.any(norms > req.max_dv_per_impulse_mps * (1 + 1e-12), axis=1),
-                           f"impulse |dv| above the maximum {req.max_dv_per_impulse_mps} m/s"))
+                           Violation("max_dv", f"impulse |dv| above the maximum {req.max_dv_per_impulse_mps} m/s")))
         if req.fuel_budget_mps is not None:
             checks.append((fuel > req.fuel_budget_mps * (1 + 1e-12),
-                           f"fuel above the budget {req.fuel_budget_mps} m/s"))
+                           Violation("budget", f"fuel above the budget {req.fuel_budget_mps} m/s")))
         if post.shape[1]:
             energy = 0.5 * np.sum(post[..., 3:] ** 2, axis=-1) - self.situation.model.mu / np.linalg.norm(
                 post[..., :3], axis=-1)
             checks.append((np.any(energy >= 0.0, axis=1),
-                           "a burn puts the protected object on an escape orbit (e >= 1): not simulated, values NaN"))
-        out: list[tuple[str, ...]] = [()] * tau.shape[0]
+                           Violation("escape", "a burn puts the protected object on an escape orbit (e >= 1): "
+                                               "not simulated, values NaN")))
+        out: list[tuple[Violation, ...]] = [()] * tau.shape[0]
         for i in np.nonzero(np.any([c for c, _ in checks], axis=0))[0]:
-            out[i] = tuple(text for c, text in checks if c[i])
+            out[i] = tuple(violation for c, violation in checks if c[i])
         return out

@@ -7,12 +7,35 @@ from typing import Any
 
 import numpy as np
 
+from ..constants import ELEMENT_NAMES, NONSINGULAR_NAMES, SECONDS_PER_DAY
 from ..epochs import mjd2000_to_iso
-from ..model import ELEMENT_NAMES, NONSINGULAR_NAMES, ManeuverPlan
+from ..model import ManeuverPlan
 from ..strict_json import finite_or_none
 
 #: How a close approach was found (``Conjunction.kind``).
 APPROACH_KINDS = ("tca", "start", "end", "impulse")
+
+
+#: The hard restrictions a plan may break (``Violation.code``): a burn outside the maneuver window,
+#: an impulse above the dv cap, the fuel budget exceeded, a burn onto an escape orbit (e >= 1; the
+#: plan is then not simulated and its values are NaN).
+VIOLATION_CODES = ("window", "max_dv", "budget", "escape")
+
+
+@dataclass(frozen=True)
+class Violation:
+    """A hard restriction a plan breaks: ``code`` (one of :data:`VIOLATION_CODES`) for programs,
+    ``message`` (a sentence with the limit) for people."""
+
+    code: str
+    message: str
+
+    def __str__(self) -> str:
+        return self.message
+
+    def to_json_dict(self) -> dict[str, str]:
+        """``{"code": ..., "message": ...}``."""
+        return {"code": self.code, "message": self.message}
 
 
 #: Two close approaches of one object with TCAs closer than this (s) are the same pass, e.g. before
@@ -65,7 +88,7 @@ class Outcome:
     deviations: dict[str, float]
     reward: float
     reward_components: dict[str, float]
-    violations: tuple[str, ...] = ()
+    violations: tuple[Violation, ...] = ()
     plan: ManeuverPlan | None = field(default=None, compare=False)
     #: the situation's Pc threshold: a conjunction above it is dangerous
     danger_pc: float | None = None
@@ -80,8 +103,12 @@ class Outcome:
             "deviations": dict(self.deviations),
             "reward": self.reward,
             "reward_components": dict(self.reward_components),
-            "violations": list(self.violations),
+            "violations": [v.to_json_dict() for v in self.violations],
         })
+
+    def breaks(self, code: str) -> bool:
+        """Whether the plan breaks the restriction ``code`` (:data:`VIOLATION_CODES`)."""
+        return any(v.code == code for v in self.violations)
 
 
 @dataclass
@@ -99,7 +126,7 @@ class OutcomeBatch:
     deviations: np.ndarray  #: (P, 6) a (m), e, i, raan, argp, M (rad); maneuvered minus nominal
     reward: np.ndarray  #: (P,)
     reward_components: dict[str, np.ndarray]  #: name -> (P,) scores
-    violations: list[tuple[str, ...]]  #: per plan, broken hard restrictions
+    violations: list[tuple[Violation, ...]]  #: per plan, the hard restrictions it breaks
     approach_plan: np.ndarray  #: (C,) int
     approach_object: np.ndarray  #: (C,) int, index into object_names
     approach_tca_s: np.ndarray  #: (C,) s from start
@@ -156,7 +183,7 @@ class OutcomeBatch:
         conj = tuple(
             Conjunction(
                 object=self.object_names[self.approach_object[r]],
-                tca_mjd2000=float(self.start_mjd2000 + self.approach_tca_s[r] / 86400.0),
+                tca_mjd2000=float(self.start_mjd2000 + self.approach_tca_s[r] / SECONDS_PER_DAY),
                 miss_distance_m=float(self.approach_miss_m[r]),
                 relative_speed_mps=float(self.approach_speed_mps[r]),
                 pc=float(self.approach_pc[r]),

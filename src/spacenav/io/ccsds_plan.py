@@ -28,10 +28,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ..constants import SECONDS_PER_DAY
 from ..engine import Environment
 from ..epochs import mjd2000_to_iso
 from ..errors import SpaceNavError
-from ..model import SECONDS_PER_DAY, ManeuverPlan
+from ..model import ManeuverPlan
 from ..propagation.model_error import two_body_departure_m
 
 G0 = 9.80665  #: standard gravity (m/s^2), for the rocket equation

@@ -1,7 +1,8 @@
 """CCSDS Conjunction Data Messages (CDM, CCSDS 508.0-B-1) in KVN and XML.
 
-    from spacenav.io.cdm import read_cdm, situation_from_cdms
+    from spacenav.io.cdm import loads_cdm, read_cdm, situation_from_cdms
     conjunction = read_cdm("terra.cdm")          # one Conjunction per file
+    conjunction = loads_cdm(text, "terra.cdm")   # the same from the file's text
     situation = situation_from_cdms([c1, c2, c3])  # one primary, its secondaries
 
 Parsing is done by ``ccsds-ndm-py`` (mandatory keywords, numbers, structure, XML schema
@@ -16,7 +17,7 @@ warning. The hard-body radius is not a CDM v1 keyword: it is read from the comme
 States are converted to EME2000 (the engine's ECI): EME2000/GCRF/ICRF as given, ITRF through
 :func:`spacenav.core.frames.itrf_to_eme2000`. Each object's RTN covariance is turned into an
 EME2000 6x6 covariance with the RTN frame of its inertial state (for ITRF that is v + w x r:
-DESIGN.md §2; ~16 % of Pc otherwise on real cases).
+docs/design.md, Frames; ~16 % of Pc otherwise on real cases).
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..constants import SECONDS_PER_DAY
 from ..core import frames
 from ..epochs import JD_MJD2000, iso_to_mjd2000
 from ..errors import FormatError, ScenarioError, SpaceNavError
@@ -170,11 +172,12 @@ def read_cdm(path: str | Path) -> Conjunction:
     valid CDM (truncated, a mandatory keyword missing, a wrong unit on a value SpaceNav uses,
     a number that is not one, a covariance that is not positive semi-definite).
     """
-    return parse_cdm(read_text(path), source=str(path))
+    return loads_cdm(read_text(path), source=str(path))
 
 
-def parse_cdm(text: str, source: str = "<cdm>") -> Conjunction:
-    """Parse the text of one CDM (KVN or XML); see :func:`read_cdm`."""
+def loads_cdm(text: str, source: str = "<cdm>") -> Conjunction:
+    """One CDM (KVN or XML) from its text; ``source`` is the file's name in messages and the
+    conjunction's ``file``. The errors are :func:`read_cdm`'s."""
     import ccsds_ndm
 
     notes: list[str] = []
@@ -198,6 +201,10 @@ def parse_cdm(text: str, source: str = "<cdm>") -> Conjunction:
         raise
     except BaseException as err:  # a structure the library accepted but is incomplete (a panic is a BaseException)
         raise FormatError(f"is not a complete CDM ({_library_message(err)})", source=source, has_value=False) from None
+
+
+#: The earlier name of :func:`loads_cdm` (the same function).
+parse_cdm = loads_cdm
 
 
 def _library_message(err: Exception) -> str:
@@ -475,7 +482,7 @@ def objects_around(primary_states: np.ndarray, encounters: Sequence[Encounter], 
     objects = []
     for e, primary_at_tca in zip(encounters, primary_states, strict=True):
         a = kepler.rv_to_elements(primary_at_tca[None, :3], primary_at_tca[None, 3:], mu)[0, 0]
-        quarter = 0.25 * float(kepler.orbital_period(a, mu)) / 86400.0
+        quarter = 0.25 * float(kepler.orbital_period(a, mu)) / SECONDS_PER_DAY
         turn = (frames.rtn_basis(primary_at_tca[:3], primary_at_tca[3:]).T
                 @ frames.rtn_basis(e.r_primary_m, e.v_primary_mps))
         rel_r = turn @ (e.r_secondary_m - e.r_primary_m)
@@ -520,10 +527,10 @@ def situation_from_encounters(primary_name: str, encounters: Sequence[Encounter]
     mu = settings.mu
     start = first.tca_mjd2000 - float(lead_days)
     a = kepler.rv_to_elements(first.r_primary_m[None], first.v_primary_mps[None], mu)[0, 0]
-    end = chosen[-1].tca_mjd2000 + float(kepler.orbital_period(a, mu)) / 86400.0
+    end = chosen[-1].tca_mjd2000 + float(kepler.orbital_period(a, mu)) / SECONDS_PER_DAY
     # the primary at every TCA with the situation's (two-body) propagator
     state0 = np.concatenate([first.r_primary_m, first.v_primary_mps])
-    dt = np.array([(e.tca_mjd2000 - first.tca_mjd2000) * 86400.0 for e in chosen])
+    dt = np.array([(e.tca_mjd2000 - first.tca_mjd2000) * SECONDS_PER_DAY for e in chosen])
     primary_states = kepler.propagate(state0[None], dt[None], mu)[0]
     objects = objects_around(primary_states, chosen, mu=mu)
     return Situation(protected, tuple(objects), start, end,
@@ -564,7 +571,7 @@ def situation_from_cdms(conjunctions: Sequence[Conjunction], *, hbr_m: float | N
         raise ScenarioError(f"the earliest maneuver epoch must lie between the situation start "
                             f"{situation.start_mjd2000:.6f} and the first TCA {first_tca:.6f} (MJD2000; a longer "
                             "lead time starts the situation earlier)", field="earliest", value=earliest_mjd2000)
-    return situation.with_requirements(maneuver_window_mjd2000=(start, first_tca - 1.0 / 86400.0))
+    return situation.with_requirements(maneuver_window_mjd2000=(start, first_tca - 1.0 / SECONDS_PER_DAY))
 
 
 #: our Pc and the CDM's disagree when one is more than this many times the other

@@ -1,30 +1,26 @@
 """Files given as names and bytes (uploads, batch inputs) and JSON bodies to situations and plans,
 with the command line's error messages (used by the web application and by ``spacenav batch``).
 
-Everything is read by the project's own readers (:mod:`spacenav.io.scenario`,
-:mod:`spacenav.io.original`, :mod:`spacenav.io.cdm`, :mod:`spacenav.io.plans`); this module only
-picks the reader by extension and makes every message name the uploaded file, as the command
-line names the file it was given. Readers that take a path (the original's ``.env``, plan CSV
-and action tables) get a temporary copy under the upload's own name; the temporary directory is
-then replaced by that name in the message.
+Everything is read by the project's own text readers (:func:`spacenav.io.scenario.loads_scenario`,
+:func:`spacenav.io.original.loads_env`, :func:`spacenav.io.cdm.loads_cdm`,
+:func:`spacenav.io.plans.loads_plan`) from the uploaded bytes, with the upload's name as the
+``source`` the messages name, as the command line names the file it was given; no file is written.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import tempfile
 import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
-from pathlib import Path, PurePosixPath
+from pathlib import PurePosixPath
 from typing import Any
 
 from ..errors import FormatError, PlanError, SpaceNavError
 from ..model import ManeuverPlan, Situation
-from .cdm import CdmWarning, parse_cdm, situation_from_cdms
-from .original import read_env
-from .plans import plan_from_json_data, read_plan
-from .scenario import loads_json, loads_toml, parse_json, situation_from_dict
+from .cdm import CdmWarning, loads_cdm, situation_from_cdms
+from .plans import loads_plan, plan_from_json_data
+from .scenario import loads_scenario, parse_json, situation_from_dict
 
 SCENARIO_SUFFIXES = (".toml", ".json", ".env")
 CDM_SUFFIXES = (".cdm", ".kvn", ".txt", ".xml")
@@ -45,6 +41,13 @@ class UploadedFile:
     name: str
     data: bytes
 
+    def text(self) -> str:
+        """The file's UTF-8 text; other bytes are a :class:`FormatError` naming the file."""
+        try:
+            return self.data.decode("utf-8")
+        except UnicodeDecodeError:
+            raise FormatError("not a text file (cannot decode it as UTF-8)", source=self.name) from None
+
 
 @dataclass(frozen=True)
 class Submission:
@@ -64,19 +67,6 @@ def safe_name(filename: str | None) -> str:
     return name if name not in ("", ".", "..") else "upload"
 
 
-def _renamed(err: SpaceNavError, source: str) -> SpaceNavError:
-    """The error with ``source`` as its file (a reader saw the temporary copy's path)."""
-    err.source = None
-    return err.with_source(source)
-
-
-def _text(upload: UploadedFile) -> str:
-    try:
-        return upload.data.decode("utf-8")
-    except UnicodeDecodeError:
-        raise FormatError("not a text file (cannot decode it as UTF-8)", source=upload.name) from None
-
-
 def _suffix(name: str) -> str:
     return PurePosixPath(name).suffix.lower()
 
@@ -84,27 +74,6 @@ def _suffix(name: str) -> str:
 def _named(situation: Situation, name: str) -> Situation:
     """The situation, named after its file when it has no name."""
     return situation if situation.name else dataclasses.replace(situation, name=PurePosixPath(name).stem)
-
-
-def _temporary_copy(directory: Path, upload: UploadedFile) -> Path:
-    """The upload written to ``directory`` under a short name with its extension (never the upload's
-    own name: it may be too long for the file system or hold path tricks); messages name the upload."""
-    suffix = _suffix(upload.name)
-    path = directory / f"upload{suffix if len(suffix) <= 16 else ''}"
-    path.write_bytes(upload.data)
-    return path
-
-
-def _read_env(upload: UploadedFile) -> Situation:
-    with tempfile.TemporaryDirectory(prefix="spacenav-upload-") as tmp:
-        path = _temporary_copy(Path(tmp), upload)
-        try:
-            situation = read_env(path)
-        except SpaceNavError as err:
-            raise _renamed(err, upload.name) from None
-    if situation.name == path.stem:  # the reader named it after the copy: name it after the upload
-        situation = dataclasses.replace(situation, name=PurePosixPath(upload.name).stem)
-    return situation
 
 
 def situation_from_files(files: Sequence[UploadedFile], *, hbr_m: float | None = None) -> Submission:
@@ -127,18 +96,11 @@ def situation_from_files(files: Sequence[UploadedFile], *, hbr_m: float | None =
                             field="file", value=[u.name for u in files])
     if scenarios:
         (upload,) = scenarios
-        suffix = _suffix(upload.name)
-        if suffix == ".env":
-            situation = _read_env(upload)
-        elif suffix == ".toml":
-            situation = loads_toml(_text(upload), source=upload.name)
-        else:
-            situation = loads_json(_text(upload), source=upload.name)
-        situation = _named(situation, upload.name)
+        situation = _named(loads_scenario(upload.text(), upload.name), upload.name)  # a .env: named by loads_env
         return Submission(situation, situation.name, upload.name)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", CdmWarning)  # kept in each conjunction's warnings, returned below
-        conjunctions = [parse_cdm(_text(u), source=u.name) for u in files]
+        conjunctions = [loads_cdm(u.text(), u.name) for u in files]
     situation = situation_from_cdms(conjunctions, hbr_m=hbr_m)
     notes = tuple(f"{c.file}: {note}" for c in conjunctions for note in c.warnings)
     primary = conjunctions[0].primary
@@ -162,20 +124,8 @@ def plan_from_text(text: str, env) -> ManeuverPlan:
 
 
 def plan_from_file(upload: UploadedFile, env) -> ManeuverPlan:
-    """A plan file (``.json``, ``.csv`` or an original action table) read by :func:`spacenav.io.plans.read_plan`."""
+    """A plan file (``.json``, ``.csv`` or an original action table) read by :func:`spacenav.io.plans.loads_plan`."""
     if _suffix(upload.name) not in PLAN_SUFFIXES:
         raise UnsupportedUploadError("unsupported plan file type (accepted: .json, .csv)", source=upload.name)
-    with tempfile.TemporaryDirectory(prefix="spacenav-upload-") as tmp:
-        path = _temporary_copy(Path(tmp), upload)
-        try:
-            return read_plan(path, env)
-        except SpaceNavError as err:
-            raise _renamed(err, upload.name) from None
+    return loads_plan(upload.text(), upload.name, env)
 
-
-def check_no_escape(plan: ManeuverPlan, outcome, source: str) -> None:
-    """What ``spacenav simulate`` rejects after simulating: a burn that puts the orbit on an escape path."""
-    escape = [v for v in outcome.violations if "escape orbit" in v]
-    if escape:
-        raise PlanError(escape[0], field="impulses", value=[list(i.dv_rtn_mps) for i in plan.impulses],
-                        source=source)

@@ -1,6 +1,6 @@
 """The original project's formats (yandexdataschool/satellite-collision-avoidance, 2018).
 
-``.env`` scenario (DESIGN.md section 4)::
+``.env`` scenario (docs/design.md, The .env scenario format)::
 
     start, end                      # MJD2000
     osc | eph
@@ -23,7 +23,7 @@ becomes the fuel budget.
 from __future__ import annotations
 
 import math
-from pathlib import Path
+from pathlib import Path, PurePath
 
 import numpy as np
 
@@ -55,10 +55,20 @@ def _floats(line: str, n: int, source: str, lineno: int, what: str, allow_nan: b
 
 
 def read_env(path: str | Path) -> Situation:
-    """Read an original ``.env`` scenario as a :class:`Situation` (original model settings)."""
-    path = Path(path)
-    source = str(path)
-    text = read_text(path)
+    """Read an original ``.env`` scenario as a :class:`Situation` (original model settings):
+    :func:`loads_env` of the file's text, named after the file."""
+    return loads_env(read_text(path), str(path))
+
+
+def loads_env(text: str, source: str) -> Situation:
+    """An original ``.env`` scenario from its text. ``source`` is the file's name: messages name it,
+    and the situation is named after its stem (``"mine.env"`` -> ``"mine"``), as :func:`read_env`
+    names it after the file.
+
+    Raises
+    ------
+    FormatError / SpaceNavError naming ``source``, the line and the field.
+    """
     lines = [(k + 1, ln) for k, ln in enumerate(text.splitlines()) if ln.strip()]
     if len(lines) < 2:
         raise FormatError("file is empty or truncated (needs 'start, end' and 'osc'/'eph')", source=source)
@@ -121,20 +131,26 @@ def read_env(path: str | Path) -> Situation:
             fuel_budget_mps=fuel if fuel is not None and fuel > 0 else None,
         )
         model = ModelSettings(pc_method="chen-bai", screening_distance_m=ORIGINAL_GATE_M, mu=mu0)
-        return Situation(objects[0], tuple(objects[1:]), start, end, requirements, model, name=path.stem)
+        return Situation(objects[0], tuple(objects[1:]), start, end, requirements, model,
+                         name=PurePath(source).stem)
     except SpaceNavError as err:
         raise err.with_source(source) from None
 
 
 def read_action_table(path: str | Path) -> list[tuple[float, np.ndarray]]:
-    """Read an action table as ``[(offset_days_from_start, dv_eci (3,)), ...]``.
+    """Read an action table as ``[(offset_days_from_start, dv_eci (3,)), ...]``: :func:`loads_action_table`
+    of the file's text."""
+    return loads_action_table(read_text(path), str(path))
+
+
+def loads_action_table(text: str, source: str = "<action table>") -> list[tuple[float, np.ndarray]]:
+    """An action table from its text as ``[(offset_days_from_start, dv_eci (3,)), ...]`` (``source``:
+    the file's name in messages).
 
     Uses the documented semantics: row i at start + sum_{j<i} time_j. Rows with
     zero dv (waits) are dropped.
     """
-    path = Path(path)
-    source = str(path)
-    lines = read_text(path).splitlines()
+    lines = text.splitlines()
     rows = []
     for lineno, line in enumerate(lines, start=1):
         s = line.strip()

@@ -15,13 +15,13 @@ from __future__ import annotations
 import csv
 import io
 import json
-from pathlib import Path
+from pathlib import Path, PurePath
 from typing import TYPE_CHECKING, Any
 
 from ..errors import FormatError, PlanError, SpaceNavError
 from ..model import Impulse, ManeuverPlan, check_number, check_vector
 from .files import parse_number, read_text, write_text
-from .original import read_action_table
+from .original import loads_action_table
 from .scenario import parse_json
 
 if TYPE_CHECKING:
@@ -79,6 +79,7 @@ def plan_from_json_data(data: Any, environment: Environment | None = None, *, so
 
 
 def plan_from_csv_text(text: str, environment: Environment | None = None, *, source: str = "<csv>") -> ManeuverPlan:
+    """A plan from plan CSV text (RTN or ECI header; not an action table: :func:`loads_plan` tells them apart)."""
     reader = csv.reader(io.StringIO(text))
     try:
         lines = [(k + 1, row) for k, row in enumerate(reader) if row and any(c.strip() for c in row)]
@@ -106,27 +107,36 @@ def plan_from_csv_text(text: str, environment: Environment | None = None, *, sou
 
 
 def read_plan(path: str | Path, environment: Environment | None = None) -> ManeuverPlan:
-    """Read a plan file (.json or .csv, or an original action table) for a situation.
+    """Read a plan file (.json or .csv, or an original action table) for a situation:
+    :func:`loads_plan` of the file's text.
 
     ``environment`` is needed for ECI impulses and for action tables (whose
     times count from the situation start).
     """
-    path = Path(path)
-    source = str(path)
-    text = read_text(path)
-    suffix = path.suffix.lower()
-    if suffix == ".json":
+    return loads_plan(read_text(path), str(path), environment)
+
+
+def loads_plan(text: str, source: str, environment: Environment | None = None, *,
+               fmt: str | None = None) -> ManeuverPlan:
+    """A plan from its text: JSON, CSV or (CSV text starting with ``#``) an original action table,
+    chosen by the extension of ``source`` (the file's name, which messages name) unless ``fmt``
+    ("json" or "csv") says. ``environment``: as for :func:`read_plan`."""
+    suffix = PurePath(source).suffix
+    kind = fmt if fmt is not None else suffix.lower().lstrip(".")
+    if kind == "json":
         return plan_from_json_data(parse_json(text, source), environment, source=source)
-    if suffix == ".csv":
+    if kind == "csv":
         if text.lstrip().startswith("#"):
             if environment is None:
                 raise PlanError("an action table needs the situation (its times count from the start)",
                                 field="table", source=source, has_value=False)
             start = environment.situation.start_mjd2000
-            rows = [("eci", start + off, list(dv)) for off, dv in read_action_table(path)]
+            rows = [("eci", start + off, list(dv)) for off, dv in loads_action_table(text, source)]
             return _build(rows, environment, source)
         return plan_from_csv_text(text, environment, source=source)
-    raise FormatError("unknown plan extension (use .json or .csv)", field="extension", value=path.suffix,
+    if fmt is not None:
+        raise FormatError("unknown plan format (use json or csv)", field="fmt", value=fmt, source=source)
+    raise FormatError("unknown plan extension (use .json or .csv)", field="extension", value=suffix,
                       source=source)
 
 
@@ -142,18 +152,24 @@ def plan_to_json_data(plan: ManeuverPlan, environment: Environment | None = None
     return out
 
 
-def write_plan(plan: ManeuverPlan, path: str | Path) -> None:
-    """Write a plan as JSON (RTN) or CSV (RTN), chosen by extension."""
-    path = Path(path)
-    suffix = path.suffix.lower()
-    if suffix == ".json":
-        write_text(path, json.dumps(plan_to_json_data(plan), indent=2) + "\n")
-    elif suffix == ".csv":
+def dumps_plan(plan: ManeuverPlan, fmt: str = "json") -> str:
+    """The text of a plan file, ``fmt`` "json" or "csv" (RTN dv), as :func:`write_plan` writes it."""
+    if fmt == "json":
+        return json.dumps(plan_to_json_data(plan), indent=2) + "\n"
+    if fmt == "csv":
         buf = io.StringIO()
         writer = csv.writer(buf, lineterminator="\n")
         writer.writerow(RTN_COLUMNS)
         for imp in plan.impulses:
             writer.writerow([repr(imp.epoch_mjd2000)] + [repr(x) for x in imp.dv_rtn_mps])
-        write_text(path, buf.getvalue())
-    else:
+        return buf.getvalue()
+    raise FormatError("can write json or csv plans", field="fmt", value=fmt)
+
+
+def write_plan(plan: ManeuverPlan, path: str | Path) -> None:
+    """Write a plan as JSON (RTN) or CSV (RTN), chosen by extension: :func:`dumps_plan` written to ``path``."""
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in (".json", ".csv"):
         raise FormatError("can write .json or .csv plans", field="extension", value=path.suffix, source=str(path))
+    write_text(path, dumps_plan(plan, suffix[1:]))

@@ -11,11 +11,12 @@ from __future__ import annotations
 import json
 import tomllib
 from collections.abc import Mapping
-from pathlib import Path
+from pathlib import Path, PurePath
 from typing import Any
 
 import tomli_w
 
+from ..engine.environment import model_plugins
 from ..errors import FormatError, ScenarioError, SpaceNavError, missing
 from ..model import (
     ELEMENT_NAMES,
@@ -124,6 +125,7 @@ def situation_from_dict(data: Any, *, source: str | None = None) -> Situation:
         _check_keys(model_data, _MODEL, "model")
         try:
             model = ModelSettings(**model_data)
+            model_plugins(model)  # an unknown propagator, Pc method or reward is the file's error
         except SpaceNavError as err:
             raise err.within("model") from None
         req_data = _table(data.get("requirements", {}), "requirements")
@@ -197,7 +199,8 @@ def situation_to_dict(situation: Situation) -> dict[str, Any]:
     }
 
 
-def loads_toml(text: str, *, source: str | None = None) -> Situation:
+def loads_toml(text: str, source: str | None = None) -> Situation:
+    """A scenario from TOML text (``source``: the file's name in messages)."""
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
@@ -236,8 +239,36 @@ def parse_json(text: str, source: str | None) -> Any:
         raise FormatError("not valid JSON: nested too deeply", source=source) from None
 
 
-def loads_json(text: str, *, source: str | None = None) -> Situation:
+def loads_json(text: str, source: str | None = None) -> Situation:
+    """A scenario from JSON text (``source``: the file's name in messages)."""
     return situation_from_dict(parse_json(text, source), source=source)
+
+
+SCENARIO_FORMATS = {".toml": "toml", ".json": "json", ".env": "env"}
+
+
+def _scenario_format(source: str, fmt: str | None) -> str:
+    """The format of a scenario: ``fmt`` when given, else by the extension of ``source``."""
+    if fmt is not None:
+        if fmt not in SCENARIO_FORMATS.values():
+            raise FormatError("unknown scenario format (use toml, json or env)", field="fmt", value=fmt, source=source)
+        return fmt
+    suffix = PurePath(source).suffix
+    if suffix.lower() not in SCENARIO_FORMATS:
+        raise FormatError("unknown scenario extension (use .toml, .json or .env)", field="extension",
+                          value=suffix, source=source)
+    return SCENARIO_FORMATS[suffix.lower()]
+
+
+def loads_scenario(text: str, source: str, *, fmt: str | None = None) -> Situation:
+    """A scenario from its text: TOML, JSON or the original's ``.env``, chosen by the extension of
+    ``source`` (the file's name, which messages name) unless ``fmt`` ("toml", "json", "env") says."""
+    kind = _scenario_format(source, fmt)
+    if kind == "env":
+        from .original import loads_env
+
+        return loads_env(text, source)
+    return loads_toml(text, source) if kind == "toml" else loads_json(text, source)
 
 
 def dumps_toml(situation: Situation) -> str:
@@ -249,18 +280,11 @@ def dumps_json(situation: Situation) -> str:
 
 
 def read_scenario(path: str | Path) -> Situation:
-    """Read a scenario, chosen by extension: ``.toml``, ``.json`` or the original's ``.env``."""
-    from .original import read_env
-
-    path = Path(path)
-    suffix = path.suffix.lower()
-    if suffix == ".env":
-        return read_env(path)
-    if suffix not in (".toml", ".json"):
-        raise FormatError("unknown scenario extension (use .toml, .json or .env)", field="extension",
-                          value=path.suffix, source=str(path))
-    text = read_text(path)
-    return loads_toml(text, source=str(path)) if suffix == ".toml" else loads_json(text, source=str(path))
+    """Read a scenario, chosen by extension: ``.toml``, ``.json`` or the original's ``.env``
+    (:func:`loads_scenario` of the file's text; an unknown extension is refused before reading)."""
+    source = str(path)
+    kind = _scenario_format(source, None)
+    return loads_scenario(read_text(path), source, fmt=kind)
 
 
 def write_scenario(situation: Situation, path: str | Path) -> None:

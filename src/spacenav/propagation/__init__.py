@@ -1,6 +1,6 @@
 """Propagators: how the protected object and the other objects move.
 
-A propagator is built for one situation (``PROPAGATORS[name](situation)``) and
+A propagator is built for one situation (``get_propagator(name)(situation)``) and
 answers three questions in batch form, with times in seconds from the
 situation's start:
 
@@ -17,76 +17,13 @@ subclass; the engine does not change.
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
-import numpy as np
+from ..errors import unknown_name
+from .propagator import KeplerPropagator, Propagator
 
-from ..core import kepler
-from ..model import SECONDS_PER_DAY, Situation
-
-
-class Propagator:
-    """Base class. Subclasses implement :meth:`propagate` and :meth:`acceleration`."""
-
-    name = "base"
-    #: True when :meth:`propagate` is two-body motion for every state: then the engine builds the
-    #: maneuvered grid and the auto agent's model flies plans with the compiled loops of
-    #: :mod:`spacenav.core.impulsive` instead
-    protected_two_body = False
-    #: True when every other object moves on a Kepler orbit from ``object_states0`` (then the engine
-    #: refines TCAs in one compiled loop, :mod:`spacenav.core.tca`)
-    objects_two_body = False
-
-    def __init__(self, situation: Situation) -> None:
-        self.situation = situation
-        self.mu = situation.model.mu
-        start = situation.start_mjd2000
-        self.protected_state0 = self._state_at_start(situation.protected, start)
-        self.object_states0 = (
-            np.array([self._state_at_start(o, start) for o in situation.objects])
-            if situation.objects else np.zeros((0, 6))
-        )
-
-    def _state_at_start(self, obj, start_mjd2000: float) -> np.ndarray:
-        state = obj.state_vector(self.mu)
-        t0 = (obj.epoch_mjd2000 - start_mjd2000) * SECONDS_PER_DAY
-        return self._two_body(state[None, :], np.array([t0]), np.zeros((1, 1)))[0, 0]
-
-    def _two_body(self, states: np.ndarray, t0: np.ndarray, t: np.ndarray) -> np.ndarray:
-        return kepler.propagate(states, np.asarray(t, float) - np.asarray(t0, float)[:, None], self.mu)
-
-    def propagate(self, states: np.ndarray, t0: np.ndarray, t: np.ndarray) -> np.ndarray:
-        """Protected-object states (B, 6) given at times t0 (B,), evaluated at times t (B, T)
-        -> (B, T, 6); times in s from the situation start, NaN in t gives NaN rows."""
-        raise NotImplementedError
-
-    def acceleration(self, states: np.ndarray) -> np.ndarray:
-        """Acceleration (..., 3) in m/s^2 of states (..., 6): used to refine TCAs."""
-        raise NotImplementedError
-
-    def object_states(self, t: np.ndarray) -> np.ndarray:
-        """All objects at times t (T,) s from start -> (N, T, 6)."""
-        t = np.asarray(t, dtype=float)
-        n = self.object_states0.shape[0]
-        return self._two_body(self.object_states0, np.zeros(n), np.broadcast_to(t, (n, t.size)))
-
-    def object_states_at(self, index: np.ndarray, t: np.ndarray) -> np.ndarray:
-        """Objects ``index`` (C,) at times ``t`` (C,) s from start -> (C, 6)."""
-        index = np.asarray(index, dtype=np.intp)
-        return self._two_body(self.object_states0[index], np.zeros(index.size), np.asarray(t, float)[:, None])[:, 0]
-
-
-class KeplerPropagator(Propagator):
-    """Two-body motion around a point mass (the paper's and the original's model)."""
-
-    name = "kepler"
-    protected_two_body = True
-    objects_two_body = True
-
-    def propagate(self, states: np.ndarray, t0: np.ndarray, t: np.ndarray) -> np.ndarray:
-        return self._two_body(states, t0, t)
-
-    def acceleration(self, states: np.ndarray) -> np.ndarray:
-        return kepler.two_body_acceleration(np.asarray(states)[..., :3], self.mu)
+if TYPE_CHECKING:  # a plug-in takes the domain's Situation but never imports the domain
+    from ..model import Situation
 
 
 def _sgp4(situation: Situation) -> Propagator:
@@ -101,3 +38,15 @@ PROPAGATORS: dict[str, Callable[[Situation], Propagator]] = {"kepler": KeplerPro
 def register_propagator(name: str, factory: Callable[[Situation], Propagator]) -> None:
     """Make a propagator available under ``name`` (ModelSettings.propagator)."""
     PROPAGATORS[name] = factory
+
+
+def get_propagator(name: str, field: str = "propagator") -> Callable[[Situation], Propagator]:
+    """The propagator factory registered as ``name``; a SpaceNavError naming ``field``, the known
+    propagators and the closest one otherwise."""
+    try:
+        return PROPAGATORS[name]
+    except (KeyError, TypeError):
+        raise unknown_name("propagator", name, PROPAGATORS, field) from None
+
+
+__all__ = ["PROPAGATORS", "KeplerPropagator", "Propagator", "get_propagator", "register_propagator"]

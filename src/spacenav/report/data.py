@@ -12,8 +12,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..agents import Danger, assess_danger, max_dv
+from ..constants import SECONDS_PER_DAY
 from ..engine import SAME_PASS_S, EncounterPlane, Environment, Outcome, OutcomeBatch, PlanBatch
-from ..model import SECONDS_PER_DAY, ManeuverPlan
+from ..model import ManeuverPlan
 from ..verdict import Verdict, verdict
 
 #: Encounter-plane panels: at most this many passes, the highest Pc (before or after) first.

@@ -14,8 +14,8 @@ from matplotlib.figure import Figure, SubFigure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Ellipse, Patch, Rectangle
 
+from ..constants import SECONDS_PER_DAY
 from ..epochs import mjd2000_to_iso
-from ..model import SECONDS_PER_DAY
 from .data import MAX_DISTANCE_PANELS, TCA_OFFSETS_S, EncounterPair, ReportData
 
 BEFORE = {"color": "0.35", "ls": "--"}

@@ -6,9 +6,10 @@ from __future__ import annotations
 import base64
 from html import escape
 
+from ..constants import ELEMENT_NAMES
 from ..engine import SAME_PASS_S, Outcome
 from ..epochs import mjd2000_to_iso
-from ..model import ELEMENT_NAMES, REWARD_COMPONENTS
+from ..model import REWARD_COMPONENTS
 from .data import ReportData
 from .provenance import Provenance
 
@@ -105,7 +106,7 @@ def _summary_table(data: ReportData) -> str:
     cases = [("without maneuver", data.before)] + ([("with the plan", data.after)] if data.after else [])
     rows = [[(label, False), (f"{o.total_pc:.4g}", True), (f"{o.fuel_mps:.4g}", True), (f"{o.reward:.4f}", True),
              (len(o.conjunctions), True), (sum(c.pc > limit for c in o.conjunctions), True),
-             ("; ".join(o.violations) or "none", False)] for label, o in cases]
+             ("; ".join(v.message for v in o.violations) or "none", False)] for label, o in cases]
     return _table(["case", "total Pc", "fuel (m/s)", "reward", "approaches", "dangerous", "restrictions broken"],
                   rows)
 
@@ -192,7 +193,7 @@ def render_html(data: ReportData, images: dict[str, bytes], provenance: Provenan
             "trade_space": "maneuver trade space", "reward": "reward components"}
     titles = {"distances": "Distance to each object", "encounter_planes": "Encounter planes",
               "trade_space": "Maneuver trade space", "reward": "Reward components"}
-    violations = "".join(f'<p class="warn">The plan breaks a restriction: {escape(v)}</p>'
+    violations = "".join(f'<p class="warn">The plan breaks a restriction: {escape(v.message)}</p>'
                          for v in (data.after.violations if data.after else ()))
     parts = [
         "<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',

@@ -1,6 +1,6 @@
 """Rewards: how an outcome is scored.
 
-The paper's reward (its eq. 1 and Fig. 3; DESIGN.md section 3) sums one
+The paper's reward (its eq. 1 and Fig. 3; docs/design.md, Reward) sums one
 piecewise-linear penalty per component. A component value ``v`` (absolute)
 with threshold ``thr`` scores
 
@@ -23,7 +23,8 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
-from ..model import NONSINGULAR_NAMES
+from ..constants import NONSINGULAR_NAMES
+from ..errors import unknown_name
 
 #: A reward maps component values (name -> (P,) array) and thresholds to
 #: (per-component scores dict, total (P,) array).
@@ -99,7 +100,16 @@ def register_reward(name: str, function: RewardFunction) -> None:
 
     ``function(values, thresholds)`` receives the component values as (P,) arrays
     (keys: pc, fuel, a, e, i, raan, argp, mean_anomaly: deviations signed; e_vector, arg_latitude:
-    the non-singular deviations, ``spacenav.model.NONSINGULAR_NAMES``) and the
+    the non-singular deviations, ``spacenav.constants.NONSINGULAR_NAMES``) and the
     situation's thresholds, and returns (scores per component, total (P,)).
     """
     REWARDS[name] = function
+
+
+def get_reward(name: str, field: str = "reward") -> RewardFunction:
+    """The reward registered as ``name``; a SpaceNavError naming ``field``, the known rewards and the
+    closest one otherwise."""
+    try:
+        return REWARDS[name]
+    except (KeyError, TypeError):
+        raise unknown_name("reward", name, REWARDS, field) from None

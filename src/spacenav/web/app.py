@@ -17,7 +17,6 @@ from __future__ import annotations
 import functools
 import logging
 import re
-import tempfile
 import time
 from collections.abc import AsyncIterator, Callable
 from contextlib import asynccontextmanager
@@ -40,27 +39,27 @@ from starlette.datastructures import UploadFile as StarletteUploadFile
 from starlette.types import ASGIApp, Receive, Scope, Send
 
 from .. import __version__
-from ..agents import AGENTS, check_agent
+from ..agents import AGENTS, get_agent
 from ..engine import Environment
 from ..epochs import mjd2000_to_iso, parse_epoch
 from ..errors import FormatError, SpaceNavError
 from ..generator import generate_situations
-from ..io.ccsds_plan import write_opm
+from ..io.ccsds_plan import opm_text
 from ..io.inputs import (
     ACCEPTED,
     Submission,
     UnsupportedUploadError,
     UploadedFile,
-    check_no_escape,
     plan_from_file,
     plan_from_text,
     safe_name,
     situation_from_files,
     situation_from_json,
 )
-from ..io.plans import plan_from_json_data, plan_to_json_data, write_plan
+from ..io.plans import dumps_plan, plan_from_json_data
 from ..io.scenario import loads_toml, parse_json, situation_from_dict, situation_to_dict
 from ..model import ManeuverPlan, Situation
+from ..planning import simulate as simulate_plan
 from . import schemas
 from .jobs import DEFAULT_MAX_QUEUED, JobRequest, JobRunner, QueueFullError
 from .security import BearerToken, SecurityHeaders, check_exposure, inline_script_hashes, page_policy
@@ -376,20 +375,10 @@ def simulate_submission(submission: Submission, read_plan_for: Callable[[Environ
     """Simulate without and with the plan ``read_plan_for(env)`` (None: no plan), store the run, return it."""
     start = time.perf_counter()
     env = environment(submission)
-    plan = read_plan_for(env) if read_plan_for is not None else None
-    if plan is not None and not plan.impulses:
-        plan = None
-    if plan is not None:
-        plan.check(submission.situation, source=plan_source)
-    nominal = env.evaluate(None)
-    maneuvered = env.evaluate(plan) if plan is not None else nominal
-    if plan is not None:
-        check_no_escape(plan, maneuvered[0], plan_source)
+    sim = simulate_plan(env, read_plan_for(env) if read_plan_for is not None else None, source=plan_source)
     result = {
-        "plan": plan_to_json_data(plan or ManeuverPlan()),
-        "outcome": maneuvered[0].to_json_dict(),
-        "nominal": nominal[0].to_json_dict(),
-        "view": build_view(env, plan, nominal=nominal, maneuvered=maneuvered),
+        **sim.to_json_dict(),
+        "view": build_view(env, sim.plan, nominal=sim.batch_without_maneuver, maneuvered=sim.batch),
         "wall_s": time.perf_counter() - start,
         "message": "",
     }
@@ -488,10 +477,10 @@ async def optimize(request: Request, store: StoreDep, jobs: JobsDep) -> dict:
         catalog, rescreen = None, {}
         if data.is_json:
             submission, options = json_submission(data.json, schemas.OptimizeJSON)
-            check_agent(options.agent)
+            get_agent(options.agent)
         else:
             options = form_fields(data, schemas.OptimizeForm, ("file", "catalog"))
-            check_agent(options.agent)
+            get_agent(options.agent)
             submission = uploaded_situation(data.files.get("file", []), options.hbr_m)
             rescreen = {"rescreen_km": options.rescreen_km, "max_rounds": options.max_rounds}
         # the plan is for the situation as submitted (its key, as /simulate gives it), whatever the settings
@@ -537,7 +526,7 @@ def _run_or_404(store: RunStore, run_id: str, *, scenario: bool = True) -> dict:
 
 @router.get("/jobs/{run_id}", response_model=schemas.Job, responses=_errors(404))
 def job(run_id: RunIdDep, store: StoreDep) -> dict:
-    """A job's status and progress; when done, its plan, outcome, nominal outcome and view."""
+    """A job's status and progress; when done, its plan, outcome, outcome without a maneuver and view."""
     return _run_or_404(store, run_id, scenario=False)
 
 
@@ -580,11 +569,7 @@ def _attachment(record: dict, suffix: str) -> dict[str, str]:
 def plan_json(run_id: RunIdDep, store: StoreDep) -> Response:
     """The run's plan as a plan JSON file."""
     record, plan = _done_run(store, run_id)
-    with tempfile.TemporaryDirectory(prefix="spacenav-") as tmp:
-        path = Path(tmp) / "plan.json"
-        write_plan(plan, path)
-        text = path.read_text()
-    return Response(text, media_type="application/json", headers=_attachment(record, ".json"))
+    return Response(dumps_plan(plan, "json"), media_type="application/json", headers=_attachment(record, ".json"))
 
 
 @router.get("/runs/{run_id}/plan.opm", response_class=Response, responses={
@@ -598,9 +583,7 @@ def plan_opm(run_id: RunIdDep, store: StoreDep,
     and one impulsive maneuver block per impulse (RTN)."""
     record, plan = _done_run(store, run_id)
     env = Environment(situation_from_dict(record["scenario"], source=f"run {run_id}"))
-    with tempfile.TemporaryDirectory(prefix="spacenav-") as tmp:
-        path = write_opm(Path(tmp) / "plan.opm", env, plan, mass_kg=mass_kg, isp_s=isp_s)
-        text = path.read_text()
+    text = opm_text(env, plan, mass_kg=mass_kg, isp_s=isp_s)
     return Response(text, media_type="text/plain", headers=_attachment(record, ".opm"))
 
 

@@ -35,8 +35,7 @@ from ..agents import optimize
 from ..catalog import Catalog
 from ..engine import Environment
 from ..errors import SpaceNavError
-from ..io.plans import plan_to_json_data
-from ..verdict import verdict
+from ..planning import plan_situation
 from .store import INTERRUPTED, RunStore
 from .uploads import CONTROL_FLOW
 from .views import build_view
@@ -110,34 +109,17 @@ class _ProgressTracker:
 
 
 def optimization_result(env: Environment, request: JobRequest, progress=None) -> dict[str, Any]:
-    """Optimize (with a catalog: re-screened, planning again while it meets a dangerous object outside
-    the situation, as ``spacenav optimize --catalog``) and return the stored result: plan (RTN JSON),
-    outcome, verdict, nominal, view, rescreen, wall_s, message and evaluations."""
-    from ..rescreen import optimize_rescreened
-
+    """Plan (with a catalog: re-screened, planning again while it meets a dangerous object outside
+    the situation, as ``spacenav optimize --catalog``: :func:`spacenav.planning.plan_situation`) and
+    return the stored result: :meth:`spacenav.planning.Planned.to_json_dict` and the view."""
     def plan(on: Environment):
         return optimize(on, request.agent, seed=request.seed, maneuvers=request.maneuvers,
                         return_impulse=request.return_impulse, progress=progress)
 
-    rescreened = None
-    if request.catalog is None:
-        result = plan(env)
-    else:  # the final situation holds the catalog objects the re-screen added
-        rescreened = optimize_rescreened(env, request.catalog, plan, threshold_m=request.rescreen_km * 1e3,
-                                         max_rounds=request.max_rounds)
-        env, result = rescreened.environment, rescreened.result
-    nominal = env.evaluate(None)
-    return {
-        "plan": plan_to_json_data(result.plan),
-        "outcome": result.outcome.to_json_dict(),
-        "verdict": verdict(env.situation, result.outcome, result.plan).to_json_dict(),
-        "nominal": nominal[0].to_json_dict(),
-        "view": build_view(env, result.plan, nominal=nominal),
-        "rescreen": None if rescreened is None else rescreened.to_dict(),
-        "wall_s": result.wall_s,
-        "message": result.message,
-        "evaluations": result.evaluations,
-    }
+    rescreen = {} if request.catalog is None else {"catalog": request.catalog, "max_rounds": request.max_rounds,
+                                                   "rescreen_m": request.rescreen_km * 1e3}
+    planned = plan_situation(env, plan, **rescreen)  # the final situation holds the objects a re-screen added
+    return {**planned.to_json_dict(), "view": build_view(planned.environment, planned.result.plan)}
 
 
 class JobRunner:

@@ -1,6 +1,6 @@
 """Pydantic models of the REST API: what the OpenAPI document shows and the responses are checked against.
 
-Units follow the project (DESIGN.md §2): m, m/s, s, MJD2000 days; positions in the views in km.
+Units follow the project (docs/design.md, Units and time): m, m/s, s, MJD2000 days; positions in the views in km.
 A number the engine could not compute (NaN, e.g. after an escape burn) is ``null``.
 """
 
@@ -174,7 +174,16 @@ class Outcome(BaseModel):
                                                  "(change of the eccentricity vector), arg_latitude (of argp + M, rad)")
     reward: float | None
     reward_components: dict[str, float | None]
-    violations: list[str] = Field(description="hard restrictions the plan breaks (window, dv per impulse, budget)")
+    violations: list[Violation] = Field(description="hard restrictions the plan breaks")
+
+
+class Violation(BaseModel):
+    """A hard restriction a plan breaks (spacenav.engine.Violation)."""
+
+    code: Literal["window", "max_dv", "budget", "escape"] = Field(
+        description="window: a burn outside the maneuver window; max_dv: an impulse above the dv cap; budget: the "
+                    "fuel budget exceeded; escape: a burn onto an escape orbit (not simulated, values null)")
+    message: str = Field(description="the same in words, with the limit")
 
 
 class BPlane(BaseModel):
@@ -249,7 +258,9 @@ class SimulateResult(BaseModel):
     situation: str = Field(description="the situation's key: a hash of its content (GET /runs?situation=...)")
     plan: list[Impulse]
     outcome: Outcome
-    nominal: Outcome = Field(description="the outcome without a maneuver")
+    outcome_without_maneuver: Outcome = Field(description="the outcome without a maneuver")
+    warnings: list[str] = Field(description="close approaches whose 2D Pc is not to be trusted (spacenav.planning."
+                                "validity_warnings)")
     view: View
     wall_s: float
 
@@ -309,11 +320,16 @@ class Job(BaseModel):
     verdict: dict[str, Any] | None = Field(None, description="whether the plan mitigates the situation "
                                            "(spacenav.verdict: status, threshold_pc, total_pc, above_threshold, "
                                            "reasons, line); the run's status is 'unmitigated' when it does not")
-    nominal: Outcome | None = None
+    outcome_without_maneuver: Outcome | None = Field(None, description="the outcome without a maneuver")
     view: View | None = None
     wall_s: float | None = None
     message: str | None = None
     evaluations: int | None = None
+    reward: float | None = None
+    objective: str | None = Field(None, description="reward or min-dv")
+    pc_max: float | None = Field(None, description="the situation's Pc threshold")
+    stopped: dict[str, Any] | None = Field(None, description="why the search stopped (spacenav.agents.OptimizeResult."
+                                           "stopped, e.g. {\"iterations\": 30})")
 
 
 class RunDetail(Job):

@@ -55,7 +55,7 @@ CREATE TABLE IF NOT EXISTS runs (
     finished   TEXT,
     scenario   TEXT NOT NULL,   -- JSON, the native scenario schema
     situation  TEXT,            -- situation_key of the situation the run was made for
-    result     TEXT,            -- JSON {"plan", "outcome", "nominal", "view", ...}
+    result     TEXT,            -- JSON {"plan", "outcome", "outcome_without_maneuver", "view", ...}
     total_pc   REAL,            -- from result.outcome, for the run list
     reward     REAL,
     fuel_mps   REAL
@@ -221,7 +221,10 @@ class RunStore:
         if scenario:
             record["scenario"] = json.loads(row["scenario"])
         if row["result"] is not None:
-            record.update(json.loads(row["result"]))
+            result = json.loads(row["result"])
+            if "nominal" in result:  # a run stored before the outcome got its one name
+                result.setdefault("outcome_without_maneuver", result.pop("nominal"))
+            record.update(result)
         return record
 
     def runs(self, *, name: str | None = None, situation: str | None = None, limit: int = 100) -> list[dict[str, Any]]:

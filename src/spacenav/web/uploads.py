@@ -6,32 +6,31 @@
 - :func:`is_tle_set`: whether a ``.txt`` file of the scenario upload is a TLE set rather than a CDM
   (the two share the extension: Orekit's example CDMs are ``.txt`` files).
 - :func:`read_catalog` / :func:`catalog_summary`: a catalog upload read by
-  :func:`spacenav.catalog.load_catalog` with the ``duplicates`` policy (``--duplicates``).
+  :func:`spacenav.catalog.loads_catalog` with the ``duplicates`` policy (``--duplicates``).
 - :func:`reader_guard`: a reader's crash on an input as a bad-input error naming the input.
 
-Temporary copies for readers that take a path are named ``upload<suffix>``, never after the upload.
+Uploads are read from their bytes by the text readers, with the upload's name as the ``source``
+messages name: no file is written.
 """
 
 from __future__ import annotations
 
 import asyncio
-import dataclasses
-import tempfile
 import warnings
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
-from pathlib import Path, PurePosixPath
+from pathlib import PurePosixPath
 from typing import Any
 
-from ..catalog import Catalog, load_catalog
+from ..catalog import Catalog, loads_catalog
 from ..epochs import mjd2000_to_iso
-from ..errors import FormatError, SpaceNavError
-from ..io.cdm import CdmWarning, assess, parse_cdm
+from ..errors import FormatError
+from ..io.cdm import CdmWarning, assess, loads_cdm
 from ..io.inputs import CDM_SUFFIXES, UnsupportedUploadError, UploadedFile
 
 #: Files of the scenario upload that are a TLE set unless their text is a CDM.
 TLE_SUFFIXES = (".txt", ".tle", ".3le", ".2le")
-#: Files the catalog field takes (load_catalog's formats: TLE, CelesTrak OMM CSV / JSON / XML).
+#: Files the catalog field takes (loads_catalog's formats: TLE, CelesTrak OMM CSV / JSON / XML).
 CATALOG_SUFFIXES = (".txt", ".tle", ".3le", ".2le", ".csv", ".json", ".xml")
 #: The catalog objects listed in a summary.
 SAMPLE_OBJECTS = 10
@@ -82,16 +81,8 @@ def read_catalog(upload: UploadedFile, duplicates: str = "error") -> Catalog:
     if _suffix(upload.name) not in CATALOG_SUFFIXES:
         raise UnsupportedUploadError(f"unsupported catalog file type (accepted: {', '.join(CATALOG_SUFFIXES)})",
                                      source=upload.name)
-    with tempfile.TemporaryDirectory(prefix="spacenav-upload-") as tmp:
-        path = Path(tmp) / f"upload{_suffix(upload.name)}"  # the reader picks the format by the extension
-        path.write_bytes(upload.data)
-        try:
-            with reader_guard(source=upload.name):
-                catalog = load_catalog(path, duplicates=duplicates, option="duplicates")
-        except SpaceNavError as err:
-            err.source = None  # the reader saw the temporary copy: name the upload instead
-            raise err.with_source(upload.name) from None
-    return dataclasses.replace(catalog, source=upload.name)
+    with reader_guard(source=upload.name):  # the reader picks the format by the upload's extension
+        return loads_catalog(upload.data, upload.name, duplicates=duplicates, option="duplicates")
 
 
 def catalog_summary(catalog: Catalog, duplicates: str) -> dict[str, Any]:
@@ -113,6 +104,6 @@ def cdm_assessments(files: Sequence[UploadedFile], hbr_m: float | None, method: 
             continue
         with warnings.catch_warnings(), reader_guard(source=upload.name):
             warnings.simplefilter("ignore", CdmWarning)  # kept in the conjunction's warnings
-            conjunction = parse_cdm(upload.data.decode("utf-8"), source=upload.name)
+            conjunction = loads_cdm(upload.text(), upload.name)
         out.append(assess(conjunction, method, hbr_m).as_json())
     return out

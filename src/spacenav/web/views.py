@@ -18,8 +18,9 @@ from typing import Any
 
 import numpy as np
 
+from ..constants import SECONDS_PER_DAY
 from ..engine import Environment, OutcomeBatch
-from ..model import SECONDS_PER_DAY, ManeuverPlan
+from ..model import ManeuverPlan
 
 #: Evenly spaced samples over the interval (burns and TCAs are added to them).
 VIEW_SAMPLES = 601

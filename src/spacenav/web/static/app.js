@@ -15,7 +15,7 @@ const state = {
   threshold: 1e-4,
   baseline: null, // {id, outcome, view}
   runs: new Map(), // run id -> summary row of /api/runs (candidate plans)
-  details: new Map(), // run id -> full run (plan, outcome, nominal, view)
+  details: new Map(), // run id -> full run (plan, outcome, outcomeWithoutManeuver, view)
   jobs: new Map(), // job id -> last job status
   selected: null, // "baseline" or a run id
   conj: null, // {object, tca_mjd2000} of the conjunction shown in the b-plane
@@ -271,7 +271,7 @@ async function openScenario(scenario, name, cdm = []) {
   state.name = result.name || name || scenario.name || "scenario";
   state.situation = result.situation; // the key of this situation's content: plans are matched by it, never by name
   state.threshold = thresholdOf(result.view, scenario);
-  state.baseline = { id: result.run_id, outcome: result.outcome, nominal: result.nominal || result.outcome, view: result.view };
+  state.baseline = { id: result.run_id, outcome: result.outcome, outcomeWithoutManeuver: result.outcome_without_maneuver || result.outcome, view: result.view };
   state.runs = new Map();
   state.details = new Map();
   state.selected = "baseline";
@@ -371,7 +371,7 @@ async function pollJob(id) {
     if (job.situation && job.situation === state.situation) {
       if (job.outcome && job.view) {
         state.details.set(runId, {
-          id: runId, agent: job.agent, status: job.status, plan: job.plan, outcome: job.outcome, nominal: job.nominal,
+          id: runId, agent: job.agent, status: job.status, plan: job.plan, outcome: job.outcome, outcomeWithoutManeuver: job.outcome_without_maneuver,
           view: job.view, message: job.message, verdict: job.verdict, rescreen: job.rescreen,
         });
       }
@@ -752,7 +752,7 @@ function renderResults() {
       after && after.reward_components ? after.reward_components[key] : NaN, compact, false);
   }
   const violations = clear($("violations"));
-  for (const v of (after && after.violations) || []) violations.append(el("li", { text: v }));
+  for (const v of (after && after.violations) || []) violations.append(el("li", { text: v.message, title: v.code }));
   $("plan-message").textContent = run && run.message ? run.message : "";
   $("rescreen-summary").textContent = run && run.rescreen ? rescreenText(run.rescreen) : "";
 }
