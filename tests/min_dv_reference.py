@@ -93,7 +93,7 @@ class Encounter:
 
     @classmethod
     def from_cdm(cls, conj) -> Encounter:
-        """The encounter a parsed CDM (``spacenav.io.cdm.Conjunction``) states: its two EME2000
+        """The encounter a parsed CDM (``spacenav.io.cdm.CdmConjunction``) states: its two EME2000
         states, the sum of its two position covariances, its hard-body radius."""
         hbr, _ = conj.required_hbr_m(None)
         return cls(np.concatenate([conj.primary.r_eci_m, conj.primary.v_eci_mps]),

@@ -516,7 +516,7 @@ def test_loads_cdm_is_read_cdm_of_the_text(tmp_path, kind):
     path.write_text(text)
     from_path, from_text = _read(path), loads_cdm(text, str(path))
     assert from_text.file == from_path.file == str(path)
-    assert assess(from_text).as_json() == assess(from_path).as_json()
+    assert assess(from_text).to_json_dict() == assess(from_path).to_json_dict()
     for a, b in ((from_text.primary, from_path.primary), (from_text.secondary, from_path.secondary)):
         np.testing.assert_array_equal(a.r_eci_m, b.r_eci_m)
         np.testing.assert_array_equal(a.covariance_eci, b.covariance_eci)

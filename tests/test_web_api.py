@@ -384,7 +384,7 @@ def test_cdm_upload_shows_what_spacenav_cdm_shows(client):
     terra = client.post("/api/scenario", files=upload(TERRA)).json()
     assert terra["kind"] == "scenario"
     (row,) = terra["cdm"]
-    expected = assess(read_cdm(TERRA), "foster").as_json()
+    expected = assess(read_cdm(TERRA), "foster").to_json_dict()
     assert row == {**expected, "file": TERRA.name}
     assert row["cdm_pc"] is not None and row["pc"] == pytest.approx(0.021173811560368256, rel=1e-5)
     assert row["hbr_source"] == "COMMENT HBR" and row["pc_2d_valid"] in (True, False)

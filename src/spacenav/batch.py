@@ -127,7 +127,8 @@ def run_situation(item: BatchInput, agent: str, seed: int = 0, maneuvers: int = 
         env = Environment(submission.situation.with_objective(objective, pc_max))
         planned = plan_situation(env, lambda e: optimize(e, agent, seed=seed, maneuvers=maneuvers),
                                  ccsds_names=submission.ccsds_names)
-        record.update(planned.to_json_dict(), name=submission.situation.name, warnings=list(submission.warnings),
+        answer = {k: v for k, v in planned.to_json_dict().items() if k not in record}  # the task keeps its keys
+        record.update(answer, name=submission.situation.name, warnings=list(submission.warnings),
                       status="done" if planned.result.verdict.mitigated else "unmitigated")
         if ccsds:
             record["_ccsds"] = {"opm": planned.opm_text(), "oem": planned.oem_text()}

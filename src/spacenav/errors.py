@@ -8,8 +8,10 @@ the command line can print it as one line without a traceback.
 from __future__ import annotations
 
 import difflib
-from collections.abc import Iterable
-from typing import Any
+from collections.abc import Iterable, Mapping
+from typing import Any, TypeVar
+
+T = TypeVar("T")
 
 
 class SpaceNavError(ValueError):
@@ -77,6 +79,15 @@ class FormatError(SpaceNavError):
 def missing(field: str, source: str | None = None, cls: type[SpaceNavError] = ScenarioError) -> SpaceNavError:
     """Error for a mandatory field that is absent."""
     return cls("is missing (required)", field=field, source=source, has_value=False)
+
+
+def registered(registry: Mapping[str, T], name: Any, kind: str, field: str) -> T:
+    """``registry[name]``, or the :func:`unknown_name` error naming ``field`` (the one lookup of every
+    plug-in registry: propagators, Pc methods, rewards, agents)."""
+    try:
+        return registry[name]
+    except (KeyError, TypeError):
+        raise unknown_name(kind, name, registry, field) from None
 
 
 def unknown_name(kind: str, value: Any, known: Iterable[str], field: str,

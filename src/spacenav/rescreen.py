@@ -49,7 +49,7 @@ from .propagation.sgp4 import TemeRotation, add_two_body_deviation, sgp4_eme2000
 from .screening import DEFAULT_HBR_M, DEFAULT_SIGMA_RTN_M, Approach, screen
 
 __all__ = ["ManeuveredSatrec", "RescreenApproach", "RescreenReport", "RescreenedPlan", "optimize_rescreened",
-           "rescreen_plan"]
+           "protected_catalog_index", "rescreen_plan"]
 
 #: Largest gap (days) between the protected object's catalog epoch and the situation.
 MAX_ELEMENT_AGE_DAYS = 30.0
@@ -172,7 +172,10 @@ class RescreenReport:
                 "uncounted_dangerous": len(self.uncounted_dangerous)}
 
 
-def _protected_index(situation: Situation, catalog: Catalog, protected_norad: int | None) -> int:
+def protected_catalog_index(situation: Situation, catalog: Catalog, protected_norad: int | None = None) -> int:
+    """The catalog row of the protected object (NORAD id ``protected_norad``, default the situation's
+    ``protected.norad``); a ScenarioError when it has no id, is not in the catalog, or the catalog's
+    elements of it are more than :data:`MAX_ELEMENT_AGE_DAYS` from the situation's start."""
     norad = protected_norad if protected_norad is not None else situation.protected.norad
     if norad is None:
         raise ScenarioError("the protected object has no NORAD id: re-screening needs its catalog entry "
@@ -222,7 +225,7 @@ def rescreen_plan(environment: Any, plan: ManeuverPlan, catalog: Catalog, *, pro
     catalog epoch is more than 30 days from the situation.
     """
     situation = environment.situation
-    index = _protected_index(situation, catalog, protected_norad)
+    index = protected_catalog_index(situation, catalog, protected_norad)
     days = situation.duration_s / SECONDS_PER_DAY
     start = situation.start_mjd2000
     if nominal is None:
@@ -327,7 +330,7 @@ def add_catalog_objects(environment: Any, catalog: Catalog, approaches: Sequence
                                                         radius, sigma))
     elif approaches:
         chosen = sorted(approaches, key=lambda a: a.tca_mjd2000)
-        index = _protected_index(situation, catalog, protected_norad)
+        index = protected_catalog_index(situation, catalog, protected_norad)
         t = np.array([(a.tca_mjd2000 - situation.start_mjd2000) * SECONDS_PER_DAY for a in chosen])
         protected_sgp4 = sgp4_eme2000([catalog.satrecs[index]], situation.start_mjd2000, t)[0]
         protected_has_none = situation.protected.uncertainty is not None and not np.any(
@@ -394,7 +397,7 @@ def optimize_rescreened(environment: Any, catalog: Catalog, optimize: Callable[[
 
     if not isinstance(max_rounds, int) or max_rounds < 1:
         raise ScenarioError("must be a positive integer", field="max_rounds", value=max_rounds)
-    _protected_index(environment.situation, catalog, protected_norad)  # a wrong catalog fails before any work
+    protected_catalog_index(environment.situation, catalog, protected_norad)  # a wrong catalog fails before any work
     reports: list[RescreenReport] = []
     added: list[list[str]] = []
     env = environment

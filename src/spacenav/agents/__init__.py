@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..engine.environment import Environment
-from ..errors import SpaceNavError, unknown_name
+from ..errors import SpaceNavError, registered
 from ..plugin_names import DEFAULT_AGENT
 from .auto import LATER_IMPULSES, AutoAgent, Survey, auto_space
 from .base import Agent, OptimizeResult, Progress, best_of, no_danger_result, run
@@ -156,10 +156,7 @@ register_agent("cmaes", CmaesAgent.summary + ", out-of-plane dv, epoch optimized
 def get_agent(name: str, field: str = "agent") -> AgentSpec:
     """The agent registered as ``name``; a SpaceNavError naming ``field``, the known agents and the
     closest one otherwise."""
-    try:
-        return AGENTS[name]
-    except (KeyError, TypeError):
-        raise unknown_name("agent", name, AGENTS, field) from None
+    return registered(AGENTS, name, "agent", field)
 
 
 def optimize(env: Environment, agent: str = DEFAULT_AGENT, *, seed: int = 0, maneuvers: int = 1,

@@ -403,7 +403,7 @@ def cdm(
             errors.append({"file": str(path), "message": str(err)})
     if as_json:
         danger_pc = DEFAULT_DANGER_PC if pc_max is None else pc_max
-        out = {"conjunctions": [a.as_json(danger_pc) for a in results], "errors": errors}
+        out = {"conjunctions": [a.to_json_dict(danger_pc) for a in results], "errors": errors}
         if plan_it and results:
             out.update(_plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, mass_kg, isp_s,
                                        True, method, catalog, duplicates, rescreen_km, max_rounds, objective, pc_max))
@@ -418,18 +418,8 @@ def cdm(
     print_cdm_assessments(_console(), results)
     err_console = Console(stderr=True)
     for a in results:
-        notes = a.conjunction.warnings
-        if notes:
-            more = f" (and {len(notes) - 2} more)" if len(notes) > 2 else ""
-            err_console.print(f"warning: {escape_markup(a.conjunction.file)}: {escape_markup('; '.join(notes[:2]))}"
-                              f"{more}", style="yellow", highlight=False)
-        disagreement = a.disagreement()
-        if disagreement:
-            err_console.print(f"warning: {escape_markup(a.conjunction.file)}: {escape_markup(disagreement)}",
-                              style="yellow", highlight=False)
-        if not a.valid_2d and get_pc_method(method).inputs == "encounter-plane":
-            err_console.print(f"warning: {escape_markup(a.conjunction.file)}: the 2D Pc may be wrong: "
-                              f"{escape_markup(a.reasons_2d[0])} — use --method nc3d", style="yellow",
+        for note in a.notes():
+            err_console.print(f"warning: {escape_markup(a.conjunction.file)}: {escape_markup(note)}", style="yellow",
                               highlight=False)
     for e in errors:
         print(f"spacenav: error: {e['message']}", file=sys.stderr)
@@ -679,8 +669,7 @@ def report(
     from ..engine import Environment
     from ..io.inputs import ACCEPTED, CDM_SUFFIXES, SCENARIO_SUFFIXES
     from ..io.plans import read_plan
-    from ..report import gather_provenance, write_report
-    from ..verdict import verdict
+    from ..report import gather_provenance, make_report
 
     if plan is not None and agent is not None:
         raise SpaceNavError("give --plan or --agent, not both", field="--plan", value=str(plan))
@@ -710,12 +699,11 @@ def report(
         maneuver = _run_agent(env, agent, seed, 1, False, quiet=False).plan
     provenance = gather_provenance(inputs, env, plan_file=plan, agent=agent, seed=seed if agent else None, cdms=cdms,
                                    hbr_option_m=hbr)
+    report = make_report(env, maneuver, title=situation.name or inputs[0].stem, agent=agent, provenance=provenance)
     _make_directory(out)
-    path = write_report(env, maneuver, out, title=situation.name or inputs[0].stem, agent=agent,
-                        provenance=provenance)
-    Console(stderr=True).print(f"wrote {path}")
+    Console(stderr=True).print(f"wrote {report.write(out)}")
     if maneuver is not None:  # a plan was reported: say whether it mitigates (exit status 3 if not)
-        judged = verdict(env.situation, env.evaluate(maneuver)[0], maneuver)
+        judged = report.data.verdict
         _console().print(escape_markup(judged.line()), style="green" if judged.mitigated else "bold red",
                          highlight=False)
         if not judged.mitigated:

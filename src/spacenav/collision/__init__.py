@@ -19,7 +19,7 @@ import warnings
 
 import numpy as np
 
-from ..errors import SpaceNavError, unknown_name
+from ..errors import SpaceNavError, registered
 from .covariance import (
     CovarianceWarning,
     PcWarning,
@@ -86,10 +86,7 @@ __all__ = [
 def get_pc_method(name: str, field: str = "pc_method") -> PcMethod:
     """The Pc method registered as ``name``; a SpaceNavError naming ``field``, the known methods and
     the closest one otherwise."""
-    try:
-        return PC_METHODS[name]
-    except (KeyError, TypeError):
-        raise unknown_name("Pc method", name, PC_METHODS, field) from None
+    return registered(PC_METHODS, name, "Pc method", field)
 
 
 def _covariance(value, name: str, sizes: tuple[int, ...], used: int) -> np.ndarray:

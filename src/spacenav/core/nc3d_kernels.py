@@ -225,6 +225,7 @@ def _linearized_state(xs, jac, e_mean, e_ref, de, out):
             acc += jac[i, k] * de[k]
         out[i] = acc
 
+
 @numba.njit(cache=True)
 def _linearized_densities(t, es1, es2, e10, q10, e20, q20, mu, xs1, xs2, de, x1u, x2u, p1, p2, j1, j2):
     """Both objects' densities at time t (s) linearised about the expansion centres es1, es2 (6,):

@@ -649,9 +649,9 @@ class Environment:
         is bracketed (when there is none the candidate is dropped), then Newton steps kept inside
         the bracket, bisection when one leaves. Converged: a Newton step below the tolerance (the
         TCA is the point where it was taken) or a bracket narrower than it. Returns the TCA (C,),
-        the states there (C, 2, 6) (protected, other) and a mask (C,) of candidates that converged
-        to a true minimum. With two-body
-        trajectories the same steps run in one compiled loop (:mod:`spacenav.core.tca`).
+        the states there (C, 6) twice (protected, other; m, m/s) and a mask (C,) of candidates that
+        converged to a true minimum. With two-body trajectories the same steps run in one compiled
+        loop (:mod:`spacenav.core.tca`).
         """
         if self._two_body_throughout:
             return self._refine_two_body(cand_i, cand_f, seg_state, seg_t)

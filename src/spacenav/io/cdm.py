@@ -1,7 +1,7 @@
 """CCSDS Conjunction Data Messages (CDM, CCSDS 508.0-B-1) in KVN and XML.
 
     from spacenav.io.cdm import loads_cdm, read_cdm, situation_from_cdms
-    conjunction = read_cdm("terra.cdm")          # one Conjunction per file
+    conjunction = read_cdm("terra.cdm")          # one CdmConjunction per file
     conjunction = loads_cdm(text, "terra.cdm")   # the same from the file's text
     situation = situation_from_cdms([c1, c2, c3])  # one primary, its secondaries
 
@@ -115,7 +115,7 @@ class CdmObject:
 
 
 @dataclass(frozen=True)
-class Conjunction:
+class CdmConjunction:
     """What one CDM says: the two objects at TCA and the originator's numbers."""
 
     file: str
@@ -163,8 +163,8 @@ class Conjunction:
 
 # ----------------------------------------------------------------------------- reading
 
-def read_cdm(path: str | Path) -> Conjunction:
-    """Read one CDM file (KVN or XML) into a :class:`Conjunction`.
+def read_cdm(path: str | Path) -> CdmConjunction:
+    """Read one CDM file (KVN or XML) into a :class:`CdmConjunction`.
 
     Raises
     ------
@@ -175,7 +175,7 @@ def read_cdm(path: str | Path) -> Conjunction:
     return loads_cdm(read_text(path), source=str(path))
 
 
-def loads_cdm(text: str, source: str = "<cdm>") -> Conjunction:
+def loads_cdm(text: str, source: str = "<cdm>") -> CdmConjunction:
     """One CDM (KVN or XML) from its text; ``source`` is the file's name in messages and the
     conjunction's ``file``. The errors are :func:`read_cdm`'s."""
     import ccsds_ndm
@@ -294,7 +294,7 @@ def _radius(match: re.Match | None, source: str, field: str) -> float | None:
     return check_range("radius_m", value, field, cls=FormatError, source=source, what="the radius must be")
 
 
-def _conjunction(cdm, source: str, comments: list[str], notes: list[str]) -> Conjunction:
+def _conjunction(cdm, source: str, comments: list[str], notes: list[str]) -> CdmConjunction:
     rel = cdm.body.relative_metadata_data
     tca_text = str(rel.tca)
     tca = _parse_epoch(tca_text, source, "TCA")
@@ -331,7 +331,7 @@ def _conjunction(cdm, source: str, comments: list[str], notes: list[str]) -> Con
     if notes:
         shown = "; ".join(notes[:3]) + (f"; and {len(notes) - 3} more" if len(notes) > 3 else "")
         warnings.warn(f"{source}: {shown}", CdmWarning, stacklevel=4)
-    return Conjunction(
+    return CdmConjunction(
         file=source, message_id=str(cdm.header.message_id), creation_date_utc=str(cdm.header.creation_date),
         tca_utc=tca_text, tca_mjd2000=tca, miss_distance_m=miss, relative_speed_mps=speed,
         cdm_pc=None if pc is None else float(pc), cdm_pc_method=None if method is None else str(method),
@@ -415,9 +415,9 @@ def _parse_epoch(text: str, source: str, field: str) -> float:
 
 # ----------------------------------------------------------------------------- situations
 
-def newest_per_secondary(conjunctions: Sequence[Conjunction]) -> list[Conjunction]:
+def newest_per_secondary(conjunctions: Sequence[CdmConjunction]) -> list[CdmConjunction]:
     """One CDM per secondary object: the newest (latest creation date, then latest file order)."""
-    best: dict[str, tuple[tuple[str, int], Conjunction]] = {}
+    best: dict[str, tuple[tuple[str, int], CdmConjunction]] = {}
     for order, c in enumerate(conjunctions):
         key = (c.creation_date_utc, order)
         previous = best.get(c.secondary.designator)
@@ -426,7 +426,7 @@ def newest_per_secondary(conjunctions: Sequence[Conjunction]) -> list[Conjunctio
     return sorted((c for _, c in best.values()), key=lambda c: c.tca_mjd2000)
 
 
-def check_one_primary(conjunctions: Sequence[Conjunction]) -> None:
+def check_one_primary(conjunctions: Sequence[CdmConjunction]) -> None:
     """ScenarioError naming the file when the CDMs do not share their primary object."""
     if not conjunctions:
         raise ScenarioError("no CDM given", field="cdm", has_value=False)
@@ -538,7 +538,7 @@ def situation_from_encounters(primary_name: str, encounters: Sequence[Encounter]
                      name=name or f"{primary_name}: {len(objects)} conjunction(s)")
 
 
-def situation_from_cdms(conjunctions: Sequence[Conjunction], *, hbr_m: float | None = None, lead_days: float = 1.0,
+def situation_from_cdms(conjunctions: Sequence[CdmConjunction], *, hbr_m: float | None = None, lead_days: float = 1.0,
                         requirements=None, pc_method: str = "foster", name: str = "",
                         earliest_mjd2000: float | None = None):
     """One :class:`~spacenav.model.Situation` from the CDMs of one primary object
@@ -584,7 +584,7 @@ NEGLIGIBLE_PC = 1e-10
 class Assessment:
     """Our Pc of one CDM's conjunction, beside the CDM's own numbers."""
 
-    conjunction: Conjunction
+    conjunction: CdmConjunction
     method: str
     hbr_m: float
     hbr_source: str
@@ -624,7 +624,25 @@ class Assessment:
         factor = "a factor over 1e6" if ratio > 1e6 else f"a factor {ratio:.3g}"
         return f"our Pc {self.pc:.4g} and the CDM's {c.cdm_pc:.4g} differ by {factor}: likely {cause}"
 
-    def as_json(self, danger_pc: float = DEFAULT_DANGER_PC) -> dict:
+    def notes(self, reader_notes: int = 2) -> list[str]:
+        """What an operator should read beside the numbers, one sentence each: the reader's notes on the
+        file (the first ``reader_notes`` of them, and how many more), the disagreement with the CDM's Pc,
+        and that the 2D Pc may be wrong for this encounter (a 2D method only)."""
+        from ..collision import get_pc_method
+
+        out = []
+        read = self.conjunction.warnings
+        if read:
+            more = f" (and {len(read) - reader_notes} more)" if len(read) > reader_notes else ""
+            out.append("; ".join(read[:reader_notes]) + more)
+        disagreement = self.disagreement()
+        if disagreement:
+            out.append(disagreement)
+        if not self.valid_2d and get_pc_method(self.method).inputs == "encounter-plane":
+            out.append(f"the 2D Pc may be wrong: {self.reasons_2d[0]} — use the Pc method nc3d")
+        return out
+
+    def to_json_dict(self, danger_pc: float = DEFAULT_DANGER_PC) -> dict:
         """JSON-ready form, with the danger flag against ``danger_pc`` and the disagreement with the CDM's Pc."""
         c = self.conjunction
         ratio = self.ratio_to_cdm()
@@ -636,12 +654,12 @@ class Assessment:
                 "cdm_pc": c.cdm_pc, "cdm_pc_method": c.cdm_pc_method,
                 "pc_ratio_to_cdm": None if ratio is None or not math.isfinite(ratio) else ratio,
                 "pc_disagreement": self.disagreement(), "pc_2d_valid": self.valid_2d,
-                "pc_2d_reasons": list(self.reasons_2d), "warnings": list(c.warnings)}
+                "pc_2d_reasons": list(self.reasons_2d), "warnings": list(c.warnings), "notes": self.notes()}
 
 
-def assess(conjunction: Conjunction, method: str = "foster", hbr_m: float | None = None) -> Assessment:
+def assess(conjunction: CdmConjunction, method: str = "foster", hbr_m: float | None = None) -> Assessment:
     """Our Pc (``method`` of :data:`spacenav.collision.PC_METHODS`) of one conjunction, with the
-    hard-body radius of :meth:`Conjunction.hbr_m` and CARA's 2D-validity check of the encounter.
+    hard-body radius of :meth:`CdmConjunction.hbr_m` and CARA's 2D-validity check of the encounter.
 
     Raises ScenarioError naming the file when no hard-body radius is known.
     """

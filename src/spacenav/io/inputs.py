@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from pathlib import PurePosixPath
 from typing import Any
 
-from ..errors import FormatError, PlanError, SpaceNavError
+from ..errors import FormatError, SpaceNavError
 from ..model import ManeuverPlan, Situation
 from .cdm import CdmWarning, loads_cdm, situation_from_cdms
 from .plans import loads_plan, plan_from_json_data

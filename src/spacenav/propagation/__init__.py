@@ -19,7 +19,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import TYPE_CHECKING
 
-from ..errors import unknown_name
+from ..errors import registered
 from .propagator import KeplerPropagator, Propagator
 
 if TYPE_CHECKING:  # a plug-in takes the domain's Situation but never imports the domain
@@ -43,10 +43,7 @@ def register_propagator(name: str, factory: Callable[[Situation], Propagator]) -
 def get_propagator(name: str, field: str = "propagator") -> Callable[[Situation], Propagator]:
     """The propagator factory registered as ``name``; a SpaceNavError naming ``field``, the known
     propagators and the closest one otherwise."""
-    try:
-        return PROPAGATORS[name]
-    except (KeyError, TypeError):
-        raise unknown_name("propagator", name, PROPAGATORS, field) from None
+    return registered(PROPAGATORS, name, "propagator", field)
 
 
 __all__ = ["PROPAGATORS", "KeplerPropagator", "Propagator", "get_propagator", "register_propagator"]

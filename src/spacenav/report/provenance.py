@@ -18,7 +18,7 @@ from .. import __version__
 from ..engine import Environment
 from ..epochs import mjd2000_to_iso
 from ..errors import SpaceNavError
-from ..io.cdm import Conjunction, newest_per_secondary
+from ..io.cdm import CdmConjunction, newest_per_secondary
 from ..model import SpaceObject, Uncertainty
 
 #: what the report says about catalog re-screening (``spacenav report`` takes no catalog)
@@ -65,7 +65,7 @@ class Provenance:
 
 def gather_provenance(situation_files: Sequence[str | Path], environment: Environment, *,
                       plan_file: str | Path | None = None, agent: str | None = None, seed: int | None = None,
-                      cdms: Sequence[Conjunction] = (), hbr_option_m: float | None = None,
+                      cdms: Sequence[CdmConjunction] = (), hbr_option_m: float | None = None,
                       created_utc: str | None = None) -> Provenance:
     """The provenance of a report of ``environment``'s situation.
 
@@ -138,7 +138,7 @@ def _or_none(value: float | None, unit: str) -> str:
     return "none" if value is None else f"{value:g} {unit}"
 
 
-def _object_sources(environment: Environment, cdms: Sequence[Conjunction], hbr_option_m: float | None,
+def _object_sources(environment: Environment, cdms: Sequence[CdmConjunction], hbr_option_m: float | None,
                     origin: str) -> tuple[ObjectSource, ...]:
     """The protected object's and every other object's HBR and covariance source; an object not
     from a CDM has them from ``origin`` (the scenario file)."""

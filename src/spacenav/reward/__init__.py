@@ -24,7 +24,7 @@ from collections.abc import Callable, Mapping
 import numpy as np
 
 from ..constants import NONSINGULAR_NAMES
-from ..errors import unknown_name
+from ..errors import registered
 
 #: A reward maps component values (name -> (P,) array) and thresholds to
 #: (per-component scores dict, total (P,) array).
@@ -109,7 +109,4 @@ def register_reward(name: str, function: RewardFunction) -> None:
 def get_reward(name: str, field: str = "reward") -> RewardFunction:
     """The reward registered as ``name``; a SpaceNavError naming ``field``, the known rewards and the
     closest one otherwise."""
-    try:
-        return REWARDS[name]
-    except (KeyError, TypeError):
-        raise unknown_name("reward", name, REWARDS, field) from None
+    return registered(REWARDS, name, "reward", field)

@@ -447,7 +447,7 @@ def with_earliest_burn(situation: Situation, earliest: str | None) -> Situation:
 def _rescreen_catalog(data: RequestData, options: schemas.OptimizeForm, situation: Situation):
     """The catalog part of a multipart optimize request (None without one), checked to hold the
     protected object near the situation's days, as ``spacenav optimize --catalog`` checks it first."""
-    from ..rescreen import _protected_index
+    from ..rescreen import protected_catalog_index
 
     uploads = data.files.get("catalog", [])
     if not uploads:
@@ -456,7 +456,7 @@ def _rescreen_catalog(data: RequestData, options: schemas.OptimizeForm, situatio
         raise SpaceNavError("give one catalog file", field="catalog", value=[f.name for f in uploads])
     catalog = read_catalog(uploads[0], options.duplicates)
     try:
-        _protected_index(situation, catalog, None)
+        protected_catalog_index(situation, catalog)
     except SpaceNavError as err:
         raise err.with_source(uploads[0].name) from None
     return catalog

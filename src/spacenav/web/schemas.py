@@ -66,6 +66,8 @@ class CdmAssessment(BaseModel):
     cdm_pc_method: str | None
     pc_2d_valid: bool = Field(description="CARA's check that a 2D (encounter-plane) Pc is trustworthy here")
     pc_2d_reasons: list[str]
+    notes: list[str] = Field(description="what to read beside the numbers (spacenav.io.cdm.Assessment.notes): "
+                             "the reader's notes, the disagreement with the CDM's Pc, a 2D Pc that may be wrong")
     warnings: list[str]
 
 
@@ -152,7 +154,7 @@ class Impulse(BaseModel):
     dv_rtn_mps: list[float] = Field(description="[R, T, N] m/s in the RTN frame of the state just before the burn")
 
 
-class Conjunction(BaseModel):
+class OutcomeConjunction(BaseModel):
     object: str
     tca_mjd2000: float
     tca_utc: str = Field(description="the TCA in UTC, ISO 8601 with milliseconds and Z")
@@ -167,7 +169,7 @@ class Conjunction(BaseModel):
 class Outcome(BaseModel):
     """Outcome.to_json_dict(): one plan's simulation."""
 
-    conjunctions: list[Conjunction]
+    conjunctions: list[OutcomeConjunction]
     total_pc: float | None
     fuel_mps: float | None
     deviations: dict[str, float | None] = Field(description="a (m), e, i, raan, argp, mean_anomaly (rad); e_vector "

@@ -105,5 +105,5 @@ def cdm_assessments(files: Sequence[UploadedFile], hbr_m: float | None, method: 
         with warnings.catch_warnings(), reader_guard(source=upload.name):
             warnings.simplefilter("ignore", CdmWarning)  # kept in the conjunction's warnings
             conjunction = loads_cdm(upload.text(), upload.name)
-        out.append(assess(conjunction, method, hbr_m).as_json())
+        out.append(assess(conjunction, method, hbr_m).to_json_dict())
     return out
