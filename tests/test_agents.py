@@ -224,3 +224,32 @@ def test_cross_entropy_is_deterministic_and_checks_its_covariance():
     np.testing.assert_array_equal(a[0], b[0])
     with pytest.raises(ValueError, match="covariance"):
         CrossEntropyAgent(_QuadraticSpace(), np.random.default_rng(0), covariance="spherical")
+
+
+# ----------------------------------------------------------------------------- one result type (issue 16)
+
+def test_every_agent_says_why_it_stopped_and_the_result_writes_its_own_json(env):
+    """Agent.stop() gives the reason as pycma does ({"iterations": 30}, {"tolfun": ...}); the loop
+    adds {"budget": N} when the evaluations ran out; the result carries it into its JSON."""
+    import json
+
+    from spacenav.verdict import verdict
+
+    reasons = {name: optimize(env, name, seed=3).stopped for name in ("ce-out-of-plane-auto", "cmaes", "gs", "auto")}
+    assert set(reasons["ce-out-of-plane-auto"]) <= {"iterations", "sigma_min"} and reasons["ce-out-of-plane-auto"]
+    assert reasons["cmaes"] and set(reasons["cmaes"]) <= {"tolfun", "tolx", "tolfunhist", "tolstagnation",
+                                                          "maxiter", "maxfevals", "tolflatfitness", "tolupsigma"}
+    assert set(reasons["gs"]) == {"grid_points"} and reasons["gs"]["grid_points"] > 1
+    assert reasons["auto"] and not {"budget"} & set(reasons["auto"])
+    capped = optimize(env, "ce-out-of-plane-auto", seed=3, budget=150)
+    assert capped.stopped == {"budget": 150} and capped.evaluations >= 150
+
+    result = optimize(env, "auto", seed=3)
+    data = json.loads(json.dumps(result.to_json_dict(), allow_nan=False))
+    assert set(data) == {"agent", "objective", "pc_max", "plan", "outcome", "outcome_without_maneuver", "verdict",
+                         "reward", "evaluations", "wall_s", "message", "stopped"}
+    assert data["outcome"] == result.outcome.to_json_dict()
+    assert data["outcome_without_maneuver"] == env.evaluate(None)[0].to_json_dict()
+    assert data["verdict"] == verdict(env.situation, result.outcome, result.plan).to_json_dict()
+    assert data["pc_max"] == env.situation.danger_pc and data["objective"] == "reward"
+    assert [i["dv_rtn_mps"] for i in data["plan"]] == [list(i.dv_rtn_mps) for i in result.plan.impulses]

@@ -903,3 +903,12 @@ def test_uploads_and_exports_write_no_temporary_file(client, monkeypatch):
     opm = client.get(f"/api/runs/{run_id}/plan.opm")
     assert opm.status_code == 200 and opm.text.startswith("CCSDS_OPM_VERS")
     assert client.get(f"/api/runs/{run_id}/plan.opm", params={"mass_kg": "-1"}).status_code == 422
+
+
+def test_the_api_schema_lists_the_engines_violation_codes():
+    import typing
+
+    from spacenav.engine import VIOLATION_CODES
+    from spacenav.web import schemas
+
+    assert typing.get_args(schemas.Violation.model_fields["code"].annotation) == VIOLATION_CODES
