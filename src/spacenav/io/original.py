@@ -4,7 +4,7 @@
 
     start, end                      # MJD2000
     osc | eph
-    NAME                            # 5 lines per object, first = protected
+    NAME                            # 5 lines per object (6 with eph), first = protected
     element epoch (MJD2000)
     a, e, i, raan, argp, M          # osc: m, rad   | eph: two lines x,y,z / vx,vy,vz
     mu_central, mu_self, radius, safe_radius
