@@ -42,7 +42,7 @@ def test_simulate_gives_both_outcomes_and_its_json_is_the_command_lines():
 def test_simulate_refuses_an_escape_burn_naming_the_plan():
     env = Environment(read_scenario(FIVE))
     escape = ManeuverPlan((Impulse(6601.0, (0.0, 5000.0, 0.0)),))
-    with pytest.raises(PlanError, match="mine.json.*escape orbit"):
+    with pytest.raises(PlanError, match=r"mine\.json.*escape orbit"):
         simulate(env, escape, source="mine.json")
 
 
