@@ -40,7 +40,7 @@ def timed_batch(items, agent: str, out: Path, workers: int) -> tuple[float, dict
         summary = run_batch(items, agent, out / "results", client=client)
         wall = time.perf_counter() - t0
     assert summary.done == len(items) and not summary.failed, summary.failed
-    return wall, summary.to_dict()
+    return wall, summary.to_json_dict()
 
 
 def main() -> None:

@@ -34,6 +34,7 @@ from tests.sgp4_synth import cdm_from_states, plant  # noqa: E402
 
 from spacenav.agents import optimize  # noqa: E402
 from spacenav.catalog import Catalog, load_catalog  # noqa: E402
+from spacenav.catalog_screening import screen, situation_from_screen  # noqa: E402
 from spacenav.engine import Environment  # noqa: E402
 from spacenav.epochs import julian_date_split  # noqa: E402
 from spacenav.io.ccsds_plan import write_oem, write_opm  # noqa: E402
@@ -41,7 +42,6 @@ from spacenav.io.cdm import CdmWarning, read_cdm, situation_from_cdms  # noqa: E
 from spacenav.model import Impulse, ManeuverPlan  # noqa: E402
 from spacenav.propagation.sgp4 import sgp4_eme2000  # noqa: E402
 from spacenav.rescreen import optimize_rescreened  # noqa: E402
-from spacenav.screening import screen, situation_from_screen  # noqa: E402
 
 CATALOG = ROOT / "tests" / "data" / "catalog" / "celestrak_active_omm_2026-07-10.csv"
 #: RTN position sigmas (m) of each object in the written CDMs (TLE-level, as catalog objects get)

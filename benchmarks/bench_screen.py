@@ -1,4 +1,4 @@
-"""Wall time of one-day SGP4 catalog screens (spacenav.screening.screen).
+"""Wall time of one-day SGP4 catalog screens (spacenav.catalog_screening.screen).
 
     python benchmarks/bench_screen.py [--workers 2] [--repeat 2] [--total 50000] [--threshold 10000]
 
@@ -31,7 +31,7 @@ sys.path.insert(0, str(ROOT))
 from tests.sgp4_synth import random_debris  # noqa: E402
 
 from spacenav.catalog import JD_MJD2000, Catalog, load_catalog  # noqa: E402
-from spacenav.screening import screen  # noqa: E402
+from spacenav.catalog_screening import screen  # noqa: E402
 
 CATALOG = ROOT / "tests" / "data" / "catalog" / "celestrak_active_omm_2026-07-10.csv"
 START = 9687.0  # 2026-07-10 00:00 UTC

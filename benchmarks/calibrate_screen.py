@@ -1,4 +1,4 @@
-"""Check the two bounds the SGP4 screening (``spacenav.screening``) rests on.
+"""Check the two bounds the SGP4 screening (``spacenav.catalog_screening``) rests on.
 
     python benchmarks/calibrate_screen.py [--catalog PATH] [--sample 30]
 
@@ -26,7 +26,7 @@ import numpy as np
 from sgp4.api import WGS72, Satrec, SatrecArray
 
 from spacenav.catalog import Catalog, load_catalog
-from spacenav.screening import (
+from spacenav.catalog_screening import (
     DAY_S,
     JD_MJD2000,
     hermite_error_bound,

@@ -119,7 +119,7 @@ def test_large_batches_are_chunked_without_changing_results(monkeypatch):
 
 def test_the_two_body_fast_path_is_the_propagator_path():
     """With a two-body protected orbit the maneuvered screening examines only the grid steps a
-    burn can reach (spacenav.core.screening.screen_reachable) and the TCAs are refined in one
+    burn can reach (spacenav.core.distance_minima.screen_reachable) and the TCAs are refined in one
     compiled loop (spacenav.core.tca): the outcome is the propagator path's, the same approaches
     with TCAs within 1e-9 s and rewards within 1e-9 relative (tiny Pc within 1e-6), burns at one
     epoch, zero burns, large burns and an escape burn included."""

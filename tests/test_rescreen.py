@@ -17,6 +17,7 @@ from typer.testing import CliRunner
 
 from spacenav.agents import optimize
 from spacenav.catalog import Catalog, load_catalog, write_omm_csv
+from spacenav.catalog_screening import screen, situation_from_screen
 from spacenav.cli.main import app
 from spacenav.engine import Environment
 from spacenav.epochs import iso_to_mjd2000, julian_date_split
@@ -27,7 +28,6 @@ from spacenav.io.scenario import write_scenario
 from spacenav.model import Impulse, ManeuverPlan
 from spacenav.propagation.sgp4 import sgp4_eme2000
 from spacenav.rescreen import ManeuveredSatrec, add_catalog_objects, rescreen_plan
-from spacenav.screening import screen, situation_from_screen
 
 from .sgp4_synth import cdm_from_states, plant, random_debris
 
@@ -83,7 +83,7 @@ def test_rescreen_finds_the_object_the_maneuver_flies_into(world):
     assert abs(hit.tca_mjd2000 - meet) * 86400.0 < 1e-3  # the planted TCA
     assert hit.miss_m == pytest.approx(200.0, abs=0.5)  # the planted miss distance
     assert hit.dangerous and hit.created and not hit.in_situation and not hit.modelled and not hit.counted
-    assert hit.nominal_pc <= report.pc_threshold
+    assert hit.pc_without_maneuver <= report.pc_threshold
     assert report.uncounted_dangerous and all(a.norad == TRAP for a in report.uncounted_dangerous)
     # the known threat is in the situation, and the re-screen agrees with the engine about it
     outcome = env.evaluate([plan])[0]

@@ -9,10 +9,10 @@ import pytest
 from typer.testing import CliRunner
 
 from spacenav.catalog import load_catalog
+from spacenav.catalog_screening import screen
 from spacenav.cli.main import app
 from spacenav.engine import Environment
 from spacenav.io.scenario import read_scenario
-from spacenav.screening import screen
 
 CATALOG = Path(__file__).parent / "data" / "catalog" / "celestrak_active_omm_2026-07-10.csv"
 
@@ -35,7 +35,8 @@ def test_screen_json_lists_the_libraries_approaches(iss_run):
     assert [a["norad"] for a in data["approaches"]] == [a.norad for a in direct.approaches]
     assert data["approaches"], "the ISS has an approach under 10 km in this catalog's day"
     for row, a in zip(data["approaches"], direct.approaches, strict=True):
-        assert set(row) == {"norad", "name", "tca_utc", "miss_distance_m", "relative_speed_mps"}
+        assert set(row) == {"norad", "name", "tca_mjd2000", "tca_utc", "miss_distance_m", "relative_speed_mps"}
+        assert row["tca_mjd2000"] == a.tca_mjd2000
         assert row["miss_distance_m"] == pytest.approx(a.miss_m) and row["miss_distance_m"] < 10_000.0
     assert len(data["colocated"]) == 10  # the ISS modules and docked vehicles share its elements
 

@@ -1,7 +1,7 @@
 """The "sgp4" propagator plug-in: objects with TLE/OMM mean elements inside the engine.
 
 References: the sgp4 library's own scalar ``Satrec.sgp4`` (for the unmaneuvered trajectory), the
-independent catalog screener (:mod:`spacenav.screening`: its own grid, Bezier bounds and TCA
+independent catalog screener (:mod:`spacenav.catalog_screening`: its own grid, Bezier bounds and TCA
 refinement on SGP4 positions) on the real CelesTrak catalog, and a numerical J2 integration
 (scipy DOP853) for the maneuver's effect.
 """
@@ -15,6 +15,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from spacenav.catalog import load_catalog
+from spacenav.catalog_screening import screen, situation_from_screen
 from spacenav.core import frames, kepler
 from spacenav.engine import Environment
 from spacenav.epochs import JD_MJD2000, julian_date_split
@@ -31,7 +32,6 @@ from spacenav.model import (
     Uncertainty,
 )
 from spacenav.propagation.sgp4 import add_two_body_deviation
-from spacenav.screening import screen, situation_from_screen
 
 DATA = Path(__file__).parent / "data" / "catalog"
 CATALOG = DATA / "celestrak_active_omm_2026-07-10.csv"
@@ -111,7 +111,7 @@ def test_engine_finds_every_approach_of_the_catalog_screen(catalog, norad):
         _, tca, miss, speed = min((f for f in found if f[0] == name), key=lambda f: abs(f[1] - a.tca_mjd2000))
         assert abs(tca - a.tca_mjd2000) * 86400.0 < 1e-3
         assert miss == pytest.approx(a.miss_m, abs=0.01)
-        assert speed == pytest.approx(a.rel_speed_m_s, abs=0.01)
+        assert speed == pytest.approx(a.relative_speed_mps, abs=0.01)
 
 
 # ----------------------------------------------------------------------------- maneuvers

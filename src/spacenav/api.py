@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from .agents import AGENTS, optimize
 from .catalog import Catalog, load_catalog
+from .catalog_screening import screen, situation_from_screen
 from .collision import PC_METHODS, pc, pc_2d, register_pc_method
 from .engine import Conjunction, Environment, Outcome, OutcomeBatch, PlanBatch
 from .epochs import datetime_to_mjd2000, mjd2000_to_datetime, mjd2000_to_iso
@@ -37,7 +38,6 @@ from .model import (
 from .propagation import PROPAGATORS, Propagator, register_propagator
 from .rescreen import optimize_rescreened, rescreen_plan
 from .reward import REWARDS, component_score, register_reward
-from .screening import screen, situation_from_screen
 
 __all__ = [
     "AGENTS",

@@ -205,7 +205,7 @@ class BatchSummary:
     wall_s: float = 0.0
     out: Path | None = None
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_json_dict(self) -> dict[str, Any]:
         return {"done": self.done, "unmitigated": [{"situation": s, "verdict": v} for s, v in self.unmitigated],
                 "failed": [{"situation": s, "error": e} for s, e in self.failed],
                 "skipped": self.skipped, "wall_s": self.wall_s, "results": str(self.out / RESULTS_FILE)}

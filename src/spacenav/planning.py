@@ -134,7 +134,7 @@ class Planned:
     def to_json_dict(self) -> dict[str, Any]:
         """:meth:`OptimizeResult.to_json_dict` and ``rescreen`` (the re-screen's rounds, or None)."""
         return {**self.result.to_json_dict(),
-                "rescreen": None if self.rescreened is None else self.rescreened.to_dict()}
+                "rescreen": None if self.rescreened is None else self.rescreened.to_json_dict()}
 
 
 def plan_situation(env: Environment, optimize: Callable[[Environment], OptimizeResult], *, catalog=None,

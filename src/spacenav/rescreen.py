@@ -27,7 +27,7 @@ the same elements this is the situation's own trajectory). The protected object'
 entry is thus needed (its NORAD id), and its epoch must be near the situation's.
 
 Pc of a re-screened approach: every catalog object, the protected one included, gets the RTN
-sigmas ``sigma_rtn_m`` (TLE-level accuracy, :data:`spacenav.screening.DEFAULT_SIGMA_RTN_M`)
+sigmas ``sigma_rtn_m`` (TLE-level accuracy, :data:`spacenav.catalog_screening.DEFAULT_SIGMA_RTN_M`)
 and the pair the hard-body radius ``hbr_m``; the method is the situation's.
 """
 
@@ -40,13 +40,13 @@ from typing import Any
 import numpy as np
 
 from .catalog import Catalog
+from .catalog_screening import DEFAULT_HBR_M, DEFAULT_SIGMA_RTN_M, Approach, screen
 from .constants import SECONDS_PER_DAY
 from .engine.outcome import SAME_PASS_S
 from .epochs import JD_MJD2000
 from .errors import ScenarioError
 from .model import ManeuverPlan, MeanElements, Situation, SpaceObject, Uncertainty
 from .propagation.sgp4 import TemeRotation, add_two_body_deviation, sgp4_eme2000
-from .screening import DEFAULT_HBR_M, DEFAULT_SIGMA_RTN_M, Approach, screen
 
 __all__ = ["ManeuveredSatrec", "RescreenApproach", "RescreenReport", "RescreenedPlan", "optimize_rescreened",
            "protected_catalog_index", "rescreen_plan"]
@@ -70,7 +70,7 @@ class ManeuveredSatrec:
     """The protected object's catalog trajectory with a plan's deviation, in ``Satrec``'s form.
 
     ``sgp4_array(jd, fr)`` and ``sgp4(jd, fr)`` return ``(error, r, v)`` in TEME (km, km/s) like
-    ``sgp4.api.Satrec``, so :func:`spacenav.screening.screen` takes it as ``protected_motion``.
+    ``sgp4.api.Satrec``, so :func:`spacenav.catalog_screening.screen` takes it as ``protected_motion``.
     States: ``s_sgp4(t) + Q_sgp4^T Q_env (s_env,plan(t) - s_env,none(t))`` (module text).
     """
 
@@ -109,10 +109,10 @@ class ManeuveredSatrec:
 @dataclass(frozen=True)
 class RescreenApproach(Approach):
     """A close approach of the maneuvered trajectory with a catalog object: the screener's
-    :class:`~spacenav.screening.Approach` and what the re-screen found of it.
+    :class:`~spacenav.catalog_screening.Approach` and what the re-screen found of it.
 
     pc : its Pc (the re-screen's uncertainties and hard-body radius).
-    nominal_pc : Pc of the same pass without the maneuver (the unmaneuvered approach of this object
+    pc_without_maneuver : Pc of the same pass without the maneuver (the unmaneuvered approach of this object
         within :data:`spacenav.engine.SAME_PASS_S` of the TCA; 0 when there is none within the screening distance).
     in_situation : the situation holds an object with this NORAD id.
     modelled : the situation reproduces this approach (same miss distance at the TCA in its own
@@ -124,18 +124,18 @@ class RescreenApproach(Approach):
     """
 
     pc: float
-    nominal_pc: float
+    pc_without_maneuver: float
     in_situation: bool
     modelled: bool
     counted: bool
     dangerous: bool
     created: bool
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_json_dict(self) -> dict[str, Any]:
         return {"norad": self.norad, "name": self.name, "tca_utc": self.tca_utc, "miss_distance_m": self.miss_m,
-                "relative_speed_mps": self.rel_speed_m_s, "pc": self.pc, "pc_without_maneuver": self.nominal_pc,
-                "in_situation": self.in_situation, "modelled": self.modelled, "counted": self.counted,
-                "dangerous": self.dangerous,
+                "relative_speed_mps": self.relative_speed_mps, "pc": self.pc,
+                "pc_without_maneuver": self.pc_without_maneuver, "in_situation": self.in_situation,
+                "modelled": self.modelled, "counted": self.counted, "dangerous": self.dangerous,
                 "created_by_maneuver": self.created}
 
 
@@ -153,7 +153,7 @@ class RescreenReport:
     threshold_m: float
     pc_threshold: float
     approaches: list[RescreenApproach]
-    nominal: list[Approach] = field(repr=False)
+    without_maneuver: list[Approach] = field(repr=False)
     maneuvered: list[Approach] = field(repr=False)
 
     @property
@@ -165,10 +165,10 @@ class RescreenReport:
     def total_pc(self) -> float:
         return float(1.0 - np.prod([1.0 - a.pc for a in self.approaches]))
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_json_dict(self) -> dict[str, Any]:
         return {"catalog": self.catalog, "protected_norad": self.protected_norad, "objects": self.n_objects,
                 "threshold_m": self.threshold_m, "pc_threshold": self.pc_threshold, "total_pc": self.total_pc,
-                "approaches": [a.to_dict() for a in self.approaches],
+                "approaches": [a.to_json_dict() for a in self.approaches],
                 "uncounted_dangerous": len(self.uncounted_dangerous)}
 
 
@@ -194,16 +194,16 @@ def _pc(approach: Approach, sigma_rtn_m: Sequence[float], hbr_m: float, method: 
     from .collision import pc
 
     sigma = Uncertainty(sigma_rtn_m=tuple(float(x) for x in sigma_rtn_m))
-    c1 = sigma.position_covariance_eci(approach.r_protected_m, approach.v_protected_m_s)
-    c2 = sigma.position_covariance_eci(approach.r_object_m, approach.v_object_m_s)
-    return float(pc(approach.r_protected_m, approach.v_protected_m_s, c1, approach.r_object_m,
-                    approach.v_object_m_s, c2, hbr_m, method=method))
+    c1 = sigma.position_covariance_eci(approach.r_protected_m, approach.v_protected_mps)
+    c2 = sigma.position_covariance_eci(approach.r_object_m, approach.v_object_mps)
+    return float(pc(approach.r_protected_m, approach.v_protected_mps, c1, approach.r_object_m,
+                    approach.v_object_mps, c2, hbr_m, method=method))
 
 
 def rescreen_plan(environment: Any, plan: ManeuverPlan, catalog: Catalog, *, protected_norad: int | None = None,
                   threshold_m: float = DEFAULT_RESCREEN_DISTANCE_M,
                   sigma_rtn_m: Sequence[float] = DEFAULT_SIGMA_RTN_M, hbr_m: float = DEFAULT_HBR_M,
-                  workers: int = 1, nominal: Sequence[Approach] | None = None) -> RescreenReport:
+                  workers: int = 1, without_maneuver: Sequence[Approach] | None = None) -> RescreenReport:
     """Screen the protected object's trajectory with ``plan`` (and without it) against ``catalog``
     over the situation's interval.
 
@@ -216,8 +216,8 @@ def rescreen_plan(environment: Any, plan: ManeuverPlan, catalog: Catalog, *, pro
     threshold_m : screening distance (m).
     sigma_rtn_m, hbr_m : uncertainty of every catalog object and the pair's hard-body radius.
     workers : processes for the screening's coarse stage.
-    nominal : the unmaneuvered orbit's approaches when already screened (same catalog, interval
-        and distance: :attr:`RescreenReport.nominal` of an earlier re-screen of this situation).
+    without_maneuver : the unmaneuvered orbit's approaches when already screened (same catalog, interval
+        and distance: :attr:`RescreenReport.without_maneuver` of an earlier re-screen of this situation).
 
     Raises
     ------
@@ -228,15 +228,15 @@ def rescreen_plan(environment: Any, plan: ManeuverPlan, catalog: Catalog, *, pro
     index = protected_catalog_index(situation, catalog, protected_norad)
     days = situation.duration_s / SECONDS_PER_DAY
     start = situation.start_mjd2000
-    if nominal is None:
-        nominal = screen(catalog, index, start, days, threshold_m=threshold_m, workers=workers).approaches
-    nominal = list(nominal)
-    maneuvered = nominal
+    if without_maneuver is None:
+        without_maneuver = screen(catalog, index, start, days, threshold_m=threshold_m, workers=workers).approaches
+    without_maneuver = list(without_maneuver)
+    maneuvered = without_maneuver
     burn = plan.impulses[0].epoch_mjd2000 if plan.impulses else situation.end_mjd2000
     if situation.end_mjd2000 - burn > 1e-6:  # before the first burn the trajectory is the unmaneuvered one
         after = screen(catalog, index, burn, situation.end_mjd2000 - burn, threshold_m=threshold_m,
                        workers=workers, protected_motion=ManeuveredSatrec(catalog.satrecs[index], environment, plan))
-        maneuvered = [a for a in nominal if a.tca_mjd2000 < burn] + after.approaches
+        maneuvered = [a for a in without_maneuver if a.tca_mjd2000 < burn] + after.approaches
     method = situation.model.pc_method
     threshold = situation.danger_pc
     modelled = _modelled(environment, plan, maneuvered)
@@ -245,22 +245,22 @@ def rescreen_plan(environment: Any, plan: ManeuverPlan, catalog: Catalog, *, pro
     for c in environment.evaluate([plan])[0].conjunctions:
         if c.object in norad_of:
             counted_tcas.setdefault(norad_of[c.object], []).append(c.tca_mjd2000)
-    nominal_passes: dict[int, list[tuple[float, float]]] = {}
-    for a in nominal:
-        nominal_passes.setdefault(a.norad, []).append((a.tca_mjd2000, _pc(a, sigma_rtn_m, hbr_m, method)))
+    passes_without_maneuver: dict[int, list[tuple[float, float]]] = {}
+    for a in without_maneuver:
+        passes_without_maneuver.setdefault(a.norad, []).append((a.tca_mjd2000, _pc(a, sigma_rtn_m, hbr_m, method)))
     rows = []
     for a, same in zip(maneuvered, modelled, strict=True):
         p = _pc(a, sigma_rtn_m, hbr_m, method)
-        before = max((pc for t, pc in nominal_passes.get(a.norad, ()) if abs(t - a.tca_mjd2000) * SECONDS_PER_DAY
-                      < SAME_PASS_S), default=0.0)
+        before = max((pc for t, pc in passes_without_maneuver.get(a.norad, ())
+                      if abs(t - a.tca_mjd2000) * SECONDS_PER_DAY < SAME_PASS_S), default=0.0)
         counted = same and any(abs(t - a.tca_mjd2000) * SECONDS_PER_DAY < MATCH_S
                                for t in counted_tcas.get(a.norad, ()))
         rows.append(RescreenApproach(**{f.name: getattr(a, f.name) for f in fields(Approach)}, pc=p,
-                                     nominal_pc=before, in_situation=a.norad in norad_of.values(), modelled=same,
-                                     counted=counted, dangerous=p > threshold,
+                                     pc_without_maneuver=before, in_situation=a.norad in norad_of.values(),
+                                     modelled=same, counted=counted, dangerous=p > threshold,
                                      created=p > threshold and before <= threshold))
     return RescreenReport(catalog.source, int(catalog.norad[index]), len(catalog), float(threshold_m),
-                          float(threshold), rows, nominal, maneuvered)
+                          float(threshold), rows, without_maneuver, maneuvered)
 
 
 def _modelled(environment: Any, plan: ManeuverPlan, approaches: Sequence[Approach]) -> list[bool]:
@@ -372,8 +372,8 @@ class RescreenedPlan:
     def report(self) -> RescreenReport:
         return self.reports[-1]
 
-    def to_dict(self) -> dict[str, Any]:
-        return {**self.report.to_dict(), "rounds": len(self.reports), "added_objects": self.added}
+    def to_json_dict(self) -> dict[str, Any]:
+        return {**self.report.to_json_dict(), "rounds": len(self.reports), "added_objects": self.added}
 
 
 def optimize_rescreened(environment: Any, catalog: Catalog, optimize: Callable[[Any], Any], *,
@@ -405,7 +405,7 @@ def optimize_rescreened(environment: Any, catalog: Catalog, optimize: Callable[[
         result = optimize(env)
         report = rescreen_plan(env, result.plan, catalog, protected_norad=protected_norad, threshold_m=threshold_m,
                                sigma_rtn_m=sigma_rtn_m, hbr_m=hbr_m, workers=workers,
-                               nominal=reports[0].nominal if reports else None)
+                               without_maneuver=reports[0].without_maneuver if reports else None)
         reports.append(report)
         names: list[str] = []
         situation = env.situation

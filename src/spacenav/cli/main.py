@@ -522,11 +522,10 @@ def screen(
     """Screen one catalog object against all the others: every approach within the threshold, its
     true TCA and miss distance (SGP4)."""
     from ..catalog import load_catalog
-    from ..epochs import mjd2000_to_iso as mjd2000_iso
+    from ..catalog_screening import screen as run_screen
+    from ..catalog_screening import situation_from_screen
     from ..epochs import parse_epoch
     from ..io.scenario import write_scenario
-    from ..screening import screen as run_screen
-    from ..screening import situation_from_screen
 
     try:
         sigmas = tuple(float(x) for x in sigma_rtn_m.split(","))
@@ -552,38 +551,15 @@ def screen(
                             progress=progress)
     if out is not None and result.approaches:
         write_scenario(situation_from_screen(result, objects, sigma_rtn_m=sigmas, hbr_m=hbr), out)
-    approaches = [{"norad": a.norad, "name": a.name, "tca_utc": a.tca_utc, "miss_distance_m": a.miss_m,
-                   "relative_speed_mps": a.rel_speed_m_s} for a in result.approaches]
+    written = out is not None and bool(result.approaches)
     if as_json:
-        print(strict_json.dumps({"protected": {"norad": result.protected_norad, "name": result.protected_name},
-                          "start_mjd2000": result.start_mjd2000, "days": result.days,
-                          "threshold_m": result.threshold_m, "approaches": approaches,
-                          "skipped": [{"norad": k.norad, "name": k.name, "message": k.message} for k in result.skipped],
-                          "colocated": [{"norad": c.norad, "name": c.name} for c in result.colocated],
-                          "objects": result.n_objects,
-                          "written": str(out) if out is not None and approaches else None}))
+        print(strict_json.dumps({**result.to_json_dict(), "written": str(out) if written else None}))
         return
-    from .render import fitted_table
+    from .render import print_screen
 
-    console = _console()
-    columns = (("#", "right", 0), ("NORAD", "right", 0), ("name", "left", "wrap"), ("TCA (UTC)", "left", 0),
-               ("miss (m)", "right", 0), ("rel. speed (m/s)", "right", 1))
-    rows = [[str(k), str(a["norad"]), escape_markup(a["name"]), a["tca_utc"], f"{a['miss_distance_m']:.1f}",
-             f"{a['relative_speed_mps']:.1f}"] for k, a in enumerate(approaches, 1)]
-    if approaches:
-        console.print(fitted_table(columns, rows, console.width,
-                                   title=f"{escape_markup(result.protected_name)} ({result.protected_norad}): "
-                                         f"approaches within {threshold_km:g} km, {days:g} day(s) from "
-                                         f"{mjd2000_iso(result.start_mjd2000)}", title_justify="left"))
-    else:  # not an empty table
-        console.print(f"{escape_markup(result.protected_name)} ({result.protected_norad}): no approach within "
-                      f"{threshold_km:g} km in {days:g} day(s) from {mjd2000_iso(result.start_mjd2000)}",
-                      highlight=False)
-    console.print(f"{result.n_objects} objects, {result.n_after_radial} after the perigee/apogee filter, "
-                  f"{len(result.colocated)} co-located, {len(result.skipped)} not propagated (SGP4 errors)",
-                  highlight=False)
+    print_screen(_console(), result)
     if out is not None:
-        Console(stderr=True).print(f"wrote {out}" if approaches else f"no approach: {out} not written")
+        Console(stderr=True).print(f"wrote {out}" if written else f"no approach: {out} not written")
 
 
 @app.command()
@@ -625,7 +601,7 @@ def batch(
                             workers=workers, scheduler=scheduler, retry_failed=retry_failed, ccsds=ccsds,
                             on_result=progress)
     if as_json:
-        print(strict_json.dumps(summary.to_dict()))
+        print(strict_json.dumps(summary.to_json_dict()))
     else:
         console = _console()
         console.print(f"{summary.done} done (mitigated), {len(summary.unmitigated)} not mitigated, "

@@ -196,8 +196,8 @@ def print_rescreen(console: Console, rescreened) -> None:
     for a in sorted(report.approaches, key=lambda a: -a.pc)[:10]:
         style = "red" if a.dangerous and not a.counted else ("yellow" if a.dangerous else "")
         pc = f"[{style}]{a.pc:.3g}[/{style}]" if style else f"{a.pc:.3g}"
-        rows.append([str(a.norad), escape(a.name), a.tca_utc, f"{a.miss_m:.1f}", f"{a.rel_speed_m_s:.1f}", pc,
-                     f"{a.nominal_pc:.3g}", "yes" if a.counted else ("beyond gate" if a.modelled else "no")])
+        rows.append([str(a.norad), escape(a.name), a.tca_utc, f"{a.miss_m:.1f}", f"{a.relative_speed_mps:.1f}", pc,
+                     f"{a.pc_without_maneuver:.3g}", "yes" if a.counted else ("beyond gate" if a.modelled else "no")])
     shown = f"the 10 highest Pc of {len(report.approaches)} approaches; " if len(report.approaches) > 10 else ""
     caption = (f"{shown}re-screened total Pc {report.total_pc:.3g} (TLE-level sigmas); in reward: the "
                "situation reproduces this approach and counts its Pc")
@@ -205,3 +205,24 @@ def print_rescreen(console: Console, rescreened) -> None:
                                title=f"Re-screen of the plan against {escape(str(report.catalog))} "
                                      f"({report.n_objects} objects, approaches within {report.threshold_m / 1e3:g} km)",
                                title_justify="left", caption=caption, caption_justify="left"))
+
+
+def print_screen(console: Console, result) -> None:
+    """The approaches of a catalog screen (:class:`spacenav.catalog_screening.ScreenResult`) as a
+    table (a sentence when there is none) and the catalog counts."""
+    from ..epochs import mjd2000_to_iso
+
+    head = (f"{escape(result.protected_name)} ({result.protected_norad})", f"{result.threshold_m / 1e3:g} km",
+            f"{result.days:g} day(s) from {mjd2000_to_iso(result.start_mjd2000)}")
+    columns = (("#", "right", 0), ("NORAD", "right", 0), ("name", "left", "wrap"), ("TCA (UTC)", "left", 0),
+               ("miss (m)", "right", 0), ("rel. speed (m/s)", "right", 1))
+    rows = [[str(k), str(a.norad), escape(a.name), a.tca_utc, f"{a.miss_m:.1f}", f"{a.relative_speed_mps:.1f}"]
+            for k, a in enumerate(result.approaches, 1)]
+    if rows:
+        console.print(fitted_table(columns, rows, console.width, title=f"{head[0]}: approaches within {head[1]}, "
+                                   f"{head[2]}", title_justify="left"))
+    else:  # not an empty table
+        console.print(f"{head[0]}: no approach within {head[1]} in {head[2]}", highlight=False)
+    console.print(f"{result.n_objects} objects, {result.n_after_radial} after the perigee/apogee filter, "
+                  f"{len(result.colocated)} co-located, {len(result.skipped)} not propagated (SGP4 errors)",
+                  highlight=False)

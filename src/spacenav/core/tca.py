@@ -13,8 +13,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from .distance_minima import KIND_BRACKET
 from .kepler import _orbit_constants, _propagate_one, _state_near
-from .screening import KIND_BRACKET
 
 #: samples of the true f across a grid step when the bracket does not hold a zero of it
 BRACKET_SAMPLES = 65

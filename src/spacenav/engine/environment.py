@@ -7,7 +7,7 @@ Pipeline for P plans (docs/design.md, Pipeline and Performance):
 2. the protected object is propagated segment by segment: each impulse is
    applied at its epoch, its RTN dv rotated with the state just before the burn;
 3. a compiled screening kernel brackets every local distance minimum on the grid
-   (:mod:`spacenav.core.screening`); grid steps before a plan's first burn are
+   (:mod:`spacenav.core.distance_minima`); grid steps before a plan's first burn are
    not screened again: the unmaneuvered approaches there are reused;
 4. each bracket is refined to the exact TCA by safeguarded Newton iteration on
    f(t) = dr . dv (f' = |dv|^2 + dr . da), vectorized over all brackets (a
@@ -33,7 +33,7 @@ from ..collision import (
 )
 from ..collision.encounter import radial_encounter_basis
 from ..constants import ELEMENT_NAMES, NONSINGULAR_NAMES, SECONDS_PER_DAY
-from ..core import frames, kepler, screening
+from ..core import distance_minima, frames, kepler
 from ..core import tca as tca_kernel
 from ..errors import PlanError, ScenarioError
 from ..model import Impulse, ManeuverPlan, ModelSettings, Situation
@@ -157,7 +157,7 @@ def _encounter_velocity(dr: np.ndarray, dv: np.ndarray, kind: np.ndarray) -> np.
     model would read as a near-zero projected miss; its component perpendicular
     to dr is used instead, so the Pc is that of the actual closest distance.
     """
-    kink = kind == screening.KIND_IMPULSE
+    kink = kind == distance_minima.KIND_IMPULSE
     if not kink.any():
         return dv
     out = dv.copy()
@@ -214,7 +214,7 @@ class Environment:
                                                 np.array([[self.duration_s]]))[0, 0]
         #: lower bounds (K - 1, N) of the unmaneuvered distance over each grid step, and their minimum
         #: over the objects: the maneuvered screening examines only the steps a burn can reach
-        self._step_lower = np.ascontiguousarray(screening.step_distance_bounds(
+        self._step_lower = np.ascontiguousarray(distance_minima.step_distance_bounds(
             self.t_grid, self.nominal_grid, self.object_grid, self.slow_speed_mps).T)
         self._step_lower_min = self._step_lower.min(axis=1) if self.n_objects else np.full(self.t_grid.size - 1,
                                                                                             np.inf)
@@ -268,7 +268,7 @@ class Environment:
         #: distance added to the gate when deciding which grid steps to refine (m)
         self.screening_margin_m = 3.0 * hermite_error + 100.0
         # Below this relative speed a minimum-maximum pair may hide inside one grid
-        # step (see spacenav.core.screening): those steps are sampled.
+        # step (see spacenav.core.distance_minima): those steps are sampled.
         n_max = np.sqrt(mu / perigee**3)
         reach = self.gate + self.screening_margin_m
         self.slow_speed_mps = 2.0 * (2.5 * n_max * reach + 4.0 * n_max**2 * reach * self.grid_step_s)
@@ -530,7 +530,7 @@ class Environment:
         follow_i, follow_f = self._followed(tau, seg_t, k_start)
         # A followed pass the screening found too is refined once (the screened bracket); the
         # others get the followed bracket. Either way the pass counts whatever its distance.
-        found, already = screening.same_passes(cand_i[:, 0], cand_i[:, 1], cand_f[:, 2], follow_i[:, 0],
+        found, already = distance_minima.same_passes(cand_i[:, 0], cand_i[:, 1], cand_f[:, 2], follow_i[:, 0],
                                                follow_i[:, 1], follow_f[:, 2], self.grid_step_s)
         follow_i, follow_f = follow_i[~already], follow_f[~already]
         always = np.concatenate([found, np.ones(len(follow_i), dtype=bool)])
@@ -564,8 +564,8 @@ class Environment:
         nominal = self._nominal
         if nominal is None or tau.shape[1] == 0:
             return np.zeros((0, 4), dtype=np.int64), np.zeros((0, 6))
-        rows = nominal["kind"] == screening.KIND_BRACKET
-        return screening.followed_passes(*(np.ascontiguousarray(nominal[key][rows]) for key in
+        rows = nominal["kind"] == distance_minima.KIND_BRACKET
+        return distance_minima.followed_passes(*(np.ascontiguousarray(nominal[key][rows]) for key in
                                            ("tca", "object", "miss", "step")),
                                          np.ascontiguousarray(k_start, dtype=np.int64), tau, seg_t,
                                          self.duration_s, self.grid_step_s)
@@ -580,7 +580,7 @@ class Environment:
     def _screen(self, prot_grid, tau, pre, post, obj_imp, k_start, seg_state, seg_t):
         """Candidates of the screening kernel: on the protected grid (P, K, 6), or, when it is None
         (a two-body protected orbit), on the grid steps the plan's burns can bring within reach
-        (:func:`spacenav.core.screening.screen_reachable`)."""
+        (:func:`spacenav.core.distance_minima.screen_reachable`)."""
         n_plans = tau.shape[0]
         # a first guess from the unmaneuvered case; an overflow reruns with the exact count
         known = 0 if self._nominal is None else len(self._nominal["tca"])
@@ -590,13 +590,13 @@ class Environment:
             out_f = np.empty((capacity, 6))
             k_first = np.ascontiguousarray(k_start, dtype=np.int64)
             if prot_grid is None:
-                count = screening.screen_reachable(
+                count = distance_minima.screen_reachable(
                     self.t_grid, seg_state, seg_t, self.nominal_grid, self.object_grid, tau, pre, post, obj_imp,
                     not self._two_body_throughout, self.gate, self.screening_margin_m, self.slow_speed_mps,
                     k_first, self._step_lower, self._step_lower_min, self._step_order, self.situation.model.mu,
                     np.empty((self.t_grid.size, 6)), out_i, out_f)
             else:
-                count = screening.screen(self.t_grid, prot_grid, self.object_grid, tau, pre, post, obj_imp,
+                count = distance_minima.screen(self.t_grid, prot_grid, self.object_grid, tau, pre, post, obj_imp,
                                          self.gate, self.screening_margin_m, self.slow_speed_mps, k_first,
                                          out_i, out_f)
             if count <= capacity:
@@ -663,11 +663,11 @@ class Environment:
         t = guess.copy()
         valid = np.ones(n, dtype=bool)
         p_state, o_state = np.full((n, 6), np.nan), np.full((n, 6), np.nan)
-        exact = np.nonzero(kind != screening.KIND_BRACKET)[0]
+        exact = np.nonzero(kind != distance_minima.KIND_BRACKET)[0]
         if exact.size:
             p_state[exact], o_state[exact] = self._states(plan[exact], obj[exact], seg[exact], t[exact], seg_state,
                                                           seg_t)
-        active = self._free_newton(np.nonzero(kind == screening.KIND_BRACKET)[0], cand_i, t, lo, hi, p_state,
+        active = self._free_newton(np.nonzero(kind == distance_minima.KIND_BRACKET)[0], cand_i, t, lo, hi, p_state,
                                    o_state, seg_state, seg_t)
         t[active] = guess[active]
         # the safeguarded search

@@ -1,4 +1,4 @@
-"""Catalog screening with SGP4 (spacenav.screening) and the inertial frames it reports in.
+"""Catalog screening with SGP4 (spacenav.catalog_screening) and the inertial frames it reports in.
 
 What must hold (and how it is checked):
 
@@ -30,10 +30,10 @@ from scipy.optimize import brentq, minimize_scalar
 from sgp4.api import SatrecArray
 
 from spacenav.catalog import JD_MJD2000, Catalog, load_catalog
+from spacenav.catalog_screening import screen, secular_radius_bounds
 from spacenav.core.frames import TT_MINUS_UTC_S, itrf_to_eme2000, teme_to_eme2000, teme_to_eme2000_matrix
 from spacenav.epochs import mjd2000_to_iso
 from spacenav.errors import ScenarioError
-from spacenav.screening import screen, secular_radius_bounds
 
 from .sgp4_synth import plant, random_debris
 
@@ -306,14 +306,15 @@ def test_approach_contents(real):
         assert a.norad >= 400_000_000 and a.name.startswith("PLANT")  # ids beyond Alpha-5 kept
         assert a.tca_utc == mjd2000_to_iso(a.tca_mjd2000, digits=6) and a.tca_utc.startswith("2026-07-1")
         assert np.linalg.norm(a.r_object_m - a.r_protected_m) == pytest.approx(a.miss_m, abs=1e-6)
-        assert np.linalg.norm(a.v_object_m_s - a.v_protected_m_s) == pytest.approx(a.rel_speed_m_s, rel=1e-12)
+        assert np.linalg.norm(a.v_object_mps - a.v_protected_mps) == pytest.approx(a.relative_speed_mps, rel=1e-12)
         fr = a.tca_mjd2000 - math.floor(a.tca_mjd2000)
         _, r, v = cat.satrecs[0].sgp4(JD_MJD2000 + math.floor(a.tca_mjd2000), fr)
         r_e, v_e = teme_to_eme2000(np.array(r) * 1e3, np.array(v) * 1e3,
                                    JD_MJD2000 + a.tca_mjd2000 + TT_MINUS_UTC_S / DAY)
-        assert np.abs(r_e - a.r_protected_m).max() < 1e-3 and np.abs(v_e - a.v_protected_m_s).max() < 1e-6
+        assert np.abs(r_e - a.r_protected_m).max() < 1e-3 and np.abs(v_e - a.v_protected_mps).max() < 1e-6
         assert np.linalg.norm(np.array(r) * 1e3 - a.r_protected_m) > 10e3  # really rotated (~44 km)
-    json.dumps(res.to_dict())
+    data = json.loads(json.dumps(res.to_json_dict(states=True), allow_nan=False))
+    assert data["approaches"][0]["v_protected_mps"] == [float(x) for x in res.approaches[0].v_protected_mps]
 
 
 def test_bad_arguments(real):

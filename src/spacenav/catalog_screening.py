@@ -1,7 +1,7 @@
 """Conjunction screening of one catalog object against a whole SGP4 catalog.
 
 >>> from spacenav.catalog import load_catalog
->>> from spacenav.screening import screen
+>>> from spacenav.catalog_screening import screen
 >>> cat = load_catalog("gp.csv")
 >>> res = screen(cat, cat.index_of(25544), start_mjd2000=9687.0, days=1.0)
 >>> [(a.norad, a.tca_utc, round(a.miss_m)) for a in res.approaches]
@@ -121,9 +121,9 @@ class Approach:
     tca_mjd2000 : time of closest approach, MJD2000 days (UTC).
     tca_utc : the same as an ISO-8601 UTC string with microseconds.
     miss_m : distance at TCA (m).
-    rel_speed_m_s : relative speed at TCA (m/s).
-    r_protected_m, v_protected_m_s : (3,) EME2000 state of the protected object at TCA (m, m/s).
-    r_object_m, v_object_m_s : (3,) EME2000 state of the other object at TCA (m, m/s).
+    relative_speed_mps : relative speed at TCA (m/s).
+    r_protected_m, v_protected_mps : (3,) EME2000 state of the protected object at TCA (m, m/s).
+    r_object_m, v_object_mps : (3,) EME2000 state of the other object at TCA (m, m/s).
     """
 
     index: int
@@ -132,11 +132,11 @@ class Approach:
     tca_mjd2000: float
     tca_utc: str
     miss_m: float
-    rel_speed_m_s: float
+    relative_speed_mps: float
     r_protected_m: np.ndarray = field(repr=False)
-    v_protected_m_s: np.ndarray = field(repr=False)
+    v_protected_mps: np.ndarray = field(repr=False)
     r_object_m: np.ndarray = field(repr=False)
-    v_object_m_s: np.ndarray = field(repr=False)
+    v_object_mps: np.ndarray = field(repr=False)
 
 
 @dataclass(frozen=True)
@@ -202,20 +202,32 @@ class ScreenResult:
     n_windows: int
     timings_s: dict[str, float]
 
-    def to_dict(self) -> dict[str, Any]:
-        """A JSON-ready dictionary (arrays as lists)."""
-        out = asdict(self)
-        for a in out["approaches"]:
-            for key in ("r_protected_m", "v_protected_m_s", "r_object_m", "v_object_m_s"):
-                a[key] = [float(x) for x in a[key]]
-        return out
+    def to_json_dict(self, *, states: bool = False) -> dict[str, Any]:
+        """JSON-ready form (what ``spacenav screen --json`` prints): the protected object, the window,
+        the threshold, the catalog counts, each approach (NORAD id, name, TCA in MJD2000 and UTC,
+        miss distance, relative speed; with ``states`` also the EME2000 states at TCA), the skipped
+        and co-located objects, the stage timings."""
+        def approach(a: Approach) -> dict[str, Any]:
+            row = {"norad": a.norad, "name": a.name, "tca_mjd2000": a.tca_mjd2000, "tca_utc": a.tca_utc,
+                   "miss_distance_m": a.miss_m, "relative_speed_mps": a.relative_speed_mps}
+            if states:
+                row.update({key: [float(x) for x in getattr(a, key)]
+                            for key in ("r_protected_m", "v_protected_mps", "r_object_m", "v_object_mps")})
+            return row
+
+        return {"protected": {"norad": self.protected_norad, "name": self.protected_name},
+                "start_mjd2000": self.start_mjd2000, "days": self.days, "threshold_m": self.threshold_m,
+                "step_s": self.step_s, "objects": self.n_objects, "objects_after_radial_filter": self.n_after_radial,
+                "windows": self.n_windows, "approaches": [approach(a) for a in self.approaches],
+                "skipped": [asdict(k) for k in self.skipped], "colocated": [asdict(c) for c in self.colocated],
+                "timings_s": dict(self.timings_s)}
 
 
 # ----------------------------------------------------------------------------- bounds
 
 
 def hermite_error_bound(perigee_radius_m: np.ndarray, eccentricity: np.ndarray, step_s: float,
-                        velocity_error_m_s: np.ndarray | float = 0.0) -> np.ndarray:
+                        velocity_error_mps: np.ndarray | float = 0.0) -> np.ndarray:
     """Bound (m) on the distance between an SGP4 trajectory and the cubic Hermite
     interpolant of its grid states over any grid step of ``step_s`` seconds.
 
@@ -224,7 +236,7 @@ def hermite_error_bound(perigee_radius_m: np.ndarray, eccentricity: np.ndarray, 
     perigee_radius_m : (N,) lowest perigee radius the object can have (m).
     eccentricity : (N,) largest eccentricity.
     step_s : grid step h (s).
-    velocity_error_m_s : (N,) bound on |v_sgp4 - dr/dt| (m/s), see
+    velocity_error_mps : (N,) bound on |v_sgp4 - dr/dt| (m/s), see
         :func:`velocity_error_bound`.
 
     Returns
@@ -237,21 +249,21 @@ def hermite_error_bound(perigee_radius_m: np.ndarray, eccentricity: np.ndarray, 
     rp = np.maximum(np.asarray(perigee_radius_m, dtype=float), 6.0e6)
     e = np.clip(np.asarray(eccentricity, dtype=float), 0.0, 1.0)
     two_body = HERMITE_SAFETY * step_s**4 / 384.0 * MU_WGS72**2 * (1.0 + 3.0 * e) / rp**5
-    return two_body + 0.25 * step_s * np.asarray(velocity_error_m_s, dtype=float)
+    return two_body + 0.25 * step_s * np.asarray(velocity_error_mps, dtype=float)
 
 
-def velocity_error_bound(measured_m_s: np.ndarray, deep_space: np.ndarray) -> np.ndarray:
+def velocity_error_bound(measured_mps: np.ndarray, deep_space: np.ndarray) -> np.ndarray:
     """Bound (m/s) on SGP4's velocity inconsistency |v_sgp4 - dr/dt| over a window.
 
     SGP4's velocity is not exactly the derivative of its position: ~0.01 m/s for
     most near-Earth objects, metres per second for old element sets with strong
     drag (4.4 m/s for ICEYE-X21 16 days after epoch) and for deep-space objects,
     where it varies along the orbit by up to 10x (the rates of the lunisolar
-    periodic terms are left out). ``measured_m_s`` is the largest value at a few
+    periodic terms are left out). ``measured_mps`` is the largest value at a few
     probe epochs; near-Earth objects get ``2 x measured + 0.05``, deep-space
     objects ``max(4 x measured, 20 m/s)`` (``benchmarks/calibrate_screen.py``).
     """
-    m = np.nan_to_num(np.asarray(measured_m_s, dtype=float), nan=0.0)
+    m = np.nan_to_num(np.asarray(measured_mps, dtype=float), nan=0.0)
     return np.where(deep_space, np.maximum(4.0 * m, DEEP_SPACE_VELOCITY_ERROR_M_S), 2.0 * m + 0.05)
 
 
@@ -692,8 +704,8 @@ def _close_approaches(catalog: Catalog, prot: _ProtectedMotion, found: list[tupl
         (rp_e, r2_e), (vp_e, v2_e) = teme_to_eme2000(np.concatenate([r1, r2]), np.concatenate([v1, v2]), jd_tt)
         approaches.append(Approach(index=i, norad=int(catalog.norad[i]), name=catalog.names[i],
                                    tca_mjd2000=float(tca_mjd), tca_utc=mjd2000_to_iso(tca_mjd, digits=6),
-                                   miss_m=miss, rel_speed_m_s=float(np.linalg.norm(v2[0] - v1[0])),
-                                   r_protected_m=rp_e, v_protected_m_s=vp_e, r_object_m=r2_e, v_object_m_s=v2_e))
+                                   miss_m=miss, relative_speed_mps=float(np.linalg.norm(v2[0] - v1[0])),
+                                   r_protected_m=rp_e, v_protected_mps=vp_e, r_object_m=r2_e, v_object_mps=v2_e))
     return approaches
 
 
