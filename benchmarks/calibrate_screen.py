@@ -27,7 +27,6 @@ from sgp4.api import WGS72, Satrec, SatrecArray
 
 from spacenav.catalog import Catalog, load_catalog
 from spacenav.catalog_screening import (
-    DAY_S,
     JD_MJD2000,
     hermite_error_bound,
     probe_offsets,
@@ -36,6 +35,7 @@ from spacenav.catalog_screening import (
     velocity_error_bound,
     velocity_inconsistency,
 )
+from spacenav.constants import SECONDS_PER_DAY
 
 CATALOG = "tests/data/catalog/celestrak_active_omm_2026-07-10.csv"
 RE = 6378.135
@@ -57,7 +57,7 @@ def eccentric_objects(epoch_mjd2000: float, rng: np.random.Generator) -> list[Sa
 
 
 def measure(cat: Catalog, start: float, days: float, sample: float, steps=(60, 300, 600, 900)):
-    span = days * DAY_S
+    span = days * SECONDS_PER_DAY
     day0 = math.floor(start)
     jd0, fr0 = JD_MJD2000 + day0, start - day0
     n = round(span / sample) + 1
@@ -67,7 +67,7 @@ def measure(cat: Catalog, start: float, days: float, sample: float, steps=(60, 3
     herr = {h: np.zeros(len(cat)) for h in steps}
     for c in range(0, len(cat), 400):
         sub = SatrecArray(cat.satrecs[c:c + 400])
-        err, r, v = sub.sgp4(np.full(n, jd0), fr0 + t / DAY_S)
+        err, r, v = sub.sgp4(np.full(n, jd0), fr0 + t / SECONDS_PER_DAY)
         r = r * 1000.0
         v = v * 1000.0
         r[err != 0] = np.nan
@@ -103,11 +103,11 @@ def main() -> None:
         t0 = time.perf_counter()
         day0 = math.floor(start)
         jd0, fr0 = JD_MJD2000 + day0, start - day0
-        q_lo, q_hi, e_max, deep, ok = secular_radius_bounds(cat, jd0, fr0, days * DAY_S)
+        q_lo, q_hi, e_max, deep, ok = secular_radius_bounds(cat, jd0, fr0, days * SECONDS_PER_DAY)
         margin = radial_margin(e_max, deep, 0.5 * (q_lo + q_hi))
         q_sec, big_q_sec = q_lo + margin, q_hi - margin  # the secular extremes
-        tp = probe_offsets(days * DAY_S)
-        _, rpr, vpr = cat.satrec_array.sgp4(np.full(tp.shape, jd0), fr0 + tp / DAY_S)
+        tp = probe_offsets(days * SECONDS_PER_DAY)
+        _, rpr, vpr = cat.satrec_array.sgp4(np.full(tp.shape, jd0), fr0 + tp / SECONDS_PER_DAY)
         dv_err = velocity_error_bound(velocity_inconsistency(rpr * 1e3, vpr * 1e3), deep)
         rmin, rmax, herr = measure(cat, start, days, args.sample)
         low = q_sec - rmin

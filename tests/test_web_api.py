@@ -912,3 +912,19 @@ def test_the_api_schema_lists_the_engines_violation_codes():
     from spacenav.web import schemas
 
     assert typing.get_args(schemas.Violation.model_fields["code"].annotation) == VIOLATION_CODES
+
+
+def test_simulate_gives_the_libraries_2d_validity_warnings(client, tmp_path):
+    """The web's simulate answers what spacenav.planning.simulate (and `spacenav simulate`) says of a
+    slow encounter: its 2D Pc may be wrong."""
+    from spacenav.io.scenario import write_scenario
+    from spacenav.planning import simulate
+    from tests.test_tca_bruteforce import crossing, protected, situation
+
+    prot, s0 = protected()
+    slow = crossing("SLOW", s0, 3000.0, offset_rtn=(40.0, 0.0, 0.0), theta=np.radians(0.02))
+    path = tmp_path / "slow.toml"
+    write_scenario(situation(prot, [slow], 0.2, 5000.0), path)
+    body = client.post("/api/simulate", files=upload(path)).json()
+    expected = simulate(Environment(read_scenario(path))).warnings
+    assert expected and body["warnings"] == expected

@@ -76,13 +76,13 @@ import numpy as np
 from sgp4.api import SGP4_ERRORS, SatrecArray
 
 from .catalog import Catalog
+from .constants import SECONDS_PER_DAY
 from .core.frames import TT_MINUS_UTC_S, teme_to_eme2000
 from .epochs import JD_MJD2000, julian_date_split, mjd2000_to_iso
 from .errors import ScenarioError
 
 __all__ = ["DEFAULT_STEP_S", "Approach", "ColocatedObject", "ScreenResult", "SkippedObject", "screen"]
 
-DAY_S = 86400.0
 MU_WGS72 = 398600.8e9  #: m^3/s^2, the gravity model of SGP4 element sets
 DEFAULT_STEP_S = 600.0  #: coarse grid step (s)
 N_PIECES = 16  #: pieces per surviving grid step
@@ -300,8 +300,8 @@ def secular_radius_bounds(catalog: Catalog, jd0: float, fr0: float, span_s: floa
     failed at a sample: such objects are never filtered out); e_max the largest mean
     eccentricity; deep True for deep-space objects; ok False where SGP4 failed.
     """
-    n_samples = max(2, math.ceil(span_s / DAY_S) + 1)
-    frs = fr0 + np.linspace(0.0, span_s, n_samples) / DAY_S
+    n_samples = max(2, math.ceil(span_s / SECONDS_PER_DAY) + 1)
+    frs = fr0 + np.linspace(0.0, span_s, n_samples) / SECONDS_PER_DAY
     n = len(catalog)
     q = np.full((n, n_samples), np.nan)
     big_q = np.full((n, n_samples), np.nan)
@@ -467,7 +467,7 @@ def _relative(p_sat: Any, s_sat: Any, jd0: float, fr0: float, t: np.ndarray
     and the two-body relative acceleration (m/s^2). SGP4 errors give NaN rows.
     """
     tt = np.concatenate([t - FD_TAU_S, t, t + FD_TAU_S])
-    fr = fr0 + tt / DAY_S
+    fr = fr0 + tt / SECONDS_PER_DAY
     _, r1, _ = _states(p_sat, jd0, fr)
     _, r2, _ = _states(s_sat, jd0, fr)
     n = len(t)
@@ -599,13 +599,13 @@ def _protected_motion(p_sat: Any, jd0: float, fr0: float, span: float, h_max: fl
     """The protected object's radius range, velocity probes and grid states over a window of
     ``span`` s (grid step at most ``h_max`` s); ScenarioError where SGP4 cannot propagate it."""
     tf = np.linspace(0.0, span, math.ceil(span / PROTECTED_SAMPLE_S) + 1)
-    err, r, v = _states(p_sat, jd0, fr0 + np.concatenate([tf - PROBE_TAU_S, tf, tf + PROBE_TAU_S]) / DAY_S)
+    err, r, v = _states(p_sat, jd0, fr0 + np.concatenate([tf - PROBE_TAU_S, tf, tf + PROBE_TAU_S]) / SECONDS_PER_DAY)
     if err.any():
         k = int(np.argmax(err != 0)) % len(tf)
         code = int(err[err != 0][0])
         raise ScenarioError(f"SGP4 cannot propagate the protected object over the window: error {code} "
                             f"({SGP4_ERRORS.get(code, 'unknown')}) near "
-                            f"{mjd2000_to_iso(start_mjd2000 + tf[k] / DAY_S)}", field="protected_index",
+                            f"{mjd2000_to_iso(start_mjd2000 + tf[k] / SECONDS_PER_DAY)}", field="protected_index",
                             value=pi, source=source)
     n_f = len(tf)
     radius = np.sqrt(np.einsum("ni,ni->n", r[n_f:2 * n_f], r[n_f:2 * n_f]))
@@ -613,7 +613,7 @@ def _protected_motion(p_sat: Any, jd0: float, fr0: float, span: float, h_max: fl
     rp_hi = float(radius.max()) + 1000.0
     n_steps = max(1, math.ceil(span / h_max))
     tg = np.linspace(0.0, span, n_steps + 1)
-    _, rp, vp = _states(p_sat, jd0, fr0 + tg / DAY_S)
+    _, rp, vp = _states(p_sat, jd0, fr0 + tg / SECONDS_PER_DAY)
     return _ProtectedMotion(sat=p_sat, jd0=jd0, fr0=fr0, span_s=span, probe_r=r, probe_v=v, radius_lo=rp_lo,
                             radius_hi=rp_hi, t_grid=tg, r_grid=rp, v_grid=vp, step_s=span / n_steps)
 
@@ -641,7 +641,7 @@ def _coarse_stage(catalog: Catalog, prot: _ProtectedMotion, pi: int, cand: np.nd
     dv_p = velocity_error_bound(velocity_inconsistency(prot.probe_r[None], prot.probe_v[None]), deep[pi:pi + 1])
     eps_p = float(hermite_error_bound(q_lo[pi:pi + 1], e_max[pi:pi + 1], h, dv_p)[0])
     t_all = np.concatenate([prot.t_grid, probe_offsets(prot.span_s)])
-    _JOB.update(satrecs=catalog.satrecs, jd=np.full(t_all.shape, prot.jd0), fr=prot.fr0 + t_all / DAY_S,
+    _JOB.update(satrecs=catalog.satrecs, jd=np.full(t_all.shape, prot.jd0), fr=prot.fr0 + t_all / SECONDS_PER_DAY,
                 rp=prot.r_grid, vp=prot.v_grid, h=h, dist=dist, eps_p=eps_p, q_lo=q_lo, e_max=e_max, deep=deep)
     size = max(64, min(2048, _CHUNK_ELEMENTS // len(t_all)))
     if workers > 1:  # several chunks per worker so that they finish together
@@ -693,14 +693,14 @@ def _close_approaches(catalog: Catalog, prot: _ProtectedMotion, found: list[tupl
     by TCA, with both states converted to EME2000."""
     approaches = []
     for i, tca in sorted(found, key=lambda x: x[1]):
-        fr = np.array([prot.fr0 + tca / DAY_S])
+        fr = np.array([prot.fr0 + tca / SECONDS_PER_DAY])
         _, r1, v1 = _states(prot.sat, prot.jd0, fr)
         _, r2, v2 = _states(catalog.satrecs[i], prot.jd0, fr)
         miss = float(np.linalg.norm(r2[0] - r1[0]))
         if not miss < dist:
             continue
-        tca_mjd = start_mjd2000 + tca / DAY_S
-        jd_tt = JD_MJD2000 + tca_mjd + TT_MINUS_UTC_S / DAY_S
+        tca_mjd = start_mjd2000 + tca / SECONDS_PER_DAY
+        jd_tt = JD_MJD2000 + tca_mjd + TT_MINUS_UTC_S / SECONDS_PER_DAY
         (rp_e, r2_e), (vp_e, v2_e) = teme_to_eme2000(np.concatenate([r1, r2]), np.concatenate([v1, v2]), jd_tt)
         approaches.append(Approach(index=i, norad=int(catalog.norad[i]), name=catalog.names[i],
                                    tca_mjd2000=float(tca_mjd), tca_utc=mjd2000_to_iso(tca_mjd, digits=6),
@@ -716,7 +716,7 @@ def _skipped_and_colocated(catalog: Catalog, errors: list[tuple[int, int, int]],
     objects (object, min, max distance in m) as result records, by object."""
     skipped = [SkippedObject(index=i, norad=int(catalog.norad[i]), name=catalog.names[i], code=code,
                              message=SGP4_ERRORS.get(code, f"SGP4 error {code}"),
-                             first_error_mjd2000=float(start_mjd2000 + t_grid[k] / DAY_S))
+                             first_error_mjd2000=float(start_mjd2000 + t_grid[k] / SECONDS_PER_DAY))
                for i, code, k in sorted(errors)]
     colocated = [ColocatedObject(index=i, norad=int(catalog.norad[i]), name=catalog.names[i], min_distance_m=lo,
                                  max_distance_m=hi) for i, lo, hi in sorted(coloc)]
@@ -762,7 +762,7 @@ def screen(catalog: Catalog, protected_index: int, start_mjd2000: float, days: f
     t_start = time.perf_counter()
     n_obj = len(catalog)
     pi, h_max = _checked_arguments(n_obj, protected_index, start_mjd2000, days, threshold_m, step_s, workers)
-    span = float(days) * DAY_S
+    span = float(days) * SECONDS_PER_DAY
     dist = float(threshold_m)
     jd0, fr0 = julian_date_split(start_mjd2000)
     p_sat = catalog.satrecs[pi] if protected_motion is None else protected_motion

@@ -271,7 +271,7 @@ async function openScenario(scenario, name, cdm = []) {
   state.name = result.name || name || scenario.name || "scenario";
   state.situation = result.situation; // the key of this situation's content: plans are matched by it, never by name
   state.threshold = thresholdOf(result.view, scenario);
-  state.baseline = { id: result.run_id, outcome: result.outcome, outcomeWithoutManeuver: result.outcome_without_maneuver || result.outcome, view: result.view };
+  state.baseline = { id: result.run_id, outcome: result.outcome, outcomeWithoutManeuver: result.outcome_without_maneuver || result.outcome, view: result.view, warnings: result.warnings || [] };
   state.runs = new Map();
   state.details = new Map();
   state.selected = "baseline";
@@ -753,6 +753,8 @@ function renderResults() {
   }
   const violations = clear($("violations"));
   for (const v of (after && after.violations) || []) violations.append(el("li", { text: v.message, title: v.code }));
+  // close approaches whose 2D Pc is not to be trusted (spacenav.planning.validity_warnings)
+  for (const w of (state.baseline && state.baseline.warnings) || []) violations.append(el("li", { text: `warning: ${w}` }));
   $("plan-message").textContent = run && run.message ? run.message : "";
   $("rescreen-summary").textContent = run && run.rescreen ? rescreenText(run.rescreen) : "";
 }
