@@ -8,20 +8,20 @@
 
 from __future__ import annotations
 
-from .agents import AGENTS, optimize
-from .catalog import Catalog, load_catalog
+from .agents import AGENTS, OptimizeResult, get_agent, optimize
+from .catalog import Catalog, dumps_omm_csv, dumps_omm_xml, load_catalog, loads_catalog
 from .catalog_screening import screen, situation_from_screen
-from .collision import PC_METHODS, pc, pc_2d, register_pc_method
-from .engine import Conjunction, Environment, Outcome, OutcomeBatch, PlanBatch
+from .collision import PC_METHODS, get_pc_method, pc, pc_2d, register_pc_method
+from .constants import MU_EARTH
+from .engine import Conjunction, Environment, Outcome, OutcomeBatch, PlanBatch, Violation
 from .epochs import datetime_to_mjd2000, mjd2000_to_datetime, mjd2000_to_iso
 from .errors import FormatError, PlanError, ScenarioError, SpaceNavError
-from .io.ccsds_plan import write_oem, write_opm
-from .io.cdm import assess, read_cdm, situation_from_cdms
-from .io.original import read_action_table, read_env
-from .io.plans import read_plan, write_plan
-from .io.scenario import read_scenario, write_scenario
+from .io.ccsds_plan import oem_text, opm_text, write_oem, write_opm
+from .io.cdm import CdmConjunction, assess, loads_cdm, read_cdm, situation_from_cdms
+from .io.original import loads_action_table, loads_env, read_action_table, read_env
+from .io.plans import dumps_plan, loads_plan, read_plan, write_plan
+from .io.scenario import dumps_toml, loads_scenario, read_scenario, write_scenario
 from .model import (
-    MU_EARTH,
     PAPER_THRESHOLDS,
     REWARD_COMPONENTS,
     CartesianState,
@@ -35,9 +35,10 @@ from .model import (
     SpaceObject,
     Uncertainty,
 )
-from .propagation import PROPAGATORS, Propagator, register_propagator
+from .planning import Planned, Simulation, plan_cdms, plan_situation, simulate
+from .propagation import PROPAGATORS, Propagator, get_propagator, register_propagator
 from .rescreen import optimize_rescreened, rescreen_plan
-from .reward import REWARDS, component_score, register_reward
+from .reward import REWARDS, component_score, get_reward, register_reward
 
 __all__ = [
     "AGENTS",
@@ -49,6 +50,7 @@ __all__ = [
     "REWARD_COMPONENTS",
     "CartesianState",
     "Catalog",
+    "CdmConjunction",
     "Conjunction",
     "Environment",
     "FormatError",
@@ -57,27 +59,50 @@ __all__ = [
     "ManeuverPlan",
     "MeanElements",
     "ModelSettings",
+    "OptimizeResult",
     "Outcome",
     "OutcomeBatch",
     "PlanBatch",
     "PlanError",
+    "Planned",
     "Propagator",
     "Requirements",
     "ScenarioError",
+    "Simulation",
     "Situation",
     "SpaceNavError",
     "SpaceObject",
     "Uncertainty",
+    "Violation",
+    "annotations",
     "assess",
     "component_score",
     "datetime_to_mjd2000",
+    "dumps_omm_csv",
+    "dumps_omm_xml",
+    "dumps_plan",
+    "dumps_toml",
+    "get_agent",
+    "get_pc_method",
+    "get_propagator",
+    "get_reward",
     "load_catalog",
+    "loads_action_table",
+    "loads_catalog",
+    "loads_cdm",
+    "loads_env",
+    "loads_plan",
+    "loads_scenario",
     "mjd2000_to_datetime",
     "mjd2000_to_iso",
+    "oem_text",
+    "opm_text",
     "optimize",
     "optimize_rescreened",
     "pc",
     "pc_2d",
+    "plan_cdms",
+    "plan_situation",
     "read_action_table",
     "read_cdm",
     "read_env",
@@ -88,6 +113,7 @@ __all__ = [
     "register_reward",
     "rescreen_plan",
     "screen",
+    "simulate",
     "situation_from_cdms",
     "situation_from_screen",
     "write_oem",

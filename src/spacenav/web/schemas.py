@@ -47,7 +47,7 @@ class ScenarioDocument(BaseModel):
 
 
 class CdmAssessment(BaseModel):
-    """One CDM's conjunction as ``spacenav cdm --json`` shows it (spacenav.io.cdm.Assessment.as_json; the
+    """One CDM's conjunction as ``spacenav cdm --json`` shows it (spacenav.io.cdm.Assessment.to_json_dict; the
     keys it adds beyond these pass through)."""
 
     model_config = ConfigDict(extra="allow")
