@@ -917,8 +917,8 @@ def run_target(fmt: str, name: str, data: bytes, workdir: Path, probe: Probe, *,
         if evaluate and not probe.problems:
             evaluate_situation(situation, probe)
     elif fmt == "plan":
-        from spacenav.io.inputs import check_no_escape
         from spacenav.io.plans import plan_to_json_data, read_plan
+        from spacenav.planning import check_no_escape
 
         env = plan_environment(scenario or "examples/five_debris.toml")
         plan = read_plan(path, env)
@@ -1136,7 +1136,7 @@ def check_assessment(a, probe: Probe) -> None:
     if not (math.isfinite(a.pc) and 0.0 <= a.pc <= 1.0):
         probe.bad("assess Pc not finite or outside 0..1", a.pc)
     _radius_ok(a.hbr_m, "assessment.hbr_m", probe)
-    check_json(a.as_json(), probe, "cdm JSON")
+    check_json(a.to_json_dict(), probe, "cdm JSON")
 
 
 def check_plan(plan, probe: Probe) -> None:
