@@ -1050,7 +1050,7 @@ class AutoAgent(Agent):
     def stop(self) -> dict[str, Any]:
         if self.stage == "ladder" and len(self.candidate_x) == 0:
             return {"ladder": "no candidate plan"}
-        return self._stopped if self.stage == "done" else {}
+        return (self._stopped or {"stage": "done"}) if self.stage == "done" else {}
 
 
 def _appended(base: ManeuverPlan, added: PlanBatch) -> PlanBatch:
