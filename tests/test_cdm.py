@@ -529,3 +529,21 @@ def test_loads_cdm_is_read_cdm_of_the_text(tmp_path, kind):
     km = re.sub(r"^(MISS_DISTANCE\s*=\s*\S+)\s*\[m\]", r"\1 [km]", TERRA.read_text(), count=1, flags=re.MULTILINE)
     with pytest.raises(FormatError, match=r"^mine\.cdm, field 'MISS_DISTANCE'"):
         loads_cdm(km, "mine.cdm")
+
+
+def test_a_cdm_situation_with_the_numerical_propagator_keeps_the_cdms_geometry():
+    """With J2..J6 and drag (the CDMs' CD_AREA_OVER_MASS) the situation still meets the secondary at the
+    CDM's TCA with its miss distance and Pc: each object is integrated from its own TCA state."""
+    from spacenav.engine import Environment
+    from spacenav.io.cdm import assess, read_cdm, situation_from_cdms
+
+    terra = read_cdm(TERRA)
+    sit = situation_from_cdms([terra], propagator="numerical")
+    assert sit.model.propagator == "numerical"
+    assert sit.protected.ballistic_coefficient_m2_kg == terra.primary.cd_area_over_mass_m2_kg == 0.023827
+    assert sit.objects[0].ballistic_coefficient_m2_kg == terra.secondary.cd_area_over_mass_m2_kg
+    (tca,) = [c for c in Environment(sit).evaluate(None)[0].conjunctions if c.kind == "tca"]
+    assert abs(tca.tca_mjd2000 - terra.tca_mjd2000) * 86400.0 < 1e-3
+    assert tca.miss_distance_m == pytest.approx(np.linalg.norm(terra.secondary.r_eci_m - terra.primary.r_eci_m),
+                                                abs=0.01)
+    assert tca.pc == pytest.approx(assess(terra).pc, rel=1e-6)

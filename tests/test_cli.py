@@ -269,9 +269,11 @@ def test_the_help_lists_the_registered_agents_and_pc_methods():
     """The names the help shows without importing the registries are the registries' own."""
     from spacenav.agents import AGENTS, DEFAULT_AGENT
     from spacenav.collision import PC_METHODS
-    from spacenav.plugin_names import AGENT_NAMES, PC_METHOD_NAMES
+    from spacenav.plugin_names import AGENT_NAMES, PC_METHOD_NAMES, PROPAGATOR_NAMES
+    from spacenav.propagation import PROPAGATORS
 
     assert tuple(AGENTS) == AGENT_NAMES and tuple(PC_METHODS) == PC_METHOD_NAMES
+    assert tuple(PROPAGATORS) == PROPAGATOR_NAMES
     assert DEFAULT_AGENT in AGENTS
     text = run("optimize", "--help").stdout
     assert all(name in text.replace("\n", " ") for name in ("auto", "gs-ce", "cmaes"))

@@ -230,3 +230,28 @@ def test_dumps_plan_is_what_write_plan_writes(tmp_path):
         dumps_plan(plan, "toml")
     with pytest.raises(FormatError, match=r"p\.toml, field 'extension', value '\.toml': can write \.json or \.csv"):
         write_plan(plan, tmp_path / "p.toml")
+
+
+def test_the_numerical_propagators_settings_round_trip_and_old_files_keep_their_text():
+    """ballistic_coefficient_m2_kg, gravity_degree and density_model are read and written; a situation
+    that leaves them at their defaults is written as before (its text, and so its web-store key)."""
+    from spacenav.io.scenario import dumps_toml, loads_toml
+
+    five = (EXAMPLES / "five_debris.toml").read_text()
+    plain = loads_toml(five, "five_debris.toml")
+    assert "gravity_degree" not in dumps_toml(plain) and "density_model" not in dumps_toml(plain)
+    assert "ballistic_coefficient_m2_kg" not in dumps_toml(plain)
+    protected = dataclasses.replace(plain.protected, ballistic_coefficient_m2_kg=0.022)
+    tuned = dataclasses.replace(plain.with_model(propagator="numerical", gravity_degree=2, density_model="none"),
+                                protected=protected)
+    again = loads_toml(dumps_toml(tuned), "tuned.toml")
+    assert again == tuned and again.protected.ballistic_coefficient_m2_kg == 0.022
+    assert (again.model.propagator, again.model.gravity_degree, again.model.density_model) == ("numerical", 2, "none")
+    for old, new, words in (("[model]", "[model]\ngravity_degree = 1", "from 2 (J2 only) to 20"),
+                            ("[model]", '[model]\ndensity_model = "msis"', "unknown density model"),
+                            ('name = "DEBRIS4"', 'name = "DEBRIS4"\nballistic_coefficient_m2_kg = -1.0',
+                             "between 0 and 10")):
+        assert old in five
+        with pytest.raises(SpaceNavError) as info:
+            loads_toml(five.replace(old, new, 1), "bad.toml")
+        assert "bad.toml" in str(info.value) and words in str(info.value)

@@ -10,6 +10,8 @@ MU_EARTH = 3.986004418e14  #: m^3/s^2, EGM2008/WGS-84 gravitational parameter
 EARTH_EQUATORIAL_RADIUS_M = 6378137.0  #: m, reference radius of EGM2008 (and WGS-84's semi-major axis)
 J2_EGM2008 = 1.0826266835531513e-3  #: Earth's second zonal harmonic (unnormalized), EGM2008
 SECONDS_PER_DAY = 86400.0  #: s in a day (MJD2000 epochs are days)
+EARTH_ROTATION_RATE_RAD_S = 7.292115e-5  #: rad/s, WGS-84 (the atmosphere turns with the Earth)
+EARTH_FLATTENING = 1.0 / 298.257223563  #: WGS-84 (geodetic altitude for the density)
 
 #: Orbital elements whose deviations from the unmaneuvered orbit the engine reports and the reward
 #: may limit (a in m, the angles in rad; spacenav.core.kepler).

@@ -308,6 +308,8 @@ class SpaceObject:
     #: (start, end) MJD2000: approaches with this object count only inside this window; for an
     #: object placed for one conjunction (a CDM secondary), whose state is valid near its TCA only
     pass_window_mjd2000: tuple[float, float] | None = None
+    #: Cd A / m (m^2/kg) for the numerical propagator's drag; None: no drag on this object
+    ballistic_coefficient_m2_kg: float | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name.strip():
@@ -336,6 +338,10 @@ class SpaceObject:
                 raise ScenarioError("pass window must end after it starts", field="pass_window_mjd2000",
                                     value=list(w))
             object.__setattr__(self, "pass_window_mjd2000", w)
+        if self.ballistic_coefficient_m2_kg is not None:
+            object.__setattr__(self, "ballistic_coefficient_m2_kg",
+                               check_range("ballistic_coefficient_m2_kg", self.ballistic_coefficient_m2_kg,
+                                           "ballistic_coefficient_m2_kg"))
 
     @classmethod
     def from_mean_elements(cls, name: str, elements: MeanElements, radius_m: float = 0.0,
@@ -429,6 +435,8 @@ class ModelSettings:
     hard_body_radius_m : combined hard-body radius; ``None`` = sum of the radii.
     reward : name in ``spacenav.reward.REWARDS``.
     grid_step_s : coarse screening grid step; ``None`` picks one from the orbits.
+    gravity_degree : the numerical propagator's zonal harmonics J2..Jn (0: a point mass).
+    density_model : the numerical propagator's atmosphere ("exponential"; "none": no drag).
     """
 
     propagator: str = "kepler"
@@ -438,6 +446,8 @@ class ModelSettings:
     hard_body_radius_m: float | None = None
     reward: str = "threshold"
     grid_step_s: float | None = None
+    gravity_degree: int = 6
+    density_model: str = "exponential"
 
     def __post_init__(self) -> None:
         for name, kind in (("propagator", "propagator"), ("pc_method", "Pc method"), ("reward", "reward")):
@@ -452,6 +462,15 @@ class ModelSettings:
                                check_range("radius_m", self.hard_body_radius_m, "hard_body_radius_m"))
         if self.grid_step_s is not None:
             object.__setattr__(self, "grid_step_s", _positive(self.grid_step_s, "grid_step_s"))
+        degree = self.gravity_degree
+        if isinstance(degree, bool) or not isinstance(degree, (int, np.integer)) or not (
+                degree == 0 or 2 <= degree <= 20):
+            raise ScenarioError("must be 0 (a point mass) or a whole number from 2 (J2 only) to 20",
+                                field="gravity_degree", value=degree)
+        object.__setattr__(self, "gravity_degree", int(degree))
+        if self.density_model not in ("exponential", "none"):
+            raise ScenarioError("unknown density model (known: exponential, none)", field="density_model",
+                                value=self.density_model)
 
 
 @dataclass(frozen=True)

@@ -13,3 +13,5 @@ AGENT_NAMES = ("auto", "baseline", "gs", "gs-ce", "ce-in-track-half", "ce-in-tra
 DEFAULT_AGENT = "auto"
 #: the Pc methods of :data:`spacenav.collision.PC_METHODS`, in registration order
 PC_METHOD_NAMES = ("foster", "elrod", "chan", "chen-bai", "max", "monte-carlo", "nc3d")
+#: the propagators of :data:`spacenav.propagation.PROPAGATORS`, in registration order
+PROPAGATOR_NAMES = ("kepler", "sgp4", "numerical")

@@ -156,6 +156,8 @@ def _check_objective(objective: str, pc_max: float | None) -> None:
         raise SpaceNavError(err.reason, field=option, value=err.value) from None
 
 
+PROPAGATOR_OPTION = typer.Option("--propagator", help="How the plan's situation moves: kepler (two-body) or "
+                                  "numerical (J2..J6 and drag, with the CDMs' CD_AREA_OVER_MASS; docs/engine.md)")
 CATALOG_OPTION = typer.Option("--catalog", help="Re-screen the plan against this TLE/OMM catalog (the protected "
                               "object must be in it, by its NORAD id)")
 RESCREEN_KM_OPTION = typer.Option("--rescreen-km", min=0.01, help="Screening distance of the re-screen (km)")
@@ -383,6 +385,7 @@ def cdm(
     max_rounds: Annotated[int, MAX_ROUNDS_OPTION] = 3,
     objective: Annotated[str, OBJECTIVE_OPTION] = "reward",
     pc_max: Annotated[float | None, PC_MAX_OPTION] = None,
+    propagator: Annotated[str, PROPAGATOR_OPTION] = "kepler",
 ) -> None:
     """Our Pc of each CDM's conjunction beside the CDM's own numbers; bad files are reported and skipped.
     With --optimize: the maneuver plan for the situation they describe (and --opm / --oem files)."""
@@ -392,6 +395,8 @@ def cdm(
 
     get_pc_method(method, "--method")  # an unknown method is a usage error before any file is read
     _check_objective(objective, pc_max)
+    if propagator not in ("kepler", "numerical"):
+        raise SpaceNavError("a CDM situation moves by kepler or numerical", field="--propagator", value=propagator)
     _note_first_compile()
     results, errors = [], []
     for path in files:
@@ -406,7 +411,8 @@ def cdm(
         out = {"conjunctions": [a.to_json_dict(danger_pc) for a in results], "errors": errors}
         if plan_it and results:
             out.update(_plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, mass_kg, isp_s,
-                                       True, method, catalog, duplicates, rescreen_km, max_rounds, objective, pc_max))
+                                       True, method, catalog, duplicates, rescreen_km, max_rounds, objective, pc_max,
+                                       propagator))
         print(strict_json.dumps(out))
         if errors:
             raise typer.Exit(1)
@@ -426,7 +432,7 @@ def cdm(
     planned = None
     if plan_it and results:
         planned = _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, mass_kg, isp_s, False,
-                                  method, catalog, duplicates, rescreen_km, max_rounds, objective, pc_max)
+                                  method, catalog, duplicates, rescreen_km, max_rounds, objective, pc_max, propagator)
     if errors:
         raise typer.Exit(1)
     if planned is not None and planned["verdict"]["status"] != "mitigated":
@@ -434,7 +440,8 @@ def cdm(
 
 
 def _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, mass_kg, isp_s, quiet,
-                    method, catalog, duplicates, rescreen_km, max_rounds, objective="reward", pc_max=None) -> dict:
+                    method, catalog, duplicates, rescreen_km, max_rounds, objective="reward", pc_max=None,
+                    propagator="kepler") -> dict:
     """Plan the situation of the CDMs (:func:`spacenav.planning.plan_cdms`); print it (unless
     ``quiet``) and write the OPM / OEM; the JSON fields."""
     from ..planning import plan_cdms
@@ -443,7 +450,8 @@ def _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, ma
     run, rescreen = _planner(agent, seed, 1, False, quiet, catalog, duplicates, rescreen_km, max_rounds)
     with _cdm_options(earliest):
         planned = plan_cdms([a.conjunction for a in results], run, hbr_m=hbr, earliest_mjd2000=_epoch(earliest),
-                            lead_days=lead_days, pc_method=method, objective=objective, pc_max=pc_max, **rescreen)
+                            lead_days=lead_days, pc_method=method, objective=objective, pc_max=pc_max,
+                            propagator=propagator, **rescreen)
     written = []
     if opm is not None:
         written.append(str(planned.write_opm(opm, mass_kg=mass_kg, isp_s=isp_s)))

@@ -248,6 +248,13 @@ def _apply(m: np.ndarray, x: np.ndarray) -> np.ndarray:
     return np.einsum("...ij,...j->...i", m, x)
 
 
+def tod_to_eme2000_matrix(jd_tt: np.ndarray | float) -> np.ndarray:
+    """Rotation (..., 3, 3) from the true-of-date frame (the true equator and equinox: its z axis is
+    the Earth's rotation axis, the CIP, to the IAU-1980 nutation) to EME2000 at TT Julian dates (...,):
+    ``M = P76^T N80^T`` (Vallado 2013, section 3.7)."""
+    return _tod_to_eme2000(np.asarray(jd_tt, dtype=float))[0]
+
+
 def teme_to_eme2000_matrix(jd_tt: np.ndarray | float) -> np.ndarray:
     """Rotation (..., 3, 3) from TEME (SGP4's frame) to EME2000 at TT Julian dates (...,).
 

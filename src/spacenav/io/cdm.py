@@ -77,6 +77,8 @@ class CdmObject:
     exclusion_radius_m : the object's radius from an ``Exclusion Volume Radius`` comment.
     area_pc_m2 : AREA_PC, the object's area for the Pc (m^2), when given.
     international_designator : INTERNATIONAL_DESIGNATOR (COSPAR, e.g. ``1999-068A``), "" when absent.
+    cd_area_over_mass_m2_kg, cr_area_over_mass_m2_kg : CD_AREA_OVER_MASS and CR_AREA_OVER_MASS (m^2/kg),
+        the drag and solar-pressure coefficients the originator's orbit determination used, when given.
     """
 
     designator: str
@@ -91,6 +93,8 @@ class CdmObject:
     exclusion_radius_m: float | None = None
     area_pc_m2: float | None = None
     international_designator: str = ""
+    cd_area_over_mass_m2_kg: float | None = None
+    cr_area_over_mass_m2_kg: float | None = None
 
     @property
     def norad(self) -> int | None:
@@ -382,7 +386,9 @@ def _object(segment, k: int, tca_mjd2000: float, source: str, exclusion_m: float
         r_m=r, v_mps=v, r_eci_m=np.asarray(r_eci), v_eci_mps=np.asarray(v_eci), covariance_rtn=cov,
         covariance_eci=frames.covariance_rtn_to_eci(cov, np.asarray(r_eci), np.asarray(v_eci)),
         exclusion_radius_m=exclusion_m, area_pc_m2=_area_pc(data),
-        international_designator=str(meta.international_designator or "").strip())
+        international_designator=str(meta.international_designator or "").strip(),
+        cd_area_over_mass_m2_kg=_additional(data, "cd_area_over_mass"),
+        cr_area_over_mass_m2_kg=_additional(data, "cr_area_over_mass"))
 
 
 def _rtn_covariance(matrix, source: str, label: str) -> np.ndarray:
@@ -398,10 +404,16 @@ def _rtn_covariance(matrix, source: str, label: str) -> np.ndarray:
     return cov
 
 
-def _area_pc(data) -> float | None:
+def _additional(data, name: str) -> float | None:
+    """An optional ADDITIONAL_PARAMETERS value (``area_pc``, ``cd_area_over_mass``, ...); None when absent,
+    not finite or negative."""
     extra = getattr(data, "additional_parameters", None)
-    area = getattr(extra, "area_pc", None) if extra is not None else None
-    return None if area is None or not math.isfinite(float(area)) else float(area)
+    value = getattr(extra, name, None) if extra is not None else None
+    return None if value is None or not math.isfinite(float(value)) or float(value) < 0 else float(value)
+
+
+def _area_pc(data) -> float | None:
+    return _additional(data, "area_pc")
 
 
 def _parse_epoch(text: str, source: str, field: str) -> float:
@@ -452,6 +464,8 @@ class Encounter:
     covariance_eci: np.ndarray
     hbr_m: float
     norad: int | None = None
+    #: the secondary's Cd A / m (m^2/kg) for the numerical propagator's drag (CD_AREA_OVER_MASS)
+    ballistic_coefficient_m2_kg: float | None = None
 
 
 def objects_around(primary_states: np.ndarray, encounters: Sequence[Encounter], radius_m: float | None = None,
@@ -494,13 +508,15 @@ def objects_around(primary_states: np.ndarray, encounters: Sequence[Encounter], 
             CartesianState(tuple(primary_at_tca[:3] + rel_r), tuple(primary_at_tca[3:] + rel_v)),
             radius_m=e.hbr_m if radius_m is None else radius_m,
             uncertainty=Uncertainty(covariance=tuple(map(tuple, 0.5 * (combined + combined.T))), frame="ECI"),
-            norad=e.norad, pass_window_mjd2000=(e.tca_mjd2000 - quarter, e.tca_mjd2000 + quarter)))
+            norad=e.norad, pass_window_mjd2000=(e.tca_mjd2000 - quarter, e.tca_mjd2000 + quarter),
+            ballistic_coefficient_m2_kg=e.ballistic_coefficient_m2_kg))
     return objects
 
 
 def situation_from_encounters(primary_name: str, encounters: Sequence[Encounter], *, lead_days: float = 1.0,
                               requirements=None, pc_method: str = "foster", name: str = "",
-                              primary_norad: int | None = None):
+                              primary_norad: int | None = None, propagator: str = "kepler",
+                              primary_ballistic_m2_kg: float | None = None):
     """A :class:`~spacenav.model.Situation` that reproduces the geometry of each encounter.
 
     The primary's state is the one of the earliest encounter; the situation starts ``lead_days``
@@ -510,7 +526,9 @@ def situation_from_encounters(primary_name: str, encounters: Sequence[Encounter]
     can differ from the propagated one by orbit-determination and force-model differences; the
     relative geometry is what the Pc depends on). Pc needs only the sum of the two covariances, so
     each secondary carries the combined covariance and the primary none, and each secondary's
-    radius is its encounter's hard-body radius.
+    radius is its encounter's hard-body radius. ``propagator`` ("kepler" or "numerical", with the
+    primary's ``primary_ballistic_m2_kg`` and each secondary's for the drag) moves the primary from
+    the earliest TCA to the others and every object in the situation.
     """
     from ..core import kepler
     from ..model import CartesianState, ModelSettings, Requirements, Situation, SpaceObject, Uncertainty
@@ -520,18 +538,28 @@ def situation_from_encounters(primary_name: str, encounters: Sequence[Encounter]
     chosen = sorted(encounters, key=lambda e: e.tca_mjd2000)
     first = chosen[0]
     miss = max(float(np.linalg.norm(e.r_secondary_m - e.r_primary_m)) for e in chosen)
-    settings = ModelSettings(pc_method=pc_method, screening_distance_m=max(2000.0, 1.5 * miss + 1000.0))
+    settings = ModelSettings(pc_method=pc_method, screening_distance_m=max(2000.0, 1.5 * miss + 1000.0),
+                             propagator=propagator)
     protected = SpaceObject(primary_name, first.tca_mjd2000,
                             CartesianState(tuple(first.r_primary_m), tuple(first.v_primary_mps)), radius_m=0.0,
-                            uncertainty=Uncertainty(sigma_rtn_m=(0.0, 0.0, 0.0)), norad=primary_norad)
+                            uncertainty=Uncertainty(sigma_rtn_m=(0.0, 0.0, 0.0)), norad=primary_norad,
+                            ballistic_coefficient_m2_kg=primary_ballistic_m2_kg)
     mu = settings.mu
     start = first.tca_mjd2000 - float(lead_days)
     a = kepler.rv_to_elements(first.r_primary_m[None], first.v_primary_mps[None], mu)[0, 0]
     end = chosen[-1].tca_mjd2000 + float(kepler.orbital_period(a, mu)) / SECONDS_PER_DAY
-    # the primary at every TCA with the situation's (two-body) propagator
+    # the primary at every TCA with the situation's propagator
     state0 = np.concatenate([first.r_primary_m, first.v_primary_mps])
     dt = np.array([(e.tca_mjd2000 - first.tca_mjd2000) * SECONDS_PER_DAY for e in chosen])
-    primary_states = kepler.propagate(state0[None], dt[None], mu)[0]
+    if propagator == "kepler":
+        primary_states = kepler.propagate(state0[None], dt[None], mu)[0]
+    else:
+        from ..engine import model_plugins
+
+        alone = Situation(protected, (), start, end, model=settings)
+        primary_states = model_plugins(settings)[0](alone).propagate(
+            state0[None], np.array([(first.tca_mjd2000 - start) * SECONDS_PER_DAY]), (dt + (first.tca_mjd2000 - start)
+                                                                                      * SECONDS_PER_DAY)[None])[0]
     objects = objects_around(primary_states, chosen, mu=mu)
     return Situation(protected, tuple(objects), start, end,
                      requirements=requirements if requirements is not None else Requirements(), model=settings,
@@ -540,7 +568,7 @@ def situation_from_encounters(primary_name: str, encounters: Sequence[Encounter]
 
 def situation_from_cdms(conjunctions: Sequence[CdmConjunction], *, hbr_m: float | None = None, lead_days: float = 1.0,
                         requirements=None, pc_method: str = "foster", name: str = "",
-                        earliest_mjd2000: float | None = None):
+                        earliest_mjd2000: float | None = None, propagator: str = "kepler"):
     """One :class:`~spacenav.model.Situation` from the CDMs of one primary object
     (:func:`situation_from_encounters`; several CDMs of one secondary: the newest is used).
 
@@ -559,10 +587,11 @@ def situation_from_cdms(conjunctions: Sequence[CdmConjunction], *, hbr_m: float 
         encounters.append(Encounter(c.secondary.label, c.tca_mjd2000, c.primary.r_eci_m, c.primary.v_eci_mps,
                                     c.secondary.r_eci_m, c.secondary.v_eci_mps,
                                     c.primary.covariance_eci + c.secondary.covariance_eci, hbr,
-                                    c.secondary.norad))
+                                    c.secondary.norad, c.secondary.cd_area_over_mass_m2_kg))
     situation = situation_from_encounters(conjunctions[0].primary.label, encounters, lead_days=lead_days,
                                           requirements=requirements, pc_method=pc_method,
-                                          primary_norad=conjunctions[0].primary.norad,
+                                          primary_norad=conjunctions[0].primary.norad, propagator=propagator,
+                                          primary_ballistic_m2_kg=conjunctions[0].primary.cd_area_over_mass_m2_kg,
                                           name=name or f"{conjunctions[0].primary.label}: {len(encounters)} CDM "
                                                        "conjunction(s)")
     first_tca = min(e.tca_mjd2000 for e in encounters)

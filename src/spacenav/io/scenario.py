@@ -35,9 +35,13 @@ SCHEMA_VERSION = 1
 
 _TOP = {"schema_version", "name", "start_mjd2000", "end_mjd2000", "model", "requirements", "protected", "objects"}
 _OBJECT = {"name", "epoch_mjd2000", "radius_m", "elements", "r_m", "v_mps", "omm", "tle", "norad", "uncertainty",
-           "pass_window_mjd2000"}
+           "pass_window_mjd2000", "ballistic_coefficient_m2_kg"}
 _UNCERTAINTY = {"sigma_rtn_m", "covariance", "frame"}
-_MODEL = {"propagator", "pc_method", "screening_distance_m", "mu", "hard_body_radius_m", "reward", "grid_step_s"}
+_MODEL = {"propagator", "pc_method", "screening_distance_m", "mu", "hard_body_radius_m", "reward", "grid_step_s",
+          "gravity_degree", "density_model"}
+#: model keys written only when they differ from their default (the numerical propagator's; a situation
+#: written before they existed keeps its text, and its key in the web app's store)
+_MODEL_WRITTEN_WHEN_SET = {"gravity_degree": 6, "density_model": "exponential"}
 _REQUIREMENTS = {"thresholds", "max_dv_per_impulse_mps", "fuel_budget_mps", "maneuver_window_mjd2000"}
 
 
@@ -107,7 +111,7 @@ def _object_from_dict(data: Any, where: str) -> SpaceObject:
             raise err.within(f"{where}.uncertainty") from None
     try:
         return SpaceObject(name, epoch, state, data.get("radius_m", 0.0), unc, data.get("norad"),
-                           data.get("pass_window_mjd2000"))
+                           data.get("pass_window_mjd2000"), data.get("ballistic_coefficient_m2_kg"))
     except SpaceNavError as err:
         raise err.within(where) from None
 
@@ -157,6 +161,8 @@ def _object_to_dict(obj: SpaceObject) -> dict[str, Any]:
         out["norad"] = obj.norad
     if obj.pass_window_mjd2000 is not None:
         out["pass_window_mjd2000"] = list(obj.pass_window_mjd2000)
+    if obj.ballistic_coefficient_m2_kg is not None:
+        out["ballistic_coefficient_m2_kg"] = obj.ballistic_coefficient_m2_kg
     if isinstance(obj.state, KeplerianElements):
         out["elements"] = {k: getattr(obj.state, k) for k in ELEMENT_NAMES}
     elif isinstance(obj.state, MeanElements):
@@ -179,7 +185,8 @@ def _object_to_dict(obj: SpaceObject) -> dict[str, Any]:
 def situation_to_dict(situation: Situation) -> dict[str, Any]:
     """The schema's dictionary form of a Situation (None values are omitted)."""
     m = situation.model
-    model = {k: getattr(m, k) for k in sorted(_MODEL) if getattr(m, k) is not None}
+    model = {k: getattr(m, k) for k in sorted(_MODEL) if getattr(m, k) is not None
+             and not (k in _MODEL_WRITTEN_WHEN_SET and getattr(m, k) == _MODEL_WRITTEN_WHEN_SET[k])}
     r = situation.requirements
     requirements: dict[str, Any] = {"thresholds": {k: v for k, v in r.thresholds.items() if v is not None}}
     for key in ("max_dv_per_impulse_mps", "fuel_budget_mps"):

@@ -32,7 +32,14 @@ def _sgp4(situation: Situation) -> Propagator:
     return SGP4Propagator(situation)
 
 
-PROPAGATORS: dict[str, Callable[[Situation], Propagator]] = {"kepler": KeplerPropagator, "sgp4": _sgp4}
+def _numerical(situation: Situation) -> Propagator:
+    from .numerical import NumericalPropagator
+
+    return NumericalPropagator(situation)
+
+
+PROPAGATORS: dict[str, Callable[[Situation], Propagator]] = {"kepler": KeplerPropagator, "sgp4": _sgp4,
+                                                             "numerical": _numerical}
 
 
 def register_propagator(name: str, factory: Callable[[Situation], Propagator]) -> None:

@@ -6,12 +6,13 @@ one situation.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..constants import SECONDS_PER_DAY
-from ..core import kepler
+from ..core import frames, kepler
 
 if TYPE_CHECKING:  # a plug-in takes the domain's Situation but never imports the domain
     from ..model import Situation
@@ -80,3 +81,24 @@ class KeplerPropagator(Propagator):
 
     def acceleration(self, states: np.ndarray) -> np.ndarray:
         return kepler.two_body_acceleration(np.asarray(states)[..., :3], self.mu)
+
+
+def reference_plus_two_body_deviation(reference: Callable[[np.ndarray], np.ndarray],
+                                      two_body: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray],
+                                      states: np.ndarray, t0: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Protected states (B, 6) given at times t0 (B,), at times t (B, T) -> (B, T, 6): the
+    unmaneuvered ``reference(t)`` (SGP4, numerical) moved by the deviation that two-body dynamics
+    ``two_body(states, t0, t)`` predicts for the rows off the reference (after a burn), the
+    deviation carried in the orbit's local frame (:func:`spacenav.core.frames.carry_deviation`):
+    ``s_ref(t) + Q_ref^T Q_K [K(s, t0 -> t) - K(s_ref(t0), t0 -> t)]``. Rows on the reference are
+    the reference exactly."""
+    states = np.asarray(states, dtype=float)
+    t0 = np.asarray(t0, dtype=float)
+    t = np.asarray(t, dtype=float)
+    ref0 = reference(t0)
+    out = reference(t)
+    rows = np.nonzero(np.any(states - ref0 != 0.0, axis=1))[0]
+    if rows.size:
+        out[rows] = frames.carry_deviation(out[rows], two_body(ref0[rows], t0[rows], t[rows]),
+                                           two_body(states[rows], t0[rows], t[rows]))
+    return out

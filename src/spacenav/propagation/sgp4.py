@@ -32,7 +32,7 @@ import numpy as np
 from ..core import frames
 from ..model import MeanElements, Situation
 from ..teme import TemeRotation, sgp4_eme2000
-from .propagator import KeplerPropagator
+from .propagator import KeplerPropagator, reference_plus_two_body_deviation
 
 __all__ = ["SGP4Propagator", "TemeRotation", "add_two_body_deviation", "sgp4_eme2000"]
 
@@ -109,17 +109,7 @@ class SGP4Propagator(KeplerPropagator):
     def propagate(self, states: np.ndarray, t0: np.ndarray, t: np.ndarray) -> np.ndarray:
         if self._protected_satrec is None:
             return self._two_body(states, t0, t)
-        states = np.asarray(states, dtype=float)
-        t0 = np.asarray(t0, dtype=float)
-        ref0 = self._reference(t0)
-        moved = states - ref0
-        out = self._reference(np.asarray(t, dtype=float))
-        rows = np.nonzero(np.any(moved != 0.0, axis=1))[0]  # segments off the reference (after a burn)
-        if rows.size:
-            t = np.asarray(t, dtype=float)[rows]
-            out[rows] = add_two_body_deviation(out[rows], self._two_body(ref0[rows], t0[rows], t),
-                                               self._two_body(states[rows], t0[rows], t))
-        return out
+        return reference_plus_two_body_deviation(self._reference, self._two_body, states, t0, t)
 
     def object_states(self, t: np.ndarray) -> np.ndarray:
         t = np.asarray(t, dtype=float)
