@@ -7,7 +7,7 @@ normalized C20 = -4.84165143790815e-4).
 """
 
 MU_EARTH = 3.986004418e14  #: m^3/s^2, EGM2008/WGS-84 gravitational parameter
-EARTH_EQUATORIAL_RADIUS_M = 6378137.0  #: m, reference radius of EGM2008 (and WGS-84's semi-major axis)
+EARTH_EQUATORIAL_RADIUS_M = 6378137.0  #: m, WGS-84's semi-major axis (EGM2008's reference radius is 6378136.3 m)
 J2_EGM2008 = 1.0826266835531513e-3  #: Earth's second zonal harmonic (unnormalized), EGM2008
 SECONDS_PER_DAY = 86400.0  #: s in a day (MJD2000 epochs are days)
 EARTH_ROTATION_RATE_RAD_S = 7.292115e-5  #: rad/s, WGS-84 (the atmosphere turns with the Earth)

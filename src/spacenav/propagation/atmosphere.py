@@ -3,7 +3,8 @@
 ``exponential``: the piecewise-exponential atmosphere of Vallado (2013), *Fundamentals of
 Astrodynamics and Applications*, 4th ed., Table 8-4 (built from CIRA-72): from the base altitude
 ``h0`` of the band an altitude falls in, ``rho = rho0 exp(-(h - h0) / H)``. The bands join
-continuously (each band's density at the next base altitude is that band's ``rho0`` to 4 digits:
+continuously from 25 km up (each band's density at the next base altitude is the next band's ``rho0``
+within 0.1 %; the sea-level band meets the 25 km one 0.14 % low, as printed in the book:
 ``tests/test_numerical_propagator.py`` checks it). Above 1000 km the last band goes on. It is a mean
 atmosphere: no solar or geomagnetic activity, no day/night bulge; the density at 450 km of
 1.585e-12 kg/m^3 lies between solar-minimum and solar-maximum values of NRLMSISE-00

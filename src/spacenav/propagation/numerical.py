@@ -13,12 +13,16 @@ Forces on every object, in EME2000 (m, m/s, s):
   (``SpaceObject.ballistic_coefficient_m2_kg``): ``a = -1/2 B rho |v_r| v_r`` with the velocity
   relative to the atmosphere ``v_r = v - omega x r``, the atmosphere turning with the Earth at
   :data:`~spacenav.constants.EARTH_ROTATION_RATE_RAD_S` about the same axis, and the density of
-  ``density_model`` (:mod:`spacenav.propagation.atmosphere`: the exponential atmosphere).
+  ``density_model`` (:mod:`spacenav.propagation.atmosphere`: the exponential atmosphere). The
+  density of one band is an exponential whose constants are runtime parameters; the integrator
+  stops where the altitude leaves the band (terminal events) and goes on with the next, so no
+  Taylor step spans a band boundary.
 
 Each object, the protected one included, is integrated once per situation from its own epoch
 state, forward and backward over the interval and a day either side, with heyoka's continuous
-output (the Taylor polynomials of every step: states at any time to the integrator's accuracy,
-machine precision per step). An object that comes down to 80 km is an error naming it and the
+output (the Taylor polynomials of every step: states at any time to the integrator's accuracy;
+against an independent DOP853 integration of the same forces: <= 0.01 mm after a day without drag,
+0.2 mm to 0.15 m with drag, ``tests/test_numerical_propagator.py``). An object that comes down to 80 km is an error naming it and the
 epoch. The protected object's maneuvered states are its numerical reference plus the burn's effect
 computed with two-body dynamics, the deviation carried in the orbit's local frame
 (:func:`spacenav.propagation.propagator.reference_plus_two_body_deviation`, as for SGP4): the
@@ -48,7 +52,7 @@ from ..constants import (
 from ..core.frames import TT_MINUS_UTC_S, tod_to_eme2000_matrix
 from ..epochs import JD_MJD2000, mjd2000_to_iso
 from ..errors import ScenarioError
-from .atmosphere import DENSITY_MODELS, EXPONENTIAL_TABLE
+from .atmosphere import DENSITY_MODELS, EXPONENTIAL_TABLE, geodetic_altitude_m
 from .propagator import KeplerPropagator, reference_plus_two_body_deviation
 
 if TYPE_CHECKING:  # a plug-in takes the domain's Situation but never imports the domain
@@ -62,102 +66,178 @@ MAX_GRAVITY_DEGREE = 20
 REENTRY_ALTITUDE_M = 80e3
 #: each trajectory reaches this far beyond the situation's interval (s)
 MARGIN_S = SECONDS_PER_DAY
-#: density bands the integrator holds: from 100 km up (an orbit below re-enters within minutes)
+#: density bands the integrator uses: from 100 km up (an orbit below re-enters within minutes; the
+#: 100 km band goes on down to the re-entry altitude)
 _BANDS = tuple(row for row in EXPONENTIAL_TABLE if row[0] >= 100.0)
-#: runtime parameters: [0] B = Cd A / m (m^2/kg), [1:10] the EME2000 -> true-of-date rotation, row-major
-_N_PARS = 10
+#: runtime parameters of the integrator
+_P_B = 0  #: B = Cd A / m (m^2/kg)
+_P_M = slice(1, 10)  #: the EME2000 -> true-of-date rotation, row-major
+_P_BAND = slice(10, 15)  #: the density band: rho0 (kg/m^3), h0 (m), H (m), its floor and ceiling (m)
+_P_SIGN = 15  #: +1 integrating forward in time, -1 backward (the band events' direction)
+_N_PARS = 16
+#: outcomes of propagate_until at the terminal events (heyoka: -1 - the event's index): the band's
+#: floor and ceiling (with drag), then the re-entry (the last event)
+_FLOOR, _CEILING = -1, -2
 
 
-def _density_expression(hy, h):
-    """The exponential atmosphere's density (kg/m^3) at the altitude expression ``h`` (m)."""
-    h0, rho0, scale = _BANDS[0]
-    density = rho0 * hy.exp(-(h - h0 * 1e3) / (scale * 1e3))
-    for h0, rho0, scale in _BANDS[1:]:
-        density = hy.select(hy.gte(h, h0 * 1e3), rho0 * hy.exp(-(h - h0 * 1e3) / (scale * 1e3)), density)
-    return density
+def _band_pars(k: int) -> list[float]:
+    """Runtime parameters of density band ``k`` of :data:`_BANDS`: rho0, h0, H, floor, ceiling (m)."""
+    h0, rho0, scale = _BANDS[k]
+    # the lowest band has no floor above the re-entry altitude, the highest no ceiling below the Moon
+    # (moderate numbers: the events' Taylor polynomials stay well scaled)
+    floor = 0.0 if k == 0 else h0 * 1e3
+    ceiling = 1e9 if k == len(_BANDS) - 1 else _BANDS[k + 1][0] * 1e3
+    return [rho0, h0 * 1e3, scale * 1e3, floor, ceiling]
 
 
-@functools.cache
-def integrator(gravity_degree: int, density_model: str, mu: float):
-    """The compiled heyoka integrator (``heyoka.taylor_adaptive``) of the force model; runtime
-    parameters: ``[B, M00, M01, ..., M22]`` with ``M`` the EME2000 -> true-of-date rotation; a
-    terminal event at :data:`REENTRY_ALTITUDE_M`. Built once per process and force model."""
+def _band_of(altitude_m: float) -> int:
+    """The band of :data:`_BANDS` that holds ``altitude_m``."""
+    return max(0, int(np.searchsorted([row[0] * 1e3 for row in _BANDS], altitude_m, side="right")) - 1)
+
+
+def _force_model(gravity_degree: int, density_model: str, mu: float):
+    """(equations, terminal events) of the force model in heyoka expressions (see the module text).
+
+    The density is one band's exponential, its constants runtime parameters; the integrator stops
+    where the altitude leaves the band (the events ``_FLOOR`` and ``_CEILING``) and the caller moves to
+    the next band: a Taylor step never spans two bands (a band chosen by a switch inside the
+    expressions would be kept past its boundary for the rest of a step, up to tens of km on an
+    eccentric orbit: 1 % of the drag displacement, ``tests/test_numerical_propagator.py``).
+    """
     import heyoka as hy
 
     x, y, z, vx, vy, vz = hy.make_vars("x", "y", "z", "vx", "vy", "vz")
-    m = [hy.par[1 + k] for k in range(9)]
+    m = [hy.par[_P_M.start + k] for k in range(9)]
     r_tod = [m[3 * i] * x + m[3 * i + 1] * y + m[3 * i + 2] * z for i in range(3)]
     v_tod = [m[3 * i] * vx + m[3 * i + 1] * vy + m[3 * i + 2] * vz for i in range(3)]
     acc = hy.model.egm2008_acc(r_tod, gravity_degree, 0, mu=mu, a=hy.model.get_egm2008_a())
+    events = []
     if density_model == "exponential":
+        rho0, h0, scale, floor, ceiling = (hy.par[_P_BAND.start + k] for k in range(5))
         radius = hy.sqrt(r_tod[0] ** 2 + r_tod[1] ** 2 + r_tod[2] ** 2)
         h = radius - EARTH_EQUATORIAL_RADIUS_M * (1.0 - EARTH_FLATTENING * (r_tod[2] / radius) ** 2)
         w = EARTH_ROTATION_RATE_RAD_S
         v_rel = [v_tod[0] + w * r_tod[1], v_tod[1] - w * r_tod[0], v_tod[2]]
-        k = -0.5 * hy.par[0] * _density_expression(hy, h) * hy.sqrt(sum(c**2 for c in v_rel))
+        k = -0.5 * hy.par[_P_B] * rho0 * hy.exp(-(h - h0) / scale) * hy.sqrt(sum(c**2 for c in v_rel))
         acc = [a + k * c for a, c in zip(acc, v_rel, strict=True)]
+        sign = hy.par[_P_SIGN]  # the events' direction is in time: flip it when integrating backward
+        events = [hy.t_event(sign * (h - floor), direction=hy.event_direction.negative),
+                  hy.t_event(sign * (h - ceiling), direction=hy.event_direction.positive)]
     acc_eme2000 = [m[i] * acc[0] + m[3 + i] * acc[1] + m[6 + i] * acc[2] for i in range(3)]  # M^T a
-    floor = EARTH_EQUATORIAL_RADIUS_M + REENTRY_ALTITUDE_M
-    reentry = hy.t_event(x**2 + y**2 + z**2 - floor**2)
-    return hy.taylor_adaptive([(x, vx), (y, vy), (z, vz), (vx, acc_eme2000[0]), (vy, acc_eme2000[1]),
-                               (vz, acc_eme2000[2])], np.zeros(6), pars=np.zeros(_N_PARS), t_events=[reentry])
+    lowest = EARTH_EQUATORIAL_RADIUS_M + REENTRY_ALTITUDE_M
+    events.append(hy.t_event(x**2 + y**2 + z**2 - lowest**2))  # re-entry: the last event
+    equations = [(x, vx), (y, vy), (z, vz), (vx, acc_eme2000[0]), (vy, acc_eme2000[1]), (vz, acc_eme2000[2])]
+    return equations, events
+
+
+@functools.cache
+def integrator(gravity_degree: int, density_model: str, mu: float, variational: bool = False):
+    """The compiled heyoka integrator (``heyoka.taylor_adaptive``) of the force model, with the
+    runtime parameters of ``_P_*`` and its terminal events; with ``variational`` also the state
+    transition matrix (the 36 first-order variational equations, state[6:42] row-major, the
+    identity at the start). Built once per process and force model (heyoka caches the compiled
+    code on disk too)."""
+    import heyoka as hy
+
+    equations, events = _force_model(gravity_degree, density_model, mu)
+    pars = np.zeros(_N_PARS if density_model == "exponential" else _P_M.stop)
+    if variational:
+        return hy.taylor_adaptive(hy.var_ode_sys(equations, hy.var_args.vars, order=1), np.zeros(6),
+                                  pars=pars, t_events=events, compact_mode=True)
+    return hy.taylor_adaptive(equations, np.zeros(6), pars=pars, t_events=events)
 
 
 class Trajectory:
     """One object's numerical trajectory: integrated from its state at ``epoch_s`` (s from the
-    situation start) forward to ``end_s`` and backward to ``start_s``, kept as continuous output.
+    situation start) forward to ``end_s`` and backward to ``start_s``, kept as continuous output
+    (one piece per density band crossed).
 
-    ``states(t)`` gives (T, 6) EME2000 states (m, m/s) at times t (T,) s; times outside
-    [start_s, end_s] are integrated on demand.
+    ``states(t)`` gives (T, 6) EME2000 states (m, m/s) at times t (T,) s; with a variational
+    integrator ``transition(t)`` gives the (T, 6, 6) state transition matrices from the epoch.
+    Times outside [start_s, end_s] are integrated on demand.
     """
 
     def __init__(self, ta, pars: np.ndarray, state: np.ndarray, epoch_s: float, start_s: float, end_s: float,
-                 label: str, start_mjd2000: float) -> None:
+                 label: str, start_mjd2000: float, altitude_m: float) -> None:
         self._ta, self._pars, self._state0, self.epoch_s = ta, np.array(pars), np.array(state, float), float(epoch_s)
-        self.label, self._start_mjd2000 = label, start_mjd2000
+        self.label, self._start_mjd2000, self._band0 = label, start_mjd2000, _band_of(altitude_m)
         self.start_s, self.end_s = min(start_s, self.epoch_s), max(end_s, self.epoch_s)
-        self._forward = self._dense(self.end_s)
-        self._backward = self._dense(self.start_s)
+        self._pieces = self._dense(self.end_s) + self._dense(self.start_s)
 
-    def _reset(self) -> None:
-        self._ta.time = self.epoch_s
-        self._ta.state[:] = self._state0
-        self._ta.pars[:] = self._pars
+    def _reset(self, sign: float) -> None:
+        ta = self._ta
+        ta.time = self.epoch_s
+        ta.state[:6] = self._state0
+        if ta.state.size > 6:
+            ta.state[6:] = np.eye(6).ravel()
+        ta.pars[:] = self._pars[:ta.pars.size]
+        if ta.pars.size == _N_PARS:  # with drag: the density band and the events' direction
+            ta.pars[_P_BAND] = _band_pars(self._band0)
+            ta.pars[_P_SIGN] = sign
 
-    def _check(self, outcome) -> None:
+    def _reentered(self) -> ScenarioError:
+        when = mjd2000_to_iso(self._start_mjd2000 + self._ta.time / SECONDS_PER_DAY)
+        return ScenarioError(f"{self.label} re-enters (altitude below {REENTRY_ALTITUDE_M / 1e3:g} km) at {when}: "
+                             "the numerical propagator cannot follow it", field="state", value=self.label)
+
+    def _run(self, until_s: float, c_output: bool):
+        """Propagate from the current state to ``until_s``, band by band; the continuous outputs of
+        the pieces as (first time, last time, output) when ``c_output``."""
         import heyoka as hy
 
-        if outcome[0] not in (hy.taylor_outcome.time_limit, hy.taylor_outcome.success):
-            when = mjd2000_to_iso(self._start_mjd2000 + self._ta.time / SECONDS_PER_DAY)
-            raise ScenarioError(f"{self.label} re-enters (altitude below {REENTRY_ALTITUDE_M / 1e3:g} km) at {when}: "
-                                "the numerical propagator cannot follow it", field="state", value=self.label)
+        pieces, band = [], int(self._band0)
+        reentry = -len(self._ta.t_events)
+        while True:
+            t_from = self._ta.time
+            outcome = self._ta.propagate_until(until_s, c_output=c_output)
+            if c_output and outcome[4] is not None:
+                pieces.append((min(t_from, self._ta.time), max(t_from, self._ta.time), outcome[4]))
+            code = int(outcome[0])
+            if outcome[0] == hy.taylor_outcome.time_limit:
+                return pieces
+            if code in (_FLOOR, _CEILING) and code != reentry:
+                band += -1 if code == _FLOOR else 1
+                self._ta.pars[_P_BAND] = _band_pars(band)
+                continue
+            if code == reentry:
+                raise self._reentered()
+            raise ScenarioError(f"the numerical propagator failed for {self.label} ({outcome[0]})", field="state",
+                                value=self.label)
 
-    def _dense(self, until_s: float):
-        self._reset()
+    def _dense(self, until_s: float) -> list:
         if until_s == self.epoch_s:
-            return None
-        outcome = self._ta.propagate_until(until_s, c_output=True)
-        self._check(outcome)
-        return outcome[4]
+            return []
+        self._reset(1.0 if until_s > self.epoch_s else -1.0)
+        return self._run(until_s, c_output=True)
 
-    def states(self, t: np.ndarray) -> np.ndarray:
+    def _full_states(self, t: np.ndarray) -> np.ndarray:
+        """(T, n) integrator states (6, or 42 with the transition matrix) at times t (T,)."""
         t = np.asarray(t, dtype=float)
-        out = np.full((t.size, 6), np.nan)
-        for part, lo, hi in ((self._forward, self.epoch_s, self.end_s), (self._backward, self.start_s, self.epoch_s)):
-            rows = np.nonzero((t >= lo) & (t <= hi))[0]
+        n = self._ta.state.size
+        out = np.full((t.size, n), np.nan)
+        at_epoch = t == self.epoch_s
+        out[at_epoch, :6] = self._state0
+        if n > 6:
+            out[at_epoch, 6:] = np.eye(6).ravel()
+        for lo, hi, part in self._pieces:
+            rows = np.nonzero((t >= lo) & (t <= hi) & ~at_epoch)[0]
             if rows.size:
-                out[rows] = self._state0 if part is None else np.atleast_2d(part(t[rows]))
+                out[rows] = np.atleast_2d(part(t[rows]))
         outside = np.nonzero(np.isfinite(t) & ((t < self.start_s) | (t > self.end_s)))[0]
         for sign in (1.0, -1.0):
             rows = outside[np.sign(t[outside] - self.epoch_s) == sign]
-            if rows.size:
-                order = rows[np.argsort(sign * t[rows], kind="stable")]
-                self._reset()
-                grid = np.concatenate([[self.epoch_s], t[order]])
-                outcome = self._ta.propagate_grid(grid)
-                self._check(outcome)
-                out[order] = outcome[-1][1:]
+            for k in rows[np.argsort(sign * t[rows], kind="stable")]:  # rare: integrated one by one
+                self._reset(sign)
+                self._run(float(t[k]), c_output=False)
+                out[k] = self._ta.state
         return out
+
+    def states(self, t: np.ndarray) -> np.ndarray:
+        return self._full_states(t)[:, :6]
+
+    def transition(self, t: np.ndarray) -> np.ndarray:
+        """(T, 6, 6) state transition matrices d state(t) / d state(epoch) (a variational integrator)."""
+        return self._full_states(t)[:, 6:42].reshape(-1, 6, 6)
 
 
 class NumericalPropagator(KeplerPropagator):
@@ -184,9 +264,11 @@ class NumericalPropagator(KeplerPropagator):
 
         def trajectory(obj, label: str) -> Trajectory:
             drag = obj.ballistic_coefficient_m2_kg if density != "none" else None
-            pars = np.concatenate([[0.0 if drag is None else drag], to_tod.ravel()])
+            pars = np.concatenate([[0.0 if drag is None else drag], to_tod.ravel(), np.zeros(_N_PARS - 10)])
             epoch_s = (obj.epoch_mjd2000 - start) * SECONDS_PER_DAY
-            return Trajectory(ta, pars, obj.state_vector(self.mu), epoch_s, *span, label, start)
+            state = obj.state_vector(self.mu)
+            return Trajectory(ta, pars, state, epoch_s, *span, label, start,
+                              float(geodetic_altitude_m(to_tod @ state[:3])))
 
         self.protected = trajectory(situation.protected, f"the protected object ({situation.protected.name})")
         self.objects = [trajectory(o, f"objects[{k}] ({o.name})") for k, o in enumerate(situation.objects)]
