@@ -20,14 +20,18 @@ Forces on every object, in EME2000 (m, m/s, s):
 
 Each object, the protected one included, is integrated once per situation from its own epoch
 state, forward and backward over the interval and a day either side, with heyoka's continuous
-output (the Taylor polynomials of every step: states at any time to the integrator's accuracy;
-against an independent DOP853 integration of the same forces: <= 0.01 mm after a day without drag,
-0.2 mm to 0.15 m with drag, ``tests/test_numerical_propagator.py``). An object that comes down to 80 km is an error naming it and the
-epoch. The protected object's maneuvered states are its numerical reference plus the burn's effect
-computed with two-body dynamics, the deviation carried in the orbit's local frame
-(:func:`spacenav.propagation.propagator.reference_plus_two_body_deviation`, as for SGP4): the
-reference has the perturbations, the deviation has them to first order only (measured:
-``tests/test_numerical_propagator.py``).
+output (the Taylor polynomials of every step: states at any time to the integrator's accuracy).
+Against an independent DOP853 integration of the same forces (``tests/test_numerical_propagator.py``):
+<= 0.01 mm after a day without drag; with drag 0.2 mm (450 km), 0.4 mm (400 x 2000 km) and 1 m
+after three days at 700 km (0.1 % of the drag displacement: the altitude grazes a band boundary
+there). An object that comes down to 80 km is an error naming it and the epoch.
+
+The protected object also carries its state transition matrix (the variational equations). A
+maneuvered state is the reference, plus the deviation to first order by that matrix, plus two-body
+dynamics' terms beyond first order turned into the reference's local frame (:meth:`propagate`). The
+error is of second order in the deviation times the perturbations' share: against full
+re-integration, 0.3 m a day after 0.1 m/s along-track, 1.2 m six hours and 29 m a day after 1 m/s
+(at 450 km with drag); radial and normal 0.1 m/s burns <= 6 mm.
 
 Why heyoka: a Taylor integrator compiled (LLVM) from the force model's expressions — machine
 precision at ~2 ms per object-day for J2..J6 and drag, continuous output, runtime parameters (one
@@ -49,11 +53,12 @@ from ..constants import (
     EARTH_ROTATION_RATE_RAD_S,
     SECONDS_PER_DAY,
 )
+from ..core import frames
 from ..core.frames import TT_MINUS_UTC_S, tod_to_eme2000_matrix
 from ..epochs import JD_MJD2000, mjd2000_to_iso
 from ..errors import ScenarioError
 from .atmosphere import DENSITY_MODELS, EXPONENTIAL_TABLE, geodetic_altitude_m
-from .propagator import KeplerPropagator, reference_plus_two_body_deviation
+from .propagator import KeplerPropagator
 
 if TYPE_CHECKING:  # a plug-in takes the domain's Situation but never imports the domain
     from ..model import Situation
@@ -235,14 +240,39 @@ class Trajectory:
     def states(self, t: np.ndarray) -> np.ndarray:
         return self._full_states(t)[:, :6]
 
+    def full_states(self, t: np.ndarray) -> np.ndarray:
+        """(T, 42) states and, row-major, the state transition matrices d state(t) / d state(epoch)
+        (a variational integrator)."""
+        return self._full_states(t)
+
     def transition(self, t: np.ndarray) -> np.ndarray:
         """(T, 6, 6) state transition matrices d state(t) / d state(epoch) (a variational integrator)."""
         return self._full_states(t)[:, 6:42].reshape(-1, 6, 6)
 
 
+#: relative size of the two-body difference that gives two-body dynamics' first-order deviation
+_DIFFERENCE_STEP = 1e-2
+
+
+def deviation_beyond_first_order(two_body, reference0: np.ndarray, d0: np.ndarray, t0: np.ndarray,
+                                 t: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    """Two-body dynamics' deviation beyond first order, (B, T, 6): ``K(s + d) - K(s) - Phi_K d`` for
+    states ``s`` = ``reference0`` (B, 6) and deviations ``d0`` (B, 6) at times t0 (B,), at times t
+    (B, T), turned from the RTN axes of the two-body twin ``K(s)`` into those of ``reference``
+    (B, T, 6), the perturbed trajectory (:func:`spacenav.core.frames.carry_deviation`: the twin's
+    plane does not regress, 5 deg/day at 50 deg inclination). ``Phi_K d`` by a central difference of
+    ``K`` along ``d`` (steps +-1 % of it: its error is of third order in the deviation).
+    ``two_body(states, t0, t)`` is :meth:`Propagator._two_body`."""
+    h = _DIFFERENCE_STEP
+    states = np.concatenate([reference0 + d0, reference0, reference0 + h * d0, reference0 - h * d0])
+    moved, twin, plus, minus = np.split(two_body(states, np.tile(t0, 4), np.tile(t, (4, 1))), 4)
+    beyond = moved - twin - (plus - minus) / (2.0 * h)
+    return frames.carry_deviation(reference, twin, twin + beyond) - reference
+
+
 class NumericalPropagator(KeplerPropagator):
     """Every object integrated numerically (J2..Jn and drag, see the module text); the protected
-    object's maneuvers carried as two-body deviations from its numerical reference."""
+    object's maneuvers as deviations from its numerical reference (:meth:`propagate`)."""
 
     name = "numerical"
     protected_two_body = False
@@ -257,12 +287,13 @@ class NumericalPropagator(KeplerPropagator):
             raise ScenarioError(f"unknown density model (known: {', '.join(DENSITY_MODELS)})", field="density_model",
                                 value=density)
         ta = integrator(int(degree), density, float(model.mu))
+        ta_variational = integrator(int(degree), density, float(model.mu), variational=True)
         start = situation.start_mjd2000
         jd_tt = JD_MJD2000 + start + TT_MINUS_UTC_S / SECONDS_PER_DAY
         to_tod = tod_to_eme2000_matrix(jd_tt).T  # EME2000 -> true of date at the start
         span = (-MARGIN_S, situation.duration_s + MARGIN_S)
 
-        def trajectory(obj, label: str) -> Trajectory:
+        def trajectory(obj, label: str, ta) -> Trajectory:
             drag = obj.ballistic_coefficient_m2_kg if density != "none" else None
             pars = np.concatenate([[0.0 if drag is None else drag], to_tod.ravel(), np.zeros(_N_PARS - 10)])
             epoch_s = (obj.epoch_mjd2000 - start) * SECONDS_PER_DAY
@@ -270,24 +301,51 @@ class NumericalPropagator(KeplerPropagator):
             return Trajectory(ta, pars, state, epoch_s, *span, label, start,
                               float(geodetic_altitude_m(to_tod @ state[:3])))
 
-        self.protected = trajectory(situation.protected, f"the protected object ({situation.protected.name})")
-        self.objects = [trajectory(o, f"objects[{k}] ({o.name})") for k, o in enumerate(situation.objects)]
+        self.protected = trajectory(situation.protected, f"the protected object ({situation.protected.name})",
+                                    ta_variational)
+        self.objects = [trajectory(o, f"objects[{k}] ({o.name})", ta) for k, o in enumerate(situation.objects)]
         self.protected_state0 = self.protected.states(np.zeros(1))[0]
         self.object_states0 = (np.array([o.states(np.zeros(1))[0] for o in self.objects]) if self.objects
                                else np.zeros((0, 6)))
 
-    def _reference(self, t: np.ndarray) -> np.ndarray:
-        """Unmaneuvered states (..., 6) of the protected object at times t (...,) s (NaN -> NaN)."""
+    def _reference_full(self, t: np.ndarray) -> np.ndarray:
+        """The protected object's unmaneuvered state and transition matrix from its epoch, (..., 42),
+        at times t (...,) s (NaN -> NaN)."""
         t = np.asarray(t, dtype=float)
-        out = np.full((*t.shape, 6), np.nan)
+        out = np.full((*t.shape, 42), np.nan)
         finite = np.isfinite(t)
         times, inverse = np.unique(t[finite], return_inverse=True)
         if times.size:
-            out[finite] = self.protected.states(times)[inverse]
+            out[finite] = self.protected.full_states(times)[inverse]
         return out
 
+    def _reference(self, t: np.ndarray) -> np.ndarray:
+        """Unmaneuvered states (..., 6) of the protected object at times t (...,) s (NaN -> NaN)."""
+        return self._reference_full(t)[..., :6]
+
     def propagate(self, states: np.ndarray, t0: np.ndarray, t: np.ndarray) -> np.ndarray:
-        return reference_plus_two_body_deviation(self._reference, self._two_body, states, t0, t)
+        """States off the reference: the reference, plus the deviation to first order by the numerical
+        state transition matrix, plus two-body dynamics' terms beyond first order
+        (:func:`deviation_beyond_first_order`)::
+
+            s(t) = s_ref(t) + Phi(t, t0) d + [K(s_ref(t0) + d, t) - K(s_ref(t0), t) - Phi_K(t, t0) d]
+
+        with ``d = s(t0) - s_ref(t0)``, ``Phi(t, t0) = Phi(t, te) Phi(t0, te)^-1`` from the variational
+        equations and ``K`` two-body propagation. The error is of second order in the deviation times
+        the perturbations' share of the dynamics (measured: ``tests/test_numerical_propagator.py``).
+        """
+        states, t0, t = (np.asarray(a, dtype=float) for a in (states, t0, t))
+        full0 = self._reference_full(t0)
+        full = self._reference_full(t)
+        out = full[..., :6].copy()
+        d0 = states - full0[:, :6]
+        rows = np.nonzero(np.any(d0 != 0.0, axis=1))[0]
+        if rows.size:
+            d0, ref0, t0r, tr = d0[rows], full0[rows, :6], t0[rows], t[rows]
+            y = np.linalg.solve(full0[rows, 6:].reshape(-1, 6, 6), d0[..., None])[..., 0]  # Phi(t0, te)^-1 d
+            linear = np.einsum("btij,bj->bti", full[rows, :, 6:].reshape(*tr.shape, 6, 6), y)
+            out[rows] += linear + deviation_beyond_first_order(self._two_body, ref0, d0, t0r, tr, out[rows])
+        return out
 
     def object_states(self, t: np.ndarray) -> np.ndarray:
         t = np.asarray(t, dtype=float)
