@@ -154,20 +154,32 @@ def integrator(gravity_degree: int, density_model: str, mu: float, variational: 
 
 class Trajectory:
     """One object's numerical trajectory: integrated from its state at ``epoch_s`` (s from the
-    situation start) forward to ``end_s`` and backward to ``start_s``, kept as continuous output
-    (one piece per density band crossed).
+    situation start) forward to ``end_s`` and backward to ``start_s``, kept as continuous output:
+    the Taylor coefficients of every step (``write_tc``), evaluated by Horner's rule.
 
     ``states(t)`` gives (T, 6) EME2000 states (m, m/s) at times t (T,) s; with a variational
     integrator ``transition(t)`` gives the (T, 6, 6) state transition matrices from the epoch.
-    Times outside [start_s, end_s] are integrated on demand.
+    Times outside [start_s, end_s] are integrated on demand. An object that re-enters inside
+    ``needed_s`` (the situation's interval) is an error naming it; re-entering in the margin beyond
+    it ends the trajectory there.
     """
 
     def __init__(self, ta, pars: np.ndarray, state: np.ndarray, epoch_s: float, start_s: float, end_s: float,
-                 label: str, start_mjd2000: float, altitude_m: float) -> None:
+                 label: str, start_mjd2000: float, altitude_m: float, needed_s: tuple[float, float]) -> None:
         self._ta, self._pars, self._state0, self.epoch_s = ta, np.array(pars), np.array(state, float), float(epoch_s)
         self.label, self._start_mjd2000, self._band0 = label, start_mjd2000, _band_of(altitude_m)
         self.start_s, self.end_s = min(start_s, self.epoch_s), max(end_s, self.epoch_s)
-        self._pieces = self._dense(self.end_s) + self._dense(self.start_s)
+        self._needed = (min(needed_s[0], self.epoch_s), max(needed_s[1], self.epoch_s))
+        steps = self._dense(self.end_s) + self._dense(self.start_s)
+        if steps:
+            t0, h, tc = (np.array(v) for v in zip(*steps, strict=True))
+            order = np.argsort(np.minimum(t0, t0 + h), kind="stable")
+            self._t0, tc = t0[order], tc[order]
+            self._lo, self._hi = np.minimum(t0, t0 + h)[order], np.maximum(t0, t0 + h)[order]
+            self._tc = np.ascontiguousarray(np.moveaxis(tc, -1, 0))  # (order + 1, S, n)
+        else:
+            self._t0 = self._lo = self._hi = np.zeros(0)
+            self._tc = np.zeros((1, 0, ta.state.size))
 
     def _reset(self, sign: float) -> None:
         ta = self._ta
@@ -185,21 +197,26 @@ class Trajectory:
         return ScenarioError(f"{self.label} re-enters (altitude below {REENTRY_ALTITUDE_M / 1e3:g} km) at {when}: "
                              "the numerical propagator cannot follow it", field="state", value=self.label)
 
-    def _run(self, until_s: float, c_output: bool):
-        """Propagate from the current state to ``until_s``, band by band; the continuous outputs of
-        the pieces as (first time, last time, output) when ``c_output``."""
+    def _run(self, until_s: float, steps: list | None = None) -> None:
+        """Propagate from the current state to ``until_s``, band by band; each step's (start time,
+        size, Taylor coefficients (n, order + 1)) appended to ``steps`` when given."""
         import heyoka as hy
 
-        pieces, band = [], int(self._band0)
+        band = int(self._band0)
         reentry = -len(self._ta.t_events)
+
+        def record(ta) -> bool:
+            steps.append((ta.time - ta.last_h, ta.last_h, ta.tc.copy()))
+            return True
+
         while True:
-            t_from = self._ta.time
-            outcome = self._ta.propagate_until(until_s, c_output=c_output)
-            if c_output and outcome[4] is not None:
-                pieces.append((min(t_from, self._ta.time), max(t_from, self._ta.time), outcome[4]))
+            if steps is None:
+                outcome = self._ta.propagate_until(until_s)
+            else:
+                outcome = self._ta.propagate_until(until_s, callback=record, write_tc=True)
             code = int(outcome[0])
             if outcome[0] == hy.taylor_outcome.time_limit:
-                return pieces
+                return
             if code in (_FLOOR, _CEILING) and code != reentry:
                 band += -1 if code == _FLOOR else 1
                 self._ta.pars[_P_BAND] = _band_pars(band)
@@ -212,8 +229,20 @@ class Trajectory:
     def _dense(self, until_s: float) -> list:
         if until_s == self.epoch_s:
             return []
-        self._reset(1.0 if until_s > self.epoch_s else -1.0)
-        return self._run(until_s, c_output=True)
+        forward = until_s > self.epoch_s
+        self._reset(1.0 if forward else -1.0)
+        steps: list = []
+        try:
+            self._run(until_s, steps)
+        except ScenarioError:
+            reached = self._ta.time
+            if self._needed[0] <= reached <= self._needed[1]:
+                raise
+            if forward:  # re-entered in the margin after the interval: the trajectory ends there
+                self.end_s = reached
+            else:
+                self.start_s = reached
+        return steps
 
     def _full_states(self, t: np.ndarray) -> np.ndarray:
         """(T, n) integrator states (6, or 42 with the transition matrix) at times t (T,)."""
@@ -224,17 +253,23 @@ class Trajectory:
         out[at_epoch, :6] = self._state0
         if n > 6:
             out[at_epoch, 6:] = np.eye(6).ravel()
-        for lo, hi, part in self._pieces:
-            rows = np.nonzero((t >= lo) & (t <= hi) & ~at_epoch)[0]
-            if rows.size:
-                out[rows] = np.atleast_2d(part(t[rows]))
+        k = np.clip(np.searchsorted(self._lo, t, side="right") - 1, 0, None)
+        inside = np.nonzero((self._lo.size > 0) & (t >= self.start_s) & (t <= self.end_s) & ~at_epoch)[0]
+        if inside.size:
+            step = k[inside]
+            dt = t[inside] - self._t0[step]
+            coefficients = self._tc[:, step]  # (order + 1, R, n)
+            value = coefficients[-1]
+            for c in coefficients[-2::-1]:  # Horner's rule in the time since the step's start
+                value = value * dt[:, None] + c
+            out[inside] = value
         outside = np.nonzero(np.isfinite(t) & ((t < self.start_s) | (t > self.end_s)))[0]
         for sign in (1.0, -1.0):
             rows = outside[np.sign(t[outside] - self.epoch_s) == sign]
-            for k in rows[np.argsort(sign * t[rows], kind="stable")]:  # rare: integrated one by one
+            for j in rows[np.argsort(sign * t[rows], kind="stable")]:  # rare: integrated one by one
                 self._reset(sign)
-                self._run(float(t[k]), c_output=False)
-                out[k] = self._ta.state
+                self._run(float(t[j]))
+                out[j] = self._ta.state
         return out
 
     def states(self, t: np.ndarray) -> np.ndarray:
@@ -299,7 +334,7 @@ class NumericalPropagator(KeplerPropagator):
             epoch_s = (obj.epoch_mjd2000 - start) * SECONDS_PER_DAY
             state = obj.state_vector(self.mu)
             return Trajectory(ta, pars, state, epoch_s, *span, label, start,
-                              float(geodetic_altitude_m(to_tod @ state[:3])))
+                              float(geodetic_altitude_m(to_tod @ state[:3])), (0.0, situation.duration_s))
 
         self.protected = trajectory(situation.protected, f"the protected object ({situation.protected.name})",
                                     ta_variational)

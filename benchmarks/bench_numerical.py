@@ -1,0 +1,117 @@
+"""Cost of the numerical propagator (``propagator = "numerical"``): compiling, building an
+Environment, evaluating plans, propagating an object for a day. One core.
+
+    python benchmarks/bench_numerical.py [--days 7] [--objects 10] [--plans 500] [--seed 0]
+
+Situation: a protected satellite on a 500 km, 53 deg orbit with drag (B = 0.022 m^2/kg) and
+``--objects`` debris (B = 0.05 m^2/kg) each meeting it at a random time of the ``--days`` window
+with a crossing angle of 30-150 deg and a miss of 50-500 m (built with
+``spacenav.io.cdm.situation_from_encounters``, which places each object at its TCA on the numerical
+trajectory). Plans: one impulse in the first day (the first half of a shorter window), each RTN component uniform in [-0.5, 0.5] m/s.
+Compile times: heyoka keeps compiled integrators on disk (``~/.cache/heyoka``), so only the first
+run of a machine pays the cold figure; ``--cold`` empties that cache first. The last line of output
+is one JSON object.
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[_var] = "1"
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from spacenav.constants import SECONDS_PER_DAY  # noqa: E402
+from spacenav.core import frames, kepler  # noqa: E402
+from spacenav.engine import Environment, PlanBatch  # noqa: E402
+from spacenav.io.cdm import Encounter, situation_from_encounters  # noqa: E402
+
+START = 9500.0  # 2026-01-05 (MJD2000)
+MU = 3.986004418e14
+
+
+def situation(days: float, n_objects: int, seed: int):
+    """The benchmark situation (see the module text)."""
+    rng = np.random.default_rng(seed)
+    a, inc = 6378137.0 + 500e3, np.radians(53.0)
+    r0, v0 = kepler.elements_to_rv(np.array([a, 0.0005, inc, 0.3, 0.0, 0.0]), MU)
+    first = START + 1.0 / 24.0
+    tcas = np.sort(first + rng.uniform(0.0, days - 0.1, n_objects))
+    tcas[0] = first
+    encounters = []
+    for k, tca in enumerate(tcas):
+        r, v = np.asarray(r0, float), np.asarray(v0, float)  # turned into the primary's axes at each TCA
+        q = frames.rtn_basis(r, v)
+        miss = rng.uniform(50.0, 500.0)
+        theta = rng.uniform(np.radians(30.0), np.radians(150.0))
+        offset = q.T @ (miss * np.array([np.cos(rng.uniform(0, np.pi)), 0.0, np.sin(rng.uniform(0, np.pi))]))
+        speed = np.linalg.norm(v)
+        v_obj = q.T @ (speed * np.array([0.0, np.cos(theta), np.sin(theta)]))
+        cov = np.diag([100.0**2, 500.0**2, 100.0**2, 0.1**2, 0.5**2, 0.1**2])
+        encounters.append(Encounter(f"DEB{k}", float(tca), r, v, r + offset, v_obj,
+                                    frames.covariance_rtn_to_eci(cov, r, v), 10.0, None, 0.05))
+    return situation_from_encounters("SAT", encounters, lead_days=1.0 / 24.0, propagator="numerical",
+                                     primary_ballistic_m2_kg=0.022, name=f"numerical-{days:g}d-{n_objects}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--days", type=float, default=7.0)
+    parser.add_argument("--objects", type=int, default=10)
+    parser.add_argument("--plans", type=int, default=500)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--cold", action="store_true", help="empty heyoka's compiled-code cache first")
+    args = parser.parse_args()
+    import heyoka as hy
+
+    from spacenav.propagation import numerical
+
+    if args.cold:
+        hy.llvm_state.clear_memcache()
+        hy.llvm_state.set_diskcache_path(hy.llvm_state.get_diskcache_path().parent / "spacenav-bench-cold")
+    t0 = time.perf_counter()
+    numerical.integrator(6, "exponential", MU)
+    numerical.integrator(6, "exponential", MU, variational=True)
+    compile_s = time.perf_counter() - t0
+
+    sit = situation(args.days, args.objects, args.seed)
+    t0 = time.perf_counter()
+    env = Environment(sit)
+    build_s = time.perf_counter() - t0
+    ta = numerical.integrator(6, "exponential", MU)
+    traj = env.propagator.objects[0]
+    t0 = time.perf_counter()
+    repeats = 5
+    for _ in range(repeats):
+        traj._dense(traj.epoch_s + SECONDS_PER_DAY)  # one day forward, the Taylor coefficients kept
+    object_day_ms = (time.perf_counter() - t0) / repeats * 1e3
+    del ta
+
+    rng = np.random.default_rng(args.seed + 1)
+    lo, hi = sit.maneuver_window
+    epochs = lo + rng.uniform(0.0, min(1.0, 0.5 * (hi - lo)), (args.plans, 1))
+    batch = PlanBatch(epochs, rng.uniform(-0.5, 0.5, (args.plans, 1, 3)))
+    env.evaluate(PlanBatch(epochs[:5], batch.dv_rtn_mps[:5]))
+    t0 = time.perf_counter()
+    out = env.evaluate(batch)
+    evaluate_us = (time.perf_counter() - t0) / args.plans * 1e6
+    nominal = env.evaluate(None)[0]
+    result = {"days": args.days, "objects": args.objects, "plans": args.plans, "compile_s": round(compile_s, 3),
+              "build_s": round(build_s, 3), "evaluate_us_per_plan": round(evaluate_us, 1),
+              "object_day_ms": round(object_day_ms, 3), "conjunctions": len(nominal.conjunctions),
+              "heyoka": hy.__version__, "feasible": int(np.isfinite(out.reward).sum())}
+    print(f"compile (first use in this process, disk cache {'emptied' if args.cold else 'as is'}): {compile_s:.2f} s")
+    print(f"Environment of {args.days:g} days, {args.objects} objects: {build_s:.2f} s "
+          f"({len(nominal.conjunctions)} conjunctions without a maneuver)")
+    print(f"evaluate: {evaluate_us:.0f} us per plan ({args.plans} plans)")
+    print(f"propagation: {object_day_ms:.2f} ms per object-day (J2..J6 and drag, continuous output)")
+    print(json.dumps(result))
+
+
+if __name__ == "__main__":
+    main()
