@@ -371,14 +371,22 @@ class NumericalPropagator(KeplerPropagator):
         """
         states, t0, t = (np.asarray(a, dtype=float) for a in (states, t0, t))
         full0 = self._reference_full(t0)
-        full = self._reference_full(t)
-        out = full[..., :6].copy()
+        finite = np.isfinite(t)
+        times, inverse = np.unique(t[finite], return_inverse=True)  # plans share their grid times
+        full = self.protected.full_states(times) if times.size else np.zeros((0, 42))
+        index = np.zeros(t.shape, dtype=np.intp)
+        index[finite] = inverse
+        out = np.where(finite[..., None], full[index, :6] if times.size else np.nan, np.nan)
         d0 = states - full0[:, :6]
         rows = np.nonzero(np.any(d0 != 0.0, axis=1))[0]
-        if rows.size:
+        if rows.size and times.size:
             d0, ref0, t0r, tr = d0[rows], full0[rows, :6], t0[rows], t[rows]
             y = np.linalg.solve(full0[rows, 6:].reshape(-1, 6, 6), d0[..., None])[..., 0]  # Phi(t0, te)^-1 d
-            linear = np.einsum("btij,bj->bti", full[rows, :, 6:].reshape(*tr.shape, 6, 6), y)
+            if times.size <= 2 * tr.shape[1]:  # the rows share their times (a grid): Phi y once per time
+                linear = np.einsum("uij,bj->bui", full[:, 6:].reshape(-1, 6, 6), y)
+                linear = np.take_along_axis(linear, index[rows][..., None], axis=1)
+            else:  # each row its own times (the TCA refinement)
+                linear = np.einsum("btij,bj->bti", full[index[rows], 6:].reshape(*tr.shape, 6, 6), y)
             out[rows] += linear + deviation_beyond_first_order(self._two_body, ref0, d0, t0r, tr, out[rows])
         return out
 
