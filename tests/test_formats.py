@@ -241,11 +241,12 @@ def test_the_numerical_propagators_settings_round_trip_and_old_files_keep_their_
     plain = loads_toml(five, "five_debris.toml")
     assert "gravity_degree" not in dumps_toml(plain) and "density_model" not in dumps_toml(plain)
     assert "ballistic_coefficient_m2_kg" not in dumps_toml(plain)
-    protected = dataclasses.replace(plain.protected, ballistic_coefficient_m2_kg=0.022)
+    protected = dataclasses.replace(plain.protected, ballistic_coefficient_m2_kg=0.022, srp_coefficient_m2_kg=0.011)
     tuned = dataclasses.replace(plain.with_model(propagator="numerical", gravity_degree=2, density_model="none"),
                                 protected=protected)
     again = loads_toml(dumps_toml(tuned), "tuned.toml")
     assert again == tuned and again.protected.ballistic_coefficient_m2_kg == 0.022
+    assert again.protected.srp_coefficient_m2_kg == 0.011
     assert (again.model.propagator, again.model.gravity_degree, again.model.density_model) == ("numerical", 2, "none")
     for old, new, words in (("[model]", "[model]\ngravity_degree = 1", "from 2 (J2 only) to 20"),
                             ("[model]", '[model]\ndensity_model = "msis"', "unknown density model"),

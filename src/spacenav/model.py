@@ -310,6 +310,8 @@ class SpaceObject:
     pass_window_mjd2000: tuple[float, float] | None = None
     #: Cd A / m (m^2/kg) for the numerical propagator's drag; None: no drag on this object
     ballistic_coefficient_m2_kg: float | None = None
+    #: Cr A / m (m^2/kg) for the numerical propagator's solar radiation pressure; None: none
+    srp_coefficient_m2_kg: float | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name.strip():
@@ -338,10 +340,9 @@ class SpaceObject:
                 raise ScenarioError("pass window must end after it starts", field="pass_window_mjd2000",
                                     value=list(w))
             object.__setattr__(self, "pass_window_mjd2000", w)
-        if self.ballistic_coefficient_m2_kg is not None:
-            object.__setattr__(self, "ballistic_coefficient_m2_kg",
-                               check_range("ballistic_coefficient_m2_kg", self.ballistic_coefficient_m2_kg,
-                                           "ballistic_coefficient_m2_kg"))
+        for name in ("ballistic_coefficient_m2_kg", "srp_coefficient_m2_kg"):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, check_range(name, getattr(self, name), name))
 
     @classmethod
     def from_mean_elements(cls, name: str, elements: MeanElements, radius_m: float = 0.0,

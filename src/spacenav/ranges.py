@@ -60,6 +60,8 @@ RANGES: dict[str, AcceptedRange] = {
     "norad": AcceptedRange(1, 999_999_999, "", "a NORAD catalog number (OMM allows nine digits)"),
     "ballistic_coefficient_m2_kg": AcceptedRange(0.0, 10.0, "m^2/kg", "Cd A / m: about 0.002 (a dense satellite) to "
                                                  "0.1 (a light panel); 10 is a sheet of foil"),
+    "srp_coefficient_m2_kg": AcceptedRange(0.0, 10.0, "m^2/kg", "Cr A / m: about 0.002 (a dense satellite) to "
+                                           "0.1 (a light panel); 10 is a sheet of foil"),
     "mu_m3_s2": AcceptedRange(3.98e14, 3.99e14, "m^3/s^2", "the Earth's gravitational parameter (3.986004418e14, "
                                                            "EGM2008); another value is a unit slip (km^3/s^2?)"),
 }

@@ -466,6 +466,8 @@ class Encounter:
     norad: int | None = None
     #: the secondary's Cd A / m (m^2/kg) for the numerical propagator's drag (CD_AREA_OVER_MASS)
     ballistic_coefficient_m2_kg: float | None = None
+    #: the secondary's Cr A / m (m^2/kg) for its solar radiation pressure (CR_AREA_OVER_MASS)
+    srp_coefficient_m2_kg: float | None = None
 
 
 def objects_around(primary_states: np.ndarray, encounters: Sequence[Encounter], radius_m: float | None = None,
@@ -509,14 +511,14 @@ def objects_around(primary_states: np.ndarray, encounters: Sequence[Encounter], 
             radius_m=e.hbr_m if radius_m is None else radius_m,
             uncertainty=Uncertainty(covariance=tuple(map(tuple, 0.5 * (combined + combined.T))), frame="ECI"),
             norad=e.norad, pass_window_mjd2000=(e.tca_mjd2000 - quarter, e.tca_mjd2000 + quarter),
-            ballistic_coefficient_m2_kg=e.ballistic_coefficient_m2_kg))
+            ballistic_coefficient_m2_kg=e.ballistic_coefficient_m2_kg, srp_coefficient_m2_kg=e.srp_coefficient_m2_kg))
     return objects
 
 
 def situation_from_encounters(primary_name: str, encounters: Sequence[Encounter], *, lead_days: float = 1.0,
                               requirements=None, pc_method: str = "foster", name: str = "",
                               primary_norad: int | None = None, propagator: str = "kepler",
-                              primary_ballistic_m2_kg: float | None = None):
+                              primary_ballistic_m2_kg: float | None = None, primary_srp_m2_kg: float | None = None):
     """A :class:`~spacenav.model.Situation` that reproduces the geometry of each encounter.
 
     The primary's state is the one of the earliest encounter; the situation starts ``lead_days``
@@ -543,7 +545,8 @@ def situation_from_encounters(primary_name: str, encounters: Sequence[Encounter]
     protected = SpaceObject(primary_name, first.tca_mjd2000,
                             CartesianState(tuple(first.r_primary_m), tuple(first.v_primary_mps)), radius_m=0.0,
                             uncertainty=Uncertainty(sigma_rtn_m=(0.0, 0.0, 0.0)), norad=primary_norad,
-                            ballistic_coefficient_m2_kg=primary_ballistic_m2_kg)
+                            ballistic_coefficient_m2_kg=primary_ballistic_m2_kg,
+                            srp_coefficient_m2_kg=primary_srp_m2_kg)
     mu = settings.mu
     start = first.tca_mjd2000 - float(lead_days)
     a = kepler.rv_to_elements(first.r_primary_m[None], first.v_primary_mps[None], mu)[0, 0]
@@ -587,11 +590,13 @@ def situation_from_cdms(conjunctions: Sequence[CdmConjunction], *, hbr_m: float 
         encounters.append(Encounter(c.secondary.label, c.tca_mjd2000, c.primary.r_eci_m, c.primary.v_eci_mps,
                                     c.secondary.r_eci_m, c.secondary.v_eci_mps,
                                     c.primary.covariance_eci + c.secondary.covariance_eci, hbr,
-                                    c.secondary.norad, c.secondary.cd_area_over_mass_m2_kg))
+                                    c.secondary.norad, c.secondary.cd_area_over_mass_m2_kg,
+                                    c.secondary.cr_area_over_mass_m2_kg))
     situation = situation_from_encounters(conjunctions[0].primary.label, encounters, lead_days=lead_days,
                                           requirements=requirements, pc_method=pc_method,
                                           primary_norad=conjunctions[0].primary.norad, propagator=propagator,
                                           primary_ballistic_m2_kg=conjunctions[0].primary.cd_area_over_mass_m2_kg,
+                                          primary_srp_m2_kg=conjunctions[0].primary.cr_area_over_mass_m2_kg,
                                           name=name or f"{conjunctions[0].primary.label}: {len(encounters)} CDM "
                                                        "conjunction(s)")
     first_tca = min(e.tca_mjd2000 for e in encounters)

@@ -35,7 +35,7 @@ SCHEMA_VERSION = 1
 
 _TOP = {"schema_version", "name", "start_mjd2000", "end_mjd2000", "model", "requirements", "protected", "objects"}
 _OBJECT = {"name", "epoch_mjd2000", "radius_m", "elements", "r_m", "v_mps", "omm", "tle", "norad", "uncertainty",
-           "pass_window_mjd2000", "ballistic_coefficient_m2_kg"}
+           "pass_window_mjd2000", "ballistic_coefficient_m2_kg", "srp_coefficient_m2_kg"}
 _UNCERTAINTY = {"sigma_rtn_m", "covariance", "frame"}
 _MODEL = {"propagator", "pc_method", "screening_distance_m", "mu", "hard_body_radius_m", "reward", "grid_step_s",
           "gravity_degree", "density_model"}
@@ -111,7 +111,8 @@ def _object_from_dict(data: Any, where: str) -> SpaceObject:
             raise err.within(f"{where}.uncertainty") from None
     try:
         return SpaceObject(name, epoch, state, data.get("radius_m", 0.0), unc, data.get("norad"),
-                           data.get("pass_window_mjd2000"), data.get("ballistic_coefficient_m2_kg"))
+                           data.get("pass_window_mjd2000"), data.get("ballistic_coefficient_m2_kg"),
+                           data.get("srp_coefficient_m2_kg"))
     except SpaceNavError as err:
         raise err.within(where) from None
 
@@ -161,8 +162,9 @@ def _object_to_dict(obj: SpaceObject) -> dict[str, Any]:
         out["norad"] = obj.norad
     if obj.pass_window_mjd2000 is not None:
         out["pass_window_mjd2000"] = list(obj.pass_window_mjd2000)
-    if obj.ballistic_coefficient_m2_kg is not None:
-        out["ballistic_coefficient_m2_kg"] = obj.ballistic_coefficient_m2_kg
+    for name in ("ballistic_coefficient_m2_kg", "srp_coefficient_m2_kg"):
+        if getattr(obj, name) is not None:
+            out[name] = getattr(obj, name)
     if isinstance(obj.state, KeplerianElements):
         out["elements"] = {k: getattr(obj.state, k) for k in ELEMENT_NAMES}
     elif isinstance(obj.state, MeanElements):

@@ -16,7 +16,11 @@ Forces on every object, in EME2000 (m, m/s, s):
   ``density_model`` (:mod:`spacenav.propagation.atmosphere`: the exponential atmosphere). The
   density of one band is an exponential whose constants are runtime parameters; the integrator
   stops where the altitude leaves the band (terminal events) and goes on with the next, so no
-  Taylor step spans a band boundary.
+  Taylor step spans a band boundary;
+- **solar radiation pressure**, for an object with ``C = Cr A / m``
+  (``SpaceObject.srp_coefficient_m2_kg``): cannon-ball, ``a = nu P (AU / d)^2 C (r - r_sun) / d``
+  (:func:`sun_position_m`), ``nu`` 0 in the Earth's cylindrical shadow, switched at the cylinder's
+  crossings by events as the density bands.
 
 Each object, the protected one included, is integrated once per situation from its own epoch
 state, forward and backward over the interval and a day either side, with heyoka's continuous
@@ -43,6 +47,7 @@ transition matrix (the next steps of issue 17), MPL-2.0. The integrator is compi
 from __future__ import annotations
 
 import functools
+import math
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -78,11 +83,41 @@ _BANDS = tuple(row for row in EXPONENTIAL_TABLE if row[0] >= 100.0)
 _P_B = 0  #: B = Cd A / m (m^2/kg)
 _P_M = slice(1, 10)  #: the EME2000 -> true-of-date rotation, row-major
 _P_BAND = slice(10, 15)  #: the density band: rho0 (kg/m^3), h0 (m), H (m), its floor and ceiling (m)
-_P_SIGN = 15  #: +1 integrating forward in time, -1 backward (the band events' direction)
-_N_PARS = 16
-#: outcomes of propagate_until at the terminal events (heyoka: -1 - the event's index): the band's
-#: floor and ceiling (with drag), then the re-entry (the last event)
+_P_SIGN = 15  #: +1 integrating forward in time, -1 backward (the events' direction)
+_P_SRP = 16  #: C = Cr A / m (m^2/kg)
+_P_LIT = 17  #: 1 in sunlight, 0 in the Earth's shadow
+_P_T0 = 18  #: the situation start in Julian centuries of TT from J2000.0
+_P_SHADOW_EVENTS = 19  #: 1: the shadow events on (an object with solar pressure), 0: off
+_N_PARS = 20
+#: outcomes of propagate_until at the terminal events (heyoka: -1 - the event's index): with drag
+#: the band's floor and ceiling first; then the shadow cylinder's entry and exit; the re-entry last
 _FLOOR, _CEILING = -1, -2
+#: solar radiation pressure at 1 AU (N/m^2) and the astronomical unit (m): Montenbruck & Gill (2000), 3.4.2
+SOLAR_PRESSURE_N_M2 = 4.56e-6
+ASTRONOMICAL_UNIT_M = 149597870700.0
+_SECONDS_PER_CENTURY = 36525.0 * SECONDS_PER_DAY
+
+
+def sun_position_m(centuries_tt, sin=np.sin, cos=np.cos):
+    """The Sun's position (3,) in EME2000 (m) at ``centuries_tt`` Julian centuries of TT from J2000.0:
+    Montenbruck & Gill, *Satellite Orbits* (2000), eq. 3.38 (low precision, ~0.1-1 % in distance and
+    ~1' in direction; the mean equinox of J2000, no precession term). ``sin``/``cos`` numpy's or
+    heyoka's (the same formula in the integrator's expressions)."""
+    deg = np.pi / 180.0
+    mean_anomaly = (357.5256 + 35999.049 * centuries_tt) * deg
+    longitude = (282.9400 * deg + mean_anomaly + (6892.0 * sin(mean_anomaly) + 72.0 * sin(2.0 * mean_anomaly))
+                 * deg / 3600.0)
+    distance = (149.619 - 2.499 * cos(mean_anomaly) - 0.021 * cos(2.0 * mean_anomaly)) * 1e9
+    obliquity = 23.43929111 * deg
+    return [distance * cos(longitude), distance * sin(longitude) * math.cos(obliquity),
+            distance * sin(longitude) * math.sin(obliquity)]
+
+
+def _in_shadow(r: np.ndarray, sun: np.ndarray) -> bool:
+    """Whether a position (3,) m is in the Earth's cylindrical shadow of the Sun at ``sun`` (3,) m."""
+    s_hat = np.asarray(sun) / np.linalg.norm(sun)
+    along = float(r @ s_hat)
+    return along < 0.0 and float(np.linalg.norm(r - along * s_hat)) < EARTH_EQUATORIAL_RADIUS_M
 
 
 def _band_pars(k: int) -> list[float]:
@@ -129,6 +164,20 @@ def _force_model(gravity_degree: int, density_model: str, mu: float):
         events = [hy.t_event(sign * (h - floor), direction=hy.event_direction.negative),
                   hy.t_event(sign * (h - ceiling), direction=hy.event_direction.positive)]
     acc_eme2000 = [m[i] * acc[0] + m[3 + i] * acc[1] + m[6 + i] * acc[2] for i in range(3)]  # M^T a
+    # solar radiation pressure, cannon-ball: a = nu P (AU / d)^2 C (r - r_sun) / d, nu switched at the
+    # shadow cylinder's crossings (events; a Taylor step never spans one)
+    sun = sun_position_m(hy.par[_P_T0] + hy.time / _SECONDS_PER_CENTURY, hy.sin, hy.cos)
+    away = [x - sun[0], y - sun[1], z - sun[2]]
+    d = hy.sqrt(sum(c**2 for c in away))
+    k_srp = hy.par[_P_LIT] * hy.par[_P_SRP] * SOLAR_PRESSURE_N_M2 * ASTRONOMICAL_UNIT_M**2 / d**3
+    acc_eme2000 = [a + k_srp * c for a, c in zip(acc_eme2000, away, strict=True)]
+    sun_norm = hy.sqrt(sum(c**2 for c in sun))
+    along = (x * sun[0] + y * sun[1] + z * sun[2]) / sun_norm
+    cylinder = x**2 + y**2 + z**2 - along**2 - EARTH_EQUATORIAL_RADIUS_M**2  # < 0 inside the shadow cylinder
+    on = hy.par[_P_SHADOW_EVENTS]  # off (a constant 1, never zero) for an object without solar pressure
+    gated = hy.par[_P_SIGN] * (on * cylinder / EARTH_EQUATORIAL_RADIUS_M**2 + (1.0 - on))
+    events += [hy.t_event(gated, direction=hy.event_direction.negative),  # into the cylinder
+               hy.t_event(gated, direction=hy.event_direction.positive)]  # out of it
     lowest = EARTH_EQUATORIAL_RADIUS_M + REENTRY_ALTITUDE_M
     events.append(hy.t_event(x**2 + y**2 + z**2 - lowest**2))  # re-entry: the last event
     equations = [(x, vx), (y, vy), (z, vz), (vx, acc_eme2000[0]), (vy, acc_eme2000[1]), (vz, acc_eme2000[2])]
@@ -145,7 +194,7 @@ def integrator(gravity_degree: int, density_model: str, mu: float, variational: 
     import heyoka as hy
 
     equations, events = _force_model(gravity_degree, density_model, mu)
-    pars = np.zeros(_N_PARS if density_model == "exponential" else _P_M.stop)
+    pars = np.zeros(_N_PARS)
     if variational:
         return hy.taylor_adaptive(hy.var_ode_sys(equations, hy.var_args.vars, order=1), np.zeros(6),
                                   pars=pars, t_events=events, compact_mode=True)
@@ -187,10 +236,14 @@ class Trajectory:
         ta.state[:6] = self._state0
         if ta.state.size > 6:
             ta.state[6:] = np.eye(6).ravel()
-        ta.pars[:] = self._pars[:ta.pars.size]
-        if ta.pars.size == _N_PARS:  # with drag: the density band and the events' direction
-            ta.pars[_P_BAND] = _band_pars(self._band0)
-            ta.pars[_P_SIGN] = sign
+        ta.pars[:] = self._pars
+        ta.pars[_P_BAND] = _band_pars(self._band0)
+        ta.pars[_P_SIGN] = sign
+        ta.pars[_P_LIT] = 0.0 if _in_shadow(self._state0[:3], self._sun(self.epoch_s)) else 1.0
+
+    def _sun(self, t_s: float) -> np.ndarray:
+        """The Sun's EME2000 position (3,) m at ``t_s`` s from the situation start."""
+        return np.array(sun_position_m(self._pars[_P_T0] + t_s / _SECONDS_PER_CENTURY))
 
     def _reentered(self) -> ScenarioError:
         when = mjd2000_to_iso(self._start_mjd2000 + self._ta.time / SECONDS_PER_DAY)
@@ -204,6 +257,8 @@ class Trajectory:
 
         band = int(self._band0)
         reentry = -len(self._ta.t_events)
+        into_shadow, out_of_shadow = reentry + 2, reentry + 1  # the two events before the re-entry
+        floor, ceiling = (_FLOOR, _CEILING) if len(self._ta.t_events) == 5 else (None, None)
 
         def record(ta) -> bool:
             steps.append((ta.time - ta.last_h, ta.last_h, ta.tc.copy()))
@@ -217,9 +272,16 @@ class Trajectory:
             code = int(outcome[0])
             if outcome[0] == hy.taylor_outcome.time_limit:
                 return
-            if code in (_FLOOR, _CEILING) and code != reentry:
-                band += -1 if code == _FLOOR else 1
+            if code in (floor, ceiling):
+                band += -1 if code == floor else 1
                 self._ta.pars[_P_BAND] = _band_pars(band)
+                continue
+            if code == into_shadow:  # on the cylinder, going in: the night side is the shadow
+                sun = self._sun(self._ta.time)
+                self._ta.pars[_P_LIT] = 0.0 if float(self._ta.state[:3] @ sun) < 0.0 else 1.0
+                continue
+            if code == out_of_shadow:
+                self._ta.pars[_P_LIT] = 1.0
                 continue
             if code == reentry:
                 raise self._reentered()
@@ -328,9 +390,15 @@ class NumericalPropagator(KeplerPropagator):
         to_tod = tod_to_eme2000_matrix(jd_tt).T  # EME2000 -> true of date at the start
         span = (-MARGIN_S, situation.duration_s + MARGIN_S)
 
+        centuries0 = (jd_tt - 2451545.0) / 36525.0  # the start in Julian centuries of TT from J2000.0
+
         def trajectory(obj, label: str, ta) -> Trajectory:
             drag = obj.ballistic_coefficient_m2_kg if density != "none" else None
-            pars = np.concatenate([[0.0 if drag is None else drag], to_tod.ravel(), np.zeros(_N_PARS - 10)])
+            srp = obj.srp_coefficient_m2_kg or 0.0
+            pars = np.zeros(_N_PARS)
+            pars[_P_B] = 0.0 if drag is None else drag
+            pars[_P_M] = to_tod.ravel()
+            pars[_P_SRP], pars[_P_T0], pars[_P_SHADOW_EVENTS] = srp, centuries0, 1.0 if srp > 0.0 else 0.0
             epoch_s = (obj.epoch_mjd2000 - start) * SECONDS_PER_DAY
             state = obj.state_vector(self.mu)
             return Trajectory(ta, pars, state, epoch_s, *span, label, start,
