@@ -10,9 +10,11 @@ Forces on every object, in EME2000 (m, m/s, s):
   (IAU-76/80 precession-nutation, :func:`spacenav.core.frames.tod_to_eme2000_matrix`) and the
   acceleration back. That frame is frozen over the situation (the pole moves 1" in a week);
 - **drag**, for an object with a ballistic coefficient ``B = Cd A / m``
-  (``SpaceObject.ballistic_coefficient_m2_kg``): ``a = -1/2 B rho |v_r| v_r`` with the velocity
-  relative to the atmosphere ``v_r = v - omega x r``, the atmosphere turning with the Earth at
-  :data:`~spacenav.constants.EARTH_ROTATION_RATE_RAD_S` about the same axis, and the density of
+  (``SpaceObject.ballistic_coefficient_m2_kg``; an object given by TLE/OMM mean elements without one
+  takes B from its B*, :func:`ballistic_coefficient_from_bstar`, approximate):
+  ``a = -1/2 B rho |v_r| v_r`` with the velocity relative to the atmosphere ``v_r = v - omega x r``,
+  the atmosphere turning with the Earth at :data:`~spacenav.constants.EARTH_ROTATION_RATE_RAD_S`
+  about the same axis, and the density of
   ``density_model`` (:mod:`spacenav.propagation.atmosphere`: the exponential atmosphere). The
   density of one band is an exponential whose constants are runtime parameters; the integrator
   stops where the altitude leaves the band (terminal events) and goes on with the next, so no
@@ -111,6 +113,19 @@ def sun_position_m(centuries_tt, sin=np.sin, cos=np.cos):
     obliquity = 23.43929111 * deg
     return [distance * cos(longitude), distance * sin(longitude) * math.cos(obliquity),
             distance * sin(longitude) * math.sin(obliquity)]
+
+
+#: Cd A / m (m^2/kg) per unit of SGP4's B* (1/earth radii): B = 2 B* / rho0 with SGP4's reference
+#: density rho0 = 2.461e-5 kg/m^3 times the earth radius in km, 6378.135 (Hoots & Roehrich 1980;
+#: Vallado 2013, section 9.7.2): 12.741621
+BSTAR_TO_BALLISTIC_M2_KG = 2.0 / (2.461e-5 * 6378.135)
+
+
+def ballistic_coefficient_from_bstar(bstar: float) -> float:
+    """An approximate Cd A / m (m^2/kg) from SGP4's B* (1/earth radii); 0 for a negative B*. B* is fitted
+    to the tracking data with SGP4's own atmosphere and absorbs its errors (and for some objects
+    other forces): a first guess, often off by a factor of 2 or more against the true value."""
+    return max(0.0, BSTAR_TO_BALLISTIC_M2_KG * float(bstar))
 
 
 def _in_shadow(r: np.ndarray, sun: np.ndarray) -> bool:
@@ -393,7 +408,11 @@ class NumericalPropagator(KeplerPropagator):
         centuries0 = (jd_tt - 2451545.0) / 36525.0  # the start in Julian centuries of TT from J2000.0
 
         def trajectory(obj, label: str, ta) -> Trajectory:
-            drag = obj.ballistic_coefficient_m2_kg if density != "none" else None
+            drag = obj.ballistic_coefficient_m2_kg
+            satrec = getattr(obj.state, "satrec", None)  # mean elements (TLE/OMM): B* when no B is given
+            if drag is None and satrec is not None:
+                drag = ballistic_coefficient_from_bstar(satrec().bstar)
+            drag = None if density == "none" else drag
             srp = obj.srp_coefficient_m2_kg or 0.0
             pars = np.zeros(_N_PARS)
             pars[_P_B] = 0.0 if drag is None else drag

@@ -1,0 +1,59 @@
+"""What the numerical propagator takes from its inputs: the drag and solar-pressure coefficients of
+CDMs, B* of mean elements, the force-model settings (the physics itself:
+tests/test_numerical_propagator.py)."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from spacenav.catalog import load_catalog
+from spacenav.io.cdm import read_cdm
+from spacenav.model import MeanElements, ModelSettings, Situation, SpaceObject
+from spacenav.propagation.numerical import (
+    BSTAR_TO_BALLISTIC_M2_KG,
+    NumericalPropagator,
+    ballistic_coefficient_from_bstar,
+)
+
+DATA = Path(__file__).parent / "data"
+CDM = DATA / "cdm" / "cara_000035946_conj_000030648_20221210_140311_20221206_003234.cdm"
+
+
+def test_cdms_give_both_area_to_mass_ratios():
+    c = read_cdm(CDM)  # CD_AREA_OVER_MASS / CR_AREA_OVER_MASS of both objects, as written in the file
+    assert (c.primary.cd_area_over_mass_m2_kg, c.primary.cr_area_over_mass_m2_kg) == (0.022378, 0.00927)
+    assert (c.secondary.cd_area_over_mass_m2_kg, c.secondary.cr_area_over_mass_m2_kg) == (0.403329, 0.177647)
+    from spacenav.io.cdm import situation_from_cdms
+
+    sit = situation_from_cdms([c], propagator="numerical")
+    assert (sit.protected.ballistic_coefficient_m2_kg, sit.protected.srp_coefficient_m2_kg) == (0.022378, 0.00927)
+    assert (sit.objects[0].ballistic_coefficient_m2_kg, sit.objects[0].srp_coefficient_m2_kg) == (0.403329, 0.177647)
+
+
+def test_mean_elements_without_a_ballistic_coefficient_take_it_from_bstar():
+    """B = 2 B* / (2.461e-5 x 6378.135) (Hoots & Roehrich 1980): 12.74 m^2/kg per 1/ER; the same trajectory as the
+    object given that B explicitly, and a different one from the object without drag."""
+    assert pytest.approx(12.741621, rel=1e-6) == BSTAR_TO_BALLISTIC_M2_KG
+    assert ballistic_coefficient_from_bstar(-1e-4) == 0.0
+    catalog = load_catalog(DATA / "catalog" / "stations.tle", duplicates="latest")
+    k = catalog.index_of(25544)
+    elements = MeanElements.from_satrec(catalog.satrecs[k], 25544, "ISS")
+    iss = SpaceObject.from_mean_elements("ISS", elements)
+    start = iss.epoch_mjd2000
+    model = ModelSettings(propagator="numerical")
+    expected = ballistic_coefficient_from_bstar(catalog.satrecs[k].bstar)
+    assert 1e-4 < expected < 0.1
+    t = np.array([0.0, 43200.0, 86400.0])
+
+    def track(obj):
+        return NumericalPropagator(Situation(obj, (), start, start + 1.0, model=model)).protected.states(t)
+
+    from_bstar = track(iss)
+    given = track(dataclasses.replace(iss, ballistic_coefficient_m2_kg=expected))
+    np.testing.assert_array_equal(from_bstar, given)
+    no_drag = track(dataclasses.replace(iss, ballistic_coefficient_m2_kg=0.0))
+    assert np.linalg.norm(from_bstar[-1, :3] - no_drag[-1, :3]) > 10.0  # the drag is in
