@@ -150,15 +150,46 @@ def _band_of(altitude_m: float) -> int:
     return max(0, int(np.searchsorted([row[0] * 1e3 for row in _BANDS], altitude_m, side="right")) - 1)
 
 
-def _force_model(gravity_degree: int, density_model: str, mu: float):
-    """(equations, terminal events) of the force model in heyoka expressions (see the module text).
+def _drag(hy, r_tod: list, v_tod: list) -> tuple[list, list]:
+    """Drag in the true-of-date frame, (acceleration (3 expressions), the band's two events): one band's
+    exponential density with its constants runtime parameters; the integrator stops where the altitude
+    leaves the band and the caller moves to the next band, so a Taylor step never spans two (a band
+    chosen by a switch inside the expressions would be kept past its boundary for the rest of a
+    step, up to tens of km on an eccentric orbit: 1 % of the drag displacement)."""
+    rho0, h0, scale, floor, ceiling = (hy.par[_P_BAND.start + k] for k in range(5))
+    radius = hy.sqrt(r_tod[0] ** 2 + r_tod[1] ** 2 + r_tod[2] ** 2)
+    h = radius - EARTH_EQUATORIAL_RADIUS_M * (1.0 - EARTH_FLATTENING * (r_tod[2] / radius) ** 2)
+    w = EARTH_ROTATION_RATE_RAD_S
+    v_rel = [v_tod[0] + w * r_tod[1], v_tod[1] - w * r_tod[0], v_tod[2]]
+    k = -0.5 * hy.par[_P_B] * rho0 * hy.exp(-(h - h0) / scale) * hy.sqrt(sum(c**2 for c in v_rel))
+    sign = hy.par[_P_SIGN]  # the events' direction is in time: flip it when integrating backward
+    events = [hy.t_event(sign * (h - floor), direction=hy.event_direction.negative),
+              hy.t_event(sign * (h - ceiling), direction=hy.event_direction.positive)]
+    return [k * c for c in v_rel], events
 
-    The density is one band's exponential, its constants runtime parameters; the integrator stops
-    where the altitude leaves the band (the events ``_FLOOR`` and ``_CEILING``) and the caller moves to
-    the next band: a Taylor step never spans two bands (a band chosen by a switch inside the
-    expressions would be kept past its boundary for the rest of a step, up to tens of km on an
-    eccentric orbit: 1 % of the drag displacement, ``tests/test_numerical_propagator.py``).
-    """
+
+def _solar_pressure(hy, r: list) -> tuple[list, list]:
+    """Solar radiation pressure in EME2000, (acceleration (3 expressions), the shadow's two events):
+    cannon-ball, ``a = nu P (AU / d)^2 C (r - r_sun) / d``, ``nu`` a runtime parameter switched at the
+    crossings of the Earth's shadow cylinder (events, off for an object without solar pressure)."""
+    sun = sun_position_m(hy.par[_P_T0] + hy.time / _SECONDS_PER_CENTURY, hy.sin, hy.cos)
+    away = [r[k] - sun[k] for k in range(3)]
+    d = hy.sqrt(sum(c**2 for c in away))
+    k = hy.par[_P_LIT] * hy.par[_P_SRP] * SOLAR_PRESSURE_N_M2 * ASTRONOMICAL_UNIT_M**2 / d**3
+    along = sum(r[i] * sun[i] for i in range(3)) / hy.sqrt(sum(c**2 for c in sun))
+    cylinder = sum(c**2 for c in r) - along**2 - EARTH_EQUATORIAL_RADIUS_M**2  # < 0 inside the cylinder
+    on = hy.par[_P_SHADOW_EVENTS]  # off: a constant 1, never zero
+    gated = hy.par[_P_SIGN] * (on * cylinder / EARTH_EQUATORIAL_RADIUS_M**2 + (1.0 - on))
+    events = [hy.t_event(gated, direction=hy.event_direction.negative),  # into the cylinder
+              hy.t_event(gated, direction=hy.event_direction.positive)]  # out of it
+    return [k * c for c in away], events
+
+
+def _force_model(gravity_degree: int, density_model: str, mu: float):
+    """(equations, terminal events) of the force model in heyoka expressions (see the module text):
+    gravity and drag in the true-of-date frame (``M r`` with ``M`` a runtime parameter), turned back
+    to EME2000, plus solar pressure; events: the density band's floor and ceiling (with drag), the
+    shadow cylinder's entry and exit, the re-entry (last)."""
     import heyoka as hy
 
     x, y, z, vx, vy, vz = hy.make_vars("x", "y", "z", "vx", "vy", "vz")
@@ -168,35 +199,14 @@ def _force_model(gravity_degree: int, density_model: str, mu: float):
     acc = hy.model.egm2008_acc(r_tod, gravity_degree, 0, mu=mu, a=hy.model.get_egm2008_a())
     events = []
     if density_model == "exponential":
-        rho0, h0, scale, floor, ceiling = (hy.par[_P_BAND.start + k] for k in range(5))
-        radius = hy.sqrt(r_tod[0] ** 2 + r_tod[1] ** 2 + r_tod[2] ** 2)
-        h = radius - EARTH_EQUATORIAL_RADIUS_M * (1.0 - EARTH_FLATTENING * (r_tod[2] / radius) ** 2)
-        w = EARTH_ROTATION_RATE_RAD_S
-        v_rel = [v_tod[0] + w * r_tod[1], v_tod[1] - w * r_tod[0], v_tod[2]]
-        k = -0.5 * hy.par[_P_B] * rho0 * hy.exp(-(h - h0) / scale) * hy.sqrt(sum(c**2 for c in v_rel))
-        acc = [a + k * c for a, c in zip(acc, v_rel, strict=True)]
-        sign = hy.par[_P_SIGN]  # the events' direction is in time: flip it when integrating backward
-        events = [hy.t_event(sign * (h - floor), direction=hy.event_direction.negative),
-                  hy.t_event(sign * (h - ceiling), direction=hy.event_direction.positive)]
-    acc_eme2000 = [m[i] * acc[0] + m[3 + i] * acc[1] + m[6 + i] * acc[2] for i in range(3)]  # M^T a
-    # solar radiation pressure, cannon-ball: a = nu P (AU / d)^2 C (r - r_sun) / d, nu switched at the
-    # shadow cylinder's crossings (events; a Taylor step never spans one)
-    sun = sun_position_m(hy.par[_P_T0] + hy.time / _SECONDS_PER_CENTURY, hy.sin, hy.cos)
-    away = [x - sun[0], y - sun[1], z - sun[2]]
-    d = hy.sqrt(sum(c**2 for c in away))
-    k_srp = hy.par[_P_LIT] * hy.par[_P_SRP] * SOLAR_PRESSURE_N_M2 * ASTRONOMICAL_UNIT_M**2 / d**3
-    acc_eme2000 = [a + k_srp * c for a, c in zip(acc_eme2000, away, strict=True)]
-    sun_norm = hy.sqrt(sum(c**2 for c in sun))
-    along = (x * sun[0] + y * sun[1] + z * sun[2]) / sun_norm
-    cylinder = x**2 + y**2 + z**2 - along**2 - EARTH_EQUATORIAL_RADIUS_M**2  # < 0 inside the shadow cylinder
-    on = hy.par[_P_SHADOW_EVENTS]  # off (a constant 1, never zero) for an object without solar pressure
-    gated = hy.par[_P_SIGN] * (on * cylinder / EARTH_EQUATORIAL_RADIUS_M**2 + (1.0 - on))
-    events += [hy.t_event(gated, direction=hy.event_direction.negative),  # into the cylinder
-               hy.t_event(gated, direction=hy.event_direction.positive)]  # out of it
+        drag, events = _drag(hy, r_tod, v_tod)
+        acc = [a + b for a, b in zip(acc, drag, strict=True)]
+    acc = [m[i] * acc[0] + m[3 + i] * acc[1] + m[6 + i] * acc[2] for i in range(3)]  # M^T a: EME2000
+    pressure, shadow = _solar_pressure(hy, [x, y, z])
+    acc = [a + b for a, b in zip(acc, pressure, strict=True)]
     lowest = EARTH_EQUATORIAL_RADIUS_M + REENTRY_ALTITUDE_M
-    events.append(hy.t_event(x**2 + y**2 + z**2 - lowest**2))  # re-entry: the last event
-    equations = [(x, vx), (y, vy), (z, vz), (vx, acc_eme2000[0]), (vy, acc_eme2000[1]), (vz, acc_eme2000[2])]
-    return equations, events
+    events += [*shadow, hy.t_event(x**2 + y**2 + z**2 - lowest**2)]  # the re-entry last
+    return [(x, vx), (y, vy), (z, vz), (vx, acc[0]), (vy, acc[1]), (vz, acc[2])], events
 
 
 @functools.cache
