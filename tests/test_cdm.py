@@ -547,3 +547,18 @@ def test_a_cdm_situation_with_the_numerical_propagator_keeps_the_cdms_geometry()
     assert tca.miss_distance_m == pytest.approx(np.linalg.norm(terra.secondary.r_eci_m - terra.primary.r_eci_m),
                                                 abs=0.01)
     assert tca.pc == pytest.approx(assess(terra).pc, rel=1e-6)
+
+
+def test_cdm_optimize_with_the_numerical_propagator():
+    """`spacenav cdm --optimize --propagator numerical` plans in the numerical situation and mitigates it;
+    an unknown propagator is a usage error naming the option."""
+    import json
+
+    res = CliRunner().invoke(app, ["cdm", str(TERRA), "--optimize", "--propagator", "numerical", "--json",
+                                   "--earliest", "2021-03-24T06:00:00"])
+    assert res.exit_code == 0, res.output
+    data = json.loads(res.stdout)
+    assert data["verdict"]["status"] == "mitigated" and data["plan"]
+    assert data["outcome_without_maneuver"]["total_pc"] == pytest.approx(data["conjunctions"][0]["pc"], rel=1e-6)
+    bad = CliRunner().invoke(app, ["cdm", str(TERRA), "--propagator", "sgp5"])
+    assert bad.exit_code == 2 and "--propagator" in bad.output and "sgp5" in bad.output

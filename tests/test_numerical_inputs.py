@@ -57,3 +57,18 @@ def test_mean_elements_without_a_ballistic_coefficient_take_it_from_bstar():
     np.testing.assert_array_equal(from_bstar, given)
     no_drag = track(dataclasses.replace(iss, ballistic_coefficient_m2_kg=0.0))
     assert np.linalg.norm(from_bstar[-1, :3] - no_drag[-1, :3]) > 10.0  # the drag is in
+
+
+def test_propagate_keeps_its_shapes_for_empty_and_nan_times():
+    """(B, T, 6) for an empty batch and NaN rows for NaN times (an empty batch once broke the auto agent)."""
+    from spacenav.model import KeplerianElements
+
+    sat = SpaceObject("sat", 9000.0, KeplerianElements(6878137.0, 0.001, 0.9, 0.1, 0.2, 0.3),
+                      ballistic_coefficient_m2_kg=0.01)
+    prop = NumericalPropagator(Situation(sat, (), 9000.0, 9000.5, model=ModelSettings(propagator="numerical")))
+    assert prop.propagate(np.zeros((0, 6)), np.zeros(0), np.zeros((0, 1))).shape == (0, 1, 6)
+    out = prop.propagate(prop.protected_state0[None], np.zeros(1), np.array([[np.nan, 600.0]]))
+    assert out.shape == (1, 2, 6) and np.isnan(out[0, 0]).all() and np.isfinite(out[0, 1]).all()
+    burned = prop.protected_state0 + np.array([0, 0, 0, 0.0, 0.1, 0.0])
+    moved = prop.propagate(burned[None], np.zeros(1), np.array([[np.nan, 600.0]]))
+    assert np.isnan(moved[0, 0]).all() and 0.0 < np.linalg.norm(moved[0, 1, :3] - out[0, 1, :3]) < 200.0

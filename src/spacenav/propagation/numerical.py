@@ -473,7 +473,8 @@ class NumericalPropagator(KeplerPropagator):
         full = self.protected.full_states(times) if times.size else np.zeros((0, 42))
         index = np.zeros(t.shape, dtype=np.intp)
         index[finite] = inverse
-        out = np.where(finite[..., None], full[index, :6] if times.size else np.nan, np.nan)
+        out = np.full((*t.shape, 6), np.nan)
+        out[finite] = full[inverse, :6]
         d0 = states - full0[:, :6]
         rows = np.nonzero(np.any(d0 != 0.0, axis=1))[0]
         if rows.size and times.size:
