@@ -80,8 +80,18 @@ def model_comments(environment: Environment, epochs_mjd2000: np.ndarray) -> list
     protected = situation.protected
     given_epoch = _epoch(protected.epoch_mjd2000)
     given = f"{protected.name} as given at {given_epoch} UTC"
+    model = situation.model
+    if model.propagator == "numerical":
+        forces = [f"EGM2008 zonal harmonics to degree {model.gravity_degree}" if model.gravity_degree else
+                  "a point-mass Earth"]
+        if protected.ballistic_coefficient_m2_kg and model.density_model != "none":
+            forces.append(f"drag ({model.density_model} atmosphere, Cd A/m {protected.ballistic_coefficient_m2_kg:g} "
+                          "m2/kg)")
+        if protected.srp_coefficient_m2_kg:
+            forces.append(f"solar radiation pressure (Cr A/m {protected.srp_coefficient_m2_kg:g} m2/kg)")
+        return [f"States by numerical integration ({', '.join(forces)}) from the state of {given}."]
     if not environment.propagator.protected_two_body:
-        return [f"States by the {situation.model.propagator} propagator from the state of {given}."]
+        return [f"States by the {model.propagator} propagator from the state of {given}."]
     epochs_mjd2000 = np.atleast_1d(np.asarray(epochs_mjd2000, dtype=float))
     own_t = (epochs_mjd2000 - protected.epoch_mjd2000) * SECONDS_PER_DAY
     departure = two_body_departure_m(protected.state_vector(situation.model.mu), own_t, situation.model.mu)
@@ -89,7 +99,7 @@ def model_comments(environment: Environment, epochs_mjd2000: np.ndarray) -> list
     where = "at this epoch" if departure.size == 1 else f"at most, at {_epoch(epochs_mjd2000[worst])}"
     return [f"States by two-body motion (no J2, drag or solar pressure) from the state of {given}.",
             f"A J2 propagation of that state differs by {departure[worst] / 1e3:.1f} km {where}.",
-            f"Until SpaceNav has a numerical propagator, trust these states near {given_epoch} only."]
+            f"Trust these states near {given_epoch} only, or plan with the numerical propagator (J2..J6, drag)."]
 
 
 def delta_mass_kg(dv_mps: float, mass_kg: float, isp_s: float) -> float:
