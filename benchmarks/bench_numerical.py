@@ -7,7 +7,8 @@ Situation: a protected satellite on a 500 km, 53 deg orbit with drag (B = 0.022 
 ``--objects`` debris (B = 0.05 m^2/kg) each meeting it at a random time of the ``--days`` window
 with a crossing angle of 30-150 deg and a miss of 50-500 m (built with
 ``spacenav.io.cdm.situation_from_encounters``, which places each object at its TCA on the numerical
-trajectory). Plans: one impulse in the first day (the first half of a shorter window), each RTN component uniform in [-0.5, 0.5] m/s.
+trajectory). Plans: one impulse in the first day (the first half of a shorter window), each RTN
+component uniform in [-0.5, 0.5] m/s.
 Compile times: heyoka keeps compiled integrators on disk (``~/.cache/heyoka``), so only the first
 run of a machine pays the cold figure; ``--cold`` empties that cache first. The last line of output
 is one JSON object.

@@ -19,12 +19,29 @@ e 400 x 2000 km, B 0.02  1      0.42 mm          2219 m              0.00002 %
 The integrator stops where the altitude leaves a density band and goes on in the next (events);
 the first version switched the band inside a Taylor step (``hy.select``), which kept a step's band
 past the boundary: 0.77 m, 0.41 m and 24.6 m (1.1 % on the eccentric orbit) for c, d, e.
+
+Solar radiation pressure (``SpaceObject.srp_coefficient_m2_kg`` = Cr A/m; cannonball, cylindrical
+shadow, the Sun of Montenbruck & Gill eq. 3.38: see PROVENANCE.md), cases f, g, h; the bound at
+every stored time is max(1 m, 1 % of the SRP displacement |r(end) - r_noSRP(end)|):
+
+==========================  =====  =========  ==================  =========================  ==========
+case                        days   shadow     SRP displacement    bound                      ref. spread
+                                   crossings  1 d / end                                      (3e-14)
+==========================  =====  =========  ==================  =========================  ==========
+f SSO 800 km, J6, C 0.1     3      86         48.4 / 457.1 m      4.57 m                     1.6 mm
+g MEO 20000 km, J2, C 0.02  3      13         314.2 / 924.4 m     9.24 m                     0.04 mm
+h 500 km, J6, B 0.02, C     1      30         6.49 m              1 m                        0.04 mm
+  0.015
+==========================  =====  =========  ==================  =========================  ==========
 """
 
 from __future__ import annotations
 
+import functools
+import importlib.util
 from pathlib import Path
 
+import erfa
 import numpy as np
 import pytest
 
@@ -43,6 +60,9 @@ from spacenav.propagation.atmosphere import EXPONENTIAL_TABLE
 from spacenav.propagation.numerical import NumericalPropagator
 
 DATA = Path(__file__).parent / "data" / "propagation"
+TOOL = Path(__file__).parents[1] / "tools" / "make_propagation_reference.py"
+SRP_CASES = ["f_sso800_j6_srp", "g_meo20000_j2_srp", "h_leo500_j6_drag_srp"]
+AU = 149597870700.0
 DAY = 86400.0
 R_E = 6378137.0
 SIGMA = Uncertainty(sigma_rtn_m=(100.0, 500.0, 100.0))
@@ -58,20 +78,27 @@ def _drag(ref: dict) -> float | None:
     return b if np.isfinite(b) else None
 
 
+def _srp(ref: dict) -> float | None:
+    return float(ref["srp_coefficient_m2_kg"]) if "srp_coefficient_m2_kg" in ref else None
+
+
 def _situation(state: np.ndarray, epoch: float, start: float, days: float, degree: int, density: str,
-               drag: float | None) -> Situation:
+               drag: float | None, srp: float | None = None) -> Situation:
+    extra = {} if srp is None else {"srp_coefficient_m2_kg": srp}  # (no SRP: the field left out)
     obj = SpaceObject("sat", epoch, CartesianState(tuple(state[:3]), tuple(state[3:])),
-                      ballistic_coefficient_m2_kg=drag)
+                      ballistic_coefficient_m2_kg=drag, **extra)
     return Situation(obj, (), start, start + days,
                      model=ModelSettings(propagator="numerical", gravity_degree=degree, density_model=density))
 
 
-def _heyoka(ref: dict, degree: int | None = None, density: str | None = None) -> np.ndarray:
-    """The numerical propagator's states at the reference's times (its force model unless given)."""
+def _heyoka(ref: dict, degree: int | None = None, density: str | None = None, srp: bool = True) -> np.ndarray:
+    """The numerical propagator's states at the reference's times (its force model unless given;
+    ``srp=False``: without the reference's solar radiation pressure)."""
     epoch = float(ref["epoch_mjd2000"])
     sit = _situation(ref["state0"], epoch, epoch, float(ref["t_s"][-1]) / DAY,
                      int(ref["gravity_degree"]) if degree is None else degree,
-                     str(ref["density_model"]) if density is None else density, _drag(ref))
+                     str(ref["density_model"]) if density is None else density, _drag(ref),
+                     _srp(ref) if srp else None)
     return NumericalPropagator(sit).protected.states(ref["t_s"])
 
 
@@ -139,6 +166,152 @@ def test_exponential_table_is_continuous():
     assert np.all(np.abs(ratio[1:] - 1.0) < 1e-3), ratio
     assert np.all(np.abs(ratio[h0[:-1] >= 100.0] - 1.0) < 1e-4)
     assert abs(ratio[0] - 1.0) < 2e-3
+
+
+# ----------------------------------------------------------------------------- solar radiation pressure
+
+
+@functools.cache
+def _tool():
+    """``tools/make_propagation_reference.py``, for its Sun, shadow and SRP functions."""
+    spec = importlib.util.spec_from_file_location("make_propagation_reference", TOOL)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _srp_displacement(ref: dict) -> float:
+    return float(np.linalg.norm(ref["states"][-1, :3] - ref["nosrp_final_state"][:3]))
+
+
+@pytest.mark.parametrize("name", SRP_CASES)
+def test_srp_references_are_what_they_say(name):
+    ref = _reference(name)
+    t = ref["t_s"]
+    assert t[0] == 0.0 and np.all(np.diff(t)[:-1] == 600.0) and 0.0 < np.diff(t)[-1] <= 600.0
+    assert np.array_equal(ref["states"][0], ref["state0"]) and np.array_equal(ref["nosrp_states"][0], ref["state0"])
+    assert np.array_equal(ref["nosrp_final_state"], ref["nosrp_states"][-1])
+    assert 8036.0 <= ref["epoch_mjd2000"] < 9862.0  # 2022-01-01 .. 2026-12-31
+    assert float(ref["rtol"]) <= 1e-13 and np.all(ref["atol"][:3] <= 1e-6)
+    assert (str(ref["density_model"]) == "exponential") == (_drag(ref) is not None)
+    assert float(ref["srp_pressure_n_m2"]) == 4.56e-6 and float(ref["au_m"]) == AU
+    assert float(ref["shadow_radius_m"]) == R_E
+    # the reference's own checks (--check): a rtol 3e-14 run; the SRP code with C = 0 against the
+    # no-SRP integration (measured 0.007-2.5 mm); nu evaluated in the right-hand side with steps
+    # <= 1 s instead of the shadow events, over the first day (measured 0.5-5.3 mm, <= 0.03 % of the
+    # SRP displacement at 1 d: a jump inside a step costs first order in the step)
+    assert ref["convergence_tight_m"] < 2e-3
+    assert ref["check_c0_vs_nosrp_m"] < 5e-3
+    day1 = int(np.searchsorted(t, DAY))
+    at_1d = np.linalg.norm(ref["states"][day1, :3] - ref["nosrp_states"][day1, :3])
+    assert ref["check_nu_in_rhs_1d_m"] < min(0.01, 1e-3 * at_1d), (ref["check_nu_in_rhs_1d_m"], at_1d)
+    # SRP is measurable above the 1 m floor of the bound
+    assert _srp_displacement(ref) > 5.0
+    # the shadow crossings alternate, entries (-1) and exits (+1), from the state at the start
+    kinds, times = ref["shadow_event_kind"], ref["shadow_event_t_s"]
+    assert kinds.size == times.size == int(ref["shadow_crossings"]) > 0
+    assert np.all(np.diff(times) > 0) and np.all(kinds[1:] == -kinds[:-1])
+    assert kinds[0] == (1 if bool(ref["in_shadow_at_start"]) else -1)
+    # ... and agree with the stored states and Sun: in the cylinder exactly between an entry and the next exit
+    tool = _tool()
+    assert np.allclose(ref["sun_eme2000_m"], tool.sun_position_eme2000(ref["epoch_mjd2000"] + t / DAY),
+                       rtol=1e-15, atol=0.0)
+    logged = np.searchsorted(times, t, side="right")  # events up to each stored time
+    dark = np.where(logged == 0, bool(ref["in_shadow_at_start"]), kinds[np.maximum(logged - 1, 0)] < 0)
+    geometric = np.array([tool.shadow_function(r, s) < 0.0
+                          for r, s in zip(ref["states"][:, :3], ref["sun_eme2000_m"], strict=True)])
+    assert np.array_equal(dark, geometric)
+
+
+def test_the_srp_cases_eclipse_as_stated():
+    """f (800 km, beta 17.6 deg) enters the shadow on every orbit, ~34 min of each 101; g (20000 km,
+    beta -0.5 deg, eclipse season) ~55 min of each 11.9 h orbit; h (500 km) on every orbit."""
+    for name, minutes in (("f_sso800_j6_srp", (34.0, 35.0)), ("g_meo20000_j2_srp", (54.5, 56.0)),
+                          ("h_leo500_j6_drag_srp", (32.0, 34.0))):
+        ref = _reference(name)
+        a = float(ref["elements_tod"][0])
+        period = 2 * np.pi * np.sqrt(a**3 / float(ref["mu"]))
+        kinds, times = ref["shadow_event_kind"], ref["shadow_event_t_s"]
+        entries = times[kinds < 0]
+        gaps = np.diff(np.concatenate([[0.0], entries, [ref["t_s"][-1]]]))
+        assert np.all(gaps < 1.02 * period), (name, gaps.max() / period)  # no orbit without an eclipse
+        starts = times[kinds < 0]
+        ends = times[kinds > 0]
+        ends = ends[ends > starts[0]][: starts.size]
+        lengths = (ends - starts[: ends.size]) / 60.0
+        assert np.all((lengths > minutes[0]) & (lengths < minutes[1])), (name, lengths)
+    assert int(_reference("f_sso800_j6_srp")["shadow_crossings"]) == 86  # 43 eclipses in 3 days
+
+
+@pytest.mark.parametrize("name", SRP_CASES)
+def test_srp_matches_the_reference(name):
+    """The propagator with ``srp_coefficient_m2_kg`` = C against the reference: within max(1 m, 1 % of
+    the SRP displacement) at every stored time; and without SRP against the reference's no-SRP run
+    (so the bound measures the SRP and the shadow, not the rest of the force model)."""
+    ref = _reference(name)
+    displacement = _srp_displacement(ref)
+    bound = max(1.0, 0.01 * displacement)
+    free = _heyoka(ref, srp=False)
+    free_err = np.linalg.norm(free[:, :3] - ref["nosrp_states"][:, :3], axis=1)
+    assert free_err.max() < 0.05, free_err.max()
+    ours = _heyoka(ref)
+    err = np.linalg.norm(ours[:, :3] - ref["states"][:, :3], axis=1)
+    assert err.max() <= bound, (err.max(), bound, int(np.argmax(err)))
+    # measured 1.8 mm (f), 0.004 mm (g), 0.09 mm (h): the shadow switched at its boundary by events (a
+    # switch inside the steps is off by 0.13 m for f and 0.21 m for h: this catches it)
+    assert err.max() < 0.02, err.max()
+
+
+def test_sun_at_the_2024_march_equinox():
+    """The reference's Sun (M&G eq. 3.38, EME2000) at the March equinox 2024-03-20 03:06 UTC (US Naval
+    Observatory, Astronomical Applications, "Earth's Seasons and Apsides" 2024): the Sun's apparent
+    longitude of date is 0 then, so its direction is the true equinox OF DATE (erfa.pnm80's first
+    row, in EME2000), within 0.1 deg (measured 0.070 deg: the formula's fixed perihelion, 0.32 deg per
+    century, and aberration). That is not EME2000's x axis: the equinox has precessed 0.337 deg since
+    J2000, and the Sun is 0.41 deg from (1, 0, 0). Distance 0.9959 AU (erfa.epv00: 0.99586 AU)."""
+    mjd = 8845.0 + (3 * 60 + 6) / 1440.0  # 2024-03-20 03:06 UTC
+    sun = np.asarray(_tool().sun_position_eme2000(mjd))
+    distance = np.linalg.norm(sun)
+    assert abs(distance / AU - 0.996) < 1e-3, distance / AU
+    u = sun / distance
+    equinox_of_date = erfa.pnm80(2451544.5, mjd + 69.184 / DAY)[0]  # TOD x axis in EME2000
+    assert np.degrees(np.arccos(equinox_of_date[0])) == pytest.approx(0.337, abs=0.002)  # precession
+    assert np.degrees(np.arccos(u @ equinox_of_date)) < 0.1
+    assert 0.30 < np.degrees(np.arccos(u[0])) < 0.50
+    assert abs(np.degrees(np.arcsin(u[2]))) < 0.2  # on the equator to the formula's precision
+
+
+def test_sun_against_erfa_2022_to_2026():
+    """Against erfa.epv00 (IAU SOFA's Earth ephemeris, BCRS ~ EME2000 to 0.02"; geocentric Sun = minus
+    the heliocentric Earth) every 7.3 days: direction within 0.12 deg (measured <= 0.092 deg: the
+    formula's fixed perihelion grows 0.32 deg/century from J2000), distance within 1.5e-4 (8e-5)."""
+    mjd = np.arange(8036.0, 9862.0, 7.3)
+    ours = _tool().sun_position_eme2000(mjd)
+    for m, s in zip(mjd, ours, strict=True):
+        heliocentric, _ = erfa.epv00(2451544.5, m + 69.184 / DAY)
+        truth = -np.asarray(heliocentric[0]) * AU
+        cos = s @ truth / (np.linalg.norm(s) * np.linalg.norm(truth))
+        assert np.degrees(np.arccos(min(cos, 1.0))) < 0.12, m
+        assert abs(np.linalg.norm(s) / np.linalg.norm(truth) - 1.0) < 1.5e-4, m
+
+
+def test_srp_acceleration_and_shadow_of_the_reference():
+    tool = _tool()
+    r_sun = np.array([AU, 0.0, 0.0])
+    # at 1 AU: P C, directed away from the Sun
+    a = tool.srp_acceleration(np.array([0.0, 7e6, 0.0]), r_sun, 0.1)
+    assert np.linalg.norm(a) == pytest.approx(4.56e-7 * AU**2 / (AU**2 + 7e6**2), rel=1e-12)
+    assert a[0] < 0 and a[0] / np.linalg.norm(a) == pytest.approx(-1.0, abs=1e-8)
+    s = r_sun / AU
+    # the cylinder: behind the Earth within R of the axis; nowhere on the day side
+    assert tool.shadow_function(np.array([-7e6, 0.99 * R_E, 0.0]), r_sun) < 0
+    assert tool.shadow_function(np.array([-7e6, 0.0, 1.01 * R_E]), r_sun) > 0
+    assert tool.shadow_function(np.array([7e6, 0.0, 0.0]), r_sun) > 0
+    assert tool.shadow_function(np.array([-4e7, 0.0, 0.5 * R_E]), r_sun) < 0  # a cylinder, not a cone
+    # continuous across the terminator plane (r.s = 0)
+    r = np.array([0.0, 7e6, 0.0])
+    eps = 1e-3 * s
+    assert tool.shadow_function(r - eps, r_sun) == pytest.approx(tool.shadow_function(r + eps, r_sun), abs=1.0)
 
 
 # ----------------------------------------------------------------------------- the engine path

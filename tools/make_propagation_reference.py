@@ -2,7 +2,11 @@
 with an independent integrator: scipy's DOP853 on a force model written here in plain numpy.
 
     .venv/bin/python tools/make_propagation_reference.py            # writes tests/data/propagation/*.npz
+                                        # (all of them: same arrays, but new zip timestamps, so new bytes)
     .venv/bin/python tools/make_propagation_reference.py --check    # also the convergence runs (slower)
+    .venv/bin/python tools/make_propagation_reference.py --check --only f_sso800_j6_srp \
+        g_meo20000_j2_srp h_leo500_j6_drag_srp                     # only these cases (the SRP ones)
+    .venv/bin/python tools/make_propagation_reference.py --verify-existing   # writes nothing, see main()
 
 The force model is the one ``spacenav.propagation.numerical`` documents, re-implemented from its
 definition (nothing of heyoka's or spacenav's integrator is called):
@@ -17,7 +21,18 @@ definition (nothing of heyoka's or spacenav's integrator is called):
   up; below 100 km the 100 km band goes on) at the altitude ``h = |r| - R_e (1 - f (z/r)^2)``
   (WGS-84 R_e, f);
 - the TOD frame: ``M = tod_to_eme2000_matrix(jd_tt)`` at the start's TT Julian date, frozen;
-  the acceleration computed in TOD from ``M^T r``, ``M^T v`` and rotated back with ``M``.
+  the acceleration computed in TOD from ``M^T r``, ``M^T v`` and rotated back with ``M``;
+- solar radiation pressure (the cases with ``C = Cr A / m``), computed in EME2000:
+  ``a = nu P (AU/d)^2 C (r - r_sun)/d``, ``d = |r - r_sun|``, ``P = 4.56e-6 N/m^2``,
+  ``AU = 149597870700 m``; ``r_sun`` the low-precision Sun of Montenbruck & Gill (*Satellite Orbits*,
+  2000, eq. 3.38, mean equator and equinox of J2000, without the precession term) at
+  ``T = (jd_tt - 2451545)/36525``; ``nu`` = 0 in the cylindrical shadow (``r.s < 0`` and
+  ``|r - (r.s) s| < R``, ``s = r_sun/|r_sun|``, ``R = 6378137 m``), 1 otherwise.
+
+The shadow function switches ``nu`` exactly at the cylinder's surface: the integration stops there
+(terminal events on ``g = |r|^2 - min(r.s, 0)^2 - R^2``, which is ``|r - (r.s)s|^2 - R^2`` on the
+night side and ``|r|^2 - R^2 > 0`` on the day side, so continuous with a continuous derivative and
+zero only at the cylinder) and restarts with the other ``nu``, as for the density bands below.
 
 The density's scale height changes from band to band (its derivative jumps, and the 4-digit table
 leaves jumps of <1e-4 in the density itself), so the integration stops at every band crossing
@@ -30,7 +45,9 @@ degree 2, by degree then order: ``Cbar_n0`` is row ``n(n+1)/2 - 3``) and
 ``heyoka.model.get_egm2008_a()``; ``spacenav.propagation.atmosphere.EXPONENTIAL_TABLE``;
 ``spacenav.core.frames.tod_to_eme2000_matrix``; ``spacenav.constants`` (MU_EARTH,
 EARTH_EQUATORIAL_RADIUS_M, EARTH_FLATTENING, EARTH_ROTATION_RATE_RAD_S). Defined here: the JD of
-MJD2000 0 (2451544.5) and TT - UTC = 69.184 s (37 leap seconds + 32.184 s, since 2017).
+MJD2000 0 (2451544.5) and TT - UTC = 69.184 s (37 leap seconds + 32.184 s, since 2017); the
+SRP constants (P = 4.56e-6 N/m^2 at 1 AU, AU = 149597870700 m, the shadow radius 6378137 m) and the
+Sun's series (M&G eq. 3.38, obliquity 23.43929111 deg).
 """
 
 from __future__ import annotations
@@ -62,6 +79,13 @@ JD_OF_MJD2000_0 = 2451544.5  #: Julian date of 2000-01-01 00:00 (MJD2000 = 0)
 TT_MINUS_UTC = 69.184  #: s, 37 leap seconds + 32.184 s (valid since 2017-01-01)
 STEP_OUT = 600.0  #: output spacing (s)
 
+#: solar radiation pressure: pressure at 1 AU (N/m^2), the astronomical unit (m, IAU 2012), the
+#: radius of the shadow cylinder (m, WGS-84 equatorial), the obliquity of J2000 (deg, M&G eq. 3.38)
+SRP_P = 4.56e-6
+AU = 149597870700.0
+SHADOW_R = 6378137.0
+OBLIQUITY_J2000_DEG = 23.43929111
+
 #: the reference's tolerances: rtol on every component, atol in m and m/s
 RTOL = 1e-13
 ATOL = np.array([1e-8] * 3 + [1e-11] * 3)
@@ -90,7 +114,8 @@ def _sun_synchronous_inclination(a: float, e: float) -> float:
 _A_ECC = R_E + (400e3 + 2000e3) / 2
 _E_ECC = (2000e3 - 400e3) / (2 * _A_ECC)
 #: name -> the case: epoch (MJD2000 UTC) and its date, TOD elements (a m, e, i, raan, argp,
-#: true anomaly; angles deg), gravity degree, B (m^2/kg; None: no drag), duration (days)
+#: true anomaly; angles deg), gravity degree, B (m^2/kg; None: no drag), duration (days) and
+#: C = Cr A / m (m^2/kg; absent: no solar radiation pressure)
 CASES = {
     "a_leo500_j2": dict(epoch=8187.0, date="2022-06-01T00:00Z", elements=(R_E + 500e3, 0.0, 53.0, 30.0, 0.0, 10.0),
                         degree=2, B=None, days=1.0),
@@ -103,6 +128,18 @@ CASES = {
                                        250.0, 0.0, 0.0), degree=6, B=0.01, days=3.0),
     "e_ecc400x2000_j6_drag": dict(epoch=9537.75, date="2026-02-10T18:00Z",
                                   elements=(_A_ECC, _E_ECC, 63.0, 300.0, 270.0, 0.0), degree=6, B=0.02, days=1.0),
+    # solar radiation pressure. f: node at 22:30 local time (the Sun's right ascension 46.3 deg),
+    # beta 17.6 deg: in the Earth's shadow 34.3 min of every 101 min orbit
+    "f_sso800_j6_srp": dict(epoch=8530.0, date="2023-05-10T00:00Z",
+                            elements=(R_E + 800e3, 0.001, 98.6, 205.0, 0.0, 0.0), degree=6, B=None, days=3.0, C=0.1),
+    # g: GNSS-like, in eclipse season (beta -0.5 deg: 55 min of shadow every 11.9 h orbit)
+    "g_meo20000_j2_srp": dict(epoch=9054.0, date="2024-10-15T00:00Z",
+                              elements=(R_E + 20000e3, 0.0, 55.0, 15.0, 0.0, 0.0), degree=2, B=None, days=3.0,
+                              C=0.02),
+    # h: ISS-like, beta 32.5 deg
+    "h_leo500_j6_drag_srp": dict(epoch=9662.5, date="2026-06-15T12:00Z",
+                                 elements=(R_E + 500e3, 0.0003, 51.6, 240.0, 90.0, 0.0), degree=6, B=0.02, days=1.0,
+                                 C=0.015),
 }
 
 
@@ -145,6 +182,39 @@ def zonal_acceleration(r: np.ndarray, degree: int) -> np.ndarray:
     return acc
 
 
+def sun_position_eme2000(mjd2000_utc):
+    """The Sun's geocentric position (m) in EME2000 at the UTC MJD2000 date(s): (3,) or (..., 3).
+
+    Montenbruck & Gill (2000) eq. 3.38, low precision, without the precession term (so w.r.t. the
+    mean equator and equinox of J2000): ``M = 357.5256 + 35999.049 T`` deg,
+    ``lambda = 282.94 deg + M + 6892" sin M + 72" sin 2M``,
+    ``r = (149.619 - 2.499 cos M - 0.021 cos 2M) 1e9 m``, ecliptic latitude 0, rotated to the equator
+    by the obliquity 23.43929111 deg; ``T`` Julian centuries of TT from J2000.0 (TT = UTC + 69.184 s).
+    """
+    # T = (jd_tt - 2451545)/36525 with jd_tt = 2451544.5 + mjd + 69.184/86400, summed without the
+    # large Julian date (the same number to ~1e-16 centuries)
+    T = (np.asarray(mjd2000_utc, float) + (JD_OF_MJD2000_0 - 2451545.0) + TT_MINUS_UTC / DAY) / 36525.0
+    M = np.radians(357.5256 + 35999.049 * T)
+    lam = np.radians(282.9400 + np.degrees(M) + (6892.0 * np.sin(M) + 72.0 * np.sin(2.0 * M)) / 3600.0)
+    dist = (149.619 - 2.499 * np.cos(M) - 0.021 * np.cos(2.0 * M)) * 1e9
+    eps = np.radians(OBLIQUITY_J2000_DEG)
+    return np.stack([dist * np.cos(lam), dist * np.sin(lam) * np.cos(eps), dist * np.sin(lam) * np.sin(eps)], axis=-1)
+
+
+def shadow_function(r: np.ndarray, r_sun: np.ndarray) -> float:
+    """``|r|^2 - min(r.s, 0)^2 - R^2`` (m^2), ``s = r_sun/|r_sun|``: negative exactly in the cylindrical
+    shadow (``r.s < 0`` and ``|r - (r.s)s| < R``), ``|r - (r.s)s|^2 - R^2`` on the night side."""
+    along = min(float(r @ r_sun) / np.sqrt(r_sun @ r_sun), 0.0)
+    return float(r @ r) - along * along - SHADOW_R * SHADOW_R
+
+
+def srp_acceleration(r: np.ndarray, r_sun: np.ndarray, C: float) -> np.ndarray:
+    """The cannonball acceleration (3,) in sunlight: ``P (AU/d)^2 C (r - r_sun)/d``, away from the Sun."""
+    rel = r - r_sun
+    d = np.sqrt(rel @ rel)
+    return SRP_P * (AU / d) ** 2 * C * rel / d
+
+
 def altitude(r_tod: np.ndarray) -> float:
     rn = np.sqrt(r_tod @ r_tod)
     return rn - R_E * (1.0 - EARTH_FLATTENING * (r_tod[2] / rn) ** 2)
@@ -159,10 +229,29 @@ def density(h: float, band: int) -> float:
     return rho0 * np.exp(-(h - h0 * 1e3) / (scale * 1e3))
 
 
-def make_rhs(m_t2e: np.ndarray, degree: int, B: float | None, band_box: list[int]):
-    """The ODE right-hand side in EME2000; ``band_box[0]``: the density band of the segment."""
+def make_rhs(m_t2e: np.ndarray, degree: int, B: float | None, band_box: list[int], C: float | None = None,
+             epoch: float = 0.0, light_box: list[float] | None = None):
+    """The ODE right-hand side in EME2000; ``band_box[0]``: the density band of the segment;
+    ``light_box[0]``: nu (1 sunlight, 0 shadow) of the segment, or None: nu from the position at
+    every evaluation (the check without shadow events)."""
     m_e2t = m_t2e.T
     w = EARTH_ROTATION_RATE_RAD_S
+
+    if C is not None:
+        base = make_rhs(m_t2e, degree, B, band_box)
+
+        def rhs_srp(t, y):
+            out = base(t, y)
+            r_sun = sun_position_eme2000(epoch + t / DAY)
+            if light_box is None:
+                nu = 0.0 if shadow_function(y[:3], r_sun) < 0.0 else 1.0
+            else:
+                nu = light_box[0]
+            if nu:
+                out[3:] += nu * srp_acceleration(y[:3], r_sun, C)
+            return out
+
+        return rhs_srp
 
     def rhs(_t, y):
         r = m_e2t @ y[:3]
@@ -176,12 +265,22 @@ def make_rhs(m_t2e: np.ndarray, degree: int, B: float | None, band_box: list[int
     return rhs
 
 
-def integrate(state0, epoch, degree, B, t_out, rtol=RTOL, atol=ATOL):
-    """States (T, 6) EME2000 at the times t_out (T,) s (increasing, t_out[0] = 0) from state0 at 0."""
+def integrate(state0, epoch, degree, B, t_out, rtol=RTOL, atol=ATOL, C=None, shadow_events=True, max_step=None):
+    """States (T, 6) EME2000 at the times t_out (T,) s (increasing, t_out[0] = 0) from state0 at 0,
+    the number of band crossings, of function evaluations, and the shadow crossings: a list of
+    (t s, -1 entry / +1 exit). ``C``: SRP on (``C = Cr A/m``, m^2/kg); ``shadow_events=False``: nu
+    evaluated inside the right-hand side, no stops at the cylinder (a check of the events);
+    ``max_step`` (s): solve_ivp's, when given."""
     m_t2e = tod_matrix(epoch)
     m_e2t = m_t2e.T
     band_box = [band_of(altitude(m_e2t @ state0[:3]))]
-    rhs = make_rhs(m_t2e, degree, B, band_box)
+    light_box = None
+    if C is not None and shadow_events:
+        light_box = [0.0 if shadow_function(np.asarray(state0[:3], float), sun_position_eme2000(epoch)) < 0.0 else 1.0]
+    if C is None:
+        rhs = make_rhs(m_t2e, degree, B, band_box)
+    else:
+        rhs = make_rhs(m_t2e, degree, B, band_box, C, epoch, light_box)
 
     def crossing(level: float, direction: float):
         def event(_t, y):
@@ -190,8 +289,16 @@ def integrate(state0, epoch, degree, B, t_out, rtol=RTOL, atol=ATOL):
         event.terminal, event.direction = True, direction
         return event
 
+    def shadow(direction: float):
+        def event(t, y):
+            return shadow_function(y[:3], sun_position_eme2000(epoch + t / DAY))
+
+        event.terminal, event.direction, event.shadow = True, direction, True
+        return event
+
     out = [np.array(state0, float)]
     y, t, n_events, n_fev = np.array(state0, float), 0.0, 0, 0
+    shadow_log: list[tuple[float, int]] = []
     for t_next in t_out[1:]:
         while t < t_next:
             band = band_box[0]
@@ -201,7 +308,11 @@ def integrate(state0, epoch, degree, B, t_out, rtol=RTOL, atol=ATOL):
                     events.append(crossing(BASE_M[band], -1.0))
                 if band < len(BASE_M) - 1:
                     events.append(crossing(BASE_M[band + 1], 1.0))
-            sol = solve_ivp(rhs, (t, t_next), y, method="DOP853", rtol=rtol, atol=atol, events=events or None)
+            if light_box is not None:  # sunlit: look for the entry (g falls through 0), else the exit
+                events.append(shadow(-1.0 if light_box[0] else 1.0))
+            extra = {} if max_step is None else {"max_step": max_step}
+            sol = solve_ivp(rhs, (t, t_next), y, method="DOP853", rtol=rtol, atol=atol, events=events or None,
+                            **extra)
             if not sol.success:
                 raise RuntimeError(sol.message)
             n_fev += sol.nfev
@@ -209,11 +320,15 @@ def integrate(state0, epoch, degree, B, t_out, rtol=RTOL, atol=ATOL):
             if sol.status == 1:  # a band crossing: continue in the next band
                 hit = next(k for k, te in enumerate(sol.t_events) if te.size)
                 up = events[hit].direction > 0
-                band_box[0] = band + (1 if up else -1)
-                n_events += 1
+                if getattr(events[hit], "shadow", False):  # a shadow crossing: continue with the other nu
+                    light_box[0] = 1.0 if up else 0.0
+                    shadow_log.append((float(sol.t_events[hit][0]), 1 if up else -1))
+                else:
+                    band_box[0] = band + (1 if up else -1)
+                    n_events += 1
                 t, y = float(sol.t_events[hit][0]), sol.y_events[hit][0].copy()
         out.append(y)
-    return np.array(out), n_events, n_fev
+    return np.array(out), n_events, n_fev, shadow_log
 
 
 def output_times(days: float) -> np.ndarray:
@@ -226,8 +341,9 @@ def make_case(name: str, case: dict, check: bool) -> dict:
     s_tod = elements_to_state(*case["elements"])
     state0 = np.concatenate([m_t2e @ s_tod[:3], m_t2e @ s_tod[3:]])
     t_out = output_times(case["days"])
+    C = case.get("C")
     tic = time.perf_counter()
-    states, n_events, n_fev = integrate(state0, case["epoch"], case["degree"], case["B"], t_out)
+    states, n_events, n_fev, shadow_log = integrate(state0, case["epoch"], case["degree"], case["B"], t_out, C=C)
     elapsed = time.perf_counter() - tic
     result = dict(
         t_s=t_out, states=states, state0=state0, epoch_mjd2000=np.float64(case["epoch"]),
@@ -240,28 +356,99 @@ def make_case(name: str, case: dict, check: bool) -> dict:
     )
     info = f"{name}: {t_out.size} states, {n_fev} evaluations, {n_events} band crossings, {elapsed:.1f} s"
     if case["B"] is not None:
-        free, _, _ = integrate(state0, case["epoch"], case["degree"], None, t_out[[0, -1]])
-        result["nodrag_final_state"] = free[-1]
+        free, *_ = integrate(state0, case["epoch"], case["degree"], None, t_out[[0, -1]], C=C)
+        result["nodrag_final_state"] = free[-1]  # (with SRP where the case has it)
         info += f"; drag displacement {np.linalg.norm(free[-1, :3] - states[-1, :3]):.1f} m"
+    if C is not None:
+        # the same force model without SRP, restarted at the same output times
+        nosrp, *_ = integrate(state0, case["epoch"], case["degree"], case["B"], t_out)
+        kinds = np.array([k for _, k in shadow_log], np.int64)
+        disp = np.linalg.norm(states[:, :3] - nosrp[:, :3], axis=1)
+        result.update(
+            srp_coefficient_m2_kg=np.float64(C), srp_pressure_n_m2=np.float64(SRP_P), au_m=np.float64(AU),
+            shadow_radius_m=np.float64(SHADOW_R), sun_eme2000_m=sun_position_eme2000(case["epoch"] + t_out / DAY),
+            shadow_crossings=np.int64(len(shadow_log)),
+            shadow_event_t_s=np.array([t for t, _ in shadow_log], float), shadow_event_kind=kinds,
+            in_shadow_at_start=np.bool_(shadow_function(state0[:3], sun_position_eme2000(case["epoch"])) < 0.0),
+            nosrp_states=nosrp, nosrp_final_state=nosrp[-1],
+        )
+        n_entries = int(np.sum(kinds < 0))
+        day1 = int(np.searchsorted(t_out, DAY))
+        info += (f"; {len(shadow_log)} shadow crossings ({n_entries} entries), SRP displacement "
+                 f"{disp[day1]:.2f} m at 1 d, {disp[-1]:.2f} m at the end, max {disp.max():.2f} m")
+        if n_entries:  # eclipse lengths
+            times = np.array([t for t, _ in shadow_log])
+            starts = times[kinds < 0]
+            ends = np.array([times[(times > t0) & (kinds > 0)][0] if np.any((times > t0) & (kinds > 0)) else np.nan
+                             for t0 in starts])
+            lengths = (ends - starts)[np.isfinite(ends)] / 60.0
+            if lengths.size:
+                info += f", eclipses {lengths.min():.1f}-{lengths.max():.1f} min"
     if check:  # the reference's own convergence: a looser and a tighter run
         for label, rtol, atol in (("loose", 1e-12, ATOL * 10), ("tight", 3e-14, ATOL / 10)):
-            other, _, _ = integrate(state0, case["epoch"], case["degree"], case["B"], t_out, rtol, atol)
+            other, *_ = integrate(state0, case["epoch"], case["degree"], case["B"], t_out, rtol, atol, C=C)
             diff = float(np.max(np.linalg.norm(other[:, :3] - states[:, :3], axis=1)))
             result[f"convergence_{label}_m"] = np.float64(diff)
             info += f"; {label} (rtol {rtol:g}) max |dr| {diff * 1e3:.3f} mm"
+        if C is not None:
+            # the SRP code with C = 0 (shadow events and restarts, no force) against the no-SRP run
+            zero, *_ = integrate(state0, case["epoch"], case["degree"], case["B"], t_out, C=0.0)
+            diff = float(np.max(np.linalg.norm(zero[:, :3] - result["nosrp_states"][:, :3], axis=1)))
+            result["check_c0_vs_nosrp_m"] = np.float64(diff)
+            info += f"; C = 0 vs no SRP max |dr| {diff * 1e3:.3f} mm"
+            # nu from the position at every evaluation, no stops at the cylinder: a check of the
+            # events (their times and the nu they set) that does not use them. A jump inside a step
+            # costs first order in the step, so the steps are held to 1 s (the first day only: 1e6
+            # evaluations). Without that limit the difference is 131 / 3.9 / 210 mm for f / g / h;
+            # for h, one solve_ivp over the day (no output restarts): 395 mm, steps <= 20 s 17.8 mm,
+            # 5 s 8.3 mm, 1 s 1.9 mm (measured during development): converging to the events' run
+            first = t_out <= DAY
+            direct, *_ = integrate(state0, case["epoch"], case["degree"], case["B"], t_out[first], C=C,
+                                   shadow_events=False, max_step=1.0)
+            diff = float(np.max(np.linalg.norm(direct[:, :3] - states[first, :3], axis=1)))
+            result["check_nu_in_rhs_1d_m"] = np.float64(diff)
+            info += f"; nu in the rhs (no events, steps <= 1 s, 1 d) max |dr| {diff * 1e3:.3f} mm"
     print(info, flush=True)
     return result
+
+
+def verify_existing(out: Path) -> int:
+    """Re-integrate the stored cases without SRP and compare (nothing written): with ``C=None``
+    the states must be bit-identical to the stored ones; with ``C=0`` (the SRP code path: shadow
+    events and restarts, no force) they must agree to the reference's tolerance."""
+    bad = 0
+    for name, case in CASES.items():
+        if case.get("C") is not None or not (out / f"{name}.npz").exists():
+            continue
+        with np.load(out / f"{name}.npz", allow_pickle=False) as data:
+            stored, state0, t_out = data["states"], data["state0"], data["t_s"]
+        same, *_ = integrate(state0, case["epoch"], case["degree"], case["B"], t_out)
+        zero, _, _, log = integrate(state0, case["epoch"], case["degree"], case["B"], t_out, C=0.0)
+        identical = bool(np.array_equal(same, stored))
+        diff = float(np.max(np.linalg.norm(zero[:, :3] - stored[:, :3], axis=1)))
+        bad += (not identical) or diff > 5e-3
+        print(f"{name}: C=None bit-identical to the stored states: {identical}; C=0 ({len(log)} shadow "
+              f"crossings) max |dr| {diff * 1e3:.3f} mm", flush=True)
+    return int(bad > 0)
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--check", action="store_true", help="also run rtol 1e-12 and 3e-14 and store the spread")
     parser.add_argument("--out", type=Path, default=OUT)
+    parser.add_argument("--only", nargs="+", choices=list(CASES), metavar="CASE",
+                        help="write only these cases (default: all)")
+    parser.add_argument("--verify-existing", action="store_true",
+                        help="write nothing: re-integrate the stored no-SRP cases with C=None and C=0 and compare")
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     print(f"scipy {scipy.__version__}, numpy {np.__version__}, heyoka {heyoka.__version__} (data only); "
           f"rtol {RTOL:g}, atol {ATOL[0]:g} m / {ATOL[3]:g} m/s", flush=True)
+    if args.verify_existing:
+        return verify_existing(args.out)
     for name, case in CASES.items():
+        if args.only and name not in args.only:
+            continue
         np.savez_compressed(args.out / f"{name}.npz", **make_case(name, case, args.check))
     return 0
 
