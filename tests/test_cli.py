@@ -402,3 +402,16 @@ def test_batch_writes_an_opm_and_an_oem_per_situation(tmp_path):
         assert len(ccsds_ndm.from_file(str(oem)).segments[0].data.state_vector_numpy) > 10
     cdm_record = next(r for r in records if r["situation"].startswith("cdm:"))
     assert ccsds_ndm.from_file(cdm_record["written"][0]).segment.metadata.object_id == "1999-068A"
+
+
+def test_simulate_and_optimize_take_the_propagator_from_the_command_line():
+    """--propagator numerical moves the example by J2..J6 (the example's debris were placed for two-body
+    motion: its passes move away); an unknown name is a usage error with the closest known one."""
+    kepler = json.loads(run("simulate", str(EXAMPLES / "five_debris.toml"), "--json").stdout)["outcome"]
+    numerical = run("simulate", str(EXAMPLES / "five_debris.toml"), "--json", "--propagator", "numerical")
+    assert numerical.returncode == 0, numerical.stderr
+    moved = json.loads(numerical.stdout)["outcome"]
+    assert moved["total_pc"] < kepler["total_pc"] and moved["conjunctions"] != kepler["conjunctions"]
+    bad = run("optimize", str(EXAMPLES / "five_debris.toml"), "--propagator", "sgp5")
+    assert bad.returncode == 2 and "did you mean 'sgp4'" in bad.stderr and "command line" in bad.stderr
+

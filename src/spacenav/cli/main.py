@@ -24,7 +24,7 @@ from rich.progress import (
 
 from .. import __version__, strict_json
 from ..errors import SpaceNavError
-from ..plugin_names import AGENT_NAMES, DEFAULT_AGENT, PC_METHOD_NAMES
+from ..plugin_names import AGENT_NAMES, DEFAULT_AGENT, PC_METHOD_NAMES, PROPAGATOR_NAMES
 
 if TYPE_CHECKING:
     from ..engine import Environment
@@ -82,6 +82,10 @@ def user_errors(func):
     return wrapper
 
 
+PROPAGATOR_OVERRIDE = typer.Option("--propagator", help="Override the scenario's propagator "
+                                   f"({', '.join(PROPAGATOR_NAMES)}; numerical: J2..J6, drag, solar pressure)")
+
+
 @app.command()
 @user_errors
 def simulate(
@@ -92,14 +96,15 @@ def simulate(
                                                   f"({', '.join(sorted(PC_METHOD_NAMES))})")] = None,
     screening_distance_m: Annotated[float | None, typer.Option("--screening-distance-m", help="Override the "
                                                                "screening distance (m)")] = None,
+    propagator: Annotated[str | None, PROPAGATOR_OVERRIDE] = None,
 ) -> None:
     """Simulate a situation, without or with a maneuver plan: conjunctions and result values."""
     from ..io.plans import read_plan
     from ..planning import simulate as simulate_plan
     from .render import print_simulation
 
-    overrides = {k: v for k, v in (("pc_method", pc_method), ("screening_distance_m", screening_distance_m))
-                 if v is not None}
+    overrides = {k: v for k, v in (("pc_method", pc_method), ("screening_distance_m", screening_distance_m),
+                                   ("propagator", propagator)) if v is not None}
     _, env = _load(scenario, overrides)
     sim = simulate_plan(env, read_plan(plan, env) if plan is not None else None, source=str(plan))
     if as_json:
@@ -185,6 +190,7 @@ def optimize(
     max_rounds: Annotated[int, MAX_ROUNDS_OPTION] = 3,
     objective: Annotated[str, OBJECTIVE_OPTION] = "reward",
     pc_max: Annotated[float | None, PC_MAX_OPTION] = None,
+    propagator: Annotated[str | None, PROPAGATOR_OVERRIDE] = None,
 ) -> None:
     """Find the maneuver plan that maximizes the situation's reward, or with --objective min-dv the
     cheapest that meets --pc-max (with --catalog: re-screened against the whole catalog, planning
@@ -192,7 +198,8 @@ def optimize(
     from ..io.plans import write_plan
 
     _check_agent(agent)
-    _, env = _load(scenario, {"pc_method": pc_method} if pc_method else {}, objective, pc_max)
+    overrides = {k: v for k, v in (("pc_method", pc_method), ("propagator", propagator)) if v is not None}
+    _, env = _load(scenario, overrides, objective, pc_max)
     from ..planning import plan_situation
 
     run, rescreen = _planner(agent, seed, maneuvers, return_impulse, as_json, catalog, duplicates, rescreen_km,
