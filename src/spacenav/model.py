@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from .constants import ELEMENT_NAMES, MU_EARTH, SECONDS_PER_DAY
+from .constants import ELEMENT_NAMES, MAX_GRAVITY_DEGREE, MU_EARTH, SECONDS_PER_DAY
 from .core import frames, kepler
 from .errors import PlanError, ScenarioError, SpaceNavError
 from .ranges import RANGES, check_covariance_bounds, check_number
@@ -465,8 +465,8 @@ class ModelSettings:
             object.__setattr__(self, "grid_step_s", _positive(self.grid_step_s, "grid_step_s"))
         degree = self.gravity_degree
         if isinstance(degree, bool) or not isinstance(degree, (int, np.integer)) or not (
-                degree == 0 or 2 <= degree <= 20):
-            raise ScenarioError("must be 0 (a point mass) or a whole number from 2 (J2 only) to 20",
+                degree == 0 or 2 <= degree <= MAX_GRAVITY_DEGREE):
+            raise ScenarioError(f"must be 0 (a point mass) or a whole number from 2 (J2 only) to {MAX_GRAVITY_DEGREE}",
                                 field="gravity_degree", value=degree)
         object.__setattr__(self, "gravity_degree", int(degree))
         if self.density_model not in ("exponential", "none"):

@@ -58,6 +58,7 @@ from ..constants import (
     EARTH_EQUATORIAL_RADIUS_M,
     EARTH_FLATTENING,
     EARTH_ROTATION_RATE_RAD_S,
+    MAX_GRAVITY_DEGREE,
     SECONDS_PER_DAY,
 )
 from ..core import frames
@@ -70,10 +71,10 @@ from .propagator import KeplerPropagator
 if TYPE_CHECKING:  # a plug-in takes the domain's Situation but never imports the domain
     from ..model import Situation
 
-__all__ = ["MAX_GRAVITY_DEGREE", "REENTRY_ALTITUDE_M", "NumericalPropagator", "Trajectory", "integrator"]
+__all__ = ["ASTRONOMICAL_UNIT_M", "BSTAR_TO_BALLISTIC_M2_KG", "MAX_GRAVITY_DEGREE", "REENTRY_ALTITUDE_M",
+           "SOLAR_PRESSURE_N_M2", "NumericalPropagator", "Trajectory", "ballistic_coefficient_from_bstar",
+           "deviation_beyond_first_order", "integrator", "sun_position_m"]
 
-#: highest degree of the zonal field (the integrator's size grows with it)
-MAX_GRAVITY_DEGREE = 20
 #: an object whose geocentric altitude falls below this has re-entered (m)
 REENTRY_ALTITUDE_M = 80e3
 #: each trajectory reaches this far beyond the situation's interval (s)
