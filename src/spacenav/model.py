@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from .constants import ELEMENT_NAMES, MAX_GRAVITY_DEGREE, MU_EARTH, SECONDS_PER_DAY
+from .constants import DENSITY_MODELS, ELEMENT_NAMES, MAX_GRAVITY_DEGREE, MU_EARTH, SECONDS_PER_DAY
 from .core import frames, kepler
 from .errors import PlanError, ScenarioError, SpaceNavError
 from .ranges import RANGES, check_covariance_bounds, check_number
@@ -469,8 +469,8 @@ class ModelSettings:
             raise ScenarioError(f"must be 0 (a point mass) or a whole number from 2 (J2 only) to {MAX_GRAVITY_DEGREE}",
                                 field="gravity_degree", value=degree)
         object.__setattr__(self, "gravity_degree", int(degree))
-        if self.density_model not in ("exponential", "none"):
-            raise ScenarioError("unknown density model (known: exponential, none)", field="density_model",
+        if self.density_model not in DENSITY_MODELS:
+            raise ScenarioError(f"unknown density model (known: {', '.join(DENSITY_MODELS)})", field="density_model",
                                 value=self.density_model)
 
 

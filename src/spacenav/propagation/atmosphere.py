@@ -19,7 +19,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..constants import EARTH_EQUATORIAL_RADIUS_M, EARTH_FLATTENING
+from ..constants import DENSITY_MODELS, EARTH_EQUATORIAL_RADIUS_M, EARTH_FLATTENING
+
+__all__ = ["DENSITY_MODELS", "EXPONENTIAL_TABLE", "exponential_density", "geodetic_altitude_m"]
 
 #: (base altitude km, density at it kg/m^3, scale height km): Vallado (2013) Table 8-4
 EXPONENTIAL_TABLE = (
@@ -32,8 +34,6 @@ EXPONENTIAL_TABLE = (
     (700.0, 3.614e-14, 88.667), (800.0, 1.170e-14, 124.64), (900.0, 5.245e-15, 181.05), (1000.0, 3.019e-15, 268.00),
 )
 
-#: the density models the numerical propagator knows (ModelSettings.density_model)
-DENSITY_MODELS = ("exponential", "none")
 
 
 def geodetic_altitude_m(r_tod: np.ndarray) -> np.ndarray:

@@ -65,7 +65,7 @@ from ..core import frames
 from ..core.frames import TT_MINUS_UTC_S, tod_to_eme2000_matrix
 from ..epochs import JD_MJD2000, mjd2000_to_iso
 from ..errors import ScenarioError
-from .atmosphere import DENSITY_MODELS, EXPONENTIAL_TABLE, geodetic_altitude_m
+from .atmosphere import EXPONENTIAL_TABLE, geodetic_altitude_m
 from .propagator import KeplerPropagator
 
 if TYPE_CHECKING:  # a plug-in takes the domain's Situation but never imports the domain
@@ -332,8 +332,9 @@ class Trajectory:
                 self.start_s = reached
         return steps
 
-    def _full_states(self, t: np.ndarray) -> np.ndarray:
-        """(T, n) integrator states (6, or 42 with the transition matrix) at times t (T,)."""
+    def full_states(self, t: np.ndarray) -> np.ndarray:
+        """(T, n) integrator states at times t (T,): 6, or 42 with a variational integrator (then,
+        row-major, the state transition matrices d state(t) / d state(epoch))."""
         t = np.asarray(t, dtype=float)
         n = self._ta.state.size
         out = np.full((t.size, n), np.nan)
@@ -361,16 +362,7 @@ class Trajectory:
         return out
 
     def states(self, t: np.ndarray) -> np.ndarray:
-        return self._full_states(t)[:, :6]
-
-    def full_states(self, t: np.ndarray) -> np.ndarray:
-        """(T, 42) states and, row-major, the state transition matrices d state(t) / d state(epoch)
-        (a variational integrator)."""
-        return self._full_states(t)
-
-    def transition(self, t: np.ndarray) -> np.ndarray:
-        """(T, 6, 6) state transition matrices d state(t) / d state(epoch) (a variational integrator)."""
-        return self._full_states(t)[:, 6:42].reshape(-1, 6, 6)
+        return self.full_states(t)[:, :6]
 
 
 #: relative size of the two-body difference that gives two-body dynamics' first-order deviation
@@ -405,10 +397,7 @@ class NumericalPropagator(KeplerPropagator):
         model = situation.model
         self.situation = situation
         self.mu = model.mu
-        degree, density = model.gravity_degree, model.density_model
-        if density not in DENSITY_MODELS:
-            raise ScenarioError(f"unknown density model (known: {', '.join(DENSITY_MODELS)})", field="density_model",
-                                value=density)
+        degree, density = model.gravity_degree, model.density_model  # both checked by ModelSettings
         ta = integrator(int(degree), density, float(model.mu))
         ta_variational = integrator(int(degree), density, float(model.mu), variational=True)
         start = situation.start_mjd2000
@@ -441,20 +430,16 @@ class NumericalPropagator(KeplerPropagator):
         self.object_states0 = (np.array([o.states(np.zeros(1))[0] for o in self.objects]) if self.objects
                                else np.zeros((0, 6)))
 
-    def _reference_full(self, t: np.ndarray) -> np.ndarray:
-        """The protected object's unmaneuvered state and transition matrix from its epoch, (..., 42),
-        at times t (...,) s (NaN -> NaN)."""
-        t = np.asarray(t, dtype=float)
-        out = np.full((*t.shape, 42), np.nan)
+    def _reference_at_unique_times(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The protected object's unmaneuvered state and transition matrix from its epoch at the
+        distinct finite times of t (...,) s: (states (U, 42), each time's row (...,) in them, which
+        times are finite (...,)). Plans share their grid times: each is evaluated once."""
         finite = np.isfinite(t)
         times, inverse = np.unique(t[finite], return_inverse=True)
-        if times.size:
-            out[finite] = self.protected.full_states(times)[inverse]
-        return out
-
-    def _reference(self, t: np.ndarray) -> np.ndarray:
-        """Unmaneuvered states (..., 6) of the protected object at times t (...,) s (NaN -> NaN)."""
-        return self._reference_full(t)[..., :6]
+        full = self.protected.full_states(times) if times.size else np.zeros((0, 42))
+        index = np.zeros(t.shape, dtype=np.intp)
+        index[finite] = inverse
+        return full, index, finite
 
     def propagate(self, states: np.ndarray, t0: np.ndarray, t: np.ndarray) -> np.ndarray:
         """States off the reference: the reference, plus the deviation to first order by the numerical
@@ -468,20 +453,18 @@ class NumericalPropagator(KeplerPropagator):
         the perturbations' share of the dynamics (measured: ``tests/test_numerical_propagator.py``).
         """
         states, t0, t = (np.asarray(a, dtype=float) for a in (states, t0, t))
-        full0 = self._reference_full(t0)
-        finite = np.isfinite(t)
-        times, inverse = np.unique(t[finite], return_inverse=True)  # plans share their grid times
-        full = self.protected.full_states(times) if times.size else np.zeros((0, 42))
-        index = np.zeros(t.shape, dtype=np.intp)
-        index[finite] = inverse
+        unique0, index0, finite0 = self._reference_at_unique_times(t0)
+        full0 = np.full((t0.size, 42), np.nan)
+        full0[finite0] = unique0[index0[finite0]]
+        full, index, finite = self._reference_at_unique_times(t)
         out = np.full((*t.shape, 6), np.nan)
-        out[finite] = full[inverse, :6]
+        out[finite] = full[index[finite], :6]
         d0 = states - full0[:, :6]
         rows = np.nonzero(np.any(d0 != 0.0, axis=1))[0]
-        if rows.size and times.size:
+        if rows.size and full.size:
             d0, ref0, t0r, tr = d0[rows], full0[rows, :6], t0[rows], t[rows]
             y = np.linalg.solve(full0[rows, 6:].reshape(-1, 6, 6), d0[..., None])[..., 0]  # Phi(t0, te)^-1 d
-            if times.size <= 2 * tr.shape[1]:  # the rows share their times (a grid): Phi y once per time
+            if len(full) <= 2 * tr.shape[1]:  # the rows share their times (a grid): Phi y once per time
                 linear = np.einsum("uij,bj->bui", full[:, 6:].reshape(-1, 6, 6), y)
                 linear = np.take_along_axis(linear, index[rows][..., None], axis=1)
             else:  # each row its own times (the TCA refinement)
