@@ -35,6 +35,8 @@ REWARD_COMPONENTS: dict[str, str] = {
 MAX_ANGLE_RAD = 1000 * 2 * math.pi
 #: Largest accepted position standard deviation (m): beyond, Pc is meaningless.
 MAX_SIGMA_M = RANGES["sigma_m"].high
+#: when an uncertainty holds (``Uncertainty.given_at``): at every TCA, or at the object's epoch
+COVARIANCE_EPOCHS = ("tca", "epoch")
 
 #: Pc above which a conjunction is dangerous when the reward has no Pc threshold (the paper's).
 DEFAULT_DANGER_PC = 1e-4
@@ -213,17 +215,29 @@ class Uncertainty:
     Give either per-axis RTN standard deviations ``sigma_rtn_m`` (m) or a symmetric
     ``covariance`` (3x3 position in m^2, or 6x6 state in m^2, m^2/s, m^2/s^2) in
     ``frame`` "RTN" or "ECI".
+
+    ``given_at`` says when it holds: "tca" (the default, as a CDM gives it) at every close
+    approach, the same in the frame given; "epoch": at the object's own epoch (its orbit
+    determination), a 6x6 state covariance that the engine carries to each approach's TCA with the
+    state transition matrix of the object's propagator, ``C(t) = Phi(t, t_epoch) C Phi^T``.
     """
 
     sigma_rtn_m: tuple[float, float, float] | None = None
     covariance: tuple[tuple[float, ...], ...] | None = None
     frame: str = "RTN"
+    given_at: str = "tca"
 
     def __post_init__(self) -> None:
         if (self.sigma_rtn_m is None) == (self.covariance is None):
             raise ScenarioError("give exactly one of 'sigma_rtn_m' or 'covariance'", has_value=False)
         if self.frame not in ("RTN", "ECI"):
             raise ScenarioError("frame must be 'RTN' or 'ECI'", field="frame", value=self.frame)
+        if self.given_at not in COVARIANCE_EPOCHS:
+            raise ScenarioError(f"given_at must be one of {', '.join(map(repr, COVARIANCE_EPOCHS))}",
+                                field="given_at", value=self.given_at)
+        if self.given_at == "epoch" and (self.covariance is None or len(self.covariance) != 6):
+            raise ScenarioError("a covariance given at the epoch must be a 6x6 state covariance: its velocity "
+                                "part drives the growth to TCA", field="covariance", has_value=False)
         if self.sigma_rtn_m is not None:
             sig = check_vector(self.sigma_rtn_m, "sigma_rtn_m")
             for k, s in enumerate(sig):
@@ -259,6 +273,11 @@ class Uncertainty:
                                     f"{lowest:.6g} m^2)", field="covariance", value=[list(r) for r in mat[:3]])
             check_covariance_bounds(arr, "covariance")
             object.__setattr__(self, "covariance", mat)
+
+    @property
+    def propagated(self) -> bool:
+        """Whether the covariance is given at the object's epoch and carried to each TCA."""
+        return self.given_at == "epoch"
 
     def position_covariance(self) -> np.ndarray:
         """(3, 3) position covariance (m^2) in the uncertainty's own frame."""
@@ -377,6 +396,39 @@ class SpaceObject:
 # ----------------------------------------------------------------------------- requirements
 
 @dataclass(frozen=True)
+class ExecutionError:
+    """How well the thrusters execute a planned burn, as 1-sigma Gaussian errors.
+
+    magnitude_percent : error of |dv| in % of it (along the burn);
+    pointing_deg : error of the direction, per axis perpendicular to the burn (deg).
+
+    An executed burn ``dv`` adds the velocity covariance (ECI, m^2/s^2)
+    ``(s_m |dv|)^2 u u^T + (s_p |dv|)^2 (I - u u^T)``, ``u = dv / |dv|``, at its epoch; the engine
+    carries it to each later TCA with the state transition matrix (small-angle pointing errors:
+    :func:`spacenav.collision.covariance.execution_covariance`).
+    """
+
+    magnitude_percent: float = 0.0
+    pointing_deg: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "magnitude_percent",
+                           check_range("execution_magnitude_percent", self.magnitude_percent, "magnitude_percent"))
+        object.__setattr__(self, "pointing_deg",
+                           check_range("execution_pointing_deg", self.pointing_deg, "pointing_deg"))
+
+    @property
+    def magnitude_sigma(self) -> float:
+        """1-sigma magnitude error as a fraction of |dv|."""
+        return self.magnitude_percent / 100.0
+
+    @property
+    def pointing_sigma_rad(self) -> float:
+        """1-sigma pointing error per perpendicular axis (rad)."""
+        return math.radians(self.pointing_deg)
+
+
+@dataclass(frozen=True)
 class Requirements:
     """What the operator asks of a plan.
 
@@ -386,12 +438,16 @@ class Requirements:
     fuel_budget_mps : hard limit on the plan's total |dv|.
     maneuver_window_mjd2000 : (start, end) inside which impulses may be placed;
         ``None`` means the situation interval.
+    execution_error : the burns' execution error (:class:`ExecutionError`); ``None``: burns
+        are executed exactly. It widens the protected object's covariance after each burn, so
+        the Pc of a plan includes it.
     """
 
     thresholds: Mapping[str, float | None] = field(default_factory=lambda: dict(PAPER_THRESHOLDS))
     max_dv_per_impulse_mps: float | None = None
     fuel_budget_mps: float | None = None
     maneuver_window_mjd2000: tuple[float, float] | None = None
+    execution_error: ExecutionError | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.thresholds, Mapping):
@@ -420,6 +476,9 @@ class Requirements:
                 raise ScenarioError("maneuver window must end after it starts", field="maneuver_window_mjd2000",
                                     value=list(w))
             object.__setattr__(self, "maneuver_window_mjd2000", w)
+        if self.execution_error is not None and not isinstance(self.execution_error, ExecutionError):
+            raise ScenarioError("must be an ExecutionError (magnitude_percent, pointing_deg)", field="execution_error",
+                                value=self.execution_error)
 
 
 @dataclass(frozen=True)

@@ -57,6 +57,10 @@ RANGES: dict[str, AcceptedRange] = {
     "pc_threshold": AcceptedRange(1e-15, 1.0, "", "a probability; the floor keeps the Pc term of the reward "
                                                    "finite (Pc / threshold <= 1e15)"),
     "dv_mps": AcceptedRange(0.0, 1.0e4, "m/s", "an impulse, a delta-v cap or a fuel budget"),
+    "execution_magnitude_percent": AcceptedRange(0.0, 100.0, "%", "a 1-sigma error of a burn's magnitude, in % of "
+                                                 "it (thrusters: ~1-5 %)"),
+    "execution_pointing_deg": AcceptedRange(0.0, 45.0, "deg", "a 1-sigma error of a burn's direction per "
+                                            "perpendicular axis (attitude control: ~0.1-2 deg)"),
     "norad": AcceptedRange(1, 999_999_999, "", "a NORAD catalog number (OMM allows nine digits)"),
     "ballistic_coefficient_m2_kg": AcceptedRange(0.0, 10.0, "m^2/kg", "Cd A / m: about 0.002 (a dense satellite) to "
                                                  "0.1 (a light panel); 10 is a sheet of foil"),

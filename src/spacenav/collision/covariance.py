@@ -140,3 +140,29 @@ def remediate_2x2(cov: np.ndarray, hbr: np.ndarray, *, warn: bool = True) -> np.
             message += f"; {n_failed} could not be remediated (Pc is NaN)"
         warnings.warn(message, CovarianceWarning, stacklevel=3)
     return c
+
+
+def execution_covariance(dv_eci: np.ndarray, magnitude_sigma: float, pointing_sigma_rad: float) -> np.ndarray:
+    """Velocity covariance (..., 3, 3) in m^2/s^2 that executing burns ``dv_eci`` (..., 3) m/s adds.
+
+    A 1-sigma magnitude error ``magnitude_sigma`` (a fraction of |dv|) along the burn and a
+    pointing error ``pointing_sigma_rad`` per axis perpendicular to it (small angles: the
+    perpendicular error is |dv| times the angle): ``(s_m |dv|)^2 u u^T + (s_p |dv|)^2 (I - u u^T)``
+    with ``u = dv / |dv|`` (the linearised execution-error model of e.g. Gates (1963), "A simplified
+    model of midcourse maneuver execution errors", JPL TR 32-504, without its fixed parts). Zero for
+    a zero burn.
+    """
+    dv = np.asarray(dv_eci, dtype=float)
+    size = np.linalg.norm(dv, axis=-1, keepdims=True)
+    u = np.divide(dv, size, out=np.zeros_like(dv), where=size > 0.0)
+    along = u[..., :, None] * u[..., None, :]
+    across = np.eye(3) * (size[..., None] > 0.0) - along
+    size2 = size[..., None] ** 2
+    return size2 * (magnitude_sigma**2 * along + pointing_sigma_rad**2 * across)
+
+
+def propagate_covariance(cov: np.ndarray, transition: np.ndarray) -> np.ndarray:
+    """Covariances (..., 6, 6) carried by state transition matrices (..., 6, 6): ``Phi C Phi^T``,
+    symmetrised (linear propagation of a Gaussian state error, e.g. Vallado (2013) 10.6)."""
+    out = transition @ cov @ np.swapaxes(transition, -1, -2)
+    return 0.5 * (out + np.swapaxes(out, -1, -2))

@@ -353,3 +353,28 @@ def two_body_acceleration(r: np.ndarray, mu: float) -> np.ndarray:
     r = np.asarray(r, dtype=float)
     rn = np.linalg.norm(r, axis=-1, keepdims=True)
     return -mu * r / rn**3
+
+
+#: relative sizes of the central differences of :func:`transition_matrices`, of |r| and of |v|
+_TRANSITION_STEP = 1e-6
+
+
+def transition_matrices(states: np.ndarray, dt: np.ndarray, mu: float) -> np.ndarray:
+    """Two-body state transition matrices ``d s(t0 + dt) / d s(t0)``, (B, 6, 6), of states (B, 6)
+    (m, m/s, ECI) over dt (B,) s.
+
+    By central differences of :func:`propagate`, steps 1e-6 of |r| in position and of |v| in
+    velocity: the truncation error is of order step^2 (~1e-12 relative) and the rounding error
+    ~1e-10 relative. Against the covariances that Alfano (2009, AAS 09-233) propagated from epoch
+    to TCA: within 0.2 % per element (``tests/test_covariance_propagation.py``).
+    """
+    states = np.asarray(states, dtype=np.float64).reshape(-1, 6)
+    dt = np.asarray(dt, dtype=np.float64).reshape(-1)
+    step = _TRANSITION_STEP * np.concatenate([np.repeat(np.linalg.norm(states[:, :3], axis=1)[:, None], 3, 1),
+                                              np.repeat(np.linalg.norm(states[:, 3:], axis=1)[:, None], 3, 1)],
+                                             axis=1)  # (B, 6)
+    kicks = step[:, :, None] * np.eye(6)  # (B, 6 columns, 6)
+    shifted = np.concatenate([states[:, None] + kicks, states[:, None] - kicks], axis=1)  # (B, 12, 6)
+    moved = propagate(shifted.reshape(-1, 6), np.repeat(dt, 12)[:, None], mu).reshape(-1, 2, 6, 6)
+    columns = (moved[:, 0] - moved[:, 1]) / (2.0 * step[:, :, None])  # (B, column, row)
+    return np.ascontiguousarray(columns.transpose(0, 2, 1))

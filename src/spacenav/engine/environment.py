@@ -31,6 +31,7 @@ from ..collision import (
     principal_axes,
     project_to_encounter_plane,
 )
+from ..collision.covariance import execution_covariance, propagate_covariance
 from ..collision.encounter import radial_encounter_basis
 from ..constants import ELEMENT_NAMES, NONSINGULAR_NAMES, SECONDS_PER_DAY
 from ..core import distance_minima, frames, kepler
@@ -242,6 +243,19 @@ class Environment:
         self._uncertainty = [obj.uncertainty for _, obj in everyone]
         self._position_covariance = np.array([u.position_covariance() for u in self._uncertainty])
         self._covariance_rotates = np.array([u.position_covariance_rotates for u in self._uncertainty])
+        #: ECI 6x6 covariances at the epoch of the objects whose covariance is given there (index as
+        #: _uncertainty), carried to each TCA by the propagator's transition matrices
+        self._epoch_covariance = {}
+        for k, (_, obj) in enumerate(everyone):
+            if obj.uncertainty.propagated:
+                state = obj.state_vector(sit.model.mu)
+                self._epoch_covariance[k] = obj.uncertainty.state_covariance_eci(state[:3], state[3:])
+        execution = sit.requirements.execution_error
+        #: the burns' execution error as (magnitude fraction, pointing rad), or None
+        self._execution = (None if execution is None or execution.magnitude_percent == execution.pointing_deg == 0.0
+                           else (execution.magnitude_sigma, execution.pointing_sigma_rad))
+        #: whether the covariances at a TCA depend on its time or the plan (else the fixed ones apply)
+        self._covariances_vary = bool(self._epoch_covariance) or self._execution is not None
         hbr = sit.model.hard_body_radius_m
         self.hard_body_radius_m = np.array(
             [hbr if hbr is not None else sit.protected.radius_m + o.radius_m for o in sit.objects])
@@ -545,7 +559,9 @@ class Environment:
         if not keep.all():
             cand_i, cand_f, tca, p_state, o_state, dr, dv, miss = (
                 x[keep] for x in (cand_i, cand_f, tca, p_state, o_state, dr, dv, miss))
-        pc = self._pc(cand_i[:, 1], p_state, o_state, dr, _encounter_velocity(dr, dv, cand_i[:, 3]))
+        covariances = (self._approach_covariances(cand_i[:, 0], cand_i[:, 1], tca, p_state, o_state, tau, pre, post)
+                       if self._covariances_vary else None)
+        pc = self._pc(cand_i[:, 1], p_state, o_state, dr, _encounter_velocity(dr, dv, cand_i[:, 3]), covariances)
         step = (np.searchsorted(self.t_grid, cand_f[:, 4], side="right") - 1).clip(0, self.t_grid.size - 2)
         return {"plan": cand_i[:, 0], "object": cand_i[:, 1], "kind": cand_i[:, 3], "tca": tca, "miss": miss,
                 "speed": _norms(dv), "pc": pc, "step": step,
@@ -760,17 +776,61 @@ class Environment:
             t[active[~done]] = t_new[~done]
             active = active[~done]
 
-    def _pc(self, obj, p_state, o_state, dr, dv):
+    def _approach_covariances(self, plan, obj, tca, p_state, o_state, tau, pre, post):
+        """6x6 ECI covariances (C, 6, 6) of the protected object and of the other at C approaches of
+        plans ``plan`` (C,) with objects ``obj`` (C,) at times ``tca`` (C,) s, states (C, 6).
+
+        A covariance given at TCA is the same at every approach (turned with the state when given in
+        RTN); one given at its object's epoch is carried to the TCA, ``Phi(tca, te) C Phi^T``
+        (:meth:`Propagator.epoch_transition`; the protected object's along its unmaneuvered
+        trajectory: a burn changes Phi to second order). With an execution error each burn of the
+        plan before the TCA adds its velocity covariance carried from the burn,
+        ``Phi(tca, tb)[:, 3:] C_dv Phi(tca, tb)[:, 3:]^T`` (:meth:`Propagator.transition` through
+        the post-burn state). Burn times ``tau`` (P, M) s, pre- and post-burn states (P, M, 6).
+        """
+        cov_p = np.empty((obj.size, 6, 6))
+        cov_o = np.empty_like(cov_p)
+        if 0 in self._epoch_covariance:
+            cov_p[:] = propagate_covariance(self._epoch_covariance[0], self.propagator.epoch_transition(0, tca))
+        else:
+            cov_p[:] = self._uncertainty[0].state_covariance_eci(p_state[:, :3], p_state[:, 3:])
+        for k in np.unique(obj):
+            rows = np.nonzero(obj == k)[0]
+            if k + 1 in self._epoch_covariance:
+                phi = self.propagator.epoch_transition(int(k) + 1, tca[rows])
+                cov_o[rows] = propagate_covariance(self._epoch_covariance[k + 1], phi)
+            else:
+                cov_o[rows] = self._uncertainty[k + 1].state_covariance_eci(o_state[rows, :3], o_state[rows, 3:])
+        if self._execution is not None and tau.shape[1]:
+            dv_eci = post[..., 3:] - pre[..., 3:]
+            rows, burn = np.nonzero((tau[plan] < tca[:, None]) & np.any(dv_eci[plan] != 0.0, axis=2))
+            if rows.size:
+                p = plan[rows]
+                phi_v = self.propagator.transition(post[p, burn], tau[p, burn], tca[rows])[:, :, 3:]
+                c_dv = execution_covariance(dv_eci[p, burn], *self._execution)
+                np.add.at(cov_p, rows, phi_v @ c_dv @ np.swapaxes(phi_v, -1, -2))
+        return cov_p, cov_o
+
+    def _pc(self, obj, p_state, o_state, dr, dv, covariances=None):
         """Pc of each approach with the situation's method (spacenav.collision).
 
         Encounter-plane methods get the miss and combined covariance projected on
         the plane perpendicular to ``dv`` (the relative velocity, or its part
         perpendicular to the miss at a kink minimum); states methods get both
         states and 6x6 covariances (zero velocity block for position-only ones).
+        ``covariances``: both objects' (C, 6, 6) from :meth:`_approach_covariances` when they
+        vary, else None (the fixed ones).
         """
         if obj.size == 0:
             return np.zeros(0)
         hbr = self.hard_body_radius_m[obj]
+        if covariances is not None:
+            cov_p, cov_o = covariances
+            if self.pc_method.inputs != "states":
+                miss2, cov2 = project_to_encounter_plane(dr, dv, cov_p[:, :3, :3] + cov_o[:, :3, :3])
+                return np.asarray(self.pc_method.function(miss2, cov2, hbr), dtype=float)
+            return np.asarray(self.pc_method.function(p_state[:, :3], p_state[:, 3:], cov_p,
+                                                      o_state[:, :3], o_state[:, 3:], cov_o, hbr), dtype=float)
         if self.pc_method.inputs != "states":
             pairs = np.zeros(obj.size, dtype=np.int64), np.ascontiguousarray(obj + 1, dtype=np.int64)
             cov = frames.combined_position_covariance(self._position_covariance, self._covariance_rotates, *pairs,
@@ -825,9 +885,28 @@ class Environment:
         approach row of ``batch``."""
         k = int(batch.approach_object[row])
         p_state, o_state = batch.approach_states[row]
-        cov_p = self._uncertainty[0].state_covariance_eci(p_state[:3], p_state[3:])
-        cov_o = self._uncertainty[k + 1].state_covariance_eci(o_state[:3], o_state[3:])
+        if self._covariances_vary:
+            tau, pre, post = self._burns_of(batch, int(batch.approach_plan[row]))
+            (cov_p,), (cov_o,) = self._approach_covariances(
+                np.zeros(1, dtype=np.intp), np.array([k]), batch.approach_tca_s[row:row + 1], p_state[None],
+                o_state[None], tau, pre, post)
+        else:
+            cov_p = self._uncertainty[0].state_covariance_eci(p_state[:3], p_state[3:])
+            cov_o = self._uncertainty[k + 1].state_covariance_eci(o_state[:3], o_state[3:])
         return p_state, o_state, cov_p, cov_o, float(self.hard_body_radius_m[k])
+
+    def _burns_of(self, batch: OutcomeBatch, plan: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Burn times (1, M) s and pre- and post-burn states (1, M, 6) of one plan of ``batch``."""
+        if self._execution is None:
+            return np.zeros((1, 0)), np.zeros((1, 0, 6)), np.zeros((1, 0, 6))
+        if batch.plans is None:
+            raise PlanError("with an execution error, examining an approach needs the plans: evaluate a list of "
+                            "ManeuverPlans, not a PlanBatch", field="plans", has_value=False)
+        the_plan = batch.plans[plan]
+        _, pre, post = self.burn_states([the_plan])
+        tau = np.array([[(i.epoch_mjd2000 - self.situation.start_mjd2000) * SECONDS_PER_DAY
+                         for i in the_plan.impulses]]).reshape(1, -1)
+        return tau, pre, post
 
     def encounter_planes(self, batch: OutcomeBatch, plan: int = 0) -> list[EncounterPlane]:
         """The encounter-plane picture of each TCA approach of one plan, in TCA order.

@@ -21,6 +21,7 @@ from ..errors import FormatError, ScenarioError, SpaceNavError, missing
 from ..model import (
     ELEMENT_NAMES,
     CartesianState,
+    ExecutionError,
     KeplerianElements,
     MeanElements,
     ModelSettings,
@@ -36,13 +37,15 @@ SCHEMA_VERSION = 1
 _TOP = {"schema_version", "name", "start_mjd2000", "end_mjd2000", "model", "requirements", "protected", "objects"}
 _OBJECT = {"name", "epoch_mjd2000", "radius_m", "elements", "r_m", "v_mps", "omm", "tle", "norad", "uncertainty",
            "pass_window_mjd2000", "ballistic_coefficient_m2_kg", "srp_coefficient_m2_kg"}
-_UNCERTAINTY = {"sigma_rtn_m", "covariance", "frame"}
+_UNCERTAINTY = {"sigma_rtn_m", "covariance", "frame", "given_at"}
 _MODEL = {"propagator", "pc_method", "screening_distance_m", "mu", "hard_body_radius_m", "reward", "grid_step_s",
           "gravity_degree", "density_model"}
 #: model keys written only when they differ from their default (the numerical propagator's; a situation
 #: written before they existed keeps its text, and its key in the web app's store)
 _MODEL_WRITTEN_WHEN_SET = {"gravity_degree": 6, "density_model": "exponential"}
-_REQUIREMENTS = {"thresholds", "max_dv_per_impulse_mps", "fuel_budget_mps", "maneuver_window_mjd2000"}
+_REQUIREMENTS = {"thresholds", "max_dv_per_impulse_mps", "fuel_budget_mps", "maneuver_window_mjd2000",
+                 "execution_error"}
+_EXECUTION_ERROR = {"magnitude_percent", "pointing_deg"}
 
 
 def _table(data: Any, where: str) -> Mapping[str, Any]:
@@ -106,7 +109,7 @@ def _object_from_dict(data: Any, where: str) -> SpaceObject:
         _check_keys(u, _UNCERTAINTY, f"{where}.uncertainty")
         try:
             unc = Uncertainty(sigma_rtn_m=u.get("sigma_rtn_m"), covariance=u.get("covariance"),
-                              frame=u.get("frame", "RTN"))
+                              frame=u.get("frame", "RTN"), given_at=u.get("given_at", "tca"))
         except SpaceNavError as err:
             raise err.within(f"{where}.uncertainty") from None
     try:
@@ -138,6 +141,14 @@ def situation_from_dict(data: Any, *, source: str | None = None) -> Situation:
         kwargs = dict(req_data)
         if "thresholds" in kwargs:
             kwargs["thresholds"] = dict(_table(kwargs["thresholds"], "requirements.thresholds"))
+        if "execution_error" in kwargs:
+            where = "requirements.execution_error"
+            execution = _table(kwargs["execution_error"], where)
+            _check_keys(execution, _EXECUTION_ERROR, where)
+            try:
+                kwargs["execution_error"] = ExecutionError(**execution)
+            except SpaceNavError as err:
+                raise err.within(where) from None
         try:
             requirements = Requirements(**kwargs)
         except SpaceNavError as err:
@@ -181,6 +192,8 @@ def _object_to_dict(obj: SpaceObject) -> dict[str, Any]:
             out["uncertainty"] = {"sigma_rtn_m": list(u.sigma_rtn_m)}
         else:
             out["uncertainty"] = {"covariance": [list(r) for r in u.covariance], "frame": u.frame}
+            if u.propagated:  # written only when not the default: older files keep their text
+                out["uncertainty"]["given_at"] = u.given_at
     return out
 
 
@@ -196,6 +209,9 @@ def situation_to_dict(situation: Situation) -> dict[str, Any]:
             requirements[key] = getattr(r, key)
     if r.maneuver_window_mjd2000 is not None:
         requirements["maneuver_window_mjd2000"] = list(r.maneuver_window_mjd2000)
+    if r.execution_error is not None:
+        requirements["execution_error"] = {"magnitude_percent": r.execution_error.magnitude_percent,
+                                           "pointing_deg": r.execution_error.pointing_deg}
     return {
         "schema_version": SCHEMA_VERSION,
         "name": situation.name,

@@ -68,6 +68,24 @@ class Propagator:
         index = np.asarray(index, dtype=np.intp)
         return self._two_body(self.object_states0[index], np.zeros(index.size), np.asarray(t, float)[:, None])[:, 0]
 
+    def transition(self, states: np.ndarray, t0: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """State transition matrices ``d s(t) / d s(t0)`` (C, 6, 6) of the protected trajectories
+        through ``states`` (C, 6) at times t0 (C,), to times t (C,) s. Here two-body
+        (:func:`spacenav.core.kepler.transition_matrices`): exact for ``kepler``, an approximation
+        of the perturbed motion for the others unless they override it."""
+        return kepler.transition_matrices(states, np.asarray(t, float) - np.asarray(t0, float), self.mu)
+
+    def epoch_transition(self, k: int, t: np.ndarray) -> np.ndarray:
+        """State transition matrices ``d s(t) / d s(t_epoch)`` (T, 6, 6) of one object's unmaneuvered
+        trajectory from its own epoch to times t (T,) s from start; ``k`` 0 is the protected object,
+        ``1 + i`` object ``i``. Here two-body from the object's state at its epoch (for SGP4 objects
+        the osculating state at the element epoch: an approximation)."""
+        obj = self.situation.protected if k == 0 else self.situation.objects[k - 1]
+        t = np.asarray(t, dtype=float).reshape(-1)
+        epoch_s = (obj.epoch_mjd2000 - self.situation.start_mjd2000) * SECONDS_PER_DAY
+        state = obj.state_vector(self.mu)
+        return self.transition(np.broadcast_to(state, (t.size, 6)), np.full(t.size, epoch_s), t)
+
 
 class KeplerPropagator(Propagator):
     """Two-body motion around a point mass (the paper's and the original's model)."""
