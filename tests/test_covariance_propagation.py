@@ -251,3 +251,28 @@ def test_execution_error_pc_matches_a_monte_carlo_of_executed_burns():
     axes = radial_encounter_basis(o_state[:3] - p_state[:3], o_state[3:] - p_state[3:], p_state[:3])
     sampled = np.cov((positions @ axes.T).T)
     assert np.allclose(added, sampled, rtol=0.05, atol=0.02 * np.abs(sampled).max()), (added, sampled)
+
+
+def test_the_varying_covariances_travel_with_the_outcomes_and_the_agents_use_them():
+    """A PlanBatch (no ManeuverPlan objects) keeps each approach's covariances, chunked or not, and
+    the default agent plans with an execution error."""
+    from spacenav.agents import optimize
+    from spacenav.engine import PlanBatch
+
+    sit, _, _ = crossing_situation()
+    env = Environment(sit)
+    epochs = np.full((3, 1), START + T_BURN / SECONDS_PER_DAY)
+    dv = np.array([[[0.0, 0.1, 0.0]], [[0.0, 0.0, 0.0]], [[0.0, 0.2, 0.0]]])
+    batch = env.evaluate(PlanBatch(epochs, dv))
+    assert batch.approach_covariances is not None and batch.approach_covariances.shape[1:] == (2, 6, 6)
+    one = env.evaluate([plan()])
+    rows = batch.approach_plan == 0
+    assert np.allclose(batch.approach_covariances[rows], one.approach_covariances)
+    assert np.allclose(batch.approach_pc[rows], one.approach_pc)
+    # no burn: the fixed covariances; a larger burn: a wider protected covariance at the TCA
+    at_tca = [int(np.argmin(np.where(batch.approach_plan == i, np.abs(batch.approach_tca_s - T_TCA), np.inf)))
+              for i in range(3)]
+    traces = [np.trace(batch.approach_covariances[r, 0, :3, :3]) for r in at_tca]
+    assert traces[1] == pytest.approx(3 * SIGMA_M**2) and traces[0] < traces[2]
+    result = optimize(env, "auto", seed=1)
+    assert result.outcome.total_pc <= 1e-4 and result.plan.impulses

@@ -530,6 +530,7 @@ class Environment:
             approach_pc=pc,
             approach_kind=app["kind"],
             approach_states=app["states"],
+            approach_covariances=app.get("covariances"),
             plans=plan_list,
             danger_pc=self.situation.danger_pc,
         )
@@ -563,9 +564,11 @@ class Environment:
                        if self._covariances_vary else None)
         pc = self._pc(cand_i[:, 1], p_state, o_state, dr, _encounter_velocity(dr, dv, cand_i[:, 3]), covariances)
         step = (np.searchsorted(self.t_grid, cand_f[:, 4], side="right") - 1).clip(0, self.t_grid.size - 2)
-        return {"plan": cand_i[:, 0], "object": cand_i[:, 1], "kind": cand_i[:, 3], "tca": tca, "miss": miss,
-                "speed": _norms(dv), "pc": pc, "step": step,
-                "states": np.stack([p_state, o_state], axis=1)}
+        out = {"plan": cand_i[:, 0], "object": cand_i[:, 1], "kind": cand_i[:, 3], "tca": tca, "miss": miss,
+               "speed": _norms(dv), "pc": pc, "step": step, "states": np.stack([p_state, o_state], axis=1)}
+        if covariances is not None:
+            out["covariances"] = np.stack(covariances, axis=1)
+        return out
 
     def _followed(self, tau, seg_t, k_start) -> tuple[np.ndarray, np.ndarray]:
         """Candidates (as the screening kernel writes them) that follow every unmaneuvered TCA
@@ -885,28 +888,12 @@ class Environment:
         approach row of ``batch``."""
         k = int(batch.approach_object[row])
         p_state, o_state = batch.approach_states[row]
-        if self._covariances_vary:
-            tau, pre, post = self._burns_of(batch, int(batch.approach_plan[row]))
-            (cov_p,), (cov_o,) = self._approach_covariances(
-                np.zeros(1, dtype=np.intp), np.array([k]), batch.approach_tca_s[row:row + 1], p_state[None],
-                o_state[None], tau, pre, post)
+        if batch.approach_covariances is not None:  # carried from the epochs or widened by the burns
+            cov_p, cov_o = batch.approach_covariances[row]
         else:
             cov_p = self._uncertainty[0].state_covariance_eci(p_state[:3], p_state[3:])
             cov_o = self._uncertainty[k + 1].state_covariance_eci(o_state[:3], o_state[3:])
         return p_state, o_state, cov_p, cov_o, float(self.hard_body_radius_m[k])
-
-    def _burns_of(self, batch: OutcomeBatch, plan: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Burn times (1, M) s and pre- and post-burn states (1, M, 6) of one plan of ``batch``."""
-        if self._execution is None:
-            return np.zeros((1, 0)), np.zeros((1, 0, 6)), np.zeros((1, 0, 6))
-        if batch.plans is None:
-            raise PlanError("with an execution error, examining an approach needs the plans: evaluate a list of "
-                            "ManeuverPlans, not a PlanBatch", field="plans", has_value=False)
-        the_plan = batch.plans[plan]
-        _, pre, post = self.burn_states([the_plan])
-        tau = np.array([[(i.epoch_mjd2000 - self.situation.start_mjd2000) * SECONDS_PER_DAY
-                         for i in the_plan.impulses]]).reshape(1, -1)
-        return tau, pre, post
 
     def encounter_planes(self, batch: OutcomeBatch, plan: int = 0) -> list[EncounterPlane]:
         """The encounter-plane picture of each TCA approach of one plan, in TCA order.

@@ -135,6 +135,9 @@ class OutcomeBatch:
     approach_pc: np.ndarray  #: (C,)
     approach_kind: np.ndarray  #: (C,) int, index into APPROACH_KINDS
     approach_states: np.ndarray | None = None  #: (C, 2, 6) protected and object state at TCA, ECI (m, m/s)
+    #: (C, 2, 6, 6) both objects' ECI covariances at TCA when they vary (a covariance given at an epoch,
+    #: an execution error); None: each object's fixed one (``Uncertainty``)
+    approach_covariances: np.ndarray | None = None
     plans: list[ManeuverPlan] | None = None
     #: (P, 2) change of the eccentricity vector and of the mean argument of latitude (rad)
     #: (spacenav.core.kepler.nonsingular_deviations)
@@ -169,6 +172,8 @@ class OutcomeBatch:
             approach_kind=np.concatenate([p.approach_kind for p in parts]),
             approach_states=None if any(p.approach_states is None for p in parts)
             else np.concatenate([p.approach_states for p in parts]),
+            approach_covariances=None if any(p.approach_covariances is None for p in parts)
+            else np.concatenate([p.approach_covariances for p in parts]),
             plans=plans,
             nonsingular_deviations=None if any(p.nonsingular_deviations is None for p in parts)
             else np.concatenate([p.nonsingular_deviations for p in parts]),
