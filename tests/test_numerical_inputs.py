@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from spacenav.catalog import load_catalog
+from spacenav.constants import MU_EARTH, SECONDS_PER_DAY
 from spacenav.io.cdm import read_cdm
 from spacenav.model import MeanElements, ModelSettings, Situation, SpaceObject
 from spacenav.propagation.numerical import (
@@ -72,3 +73,36 @@ def test_propagate_keeps_its_shapes_for_empty_and_nan_times():
     burned = prop.protected_state0 + np.array([0, 0, 0, 0.0, 0.1, 0.0])
     moved = prop.propagate(burned[None], np.zeros(1), np.array([[np.nan, 600.0]]))
     assert np.isnan(moved[0, 0]).all() and 0.0 < np.linalg.norm(moved[0, 1, :3] - out[0, 1, :3]) < 200.0
+
+
+def test_generated_situations_meet_their_debris_on_the_numerical_trajectory(tmp_path):
+    """generate --propagator numerical: each debris object is met at its epoch, within its drawn
+    offset (placed on the numerical trajectory: a two-body placement is kilometres off a day later
+    under J2), every orbit clears the perigee floor, and the files read back."""
+    from typer.testing import CliRunner
+
+    from spacenav.cli.main import app
+    from spacenav.core import kepler
+    from spacenav.engine import Environment
+    from spacenav.generator import NUMERICAL_PERIGEE_FLOOR_M, generate_situation
+    from spacenav.io.scenario import read_scenario
+
+    sit = generate_situation(np.random.default_rng(3), 6, propagator="numerical")
+    assert sit.model.propagator == "numerical"
+    env = Environment(sit)
+    batch = env.evaluate()
+    for k, obj in enumerate(sit.objects):
+        t = (obj.epoch_mjd2000 - sit.start_mjd2000) * SECONDS_PER_DAY
+        rows = np.nonzero(batch.approach_object == k)[0]
+        row = rows[np.argmin(np.abs(batch.approach_tca_s[rows] - t))]
+        offset = np.linalg.norm(np.array(obj.state.r_m) - env.protected_states(None, np.array([t]))[0, :3])
+        assert abs(batch.approach_tca_s[row] - t) < 1.0 and batch.approach_miss_m[row] <= offset + 1.0
+        a, e = kepler.rv_to_elements(np.array(obj.state.r_m), np.array(obj.state.v_mps), MU_EARTH)[:2]
+        assert a * (1 - e) >= NUMERICAL_PERIGEE_FLOOR_M and 0.005 <= obj.ballistic_coefficient_m2_kg <= 0.05
+    result = CliRunner().invoke(app, ["generate", "--count", "1", "--objects", "2", "--seed", "4",
+                                      "--propagator", "numerical", "--out", str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    (path,) = tmp_path.glob("*.toml")
+    assert read_scenario(path).model.propagator == "numerical"
+    bad = CliRunner().invoke(app, ["generate", "--propagator", "sgp4", "--out", str(tmp_path)])
+    assert bad.exit_code != 0 and "--propagator" in bad.output and "Traceback" not in bad.output

@@ -21,8 +21,11 @@ Decisions where the paper is loose (docs/design.md, The paper's experiment):
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
+from .constants import EARTH_EQUATORIAL_RADIUS_M
 from .core import kepler
 from .model import (
     MU_EARTH,
@@ -36,6 +39,14 @@ from .model import (
     SpaceObject,
     Uncertainty,
 )
+from .propagation.numerical import NumericalPropagator
+
+#: what the generator can place its conjunctions for
+GENERATOR_PROPAGATORS = ("kepler", "numerical")
+#: with the numerical propagator: the range of the objects' ballistic coefficients Cd A / m (m^2/kg),
+#: and the lowest perigee radius a debris orbit may have (m; 200 km above the equator)
+NUMERICAL_BALLISTIC_M2_KG = (0.005, 0.05)
+NUMERICAL_PERIGEE_FLOOR_M = EARTH_EQUATORIAL_RADIUS_M + 200e3
 
 #: Per-axis RTN position sigmas (m) of the paper's Chen-Bai setting (docs/design.md, The paper's experiment).
 PROTECTED_SIGMA_M = 50.0
@@ -63,9 +74,21 @@ def _protected_object(rng: np.random.Generator, start_mjd2000: float) -> tuple[S
 
 
 def _debris_object(rng: np.random.Generator, k: int, epoch_mjd2000: float, protected_state: np.ndarray,
-                   speed_spread: float) -> SpaceObject:
+                   speed_spread: float, perigee_floor_m: float | None = None) -> SpaceObject:
     """Debris object k in conjunction with the protected object, whose state there is
-    ``protected_state`` (6,) (m, m/s), at ``epoch_mjd2000``, drawn as :func:`generate_situation` says."""
+    ``protected_state`` (6,) (m, m/s), at ``epoch_mjd2000``, drawn as :func:`generate_situation` says;
+    with ``perigee_floor_m`` drawn again until its perigee radius is at least that."""
+    while True:
+        obj = _draw_debris(rng, k, epoch_mjd2000, protected_state, speed_spread)
+        if perigee_floor_m is None:
+            return obj
+        a, e = kepler.rv_to_elements(np.array(obj.state.r_m), np.array(obj.state.v_mps), MU_EARTH)[:2]
+        if a * (1.0 - e) >= perigee_floor_m:
+            return obj
+
+
+def _draw_debris(rng: np.random.Generator, k: int, epoch_mjd2000: float, protected_state: np.ndarray,
+                 speed_spread: float) -> SpaceObject:
     r_p, v_p = protected_state[:3], protected_state[3:]
     r = r_p + rng.normal(0.0, 50.0 if k == 0 else 500.0, 3)
     # Horizontal frame at the debris position: radial, along-track, normal.
@@ -92,6 +115,7 @@ def generate_situation(
     start_mjd2000: float = 6600.0,
     name: str = "",
     speed_spread: float = 0.05,
+    propagator: str = "kepler",
 ) -> Situation:
     """Draw one dangerous situation from the distributions of the paper's Appendix A.
 
@@ -124,9 +148,18 @@ def generate_situation(
     start_mjd2000 : start of the interval (MJD2000 days).
     name : situation name.
     speed_spread : relative standard deviation of the debris speed, see above.
+    propagator : "kepler" (the paper's) or "numerical" (J2..J6, drag; the protected object's states
+        at the conjunction epochs are then its numerical ones, so the conjunctions happen under those
+        forces; every object takes a ballistic coefficient ~ U(0.005, 0.05) m^2/kg, drawn after the
+        paper's values; a debris orbit whose perigee is below :data:`NUMERICAL_PERIGEE_FLOOR_M`
+        would re-enter and is drawn again: about one in four of the paper's debris dips into the
+        Earth, which two-body motion ignores).
     """
     if n_objects < 0:
         raise ValueError(f"n_objects must be non-negative, got {n_objects}")
+    if propagator not in GENERATOR_PROPAGATORS:
+        raise ValueError(f"propagator must be one of {', '.join(GENERATOR_PROPAGATORS)}, got {propagator!r}")
+    numerical = propagator == "numerical"
     protected, elements, period_s = _protected_object(rng, start_mjd2000)
     duration_s = period_s + SECONDS_PER_DAY
 
@@ -134,24 +167,37 @@ def generate_situation(
     # others uniform over the 24 h after it, so that the first is the first (see the docstring)
     t_conj = np.concatenate([[period_s], rng.uniform(period_s, duration_s, n_objects - 1)]) if n_objects \
         else np.zeros(0)
-    r0, v0 = kepler.elements_to_rv(elements, MU_EARTH)
-    states = kepler.propagate(np.concatenate([r0, v0])[None], t_conj[None], MU_EARTH)[0]
-    objects = tuple(_debris_object(rng, k, start_mjd2000 + t / SECONDS_PER_DAY, state, speed_spread)
+    model = ModelSettings(propagator=propagator, pc_method="chen-bai", screening_distance_m=2000.0)
+    end_mjd2000 = start_mjd2000 + duration_s / SECONDS_PER_DAY
+    if numerical:
+        protected = replace(protected, ballistic_coefficient_m2_kg=float(rng.uniform(*NUMERICAL_BALLISTIC_M2_KG)))
+        alone = Situation(protected, (), start_mjd2000, end_mjd2000, model=model)
+        propagation = NumericalPropagator(alone)
+        states = propagation.propagate(propagation.protected_state0[None], np.zeros(1), t_conj[None])[0]
+    else:
+        r0, v0 = kepler.elements_to_rv(elements, MU_EARTH)
+        states = kepler.propagate(np.concatenate([r0, v0])[None], t_conj[None], MU_EARTH)[0]
+    objects = tuple(_debris_object(rng, k, start_mjd2000 + t / SECONDS_PER_DAY, state, speed_spread,
+                                   NUMERICAL_PERIGEE_FLOOR_M if numerical else None)
                     for k, (t, state) in enumerate(zip(t_conj, states, strict=True)))
+    if numerical:
+        objects = tuple(replace(o, ballistic_coefficient_m2_kg=float(rng.uniform(*NUMERICAL_BALLISTIC_M2_KG)))
+                        for o in objects)
 
     return Situation(
         protected=protected,
         objects=objects,
         start_mjd2000=start_mjd2000,
-        end_mjd2000=start_mjd2000 + duration_s / SECONDS_PER_DAY,
+        end_mjd2000=end_mjd2000,
         requirements=Requirements(thresholds=dict(PAPER_THRESHOLDS), max_dv_per_impulse_mps=10.0),
-        model=ModelSettings(pc_method="chen-bai", screening_distance_m=2000.0),
+        model=model,
         name=name,
     )
 
 
-def generate_situations(seed: int, count: int, n_objects: int = 10) -> list[Situation]:
+def generate_situations(seed: int, count: int, n_objects: int = 10, propagator: str = "kepler") -> list[Situation]:
     """``count`` situations of the paper's experiment (Appendix A), reproducible:
-    the same seed gives the same situations. Named ``gen-<seed>-<k>``."""
+    the same seed gives the same situations. Named ``gen-<seed>-<k>``; ``propagator`` as
+    :func:`generate_situation`."""
     rng = np.random.default_rng(seed)
-    return [generate_situation(rng, n_objects, name=f"gen-{seed}-{k}") for k in range(count)]
+    return [generate_situation(rng, n_objects, name=f"gen-{seed}-{k}", propagator=propagator) for k in range(count)]

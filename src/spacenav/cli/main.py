@@ -23,7 +23,7 @@ from rich.progress import (
 )
 
 from .. import __version__, strict_json
-from ..errors import SpaceNavError
+from ..errors import ScenarioError, SpaceNavError
 from ..plugin_names import AGENT_NAMES, DEFAULT_AGENT, PC_METHOD_NAMES, PROPAGATOR_NAMES
 
 if TYPE_CHECKING:
@@ -310,13 +310,19 @@ def generate(
     objects: Annotated[int, typer.Option("--objects", min=1, max=1000, help="Objects per situation")] = 10,
     seed: Annotated[int, typer.Option("--seed", min=0, help="Seed (same seed, same files)")] = 0,
     out: Annotated[Path, typer.Option("--out", help="Directory for the TOML scenarios")] = Path("situations"),
+    propagator: Annotated[str, typer.Option("--propagator", help="kepler (the paper's two-body motion) or "
+                                            "numerical (J2..J6 and drag: the conjunctions are placed on the "
+                                            "numerical trajectory)")] = "kepler",
 ) -> None:
     """Draw dangerous situations of the paper's experiment (Appendix A) and write them as TOML."""
-    from ..generator import generate_situations
+    from ..generator import GENERATOR_PROPAGATORS, generate_situations
     from ..io.scenario import write_scenario
 
+    if propagator not in GENERATOR_PROPAGATORS:
+        raise ScenarioError(f"unknown propagator for the generator (known: {', '.join(GENERATOR_PROPAGATORS)})",
+                            field="--propagator", value=propagator)
     _make_directory(out)
-    for situation in generate_situations(seed, count, objects):
+    for situation in generate_situations(seed, count, objects, propagator):
         write_scenario(situation, out / f"{situation.name}.toml")
     Console(stderr=True).print(f"wrote {count} situations to {out}")
 
