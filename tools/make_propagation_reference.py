@@ -7,6 +7,8 @@ with an independent integrator: scipy's DOP853 on a force model written here in 
     .venv/bin/python tools/make_propagation_reference.py --check --only f_sso800_j6_srp \
         g_meo20000_j2_srp h_leo500_j6_drag_srp                     # only these cases (the SRP ones)
     .venv/bin/python tools/make_propagation_reference.py --verify-existing   # writes nothing, see main()
+    .venv/bin/python tools/make_propagation_reference.py --check --only i_iss450_j6_msis \
+        j_sso500_j6_msis                                          # the NRLMSISE-00 cases (pymsis needed)
 
 The force model is the one ``spacenav.propagation.numerical`` documents, re-implemented from its
 definition (nothing of heyoka's or spacenav's integrator is called):
@@ -28,6 +30,20 @@ definition (nothing of heyoka's or spacenav's integrator is called):
   2000, eq. 3.38, mean equator and equinox of J2000, without the precession term) at
   ``T = (jd_tt - 2451545)/36525``; ``nu`` = 0 in the cylindrical shadow (``r.s < 0`` and
   ``|r - (r.s) s| < R``, ``s = r_sun/|r_sun|``, ``R = 6378137 m``), 1 otherwise.
+
+NRLMSISE-00 cases (``density="nrlmsise00"``, i and j): the drag's density is heyoka's thermoNET
+fit of NRLMSISE-00 (``heyoka.model.nrlmsise00_tn``, the network the propagator integrates; here
+compiled alone as a ``heyoka.cfunc`` and called by the right-hand side, as data) at the geodetic
+coordinates of the position, found here independently of the propagator:
+``r_ITRF = R3(GAST(t)) r_TOD`` with GAST from ``erfa.gst94`` at every evaluation's UTC time
+(UT1 = UTC; the propagator uses GAST at the start plus omega t), then ``erfa.gc2gd`` (WGS-84,
+exact; the propagator heyoka's ``cart2geo``); the day of the year from the calendar; the space
+weather looked up here in heyoka's builtin table (``heyoka.sw_data()``: F10.7 a day before the
+start, the 81-day centred average and the 24-hour Ap at the start, linear between its daily rows),
+held constant. No band events (one smooth density). The same trajectory is also integrated with
+NRLMSISE-00 itself (pymsis 0.13, ``version=0``, with those three indices given: nothing is
+downloaded; float32 inside, so rtol 1e-11) for the model's effect on the drag displacement, and
+both densities are stored along the reference trajectory.
 
 The shadow function switches ``nu`` exactly at the cylinder's surface: the integration stops there
 (terminal events on ``g = |r|^2 - min(r.s, 0)^2 - R^2``, which is ``|r - (r.s)s|^2 - R^2`` on the
@@ -53,10 +69,13 @@ Sun's series (M&G eq. 3.38, obliquity 23.43929111 deg).
 from __future__ import annotations
 
 import argparse
+import functools
 import sys
 import time
+from datetime import datetime, timedelta
 from pathlib import Path
 
+import erfa
 import heyoka
 import numpy as np
 import scipy
@@ -89,6 +108,8 @@ OBLIQUITY_J2000_DEG = 23.43929111
 #: the reference's tolerances: rtol on every component, atol in m and m/s
 RTOL = 1e-13
 ATOL = np.array([1e-8] * 3 + [1e-11] * 3)
+#: rtol of the run with pymsis's density (computed in float32: steps would shrink to its noise)
+RTOL_PYMSIS = 1e-11
 
 EGM_A = float(heyoka.model.get_egm2008_a())
 _CS = np.asarray(heyoka.model.get_egm2008_CS())
@@ -140,6 +161,15 @@ CASES = {
     "h_leo500_j6_drag_srp": dict(epoch=9662.5, date="2026-06-15T12:00Z",
                                  elements=(R_E + 500e3, 0.0003, 51.6, 240.0, 90.0, 0.0), degree=6, B=0.02, days=1.0,
                                  C=0.015),
+    # NRLMSISE-00 (thermoNET). i: c's orbit and epoch (solar maximum: F10.7 186, 81-day 163, Ap 5),
+    # three days; j: sun-synchronous 500 km (every latitude and both sides of the terminator) at a
+    # moderate activity (2022-06-01: F10.7 100, 81-day 127, Ap 6)
+    "i_iss450_j6_msis": dict(epoch=8780.5, date="2024-01-15T12:00Z",
+                             elements=(R_E + 450e3, 0.0005, 51.6, 120.0, 0.0, 200.0), degree=6, B=0.022, days=3.0,
+                             density="nrlmsise00"),
+    "j_sso500_j6_msis": dict(epoch=8187.0, date="2022-06-01T00:00Z",
+                             elements=(R_E + 500e3, 0.001, _sun_synchronous_inclination(R_E + 500e3, 0.001), 70.0,
+                                       0.0, 30.0), degree=6, B=0.02, days=1.0, density="nrlmsise00"),
 }
 
 
@@ -229,16 +259,76 @@ def density(h: float, band: int) -> float:
     return rho0 * np.exp(-(h - h0 * 1e3) / (scale * 1e3))
 
 
+MJD_OF_MJD2000_0 = JD_OF_MJD2000_0 - 2400000.5  #: the modified Julian date of MJD2000 = 0
+
+
+def space_weather_at(epoch: float) -> tuple[float, float, float]:
+    """(F10.7 a day before the epoch, the 81-day centred average of F10.7 at it, the 24-hour average
+    of Ap at it), linear between the daily rows of heyoka's builtin table (``heyoka.sw_data()``,
+    the rows at 00:00 UTC of their modified Julian date)."""
+    table = heyoka.sw_data().table
+    days = table["mjd"] - MJD_OF_MJD2000_0
+    assert days[0] + 1.0 <= epoch <= days[-1], epoch
+    return (float(np.interp(epoch - 1.0, days, table["f107"])),
+            float(np.interp(epoch, days, table["f107a_center81"])), float(np.interp(epoch, days, table["Ap_avg"])))
+
+
+@functools.cache
+def _thermonet():
+    """heyoka's thermoNET of NRLMSISE-00 as a compiled function of (h km, lat, lon rad, F10.7,
+    its 81-day average, Ap, fractional days since January 1st 00:00 UTC)."""
+    args = heyoka.make_vars("h", "lat", "lon", "f107", "f107a", "ap", "day")
+    return heyoka.cfunc([heyoka.model.nrlmsise00_tn(list(args[:3]), *args[3:])], list(args))
+
+
+def geodetic_wgs84(r_tod: np.ndarray, mjd2000_utc: float) -> tuple[float, float, float]:
+    """(height m, geodetic latitude rad, longitude rad) on WGS-84 of a TOD position (3,) at the UTC
+    date: ``r_ITRF = R3(GAST) r_TOD``, GAST = erfa.gst94 (UT1 = UTC), then erfa.gc2gd."""
+    gast = erfa.gst94(JD_OF_MJD2000_0, mjd2000_utc)
+    c, s = np.cos(gast), np.sin(gast)
+    r_itrf = np.array([c * r_tod[0] + s * r_tod[1], -s * r_tod[0] + c * r_tod[1], r_tod[2]])
+    lon, lat, height = erfa.gc2gd(1, r_itrf)
+    return float(height), float(lat), float(lon)
+
+
+def day_of_year(mjd2000_utc: float) -> float:
+    """Fractional UTC days since January 1st 00:00 of the date's year."""
+    origin = datetime(2000, 1, 1)
+    year = (origin + timedelta(days=float(mjd2000_utc))).year
+    return float(mjd2000_utc) - (datetime(year, 1, 1) - origin).days
+
+
+def density_thermonet(r_tod: np.ndarray, mjd2000_utc: float, weather) -> float:
+    h, lat, lon = geodetic_wgs84(r_tod, mjd2000_utc)
+    return float(_thermonet()([h / 1e3, lat, lon, *weather, day_of_year(mjd2000_utc)])[0])
+
+
+def density_pymsis(r_tod: np.ndarray, mjd2000_utc: float, weather) -> float:
+    """NRLMSISE-00's total mass density (kg/m^3, with anomalous oxygen: pymsis's version 0) with the
+    indices ``weather`` given (daily Ap mode): pymsis downloads nothing then."""
+    from pymsis import msis
+
+    h, lat, lon = geodetic_wgs84(r_tod, mjd2000_utc)
+    date = np.datetime64("2000-01-01T00:00:00") + np.timedelta64(round(float(mjd2000_utc) * DAY * 1e6), "us")
+    f107, f107a, ap = weather
+    return float(msis.calculate(np.array([date]), [np.degrees(lon)], [np.degrees(lat)], [h / 1e3], [f107], [f107a],
+                                [[ap] * 7], version=0, geomagnetic_activity=1)[0, 0])
+
+
 def make_rhs(m_t2e: np.ndarray, degree: int, B: float | None, band_box: list[int], C: float | None = None,
-             epoch: float = 0.0, light_box: list[float] | None = None):
+             epoch: float = 0.0, light_box: list[float] | None = None, density_model: str = "exponential",
+             weather=None):
     """The ODE right-hand side in EME2000; ``band_box[0]``: the density band of the segment;
     ``light_box[0]``: nu (1 sunlight, 0 shadow) of the segment, or None: nu from the position at
-    every evaluation (the check without shadow events)."""
+    every evaluation (the check without shadow events); ``density_model`` "exponential" (the
+    bands), "nrlmsise00" (the thermoNET) or "pymsis" (NRLMSISE-00 itself) with ``weather``
+    (F10.7, its 81-day average, Ap)."""
     m_e2t = m_t2e.T
     w = EARTH_ROTATION_RATE_RAD_S
+    rho_of = {"nrlmsise00": density_thermonet, "pymsis": density_pymsis}.get(density_model)
 
     if C is not None:
-        base = make_rhs(m_t2e, degree, B, band_box)
+        base = make_rhs(m_t2e, degree, B, band_box, density_model=density_model, weather=weather)
 
         def rhs_srp(t, y):
             out = base(t, y)
@@ -253,34 +343,37 @@ def make_rhs(m_t2e: np.ndarray, degree: int, B: float | None, band_box: list[int
 
         return rhs_srp
 
-    def rhs(_t, y):
+    def rhs(t, y):
         r = m_e2t @ y[:3]
         acc = zonal_acceleration(r, degree)
         if B is not None:
             v = m_e2t @ y[3:]
             v_rel = np.array([v[0] + w * r[1], v[1] - w * r[0], v[2]])
-            acc = acc - 0.5 * B * density(altitude(r), band_box[0]) * np.sqrt(v_rel @ v_rel) * v_rel
+            rho = density(altitude(r), band_box[0]) if rho_of is None else rho_of(r, epoch + t / DAY, weather)
+            acc = acc - 0.5 * B * rho * np.sqrt(v_rel @ v_rel) * v_rel
         return np.concatenate([y[3:], m_t2e @ acc])
 
     return rhs
 
 
-def integrate(state0, epoch, degree, B, t_out, rtol=RTOL, atol=ATOL, C=None, shadow_events=True, max_step=None):
+def integrate(state0, epoch, degree, B, t_out, rtol=RTOL, atol=ATOL, C=None, shadow_events=True, max_step=None,
+              density_model="exponential", weather=None):
     """States (T, 6) EME2000 at the times t_out (T,) s (increasing, t_out[0] = 0) from state0 at 0,
     the number of band crossings, of function evaluations, and the shadow crossings: a list of
     (t s, -1 entry / +1 exit). ``C``: SRP on (``C = Cr A/m``, m^2/kg); ``shadow_events=False``: nu
     evaluated inside the right-hand side, no stops at the cylinder (a check of the events);
-    ``max_step`` (s): solve_ivp's, when given."""
+    ``max_step`` (s): solve_ivp's, when given; ``density_model`` and ``weather``: see make_rhs
+    (no band events but for "exponential")."""
     m_t2e = tod_matrix(epoch)
     m_e2t = m_t2e.T
     band_box = [band_of(altitude(m_e2t @ state0[:3]))]
     light_box = None
     if C is not None and shadow_events:
         light_box = [0.0 if shadow_function(np.asarray(state0[:3], float), sun_position_eme2000(epoch)) < 0.0 else 1.0]
-    if C is None:
+    if C is None and density_model == "exponential":
         rhs = make_rhs(m_t2e, degree, B, band_box)
     else:
-        rhs = make_rhs(m_t2e, degree, B, band_box, C, epoch, light_box)
+        rhs = make_rhs(m_t2e, degree, B, band_box, C, epoch, light_box, density_model, weather)
 
     def crossing(level: float, direction: float):
         def event(_t, y):
@@ -303,7 +396,7 @@ def integrate(state0, epoch, degree, B, t_out, rtol=RTOL, atol=ATOL, C=None, sha
         while t < t_next:
             band = band_box[0]
             events = []
-            if B is not None:
+            if B is not None and density_model == "exponential":
                 if band > 0:
                     events.append(crossing(BASE_M[band], -1.0))
                 if band < len(BASE_M) - 1:
@@ -412,13 +505,75 @@ def make_case(name: str, case: dict, check: bool) -> dict:
     return result
 
 
+def make_msis_case(name: str, case: dict, check: bool) -> dict:
+    """A case with the NRLMSISE-00 drag (``density="nrlmsise00"``): the reference with the thermoNET,
+    the drag-free run, the run with pymsis's NRLMSISE-00, and both densities along the reference."""
+    from pymsis import __version__ as pymsis_version
+
+    epoch, degree, B = case["epoch"], case["degree"], case["B"]
+    m_t2e = tod_matrix(epoch)
+    s_tod = elements_to_state(*case["elements"])
+    state0 = np.concatenate([m_t2e @ s_tod[:3], m_t2e @ s_tod[3:]])
+    t_out = output_times(case["days"])
+    weather = space_weather_at(epoch)
+    tic = time.perf_counter()
+    states, _, n_fev, _ = integrate(state0, epoch, degree, B, t_out, density_model="nrlmsise00", weather=weather)
+    elapsed = time.perf_counter() - tic
+    nodrag, *_ = integrate(state0, epoch, degree, None, t_out)
+    tic = time.perf_counter()
+    msis_states, _, n_fev_msis, _ = integrate(state0, epoch, degree, B, t_out, RTOL_PYMSIS, density_model="pymsis",
+                                              weather=weather)
+    elapsed_msis = time.perf_counter() - tic
+    dates = epoch + t_out / DAY
+    r_tod = states[:, :3] @ m_t2e  # (M^T r) for every row
+    geodetic = np.array([geodetic_wgs84(r, d) for r, d in zip(r_tod, dates, strict=True)])
+    rho_tn = np.array([density_thermonet(r, d, weather) for r, d in zip(r_tod, dates, strict=True)])
+    rho_msis = np.array([density_pymsis(r, d, weather) for r, d in zip(r_tod, dates, strict=True)])
+    result = dict(
+        t_s=t_out, states=states, state0=state0, epoch_mjd2000=np.float64(epoch), epoch_utc=np.array(case["date"]),
+        elements_tod=np.array(case["elements"], float), gravity_degree=np.int64(degree),
+        ballistic_coefficient_m2_kg=np.float64(B), density_model=np.array("nrlmsise00"), mu=np.float64(MU_EARTH),
+        egm2008_a=np.float64(EGM_A), rtol=np.float64(RTOL), atol=ATOL, scipy_version=np.array(scipy.__version__),
+        heyoka_version=np.array(heyoka.__version__), pymsis_version=np.array(pymsis_version),
+        band_crossings=np.int64(0), space_weather=np.array(weather), nodrag_states=nodrag,
+        nodrag_final_state=nodrag[-1], pymsis_states=msis_states, rtol_pymsis=np.float64(RTOL_PYMSIS),
+        geodetic=geodetic, day_of_year=np.array([day_of_year(d) for d in dates]), density_thermonet=rho_tn,
+        density_pymsis=rho_msis,
+    )
+    drag = np.linalg.norm(states[:, :3] - nodrag[:, :3], axis=1)
+    model = np.linalg.norm(states[:, :3] - msis_states[:, :3], axis=1)
+    ratio = rho_tn / rho_msis
+    day1 = int(np.searchsorted(t_out, DAY))
+    info = (f"{name}: F10.7 {weather[0]:.1f}, 81-day {weather[1]:.1f}, Ap {weather[2]:.2f}; {t_out.size} states, "
+            f"{n_fev} evaluations, {elapsed:.1f} s (pymsis run: {n_fev_msis}, {elapsed_msis:.1f} s); drag displacement "
+            f"{drag[day1]:.1f} m at 1 d, {drag[-1]:.1f} m at the end; thermoNET - pymsis run {model[day1]:.1f} m "
+            f"({100 * model[day1] / drag[day1]:.2f} %) at 1 d, {model[-1]:.1f} m ({100 * model[-1] / drag[-1]:.2f} %) "
+            f"at the end; density thermoNET / NRLMSISE-00 along the orbit: mean {ratio.mean():.4f}, min "
+            f"{ratio.min():.4f}, max {ratio.max():.4f}; heights {geodetic[:, 0].min() / 1e3:.1f}-"
+            f"{geodetic[:, 0].max() / 1e3:.1f} km")
+    if check:
+        for label, rtol, atol in (("loose", 1e-12, ATOL * 10), ("tight", 3e-14, ATOL / 10)):
+            other, *_ = integrate(state0, epoch, degree, B, t_out, rtol, atol, density_model="nrlmsise00",
+                                  weather=weather)
+            diff = float(np.max(np.linalg.norm(other[:, :3] - states[:, :3], axis=1)))
+            result[f"convergence_{label}_m"] = np.float64(diff)
+            info += f"; {label} (rtol {rtol:g}) max |dr| {diff * 1e3:.3f} mm"
+        other, *_ = integrate(state0, epoch, degree, B, t_out, 10 * RTOL_PYMSIS, density_model="pymsis",
+                              weather=weather)
+        diff = float(np.max(np.linalg.norm(other[:, :3] - msis_states[:, :3], axis=1)))
+        result["convergence_pymsis_m"] = np.float64(diff)
+        info += f"; pymsis run at rtol {10 * RTOL_PYMSIS:g} max |dr| {diff * 1e3:.3f} mm"
+    print(info, flush=True)
+    return result
+
+
 def verify_existing(out: Path) -> int:
     """Re-integrate the stored cases without SRP and compare (nothing written): with ``C=None``
     the states must be bit-identical to the stored ones; with ``C=0`` (the SRP code path: shadow
     events and restarts, no force) they must agree to the reference's tolerance."""
     bad = 0
     for name, case in CASES.items():
-        if case.get("C") is not None or not (out / f"{name}.npz").exists():
+        if case.get("C") is not None or case.get("density") or not (out / f"{name}.npz").exists():
             continue
         with np.load(out / f"{name}.npz", allow_pickle=False) as data:
             stored, state0, t_out = data["states"], data["state0"], data["t_s"]
@@ -449,7 +604,8 @@ def main(argv: list[str] | None = None) -> int:
     for name, case in CASES.items():
         if args.only and name not in args.only:
             continue
-        np.savez_compressed(args.out / f"{name}.npz", **make_case(name, case, args.check))
+        make = make_msis_case if case.get("density") == "nrlmsise00" else make_case
+        np.savez_compressed(args.out / f"{name}.npz", **make(name, case, args.check))
     return 0
 
 

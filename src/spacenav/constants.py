@@ -12,7 +12,7 @@ J2_EGM2008 = 1.0826266835531513e-3  #: Earth's second zonal harmonic (unnormaliz
 SECONDS_PER_DAY = 86400.0  #: s in a day (MJD2000 epochs are days)
 EARTH_ROTATION_RATE_RAD_S = 7.292115e-5  #: rad/s, WGS-84 (the atmosphere turns with the Earth)
 EARTH_FLATTENING = 1.0 / 298.257223563  #: WGS-84 (geodetic altitude for the density)
-DENSITY_MODELS = ("exponential", "none")  #: the numerical propagator's atmospheres (ModelSettings.density_model)
+DENSITY_MODELS = ("exponential", "nrlmsise00", "none")  #: the numerical propagator's atmospheres (density_model)
 MAX_GRAVITY_DEGREE = 20  #: highest degree of the numerical propagator's zonal field (ModelSettings.gravity_degree)
 
 #: Orbital elements whose deviations from the unmaneuvered orbit the engine reports and the reward

@@ -14,11 +14,23 @@ Forces on every object, in EME2000 (m, m/s, s):
   takes B from its B*, :func:`ballistic_coefficient_from_bstar`, approximate):
   ``a = -1/2 B rho |v_r| v_r`` with the velocity relative to the atmosphere ``v_r = v - omega x r``,
   the atmosphere turning with the Earth at :data:`~spacenav.constants.EARTH_ROTATION_RATE_RAD_S`
-  about the same axis, and the density of
-  ``density_model`` (:mod:`spacenav.propagation.atmosphere`: the exponential atmosphere). The
-  density of one band is an exponential whose constants are runtime parameters; the integrator
-  stops where the altitude leaves the band (terminal events) and goes on with the next, so no
-  Taylor step spans a band boundary;
+  about the same axis, and the density of ``density_model`` (:mod:`spacenav.propagation.atmosphere`):
+
+  - ``exponential``: the exponential atmosphere. The density of one band is an exponential whose
+    constants are runtime parameters; the integrator stops where the altitude leaves the band
+    (terminal events) and goes on with the next, so no Taylor step spans a band boundary;
+  - ``nrlmsise00``: NRLMSISE-00 as heyoka's thermoNET fit (``heyoka.model.nrlmsise00_tn``), one
+    smooth expression (no events) of the geodetic altitude, latitude (``heyoka.model.cart2geo`` of
+    the true-of-date position, WGS-84) and longitude: the true-of-date right ascension less the
+    Earth's rotation angle ``GAST(start) + omega t`` (erfa's ``gst94`` with UT1 = UTC, as
+    :func:`spacenav.core.frames.itrf_to_eme2000`); the day of the year and time of day; and the
+    space weather at the situation's start (:func:`~spacenav.propagation.atmosphere.space_weather`:
+    F10.7 of the day before, its 81-day average, the daily Ap, from heyoka's builtin snapshot of
+    CelesTrak's table), **held constant over the situation** (a storm that starts during it is
+    missed). The fit holds from 180 km up: an object with drag that comes down to 180 km is an
+    error naming it. It costs ~65 ms per object-day with continuous output (the exponential ~4 ms),
+    0.37 s with the state transition matrix (0.05 s), and is compiled in heyoka's compact mode
+    (the full decomposition of the network takes minutes to compile);
 - **solar radiation pressure**, for an object with ``C = Cr A / m``
   (``SpaceObject.srp_coefficient_m2_kg``): cannon-ball, ``a = nu P (AU / d)^2 C (r - r_sun) / d``
   (:func:`sun_position_m`), ``nu`` 0 in the Earth's cylindrical shadow, switched at the cylinder's
@@ -30,7 +42,8 @@ output (the Taylor polynomials of every step: states at any time to the integrat
 Against an independent DOP853 integration of the same forces (``tests/test_numerical_propagator.py``):
 <= 0.01 mm after a day without drag; with drag 0.2 mm (450 km), 0.4 mm (400 x 2000 km) and 1 m
 after three days at 700 km (0.1 % of the drag displacement: the altitude grazes a band boundary
-there). An object that comes down to 80 km is an error naming it and the epoch.
+there); with ``nrlmsise00`` see ``tests/test_nrlmsise.py``. An object that comes down to 80 km is
+an error naming it and the epoch.
 
 The protected object also carries its state transition matrix (the variational equations). A
 maneuvered state is the reference, plus the deviation to first order by that matrix, plus two-body
@@ -55,6 +68,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..constants import (
+    DENSITY_MODELS,
     EARTH_EQUATORIAL_RADIUS_M,
     EARTH_FLATTENING,
     EARTH_ROTATION_RATE_RAD_S,
@@ -63,9 +77,16 @@ from ..constants import (
 )
 from ..core import frames
 from ..core.frames import TT_MINUS_UTC_S, tod_to_eme2000_matrix
-from ..epochs import JD_MJD2000, mjd2000_to_iso
+from ..epochs import JD_MJD2000, julian_date_split, mjd2000_to_iso
 from ..errors import ScenarioError
-from .atmosphere import EXPONENTIAL_TABLE, geodetic_altitude_m
+from .atmosphere import (
+    EXPONENTIAL_TABLE,
+    THERMONET_RANGE_M,
+    day_of_year,
+    geodetic_altitude_m,
+    space_weather,
+    thermonet_density_expression,
+)
 from .propagator import KeplerPropagator
 
 if TYPE_CHECKING:  # a plug-in takes the domain's Situation but never imports the domain
@@ -91,9 +112,15 @@ _P_SRP = 16  #: C = Cr A / m (m^2/kg)
 _P_LIT = 17  #: 1 in sunlight, 0 in the Earth's shadow
 _P_T0 = 18  #: the situation start in Julian centuries of TT from J2000.0
 _P_SHADOW_EVENTS = 19  #: 1: the shadow events on (an object with solar pressure), 0: off
-_N_PARS = 20
-#: outcomes of propagate_until at the terminal events (heyoka: -1 - the event's index): with drag
-#: the band's floor and ceiling first; then the shadow cylinder's entry and exit; the re-entry last
+_P_DENSITY_MODEL = 20  #: the density model, its index in DENSITY_MODELS: which events the integrator has
+# (an integrator has the parameters from here on only with nrlmsise00; a Trajectory's pars have all)
+_P_EARTH_ANGLE = 21  #: nrlmsise00: the Earth's rotation angle at the start (GAST, rad)
+_P_DAY = 22  #: nrlmsise00: the start's day of the year (days since January 1st 00:00 UTC)
+_P_F107, _P_F107A, _P_AP = 23, 24, 25  #: nrlmsise00: the space weather at the start (held constant)
+_N_PARS = 26
+#: outcomes of propagate_until at the terminal events (heyoka: -1 - the event's index): the density
+#: model's first (exponential: the band's floor and ceiling; nrlmsise00: the thermoNET's floor,
+#: 180 km); then the shadow cylinder's entry and exit; the re-entry last
 _FLOOR, _CEILING = -1, -2
 #: solar radiation pressure at 1 AU (N/m^2) and the astronomical unit (m): Montenbruck & Gill (2000), 3.4.2
 SOLAR_PRESSURE_N_M2 = 4.56e-6
@@ -151,21 +178,38 @@ def _band_of(altitude_m: float) -> int:
     return max(0, int(np.searchsorted([row[0] * 1e3 for row in _BANDS], altitude_m, side="right")) - 1)
 
 
-def _drag(hy, r_tod: list, v_tod: list) -> tuple[list, list]:
-    """Drag in the true-of-date frame, (acceleration (3 expressions), the band's two events): one band's
-    exponential density with its constants runtime parameters; the integrator stops where the altitude
-    leaves the band and the caller moves to the next band, so a Taylor step never spans two (a band
-    chosen by a switch inside the expressions would be kept past its boundary for the rest of a
-    step, up to tens of km on an eccentric orbit: 1 % of the drag displacement)."""
-    rho0, h0, scale, floor, ceiling = (hy.par[_P_BAND.start + k] for k in range(5))
-    radius = hy.sqrt(r_tod[0] ** 2 + r_tod[1] ** 2 + r_tod[2] ** 2)
-    h = radius - EARTH_EQUATORIAL_RADIUS_M * (1.0 - EARTH_FLATTENING * (r_tod[2] / radius) ** 2)
+def _drag(hy, density_model: str, r_tod: list, v_tod: list) -> tuple[list, list]:
+    """Drag in the true-of-date frame, (acceleration (3 expressions), the density model's events).
+
+    ``exponential``: one band's exponential density with its constants runtime parameters, and the
+    band's floor and ceiling as events; the integrator stops where the altitude leaves the band and
+    the caller moves to the next band, so a Taylor step never spans two (a band chosen by a switch
+    inside the expressions would be kept past its boundary for the rest of a step, up to tens of km
+    on an eccentric orbit: 1 % of the drag displacement).
+
+    ``nrlmsise00``: the thermoNET density at the geodetic coordinates of ``r_tod`` (heyoka's
+    ``cart2geo``, WGS-84), the longitude turned by the Earth's rotation angle from the start, and
+    the space weather of the runtime parameters; one event: the fit's floor (180 km). Its time
+    input, the start's day of the year plus t in days, goes on past a year's end: the fit takes it
+    through the sine and cosine of the year's and the day's phase only."""
     w = EARTH_ROTATION_RATE_RAD_S
-    v_rel = [v_tod[0] + w * r_tod[1], v_tod[1] - w * r_tod[0], v_tod[2]]
-    k = -0.5 * hy.par[_P_B] * rho0 * hy.exp(-(h - h0) / scale) * hy.sqrt(sum(c**2 for c in v_rel))
     sign = hy.par[_P_SIGN]  # the events' direction is in time: flip it when integrating backward
-    events = [hy.t_event(sign * (h - floor), direction=hy.event_direction.negative),
-              hy.t_event(sign * (h - ceiling), direction=hy.event_direction.positive)]
+    if density_model == "exponential":
+        rho0, h0, scale, floor, ceiling = (hy.par[_P_BAND.start + k] for k in range(5))
+        radius = hy.sqrt(r_tod[0] ** 2 + r_tod[1] ** 2 + r_tod[2] ** 2)
+        h = radius - EARTH_EQUATORIAL_RADIUS_M * (1.0 - EARTH_FLATTENING * (r_tod[2] / radius) ** 2)
+        rho = rho0 * hy.exp(-(h - h0) / scale)
+        events = [hy.t_event(sign * (h - floor), direction=hy.event_direction.negative),
+                  hy.t_event(sign * (h - ceiling), direction=hy.event_direction.positive)]
+    else:  # nrlmsise00
+        h, lat, right_ascension = hy.model.cart2geo(r_tod, ecc2=EARTH_FLATTENING * (2.0 - EARTH_FLATTENING),
+                                                    R_eq=EARTH_EQUATORIAL_RADIUS_M)
+        lon = right_ascension - hy.par[_P_EARTH_ANGLE] - w * hy.time
+        day = hy.par[_P_DAY] + hy.time / SECONDS_PER_DAY
+        rho = thermonet_density_expression(hy, h, lat, lon, hy.par[_P_F107], hy.par[_P_F107A], hy.par[_P_AP], day)
+        events = [hy.t_event(sign * (h - THERMONET_RANGE_M[0]), direction=hy.event_direction.negative)]
+    v_rel = [v_tod[0] + w * r_tod[1], v_tod[1] - w * r_tod[0], v_tod[2]]
+    k = -0.5 * hy.par[_P_B] * rho * hy.sqrt(sum(c**2 for c in v_rel))
     return [k * c for c in v_rel], events
 
 
@@ -189,8 +233,8 @@ def _solar_pressure(hy, r: list) -> tuple[list, list]:
 def _force_model(gravity_degree: int, density_model: str, mu: float):
     """(equations, terminal events) of the force model in heyoka expressions (see the module text):
     gravity and drag in the true-of-date frame (``M r`` with ``M`` a runtime parameter), turned back
-    to EME2000, plus solar pressure; events: the density band's floor and ceiling (with drag), the
-    shadow cylinder's entry and exit, the re-entry (last)."""
+    to EME2000, plus solar pressure; events: the density model's (:func:`_drag`; none for "none"),
+    the shadow cylinder's entry and exit, the re-entry (last)."""
     import heyoka as hy
 
     x, y, z, vx, vy, vz = hy.make_vars("x", "y", "z", "vx", "vy", "vz")
@@ -199,8 +243,8 @@ def _force_model(gravity_degree: int, density_model: str, mu: float):
     v_tod = [m[3 * i] * vx + m[3 * i + 1] * vy + m[3 * i + 2] * vz for i in range(3)]
     acc = hy.model.egm2008_acc(r_tod, gravity_degree, 0, mu=mu, a=hy.model.get_egm2008_a())
     events = []
-    if density_model == "exponential":
-        drag, events = _drag(hy, r_tod, v_tod)
+    if density_model != "none":
+        drag, events = _drag(hy, density_model, r_tod, v_tod)
         acc = [a + b for a, b in zip(acc, drag, strict=True)]
     acc = [m[i] * acc[0] + m[3 + i] * acc[1] + m[6 + i] * acc[2] for i in range(3)]  # M^T a: EME2000
     pressure, shadow = _solar_pressure(hy, [x, y, z])
@@ -216,15 +260,37 @@ def integrator(gravity_degree: int, density_model: str, mu: float, variational: 
     runtime parameters of ``_P_*`` and its terminal events; with ``variational`` also the state
     transition matrix (the 36 first-order variational equations, state[6:42] row-major, the
     identity at the start). Built once per process and force model (heyoka caches the compiled
-    code on disk too)."""
+    code on disk too). The thermoNET's network is compiled in compact mode also without the
+    variational equations (its full decomposition takes 1.5-3 min to compile; compact: ~3 s, at
+    the same speed)."""
     import heyoka as hy
 
     equations, events = _force_model(gravity_degree, density_model, mu)
-    pars = np.zeros(_N_PARS)
+    # as many runtime parameters as the expressions use (heyoka's rule): the last six are nrlmsise00's
+    # (the density model's index among them is read by Trajectory._run only)
+    pars = np.zeros(_N_PARS if density_model == "nrlmsise00" else _P_DENSITY_MODEL)
     if variational:
         return hy.taylor_adaptive(hy.var_ode_sys(equations, hy.var_args.vars, order=1), np.zeros(6),
                                   pars=pars, t_events=events, compact_mode=True)
-    return hy.taylor_adaptive(equations, np.zeros(6), pars=pars, t_events=events)
+    return hy.taylor_adaptive(equations, np.zeros(6), pars=pars, t_events=events,
+                              compact_mode=density_model == "nrlmsise00")
+
+
+@functools.cache
+def _density_pars(density_model: str, start_mjd2000: float) -> tuple[float, ...]:
+    """Runtime parameters ``_P_DENSITY_MODEL`` to ``_P_AP`` (6) of a situation that starts at
+    ``start_mjd2000`` (UTC): the model's index in DENSITY_MODELS; for ``nrlmsise00`` the Earth's
+    rotation angle then (GAST, rad: erfa's ``gst94`` with UT1 = UTC, as
+    :func:`spacenav.core.frames.itrf_to_eme2000`), the day of the year, and the space weather
+    (:func:`~spacenav.propagation.atmosphere.space_weather`: a ScenarioError outside its table);
+    zeros for the others."""
+    index = float(DENSITY_MODELS.index(density_model))
+    if density_model != "nrlmsise00":
+        return (index, 0.0, 0.0, 0.0, 0.0, 0.0)
+    import erfa
+
+    f107, f107a, ap = space_weather(start_mjd2000)
+    return (index, float(erfa.gst94(*julian_date_split(start_mjd2000))), day_of_year(start_mjd2000), f107, f107a, ap)
 
 
 class Trajectory:
@@ -262,8 +328,14 @@ class Trajectory:
         ta.state[:6] = self._state0
         if ta.state.size > 6:
             ta.state[6:] = np.eye(6).ravel()
-        ta.pars[:] = self._pars
-        ta.pars[_P_BAND] = _band_pars(self._band0)
+        ta.pars[:] = self._pars[:ta.pars.size]
+        density = DENSITY_MODELS[int(self._pars[_P_DENSITY_MODEL])]
+        if density == "exponential":
+            ta.pars[_P_BAND] = _band_pars(self._band0)
+        elif density == "nrlmsise00" and self._pars[_P_B] > 0.0:  # below the fit's floor from the start
+            altitude = float(geodetic_altitude_m(self._pars[_P_M].reshape(3, 3) @ self._state0[:3]))
+            if altitude < THERMONET_RANGE_M[0]:
+                raise self._below_thermonet(altitude)
         ta.pars[_P_SIGN] = sign
         ta.pars[_P_LIT] = 0.0 if _in_shadow(self._state0[:3], self._sun(self.epoch_s)) else 1.0
 
@@ -276,15 +348,26 @@ class Trajectory:
         return ScenarioError(f"{self.label} re-enters (altitude below {REENTRY_ALTITUDE_M / 1e3:g} km) at {when}: "
                              "the numerical propagator cannot follow it", field="state", value=self.label)
 
+    def _below_thermonet(self, altitude_m: float | None = None) -> ScenarioError:
+        when = mjd2000_to_iso(self._start_mjd2000 + self._ta.time / SECONDS_PER_DAY)
+        where = "" if altitude_m is None else f" (its altitude {altitude_m / 1e3:.1f} km)"
+        return ScenarioError(f"{self.label} is below {THERMONET_RANGE_M[0] / 1e3:g} km{where} at {when}, where the "
+                             "nrlmsise00 density (a thermoNET fit of NRLMSISE-00, 180-1000 km) no longer holds; "
+                             "density_model 'exponential' follows it down to re-entry", field="density_model",
+                             value="nrlmsise00")
+
     def _run(self, until_s: float, steps: list | None = None) -> None:
-        """Propagate from the current state to ``until_s``, band by band; each step's (start time,
-        size, Taylor coefficients (n, order + 1)) appended to ``steps`` when given."""
+        """Propagate from the current state to ``until_s``, band by band (the exponential
+        atmosphere); each step's (start time, size, Taylor coefficients (n, order + 1)) appended to
+        ``steps`` when given."""
         import heyoka as hy
 
+        density = DENSITY_MODELS[int(self._pars[_P_DENSITY_MODEL])]
         band = int(self._band0)
         reentry = -len(self._ta.t_events)
         into_shadow, out_of_shadow = reentry + 2, reentry + 1  # the two events before the re-entry
-        floor, ceiling = (_FLOOR, _CEILING) if len(self._ta.t_events) == 5 else (None, None)
+        floor, ceiling = (_FLOOR, _CEILING) if density == "exponential" else (None, None)
+        thermonet_floor = _FLOOR if density == "nrlmsise00" else None
 
         def record(ta) -> bool:
             steps.append((ta.time - ta.last_h, ta.last_h, ta.tc.copy()))
@@ -301,6 +384,10 @@ class Trajectory:
             if code in (floor, ceiling):
                 band += -1 if code == floor else 1
                 self._ta.pars[_P_BAND] = _band_pars(band)
+                continue
+            if code == thermonet_floor:  # (an object without drag goes on: its density does not matter)
+                if self._pars[_P_B] > 0.0:
+                    raise self._below_thermonet()
                 continue
             if code == into_shadow:  # on the cylinder, going in: the night side is the shadow
                 sun = self._sun(self._ta.time)
@@ -364,6 +451,11 @@ class Trajectory:
     def states(self, t: np.ndarray) -> np.ndarray:
         return self.full_states(t)[:, :6]
 
+    @property
+    def variational(self) -> bool:
+        """Whether the trajectory carries its state transition matrix (``full_states``' columns 6:42)."""
+        return self._ta.state.size > 6
+
 
 #: relative size of the two-body difference that gives two-body dynamics' first-order deviation
 _DIFFERENCE_STEP = 1e-2
@@ -392,6 +484,9 @@ class NumericalPropagator(KeplerPropagator):
     name = "numerical"
     protected_two_body = False
     objects_two_body = False
+    #: J2's and drag's share in a burn's deviation (the change of the nodal and apsidal rates and of
+    #: the decay with the orbit) is ~1e-3 of two-body's drift over a week: 5 % covers it many times
+    deviation_bound_scale = 1.05
 
     def __init__(self, situation: Situation) -> None:
         model = situation.model
@@ -418,6 +513,7 @@ class NumericalPropagator(KeplerPropagator):
             pars[_P_B] = 0.0 if drag is None else drag
             pars[_P_M] = to_tod.ravel()
             pars[_P_SRP], pars[_P_T0], pars[_P_SHADOW_EVENTS] = srp, centuries0, 1.0 if srp > 0.0 else 0.0
+            pars[_P_DENSITY_MODEL:_N_PARS] = _density_pars(density, start)
             epoch_s = (obj.epoch_mjd2000 - start) * SECONDS_PER_DAY
             state = obj.state_vector(self.mu)
             return Trajectory(ta, pars, state, epoch_s, *span, label, start,
@@ -425,7 +521,10 @@ class NumericalPropagator(KeplerPropagator):
 
         self.protected = trajectory(situation.protected, f"the protected object ({situation.protected.name})",
                                     ta_variational)
-        self.objects = [trajectory(o, f"objects[{k}] ({o.name})", ta) for k, o in enumerate(situation.objects)]
+        # an object whose covariance is given at its epoch carries its transition matrix too
+        self.objects = [trajectory(o, f"objects[{k}] ({o.name})",
+                                   ta_variational if o.uncertainty is not None and o.uncertainty.propagated else ta)
+                        for k, o in enumerate(situation.objects)]
         self.protected_state0 = self.protected.states(np.zeros(1))[0]
         self.object_states0 = (np.array([o.states(np.zeros(1))[0] for o in self.objects]) if self.objects
                                else np.zeros((0, 6)))
@@ -471,6 +570,22 @@ class NumericalPropagator(KeplerPropagator):
                 linear = np.einsum("btij,bj->bti", full[index[rows], 6:].reshape(*tr.shape, 6, 6), y)
             out[rows] += linear + deviation_beyond_first_order(self._two_body, ref0, d0, t0r, tr, out[rows])
         return out
+
+    def transition(self, states: np.ndarray, t0: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """The reference's numerical transition matrices ``Phi(t, te) Phi(t0, te)^-1`` (C, 6, 6) from
+        t0 (C,) to t (C,): the deviation of ``states`` from the reference changes them to second order."""
+        full0, index0, _ = self._reference_at_unique_times(np.asarray(t0, dtype=float))
+        full, index, _ = self._reference_at_unique_times(np.asarray(t, dtype=float))
+        phi0 = full0[index0, 6:].reshape(-1, 6, 6)
+        phi = full[index, 6:].reshape(-1, 6, 6)
+        return np.linalg.solve(np.swapaxes(phi0, -1, -2), np.swapaxes(phi, -1, -2)).swapaxes(-1, -2)
+
+    def epoch_transition(self, k: int, t: np.ndarray) -> np.ndarray:
+        trajectory = self.protected if k == 0 else self.objects[k - 1]
+        t = np.asarray(t, dtype=float).reshape(-1)
+        if not trajectory.variational:  # integrated without its variational equations
+            return super().epoch_transition(k, t)
+        return trajectory.full_states(t)[:, 6:].reshape(-1, 6, 6)
 
     def object_states(self, t: np.ndarray) -> np.ndarray:
         t = np.asarray(t, dtype=float)
