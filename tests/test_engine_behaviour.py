@@ -190,3 +190,50 @@ def test_a_pass_moved_past_the_gate_stays_in_the_score():
     assert ours.pc == pytest.approx(reference.pc, rel=1e-9)
     assert ours.tca_mjd2000 == pytest.approx(reference.tca_mjd2000, abs=1e-9)
     assert ours.miss_distance_m == pytest.approx(reference.miss_distance_m, abs=1e-6)
+
+
+def _approach_table(batch):
+    order = np.lexsort((batch.approach_tca_s, batch.approach_object, batch.approach_plan))
+    return {name: getattr(batch, name)[order] for name in ("approach_plan", "approach_object", "approach_tca_s",
+                                                          "approach_miss_m", "approach_pc", "approach_kind")}
+
+
+@pytest.mark.parametrize("propagator", ["numerical", "sgp4"])
+def test_the_reachable_screening_finds_what_screening_every_step_finds(propagator, monkeypatch):
+    """A propagator that is not two-body screens maneuvered trajectories only on the grid steps its
+    burns can reach (the two-body deviation bound times its ``deviation_bound_scale``): the same
+    approaches as screening every step (a scale so large that every step is reachable), for burns up
+    to 1 m/s anywhere in the window."""
+    import dataclasses
+
+    from spacenav.catalog import load_catalog
+    from spacenav.catalog_screening import screen as screen_catalog
+    from spacenav.catalog_screening import situation_from_screen
+    from spacenav.generator import generate_situation
+
+    if propagator == "numerical":
+        sit = generate_situation(np.random.default_rng(5), 6, propagator="numerical")
+    else:
+        catalog = load_catalog(Path(__file__).parent / "data" / "catalog" / "celestrak_active_omm_2026-07-10.csv")
+        index = catalog.index_of(46043)
+        result = screen_catalog(catalog, index, float(catalog.epoch_mjd2000[index]), 1.0, threshold_m=10_000.0)
+        sit = situation_from_screen(result, catalog)
+        sit = dataclasses.replace(sit, objects=sit.objects[:8])
+    env = Environment(sit)
+    assert not env.propagator.protected_two_body
+    rng = np.random.default_rng(2)
+    lo, hi = sit.maneuver_window
+    n = 40
+    epochs = np.sort(rng.uniform(lo, hi, (n, 2)), axis=1)
+    dv = rng.uniform(-1.0, 1.0, (n, 2, 3)) * rng.choice([0.01, 0.1, 1.0], (n, 1, 1))
+    plans = PlanBatch(epochs, dv)
+    pruned = _approach_table(env.evaluate(plans))
+    monkeypatch.setattr(type(env.propagator), "deviation_bound_scale", 1e12)
+    every = _approach_table(env.evaluate(plans))
+    assert len(pruned["approach_plan"]) == len(every["approach_plan"]) > n
+    for key in ("approach_plan", "approach_object", "approach_kind"):
+        assert np.array_equal(pruned[key], every[key]), key
+    assert np.allclose(pruned["approach_tca_s"], every["approach_tca_s"], rtol=0, atol=1e-6)
+    # the same states up to rounding (the states are evaluated in other batches: micrometres)
+    assert np.allclose(pruned["approach_miss_m"], every["approach_miss_m"], rtol=0, atol=1e-4)
+    assert np.allclose(pruned["approach_pc"], every["approach_pc"], rtol=1e-7, atol=1e-300)

@@ -531,8 +531,49 @@ def _objects_at_burns(p, n, steps, j0, step_of, t, obj, imp_t, mu, states, obj_i
 
 
 @numba.njit(cache=True)
+def _plan_reach(p, t, imp_t, prot_pre, prot_post, mu, bound_scale, k_start, lower, lower_min, step_order, reach,
+                coef, near, flags, n_flags, points):
+    """The first stage of :func:`screen_reachable` for plan p: its burns' deviation coefficients into
+    coef (M, 3) (scaled by ``bound_scale``), the (object, step) pairs to examine into flags (N, K)
+    and n_flags (N,), and the grid points they need into points (K,); returns their number."""
+    n_imp = imp_t.shape[1]
+    for j in range(n_imp):
+        _deviation_coefficients(prot_pre[p, j], prot_post[p, j], mu, coef[j])
+        for c in range(3):
+            coef[j, c] *= bound_scale
+    for n in range(n_flags.shape[0]):
+        n_flags[n] = 0
+    n_near = _steps_near_at_end(coef, imp_t[p], t, lower_min, step_order, reach, near)
+    return _reachable_steps(near, n_near, k_start[p], coef, imp_t[p], t, lower, lower_min, reach, flags, n_flags,
+                            points)
+
+
+@numba.njit(cache=True)
+def reachable_points(t, imp_t, prot_pre, prot_post, mu, bound_scale, gate, margin, k_start, lower, lower_min,
+                     step_order, mask):
+    """The grid points (P, K) of each plan that :func:`screen_reachable` reads, set True in ``mask``
+    (the rest left as given): for protected trajectories whose states the caller computes (a
+    propagator that is not two-body), then passes as ``prot`` with ``protected_given``. Parameters
+    as :func:`screen_reachable`."""
+    n_plans = imp_t.shape[0]
+    n_grid = t.shape[0]
+    n_obj = lower.shape[1]
+    coef = np.empty((imp_t.shape[1], 3))
+    near = np.empty(n_grid, dtype=np.int64)
+    points = np.empty(n_grid, dtype=np.int64)
+    flags = np.empty((n_obj, n_grid), dtype=np.int64)
+    n_flags = np.empty(n_obj, dtype=np.int64)
+    for p in range(n_plans):
+        n_points = _plan_reach(p, t, imp_t, prot_pre, prot_post, mu, bound_scale, k_start, lower, lower_min,
+                               step_order, gate + margin, coef, near, flags, n_flags, points)
+        for i in range(n_points):
+            mask[p, points[i]] = True
+
+
+@numba.njit(cache=True)
 def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_post, obj_imp, objects_at_burns,
-                     gate, margin, slow_speed, k_start, lower, lower_min, step_order, mu, prot, out_i, out_f):
+                     gate, margin, slow_speed, k_start, lower, lower_min, step_order, mu, prot, out_i, out_f,
+                     protected_given=False, bound_scale=1.0):
     """:func:`screen` for two-body protected trajectories, examining only the grid steps a burn can
     bring within reach.
 
@@ -542,8 +583,12 @@ def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_po
     (:func:`spacenav.core.impulsive.deviation_bound`, summed over the burns before it), is within
     the gate plus margin: elsewhere no minimum within the gate exists (triangle inequality). The
     protected states are computed at the grid points those steps need only (two-body from the
-    segment's start state), into the scratch ``prot`` (K, 6) (other rows left unset); the steps found are
-    examined as :func:`screen` does, so the candidates are the same.
+    segment's start state), into the scratch ``prot`` (1, K, 6) (other rows left unset); the steps
+    found are examined as :func:`screen` does, so the candidates are the same.
+
+    With ``protected_given`` the protected states come from the caller instead: ``prot`` (P, K, 6)
+    holds them at the points :func:`reachable_points` marks (another propagator's trajectories,
+    whose deviation from the unmaneuvered one the two-body bound times ``bound_scale`` covers).
 
     Parameters as :func:`screen`, and: seg_state (P, M + 1, 6) and seg_t (P, M + 1) the segment
     start states and times (s); nominal (K, 6) the unmaneuvered protected grid states; lower
@@ -558,7 +603,6 @@ def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_po
     n_obj = obj.shape[0]
     n_grid = t.shape[0]
     n_imp = imp_t.shape[1]
-    reach = gate + margin
     count = 0
     coef = np.empty((n_imp, 3))
     near = np.empty(n_grid, dtype=np.int64)
@@ -574,20 +618,17 @@ def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_po
     step_of = np.empty(n_imp, dtype=np.int64)
     for p in range(n_plans):
         j0 = _impulse_steps(t, imp_t[p], step_of)
-        for j in range(n_imp):
-            _deviation_coefficients(prot_pre[p, j], prot_post[p, j], mu, coef[j])
-        for n in range(n_obj):
-            n_flags[n] = 0
-        n_near = _steps_near_at_end(coef, imp_t[p], t, lower_min, step_order, reach, near)
-        n_points = _reachable_steps(near, n_near, k_start[p], coef, imp_t[p], t, lower, lower_min, reach, flags,
-                                    n_flags, points)
-        _protected_at_points(p, points, n_points, t, seg_state, seg_t, nominal, mu, dt, rows, states, prot)
+        n_points = _plan_reach(p, t, imp_t, prot_pre, prot_post, mu, bound_scale, k_start, lower, lower_min,
+                               step_order, gate + margin, coef, near, flags, n_flags, points)
+        row = p if protected_given else 0
+        if not protected_given:
+            _protected_at_points(p, points, n_points, t, seg_state, seg_t, nominal, mu, dt, rows, states, prot[0])
         for n in range(n_obj):
             steps = flags[n, :n_flags[n]]
             if not objects_at_burns:  # the objects at the burns whose steps are examined
                 _objects_at_burns(p, n, steps, j0, step_of, t, obj, imp_t, mu, states, obj_imp)
             if n_flags[n]:
-                count = _examine_steps(p, n, steps, j0, j0, step_of, t, prot, obj, imp_t, prot_pre, prot_post,
+                count = _examine_steps(p, n, steps, j0, j0, step_of, t, prot[row], obj, imp_t, prot_pre, prot_post,
                                        obj_imp, gate, margin, slow_speed, rel_a, rel_b, cf, out_i, out_f, count)
     return count
 

@@ -349,30 +349,34 @@ class Environment:
             seg_t[:, j + 1] = tau[:, j]
         return seg_state, seg_t, pre, post
 
-    def _protected_grid(self, seg_state, seg_t, k_start) -> np.ndarray:
-        """Protected states (P, K, 6) on the grid from step k_start (P,) on, by the propagator
-        (a two-body protected orbit needs no grid: :meth:`_screen` computes the few points it
-        needs).
-
-        Grid points before k_start are not filled (they are never read: the
-        screening starts at k_start, whose left end precedes the first burn and
-        holds the unmaneuvered state).
-        """
-        n_plans, n_seg = seg_t.shape
-        if n_seg == 1:
-            return np.broadcast_to(self.nominal_grid, (n_plans, *self.nominal_grid.shape))
-        grid = None
-        for s in range(1, n_seg):
-            t = np.where(self.t_grid[None, :] >= seg_t[:, s, None], self.t_grid[None, :], np.nan)
-            states = self.propagator.propagate(seg_state[:, s], seg_t[:, s], t)
-            if grid is None:
-                grid = states
-            else:
-                np.copyto(grid, states, where=~np.isnan(t)[..., None])
-        rows = np.arange(n_plans)
-        first = np.minimum(k_start, self.t_grid.size - 1)
-        before = self.t_grid[first] < seg_t[:, 1]
-        grid[rows[before], first[before]] = self.nominal_grid[first[before]]
+    def _protected_at_reachable_points(self, seg_state, seg_t, tau, pre, post, k_start) -> np.ndarray:
+        """Protected states (P, K, 6) by the propagator at the grid points the screening reads (the
+        steps the plans' burns can bring within reach, :func:`spacenav.core.distance_minima.reachable_points`,
+        with the two-body deviation bound times the propagator's ``deviation_bound_scale``); the
+        others are left unset, as the two-body screening's scratch (the kernel reads the same points:
+        ``screen_reachable`` marks them by the same stage). A point at or after a burn is on the
+        post-burn segment; before the first burn, the unmaneuvered grid."""
+        n_plans, n_grid = seg_t.shape[0], self.t_grid.size
+        mask = np.zeros((n_plans, n_grid), dtype=np.bool_)
+        distance_minima.reachable_points(self.t_grid, tau, pre, post, self.situation.model.mu,
+                                         float(self.propagator.deviation_bound_scale), self.gate,
+                                         self.screening_margin_m, np.ascontiguousarray(k_start, dtype=np.int64),
+                                         self._step_lower, self._step_lower_min, self._step_order, mask)
+        grid = np.empty((n_plans, n_grid, 6))
+        plan, k = np.nonzero(mask)
+        t = self.t_grid[k]
+        segment = np.sum(seg_t[plan, 1:] <= t[:, None], axis=1)  # 0: before the first burn
+        before = segment == 0
+        grid[plan[before], k[before]] = self.nominal_grid[k[before]]
+        for s in np.unique(segment[~before]):  # per segment, each plan's points as one row (NaN-padded)
+            rows = np.nonzero(segment == s)[0]  # by plan, then time (np.nonzero's order)
+            plans, first, counts = np.unique(plan[rows], return_index=True, return_counts=True)
+            row_of = np.repeat(np.arange(plans.size), counts)
+            column = np.arange(rows.size) - np.repeat(first, counts)
+            times = np.full((plans.size, counts.max()), np.nan)
+            times[row_of, column] = t[rows]
+            states = self.propagator.propagate(seg_state[plans, s], seg_t[plans, s], times)
+            grid[plan[rows], k[rows]] = states[row_of, column]
         return grid
 
     def plan_from_eci(self, impulses: Sequence[tuple[float, Sequence[float]]]) -> ManeuverPlan:
@@ -490,9 +494,9 @@ class Environment:
         k_start = (np.searchsorted(self.t_grid, tau[:, 0], side="left") - 1).clip(0, n_steps) if n_imp \
             else np.full(n_plans, n_steps)
         if n_imp:
-            prot_grid = None if self.propagator.protected_two_body else self._protected_grid(seg_state, seg_t,
-                                                                                                k_start)
-            new = self._approaches(prot_grid, tau, pre, post, obj_imp, seg_state, seg_t, k_start)
+            prot_grid = None if self.propagator.protected_two_body else self._protected_at_reachable_points(
+                seg_state, seg_t, tau, pre, post, k_start)
+            new = self._approaches(prot_grid, tau, pre, post, obj_imp, seg_state, seg_t, k_start, reachable=True)
         else:
             new = {key: val[:0] for key, val in self._nominal.items()}
         nominal = self._nominal
@@ -535,13 +539,15 @@ class Environment:
             danger_pc=self.situation.danger_pc,
         )
 
-    def _approaches(self, prot_grid, tau, pre, post, obj_imp, seg_state, seg_t, k_start) -> dict[str, np.ndarray]:
-        """Screen, refine and score: the close approaches from grid step k_start (P,) on.
+    def _approaches(self, prot_grid, tau, pre, post, obj_imp, seg_state, seg_t, k_start,
+                    reachable: bool = False) -> dict[str, np.ndarray]:
+        """Screen, refine and score: the close approaches from grid step k_start (P,) on (``reachable``
+        and prot_grid as :meth:`_screen` takes them).
 
         Returns arrays over approaches: plan, object, kind, tca (s), miss (m),
         speed (m/s), pc, and step (grid step index holding the approach).
         """
-        cand_i, cand_f = self._screen(prot_grid, tau, pre, post, obj_imp, k_start, seg_state, seg_t)
+        cand_i, cand_f = self._screen(prot_grid, tau, pre, post, obj_imp, k_start, seg_state, seg_t, reachable)
         follow_i, follow_f = self._followed(tau, seg_t, k_start)
         # A followed pass the screening found too is refined once (the screened bracket); the
         # others get the followed bracket. Either way the pass counts whatever its distance.
@@ -596,28 +602,32 @@ class Environment:
         states at the burns itself (only at the burns whose step it examines)."""
         return bool(self.propagator.protected_two_body and self.propagator.objects_two_body)
 
-    def _screen(self, prot_grid, tau, pre, post, obj_imp, k_start, seg_state, seg_t):
-        """Candidates of the screening kernel: on the protected grid (P, K, 6), or, when it is None
-        (a two-body protected orbit), on the grid steps the plan's burns can bring within reach
-        (:func:`spacenav.core.distance_minima.screen_reachable`)."""
+    def _screen(self, prot_grid, tau, pre, post, obj_imp, k_start, seg_state, seg_t, reachable=False):
+        """Candidates of the screening kernel: on the steps the plan's burns can bring within reach
+        (:func:`spacenav.core.distance_minima.screen_reachable`) when ``reachable``, with the
+        protected states computed there when prot_grid is None (a two-body protected orbit) or
+        taken from it (P, K, 6) at those points (:meth:`_protected_at_reachable_points`); on the
+        whole protected grid prot_grid (P, K, 6) otherwise (the unmaneuvered screening)."""
         n_plans = tau.shape[0]
         # a first guess from the unmaneuvered case; an overflow reruns with the exact count
         known = 0 if self._nominal is None else len(self._nominal["tca"])
         capacity = max(1024, n_plans * (4 * known + 16))
+        given = prot_grid is not None
         while True:
             out_i = np.empty((capacity, 4), dtype=np.int64)
             out_f = np.empty((capacity, 6))
             k_first = np.ascontiguousarray(k_start, dtype=np.int64)
-            if prot_grid is None:
+            if reachable:
+                prot = prot_grid if given else np.empty((1, self.t_grid.size, 6))
                 count = distance_minima.screen_reachable(
                     self.t_grid, seg_state, seg_t, self.nominal_grid, self.object_grid, tau, pre, post, obj_imp,
                     not self._two_body_throughout, self.gate, self.screening_margin_m, self.slow_speed_mps,
                     k_first, self._step_lower, self._step_lower_min, self._step_order, self.situation.model.mu,
-                    np.empty((self.t_grid.size, 6)), out_i, out_f)
+                    prot, out_i, out_f, given, float(self.propagator.deviation_bound_scale))
             else:
                 count = distance_minima.screen(self.t_grid, prot_grid, self.object_grid, tau, pre, post, obj_imp,
-                                         self.gate, self.screening_margin_m, self.slow_speed_mps, k_first,
-                                         out_i, out_f)
+                                               self.gate, self.screening_margin_m, self.slow_speed_mps, k_first,
+                                               out_i, out_f)
             if count <= capacity:
                 return out_i[:count], out_f[:count]
             capacity = count

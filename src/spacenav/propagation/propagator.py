@@ -29,6 +29,12 @@ class Propagator:
     #: True when every other object moves on a Kepler orbit from ``object_states0`` (then the engine
     #: refines TCAs in one compiled loop, :mod:`spacenav.core.tca`)
     objects_two_body = False
+    #: how much farther than two-body dynamics a burn can move the protected object from its
+    #: unmaneuvered trajectory, as a factor on :func:`spacenav.core.impulsive.deviation_bound`: the
+    #: maneuvered screening examines only the grid steps that bound can reach. 1 where the deviation is
+    #: two-body's (kepler; sgp4 carries the two-body deviation), above 1 for a propagator whose
+    #: deviations feel other forces
+    deviation_bound_scale = 1.0
 
     def __init__(self, situation: Situation) -> None:
         self.situation = situation
