@@ -8,7 +8,8 @@ Situation: a protected satellite on a 500 km, 53 deg orbit with drag (B = 0.022 
 with a crossing angle of 30-150 deg and a miss of 50-500 m (built with
 ``spacenav.io.cdm.situation_from_encounters``, which places each object at its TCA on the numerical
 trajectory). Plans: one impulse in the first day (the first half of a shorter window), each RTN
-component uniform in [-0.5, 0.5] m/s.
+component uniform in [-s, s] m/s for s in ``DV_SIZES`` (0.01, 0.1, 0.5: a LEO avoidance burn is
+typically 0.01-0.1 m/s).
 Compile times: heyoka keeps compiled integrators on disk (``~/.cache/heyoka``), so only the first
 run of a machine pays the cold figure; ``--cold`` empties that cache first. The last line of output
 is one JSON object.
@@ -33,6 +34,8 @@ from spacenav.engine import Environment, PlanBatch  # noqa: E402
 from spacenav.io.cdm import Encounter, situation_from_encounters  # noqa: E402
 
 START = 9500.0  # 2026-01-05 (MJD2000)
+#: the plans' burn sizes: each RTN component uniform in [-size, size] m/s
+DV_SIZES = (0.01, 0.1, 0.5)
 MU = 3.986004418e14
 
 
@@ -96,20 +99,26 @@ def main() -> None:
     rng = np.random.default_rng(args.seed + 1)
     lo, hi = sit.maneuver_window
     epochs = lo + rng.uniform(0.0, min(1.0, 0.5 * (hi - lo)), (args.plans, 1))
-    batch = PlanBatch(epochs, rng.uniform(-0.5, 0.5, (args.plans, 1, 3)))
-    env.evaluate(PlanBatch(epochs[:5], batch.dv_rtn_mps[:5]))
-    t0 = time.perf_counter()
-    out = env.evaluate(batch)
-    evaluate_us = (time.perf_counter() - t0) / args.plans * 1e6
+    unit = rng.uniform(-1.0, 1.0, (args.plans, 1, 3))
+    evaluate_us = {}
+    for size in DV_SIZES:  # the screening examines the grid steps a burn can reach: cost grows with |dv|
+        batch = PlanBatch(epochs, size * unit)
+        env.evaluate(PlanBatch(epochs[:5], batch.dv_rtn_mps[:5]))
+        t0 = time.perf_counter()
+        out = env.evaluate(batch)
+        evaluate_us[size] = (time.perf_counter() - t0) / args.plans * 1e6
     nominal = env.evaluate(None)[0]
     result = {"days": args.days, "objects": args.objects, "plans": args.plans, "compile_s": round(compile_s, 3),
-              "build_s": round(build_s, 3), "evaluate_us_per_plan": round(evaluate_us, 1),
+              "build_s": round(build_s, 3),
+              "evaluate_us_per_plan": {f"{size:g}": round(us, 1) for size, us in evaluate_us.items()},
               "object_day_ms": round(object_day_ms, 3), "conjunctions": len(nominal.conjunctions),
               "heyoka": hy.__version__, "feasible": int(np.isfinite(out.reward).sum())}
     print(f"compile (first use in this process, disk cache {'emptied' if args.cold else 'as is'}): {compile_s:.2f} s")
     print(f"Environment of {args.days:g} days, {args.objects} objects: {build_s:.2f} s "
           f"({len(nominal.conjunctions)} conjunctions without a maneuver)")
-    print(f"evaluate: {evaluate_us:.0f} us per plan ({args.plans} plans)")
+    for size, us in evaluate_us.items():
+        print(f"evaluate, each RTN component uniform in [-{size:g}, {size:g}] m/s: {us:.0f} us per plan "
+              f"({args.plans} plans)")
     print(f"propagation: {object_day_ms:.2f} ms per object-day (J2..J6 and drag, continuous output)")
     print(json.dumps(result))
 

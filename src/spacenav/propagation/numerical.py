@@ -75,7 +75,7 @@ from ..constants import (
     MAX_GRAVITY_DEGREE,
     SECONDS_PER_DAY,
 )
-from ..core import frames
+from ..core import frames, taylor_series
 from ..core.frames import TT_MINUS_UTC_S, tod_to_eme2000_matrix
 from ..epochs import JD_MJD2000, julian_date_split, mjd2000_to_iso
 from ..errors import ScenarioError
@@ -431,14 +431,8 @@ class Trajectory:
             out[at_epoch, 6:] = np.eye(6).ravel()
         k = np.clip(np.searchsorted(self._lo, t, side="right") - 1, 0, None)
         inside = np.nonzero((self._lo.size > 0) & (t >= self.start_s) & (t <= self.end_s) & ~at_epoch)[0]
-        if inside.size:
-            step = k[inside]
-            dt = t[inside] - self._t0[step]
-            coefficients = self._tc[:, step]  # (order + 1, R, n)
-            value = coefficients[-1]
-            for c in coefficients[-2::-1]:  # Horner's rule in the time since the step's start
-                value = value * dt[:, None] + c
-            out[inside] = value
+        if inside.size:  # Horner's rule in the time since the step's start
+            out[inside] = taylor_series.evaluate_steps(self._tc, self._t0, k[inside], t[inside])
         outside = np.nonzero(np.isfinite(t) & ((t < self.start_s) | (t > self.end_s)))[0]
         for sign in (1.0, -1.0):
             rows = outside[np.sign(t[outside] - self.epoch_s) == sign]
