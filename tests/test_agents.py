@@ -247,7 +247,7 @@ def test_every_agent_says_why_it_stopped_and_the_result_writes_its_own_json(env)
     result = optimize(env, "auto", seed=3)
     data = json.loads(json.dumps(result.to_json_dict(), allow_nan=False))
     assert set(data) == {"agent", "objective", "pc_max", "plan", "outcome", "outcome_without_maneuver", "verdict",
-                         "reward", "evaluations", "wall_s", "message", "stopped"}
+                         "reward", "evaluations", "wall_s", "message", "stopped", "confirmation"}
     assert data["outcome"] == result.outcome.to_json_dict()
     assert data["outcome_without_maneuver"] == env.evaluate(None)[0].to_json_dict()
     assert data["verdict"] == verdict(env.situation, result.outcome, result.plan).to_json_dict()

@@ -164,7 +164,7 @@ def test_optimize_json_and_plan_file(tmp_path):
     assert res.returncode == 0, res.stderr
     data = json.loads(res.stdout)
     assert set(data) == {"agent", "objective", "pc_max", "plan", "outcome", "outcome_without_maneuver", "verdict",
-                         "reward", "evaluations", "wall_s", "message", "stopped", "rescreen"}
+                         "reward", "evaluations", "wall_s", "message", "stopped", "confirmation", "rescreen"}
     assert set(data["stopped"]) <= {"iterations", "sigma_min"} and data["stopped"]  # why cross-entropy stopped
     assert data["agent"] == "ce-out-of-plane-auto" and data["evaluations"] > 100
     assert data["plan"] and set(data["plan"][0]) == {"epoch_mjd2000", "dv_rtn_mps"}

@@ -419,3 +419,41 @@ def test_maneuvers_carry_the_deviation_to_second_order(name):
             assert np.all(err < 2e-4 * deviation), (label, err / deviation)
     ratio = errors["along 1"] / errors["along 0.1"]
     assert np.all((ratio > 30.0) & (ratio < 300.0)), ratio  # second order: 100
+
+
+def test_integrating_replaces_the_expansion_by_full_integration_and_optimize_confirms():
+    """Within ``integrating()`` a maneuvered state is integrated in full from its burn: the same states
+    as a propagator whose protected object starts there (the expansion is 29 m off a day after 1 m/s,
+    above); the optimizer's plan is simulated so, and the model's figures are kept beside it."""
+    from spacenav.agents import optimize
+    from spacenav.generator import generate_situation
+
+    ref = _reference("c_iss450_j6_drag")
+    start, drag = float(ref["epoch_mjd2000"]), _drag(ref)
+    prop = NumericalPropagator(_situation(ref["state0"], start, start, 1.5, 6, "exponential", drag))
+    t0 = 0.25 * DAY
+    t = t0 + np.array([6.0, 24.0]) * 3600.0
+    s0 = prop.protected.states(np.array([t0]))[0]
+    burned = s0.copy()
+    burned[3:] += frames.rtn_to_eci(np.array([0.0, 1.0, 0.0]), s0[:3], s0[3:])
+    full = NumericalPropagator(_situation(burned, start + 0.25, start, 1.5, 6, "exponential", drag))
+    truth = full.protected.states(t)
+    expanded = prop.propagate(burned[None], np.array([t0]), t[None])[0]
+    with prop.integrating():
+        integrated = prop.propagate(np.stack([burned, s0]), np.array([t0, t0]), np.stack([t, t]))
+    assert np.abs(integrated[0] - truth).max() < 1e-6  # m and m/s: the same integration
+    assert np.array_equal(integrated[1], prop.protected.states(t))  # on the reference: the reference
+    assert np.linalg.norm(expanded[-1, :3] - truth[-1, :3]) > 10.0  # what the context is for
+    assert prop._integrated is None  # left: the expansion again
+
+    sit = generate_situation(np.random.default_rng(3), 4, propagator="numerical")
+    env = Environment(sit)
+    result = optimize(env, "auto", seed=0)
+    assert result.plan.impulses and result.confirmation is not None
+    with env.propagator.integrating():
+        again = env.evaluate([result.plan])[0]
+    assert result.outcome.total_pc == again.total_pc and result.reward == again.reward
+    model = env.evaluate([result.plan])[0]
+    assert result.confirmation["model_total_pc"] == model.total_pc
+    assert 0.0 <= result.confirmation["largest_miss_change_m"] < 5.0
+    assert result.to_json_dict()["confirmation"]["method"].startswith("full numerical integration")

@@ -189,5 +189,7 @@ def optimize(env: Environment, agent: str = DEFAULT_AGENT, *, seed: int = 0, man
     rng = np.random.default_rng(seed)
     results = spec.runs(env, rng, maneuvers, return_impulse, danger, budget, progress, agent)
     best = best_of(results)
+    if best.plan.impulses and env.propagator.approximates_maneuvers:
+        best = best.confirmed(env)
     best.wall_s = time.perf_counter() - start
     return best.judged(env.situation)

@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from ..constants import SECONDS_PER_DAY
 from ..engine import PlanBatch
 from ..engine.environment import Environment
 from ..engine.outcome import Outcome
@@ -87,6 +88,10 @@ class OptimizeResult:
     stopped : why the search stopped, as pycma says it (``{"iterations": 30}``, ``{"tolfun": 1e-11}``,
         ``{"budget": 2000}`` when the evaluation budget ran out, ``{"no_danger": True}``).
     verdict : whether the plan mitigates the situation (:func:`spacenav.verdict.verdict`).
+    confirmation : for a propagator whose batch model approximates maneuvers (numerical), how the
+        plan's outcome by full integration of its maneuvered trajectory (the ``outcome`` then)
+        differs from the model's the search used: ``{"method", "model_total_pc", "model_reward",
+        "largest_miss_change_m"}``; None otherwise.
     objective : "reward" or "min-dv" (:data:`spacenav.model.OBJECTIVES`).
     pc_max : the situation's Pc threshold (:attr:`spacenav.model.Situation.danger_pc`).
     """
@@ -103,7 +108,27 @@ class OptimizeResult:
     stopped: dict[str, Any] = field(default_factory=dict)
     verdict: Verdict | None = None
     objective: str = "reward"
+    confirmation: dict[str, Any] | None = None
     pc_max: float | None = None
+
+    def confirmed(self, env: Environment) -> OptimizeResult:
+        """This result with its plan simulated again by full integration of the maneuvered
+        trajectory (``env.propagator.integrating()``): that outcome and reward replace the batch
+        model's, whose figures go to :attr:`confirmation`."""
+        with env.propagator.integrating():
+            outcome = env.evaluate([self.plan])[0]
+        changes = []
+        for c in outcome.conjunctions:  # each pass against the model's nearest of the object (within a minute)
+            same = [m for m in self.outcome.conjunctions
+                    if m.object == c.object and abs(m.tca_mjd2000 - c.tca_mjd2000) * SECONDS_PER_DAY < 60.0]
+            if same:
+                nearest = min(same, key=lambda m: abs(m.tca_mjd2000 - c.tca_mjd2000))
+                changes.append(abs(c.miss_distance_m - nearest.miss_distance_m))
+        self.confirmation = {"method": "full numerical integration of the maneuvered trajectory",
+                             "model_total_pc": self.outcome.total_pc, "model_reward": self.reward,
+                             "largest_miss_change_m": max(changes, default=0.0)}
+        self.outcome, self.reward = outcome, outcome.reward
+        return self
 
     def judged(self, situation: Situation) -> OptimizeResult:
         """This result with the verdict, objective and Pc threshold of ``situation`` (the one planned)."""
@@ -114,7 +139,7 @@ class OptimizeResult:
 
     def to_json_dict(self) -> dict[str, Any]:
         """JSON-ready form (NaN as null): agent, objective, pc_max, plan, outcome,
-        outcome_without_maneuver, verdict, reward, evaluations, wall_s, message, stopped."""
+        outcome_without_maneuver, verdict, reward, evaluations, wall_s, message, stopped, confirmation."""
         return finite_or_none({
             "agent": self.agent,
             "objective": self.objective,
@@ -129,6 +154,7 @@ class OptimizeResult:
             "wall_s": self.wall_s,
             "message": self.message,
             "stopped": dict(self.stopped),
+            "confirmation": None if self.confirmation is None else dict(self.confirmation),
         })
 
 

@@ -61,6 +61,7 @@ transition matrix (the next steps of issue 17), MPL-2.0. The integrator is compi
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import math
 from typing import TYPE_CHECKING
@@ -481,6 +482,7 @@ class NumericalPropagator(KeplerPropagator):
     #: J2's and drag's share in a burn's deviation (the change of the nodal and apsidal rates and of
     #: the decay with the orbit) is ~1e-3 of two-body's drift over a week: 5 % covers it many times
     deviation_bound_scale = 1.05
+    approximates_maneuvers = True
 
     def __init__(self, situation: Situation) -> None:
         model = situation.model
@@ -523,6 +525,28 @@ class NumericalPropagator(KeplerPropagator):
         self.object_states0 = (np.array([o.states(np.zeros(1))[0] for o in self.objects]) if self.objects
                                else np.zeros((0, 6)))
 
+        def maneuvered(state: np.ndarray, t0: float) -> Trajectory:
+            """The protected object integrated in full from ``state`` at ``t0`` s (after a burn)."""
+            return Trajectory(ta, self.protected._pars, state, t0, t0, span[1],
+                              f"the protected object ({situation.protected.name}) after a burn", start,
+                              float(geodetic_altitude_m(to_tod @ state[:3])), (t0, situation.duration_s))
+
+        self._maneuvered = maneuvered
+        #: within integrating(): the maneuvered trajectories integrated so far, by (t0, state)
+        self._integrated: dict[tuple[float, bytes], Trajectory] | None = None
+
+    @contextlib.contextmanager
+    def integrating(self):
+        """Within this context :meth:`propagate` integrates each maneuvered state in full from its burn
+        (the reference's force model; ~5 ms per segment and day, each segment once) instead of the
+        transition-matrix expansion: exact to the integrator, to confirm a chosen plan
+        (:func:`spacenav.agents.optimize` does)."""
+        saved, self._integrated = self._integrated, {}
+        try:
+            yield self
+        finally:
+            self._integrated = saved
+
     def _reference_at_unique_times(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The protected object's unmaneuvered state and transition matrix from its epoch at the
         distinct finite times of t (...,) s: (states (U, 42), each time's row (...,) in them, which
@@ -546,6 +570,8 @@ class NumericalPropagator(KeplerPropagator):
         the perturbations' share of the dynamics (measured: ``tests/test_numerical_propagator.py``).
         """
         states, t0, t = (np.asarray(a, dtype=float) for a in (states, t0, t))
+        if self._integrated is not None:
+            return self._integrate(states, t0, t)
         unique0, index0, finite0 = self._reference_at_unique_times(t0)
         full0 = np.full((t0.size, 42), np.nan)
         full0[finite0] = unique0[index0[finite0]]
@@ -563,6 +589,21 @@ class NumericalPropagator(KeplerPropagator):
             else:  # each row its own times (the TCA refinement)
                 linear = np.einsum("btij,bj->bti", full[index[rows], 6:].reshape(*tr.shape, 6, 6), y)
             out[rows] += linear + deviation_beyond_first_order(self._two_body, ref0, d0, t0r, tr, out[rows])
+        return out
+
+    def _integrate(self, states: np.ndarray, t0: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """:meth:`propagate` within :meth:`integrating`: rows on the reference from it, the others
+        by their own integration."""
+        out = np.full((*t.shape, 6), np.nan)
+        reference0 = self.protected.states(t0)
+        for b in range(states.shape[0]):
+            if np.array_equal(states[b], reference0[b]):
+                out[b] = self.protected.states(t[b])
+                continue
+            key = (float(t0[b]), states[b].tobytes())
+            if key not in self._integrated:
+                self._integrated[key] = self._maneuvered(states[b], float(t0[b]))
+            out[b] = self._integrated[key].states(t[b])
         return out
 
     def transition(self, states: np.ndarray, t0: np.ndarray, t: np.ndarray) -> np.ndarray:

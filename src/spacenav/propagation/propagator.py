@@ -6,6 +6,7 @@ one situation.
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Callable
 from typing import TYPE_CHECKING
 
@@ -35,6 +36,9 @@ class Propagator:
     #: two-body's (kepler; sgp4 carries the two-body deviation), above 1 for a propagator whose
     #: deviations feel other forces
     deviation_bound_scale = 1.0
+    #: True when :meth:`propagate` carries maneuvers by an expansion that :meth:`integrating` can
+    #: replace by full integration (the numerical propagator): the optimizer confirms its plan so
+    approximates_maneuvers = False
 
     def __init__(self, situation: Situation) -> None:
         self.situation = situation
@@ -73,6 +77,11 @@ class Propagator:
         """Objects ``index`` (C,) at times ``t`` (C,) s from start -> (C, 6)."""
         index = np.asarray(index, dtype=np.intp)
         return self._two_body(self.object_states0[index], np.zeros(index.size), np.asarray(t, float)[:, None])[:, 0]
+
+    def integrating(self) -> contextlib.AbstractContextManager:
+        """A context within which :meth:`propagate` integrates maneuvered states in full, for a
+        propagator that :attr:`approximates_maneuvers`; here :meth:`propagate` is already its model."""
+        return contextlib.nullcontext(self)
 
     def transition(self, states: np.ndarray, t0: np.ndarray, t: np.ndarray) -> np.ndarray:
         """State transition matrices ``d s(t) / d s(t0)`` (C, 6, 6) of the protected trajectories

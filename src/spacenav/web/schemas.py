@@ -332,6 +332,9 @@ class Job(BaseModel):
     pc_max: float | None = Field(None, description="the situation's Pc threshold")
     stopped: dict[str, Any] | None = Field(None, description="why the search stopped (spacenav.agents.OptimizeResult."
                                            "stopped, e.g. {\"iterations\": 30})")
+    confirmation: dict[str, Any] | None = Field(None, description="numerical propagator: the plan's outcome is by "
+                                                "full integration; the batch model's figures "
+                                                "(spacenav.agents.OptimizeResult.confirmation)")
 
 
 class RunDetail(Job):
