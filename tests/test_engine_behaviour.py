@@ -209,6 +209,7 @@ def test_the_reachable_screening_finds_what_screening_every_step_finds(propagato
     from spacenav.catalog import load_catalog
     from spacenav.catalog_screening import screen as screen_catalog
     from spacenav.catalog_screening import situation_from_screen
+    from spacenav.engine import environment
     from spacenav.generator import generate_situation
 
     if propagator == "numerical":
@@ -229,6 +230,9 @@ def test_the_reachable_screening_finds_what_screening_every_step_finds(propagato
     plans = PlanBatch(epochs, dv)
     pruned = _approach_table(env.evaluate(plans))
     monkeypatch.setattr(type(env.propagator), "deviation_bound_scale", 1e12)
+    # and the screening grid with the propagator's full model (numerical: the higher-order terms
+    # everywhere; the screening may leave out up to SCREENING_MODEL_SHARE of the margin)
+    monkeypatch.setattr(environment, "SCREENING_MODEL_SHARE", 0.0)
     every = _approach_table(env.evaluate(plans))
     assert len(pruned["approach_plan"]) == len(every["approach_plan"]) > n
     for key in ("approach_plan", "approach_object", "approach_kind"):

@@ -496,7 +496,8 @@ class ModelSettings:
     reward : name in ``spacenav.reward.REWARDS``.
     grid_step_s : coarse screening grid step; ``None`` picks one from the orbits.
     gravity_degree : the numerical propagator's zonal harmonics J2..Jn (0: a point mass).
-    density_model : the numerical propagator's atmosphere ("exponential"; "none": no drag).
+    density_model : the numerical propagator's atmosphere ("exponential": Vallado's table; "nrlmsise00": NRLMSISE-00
+        as heyoka's thermoNET fit; "none": no drag).
     """
 
     propagator: str = "kepler"

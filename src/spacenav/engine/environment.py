@@ -51,6 +51,9 @@ _TCA_TOLERANCE_S = 1e-7
 #: Larger batches are evaluated in chunks of this many plans (memory ~ 25 kB per plan
 #: and grid point row: a 1-day LEO situation needs ~30 MB per 1,000 plans).
 MAX_PLANS_PER_CALL = 4096
+#: Share of the screening margin a propagator's screening grid may spend on its own model's error
+#: (:meth:`Propagator.screening_states`; the TCAs are refined without it).
+SCREENING_MODEL_SHARE = 0.1
 #: Most screening grid steps in one situation (e.g. ~90 days of LEO at 1/32 period).
 MAX_GRID_STEPS = 50_000
 
@@ -375,7 +378,8 @@ class Environment:
             column = np.arange(rows.size) - np.repeat(first, counts)
             times = np.full((plans.size, counts.max()), np.nan)
             times[row_of, column] = t[rows]
-            states = self.propagator.propagate(seg_state[plans, s], seg_t[plans, s], times)
+            states = self.propagator.screening_states(seg_state[plans, s], seg_t[plans, s], times,
+                                                      SCREENING_MODEL_SHARE * self.screening_margin_m)
             grid[plan[rows], k[rows]] = states[row_of, column]
         return grid
 

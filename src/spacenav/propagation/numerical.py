@@ -569,6 +569,15 @@ class NumericalPropagator(KeplerPropagator):
         equations and ``K`` two-body propagation. The error is of second order in the deviation times
         the perturbations' share of the dynamics (measured: ``tests/test_numerical_propagator.py``).
         """
+        return self._expanded(states, t0, t, 0.0)
+
+    def screening_states(self, states: np.ndarray, t0: np.ndarray, t: np.ndarray, tolerance_m: float) -> np.ndarray:
+        """:meth:`propagate` without two-body dynamics' higher-order terms for the rows where they stay
+        below ``tolerance_m``: twice the larger of their sizes at a row's middle and last time (they
+        grow with time, as the square of the burn: ~6 m a week after 0.1 m/s along-track)."""
+        return self._expanded(states, t0, t, float(tolerance_m))
+
+    def _expanded(self, states: np.ndarray, t0: np.ndarray, t: np.ndarray, tolerance_m: float) -> np.ndarray:
         states, t0, t = (np.asarray(a, dtype=float) for a in (states, t0, t))
         if self._integrated is not None:
             return self._integrate(states, t0, t)
@@ -588,8 +597,30 @@ class NumericalPropagator(KeplerPropagator):
                 linear = np.take_along_axis(linear, index[rows][..., None], axis=1)
             else:  # each row its own times (the TCA refinement)
                 linear = np.einsum("btij,bj->bti", full[index[rows], 6:].reshape(*tr.shape, 6, 6), y)
-            out[rows] += linear + deviation_beyond_first_order(self._two_body, ref0, d0, t0r, tr, out[rows])
+            reference = out[rows]
+            out[rows] += linear
+            full_rows = np.arange(rows.size)
+            if tolerance_m > 0.0:  # the rows whose higher-order terms stay below the tolerance go without
+                full_rows = full_rows[self._beyond_first_order_size(ref0, d0, t0r, tr, reference) * 2.0 > tolerance_m]
+            if full_rows.size:
+                out[rows[full_rows]] += deviation_beyond_first_order(self._two_body, ref0[full_rows], d0[full_rows],
+                                                                     t0r[full_rows], tr[full_rows],
+                                                                     reference[full_rows])
         return out
+
+    def _beyond_first_order_size(self, ref0, d0, t0, t, reference) -> np.ndarray:
+        """The larger size (B,) m of :func:`deviation_beyond_first_order` at each row's middle and last
+        finite time of t (B, T) (inf for a row without finite times: it is computed then)."""
+        finite = np.isfinite(t)
+        count = finite.sum(axis=1)
+        order = np.argsort(~finite, axis=1, kind="stable")  # each row's finite times first, in order
+        rows = np.arange(t.shape[0])
+        pick = np.stack([order[rows, np.maximum(count // 2, 0)], order[rows, np.maximum(count - 1, 0)]], axis=1)
+        sample_t = np.where(count[:, None] > 0, np.take_along_axis(t, pick, axis=1), t0[:, None])
+        sample_ref = np.take_along_axis(reference, pick[..., None], axis=1)
+        beyond = deviation_beyond_first_order(self._two_body, ref0, d0, t0, sample_t, sample_ref)
+        size = np.linalg.norm(beyond[..., :3], axis=-1).max(axis=1)
+        return np.where(count > 0, size, np.inf)
 
     def _integrate(self, states: np.ndarray, t0: np.ndarray, t: np.ndarray) -> np.ndarray:
         """:meth:`propagate` within :meth:`integrating`: rows on the reference from it, the others

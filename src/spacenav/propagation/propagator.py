@@ -63,6 +63,11 @@ class Propagator:
         -> (B, T, 6); times in s from the situation start, NaN in t gives NaN rows."""
         raise NotImplementedError
 
+    def screening_states(self, states: np.ndarray, t0: np.ndarray, t: np.ndarray, tolerance_m: float) -> np.ndarray:
+        """:meth:`propagate` for the screening grid, whose states may be off by up to ``tolerance_m``
+        (m) where that saves work (the TCAs are refined with :meth:`propagate`). Here: propagate."""
+        return self.propagate(states, t0, t)
+
     def acceleration(self, states: np.ndarray) -> np.ndarray:
         """Acceleration (..., 3) in m/s^2 of states (..., 6): used to refine TCAs."""
         raise NotImplementedError
