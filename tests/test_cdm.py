@@ -562,3 +562,21 @@ def test_cdm_optimize_with_the_numerical_propagator():
     assert data["outcome_without_maneuver"]["total_pc"] == pytest.approx(data["conjunctions"][0]["pc"], rel=1e-6)
     bad = CliRunner().invoke(app, ["cdm", str(TERRA), "--propagator", "sgp5"])
     assert bad.exit_code == 2 and "--propagator" in bad.output and "sgp5" in bad.output
+
+
+def test_cdm_optimize_with_an_execution_error_plans_for_the_wider_covariance():
+    """cdm --optimize --execution-error: the plan's Pc includes the burn's execution error (the same
+    plan simulated without it has a smaller Pc), and the plan still mitigates."""
+    from spacenav.engine import Environment
+    from spacenav.io.cdm import situation_from_cdms
+    from spacenav.io.plans import plan_from_json_data
+
+    result = CliRunner().invoke(app, ["cdm", str(TERRA), "--optimize", "--earliest", "2021-03-24T06:00:00",
+                                      "--execution-error", "5,2", "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    assert data["outcome"]["total_pc"] < 1e-4
+    situation = situation_from_cdms([_read(TERRA)], earliest_mjd2000=7753.25)
+    plan = plan_from_json_data(data["plan"])
+    exact = Environment(situation).evaluate([plan])[0].total_pc
+    assert exact < data["outcome"]["total_pc"]

@@ -276,3 +276,31 @@ def test_the_varying_covariances_travel_with_the_outcomes_and_the_agents_use_the
     assert traces[1] == pytest.approx(3 * SIGMA_M**2) and traces[0] < traces[2]
     result = optimize(env, "auto", seed=1)
     assert result.outcome.total_pc <= 1e-4 and result.plan.impulses
+
+
+def test_the_command_line_takes_an_execution_error(tmp_path):
+    from typer.testing import CliRunner
+
+    from spacenav.cli.main import app
+    from spacenav.io.plans import write_plan
+
+    sit, _, _ = crossing_situation()
+    exact = Situation(sit.protected, sit.objects, sit.start_mjd2000, sit.end_mjd2000, name=sit.name)
+    scenario = tmp_path / "crossing.toml"
+    scenario.write_text(dumps_toml(exact))
+    write_plan(plan(), tmp_path / "plan.json")
+    runner = CliRunner()
+
+    def total_pc(*options):
+        result = runner.invoke(app, ["simulate", str(scenario), "--plan", str(tmp_path / "plan.json"), "--json",
+                                     *options])
+        assert result.exit_code == 0, result.output
+        return json.loads(result.output)["outcome"]["total_pc"]
+
+    with_error = total_pc("--execution-error", "10,5")
+    assert total_pc() == pytest.approx(Environment(exact).evaluate([plan()])[0].total_pc)
+    assert with_error == pytest.approx(Environment(sit).evaluate([plan()])[0].total_pc)
+    bad = runner.invoke(app, ["simulate", str(scenario), "--execution-error", "10"])
+    assert bad.exit_code != 0 and "--execution-error" in bad.output and "Traceback" not in bad.output
+    bad = runner.invoke(app, ["optimize", str(scenario), "--execution-error", "10,90"])
+    assert bad.exit_code != 0 and "--execution-error" in bad.output and "45" in bad.output

@@ -86,6 +86,11 @@ PROPAGATOR_OVERRIDE = typer.Option("--propagator", help="Override the scenario's
                                    f"({', '.join(PROPAGATOR_NAMES)}; numerical: J2..J6, drag, solar pressure)")
 
 
+EXECUTION_ERROR_OPTION = typer.Option("--execution-error", help="The burns' execution error, 1-sigma, as "
+                                       "MAGNITUDE_PERCENT,POINTING_DEG (e.g. 3,1): it widens the protected "
+                                       "object's covariance after each burn (replaces the scenario's)")
+
+
 @app.command()
 @user_errors
 def simulate(
@@ -97,6 +102,7 @@ def simulate(
     screening_distance_m: Annotated[float | None, typer.Option("--screening-distance-m", help="Override the "
                                                                "screening distance (m)")] = None,
     propagator: Annotated[str | None, PROPAGATOR_OVERRIDE] = None,
+    execution_error: Annotated[str | None, EXECUTION_ERROR_OPTION] = None,
 ) -> None:
     """Simulate a situation, without or with a maneuver plan: conjunctions and result values."""
     from ..io.plans import read_plan
@@ -105,7 +111,7 @@ def simulate(
 
     overrides = {k: v for k, v in (("pc_method", pc_method), ("screening_distance_m", screening_distance_m),
                                    ("propagator", propagator)) if v is not None}
-    _, env = _load(scenario, overrides)
+    _, env = _load(scenario, overrides, execution_error=execution_error)
     sim = simulate_plan(env, read_plan(plan, env) if plan is not None else None, source=str(plan))
     if as_json:
         print(strict_json.dumps(sim.to_json_dict()))
@@ -123,13 +129,18 @@ def _make_directory(path: Path) -> None:
         raise SpaceNavError(f"cannot create the directory: {err.strerror}", field="--out", value=str(path)) from None
 
 
-def _load(scenario: Path, overrides: dict, objective: str = "reward", pc_max: float | None = None) -> tuple:
-    """Read a scenario, apply command-line model overrides and the objective, build its Environment."""
+def _load(scenario: Path, overrides: dict, objective: str = "reward", pc_max: float | None = None,
+          execution_error: str | None = None) -> tuple:
+    """Read a scenario, apply command-line model overrides, the objective and an --execution-error,
+    build its Environment."""
     from ..engine import Environment, model_plugins
     from ..io.scenario import read_scenario
 
     _check_objective(objective, pc_max)
+    execution = _execution_error(execution_error)
     situation = read_scenario(scenario).with_objective(objective, pc_max)
+    if execution is not None:
+        situation = situation.with_requirements(execution_error=execution)
     if overrides:
         try:
             situation = situation.with_model(**overrides)
@@ -148,6 +159,26 @@ OBJECTIVE_OPTION = typer.Option("--objective", help="What the plan is made for: 
                                  "total Pc to --pc-max or below within the deviation limits)")
 PC_MAX_OPTION = typer.Option("--pc-max", help="Pc the plan must reach: replaces the situation's Pc threshold "
                              "(default: the scenario's, 1e-4 for CDMs)")
+
+
+def _execution_error(text: str | None):
+    """The ExecutionError of an --execution-error value, or None; a usage error naming the option."""
+    from ..model import ExecutionError
+
+    if text is None:
+        return None
+    parts = text.split(",")
+    try:
+        if len(parts) != 2:
+            raise ValueError
+        magnitude, pointing = (float(x) for x in parts)
+    except ValueError:
+        raise SpaceNavError("must be MAGNITUDE_PERCENT,POINTING_DEG, e.g. 3,1", field="--execution-error",
+                            value=text) from None
+    try:
+        return ExecutionError(magnitude, pointing)
+    except SpaceNavError as err:  # the option's own name and text, the model's reason
+        raise SpaceNavError(f"{err.field}: {err.reason}", field="--execution-error", value=text) from None
 
 
 def _check_objective(objective: str, pc_max: float | None) -> None:
@@ -191,6 +222,7 @@ def optimize(
     objective: Annotated[str, OBJECTIVE_OPTION] = "reward",
     pc_max: Annotated[float | None, PC_MAX_OPTION] = None,
     propagator: Annotated[str | None, PROPAGATOR_OVERRIDE] = None,
+    execution_error: Annotated[str | None, EXECUTION_ERROR_OPTION] = None,
 ) -> None:
     """Find the maneuver plan that maximizes the situation's reward, or with --objective min-dv the
     cheapest that meets --pc-max (with --catalog: re-screened against the whole catalog, planning
@@ -199,7 +231,7 @@ def optimize(
 
     _check_agent(agent)
     overrides = {k: v for k, v in (("pc_method", pc_method), ("propagator", propagator)) if v is not None}
-    _, env = _load(scenario, overrides, objective, pc_max)
+    _, env = _load(scenario, overrides, objective, pc_max, execution_error)
     from ..planning import plan_situation
 
     run, rescreen = _planner(agent, seed, maneuvers, return_impulse, as_json, catalog, duplicates, rescreen_km,
@@ -399,6 +431,7 @@ def cdm(
     objective: Annotated[str, OBJECTIVE_OPTION] = "reward",
     pc_max: Annotated[float | None, PC_MAX_OPTION] = None,
     propagator: Annotated[str, PROPAGATOR_OPTION] = "kepler",
+    execution_error: Annotated[str | None, EXECUTION_ERROR_OPTION] = None,
 ) -> None:
     """Our Pc of each CDM's conjunction beside the CDM's own numbers; bad files are reported and skipped.
     With --optimize: the maneuver plan for the situation they describe (and --opm / --oem files)."""
@@ -408,6 +441,7 @@ def cdm(
 
     get_pc_method(method, "--method")  # an unknown method is a usage error before any file is read
     _check_objective(objective, pc_max)
+    execution = _execution_error(execution_error)
     if propagator not in ("kepler", "numerical"):
         raise SpaceNavError("a CDM situation moves by kepler or numerical", field="--propagator", value=propagator)
     _note_first_compile()
@@ -425,7 +459,7 @@ def cdm(
         if plan_it and results:
             out.update(_plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, mass_kg, isp_s,
                                        True, method, catalog, duplicates, rescreen_km, max_rounds, objective, pc_max,
-                                       propagator))
+                                       propagator, execution))
         print(strict_json.dumps(out))
         if errors:
             raise typer.Exit(1)
@@ -445,7 +479,8 @@ def cdm(
     planned = None
     if plan_it and results:
         planned = _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, mass_kg, isp_s, False,
-                                  method, catalog, duplicates, rescreen_km, max_rounds, objective, pc_max, propagator)
+                                  method, catalog, duplicates, rescreen_km, max_rounds, objective, pc_max, propagator,
+                                  execution)
     if errors:
         raise typer.Exit(1)
     if planned is not None and planned["verdict"]["status"] != "mitigated":
@@ -454,7 +489,7 @@ def cdm(
 
 def _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, mass_kg, isp_s, quiet,
                     method, catalog, duplicates, rescreen_km, max_rounds, objective="reward", pc_max=None,
-                    propagator="kepler") -> dict:
+                    propagator="kepler", execution_error=None) -> dict:
     """Plan the situation of the CDMs (:func:`spacenav.planning.plan_cdms`); print it (unless
     ``quiet``) and write the OPM / OEM; the JSON fields."""
     from ..planning import plan_cdms
@@ -464,7 +499,7 @@ def _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, ma
     with _cdm_options(earliest):
         planned = plan_cdms([a.conjunction for a in results], run, hbr_m=hbr, earliest_mjd2000=_epoch(earliest),
                             lead_days=lead_days, pc_method=method, objective=objective, pc_max=pc_max,
-                            propagator=propagator, **rescreen)
+                            propagator=propagator, execution_error=execution_error, **rescreen)
     written = []
     if opm is not None:
         written.append(str(planned.write_opm(opm, mass_kg=mass_kg, isp_s=isp_s)))
