@@ -87,14 +87,21 @@ def main() -> None:
     t0 = time.perf_counter()
     env = Environment(sit)
     build_s = time.perf_counter() - t0
-    ta = numerical.integrator(6, "exponential", MU)
     traj = env.propagator.objects[0]
     t0 = time.perf_counter()
     repeats = 5
     for _ in range(repeats):
         traj._dense(traj.epoch_s + SECONDS_PER_DAY)  # one day forward, the Taylor coefficients kept
-    object_day_ms = (time.perf_counter() - t0) / repeats * 1e3
-    del ta
+    alone_ms = (time.perf_counter() - t0) / repeats * 1e3
+    # the objects as the propagator integrates them: together, in the lanes of the batch integrator
+    lanes = numerical.integrator(6, "exponential", MU, batch=True)
+    copies = [numerical.Trajectory(o._ta, o._pars, o._state0, o.epoch_s, o.start_s, o.end_s, o.label,
+                                   sit.start_mjd2000, 500e3, (0.0, sit.duration_s), integrate=False)
+              for o in env.propagator.objects]
+    object_days = sum(o.end_s - o.start_s for o in copies) / SECONDS_PER_DAY
+    t0 = time.perf_counter()
+    numerical.integrate_together(copies, lanes)
+    object_day_ms = (time.perf_counter() - t0) / object_days * 1e3
 
     rng = np.random.default_rng(args.seed + 1)
     lo, hi = sit.maneuver_window
@@ -111,7 +118,8 @@ def main() -> None:
     result = {"days": args.days, "objects": args.objects, "plans": args.plans, "compile_s": round(compile_s, 3),
               "build_s": round(build_s, 3),
               "evaluate_us_per_plan": {f"{size:g}": round(us, 1) for size, us in evaluate_us.items()},
-              "object_day_ms": round(object_day_ms, 3), "conjunctions": len(nominal.conjunctions),
+              "object_day_ms": round(object_day_ms, 3), "object_day_alone_ms": round(alone_ms, 3),
+              "lanes": lanes.batch_size, "conjunctions": len(nominal.conjunctions),
               "heyoka": hy.__version__, "feasible": int(np.isfinite(out.reward).sum())}
     print(f"compile (first use in this process, disk cache {'emptied' if args.cold else 'as is'}): {compile_s:.2f} s")
     print(f"Environment of {args.days:g} days, {args.objects} objects: {build_s:.2f} s "
@@ -119,7 +127,8 @@ def main() -> None:
     for size, us in evaluate_us.items():
         print(f"evaluate, each RTN component uniform in [-{size:g}, {size:g}] m/s: {us:.0f} us per plan "
               f"({args.plans} plans)")
-    print(f"propagation: {object_day_ms:.2f} ms per object-day (J2..J6 and drag, continuous output)")
+    print(f"propagation: {object_day_ms:.2f} ms per object-day (J2..J6 and drag, continuous output; "
+          f"{lanes.batch_size} objects per batch step; one by one: {alone_ms:.2f} ms)")
     print(json.dumps(result))
 
 

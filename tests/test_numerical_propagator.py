@@ -37,6 +37,7 @@ h 500 km, J6, B 0.02, C     1      30         6.49 m              1 m           
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import importlib.util
 from pathlib import Path
@@ -56,8 +57,8 @@ from spacenav.model import (
     SpaceObject,
     Uncertainty,
 )
-from spacenav.propagation.atmosphere import EXPONENTIAL_TABLE
-from spacenav.propagation.numerical import NumericalPropagator
+from spacenav.propagation.atmosphere import EXPONENTIAL_TABLE, geodetic_altitude_m
+from spacenav.propagation.numerical import _P_M, NumericalPropagator, integrator
 
 DATA = Path(__file__).parent / "data" / "propagation"
 TOOL = Path(__file__).parents[1] / "tools" / "make_propagation_reference.py"
@@ -457,3 +458,49 @@ def test_integrating_replaces_the_expansion_by_full_integration_and_optimize_con
     assert result.confirmation["model_total_pc"] == model.total_pc
     assert 0.0 <= result.confirmation["largest_miss_change_m"] < 5.0
     assert result.to_json_dict()["confirmation"]["method"].startswith("full numerical integration")
+
+
+def test_objects_integrated_together_equal_one_by_one():
+    """The other objects go through heyoka's batch integrator, several per SIMD step
+    (``integrate_together``): the same trajectories as the one-by-one integration (``Trajectory``)
+    for objects crossing density bands, in and out of the Earth's shadow with solar pressure, at their
+    own epochs before and after the start, more of them than the batch has lanes, and one that
+    re-enters in the margin after the interval (its trajectory ends there). To the micrometre, but
+    where an orbit grazes a band boundary: there the two event searches (other step sizes) can
+    disagree on a tangent crossing, measured up to 14 m a day away from the epoch (objects 0 and 4
+    here), within 0.1 % of the drag displacement (the validation's bound is 1 %)."""
+    from spacenav.propagation.numerical import _P_B, Trajectory
+
+    start = 8780.5
+    protected = _object("protected", 440.0, 460.0, 51.6, 120.0, 0.022, start)
+    others = [_object("band crosser", 445.0, 505.0, 53.0, 10.0, 0.05, start + 0.2),
+              dataclasses.replace(_object("sunlit", 690.0, 710.0, 98.2, 200.0, 0.01, start - 0.3),
+                                  srp_coefficient_m2_kg=0.1),
+              _object("falling stage", 150.0, 300.0, 28.5, 10.0, 0.3, start),
+              _object("no drag", 800.0, 1200.0, 70.0, 50.0, None, start + 0.05)]
+    others += [_object(f"debris {k}", 400.0 + 20 * k, 600.0, 40.0 + 10 * k, 30.0 * k, 0.02, start + 0.1 * k)
+               for k in range(4)]
+    sit = Situation(protected, tuple(others), start, start + 0.05, model=ModelSettings(propagator="numerical"))
+    prop = NumericalPropagator(sit)
+    ta = integrator(6, "exponential", sit.model.mu)
+    assert len(others) > integrator(6, "exponential", sit.model.mu, batch=True).batch_size
+    falling = prop.objects[2]
+    assert sit.duration_s < falling.end_s < sit.duration_s + DAY  # re-entered in the margin
+
+    def alone(trajectory, drag: bool = True) -> Trajectory:
+        pars = trajectory._pars.copy()
+        pars[_P_B] = pars[_P_B] if drag else 0.0
+        altitude = float(geodetic_altitude_m(pars[_P_M].reshape(3, 3) @ trajectory._state0[:3]))
+        return Trajectory(ta, pars, trajectory._state0, trajectory.epoch_s, -DAY, sit.duration_s + DAY,
+                          trajectory.label, start, altitude, (0.0, sit.duration_s))
+
+    exact = 0
+    for together in prop.objects:
+        one = alone(together)
+        assert together.start_s == one.start_s and together.end_s == pytest.approx(one.end_s, abs=1e-6)
+        t = np.linspace(one.start_s, min(one.end_s, together.end_s), 400)
+        err = np.linalg.norm(together.states(t)[:, :3] - one.states(t)[:, :3], axis=1)
+        drag_displacement = np.linalg.norm(one.states(t)[:, :3] - alone(together, drag=False).states(t)[:, :3], axis=1)
+        assert np.all(err <= np.maximum(1e-5, 1e-3 * drag_displacement)), together.label
+        exact += bool(err.max() < 1e-5)
+    assert exact >= 6

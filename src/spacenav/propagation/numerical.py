@@ -95,7 +95,7 @@ if TYPE_CHECKING:  # a plug-in takes the domain's Situation but never imports th
 
 __all__ = ["ASTRONOMICAL_UNIT_M", "BSTAR_TO_BALLISTIC_M2_KG", "MAX_GRAVITY_DEGREE", "REENTRY_ALTITUDE_M",
            "SOLAR_PRESSURE_N_M2", "NumericalPropagator", "Trajectory", "ballistic_coefficient_from_bstar",
-           "deviation_beyond_first_order", "integrator", "sun_position_m"]
+           "deviation_beyond_first_order", "integrate_together", "integrator", "sun_position_m"]
 
 #: an object whose geocentric altitude falls below this has re-entered (m)
 REENTRY_ALTITUDE_M = 80e3
@@ -179,7 +179,7 @@ def _band_of(altitude_m: float) -> int:
     return max(0, int(np.searchsorted([row[0] * 1e3 for row in _BANDS], altitude_m, side="right")) - 1)
 
 
-def _drag(hy, density_model: str, r_tod: list, v_tod: list) -> tuple[list, list]:
+def _drag(hy, density_model: str, r_tod: list, v_tod: list, event) -> tuple[list, list]:
     """Drag in the true-of-date frame, (acceleration (3 expressions), the density model's events).
 
     ``exponential``: one band's exponential density with its constants runtime parameters, and the
@@ -200,21 +200,21 @@ def _drag(hy, density_model: str, r_tod: list, v_tod: list) -> tuple[list, list]
         radius = hy.sqrt(r_tod[0] ** 2 + r_tod[1] ** 2 + r_tod[2] ** 2)
         h = radius - EARTH_EQUATORIAL_RADIUS_M * (1.0 - EARTH_FLATTENING * (r_tod[2] / radius) ** 2)
         rho = rho0 * hy.exp(-(h - h0) / scale)
-        events = [hy.t_event(sign * (h - floor), direction=hy.event_direction.negative),
-                  hy.t_event(sign * (h - ceiling), direction=hy.event_direction.positive)]
+        events = [event(sign * (h - floor), direction=hy.event_direction.negative),
+                  event(sign * (h - ceiling), direction=hy.event_direction.positive)]
     else:  # nrlmsise00
         h, lat, right_ascension = hy.model.cart2geo(r_tod, ecc2=EARTH_FLATTENING * (2.0 - EARTH_FLATTENING),
                                                     R_eq=EARTH_EQUATORIAL_RADIUS_M)
         lon = right_ascension - hy.par[_P_EARTH_ANGLE] - w * hy.time
         day = hy.par[_P_DAY] + hy.time / SECONDS_PER_DAY
         rho = thermonet_density_expression(hy, h, lat, lon, hy.par[_P_F107], hy.par[_P_F107A], hy.par[_P_AP], day)
-        events = [hy.t_event(sign * (h - THERMONET_RANGE_M[0]), direction=hy.event_direction.negative)]
+        events = [event(sign * (h - THERMONET_RANGE_M[0]), direction=hy.event_direction.negative)]
     v_rel = [v_tod[0] + w * r_tod[1], v_tod[1] - w * r_tod[0], v_tod[2]]
     k = -0.5 * hy.par[_P_B] * rho * hy.sqrt(sum(c**2 for c in v_rel))
     return [k * c for c in v_rel], events
 
 
-def _solar_pressure(hy, r: list) -> tuple[list, list]:
+def _solar_pressure(hy, r: list, event) -> tuple[list, list]:
     """Solar radiation pressure in EME2000, (acceleration (3 expressions), the shadow's two events):
     cannon-ball, ``a = nu P (AU / d)^2 C (r - r_sun) / d``, ``nu`` a runtime parameter switched at the
     crossings of the Earth's shadow cylinder (events, off for an object without solar pressure)."""
@@ -226,18 +226,20 @@ def _solar_pressure(hy, r: list) -> tuple[list, list]:
     cylinder = sum(c**2 for c in r) - along**2 - EARTH_EQUATORIAL_RADIUS_M**2  # < 0 inside the cylinder
     on = hy.par[_P_SHADOW_EVENTS]  # off: a constant 1, never zero
     gated = hy.par[_P_SIGN] * (on * cylinder / EARTH_EQUATORIAL_RADIUS_M**2 + (1.0 - on))
-    events = [hy.t_event(gated, direction=hy.event_direction.negative),  # into the cylinder
-              hy.t_event(gated, direction=hy.event_direction.positive)]  # out of it
+    events = [event(gated, direction=hy.event_direction.negative),  # into the cylinder
+              event(gated, direction=hy.event_direction.positive)]  # out of it
     return [k * c for c in away], events
 
 
-def _force_model(gravity_degree: int, density_model: str, mu: float):
+def _force_model(gravity_degree: int, density_model: str, mu: float, batch: bool = False):
     """(equations, terminal events) of the force model in heyoka expressions (see the module text):
     gravity and drag in the true-of-date frame (``M r`` with ``M`` a runtime parameter), turned back
     to EME2000, plus solar pressure; events: the density model's (:func:`_drag`; none for "none"),
-    the shadow cylinder's entry and exit, the re-entry (last)."""
+    the shadow cylinder's entry and exit, the re-entry (last); ``batch``: the events of a batch
+    integrator."""
     import heyoka as hy
 
+    event = hy.t_event_batch if batch else hy.t_event
     x, y, z, vx, vy, vz = hy.make_vars("x", "y", "z", "vx", "vy", "vz")
     m = [hy.par[_P_M.start + k] for k in range(9)]
     r_tod = [m[3 * i] * x + m[3 * i + 1] * y + m[3 * i + 2] * z for i in range(3)]
@@ -245,31 +247,37 @@ def _force_model(gravity_degree: int, density_model: str, mu: float):
     acc = hy.model.egm2008_acc(r_tod, gravity_degree, 0, mu=mu, a=hy.model.get_egm2008_a())
     events = []
     if density_model != "none":
-        drag, events = _drag(hy, density_model, r_tod, v_tod)
+        drag, events = _drag(hy, density_model, r_tod, v_tod, event)
         acc = [a + b for a, b in zip(acc, drag, strict=True)]
     acc = [m[i] * acc[0] + m[3 + i] * acc[1] + m[6 + i] * acc[2] for i in range(3)]  # M^T a: EME2000
-    pressure, shadow = _solar_pressure(hy, [x, y, z])
+    pressure, shadow = _solar_pressure(hy, [x, y, z], event)
     acc = [a + b for a, b in zip(acc, pressure, strict=True)]
     lowest = EARTH_EQUATORIAL_RADIUS_M + REENTRY_ALTITUDE_M
-    events += [*shadow, hy.t_event(x**2 + y**2 + z**2 - lowest**2)]  # the re-entry last
+    events += [*shadow, event(x**2 + y**2 + z**2 - lowest**2)]  # the re-entry last
     return [(x, vx), (y, vy), (z, vz), (vx, acc[0]), (vy, acc[1]), (vz, acc[2])], events
 
 
 @functools.cache
-def integrator(gravity_degree: int, density_model: str, mu: float, variational: bool = False):
+def integrator(gravity_degree: int, density_model: str, mu: float, variational: bool = False,
+               batch: bool = False):
     """The compiled heyoka integrator (``heyoka.taylor_adaptive``) of the force model, with the
     runtime parameters of ``_P_*`` and its terminal events; with ``variational`` also the state
     transition matrix (the 36 first-order variational equations, state[6:42] row-major, the
-    identity at the start). Built once per process and force model (heyoka caches the compiled
-    code on disk too). The thermoNET's network is compiled in compact mode also without the
+    identity at the start); with ``batch`` a batch integrator of as many lanes as the CPU's SIMD
+    width (:func:`integrate_together`). Built once per process and force model (heyoka caches the
+    compiled code on disk too). The thermoNET's network is compiled in compact mode also without the
     variational equations (its full decomposition takes 1.5-3 min to compile; compact: ~3 s, at
     the same speed)."""
     import heyoka as hy
 
-    equations, events = _force_model(gravity_degree, density_model, mu)
+    equations, events = _force_model(gravity_degree, density_model, mu, batch)
     # as many runtime parameters as the expressions use (heyoka's rule): the last six are nrlmsise00's
     # (the density model's index among them is read by Trajectory._run only)
     pars = np.zeros(_N_PARS if density_model == "nrlmsise00" else _P_DENSITY_MODEL)
+    if batch:  # a lane per object, as many as the CPU's SIMD width (integrate_together)
+        lanes = hy.recommended_simd_size()
+        return hy.taylor_adaptive_batch(equations, np.zeros((6, lanes)), pars=np.repeat(pars[:, None], lanes, 1),
+                                        t_events=events, compact_mode=density_model == "nrlmsise00")
     if variational:
         return hy.taylor_adaptive(hy.var_ode_sys(equations, hy.var_args.vars, order=1), np.zeros(6),
                                   pars=pars, t_events=events, compact_mode=True)
@@ -307,12 +315,17 @@ class Trajectory:
     """
 
     def __init__(self, ta, pars: np.ndarray, state: np.ndarray, epoch_s: float, start_s: float, end_s: float,
-                 label: str, start_mjd2000: float, altitude_m: float, needed_s: tuple[float, float]) -> None:
+                 label: str, start_mjd2000: float, altitude_m: float, needed_s: tuple[float, float],
+                 integrate: bool = True) -> None:
         self._ta, self._pars, self._state0, self.epoch_s = ta, np.array(pars), np.array(state, float), float(epoch_s)
         self.label, self._start_mjd2000, self._band0 = label, start_mjd2000, _band_of(altitude_m)
         self.start_s, self.end_s = min(start_s, self.epoch_s), max(end_s, self.epoch_s)
         self._needed = (min(needed_s[0], self.epoch_s), max(needed_s[1], self.epoch_s))
-        steps = self._dense(self.end_s) + self._dense(self.start_s)
+        if integrate:  # else integrate_together does it
+            self._store(self._dense(self.end_s) + self._dense(self.start_s))
+
+    def _store(self, steps: list) -> None:
+        """Keep the steps (start time, size, Taylor coefficients (n, order + 1)) in time order."""
         if steps:
             t0, h, tc = (np.array(v) for v in zip(*steps, strict=True))
             order = np.argsort(np.minimum(t0, t0 + h), kind="stable")
@@ -321,7 +334,17 @@ class Trajectory:
             self._tc = np.ascontiguousarray(np.moveaxis(tc, -1, 0))  # (order + 1, S, n)
         else:
             self._t0 = self._lo = self._hi = np.zeros(0)
-            self._tc = np.zeros((1, 0, ta.state.size))
+            self._tc = np.zeros((1, 0, self._ta.state.size))
+
+    def _ended(self, reached_s: float, forward: bool, error: ScenarioError) -> None:
+        """The integration stopped at ``reached_s`` (a re-entry): an error inside the needed interval,
+        else the trajectory ends there."""
+        if self._needed[0] <= reached_s <= self._needed[1]:
+            raise error
+        if forward:  # re-entered in the margin after the interval: the trajectory ends there
+            self.end_s = reached_s
+        else:
+            self.start_s = reached_s
 
     def _reset(self, sign: float) -> None:
         ta = self._ta
@@ -329,23 +352,28 @@ class Trajectory:
         ta.state[:6] = self._state0
         if ta.state.size > 6:
             ta.state[6:] = np.eye(6).ravel()
-        ta.pars[:] = self._pars[:ta.pars.size]
+        ta.pars[:] = self._start_pars(sign, ta.pars.size)
+
+    def _start_pars(self, sign: float, size: int) -> np.ndarray:
+        """The integrator's runtime parameters (size,) at the epoch, integrating in direction ``sign``."""
+        pars = self._pars[:size].copy()
         density = DENSITY_MODELS[int(self._pars[_P_DENSITY_MODEL])]
         if density == "exponential":
-            ta.pars[_P_BAND] = _band_pars(self._band0)
+            pars[_P_BAND] = _band_pars(self._band0)
         elif density == "nrlmsise00" and self._pars[_P_B] > 0.0:  # below the fit's floor from the start
             altitude = float(geodetic_altitude_m(self._pars[_P_M].reshape(3, 3) @ self._state0[:3]))
             if altitude < THERMONET_RANGE_M[0]:
                 raise self._below_thermonet(altitude)
-        ta.pars[_P_SIGN] = sign
-        ta.pars[_P_LIT] = 0.0 if _in_shadow(self._state0[:3], self._sun(self.epoch_s)) else 1.0
+        pars[_P_SIGN] = sign
+        pars[_P_LIT] = 0.0 if _in_shadow(self._state0[:3], self._sun(self.epoch_s)) else 1.0
+        return pars
 
     def _sun(self, t_s: float) -> np.ndarray:
         """The Sun's EME2000 position (3,) m at ``t_s`` s from the situation start."""
         return np.array(sun_position_m(self._pars[_P_T0] + t_s / _SECONDS_PER_CENTURY))
 
-    def _reentered(self) -> ScenarioError:
-        when = mjd2000_to_iso(self._start_mjd2000 + self._ta.time / SECONDS_PER_DAY)
+    def _reentered(self, time_s: float | None = None) -> ScenarioError:
+        when = mjd2000_to_iso(self._start_mjd2000 + (self._ta.time if time_s is None else time_s) / SECONDS_PER_DAY)
         return ScenarioError(f"{self.label} re-enters (altitude below {REENTRY_ALTITUDE_M / 1e3:g} km) at {when}: "
                              "the numerical propagator cannot follow it", field="state", value=self.label)
 
@@ -410,14 +438,8 @@ class Trajectory:
         steps: list = []
         try:
             self._run(until_s, steps)
-        except ScenarioError:
-            reached = self._ta.time
-            if self._needed[0] <= reached <= self._needed[1]:
-                raise
-            if forward:  # re-entered in the margin after the interval: the trajectory ends there
-                self.end_s = reached
-            else:
-                self.start_s = reached
+        except ScenarioError as error:
+            self._ended(self._ta.time, forward, error)
         return steps
 
     def full_states(self, t: np.ndarray) -> np.ndarray:
@@ -450,6 +472,84 @@ class Trajectory:
     def variational(self) -> bool:
         """Whether the trajectory carries its state transition matrix (``full_states``' columns 6:42)."""
         return self._ta.state.size > 6
+
+
+def integrate_together(trajectories: list[Trajectory], batch) -> None:
+    """Integrate trajectories made with ``integrate=False`` (exponential or no drag, no transition
+    matrix) in the lanes of heyoka's batch integrator ``batch`` (:func:`integrator` with ``batch``):
+    a lane per object, several objects per SIMD step (~2x faster than one by one). A terminal event
+    in one lane stops all of them (heyoka's batch mode): each event lane is handled as
+    :meth:`Trajectory._run` does (density band, shadow, re-entry) and the batch goes on."""
+    lanes = batch.batch_size
+    for first in range(0, len(trajectories), lanes):
+        group = trajectories[first:first + lanes]
+        steps: list[list] = [[] for _ in group]
+        for forward in (True, False):
+            for k, chunk in enumerate(_lanes_one_way(group, batch, forward)):
+                steps[k].extend(chunk)
+        for trajectory, its_steps in zip(group, steps, strict=True):
+            trajectory._store(its_steps)
+
+
+def _lanes_one_way(group: list[Trajectory], batch, forward: bool) -> list[list]:
+    """:func:`integrate_together`'s integration of ``group`` (at most the batch's lanes) forward to
+    their ``end_s`` or backward to their ``start_s``: each one's steps (start time, size, Taylor
+    coefficients (n, order + 1)). Lanes without a trajectory of their own, or none to integrate this
+    way, stay at their start."""
+    import heyoka as hy
+
+    lanes, sign = batch.batch_size, 1.0 if forward else -1.0
+    count = len(group)
+    epochs = np.array([group[min(k, count - 1)].epoch_s for k in range(lanes)])
+    until = np.array([(g.end_s if forward else g.start_s) for g in group] + [epochs[-1]] * (lanes - count))
+    batch.set_time(epochs)
+    batch.state[:] = np.array([group[min(k, count - 1)]._state0 for k in range(lanes)]).T
+    batch.pars[:] = np.array([group[min(k, count - 1)]._start_pars(sign, batch.pars.shape[0])
+                              for k in range(lanes)]).T
+    bands = [int(g._band0) for g in group]
+    n_events = len(batch.t_events)
+    reentry, into_shadow, out_of_shadow = -n_events, -n_events + 2, -n_events + 1
+    banded = DENSITY_MODELS[int(group[0]._pars[_P_DENSITY_MODEL])] == "exponential"
+    record: list = []
+
+    def keep(ta) -> bool:
+        record.append((ta.time.copy(), ta.last_h.copy(), ta.tc.copy()))
+        return True
+
+    while True:
+        batch.propagate_until(until, callback=keep, write_tc=True)
+        going = False
+        for k, result in enumerate(batch.propagate_res[:count]):
+            outcome, code = result[0], int(result[0])
+            if outcome == hy.taylor_outcome.time_limit:
+                continue
+            going = True
+            if outcome == hy.taylor_outcome.success:  # stopped by another lane's event
+                continue
+            g = group[k]
+            if banded and code in (_FLOOR, _CEILING):
+                bands[k] += -1 if code == _FLOOR else 1
+                batch.pars[_P_BAND, k] = _band_pars(bands[k])
+            elif code == into_shadow:  # on the cylinder, going in: the night side is the shadow
+                batch.pars[_P_LIT, k] = 0.0 if float(batch.state[:3, k] @ g._sun(batch.time[k])) < 0.0 else 1.0
+            elif code == out_of_shadow:
+                batch.pars[_P_LIT, k] = 1.0
+            elif code == reentry:
+                until[k] = batch.time[k]  # this lane stops here
+                g._ended(float(batch.time[k]), forward, g._reentered(float(batch.time[k])))
+            else:
+                raise ScenarioError(f"the numerical propagator failed for {g.label} ({outcome})", field="state",
+                                    value=g.label)
+        if not going:
+            break
+    if not record:
+        return [[] for _ in group]
+    times, sizes, coefficients = (np.array(v) for v in zip(*record, strict=True))  # (S, lanes), (S, n, o + 1, lanes)
+    out = []
+    for k in range(count):
+        rows = np.nonzero(sizes[:, k] != 0.0)[0]
+        out.append(list(zip(times[rows, k] - sizes[rows, k], sizes[rows, k], coefficients[rows, ..., k], strict=True)))
+    return out
 
 
 #: relative size of the two-body difference that gives two-body dynamics' first-order deviation
@@ -498,7 +598,7 @@ class NumericalPropagator(KeplerPropagator):
 
         centuries0 = (jd_tt - 2451545.0) / 36525.0  # the start in Julian centuries of TT from J2000.0
 
-        def trajectory(obj, label: str, ta) -> Trajectory:
+        def trajectory(obj, label: str, ta, integrate: bool = True) -> Trajectory:
             drag = obj.ballistic_coefficient_m2_kg
             satrec = getattr(obj.state, "satrec", None)  # mean elements (TLE/OMM): B* when no B is given
             if drag is None and satrec is not None:
@@ -513,14 +613,20 @@ class NumericalPropagator(KeplerPropagator):
             epoch_s = (obj.epoch_mjd2000 - start) * SECONDS_PER_DAY
             state = obj.state_vector(self.mu)
             return Trajectory(ta, pars, state, epoch_s, *span, label, start,
-                              float(geodetic_altitude_m(to_tod @ state[:3])), (0.0, situation.duration_s))
+                              float(geodetic_altitude_m(to_tod @ state[:3])), (0.0, situation.duration_s), integrate)
 
         self.protected = trajectory(situation.protected, f"the protected object ({situation.protected.name})",
                                     ta_variational)
-        # an object whose covariance is given at its epoch carries its transition matrix too
-        self.objects = [trajectory(o, f"objects[{k}] ({o.name})",
-                                   ta_variational if o.uncertainty is not None and o.uncertainty.propagated else ta)
+        # an object whose covariance is given at its epoch carries its transition matrix too; the
+        # others (but nrlmsise00's, compiled compactly) are integrated together in a batch integrator
+        variational = [o.uncertainty is not None and o.uncertainty.propagated for o in situation.objects]
+        together = density != "nrlmsise00"
+        self.objects = [trajectory(o, f"objects[{k}] ({o.name})", ta_variational if variational[k] else ta,
+                                   integrate=variational[k] or not together)
                         for k, o in enumerate(situation.objects)]
+        if together and not all(variational):
+            integrate_together([o for o, v in zip(self.objects, variational, strict=True) if not v],
+                               integrator(int(degree), density, float(model.mu), batch=True))
         self.protected_state0 = self.protected.states(np.zeros(1))[0]
         self.object_states0 = (np.array([o.states(np.zeros(1))[0] for o in self.objects]) if self.objects
                                else np.zeros((0, 6)))
