@@ -39,6 +39,8 @@ Forces on every object, in EME2000 (m, m/s, s):
 Each object, the protected one included, is integrated once per situation from its own epoch
 state, forward and backward over the interval and a day either side, with heyoka's continuous
 output (the Taylor polynomials of every step: states at any time to the integrator's accuracy).
+The other objects without a transition matrix go through heyoka's batch integrator, as many at a
+time as the CPU's SIMD width (:func:`integrate_together`: 1.4-2x faster than one by one).
 Against an independent DOP853 integration of the same forces (``tests/test_numerical_propagator.py``):
 <= 0.01 mm after a day without drag; with drag 0.2 mm (450 km), 0.4 mm (400 x 2000 km) and 1 m
 after three days at 700 km (0.1 % of the drag displacement: the altitude grazes a band boundary
