@@ -152,8 +152,8 @@ def generate_situation(
         at the conjunction epochs are then its numerical ones, so the conjunctions happen under those
         forces; every object takes a ballistic coefficient ~ U(0.005, 0.05) m^2/kg, drawn after the
         paper's values; a debris orbit whose perigee is below :data:`NUMERICAL_PERIGEE_FLOOR_M`
-        would re-enter and is drawn again: about one in four of the paper's debris dips into the
-        Earth, which two-body motion ignores).
+        would re-enter and is drawn again: of 1,000 debris orbits of the paper's generator
+        (seed 0), 21.5 % dip into the Earth and 27.5 % below 200 km, which two-body motion ignores).
     """
     if n_objects < 0:
         raise ValueError(f"n_objects must be non-negative, got {n_objects}")
