@@ -580,3 +580,21 @@ def test_cdm_optimize_with_an_execution_error_plans_for_the_wider_covariance():
     plan = plan_from_json_data(data["plan"])
     exact = Environment(situation).evaluate([plan])[0].total_pc
     assert exact < data["outcome"]["total_pc"]
+
+
+def test_cdm_optimize_in_nrlmsise00():
+    """cdm --optimize --propagator numerical --density-model nrlmsise00: the situation's atmosphere is
+    NRLMSISE-00 (the space weather of 2021-03-24) and the OPM says so; still the CDM's geometry at TCA;
+    an unknown model is a usage error naming the option."""
+    from spacenav.io.cdm import situation_from_cdms
+
+    res = CliRunner().invoke(app, ["cdm", str(TERRA), "--optimize", "--propagator", "numerical", "--density-model",
+                                   "nrlmsise00", "--json", "--earliest", "2021-03-24T06:00:00"])
+    assert res.exit_code == 0, res.output
+    data = json.loads(res.stdout)
+    assert data["verdict"]["status"] == "mitigated" and data["plan"]
+    assert data["outcome_without_maneuver"]["total_pc"] == pytest.approx(data["conjunctions"][0]["pc"], rel=1e-6)
+    situation = situation_from_cdms([_read(TERRA)], propagator="numerical", density_model="nrlmsise00")
+    assert situation.model.density_model == "nrlmsise00"
+    bad = CliRunner().invoke(app, ["cdm", str(TERRA), "--density-model", "msis"])
+    assert bad.exit_code != 0 and "--density-model" in bad.output and "Traceback" not in bad.output

@@ -23,6 +23,7 @@ from rich.progress import (
 )
 
 from .. import __version__, strict_json
+from ..constants import DENSITY_MODELS
 from ..errors import ScenarioError, SpaceNavError
 from ..plugin_names import AGENT_NAMES, DEFAULT_AGENT, PC_METHOD_NAMES, PROPAGATOR_NAMES
 
@@ -432,6 +433,9 @@ def cdm(
     pc_max: Annotated[float | None, PC_MAX_OPTION] = None,
     propagator: Annotated[str, PROPAGATOR_OPTION] = "kepler",
     execution_error: Annotated[str | None, EXECUTION_ERROR_OPTION] = None,
+    density_model: Annotated[str, typer.Option("--density-model", help="With --propagator numerical: the "
+                                               "atmosphere (exponential, nrlmsise00: NRLMSISE-00 with the space "
+                                               "weather of the day, none)")] = "exponential",
 ) -> None:
     """Our Pc of each CDM's conjunction beside the CDM's own numbers; bad files are reported and skipped.
     With --optimize: the maneuver plan for the situation they describe (and --opm / --oem files)."""
@@ -444,6 +448,10 @@ def cdm(
     execution = _execution_error(execution_error)
     if propagator not in ("kepler", "numerical"):
         raise SpaceNavError("a CDM situation moves by kepler or numerical", field="--propagator", value=propagator)
+    if density_model not in DENSITY_MODELS:
+        raise SpaceNavError(f"unknown density model (known: {', '.join(DENSITY_MODELS)})", field="--density-model",
+                            value=density_model)
+    numerical = {"propagator": propagator, "density_model": density_model}
     _note_first_compile()
     results, errors = [], []
     for path in files:
@@ -459,7 +467,7 @@ def cdm(
         if plan_it and results:
             out.update(_plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, mass_kg, isp_s,
                                        True, method, catalog, duplicates, rescreen_km, max_rounds, objective, pc_max,
-                                       propagator, execution))
+                                       numerical, execution))
         print(strict_json.dumps(out))
         if errors:
             raise typer.Exit(1)
@@ -479,7 +487,7 @@ def cdm(
     planned = None
     if plan_it and results:
         planned = _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, mass_kg, isp_s, False,
-                                  method, catalog, duplicates, rescreen_km, max_rounds, objective, pc_max, propagator,
+                                  method, catalog, duplicates, rescreen_km, max_rounds, objective, pc_max, numerical,
                                   execution)
     if errors:
         raise typer.Exit(1)
@@ -489,7 +497,7 @@ def cdm(
 
 def _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, mass_kg, isp_s, quiet,
                     method, catalog, duplicates, rescreen_km, max_rounds, objective="reward", pc_max=None,
-                    propagator="kepler", execution_error=None) -> dict:
+                    dynamics=None, execution_error=None) -> dict:
     """Plan the situation of the CDMs (:func:`spacenav.planning.plan_cdms`); print it (unless
     ``quiet``) and write the OPM / OEM; the JSON fields."""
     from ..planning import plan_cdms
@@ -499,7 +507,7 @@ def _plan_from_cdms(results, hbr, agent, seed, earliest, lead_days, opm, oem, ma
     with _cdm_options(earliest):
         planned = plan_cdms([a.conjunction for a in results], run, hbr_m=hbr, earliest_mjd2000=_epoch(earliest),
                             lead_days=lead_days, pc_method=method, objective=objective, pc_max=pc_max,
-                            propagator=propagator, execution_error=execution_error, **rescreen)
+                            execution_error=execution_error, **(dynamics or {}), **rescreen)
     written = []
     if opm is not None:
         written.append(str(planned.write_opm(opm, mass_kg=mass_kg, isp_s=isp_s)))

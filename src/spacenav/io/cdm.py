@@ -518,7 +518,8 @@ def objects_around(primary_states: np.ndarray, encounters: Sequence[Encounter], 
 def situation_from_encounters(primary_name: str, encounters: Sequence[Encounter], *, lead_days: float = 1.0,
                               requirements=None, pc_method: str = "foster", name: str = "",
                               primary_norad: int | None = None, propagator: str = "kepler",
-                              primary_ballistic_m2_kg: float | None = None, primary_srp_m2_kg: float | None = None):
+                              primary_ballistic_m2_kg: float | None = None, primary_srp_m2_kg: float | None = None,
+                              density_model: str = "exponential"):
     """A :class:`~spacenav.model.Situation` that reproduces the geometry of each encounter.
 
     The primary's state is the one of the earliest encounter; the situation starts ``lead_days``
@@ -529,8 +530,9 @@ def situation_from_encounters(primary_name: str, encounters: Sequence[Encounter]
     relative geometry is what the Pc depends on). Pc needs only the sum of the two covariances, so
     each secondary carries the combined covariance and the primary none, and each secondary's
     radius is its encounter's hard-body radius. ``propagator`` ("kepler" or "numerical", with the
-    primary's ``primary_ballistic_m2_kg`` and each secondary's for the drag) moves the primary from
-    the earliest TCA to the others and every object in the situation.
+    primary's ``primary_ballistic_m2_kg`` and each secondary's for the drag, in the atmosphere
+    ``density_model``) moves the primary from the earliest TCA to the others and every object in the
+    situation.
     """
     from ..core import kepler
     from ..model import CartesianState, ModelSettings, Requirements, Situation, SpaceObject, Uncertainty
@@ -541,7 +543,7 @@ def situation_from_encounters(primary_name: str, encounters: Sequence[Encounter]
     first = chosen[0]
     miss = max(float(np.linalg.norm(e.r_secondary_m - e.r_primary_m)) for e in chosen)
     settings = ModelSettings(pc_method=pc_method, screening_distance_m=max(2000.0, 1.5 * miss + 1000.0),
-                             propagator=propagator)
+                             propagator=propagator, density_model=density_model)
     protected = SpaceObject(primary_name, first.tca_mjd2000,
                             CartesianState(tuple(first.r_primary_m), tuple(first.v_primary_mps)), radius_m=0.0,
                             uncertainty=Uncertainty(sigma_rtn_m=(0.0, 0.0, 0.0)), norad=primary_norad,
@@ -571,7 +573,8 @@ def situation_from_encounters(primary_name: str, encounters: Sequence[Encounter]
 
 def situation_from_cdms(conjunctions: Sequence[CdmConjunction], *, hbr_m: float | None = None, lead_days: float = 1.0,
                         requirements=None, pc_method: str = "foster", name: str = "",
-                        earliest_mjd2000: float | None = None, propagator: str = "kepler"):
+                        earliest_mjd2000: float | None = None, propagator: str = "kepler",
+                        density_model: str = "exponential"):
     """One :class:`~spacenav.model.Situation` from the CDMs of one primary object
     (:func:`situation_from_encounters`; several CDMs of one secondary: the newest is used).
 
@@ -595,6 +598,7 @@ def situation_from_cdms(conjunctions: Sequence[CdmConjunction], *, hbr_m: float 
     situation = situation_from_encounters(conjunctions[0].primary.label, encounters, lead_days=lead_days,
                                           requirements=requirements, pc_method=pc_method,
                                           primary_norad=conjunctions[0].primary.norad, propagator=propagator,
+                                          density_model=density_model,
                                           primary_ballistic_m2_kg=conjunctions[0].primary.cd_area_over_mass_m2_kg,
                                           primary_srp_m2_kg=conjunctions[0].primary.cr_area_over_mass_m2_kg,
                                           name=name or f"{conjunctions[0].primary.label}: {len(encounters)} CDM "
