@@ -162,7 +162,8 @@ def execution_covariance(dv_eci: np.ndarray, magnitude_sigma: float, pointing_si
 
 
 def propagate_covariance(cov: np.ndarray, transition: np.ndarray) -> np.ndarray:
-    """Covariances (..., 6, 6) carried by state transition matrices (..., 6, 6): ``Phi C Phi^T``,
-    symmetrised (linear propagation of a Gaussian state error, e.g. Vallado (2013) 10.6)."""
+    """Covariances (..., n, n) carried by state transition matrices (..., m, n): ``Phi C Phi^T``
+    (..., m, m), symmetrised (linear propagation of a Gaussian state error, e.g. Vallado (2013)
+    10.6); e.g. a velocity covariance (3, 3) by the velocity columns (6, 3) of a transition matrix."""
     out = transition @ cov @ np.swapaxes(transition, -1, -2)
     return 0.5 * (out + np.swapaxes(out, -1, -2))

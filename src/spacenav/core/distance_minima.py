@@ -549,21 +549,21 @@ def _plan_reach(p, t, imp_t, prot_pre, prot_post, mu, bound_scale, k_start, lowe
 
 
 @numba.njit(cache=True)
+def _reach_scratch(n_imp, n_grid, n_obj):
+    """Work arrays of :func:`_plan_reach`: coef (M, 3), near (K,), points (K,), flags (N, K), n_flags (N,)."""
+    return (np.empty((n_imp, 3)), np.empty(n_grid, dtype=np.int64), np.empty(n_grid, dtype=np.int64),
+            np.empty((n_obj, n_grid), dtype=np.int64), np.empty(n_obj, dtype=np.int64))
+
+
+@numba.njit(cache=True)
 def reachable_points(t, imp_t, prot_pre, prot_post, mu, bound_scale, gate, margin, k_start, lower, lower_min,
                      step_order, mask):
     """The grid points (P, K) of each plan that :func:`screen_reachable` reads, set True in ``mask``
     (the rest left as given): for protected trajectories whose states the caller computes (a
     propagator that is not two-body), then passes as ``prot`` with ``protected_given``. Parameters
     as :func:`screen_reachable`."""
-    n_plans = imp_t.shape[0]
-    n_grid = t.shape[0]
-    n_obj = lower.shape[1]
-    coef = np.empty((imp_t.shape[1], 3))
-    near = np.empty(n_grid, dtype=np.int64)
-    points = np.empty(n_grid, dtype=np.int64)
-    flags = np.empty((n_obj, n_grid), dtype=np.int64)
-    n_flags = np.empty(n_obj, dtype=np.int64)
-    for p in range(n_plans):
+    coef, near, points, flags, n_flags = _reach_scratch(imp_t.shape[1], t.shape[0], lower.shape[1])
+    for p in range(imp_t.shape[0]):
         n_points = _plan_reach(p, t, imp_t, prot_pre, prot_post, mu, bound_scale, k_start, lower, lower_min,
                                step_order, gate + margin, coef, near, flags, n_flags, points)
         for i in range(n_points):
@@ -604,11 +604,7 @@ def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_po
     n_grid = t.shape[0]
     n_imp = imp_t.shape[1]
     count = 0
-    coef = np.empty((n_imp, 3))
-    near = np.empty(n_grid, dtype=np.int64)
-    points = np.empty(n_grid, dtype=np.int64)
-    flags = np.empty((n_obj, n_grid), dtype=np.int64)
-    n_flags = np.empty(n_obj, dtype=np.int64)
+    coef, near, points, flags, n_flags = _reach_scratch(n_imp, n_grid, n_obj)
     dt = np.empty(n_grid)
     rows = np.empty(n_grid, dtype=np.int64)
     states = np.empty((n_grid, 6))

@@ -825,7 +825,7 @@ class Environment:
                 p = plan[rows]
                 phi_v = self.propagator.transition(post[p, burn], tau[p, burn], tca[rows])[:, :, 3:]
                 c_dv = execution_covariance(dv_eci[p, burn], *self._execution)
-                np.add.at(cov_p, rows, phi_v @ c_dv @ np.swapaxes(phi_v, -1, -2))
+                np.add.at(cov_p, rows, propagate_covariance(c_dv, phi_v))
         return cov_p, cov_o
 
     def _pc(self, obj, p_state, o_state, dr, dv, covariances=None):

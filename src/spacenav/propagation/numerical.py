@@ -359,10 +359,9 @@ class Trajectory:
     def _start_pars(self, sign: float, size: int) -> np.ndarray:
         """The integrator's runtime parameters (size,) at the epoch, integrating in direction ``sign``."""
         pars = self._pars[:size].copy()
-        density = DENSITY_MODELS[int(self._pars[_P_DENSITY_MODEL])]
-        if density == "exponential":
+        if self._density == "exponential":
             pars[_P_BAND] = _band_pars(self._band0)
-        elif density == "nrlmsise00" and self._pars[_P_B] > 0.0:  # below the fit's floor from the start
+        elif self._density == "nrlmsise00" and self._pars[_P_B] > 0.0:  # below the fit's floor from the start
             altitude = float(geodetic_altitude_m(self._pars[_P_M].reshape(3, 3) @ self._state0[:3]))
             if altitude < THERMONET_RANGE_M[0]:
                 raise self._below_thermonet(altitude)
@@ -393,12 +392,8 @@ class Trajectory:
         ``steps`` when given."""
         import heyoka as hy
 
-        density = DENSITY_MODELS[int(self._pars[_P_DENSITY_MODEL])]
         band = int(self._band0)
-        reentry = -len(self._ta.t_events)
-        into_shadow, out_of_shadow = reentry + 2, reentry + 1  # the two events before the re-entry
-        floor, ceiling = (_FLOOR, _CEILING) if density == "exponential" else (None, None)
-        thermonet_floor = _FLOOR if density == "nrlmsise00" else None
+        thermonet_floor = _FLOOR if self._density == "nrlmsise00" else None
 
         def record(ta) -> bool:
             steps.append((ta.time - ta.last_h, ta.last_h, ta.tc.copy()))
@@ -412,25 +407,48 @@ class Trajectory:
             code = int(outcome[0])
             if outcome[0] == hy.taylor_outcome.time_limit:
                 return
-            if code in (floor, ceiling):
-                band += -1 if code == floor else 1
-                self._ta.pars[_P_BAND] = _band_pars(band)
+            switched = self._switch(code, band, self._ta.pars, self._ta.state[:3], self._ta.time)
+            if switched is not None:
+                band = switched
                 continue
             if code == thermonet_floor:  # (an object without drag goes on: its density does not matter)
                 if self._pars[_P_B] > 0.0:
                     raise self._below_thermonet()
                 continue
-            if code == into_shadow:  # on the cylinder, going in: the night side is the shadow
-                sun = self._sun(self._ta.time)
-                self._ta.pars[_P_LIT] = 0.0 if float(self._ta.state[:3] @ sun) < 0.0 else 1.0
-                continue
-            if code == out_of_shadow:
-                self._ta.pars[_P_LIT] = 1.0
-                continue
-            if code == reentry:
+            if code == self._reentry_code:
                 raise self._reentered()
-            raise ScenarioError(f"the numerical propagator failed for {self.label} ({outcome[0]})", field="state",
-                                value=self.label)
+            raise self._failed(outcome[0])
+
+    @property
+    def _density(self) -> str:
+        return DENSITY_MODELS[int(self._pars[_P_DENSITY_MODEL])]
+
+    @property
+    def _reentry_code(self) -> int:
+        """heyoka's outcome at the re-entry event (the last of the integrator's events)."""
+        return -len(self._ta.t_events)
+
+    def _switch(self, code: int, band: int, pars: np.ndarray, r: np.ndarray, time_s: float) -> int | None:
+        """At terminal event ``code``: a density band left (exponential) or the shadow cylinder
+        crossed, the runtime parameters ``pars`` (the integrator's, or a batch lane's view) set for
+        what follows; the band the object is in then. None for the other events (the re-entry, the
+        thermoNET's floor). Object at position ``r`` (3,) m at ``time_s`` s."""
+        into_shadow, out_of_shadow = self._reentry_code + 2, self._reentry_code + 1  # the two before the re-entry
+        if self._density == "exponential" and code in (_FLOOR, _CEILING):
+            band += -1 if code == _FLOOR else 1
+            pars[_P_BAND] = _band_pars(band)
+            return band
+        if code == into_shadow:  # on the cylinder, going in: the night side is the shadow
+            pars[_P_LIT] = 0.0 if float(r @ self._sun(time_s)) < 0.0 else 1.0
+            return band
+        if code == out_of_shadow:
+            pars[_P_LIT] = 1.0
+            return band
+        return None
+
+    def _failed(self, outcome) -> ScenarioError:
+        return ScenarioError(f"the numerical propagator failed for {self.label} ({outcome})", field="state",
+                             value=self.label)
 
     def _dense(self, until_s: float) -> list:
         if until_s == self.epoch_s:
@@ -509,9 +527,6 @@ def _lanes_one_way(group: list[Trajectory], batch, forward: bool) -> list[list]:
     batch.pars[:] = np.array([group[min(k, count - 1)]._start_pars(sign, batch.pars.shape[0])
                               for k in range(lanes)]).T
     bands = [int(g._band0) for g in group]
-    n_events = len(batch.t_events)
-    reentry, into_shadow, out_of_shadow = -n_events, -n_events + 2, -n_events + 1
-    banded = DENSITY_MODELS[int(group[0]._pars[_P_DENSITY_MODEL])] == "exponential"
     record: list = []
 
     def keep(ta) -> bool:
@@ -528,20 +543,15 @@ def _lanes_one_way(group: list[Trajectory], batch, forward: bool) -> list[list]:
             going = True
             if outcome == hy.taylor_outcome.success:  # stopped by another lane's event
                 continue
-            g = group[k]
-            if banded and code in (_FLOOR, _CEILING):
-                bands[k] += -1 if code == _FLOOR else 1
-                batch.pars[_P_BAND, k] = _band_pars(bands[k])
-            elif code == into_shadow:  # on the cylinder, going in: the night side is the shadow
-                batch.pars[_P_LIT, k] = 0.0 if float(batch.state[:3, k] @ g._sun(batch.time[k])) < 0.0 else 1.0
-            elif code == out_of_shadow:
-                batch.pars[_P_LIT, k] = 1.0
-            elif code == reentry:
-                until[k] = batch.time[k]  # this lane stops here
-                g._ended(float(batch.time[k]), forward, g._reentered(float(batch.time[k])))
+            g, time_s = group[k], float(batch.time[k])
+            switched = g._switch(code, bands[k], batch.pars[:, k], batch.state[:3, k], time_s)
+            if switched is not None:
+                bands[k] = switched
+            elif code == g._reentry_code:  # (the lane's integrator is scalar; the batch has the same events)
+                until[k] = time_s  # this lane stops here
+                g._ended(time_s, forward, g._reentered(time_s))
             else:
-                raise ScenarioError(f"the numerical propagator failed for {g.label} ({outcome})", field="state",
-                                    value=g.label)
+                raise g._failed(outcome)
         if not going:
             break
     if not record:
