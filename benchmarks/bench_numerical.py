@@ -1,7 +1,7 @@
 """Cost of the numerical propagator (``propagator = "numerical"``): compiling, building an
 Environment, evaluating plans, propagating an object for a day. One core.
 
-    python benchmarks/bench_numerical.py [--days 7] [--objects 10] [--plans 500] [--seed 0]
+    python benchmarks/bench_numerical.py [--days 7] [--objects 10] [--plans 500] [--seed 0] [--repeats 3]
 
 Situation: a protected satellite on a 500 km, 53 deg orbit with drag (B = 0.022 m^2/kg) and
 ``--objects`` debris (B = 0.05 m^2/kg) each meeting it at a random time of the ``--days`` window
@@ -69,6 +69,8 @@ def main() -> None:
     parser.add_argument("--objects", type=int, default=10)
     parser.add_argument("--plans", type=int, default=500)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--repeats", type=int, default=3,
+                        help="evaluations of each plan batch (the median is reported)")
     parser.add_argument("--cold", action="store_true", help="empty heyoka's compiled-code cache first")
     args = parser.parse_args()
     import heyoka as hy
@@ -111,9 +113,12 @@ def main() -> None:
     for size in DV_SIZES:  # the screening examines the grid steps a burn can reach: cost grows with |dv|
         batch = PlanBatch(epochs, size * unit)
         env.evaluate(PlanBatch(epochs[:5], batch.dv_rtn_mps[:5]))
-        t0 = time.perf_counter()
-        out = env.evaluate(batch)
-        evaluate_us[size] = (time.perf_counter() - t0) / args.plans * 1e6
+        runs = []
+        for _ in range(args.repeats):  # the median of a few runs: this machine's speed wanders
+            t0 = time.perf_counter()
+            out = env.evaluate(batch)
+            runs.append((time.perf_counter() - t0) / args.plans * 1e6)
+        evaluate_us[size] = float(np.median(runs))
     nominal = env.evaluate(None)[0]
     result = {"days": args.days, "objects": args.objects, "plans": args.plans, "compile_s": round(compile_s, 3),
               "build_s": round(build_s, 3),
@@ -126,7 +131,7 @@ def main() -> None:
           f"({len(nominal.conjunctions)} conjunctions without a maneuver)")
     for size, us in evaluate_us.items():
         print(f"evaluate, each RTN component uniform in [-{size:g}, {size:g}] m/s: {us:.0f} us per plan "
-              f"({args.plans} plans)")
+              f"({args.plans} plans, median of {args.repeats} runs)")
     print(f"propagation: {object_day_ms:.2f} ms per object-day (J2..J6 and drag, continuous output; "
           f"{lanes.batch_size} objects per batch step; one by one: {alone_ms:.2f} ms)")
     print(json.dumps(result))

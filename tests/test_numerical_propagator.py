@@ -504,3 +504,31 @@ def test_objects_integrated_together_equal_one_by_one():
         assert np.all(err <= np.maximum(1e-5, 1e-3 * drag_displacement)), together.label
         exact += bool(err.max() < 1e-5)
     assert exact >= 6
+
+
+def test_screening_states_stay_within_their_tolerance():
+    """``screening_states`` may leave out two-body dynamics' higher-order terms where they stay small
+    and interpolates them between every few grid steps elsewhere: on a week-long generated situation,
+    for burns from 0.01 to 2 m/s, its states stay within the tolerance of ``propagate``'s (and the
+    interpolation alone, with a tolerance too small to leave the terms out, within it too)."""
+    import dataclasses
+
+    from spacenav.generator import generate_situation
+
+    sit = generate_situation(np.random.default_rng(11), 4, propagator="numerical")
+    env = Environment(dataclasses.replace(sit, end_mjd2000=sit.start_mjd2000 + 7.0))
+    prop = env.propagator
+    rng = np.random.default_rng(4)
+    n = 24
+    t0 = rng.uniform(0.0, DAY, n)
+    s0 = prop.protected.states(t0)
+    grid = np.where(env.t_grid[None] >= t0[:, None], env.t_grid[None], np.nan)
+    for size in (0.01, 0.1, 0.5, 2.0):
+        burned = s0.copy()
+        burned[:, 3:] += size * rng.uniform(-1.0, 1.0, (n, 3))
+        exact = prop.propagate(burned, t0, grid)
+        for tolerance in (74.0, 5.0):
+            fast = prop.screening_states(burned, t0, grid, tolerance)
+            error = np.linalg.norm(fast[..., :3] - exact[..., :3], axis=-1)
+            assert np.array_equal(np.isnan(error), np.isnan(grid))
+            assert np.nanmax(error) <= tolerance, (size, tolerance, np.nanmax(error))

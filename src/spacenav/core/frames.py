@@ -48,22 +48,37 @@ def _rtn_rows(s: np.ndarray, q: np.ndarray) -> None:
     q[1, 2] = q[2, 0] * q[0, 1] - q[2, 1] * q[0, 0]
 
 
+@numba.njit(cache=True, inline="always")
+def rtn_difference(twin, moved, q, out) -> None:
+    """``Q_twin (moved - twin)`` into out (6,): the difference of states (6,) ``moved`` and ``twin`` in
+    the twin's RTN axes, position and velocity each; q (3, 3) a work array."""
+    _rtn_rows(twin, q)
+    for block in (0, 3):
+        for i in range(3):
+            out[block + i] = (q[i, 0] * (moved[block] - twin[block]) + q[i, 1] * (moved[block + 1] - twin[block + 1])
+                              + q[i, 2] * (moved[block + 2] - twin[block + 2]))
+
+
+@numba.njit(cache=True, inline="always")
+def from_rtn(reference, local, q, out) -> None:
+    """``Q_ref^T local`` into out (6,): a difference given in the RTN axes of state ``reference`` (6,)
+    (position and velocity components each) back in ECI; q (3, 3) a work array."""
+    _rtn_rows(reference, q)
+    for block in (0, 3):
+        for i in range(3):
+            out[block + i] = q[0, i] * local[block] + q[1, i] * local[block + 1] + q[2, i] * local[block + 2]
+
+
 @numba.njit(cache=True)
 def _carry_deviation(reference: np.ndarray, twin: np.ndarray, moved: np.ndarray, out: np.ndarray) -> None:
-    qa = np.empty((3, 3))
-    qb = np.empty((3, 3))
-    local = np.empty(3)
+    q = np.empty((3, 3))
+    local = np.empty(6)
+    carried = np.empty(6)
     for k in range(reference.shape[0]):
-        _rtn_rows(reference[k], qa)
-        _rtn_rows(twin[k], qb)
-        for block in (0, 3):
-            for i in range(3):
-                local[i] = (qb[i, 0] * (moved[k, block] - twin[k, block])
-                            + qb[i, 1] * (moved[k, block + 1] - twin[k, block + 1])
-                            + qb[i, 2] * (moved[k, block + 2] - twin[k, block + 2]))
-            for i in range(3):
-                out[k, block + i] = reference[k, block + i] + (qa[0, i] * local[0] + qa[1, i] * local[1]
-                                                               + qa[2, i] * local[2])
+        rtn_difference(twin[k], moved[k], q, local)
+        from_rtn(reference[k], local, q, carried)
+        for i in range(6):
+            out[k, i] = reference[k, i] + carried[i]
 
 
 def carry_deviation(reference: np.ndarray, twin: np.ndarray, moved: np.ndarray) -> np.ndarray:

@@ -210,6 +210,7 @@ class Environment:
                                    for o in situation.objects]).reshape(-1, 2)
         self._init_uncertainty()
         self._init_grid()
+        self.propagator.prepare_grid(self.t_grid)
         self.n_objects = len(situation.objects)
         self.object_grid = self.propagator.object_states(self.t_grid)
         self.nominal_grid = self.propagator.propagate(self.propagator.protected_state0[None], np.zeros(1),

@@ -78,7 +78,7 @@ from ..constants import (
     MAX_GRAVITY_DEGREE,
     SECONDS_PER_DAY,
 )
-from ..core import frames, taylor_series
+from ..core import expansion, taylor_series
 from ..core.frames import TT_MINUS_UTC_S, tod_to_eme2000_matrix
 from ..epochs import JD_MJD2000, julian_date_split, mjd2000_to_iso
 from ..errors import ScenarioError
@@ -97,7 +97,7 @@ if TYPE_CHECKING:  # a plug-in takes the domain's Situation but never imports th
 
 __all__ = ["ASTRONOMICAL_UNIT_M", "BSTAR_TO_BALLISTIC_M2_KG", "MAX_GRAVITY_DEGREE", "REENTRY_ALTITUDE_M",
            "SOLAR_PRESSURE_N_M2", "NumericalPropagator", "Trajectory", "ballistic_coefficient_from_bstar",
-           "deviation_beyond_first_order", "integrate_together", "integrator", "sun_position_m"]
+           "integrate_together", "integrator", "sun_position_m"]
 
 #: an object whose geocentric altitude falls below this has re-entered (m)
 REENTRY_ALTITUDE_M = 80e3
@@ -564,24 +564,12 @@ def _lanes_one_way(group: list[Trajectory], batch, forward: bool) -> list[list]:
     return out
 
 
-#: relative size of the two-body difference that gives two-body dynamics' first-order deviation
-_DIFFERENCE_STEP = 1e-2
-
-
-def deviation_beyond_first_order(two_body, reference0: np.ndarray, d0: np.ndarray, t0: np.ndarray,
-                                 t: np.ndarray, reference: np.ndarray) -> np.ndarray:
-    """Two-body dynamics' deviation beyond first order, (B, T, 6): ``K(s + d) - K(s) - Phi_K d`` for
-    states ``s`` = ``reference0`` (B, 6) and deviations ``d0`` (B, 6) at times t0 (B,), at times t
-    (B, T), turned from the RTN axes of the two-body twin ``K(s)`` into those of ``reference``
-    (B, T, 6), the perturbed trajectory (:func:`spacenav.core.frames.carry_deviation`: the twin's
-    plane does not regress, 5 deg/day at 50 deg inclination). ``Phi_K d`` by a central difference of
-    ``K`` along ``d`` (steps +-1 % of it: its error is of third order in the deviation).
-    ``two_body(states, t0, t)`` is :meth:`Propagator._two_body`."""
-    h = _DIFFERENCE_STEP
-    states = np.concatenate([reference0 + d0, reference0, reference0 + h * d0, reference0 - h * d0])
-    moved, twin, plus, minus = np.split(two_body(states, np.tile(t0, 4), np.tile(t, (4, 1))), 4)
-    beyond = moved - twin - (plus - minus) / (2.0 * h)
-    return frames.carry_deviation(reference, twin, twin + beyond) - reference
+#: the orbital-period part of two-body dynamics' terms beyond first order over their size (measured
+#: at most 3.3e-3 on the benchmark's plans, 0.1-1 m/s over a week; tests/test_numerical_propagator.py
+#: checks the screening states it allows against propagate)
+_PERIODIC_SHARE = 0.01
+#: the screening computes the higher-order terms at least every this many grid steps
+_MAX_SPACING = 8
 
 
 class NumericalPropagator(KeplerPropagator):
@@ -652,6 +640,8 @@ class NumericalPropagator(KeplerPropagator):
         self._maneuvered = maneuvered
         #: within integrating(): the maneuvered trajectories integrated so far, by (t0, state)
         self._integrated: dict[tuple[float, bytes], Trajectory] | None = None
+        #: the screening grid's times and the reference there (prepare_grid)
+        self._grid: tuple[np.ndarray, np.ndarray] | None = None
 
     @contextlib.contextmanager
     def integrating(self):
@@ -665,21 +655,34 @@ class NumericalPropagator(KeplerPropagator):
         finally:
             self._integrated = saved
 
+    def prepare_grid(self, t: np.ndarray) -> None:
+        """Keep the reference's states and transition matrices at the grid times t (K,) s: the
+        screening asks for them on every evaluation."""
+        t = np.asarray(t, dtype=float)
+        self._grid = (t.copy(), self.protected.full_states(t))
+
     def _reference_at_unique_times(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The protected object's unmaneuvered state and transition matrix from its epoch at the
-        distinct finite times of t (...,) s: (states (U, 42), each time's row (...,) in them, which
-        times are finite (...,)). Plans share their grid times: each is evaluated once."""
+        finite times of t (...,) s: (states (U, 42), each time's row (...,) in them, which times are
+        finite (...,)). The kept grid's rows when every time is on it (:meth:`prepare_grid`); else
+        each distinct time evaluated once (plans share their grid times)."""
         finite = np.isfinite(t)
+        index = np.zeros(t.shape, dtype=np.intp)
+        if self._grid is not None:
+            grid_t, grid_full = self._grid
+            k = np.searchsorted(grid_t, t[finite]).clip(max=grid_t.size - 1)
+            if np.array_equal(grid_t[k], t[finite]):
+                index[finite] = k
+                return grid_full, index, finite
         times, inverse = np.unique(t[finite], return_inverse=True)
         full = self.protected.full_states(times) if times.size else np.zeros((0, 42))
-        index = np.zeros(t.shape, dtype=np.intp)
         index[finite] = inverse
         return full, index, finite
 
     def propagate(self, states: np.ndarray, t0: np.ndarray, t: np.ndarray) -> np.ndarray:
         """States off the reference: the reference, plus the deviation to first order by the numerical
         state transition matrix, plus two-body dynamics' terms beyond first order
-        (:func:`deviation_beyond_first_order`)::
+        (:mod:`spacenav.core.expansion`)::
 
             s(t) = s_ref(t) + Phi(t, t0) d + [K(s_ref(t0) + d, t) - K(s_ref(t0), t) - Phi_K(t, t0) d]
 
@@ -699,44 +702,59 @@ class NumericalPropagator(KeplerPropagator):
         states, t0, t = (np.asarray(a, dtype=float) for a in (states, t0, t))
         if self._integrated is not None:
             return self._integrate(states, t0, t)
-        unique0, index0, finite0 = self._reference_at_unique_times(t0)
+        table0, index0, finite0 = self._reference_at_unique_times(t0)
         full0 = np.full((t0.size, 42), np.nan)
-        full0[finite0] = unique0[index0[finite0]]
-        full, index, finite = self._reference_at_unique_times(t)
-        out = np.full((*t.shape, 6), np.nan)
-        out[finite] = full[index[finite], :6]
+        full0[finite0] = table0[index0[finite0]]
+        table, index, _ = self._reference_at_unique_times(t)
         d0 = states - full0[:, :6]
-        rows = np.nonzero(np.any(d0 != 0.0, axis=1))[0]
-        if rows.size and full.size:
-            d0, ref0, t0r, tr = d0[rows], full0[rows, :6], t0[rows], t[rows]
-            y = np.linalg.solve(full0[rows, 6:].reshape(-1, 6, 6), d0[..., None])[..., 0]  # Phi(t0, te)^-1 d
-            if len(full) <= 2 * tr.shape[1]:  # the rows share their times (a grid): Phi y once per time
-                linear = np.einsum("uij,bj->bui", full[:, 6:].reshape(-1, 6, 6), y)
-                linear = np.take_along_axis(linear, index[rows][..., None], axis=1)
-            else:  # each row its own times (the TCA refinement)
-                linear = np.einsum("btij,bj->bti", full[index[rows], 6:].reshape(*tr.shape, 6, 6), y)
-            reference = out[rows]
-            out[rows] += linear
-            full_rows = np.arange(rows.size)
-            if tolerance_m > 0.0:  # the rows whose higher-order terms stay below the tolerance go without
-                full_rows = full_rows[self._beyond_first_order_size(ref0, d0, t0r, tr, reference) * 2.0 > tolerance_m]
-            if full_rows.size:
-                out[rows[full_rows]] += deviation_beyond_first_order(self._two_body, ref0[full_rows], d0[full_rows],
-                                                                     t0r[full_rows], tr[full_rows],
-                                                                     reference[full_rows])
+        linear = np.any(d0 != 0.0, axis=1)
+        y = np.zeros((t0.size, 6))
+        if linear.any():  # Phi(t0, te)^-1 d
+            y[linear] = np.linalg.solve(full0[linear, 6:].reshape(-1, 6, 6), d0[linear, :, None])[..., 0]
+        beyond = linear.copy()
+        spacing = np.ones(t0.size, dtype=np.int64)
+        grid = None if self._grid is None else self._grid[0]
+        grid_step = np.inf if grid is None or grid.size < 2 else float(grid[1] - grid[0])
+        if tolerance_m > 0.0 and linear.any():
+            rows = np.nonzero(linear)[0]
+            size = self._beyond_first_order_size(full0[rows, :6], d0[rows], t0[rows], t[rows])
+            beyond[rows] = size * 2.0 > tolerance_m  # the rows whose higher-order terms stay below it go without
+            spacing[rows] = self._interpolation_spacing(full0[rows, :6], size, tolerance_m, grid_step)
+        out = np.empty((*t.shape, 6))
+        expansion.expanded_states(table, np.ascontiguousarray(index), np.ascontiguousarray(t), y, linear, beyond,
+                                  np.ascontiguousarray(full0[:, :6]), d0, t0, float(self.mu),
+                                  expansion.DIFFERENCE_STEP, spacing, 1.5 * grid_step, out)
         return out
 
-    def _beyond_first_order_size(self, ref0, d0, t0, t, reference) -> np.ndarray:
-        """The larger size (B,) m of :func:`deviation_beyond_first_order` at each row's middle and last
-        finite time of t (B, T) (inf for a row without finite times: it is computed then)."""
+    def _interpolation_spacing(self, reference0: np.ndarray, size: np.ndarray, tolerance_m: float,
+                               grid_step_s: float) -> np.ndarray:
+        """How many grid steps apart (B,) the screening may compute the higher-order terms of rows whose
+        largest size is ``size`` (B,) m and interpolate between (:func:`spacenav.core.expansion.expanded_states`):
+        linear interpolation over h s misses their orbital-period part by ~ ``_PERIODIC_SHARE size
+        (n h)^2 / 8`` (n the mean motion), kept below half the tolerance, with n h at most 1 rad and
+        at most ``_MAX_SPACING`` steps."""
+        if not np.isfinite(grid_step_s):
+            return np.ones(size.size, dtype=np.int64)
+        r = np.linalg.norm(reference0[:, :3], axis=1)
+        inverse_a = np.clip(2.0 / r - np.sum(reference0[:, 3:] ** 2, axis=1) / self.mu, 1e-12, None)
+        mean_motion = np.sqrt(self.mu * inverse_a**3)
+        with np.errstate(divide="ignore"):
+            angle = np.sqrt(4.0 * tolerance_m / (_PERIODIC_SHARE * size))  # n h with the error at tolerance / 2
+        steps = np.minimum(angle, 1.0) / (mean_motion * grid_step_s)
+        return np.clip(np.floor(steps), 1, _MAX_SPACING).astype(np.int64)
+
+    def _beyond_first_order_size(self, ref0, d0, t0, t) -> np.ndarray:
+        """The larger size (B,) m of two-body dynamics' terms beyond first order
+        (:func:`spacenav.core.expansion.beyond_first_order`) at each row's middle and last finite time
+        of t (B, T) (inf for a row without finite times: it is computed then)."""
         finite = np.isfinite(t)
         count = finite.sum(axis=1)
         order = np.argsort(~finite, axis=1, kind="stable")  # each row's finite times first, in order
         rows = np.arange(t.shape[0])
         pick = np.stack([order[rows, np.maximum(count // 2, 0)], order[rows, np.maximum(count - 1, 0)]], axis=1)
         sample_t = np.where(count[:, None] > 0, np.take_along_axis(t, pick, axis=1), t0[:, None])
-        sample_ref = np.take_along_axis(reference, pick[..., None], axis=1)
-        beyond = deviation_beyond_first_order(self._two_body, ref0, d0, t0, sample_t, sample_ref)
+        sample_ref = self.protected.states(sample_t.ravel()).reshape(*sample_t.shape, 6)
+        beyond = expansion.beyond_first_order(ref0, d0, t0, sample_t, sample_ref, self.mu)
         size = np.linalg.norm(beyond[..., :3], axis=-1).max(axis=1)
         return np.where(count > 0, size, np.inf)
 

@@ -68,6 +68,10 @@ class Propagator:
         (m) where that saves work (the TCAs are refined with :meth:`propagate`). Here: propagate."""
         return self.propagate(states, t0, t)
 
+    def prepare_grid(self, t: np.ndarray) -> None:
+        """The engine's screening grid, times t (K,) s from start, at which it asks for states on every
+        evaluation: a propagator may precompute what it needs there. Here nothing."""
+
     def acceleration(self, states: np.ndarray) -> np.ndarray:
         """Acceleration (..., 3) in m/s^2 of states (..., 6): used to refine TCAs."""
         raise NotImplementedError
