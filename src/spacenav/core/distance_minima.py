@@ -37,6 +37,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from .expansion import expand_times, expansion_scratch
 from .impulsive import _deviation_coefficients
 from .kepler import _orbit_constants, _propagate_one, _state_near
 
@@ -514,6 +515,37 @@ def _protected_at_points(p, points, n_points, t, seg_state, seg_t, nominal, mu, 
 
 
 @numba.njit(cache=True)
+def _expanded_at_points(p, points, n_points, t, seg_t, nominal, expansion, mu, scratch, rows, times, prot):
+    """:func:`_protected_at_points` by the expansion of :mod:`spacenav.core.expansion`: ``expansion`` =
+    (table (K, 42), and per plan and segment (P, S) y, linear, beyond, reference0, d0, spacing, then
+    the difference step and max_gap), as the numerical propagator's ``screening_expansion`` gives
+    it, the table's rows the grid's; scratch from :func:`spacenav.core.expansion.expansion_scratch`,
+    rows (K,) and times (K,) too."""
+    table, y, linear, beyond, reference0, d0, spacing, step, max_gap = expansion
+    n_seg = seg_t.shape[1]
+    s = 0
+    m = 0
+    for i in range(n_points + 1):
+        if i == n_points or (s + 1 < n_seg and t[points[i]] >= seg_t[p, s + 1]):
+            if m:
+                expand_times(table, rows, times, rows, m, y[p, s], linear[p, s], beyond[p, s], reference0[p, s],
+                             d0[p, s], seg_t[p, s], mu, step, spacing[p, s], max_gap, scratch, prot)
+                m = 0
+            if i == n_points:
+                break
+            while s + 1 < n_seg and t[points[i]] >= seg_t[p, s + 1]:
+                s += 1
+        k = points[i]
+        if s == 0:
+            for c in range(6):
+                prot[k, c] = nominal[k, c]
+        else:
+            times[m] = t[k]
+            rows[m] = k
+            m += 1
+
+
+@numba.njit(cache=True)
 def _objects_at_burns(p, n, steps, j0, step_of, t, obj, imp_t, mu, states, obj_imp):
     """Object n (obj (N, K, 6), on Kepler orbits) at the burns j0.. of plan p (imp_t (P, M) s,
     grid steps step_of (M,)) that fall in the grid steps ``steps``, from its grid state at the
@@ -573,7 +605,7 @@ def reachable_points(t, imp_t, prot_pre, prot_post, mu, bound_scale, gate, margi
 @numba.njit(cache=True)
 def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_post, obj_imp, objects_at_burns,
                      gate, margin, slow_speed, k_start, lower, lower_min, step_order, mu, prot, out_i, out_f,
-                     protected_given=False, bound_scale=1.0):
+                     protected_given=False, bound_scale=1.0, expansion=None):
     """:func:`screen` for two-body protected trajectories, examining only the grid steps a burn can
     bring within reach.
 
@@ -588,7 +620,9 @@ def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_po
 
     With ``protected_given`` the protected states come from the caller instead: ``prot`` (P, K, 6)
     holds them at the points :func:`reachable_points` marks (another propagator's trajectories,
-    whose deviation from the unmaneuvered one the two-body bound times ``bound_scale`` covers).
+    whose deviation from the unmaneuvered one the two-body bound times ``bound_scale`` covers). With
+    ``expansion`` (the numerical propagator's ``screening_expansion``) they are computed here by
+    that expansion (:func:`_expanded_at_points`), into the scratch ``prot`` (1, K, 6).
 
     Parameters as :func:`screen`, and: seg_state (P, M + 1, 6) and seg_t (P, M + 1) the segment
     start states and times (s); nominal (K, 6) the unmaneuvered protected grid states; lower
@@ -605,6 +639,7 @@ def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_po
     n_imp = imp_t.shape[1]
     count = 0
     coef, near, points, flags, n_flags = _reach_scratch(n_imp, n_grid, n_obj)
+    scratch = expansion_scratch(n_grid if expansion is not None else 0)
     dt = np.empty(n_grid)
     rows = np.empty(n_grid, dtype=np.int64)
     states = np.empty((n_grid, 6))
@@ -617,7 +652,9 @@ def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_po
         n_points = _plan_reach(p, t, imp_t, prot_pre, prot_post, mu, bound_scale, k_start, lower, lower_min,
                                step_order, gate + margin, coef, near, flags, n_flags, points)
         row = p if protected_given else 0
-        if not protected_given:
+        if expansion is not None:
+            _expanded_at_points(p, points, n_points, t, seg_t, nominal, expansion, mu, scratch, rows, dt, prot[0])
+        elif not protected_given:
             _protected_at_points(p, points, n_points, t, seg_state, seg_t, nominal, mu, dt, rows, states, prot[0])
         for n in range(n_obj):
             steps = flags[n, :n_flags[n]]

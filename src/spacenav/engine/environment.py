@@ -499,9 +499,16 @@ class Environment:
         k_start = (np.searchsorted(self.t_grid, tau[:, 0], side="left") - 1).clip(0, n_steps) if n_imp \
             else np.full(n_plans, n_steps)
         if n_imp:
-            prot_grid = None if self.propagator.protected_two_body else self._protected_at_reachable_points(
-                seg_state, seg_t, tau, pre, post, k_start)
-            new = self._approaches(prot_grid, tau, pre, post, obj_imp, seg_state, seg_t, k_start, reachable=True)
+            # the protected states at the screened points: two-body in the kernel, or by the propagator's
+            # compiled expansion there, or the propagator's before the kernel
+            prot_grid = expansion = None
+            if not self.propagator.protected_two_body:
+                expansion = self.propagator.screening_expansion(seg_state, seg_t,
+                                                                SCREENING_MODEL_SHARE * self.screening_margin_m)
+                if expansion is None:
+                    prot_grid = self._protected_at_reachable_points(seg_state, seg_t, tau, pre, post, k_start)
+            new = self._approaches(prot_grid, tau, pre, post, obj_imp, seg_state, seg_t, k_start, reachable=True,
+                                   expansion=expansion)
         else:
             new = {key: val[:0] for key, val in self._nominal.items()}
         nominal = self._nominal
@@ -545,14 +552,15 @@ class Environment:
         )
 
     def _approaches(self, prot_grid, tau, pre, post, obj_imp, seg_state, seg_t, k_start,
-                    reachable: bool = False) -> dict[str, np.ndarray]:
+                    reachable: bool = False, expansion=None) -> dict[str, np.ndarray]:
         """Screen, refine and score: the close approaches from grid step k_start (P,) on (``reachable``
         and prot_grid as :meth:`_screen` takes them).
 
         Returns arrays over approaches: plan, object, kind, tca (s), miss (m),
         speed (m/s), pc, and step (grid step index holding the approach).
         """
-        cand_i, cand_f = self._screen(prot_grid, tau, pre, post, obj_imp, k_start, seg_state, seg_t, reachable)
+        cand_i, cand_f = self._screen(prot_grid, tau, pre, post, obj_imp, k_start, seg_state, seg_t, reachable,
+                                      expansion)
         follow_i, follow_f = self._followed(tau, seg_t, k_start)
         # A followed pass the screening found too is refined once (the screened bracket); the
         # others get the followed bracket. Either way the pass counts whatever its distance.
@@ -607,7 +615,8 @@ class Environment:
         states at the burns itself (only at the burns whose step it examines)."""
         return bool(self.propagator.protected_two_body and self.propagator.objects_two_body)
 
-    def _screen(self, prot_grid, tau, pre, post, obj_imp, k_start, seg_state, seg_t, reachable=False):
+    def _screen(self, prot_grid, tau, pre, post, obj_imp, k_start, seg_state, seg_t, reachable=False,
+                expansion=None):
         """Candidates of the screening kernel: on the steps the plan's burns can bring within reach
         (:func:`spacenav.core.distance_minima.screen_reachable`) when ``reachable``, with the
         protected states computed there when prot_grid is None (a two-body protected orbit) or
@@ -628,7 +637,7 @@ class Environment:
                     self.t_grid, seg_state, seg_t, self.nominal_grid, self.object_grid, tau, pre, post, obj_imp,
                     not self._two_body_throughout, self.gate, self.screening_margin_m, self.slow_speed_mps,
                     k_first, self._step_lower, self._step_lower_min, self._step_order, self.situation.model.mu,
-                    prot, out_i, out_f, given, float(self.propagator.deviation_bound_scale))
+                    prot, out_i, out_f, given, float(self.propagator.deviation_bound_scale), expansion)
             else:
                 count = distance_minima.screen(self.t_grid, prot_grid, self.object_grid, tau, pre, post, obj_imp,
                                                self.gate, self.screening_margin_m, self.slow_speed_mps, k_first,

@@ -66,7 +66,7 @@ from __future__ import annotations
 import contextlib
 import functools
 import math
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -564,6 +564,28 @@ def _lanes_one_way(group: list[Trajectory], batch, forward: bool) -> list[list]:
     return out
 
 
+class _ExpansionRows(NamedTuple):
+    """Per trajectory, the terms of :func:`spacenav.core.expansion.expanded_states` (in its order)."""
+
+    y: np.ndarray  #: (B, 6) Phi(t0, te)^-1 d
+    linear: np.ndarray  #: (B,) bool
+    beyond: np.ndarray  #: (B,) bool
+    reference0: np.ndarray  #: (B, 6)
+    d0: np.ndarray  #: (B, 6)
+    t0: np.ndarray  #: (B,) s
+    spacing: np.ndarray  #: (B,) int
+
+
+def _middle_and_last(t: np.ndarray, t0: np.ndarray) -> np.ndarray:
+    """Each row's middle and last finite time (B, 2) of t (B, T) (t0 (B,) for a row without any)."""
+    finite = np.isfinite(t)
+    count = finite.sum(axis=1)
+    order = np.argsort(~finite, axis=1, kind="stable")  # each row's finite times first, in order
+    rows = np.arange(t.shape[0])
+    pick = np.stack([order[rows, np.maximum(count // 2, 0)], order[rows, np.maximum(count - 1, 0)]], axis=1)
+    return np.where(count[:, None] > 0, np.take_along_axis(t, pick, axis=1), t0[:, None])
+
+
 #: the orbital-period part of two-body dynamics' terms beyond first order over their size (measured
 #: at most 3.3e-3 on the benchmark's plans, 0.1-1 m/s over a week; tests/test_numerical_propagator.py
 #: checks the screening states it allows against propagate)
@@ -702,10 +724,47 @@ class NumericalPropagator(KeplerPropagator):
         states, t0, t = (np.asarray(a, dtype=float) for a in (states, t0, t))
         if self._integrated is not None:
             return self._integrate(states, t0, t)
+        rows = self._expansion_rows(states, t0, _middle_and_last(t, t0), tolerance_m)
+        table, index, _ = self._reference_at_unique_times(t)
+        out = np.empty((*t.shape, 6))
+        expansion.expanded_states(table, np.ascontiguousarray(index), np.ascontiguousarray(t), *rows[:6],
+                                  float(self.mu), expansion.DIFFERENCE_STEP, rows.spacing, 1.5 * self._grid_step_s, out)
+        return out
+
+    def screening_expansion(self, seg_state: np.ndarray, seg_t: np.ndarray, tolerance_m: float):
+        """The screening's model of each plan's maneuvered segments, for the screening kernel to compute
+        the states at the grid points it reads (:func:`spacenav.core.distance_minima.screen_reachable`
+        with ``expansion``): (the reference on the grid (K, 42), then per plan and segment (P, S) y,
+        linear, beyond, reference0, d0, spacing as :func:`spacenav.core.expansion.expand_times` takes
+        them, the difference step, max_gap s) for segments from seg_state (P, S, 6) at seg_t (P, S) s
+        (the first, before any burn, unused), within ``tolerance_m`` of :meth:`propagate` as
+        :meth:`screening_states`. None without a kept grid (:meth:`prepare_grid`)."""
+        if self._grid is None or self._integrated is not None:
+            return None
+        n_plans, n_seg = seg_t.shape
+        ends = np.concatenate([seg_t[:, 1:], np.full((n_plans, 1), self.situation.duration_s)], axis=1)
+        t0 = np.ascontiguousarray(seg_t, dtype=float).ravel()
+        samples = np.stack([0.5 * (t0 + ends.ravel()), ends.ravel()], axis=1)
+        rows = self._expansion_rows(np.asarray(seg_state, dtype=float).reshape(-1, 6), t0, samples, tolerance_m)
+        shaped = [np.ascontiguousarray(x.reshape(n_plans, n_seg, *x.shape[1:])) for x in rows]
+        return (self._grid[1], shaped[0], shaped[1], shaped[2], shaped[3], shaped[4], shaped[6],
+                expansion.DIFFERENCE_STEP, 1.5 * self._grid_step_s)
+
+    @property
+    def _grid_step_s(self) -> float:
+        """The kept grid's step (s), inf without one."""
+        grid = None if self._grid is None else self._grid[0]
+        return np.inf if grid is None or grid.size < 2 else float(grid[1] - grid[0])
+
+    def _expansion_rows(self, states: np.ndarray, t0: np.ndarray, samples: np.ndarray,
+                        tolerance_m: float) -> _ExpansionRows:
+        """The expansion's terms of trajectories through states (B, 6) at t0 (B,) s; samples (B, 2)
+        the times at which the higher-order terms' size is judged (they grow with time: the middle and
+        the end of the times asked for): with a tolerance, the rows where they stay below half of it go
+        without them, and the others interpolate them (:meth:`_interpolation_spacing`)."""
         table0, index0, finite0 = self._reference_at_unique_times(t0)
         full0 = np.full((t0.size, 42), np.nan)
         full0[finite0] = table0[index0[finite0]]
-        table, index, _ = self._reference_at_unique_times(t)
         d0 = states - full0[:, :6]
         linear = np.any(d0 != 0.0, axis=1)
         y = np.zeros((t0.size, 6))
@@ -713,23 +772,17 @@ class NumericalPropagator(KeplerPropagator):
             y[linear] = np.linalg.solve(full0[linear, 6:].reshape(-1, 6, 6), d0[linear, :, None])[..., 0]
         beyond = linear.copy()
         spacing = np.ones(t0.size, dtype=np.int64)
-        grid = None if self._grid is None else self._grid[0]
-        grid_step = np.inf if grid is None or grid.size < 2 else float(grid[1] - grid[0])
         if tolerance_m > 0.0 and linear.any():
             rows = np.nonzero(linear)[0]
-            size = self._beyond_first_order_size(full0[rows, :6], d0[rows], t0[rows], t[rows])
-            beyond[rows] = size * 2.0 > tolerance_m  # the rows whose higher-order terms stay below it go without
-            spacing[rows] = self._interpolation_spacing(full0[rows, :6], size, tolerance_m, grid_step)
-        out = np.empty((*t.shape, 6))
-        expansion.expanded_states(table, np.ascontiguousarray(index), np.ascontiguousarray(t), y, linear, beyond,
-                                  np.ascontiguousarray(full0[:, :6]), d0, t0, float(self.mu),
-                                  expansion.DIFFERENCE_STEP, spacing, 1.5 * grid_step, out)
-        return out
+            size = self._beyond_first_order_size(full0[rows, :6], d0[rows], t0[rows], samples[rows])
+            beyond[rows] = size * 2.0 > tolerance_m
+            spacing[rows] = self._interpolation_spacing(full0[rows, :6], size, tolerance_m, self._grid_step_s)
+        return _ExpansionRows(y, linear, beyond, np.ascontiguousarray(full0[:, :6]), d0, t0, spacing)
 
     def _interpolation_spacing(self, reference0: np.ndarray, size: np.ndarray, tolerance_m: float,
                                grid_step_s: float) -> np.ndarray:
         """How many grid steps apart (B,) the screening may compute the higher-order terms of rows whose
-        largest size is ``size`` (B,) m and interpolate between (:func:`spacenav.core.expansion.expanded_states`):
+        largest size is ``size`` (B,) m and interpolate between (:func:`spacenav.core.expansion.expand_times`):
         linear interpolation over h s misses their orbital-period part by ~ ``_PERIODIC_SHARE size
         (n h)^2 / 8`` (n the mean motion), kept below half the tolerance, with n h at most 1 rad and
         at most ``_MAX_SPACING`` steps."""
@@ -743,20 +796,12 @@ class NumericalPropagator(KeplerPropagator):
         steps = np.minimum(angle, 1.0) / (mean_motion * grid_step_s)
         return np.clip(np.floor(steps), 1, _MAX_SPACING).astype(np.int64)
 
-    def _beyond_first_order_size(self, ref0, d0, t0, t) -> np.ndarray:
+    def _beyond_first_order_size(self, ref0, d0, t0, samples) -> np.ndarray:
         """The larger size (B,) m of two-body dynamics' terms beyond first order
-        (:func:`spacenav.core.expansion.beyond_first_order`) at each row's middle and last finite time
-        of t (B, T) (inf for a row without finite times: it is computed then)."""
-        finite = np.isfinite(t)
-        count = finite.sum(axis=1)
-        order = np.argsort(~finite, axis=1, kind="stable")  # each row's finite times first, in order
-        rows = np.arange(t.shape[0])
-        pick = np.stack([order[rows, np.maximum(count // 2, 0)], order[rows, np.maximum(count - 1, 0)]], axis=1)
-        sample_t = np.where(count[:, None] > 0, np.take_along_axis(t, pick, axis=1), t0[:, None])
-        sample_ref = self.protected.states(sample_t.ravel()).reshape(*sample_t.shape, 6)
-        beyond = expansion.beyond_first_order(ref0, d0, t0, sample_t, sample_ref, self.mu)
-        size = np.linalg.norm(beyond[..., :3], axis=-1).max(axis=1)
-        return np.where(count > 0, size, np.inf)
+        (:func:`spacenav.core.expansion.beyond_first_order`) at each row's two sample times (B, 2) s."""
+        sample_ref = self.protected.states(samples.ravel()).reshape(*samples.shape, 6)
+        beyond = expansion.beyond_first_order(ref0, d0, t0, samples, sample_ref, self.mu)
+        return np.linalg.norm(beyond[..., :3], axis=-1).max(axis=1)
 
     def _integrate(self, states: np.ndarray, t0: np.ndarray, t: np.ndarray) -> np.ndarray:
         """:meth:`propagate` within :meth:`integrating`: rows on the reference from it, the others

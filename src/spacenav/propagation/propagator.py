@@ -68,6 +68,13 @@ class Propagator:
         (m) where that saves work (the TCAs are refined with :meth:`propagate`). Here: propagate."""
         return self.propagate(states, t0, t)
 
+    def screening_expansion(self, seg_state: np.ndarray, seg_t: np.ndarray, tolerance_m: float):
+        """The compiled model of :meth:`screening_states` that the screening kernel evaluates at the
+        grid points it reads, for maneuvered segments starting from seg_state (P, S, 6) at seg_t (P, S)
+        s; None when the propagator has none (then the engine asks :meth:`screening_states` first).
+        Here None."""
+        return None
+
     def prepare_grid(self, t: np.ndarray) -> None:
         """The engine's screening grid, times t (K,) s from start, at which it asks for states on every
         evaluation: a propagator may precompute what it needs there. Here nothing."""
