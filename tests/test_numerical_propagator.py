@@ -482,7 +482,6 @@ def test_objects_integrated_together_equal_one_by_one():
                for k in range(4)]
     sit = Situation(protected, tuple(others), start, start + 0.05, model=ModelSettings(propagator="numerical"))
     prop = NumericalPropagator(sit)
-    ta = integrator(6, "exponential", sit.model.mu)
     assert len(others) > integrator(6, "exponential", sit.model.mu, batch=True).batch_size
     falling = prop.objects[2]
     assert sit.duration_s < falling.end_s < sit.duration_s + DAY  # re-entered in the margin
@@ -491,7 +490,7 @@ def test_objects_integrated_together_equal_one_by_one():
         pars = trajectory._pars.copy()
         pars[_P_B] = pars[_P_B] if drag else 0.0
         altitude = float(geodetic_altitude_m(pars[_P_M].reshape(3, 3) @ trajectory._state0[:3]))
-        return Trajectory(ta, pars, trajectory._state0, trajectory.epoch_s, -DAY, sit.duration_s + DAY,
+        return Trajectory(trajectory._ta, pars, trajectory._state0, trajectory.epoch_s, -DAY, sit.duration_s + DAY,
                           trajectory.label, start, altitude, (0.0, sit.duration_s))
 
     exact = 0

@@ -125,6 +125,8 @@ _N_PARS = 26
 #: model's first (exponential: the band's floor and ceiling; nrlmsise00: the thermoNET's floor,
 #: 180 km); then the shadow cylinder's entry and exit; the re-entry last
 _FLOOR, _CEILING = -1, -2
+#: how many events each density model has (:func:`_drag`)
+_DENSITY_EVENTS = {"exponential": 2, "nrlmsise00": 1, "none": 0}
 #: solar radiation pressure at 1 AU (N/m^2) and the astronomical unit (m): Montenbruck & Gill (2000), 3.4.2
 SOLAR_PRESSURE_N_M2 = 4.56e-6
 ASTRONOMICAL_UNIT_M = 149597870700.0
@@ -174,6 +176,10 @@ def _band_pars(k: int) -> list[float]:
     floor = 0.0 if k == 0 else h0 * 1e3
     ceiling = 1e9 if k == len(_BANDS) - 1 else _BANDS[k + 1][0] * 1e3
     return [rho0, h0 * 1e3, scale * 1e3, floor, ceiling]
+
+
+#: each band's runtime parameters (:func:`_band_pars`), (bands, 5)
+_BAND_PARS = np.array([_band_pars(k) for k in range(len(_BANDS))])
 
 
 def _band_of(altitude_m: float) -> int:
@@ -233,12 +239,13 @@ def _solar_pressure(hy, r: list, event) -> tuple[list, list]:
     return [k * c for c in away], events
 
 
-def _force_model(gravity_degree: int, density_model: str, mu: float, batch: bool = False):
+def _force_model(gravity_degree: int, density_model: str, mu: float, batch: bool = False,
+                 solar_pressure: bool = True):
     """(equations, terminal events) of the force model in heyoka expressions (see the module text):
     gravity and drag in the true-of-date frame (``M r`` with ``M`` a runtime parameter), turned back
-    to EME2000, plus solar pressure; events: the density model's (:func:`_drag`; none for "none"),
-    the shadow cylinder's entry and exit, the re-entry (last); ``batch``: the events of a batch
-    integrator."""
+    to EME2000, plus solar pressure (unless not ``solar_pressure``); events: the density model's
+    (:func:`_drag`; none for "none"), the shadow cylinder's entry and exit (with solar pressure), the
+    re-entry (last); ``batch``: the events of a batch integrator."""
     import heyoka as hy
 
     event = hy.t_event_batch if batch else hy.t_event
@@ -252,8 +259,10 @@ def _force_model(gravity_degree: int, density_model: str, mu: float, batch: bool
         drag, events = _drag(hy, density_model, r_tod, v_tod, event)
         acc = [a + b for a, b in zip(acc, drag, strict=True)]
     acc = [m[i] * acc[0] + m[3 + i] * acc[1] + m[6 + i] * acc[2] for i in range(3)]  # M^T a: EME2000
-    pressure, shadow = _solar_pressure(hy, [x, y, z], event)
-    acc = [a + b for a, b in zip(acc, pressure, strict=True)]
+    shadow = []
+    if solar_pressure:
+        pressure, shadow = _solar_pressure(hy, [x, y, z], event)
+        acc = [a + b for a, b in zip(acc, pressure, strict=True)]
     lowest = EARTH_EQUATORIAL_RADIUS_M + REENTRY_ALTITUDE_M
     events += [*shadow, event(x**2 + y**2 + z**2 - lowest**2)]  # the re-entry last
     return [(x, vx), (y, vy), (z, vz), (vx, acc[0]), (vy, acc[1]), (vz, acc[2])], events
@@ -261,21 +270,23 @@ def _force_model(gravity_degree: int, density_model: str, mu: float, batch: bool
 
 @functools.cache
 def integrator(gravity_degree: int, density_model: str, mu: float, variational: bool = False,
-               batch: bool = False):
+               batch: bool = False, solar_pressure: bool = True):
     """The compiled heyoka integrator (``heyoka.taylor_adaptive``) of the force model, with the
     runtime parameters of ``_P_*`` and its terminal events; with ``variational`` also the state
     transition matrix (the 36 first-order variational equations, state[6:42] row-major, the
     identity at the start); with ``batch`` a batch integrator of as many lanes as the CPU's SIMD
-    width (:func:`integrate_together`). Built once per process and force model (heyoka caches the
+    width (:func:`integrate_together`); without ``solar_pressure`` no solar pressure and no shadow
+    events (an object without it: ~20 % faster). Built once per process and force model (heyoka caches the
     compiled code on disk too). The thermoNET's network is compiled in compact mode also without the
     variational equations (its full decomposition takes 1.5-3 min to compile; compact: ~3 s, at
     the same speed)."""
     import heyoka as hy
 
-    equations, events = _force_model(gravity_degree, density_model, mu, batch)
+    equations, events = _force_model(gravity_degree, density_model, mu, batch, solar_pressure)
     # as many runtime parameters as the expressions use (heyoka's rule): the last six are nrlmsise00's
     # (the density model's index among them is read by Trajectory._run only)
-    pars = np.zeros(_N_PARS if density_model == "nrlmsise00" else _P_DENSITY_MODEL)
+    pars = np.zeros(_N_PARS if density_model == "nrlmsise00" else _P_DENSITY_MODEL if solar_pressure
+                    else _P_SIGN + 1 if density_model == "exponential" else _P_M.stop)
     if batch:  # a lane per object, as many as the CPU's SIMD width (integrate_together)
         lanes = hy.recommended_simd_size()
         return hy.taylor_adaptive_batch(equations, np.zeros((6, lanes)), pars=np.repeat(pars[:, None], lanes, 1),
@@ -323,13 +334,20 @@ class Trajectory:
         self.label, self._start_mjd2000, self._band0 = label, start_mjd2000, _band_of(altitude_m)
         self.start_s, self.end_s = min(start_s, self.epoch_s), max(end_s, self.epoch_s)
         self._needed = (min(needed_s[0], self.epoch_s), max(needed_s[1], self.epoch_s))
+        #: heyoka's outcomes at the re-entry event (the last) and the shadow's two before it (None
+        #: for an integrator without solar pressure, :func:`integrator`)
+        self._reentry_code = -len(ta.t_events)
+        self._exponential = self._density == "exponential"
+        shadow = len(ta.t_events) == _DENSITY_EVENTS[self._density] + 3
+        self._shadow_codes = (self._reentry_code + 2, self._reentry_code + 1) if shadow else (None, None)
         if integrate:  # else integrate_together does it
-            self._store(self._dense(self.end_s) + self._dense(self.start_s))
+            self._store([self._dense(self.end_s), self._dense(self.start_s)])
 
-    def _store(self, steps: list) -> None:
-        """Keep the steps (start time, size, Taylor coefficients (n, order + 1)) in time order."""
-        if steps:
-            t0, h, tc = (np.array(v) for v in zip(*steps, strict=True))
+    def _store(self, parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]]) -> None:
+        """Keep the steps of ``parts`` (each (start times (S,), sizes (S,), Taylor coefficients (S, n,
+        order + 1)), :meth:`_StepRecord.steps`) in time order."""
+        t0, h, tc = (np.concatenate(v) for v in zip(*parts, strict=True)) if parts else (np.zeros(0),) * 3
+        if t0.size:
             order = np.argsort(np.minimum(t0, t0 + h), kind="stable")
             self._t0, tc = t0[order], tc[order]
             self._lo, self._hi = np.minimum(t0, t0 + h)[order], np.maximum(t0, t0 + h)[order]
@@ -358,16 +376,16 @@ class Trajectory:
 
     def _start_pars(self, sign: float, size: int) -> np.ndarray:
         """The integrator's runtime parameters (size,) at the epoch, integrating in direction ``sign``."""
-        pars = self._pars[:size].copy()
+        pars = self._pars.copy()
         if self._density == "exponential":
-            pars[_P_BAND] = _band_pars(self._band0)
+            pars[_P_BAND] = _BAND_PARS[self._band0]
         elif self._density == "nrlmsise00" and self._pars[_P_B] > 0.0:  # below the fit's floor from the start
             altitude = float(geodetic_altitude_m(self._pars[_P_M].reshape(3, 3) @ self._state0[:3]))
             if altitude < THERMONET_RANGE_M[0]:
                 raise self._below_thermonet(altitude)
         pars[_P_SIGN] = sign
         pars[_P_LIT] = 0.0 if _in_shadow(self._state0[:3], self._sun(self.epoch_s)) else 1.0
-        return pars
+        return pars[:size]
 
     def _sun(self, t_s: float) -> np.ndarray:
         """The Sun's EME2000 position (3,) m at ``t_s`` s from the situation start."""
@@ -386,21 +404,15 @@ class Trajectory:
                              "density_model 'exponential' follows it down to re-entry", field="density_model",
                              value="nrlmsise00")
 
-    def _run(self, until_s: float, steps: list | None = None) -> None:
+    def _run(self, until_s: float, record: _StepRecord | None = None) -> None:
         """Propagate from the current state to ``until_s``, band by band (the exponential
-        atmosphere); each step's (start time, size, Taylor coefficients (n, order + 1)) appended to
-        ``steps`` when given."""
+        atmosphere); each step kept by ``record`` when given."""
         import heyoka as hy
 
         band = int(self._band0)
         thermonet_floor = _FLOOR if self._density == "nrlmsise00" else None
-
-        def record(ta) -> bool:
-            steps.append((ta.time - ta.last_h, ta.last_h, ta.tc.copy()))
-            return True
-
         while True:
-            if steps is None:
+            if record is None:
                 outcome = self._ta.propagate_until(until_s)
             else:
                 outcome = self._ta.propagate_until(until_s, callback=record, write_tc=True)
@@ -423,20 +435,15 @@ class Trajectory:
     def _density(self) -> str:
         return DENSITY_MODELS[int(self._pars[_P_DENSITY_MODEL])]
 
-    @property
-    def _reentry_code(self) -> int:
-        """heyoka's outcome at the re-entry event (the last of the integrator's events)."""
-        return -len(self._ta.t_events)
-
     def _switch(self, code: int, band: int, pars: np.ndarray, r: np.ndarray, time_s: float) -> int | None:
         """At terminal event ``code``: a density band left (exponential) or the shadow cylinder
         crossed, the runtime parameters ``pars`` (the integrator's, or a batch lane's view) set for
         what follows; the band the object is in then. None for the other events (the re-entry, the
         thermoNET's floor). Object at position ``r`` (3,) m at ``time_s`` s."""
-        into_shadow, out_of_shadow = self._reentry_code + 2, self._reentry_code + 1  # the two before the re-entry
-        if self._density == "exponential" and code in (_FLOOR, _CEILING):
+        into_shadow, out_of_shadow = self._shadow_codes
+        if code in (_FLOOR, _CEILING) and self._exponential:
             band += -1 if code == _FLOOR else 1
-            pars[_P_BAND] = _band_pars(band)
+            pars[_P_BAND] = _BAND_PARS[band]
             return band
         if code == into_shadow:  # on the cylinder, going in: the night side is the shadow
             pars[_P_LIT] = 0.0 if float(r @ self._sun(time_s)) < 0.0 else 1.0
@@ -450,17 +457,17 @@ class Trajectory:
         return ScenarioError(f"the numerical propagator failed for {self.label} ({outcome})", field="state",
                              value=self.label)
 
-    def _dense(self, until_s: float) -> list:
-        if until_s == self.epoch_s:
-            return []
-        forward = until_s > self.epoch_s
-        self._reset(1.0 if forward else -1.0)
-        steps: list = []
-        try:
-            self._run(until_s, steps)
-        except ScenarioError as error:
-            self._ended(self._ta.time, forward, error)
-        return steps
+    def _dense(self, until_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The steps (:meth:`_StepRecord.steps`) from the epoch to ``until_s`` s (or the re-entry)."""
+        record = _StepRecord(self._ta)
+        if until_s != self.epoch_s:
+            forward = until_s > self.epoch_s
+            self._reset(1.0 if forward else -1.0)
+            try:
+                self._run(until_s, record)
+            except ScenarioError as error:
+                self._ended(self._ta.time, forward, error)
+        return record.steps()
 
     def full_states(self, t: np.ndarray) -> np.ndarray:
         """(T, n) integrator states at times t (T,): 6, or 42 with a variational integrator (then,
@@ -503,19 +510,18 @@ def integrate_together(trajectories: list[Trajectory], batch) -> None:
     lanes = batch.batch_size
     for first in range(0, len(trajectories), lanes):
         group = trajectories[first:first + lanes]
-        steps: list[list] = [[] for _ in group]
+        parts: list[list] = [[] for _ in group]
         for forward in (True, False):
-            for k, chunk in enumerate(_lanes_one_way(group, batch, forward)):
-                steps[k].extend(chunk)
-        for trajectory, its_steps in zip(group, steps, strict=True):
-            trajectory._store(its_steps)
+            for k, steps in enumerate(_lanes_one_way(group, batch, forward)):
+                parts[k].append(steps)
+        for trajectory, its_parts in zip(group, parts, strict=True):
+            trajectory._store(its_parts)
 
 
-def _lanes_one_way(group: list[Trajectory], batch, forward: bool) -> list[list]:
+def _lanes_one_way(group: list[Trajectory], batch, forward: bool) -> list[tuple[np.ndarray, ...]]:
     """:func:`integrate_together`'s integration of ``group`` (at most the batch's lanes) forward to
-    their ``end_s`` or backward to their ``start_s``: each one's steps (start time, size, Taylor
-    coefficients (n, order + 1)). Lanes without a trajectory of their own, or none to integrate this
-    way, stay at their start."""
+    their ``end_s`` or backward to their ``start_s``: each one's steps (:meth:`_StepRecord.steps`).
+    Lanes without a trajectory of their own, or none to integrate this way, stay at their start."""
     import heyoka as hy
 
     lanes, sign = batch.batch_size, 1.0 if forward else -1.0
@@ -527,41 +533,72 @@ def _lanes_one_way(group: list[Trajectory], batch, forward: bool) -> list[list]:
     batch.pars[:] = np.array([group[min(k, count - 1)]._start_pars(sign, batch.pars.shape[0])
                               for k in range(lanes)]).T
     bands = [int(g._band0) for g in group]
-    record: list = []
-
-    def keep(ta) -> bool:
-        record.append((ta.time.copy(), ta.last_h.copy(), ta.tc.copy()))
-        return True
-
-    while True:
-        batch.propagate_until(until, callback=keep, write_tc=True)
-        going = False
-        for k, result in enumerate(batch.propagate_res[:count]):
-            outcome, code = result[0], int(result[0])
-            if outcome == hy.taylor_outcome.time_limit:
+    record = _StepRecord(batch, lanes)
+    times, pars, state = batch.time, batch.pars, batch.state  # views heyoka updates in place
+    time_limit, success = int(hy.taylor_outcome.time_limit), int(hy.taylor_outcome.success)
+    while True:  # (this loop runs at every lane's every event: kept lean)
+        batch.propagate_until(until, callback=record, write_tc=True)
+        codes = [int(result[0]) for result in batch.propagate_res[:count]]
+        if codes.count(time_limit) == count:
+            break
+        for k, code in enumerate(codes):
+            if code in (time_limit, success):  # done, or stopped by another lane's event
                 continue
-            going = True
-            if outcome == hy.taylor_outcome.success:  # stopped by another lane's event
-                continue
-            g, time_s = group[k], float(batch.time[k])
-            switched = g._switch(code, bands[k], batch.pars[:, k], batch.state[:3, k], time_s)
+            g, time_s = group[k], float(times[k])
+            switched = g._switch(code, bands[k], pars[:, k], state[:3, k], time_s)
             if switched is not None:
                 bands[k] = switched
             elif code == g._reentry_code:  # (the lane's integrator is scalar; the batch has the same events)
                 until[k] = time_s  # this lane stops here
                 g._ended(time_s, forward, g._reentered(time_s))
             else:
-                raise g._failed(outcome)
-        if not going:
-            break
-    if not record:
-        return [[] for _ in group]
-    times, sizes, coefficients = (np.array(v) for v in zip(*record, strict=True))  # (S, lanes), (S, n, o + 1, lanes)
-    out = []
-    for k in range(count):
-        rows = np.nonzero(sizes[:, k] != 0.0)[0]
-        out.append(list(zip(times[rows, k] - sizes[rows, k], sizes[rows, k], coefficients[rows, ..., k], strict=True)))
-    return out
+                raise g._failed(batch.propagate_res[k][0])
+    return [record.steps(k) for k in range(count)]
+
+
+class _StepRecord:
+    """The Taylor steps of a propagation, recorded by ``propagate_until``'s callback: each step's end
+    time, size and coefficients (n, order + 1), per lane for a batch integrator of ``lanes`` lanes,
+    in preallocated chunks (gathering a list of small arrays costs more than the steps)."""
+
+    CHUNK = 512
+
+    def __init__(self, ta, lanes: int = 0) -> None:
+        self._tc = ta.tc  # views that heyoka updates in place
+        self._lanes = lanes
+        if lanes:
+            self._time, self._h = ta.time, ta.last_h
+        self._chunks: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+        self._row = self.CHUNK
+
+    def __call__(self, ta) -> bool:
+        if self._row == self.CHUNK:
+            tail = (self._lanes,) if self._lanes else ()
+            self._chunks.append((np.empty((self.CHUNK, *tail)), np.empty((self.CHUNK, *tail)),
+                                 np.empty((self.CHUNK, *self._tc.shape))))
+            self._row = 0
+        ends, sizes, coefficients = self._chunks[-1]
+        i = self._row
+        coefficients[i] = self._tc
+        if self._lanes:
+            ends[i], sizes[i] = self._time, self._h
+        else:
+            ends[i], sizes[i] = ta.time, ta.last_h
+        self._row = i + 1
+        return True
+
+    def steps(self, lane: int | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(start times (S,), sizes (S,), coefficients (S, n, order + 1)) of the steps taken; of one
+        lane of a batch integrator, its steps of nonzero size (a lane that has stopped takes none)."""
+        if not self._chunks:
+            return np.zeros(0), np.zeros(0), np.zeros((0, *self._tc.shape[:2]))
+        last = len(self._chunks) - 1
+        ends, sizes, tc = (np.concatenate([c[part][:self._row if k == last else self.CHUNK]
+                                           for k, c in enumerate(self._chunks)]) for part in range(3))
+        if lane is None:
+            return ends - sizes, sizes, tc
+        rows = np.nonzero(sizes[:, lane] != 0.0)[0]
+        return ends[rows, lane] - sizes[rows, lane], sizes[rows, lane], tc[rows, ..., lane]
 
 
 class _ExpansionRows(NamedTuple):
@@ -611,8 +648,12 @@ class NumericalPropagator(KeplerPropagator):
         self.situation = situation
         self.mu = model.mu
         degree, density = model.gravity_degree, model.density_model  # both checked by ModelSettings
-        ta = integrator(int(degree), density, float(model.mu))
-        ta_variational = integrator(int(degree), density, float(model.mu), variational=True)
+
+        def compiled(obj, variational: bool = False, batch: bool = False):
+            """The integrator for ``obj``: without solar pressure's terms when it has none."""
+            return integrator(int(degree), density, float(model.mu), variational=variational, batch=batch,
+                              solar_pressure=bool(obj.srp_coefficient_m2_kg))
+
         start = situation.start_mjd2000
         jd_tt = JD_MJD2000 + start + TT_MINUS_UTC_S / SECONDS_PER_DAY
         to_tod = tod_to_eme2000_matrix(jd_tt).T  # EME2000 -> true of date at the start
@@ -620,7 +661,7 @@ class NumericalPropagator(KeplerPropagator):
 
         centuries0 = (jd_tt - 2451545.0) / 36525.0  # the start in Julian centuries of TT from J2000.0
 
-        def trajectory(obj, label: str, ta, integrate: bool = True) -> Trajectory:
+        def trajectory(obj, label: str, variational: bool, integrate: bool = True) -> Trajectory:
             drag = obj.ballistic_coefficient_m2_kg
             satrec = getattr(obj.state, "satrec", None)  # mean elements (TLE/OMM): B* when no B is given
             if drag is None and satrec is not None:
@@ -634,28 +675,32 @@ class NumericalPropagator(KeplerPropagator):
             pars[_P_DENSITY_MODEL:_N_PARS] = _density_pars(density, start)
             epoch_s = (obj.epoch_mjd2000 - start) * SECONDS_PER_DAY
             state = obj.state_vector(self.mu)
-            return Trajectory(ta, pars, state, epoch_s, *span, label, start,
+            return Trajectory(compiled(obj, variational), pars, state, epoch_s, *span, label, start,
                               float(geodetic_altitude_m(to_tod @ state[:3])), (0.0, situation.duration_s), integrate)
 
-        self.protected = trajectory(situation.protected, f"the protected object ({situation.protected.name})",
-                                    ta_variational)
+        protected = situation.protected
+        self.protected = trajectory(protected, f"the protected object ({protected.name})", True)
         # an object whose covariance is given at its epoch carries its transition matrix too; the
-        # others (but nrlmsise00's, compiled compactly) are integrated together in a batch integrator
+        # others (but nrlmsise00's, compiled compactly) are integrated together in a batch integrator,
+        # those with solar pressure and those without apart
         variational = [o.uncertainty is not None and o.uncertainty.propagated for o in situation.objects]
         together = density != "nrlmsise00"
-        self.objects = [trajectory(o, f"objects[{k}] ({o.name})", ta_variational if variational[k] else ta,
-                                   integrate=variational[k] or not together)
-                        for k, o in enumerate(situation.objects)]
-        if together and not all(variational):
-            integrate_together([o for o, v in zip(self.objects, variational, strict=True) if not v],
-                               integrator(int(degree), density, float(model.mu), batch=True))
+        self.objects = [trajectory(o, f"objects[{k}] ({o.name})", variational[k],
+                                   integrate=variational[k] or not together) for k, o in enumerate(situation.objects)]
+        if together:
+            for pressure in (False, True):
+                group = [k for k, o in enumerate(situation.objects)
+                         if not variational[k] and bool(o.srp_coefficient_m2_kg) == pressure]
+                if group:
+                    integrate_together([self.objects[k] for k in group],
+                                       compiled(situation.objects[group[0]], batch=True))
         self.protected_state0 = self.protected.states(np.zeros(1))[0]
         self.object_states0 = (np.array([o.states(np.zeros(1))[0] for o in self.objects]) if self.objects
                                else np.zeros((0, 6)))
 
         def maneuvered(state: np.ndarray, t0: float) -> Trajectory:
             """The protected object integrated in full from ``state`` at ``t0`` s (after a burn)."""
-            return Trajectory(ta, self.protected._pars, state, t0, t0, span[1],
+            return Trajectory(compiled(protected), self.protected._pars, state, t0, t0, span[1],
                               f"the protected object ({situation.protected.name}) after a burn", start,
                               float(geodetic_altitude_m(to_tod @ state[:3])), (t0, situation.duration_s))
 
