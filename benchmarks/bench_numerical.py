@@ -81,10 +81,9 @@ def main() -> None:
         hy.llvm_state.clear_memcache()
         hy.llvm_state.set_diskcache_path(hy.llvm_state.get_diskcache_path().parent / "spacenav-bench-cold")
     t0 = time.perf_counter()
-    for pressure in (False, True):
-        numerical.integrator(6, "exponential", MU, solar_pressure=pressure)
-        numerical.integrator(6, "exponential", MU, variational=True, solar_pressure=pressure)
-        numerical.integrator(6, "exponential", MU, batch=True, solar_pressure=pressure)
+    numerical.integrator(6, "exponential", MU, variational=True, solar_pressure=False)  # the protected object's
+    numerical.integrator(6, "exponential", MU, solar_pressure=False, tolerance=numerical.OBJECT_TOLERANCE)
+    numerical.integrator(6, "exponential", MU, batch=True, solar_pressure=False, tolerance=numerical.OBJECT_TOLERANCE)
     compile_s = time.perf_counter() - t0
 
     sit = situation(args.days, args.objects, args.seed)
@@ -98,7 +97,9 @@ def main() -> None:
         traj._dense(traj.epoch_s + SECONDS_PER_DAY)  # one day forward, the Taylor coefficients kept
     alone_ms = (time.perf_counter() - t0) / repeats * 1e3
     # the objects as the propagator integrates them: together, in the lanes of the batch integrator
-    lanes = numerical.integrator(6, "exponential", MU, batch=True, solar_pressure=False)  # (the objects have none)
+    # (as the propagator integrates these objects: no solar pressure, OBJECT_TOLERANCE)
+    lanes = numerical.integrator(6, "exponential", MU, batch=True, solar_pressure=False,
+                                 tolerance=numerical.OBJECT_TOLERANCE)
     copies = [numerical.Trajectory(o._ta, o._pars, o._state0, o.epoch_s, o.start_s, o.end_s, o.label,
                                    sit.start_mjd2000, 500e3, (0.0, sit.duration_s), integrate=False)
               for o in env.propagator.objects]

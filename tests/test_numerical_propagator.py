@@ -58,7 +58,7 @@ from spacenav.model import (
     Uncertainty,
 )
 from spacenav.propagation.atmosphere import EXPONENTIAL_TABLE, geodetic_altitude_m
-from spacenav.propagation.numerical import _P_M, NumericalPropagator, integrator
+from spacenav.propagation.numerical import _P_M, OBJECT_TOLERANCE, NumericalPropagator, integrator
 
 DATA = Path(__file__).parent / "data" / "propagation"
 TOOL = Path(__file__).parents[1] / "tools" / "make_propagation_reference.py"
@@ -531,3 +531,27 @@ def test_screening_states_stay_within_their_tolerance():
             error = np.linalg.norm(fast[..., :3] - exact[..., :3], axis=-1)
             assert np.array_equal(np.isnan(error), np.isnan(grid))
             assert np.nanmax(error) <= tolerance, (size, tolerance, np.nanmax(error))
+
+
+@pytest.mark.parametrize("name", ["a_leo500_j2", "b_leo500_j6", "c_iss450_j6_drag", "d_sso700_j6_drag",
+                                  "e_ecc400x2000_j6_drag"])
+def test_other_objects_match_the_references_at_their_tolerance(name):
+    """The other objects are integrated together (the batch integrator) at ``OBJECT_TOLERANCE``, not
+    the protected object's machine epsilon: the references' bounds hold for them too (no drag: 1 m
+    after a day; drag: 1 % of its displacement)."""
+    ref = _reference(name)
+    epoch = float(ref["epoch_mjd2000"])
+    elsewhere = ref["state0"] + np.array([0.0, 0.0, 1e4, 0.0, 0.0, 0.0])  # a protected object 10 km away
+    sit = _situation(elsewhere, epoch, epoch, float(ref["t_s"][-1]) / DAY, int(ref["gravity_degree"]),
+                     str(ref["density_model"]), _drag(ref))
+    obj = SpaceObject("object", epoch, CartesianState(tuple(ref["state0"][:3]), tuple(ref["state0"][3:])),
+                      ballistic_coefficient_m2_kg=_drag(ref))
+    sit = dataclasses.replace(sit, objects=(obj,))
+    prop = NumericalPropagator(sit)
+    assert prop.objects[0]._ta.tol == OBJECT_TOLERANCE and prop.protected._ta.tol < 1e-15
+    err = np.linalg.norm(prop.objects[0].states(ref["t_s"])[:, :3] - ref["states"][:, :3], axis=1)
+    if _drag(ref) is None:
+        assert err.max() < 1.0, err.max()
+    else:
+        displacement = np.linalg.norm(ref["states"][-1, :3] - ref["nodrag_final_state"][:3])
+        assert err.max() <= 0.01 * displacement, (err.max(), displacement)

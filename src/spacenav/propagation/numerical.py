@@ -95,9 +95,9 @@ from .propagator import KeplerPropagator
 if TYPE_CHECKING:  # a plug-in takes the domain's Situation but never imports the domain
     from ..model import Situation
 
-__all__ = ["ASTRONOMICAL_UNIT_M", "BSTAR_TO_BALLISTIC_M2_KG", "MAX_GRAVITY_DEGREE", "REENTRY_ALTITUDE_M",
-           "SOLAR_PRESSURE_N_M2", "NumericalPropagator", "Trajectory", "ballistic_coefficient_from_bstar",
-           "integrate_together", "integrator", "sun_position_m"]
+__all__ = ["ASTRONOMICAL_UNIT_M", "BSTAR_TO_BALLISTIC_M2_KG", "MAX_GRAVITY_DEGREE", "OBJECT_TOLERANCE",
+           "REENTRY_ALTITUDE_M", "SOLAR_PRESSURE_N_M2", "NumericalPropagator", "Trajectory",
+           "ballistic_coefficient_from_bstar", "integrate_together", "integrator", "sun_position_m"]
 
 #: an object whose geocentric altitude falls below this has re-entered (m)
 REENTRY_ALTITUDE_M = 80e3
@@ -270,7 +270,7 @@ def _force_model(gravity_degree: int, density_model: str, mu: float, batch: bool
 
 @functools.cache
 def integrator(gravity_degree: int, density_model: str, mu: float, variational: bool = False,
-               batch: bool = False, solar_pressure: bool = True):
+               batch: bool = False, solar_pressure: bool = True, tolerance: float | None = None):
     """The compiled heyoka integrator (``heyoka.taylor_adaptive``) of the force model, with the
     runtime parameters of ``_P_*`` and its terminal events; with ``variational`` also the state
     transition matrix (the 36 first-order variational equations, state[6:42] row-major, the
@@ -287,15 +287,16 @@ def integrator(gravity_degree: int, density_model: str, mu: float, variational: 
     # (the density model's index among them is read by Trajectory._run only)
     pars = np.zeros(_N_PARS if density_model == "nrlmsise00" else _P_DENSITY_MODEL if solar_pressure
                     else _P_SIGN + 1 if density_model == "exponential" else _P_M.stop)
+    tol = {} if tolerance is None else {"tol": tolerance}
     if batch:  # a lane per object, as many as the CPU's SIMD width (integrate_together)
         lanes = hy.recommended_simd_size()
         return hy.taylor_adaptive_batch(equations, np.zeros((6, lanes)), pars=np.repeat(pars[:, None], lanes, 1),
-                                        t_events=events, compact_mode=density_model == "nrlmsise00")
+                                        t_events=events, compact_mode=density_model == "nrlmsise00", **tol)
     if variational:
         return hy.taylor_adaptive(hy.var_ode_sys(equations, hy.var_args.vars, order=1), np.zeros(6),
                                   pars=pars, t_events=events, compact_mode=True)
     return hy.taylor_adaptive(equations, np.zeros(6), pars=pars, t_events=events,
-                              compact_mode=density_model == "nrlmsise00")
+                              compact_mode=density_model == "nrlmsise00", **tol)
 
 
 @functools.cache
@@ -570,8 +571,10 @@ class _StepRecord:
             self._time, self._h = ta.time, ta.last_h
         self._chunks: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
         self._row = self.CHUNK
+        self._gathered: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
     def __call__(self, ta) -> bool:
+        self._gathered = None
         if self._row == self.CHUNK:
             tail = (self._lanes,) if self._lanes else ()
             self._chunks.append((np.empty((self.CHUNK, *tail)), np.empty((self.CHUNK, *tail)),
@@ -592,13 +595,22 @@ class _StepRecord:
         lane of a batch integrator, its steps of nonzero size (a lane that has stopped takes none)."""
         if not self._chunks:
             return np.zeros(0), np.zeros(0), np.zeros((0, *self._tc.shape[:2]))
-        last = len(self._chunks) - 1
-        ends, sizes, tc = (np.concatenate([c[part][:self._row if k == last else self.CHUNK]
-                                           for k, c in enumerate(self._chunks)]) for part in range(3))
+        if self._gathered is None:  # the chunks joined once (a batch's lanes each ask)
+            last = len(self._chunks) - 1
+            self._gathered = tuple(np.concatenate([c[part][:self._row if k == last else self.CHUNK]
+                                                   for k, c in enumerate(self._chunks)]) for part in range(3))
+        ends, sizes, tc = self._gathered
         if lane is None:
             return ends - sizes, sizes, tc
         rows = np.nonzero(sizes[:, lane] != 0.0)[0]
         return ends[rows, lane] - sizes[rows, lane], sizes[rows, lane], tc[rows, ..., lane]
+
+
+#: the integrator's tolerance for the other objects without solar pressure (the protected object and
+#: the others keep heyoka's default, the machine epsilon): lower orders, ~25 % faster, ~0.4 mm a day
+#: from the default's trajectory (the validation's bounds hold: tests/test_numerical_propagator.py).
+#: With solar pressure the default stays: at 1e-13 a shadow crossing of reference case f moved by 186 m
+OBJECT_TOLERANCE = 1e-12
 
 
 class _ExpansionRows(NamedTuple):
@@ -650,9 +662,12 @@ class NumericalPropagator(KeplerPropagator):
         degree, density = model.gravity_degree, model.density_model  # both checked by ModelSettings
 
         def compiled(obj, variational: bool = False, batch: bool = False):
-            """The integrator for ``obj``: without solar pressure's terms when it has none."""
+            """The integrator for ``obj``: without solar pressure's terms when it has none, and then, for
+            an object other than the protected one without its transition matrix, at OBJECT_TOLERANCE."""
+            pressure = bool(obj.srp_coefficient_m2_kg)
+            loose = not pressure and not variational and obj is not situation.protected
             return integrator(int(degree), density, float(model.mu), variational=variational, batch=batch,
-                              solar_pressure=bool(obj.srp_coefficient_m2_kg))
+                              solar_pressure=pressure, tolerance=OBJECT_TOLERANCE if loose else None)
 
         start = situation.start_mjd2000
         jd_tt = JD_MJD2000 + start + TT_MINUS_UTC_S / SECONDS_PER_DAY
