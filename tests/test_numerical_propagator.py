@@ -152,7 +152,7 @@ def test_drag_matches_the_reference_to_1_percent_of_its_displacement(name):
     free = _heyoka(ref, density="none")  # the gravity part alone agrees to the reference's precision
     assert np.linalg.norm(free[-1, :3] - ref["nodrag_final_state"][:3]) < 0.01
     err = np.linalg.norm(_heyoka(ref)[:, :3] - ref["states"][:, :3], axis=1)
-    assert err.max() <= 0.01 * displacement, (err.max(), displacement)  # measured: <= 0.11 %
+    assert err.max() <= 0.01 * displacement, (err.max(), displacement)  # measured: <= 2 mm, 1e-4 %
 
 
 def test_exponential_table_is_continuous():
@@ -465,11 +465,10 @@ def test_objects_integrated_together_equal_one_by_one():
     (``integrate_together``): the same trajectories as the one-by-one integration (``Trajectory``)
     for objects crossing density bands, in and out of the Earth's shadow with solar pressure, at their
     own epochs before and after the start, more of them than the batch has lanes, and one that
-    re-enters in the margin after the interval (its trajectory ends there). To the micrometre, but
-    where an orbit grazes a band boundary: there the two event searches (other step sizes) can
-    disagree on a tangent crossing, measured up to 14 m a day away from the epoch (objects 0 and 4
-    here), within 0.1 % of the drag displacement (the validation's bound is 1 %)."""
-    from spacenav.propagation.numerical import _P_B, Trajectory
+    re-enters in the margin after the interval (its trajectory ends there): to 10 micrometres
+    (measured 0.3-2 um). (Before the band hysteresis, BAND_HYSTERESIS_M, an orbit grazing a band's
+    base made the two event searches disagree by up to 259 m, 3 % of the drag displacement.)"""
+    from spacenav.propagation.numerical import Trajectory
 
     start = 8780.5
     protected = _object("protected", 440.0, 460.0, 51.6, 120.0, 0.022, start)
@@ -486,23 +485,18 @@ def test_objects_integrated_together_equal_one_by_one():
     falling = prop.objects[2]
     assert sit.duration_s < falling.end_s < sit.duration_s + DAY  # re-entered in the margin
 
-    def alone(trajectory, drag: bool = True) -> Trajectory:
-        pars = trajectory._pars.copy()
-        pars[_P_B] = pars[_P_B] if drag else 0.0
+    def alone(trajectory) -> Trajectory:
+        pars = trajectory._pars
         altitude = float(geodetic_altitude_m(pars[_P_M].reshape(3, 3) @ trajectory._state0[:3]))
         return Trajectory(trajectory._ta, pars, trajectory._state0, trajectory.epoch_s, -DAY, sit.duration_s + DAY,
                           trajectory.label, start, altitude, (0.0, sit.duration_s))
 
-    exact = 0
     for together in prop.objects:
         one = alone(together)
         assert together.start_s == one.start_s and together.end_s == pytest.approx(one.end_s, abs=1e-6)
         t = np.linspace(one.start_s, min(one.end_s, together.end_s), 400)
         err = np.linalg.norm(together.states(t)[:, :3] - one.states(t)[:, :3], axis=1)
-        drag_displacement = np.linalg.norm(one.states(t)[:, :3] - alone(together, drag=False).states(t)[:, :3], axis=1)
-        assert np.all(err <= np.maximum(1e-5, 1e-3 * drag_displacement)), together.label
-        exact += bool(err.max() < 1e-5)
-    assert exact >= 6
+        assert err.max() < 1e-5, (together.label, err.max())
 
 
 def test_screening_states_stay_within_their_tolerance():

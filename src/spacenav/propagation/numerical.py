@@ -168,18 +168,29 @@ def _in_shadow(r: np.ndarray, sun: np.ndarray) -> bool:
     return along < 0.0 and float(np.linalg.norm(r - along * s_hat)) < EARTH_EQUATORIAL_RADIUS_M
 
 
-def _band_pars(k: int) -> list[float]:
-    """Runtime parameters of density band ``k`` of :data:`_BANDS`: rho0, h0, H, floor, ceiling (m)."""
+def _band_pars(k: int, entered: int = 0) -> list[float]:
+    """Runtime parameters of density band ``k`` of :data:`_BANDS`: rho0, h0, H, floor, ceiling (m).
+    ``entered`` +1: the band was entered through its floor going up, whose event then waits
+    :data:`BAND_HYSTERESIS_M` below it; -1: through its ceiling going down, the ceiling's event that far
+    above it; 0: neither (the start)."""
     h0, rho0, scale = _BANDS[k]
     # the lowest band has no floor above the re-entry altitude, the highest no ceiling below the Moon
     # (moderate numbers: the events' Taylor polynomials stay well scaled)
-    floor = 0.0 if k == 0 else h0 * 1e3
-    ceiling = 1e9 if k == len(_BANDS) - 1 else _BANDS[k + 1][0] * 1e3
+    floor = 0.0 if k == 0 else h0 * 1e3 - (BAND_HYSTERESIS_M if entered > 0 else 0.0)
+    ceiling = 1e9 if k == len(_BANDS) - 1 else _BANDS[k + 1][0] * 1e3 + (BAND_HYSTERESIS_M if entered < 0 else 0.0)
     return [rho0, h0 * 1e3, scale * 1e3, floor, ceiling]
 
 
-#: each band's runtime parameters (:func:`_band_pars`), (bands, 5)
-_BAND_PARS = np.array([_band_pars(k) for k in range(len(_BANDS))])
+#: how far past a band's base an object goes before its band changes back (m): an orbit that just
+#: grazes a base crosses it twice within seconds, and the second crossing, at the start of the step
+#: after the first's stop, can go unseen (then the band stays wrong for an orbit or more: 3 % of a
+#: drag displacement measured, at tolerance 1e-12). Within this distance the density follows the
+#: band the object came from, off the table by the change of scale height over it: <= 0.22 % from
+#: 180 km up, <= 0.65 % below (at 110-130 km, where the scale height changes fastest)
+BAND_HYSTERESIS_M = 200.0
+#: each band's runtime parameters (:func:`_band_pars`) entered from above, at the start, from
+#: below: (bands, 3, 5), indexed [band, entered + 1]
+_BAND_PARS = np.array([[_band_pars(k, entered) for entered in (-1, 0, 1)] for k in range(len(_BANDS))])
 
 
 def _band_of(altitude_m: float) -> int:
@@ -379,7 +390,7 @@ class Trajectory:
         """The integrator's runtime parameters (size,) at the epoch, integrating in direction ``sign``."""
         pars = self._pars.copy()
         if self._density == "exponential":
-            pars[_P_BAND] = _BAND_PARS[self._band0]
+            pars[_P_BAND] = _BAND_PARS[self._band0, 1]
         elif self._density == "nrlmsise00" and self._pars[_P_B] > 0.0:  # below the fit's floor from the start
             altitude = float(geodetic_altitude_m(self._pars[_P_M].reshape(3, 3) @ self._state0[:3]))
             if altitude < THERMONET_RANGE_M[0]:
@@ -443,8 +454,9 @@ class Trajectory:
         thermoNET's floor). Object at position ``r`` (3,) m at ``time_s`` s."""
         into_shadow, out_of_shadow = self._shadow_codes
         if code in (_FLOOR, _CEILING) and self._exponential:
-            band += -1 if code == _FLOOR else 1
-            pars[_P_BAND] = _BAND_PARS[band]
+            step = -1 if code == _FLOOR else 1
+            band += step
+            pars[_P_BAND] = _BAND_PARS[band, step + 1]
             return band
         if code == into_shadow:  # on the cylinder, going in: the night side is the shadow
             pars[_P_LIT] = 0.0 if float(r @ self._sun(time_s)) < 0.0 else 1.0
