@@ -440,18 +440,13 @@ def _burns_reach(coef, imp_t, t_at):
 def _steps_near_at_end(coef, imp_t_p, t, lower_min, step_order, reach, near):
     """The grid steps that may be within ``reach`` (m) of an object by the end of the interval t
     (K,) s (the burns' reach grows with time: burns at imp_t_p (M,) s, coefficients coef (M, 3)),
-    in time order into near (K,) (an insertion sort: they are few); lower_min (K - 1,) and
-    step_order (K - 1,) as :func:`screen_reachable` takes them. Returns their number."""
+    in time order into near (K,); lower_min (K - 1,) and step_order (K - 1,) as
+    :func:`screen_reachable` takes them. Returns their number."""
     bound_end = _burns_reach(coef, imp_t_p, t[t.shape[0] - 1])
     n_near = 0
     while n_near < step_order.shape[0] and lower_min[step_order[n_near]] - bound_end <= reach:
-        k = step_order[n_near]
-        i = n_near - 1
-        while i >= 0 and near[i] > k:
-            near[i + 1] = near[i]
-            i -= 1
-        near[i + 1] = k
         n_near += 1
+    near[:n_near] = np.sort(step_order[:n_near])
     return n_near
 
 
