@@ -342,11 +342,13 @@ class KnownConjunctions:
         p, m = tau.shape
         r_pass = np.broadcast_to(self.r_protected, (p, self.tca_s.size, 3)).copy()
         segment = np.sum(tau[:, :, None] < self.tca_s[None, None, :], axis=1)  # (P, K) burns before
-        for j in range(1, m + 1):
-            rows, cols = np.nonzero(segment == j)
+        for j in range(1, m + 1):  # per segment, each plan's passes in it as one row
+            inside = segment == j
+            rows = np.nonzero(inside.any(axis=1))[0]
             if rows.size:
-                r_pass[rows, cols] = env.propagator.propagate(seg_state[rows, j], seg_t[rows, j],
-                                                              self.tca_s[cols][:, None])[:, 0, :3]
+                times = np.where(inside[rows], self.tca_s[None, :], np.nan)
+                states = env.propagator.propagate(seg_state[rows, j], seg_t[rows, j], times)[..., :3]
+                r_pass[rows] = np.where(inside[rows][..., None], states, r_pass[rows])
         energy = 0.5 * np.sum(post[..., 3:] ** 2, axis=-1) - env.situation.model.mu / np.linalg.norm(post[..., :3],
                                                                                                    axis=-1)
         return r_pass, env._deviations(seg_state, seg_t), np.any(energy >= 0.0, axis=1)

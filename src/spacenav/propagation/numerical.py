@@ -364,9 +364,12 @@ class Trajectory:
             self._t0, tc = t0[order], tc[order]
             self._lo, self._hi = np.minimum(t0, t0 + h)[order], np.maximum(t0, t0 + h)[order]
             self._tc = np.ascontiguousarray(np.moveaxis(tc, -1, 0))  # (order + 1, S, n)
+            # the state's coefficients alone, for states() of a trajectory with its transition matrix
+            self._tc_states = self._tc if self._tc.shape[2] == 6 else np.ascontiguousarray(self._tc[..., :6])
         else:
             self._t0 = self._lo = self._hi = np.zeros(0)
             self._tc = np.zeros((1, 0, self._ta.state.size))
+            self._tc_states = self._tc[..., :6]
 
     def _ended(self, reached_s: float, forward: bool, error: ScenarioError) -> None:
         """The integration stopped at ``reached_s`` (a re-entry): an error inside the needed interval,
@@ -482,11 +485,12 @@ class Trajectory:
                 self._ended(self._ta.time, forward, error)
         return record.steps()
 
-    def full_states(self, t: np.ndarray) -> np.ndarray:
+    def full_states(self, t: np.ndarray, transition: bool = True) -> np.ndarray:
         """(T, n) integrator states at times t (T,): 6, or 42 with a variational integrator (then,
-        row-major, the state transition matrices d state(t) / d state(epoch))."""
+        row-major, the state transition matrices d state(t) / d state(epoch)); without
+        ``transition`` the 6 state components only."""
         t = np.asarray(t, dtype=float)
-        n = self._ta.state.size
+        n = self._ta.state.size if transition else 6
         out = np.full((t.size, n), np.nan)
         at_epoch = t == self.epoch_s
         out[at_epoch, :6] = self._state0
@@ -495,18 +499,19 @@ class Trajectory:
         k = np.clip(np.searchsorted(self._lo, t, side="right") - 1, 0, None)
         inside = np.nonzero((self._lo.size > 0) & (t >= self.start_s) & (t <= self.end_s) & ~at_epoch)[0]
         if inside.size:  # Horner's rule in the time since the step's start
-            out[inside] = taylor_series.evaluate_steps(self._tc, self._t0, k[inside], t[inside])
+            out[inside] = taylor_series.evaluate_steps(self._tc if transition else self._tc_states, self._t0,
+                                                       k[inside], t[inside])
         outside = np.nonzero(np.isfinite(t) & ((t < self.start_s) | (t > self.end_s)))[0]
         for sign in (1.0, -1.0):
             rows = outside[np.sign(t[outside] - self.epoch_s) == sign]
             for j in rows[np.argsort(sign * t[rows], kind="stable")]:  # rare: integrated one by one
                 self._reset(sign)
                 self._run(float(t[j]))
-                out[j] = self._ta.state
+                out[j] = self._ta.state[:n]
         return out
 
     def states(self, t: np.ndarray) -> np.ndarray:
-        return self.full_states(t)[:, :6]
+        return self.full_states(t, transition=False)
 
     @property
     def variational(self) -> bool:
@@ -755,11 +760,13 @@ class NumericalPropagator(KeplerPropagator):
         t = np.asarray(t, dtype=float)
         self._grid = (t.copy(), self.protected.full_states(t))
 
-    def _reference_at_unique_times(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _reference_at_unique_times(self, t: np.ndarray,
+                                   transition: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The protected object's unmaneuvered state and transition matrix from its epoch at the
         finite times of t (...,) s: (states (U, 42), each time's row (...,) in them, which times are
         finite (...,)). The kept grid's rows when every time is on it (:meth:`prepare_grid`); else
-        each distinct time evaluated once (plans share their grid times)."""
+        each distinct time evaluated once (plans share their grid times), without ``transition``
+        the state alone (U, 6)."""
         finite = np.isfinite(t)
         index = np.zeros(t.shape, dtype=np.intp)
         if self._grid is not None:
@@ -769,7 +776,7 @@ class NumericalPropagator(KeplerPropagator):
                 index[finite] = k
                 return grid_full, index, finite
         times, inverse = np.unique(t[finite], return_inverse=True)
-        full = self.protected.full_states(times) if times.size else np.zeros((0, 42))
+        full = self.protected.full_states(times, transition) if times.size else np.zeros((0, 42))
         index[finite] = inverse
         return full, index, finite
 
@@ -797,7 +804,7 @@ class NumericalPropagator(KeplerPropagator):
         if self._integrated is not None:
             return self._integrate(states, t0, t)
         rows = self._expansion_rows(states, t0, _middle_and_last(t, t0), tolerance_m)
-        table, index, _ = self._reference_at_unique_times(t)
+        table, index, _ = self._reference_at_unique_times(t, transition=bool(rows.linear.any()))
         out = np.empty((*t.shape, 6))
         expansion.expanded_states(table, np.ascontiguousarray(index), np.ascontiguousarray(t), *rows[:6],
                                   float(self.mu), expansion.DIFFERENCE_STEP, rows.spacing, 1.5 * self._grid_step_s, out)
@@ -834,22 +841,24 @@ class NumericalPropagator(KeplerPropagator):
         the times at which the higher-order terms' size is judged (they grow with time: the middle and
         the end of the times asked for): with a tolerance, the rows where they stay below half of it go
         without them, and the others interpolate them (:meth:`_interpolation_spacing`)."""
-        table0, index0, finite0 = self._reference_at_unique_times(t0)
-        full0 = np.full((t0.size, 42), np.nan)
-        full0[finite0] = table0[index0[finite0]]
-        d0 = states - full0[:, :6]
+        table0, index0, finite0 = self._reference_at_unique_times(t0, transition=False)
+        full0 = np.full((t0.size, 6), np.nan)
+        full0[finite0] = table0[index0[finite0], :6]
+        d0 = states - full0
         linear = np.any(d0 != 0.0, axis=1)
         y = np.zeros((t0.size, 6))
         if linear.any():  # Phi(t0, te)^-1 d
-            y[linear] = np.linalg.solve(full0[linear, 6:].reshape(-1, 6, 6), d0[linear, :, None])[..., 0]
+            table0, index0, _ = self._reference_at_unique_times(t0[linear])
+            phi0 = table0[index0, 6:].reshape(-1, 6, 6)
+            y[linear] = np.linalg.solve(phi0, d0[linear, :, None])[..., 0]
         beyond = linear.copy()
         spacing = np.ones(t0.size, dtype=np.int64)
         if tolerance_m > 0.0 and linear.any():
             rows = np.nonzero(linear)[0]
-            size = self._beyond_first_order_size(full0[rows, :6], d0[rows], t0[rows], samples[rows])
+            size = self._beyond_first_order_size(full0[rows], d0[rows], t0[rows], samples[rows])
             beyond[rows] = size * 2.0 > tolerance_m
-            spacing[rows] = self._interpolation_spacing(full0[rows, :6], size, tolerance_m, self._grid_step_s)
-        return _ExpansionRows(y, linear, beyond, np.ascontiguousarray(full0[:, :6]), d0, t0, spacing)
+            spacing[rows] = self._interpolation_spacing(full0[rows], size, tolerance_m, self._grid_step_s)
+        return _ExpansionRows(y, linear, beyond, np.ascontiguousarray(full0), d0, t0, spacing)
 
     def _interpolation_spacing(self, reference0: np.ndarray, size: np.ndarray, tolerance_m: float,
                                grid_step_s: float) -> np.ndarray:
