@@ -499,17 +499,21 @@ def test_objects_integrated_together_equal_one_by_one():
         assert err.max() < 1e-5, (together.label, err.max())
 
 
-def test_screening_states_stay_within_their_tolerance():
-    """``screening_states`` may leave out two-body dynamics' higher-order terms where they stay small
-    and interpolates them between every few grid steps elsewhere: on a week-long generated situation,
-    for burns from 0.01 to 2 m/s, its states stay within the tolerance of ``propagate``'s (and the
-    interpolation alone, with a tolerance too small to leave the terms out, within it too)."""
-    import dataclasses
-
+@pytest.mark.parametrize("eccentric", [False, True])
+def test_screening_states_stay_within_their_tolerance(eccentric):
+    """``screening_states`` leaves out two-body dynamics' higher-order terms where they stay below
+    half its tolerance and elsewhere computes them on a lattice of times and interpolates (coarse
+    where their orbital-period part is small, NumericalPropagator._lattice): on a week-long generated
+    situation (and with an eccentric 400 x 2000 km protected orbit), for burns from 0.01 to 2 m/s in
+    any direction, its states stay within the tolerance of ``propagate``'s."""
     from spacenav.generator import generate_situation
 
     sit = generate_situation(np.random.default_rng(11), 4, propagator="numerical")
-    env = Environment(dataclasses.replace(sit, end_mjd2000=sit.start_mjd2000 + 7.0))
+    sit = dataclasses.replace(sit, end_mjd2000=sit.start_mjd2000 + 7.0)
+    if eccentric:
+        sit = dataclasses.replace(sit, protected=_object("eccentric", 400.0, 2000.0, 63.0, 40.0, 0.02,
+                                                         sit.start_mjd2000))
+    env = Environment(sit)
     prop = env.propagator
     rng = np.random.default_rng(4)
     n = 24

@@ -512,11 +512,11 @@ def _protected_at_points(p, points, n_points, t, seg_state, seg_t, nominal, mu, 
 @numba.njit(cache=True)
 def _expanded_at_points(p, points, n_points, t, seg_t, nominal, expansion, mu, scratch, rows, times, prot):
     """:func:`_protected_at_points` by the expansion of :mod:`spacenav.core.expansion`: ``expansion`` =
-    (table (K, 42), and per plan and segment (P, S) y, linear, beyond, reference0, d0, spacing, then
-    the difference step and max_gap), as the numerical propagator's ``screening_expansion`` gives
+    (table (K, 42), and per plan and segment (P, S) y, linear, beyond, reference0, d0, lattice, then
+    the difference step), as the numerical propagator's ``screening_expansion`` gives
     it, the table's rows the grid's; scratch from :func:`spacenav.core.expansion.expansion_scratch`,
     rows (K,) and times (K,) too."""
-    table, y, linear, beyond, reference0, d0, spacing, step, max_gap = expansion
+    table, y, linear, beyond, reference0, d0, lattice, step = expansion
     n_seg = seg_t.shape[1]
     s = 0
     m = 0
@@ -524,7 +524,7 @@ def _expanded_at_points(p, points, n_points, t, seg_t, nominal, expansion, mu, s
         if i == n_points or (s + 1 < n_seg and t[points[i]] >= seg_t[p, s + 1]):
             if m:
                 expand_times(table, rows, times, rows, m, y[p, s], linear[p, s], beyond[p, s], reference0[p, s],
-                             d0[p, s], seg_t[p, s], mu, step, spacing[p, s], max_gap, scratch, prot)
+                             d0[p, s], seg_t[p, s], mu, step, lattice[p, s], scratch, prot)
                 m = 0
             if i == n_points:
                 break

@@ -31,15 +31,14 @@ DIFFERENCE_STEP = 1e-2
 
 @numba.njit(cache=True)
 def expansion_scratch(n_times):
-    """Work arrays of :func:`expand_times` for up to n_times times: (dt (T,), anchors (T,), two-body
-    states (4, T, 6), higher-order terms (T, 6))."""
-    return (np.empty(n_times), np.empty(n_times, dtype=np.int64), np.empty((4, n_times, 6)),
-            np.empty((n_times, 6)))
+    """Work arrays of :func:`expand_times` for up to n_times times: (node times (2T + 2,), node
+    numbers (2T + 2,), two-body states (4, 2T + 2, 6), higher-order terms (2T + 2, 6))."""
+    size = 2 * n_times + 2
+    return (np.empty(size), np.empty(size, dtype=np.int64), np.empty((4, size, 6)), np.empty((size, 6)))
 
 
 @numba.njit(cache=True)
-def expand_times(table, index, t, rows, n, y, linear, beyond, reference0, d0, t0, mu, step, spacing, max_gap,
-                 scratch, out):
+def expand_times(table, index, t, rows, n, y, linear, beyond, reference0, d0, t0, mu, step, lattice, scratch, out):
     """One trajectory's states by the model of the module text at its n times t[:n] s (finite,
     ascending) into out[rows[:n]] (6,) each.
 
@@ -49,12 +48,12 @@ def expand_times(table, index, t, rows, n, y, linear, beyond, reference0, d0, t0
     reference0, d0 (6,): the reference's state at t0 (s) and the deviation there; mu (m^3/s^2); step:
     the central difference's relative step (:data:`DIFFERENCE_STEP`); scratch: :func:`expansion_scratch`.
 
-    spacing and max_gap (s): the higher-order terms are computed at every ``spacing``-th time and at
-    both ends of each run of times no more than max_gap apart, and interpolated linearly in time
-    between them in the RTN axes (where they are smooth: a secular part and a small orbital-period
-    one); spacing 1 computes them at every time.
+    lattice (s): 0 computes the higher-order terms at every time; else at the nodes ``t0 + i
+    lattice`` around the times, and interpolates them linearly in time between the two around
+    each time, in the RTN axes (where they are smooth: a secular part growing as the square of the
+    time and a small orbital-period part).
     """
-    dt, anchors, kepler, local = scratch
+    node_dt, node, kepler, local = scratch
     for p in range(n):
         k = index[p]
         r = rows[p]
@@ -66,12 +65,18 @@ def expand_times(table, index, t, rows, n, y, linear, beyond, reference0, d0, t0
             out[r, i] = value
     if not beyond or n == 0:
         return
-    n_anchors = 0
+    n_nodes = 0
     for p in range(n):
-        if p % spacing == 0 or p == n - 1 or t[p] - t[p - 1] > max_gap or t[p + 1] - t[p] > max_gap:
-            anchors[n_anchors] = p
-            dt[n_anchors] = t[p] - t0
-            n_anchors += 1
+        if lattice <= 0.0:
+            node_dt[n_nodes] = t[p] - t0
+            n_nodes += 1
+            continue
+        first = int(np.floor((t[p] - t0) / lattice))
+        for j in (first, first + 1):  # the times ascend: so do their nodes
+            if n_nodes == 0 or node[n_nodes - 1] < j:
+                node[n_nodes] = j
+                node_dt[n_nodes] = j * lattice
+                n_nodes += 1
     starts = np.empty((4, 6))
     for i in range(6):
         starts[0, i] = reference0[i] + d0[i]
@@ -79,27 +84,28 @@ def expand_times(table, index, t, rows, n, y, linear, beyond, reference0, d0, t0
         starts[2, i] = reference0[i] + step * d0[i]
         starts[3, i] = reference0[i] - step * d0[i]
     for s in range(4):
-        _propagate_one(starts[s, :3], starts[s, 3:], dt[:n_anchors], mu, kepler[s])
+        _propagate_one(starts[s, :3], starts[s, 3:], node_dt[:n_nodes], mu, kepler[s])
     moved = np.empty(6)
     between = np.empty(6)
     carried = np.empty(6)
     q = np.empty((3, 3))
     half = 0.5 / step
-    for a in range(n_anchors):
+    for a in range(n_nodes):
         for i in range(6):  # moved less the first-order deviation: the twin plus the higher terms
             moved[i] = kepler[0, a, i] - (kepler[2, a, i] - kepler[3, a, i]) * half
         rtn_difference(kepler[1, a], moved, q, local[a])
     a = 0
     for p in range(n):
-        while anchors[a] < p:
-            a += 1
-        if anchors[a] == p:
+        if lattice <= 0.0:
             for i in range(6):
-                between[i] = local[a, i]
-        else:  # between anchors a - 1 and a, in one run of close times
-            w = (t[p] - t[anchors[a - 1]]) / (t[anchors[a]] - t[anchors[a - 1]])
+                between[i] = local[p, i]
+        else:
+            first = int(np.floor((t[p] - t0) / lattice))
+            while node[a] < first:
+                a += 1
+            w = (t[p] - t0 - first * lattice) / lattice
             for i in range(6):
-                between[i] = local[a - 1, i] + w * (local[a, i] - local[a - 1, i])
+                between[i] = local[a, i] + w * (local[a + 1, i] - local[a, i])
         from_rtn(table[index[p]], between, q, carried)
         r = rows[p]
         for i in range(6):
@@ -107,10 +113,10 @@ def expand_times(table, index, t, rows, n, y, linear, beyond, reference0, d0, t0
 
 
 @numba.njit(cache=True)
-def expanded_states(table, index, t, y, linear, beyond, reference0, d0, t0, mu, step, spacing, max_gap, out):
+def expanded_states(table, index, t, y, linear, beyond, reference0, d0, t0, mu, step, lattice, out):
     """:func:`expand_times` for B trajectories at times t (B, T) s, each row's finite ones ascending
     (NaN: no time, a NaN row), into out (B, T, 6): index (B, T) the times' rows in the table; y,
-    reference0, d0 (B, 6), t0 (B,), linear, beyond (B,) bool and spacing (B,) int per trajectory."""
+    reference0, d0 (B, 6), t0 (B,), linear, beyond (B,) bool and lattice (B,) s per trajectory."""
     n_rows, n_times = t.shape
     scratch = expansion_scratch(n_times)
     times = np.empty(n_times)
@@ -125,7 +131,7 @@ def expanded_states(table, index, t, y, linear, beyond, reference0, d0, t0, mu, 
             else:
                 out[b, j, :] = np.nan
         expand_times(table, table_rows, times, rows_of, n, y[b], linear[b], beyond[b], reference0[b], d0[b], t0[b],
-                     mu, step, spacing[b], max_gap, scratch, out[b])
+                     mu, step, lattice[b], scratch, out[b])
 
 
 def beyond_first_order(reference0: np.ndarray, d0: np.ndarray, t0: np.ndarray, t: np.ndarray,
@@ -142,5 +148,5 @@ def beyond_first_order(reference0: np.ndarray, d0: np.ndarray, t0: np.ndarray, t
     expanded_states(table, index, t, np.zeros((n_rows, 6)), np.zeros(n_rows, dtype=np.bool_),
                     np.ones(n_rows, dtype=np.bool_), np.ascontiguousarray(reference0, dtype=float),
                     np.ascontiguousarray(d0, dtype=float), np.ascontiguousarray(t0, dtype=float), float(mu),
-                    DIFFERENCE_STEP, np.ones(n_rows, dtype=np.int64), np.inf, out)
+                    DIFFERENCE_STEP, np.zeros(n_rows), out)
     return out - table[:, :6].reshape(n_rows, n_times, 6)

@@ -78,7 +78,7 @@ from ..constants import (
     MAX_GRAVITY_DEGREE,
     SECONDS_PER_DAY,
 )
-from ..core import expansion, taylor_series
+from ..core import expansion, frames, taylor_series
 from ..core.frames import TT_MINUS_UTC_S, tod_to_eme2000_matrix
 from ..epochs import JD_MJD2000, julian_date_split, mjd2000_to_iso
 from ..errors import ScenarioError
@@ -639,7 +639,7 @@ class _ExpansionRows(NamedTuple):
     reference0: np.ndarray  #: (B, 6)
     d0: np.ndarray  #: (B, 6)
     t0: np.ndarray  #: (B,) s
-    spacing: np.ndarray  #: (B,) int
+    lattice: np.ndarray  #: (B,) s
 
 
 def _middle_and_last(t: np.ndarray, t0: np.ndarray) -> np.ndarray:
@@ -652,12 +652,20 @@ def _middle_and_last(t: np.ndarray, t0: np.ndarray) -> np.ndarray:
     return np.where(count[:, None] > 0, np.take_along_axis(t, pick, axis=1), t0[:, None])
 
 
-#: the orbital-period part of two-body dynamics' terms beyond first order over their size (measured
-#: at most 3.3e-3 on the benchmark's plans, 0.1-1 m/s over a week; tests/test_numerical_propagator.py
-#: checks the screening states it allows against propagate)
-_PERIODIC_SHARE = 0.01
-#: the screening computes the higher-order terms at least every this many grid steps
-_MAX_SPACING = 8
+#: the higher-order terms' orbital-period part is judged from this many samples over an orbit, its
+#: amplitude taken as this many times their largest departure from a line
+#: (:meth:`NumericalPropagator._beyond_first_order_size`; tests/test_numerical_propagator.py checks the
+#: screening states it allows against propagate)
+_PERIODIC_SAMPLES, _PERIODIC_SAFETY = 8, 2.0
+#: the nodes of the coarsest lattice over a segment (:meth:`NumericalPropagator._lattice`)
+_COARSE_NODES = 16
+
+
+def _mean_motion(states: np.ndarray, mu: float) -> np.ndarray:
+    """Two-body mean motion (B,) rad/s of states (B, 6) (vis-viva; a non-elliptic state's as if at 1e12 m)."""
+    r = np.linalg.norm(states[:, :3], axis=1)
+    inverse_a = np.clip(2.0 / r - np.sum(states[:, 3:] ** 2, axis=1) / mu, 1e-12, None)
+    return np.sqrt(mu * inverse_a**3)
 
 
 class NumericalPropagator(KeplerPropagator):
@@ -807,15 +815,15 @@ class NumericalPropagator(KeplerPropagator):
         table, index, _ = self._reference_at_unique_times(t, transition=bool(rows.linear.any()))
         out = np.empty((*t.shape, 6))
         expansion.expanded_states(table, np.ascontiguousarray(index), np.ascontiguousarray(t), *rows[:6],
-                                  float(self.mu), expansion.DIFFERENCE_STEP, rows.spacing, 1.5 * self._grid_step_s, out)
+                                  float(self.mu), expansion.DIFFERENCE_STEP, rows.lattice, out)
         return out
 
     def screening_expansion(self, seg_state: np.ndarray, seg_t: np.ndarray, tolerance_m: float):
         """The screening's model of each plan's maneuvered segments, for the screening kernel to compute
         the states at the grid points it reads (:func:`spacenav.core.distance_minima.screen_reachable`
         with ``expansion``): (the reference on the grid (K, 42), then per plan and segment (P, S) y,
-        linear, beyond, reference0, d0, spacing as :func:`spacenav.core.expansion.expand_times` takes
-        them, the difference step, max_gap s) for segments from seg_state (P, S, 6) at seg_t (P, S) s
+        linear, beyond, reference0, d0, lattice as :func:`spacenav.core.expansion.expand_times` takes
+        them, the difference step) for segments from seg_state (P, S, 6) at seg_t (P, S) s
         (the first, before any burn, unused), within ``tolerance_m`` of :meth:`propagate` as
         :meth:`screening_states`. None without a kept grid (:meth:`prepare_grid`)."""
         if self._grid is None or self._integrated is not None:
@@ -827,7 +835,7 @@ class NumericalPropagator(KeplerPropagator):
         rows = self._expansion_rows(np.asarray(seg_state, dtype=float).reshape(-1, 6), t0, samples, tolerance_m)
         shaped = [np.ascontiguousarray(x.reshape(n_plans, n_seg, *x.shape[1:])) for x in rows]
         return (self._grid[1], shaped[0], shaped[1], shaped[2], shaped[3], shaped[4], shaped[6],
-                expansion.DIFFERENCE_STEP, 1.5 * self._grid_step_s)
+                expansion.DIFFERENCE_STEP)
 
     @property
     def _grid_step_s(self) -> float:
@@ -840,7 +848,7 @@ class NumericalPropagator(KeplerPropagator):
         """The expansion's terms of trajectories through states (B, 6) at t0 (B,) s; samples (B, 2)
         the times at which the higher-order terms' size is judged (they grow with time: the middle and
         the end of the times asked for): with a tolerance, the rows where they stay below half of it go
-        without them, and the others interpolate them (:meth:`_interpolation_spacing`)."""
+        without them, and the others interpolate them (:meth:`_lattice`)."""
         table0, index0, finite0 = self._reference_at_unique_times(t0, transition=False)
         full0 = np.full((t0.size, 6), np.nan)
         full0[finite0] = table0[index0[finite0], :6]
@@ -852,37 +860,59 @@ class NumericalPropagator(KeplerPropagator):
             phi0 = table0[index0, 6:].reshape(-1, 6, 6)
             y[linear] = np.linalg.solve(phi0, d0[linear, :, None])[..., 0]
         beyond = linear.copy()
-        spacing = np.ones(t0.size, dtype=np.int64)
+        lattice = np.zeros(t0.size)
         if tolerance_m > 0.0 and linear.any():
             rows = np.nonzero(linear)[0]
-            size = self._beyond_first_order_size(full0[rows], d0[rows], t0[rows], samples[rows])
+            size, periodic = self._beyond_first_order_size(full0[rows], d0[rows], t0[rows], samples[rows])
             beyond[rows] = size * 2.0 > tolerance_m
-            spacing[rows] = self._interpolation_spacing(full0[rows], size, tolerance_m, self._grid_step_s)
-        return _ExpansionRows(y, linear, beyond, np.ascontiguousarray(full0), d0, t0, spacing)
+            lattice[rows] = self._lattice(full0[rows], size, periodic, samples[rows, 1] - t0[rows], tolerance_m)
+        return _ExpansionRows(y, linear, beyond, np.ascontiguousarray(full0), d0, t0, lattice)
 
-    def _interpolation_spacing(self, reference0: np.ndarray, size: np.ndarray, tolerance_m: float,
-                               grid_step_s: float) -> np.ndarray:
-        """How many grid steps apart (B,) the screening may compute the higher-order terms of rows whose
-        largest size is ``size`` (B,) m and interpolate between (:func:`spacenav.core.expansion.expand_times`):
-        linear interpolation over h s misses their orbital-period part by ~ ``_PERIODIC_SHARE size
-        (n h)^2 / 8`` (n the mean motion), kept below half the tolerance, with n h at most 1 rad and
-        at most ``_MAX_SPACING`` steps."""
-        if not np.isfinite(grid_step_s):
-            return np.ones(size.size, dtype=np.int64)
-        r = np.linalg.norm(reference0[:, :3], axis=1)
-        inverse_a = np.clip(2.0 / r - np.sum(reference0[:, 3:] ** 2, axis=1) / self.mu, 1e-12, None)
-        mean_motion = np.sqrt(self.mu * inverse_a**3)
+    def _lattice(self, reference0: np.ndarray, size: np.ndarray, periodic: np.ndarray, span_s: np.ndarray,
+                 tolerance_m: float) -> np.ndarray:
+        """The lattice step (B,) s at whose nodes the screening may compute the higher-order terms of
+        rows whose largest size is ``size`` (B,) m over ``span_s`` (B,) s, ``periodic`` (B,) m the
+        amplitude of their orbital-period part (:meth:`_beyond_first_order_size`), and interpolate
+        linearly between (:func:`spacenav.core.expansion.expand_times`; 0: at every time), the error
+        kept below half the tolerance. Their secular part grows about as the square of the time
+        (faster, for large burns, by the third-order terms): its interpolation errs by at most
+        ``3 size / 4 (h / span)^2`` over h s. The periodic part, at up to twice the orbital rate n,
+        errs by ``A (2 n h)^2 / 8`` (n h up to 0.5 rad) or, over any h, by at most 2 A: where that is
+        within the tolerance the lattice is coarse (span / ``_COARSE_NODES``), else fine. A lattice
+        finer than two grid steps is no cheaper than every time."""
+        mean_motion = _mean_motion(reference0, self.mu)
+        budget = 0.5 * tolerance_m
+        coarse = np.maximum(span_s, 0.0) / _COARSE_NODES
+        coarse_ok = 2.0 * periodic + 0.75 * size / _COARSE_NODES**2 <= budget
         with np.errstate(divide="ignore"):
-            angle = np.sqrt(4.0 * tolerance_m / (_PERIODIC_SHARE * size))  # n h with the error at tolerance / 2
-        steps = np.minimum(angle, 1.0) / (mean_motion * grid_step_s)
-        return np.clip(np.floor(steps), 1, _MAX_SPACING).astype(np.int64)
+            fine = np.minimum(np.sqrt(8.0 * budget / np.maximum(periodic, 1e-300)) / 2.0, 0.5) / mean_motion
+        fine = np.minimum(fine, np.maximum(span_s, 0.0) * np.sqrt(budget / (0.75 * np.maximum(size, 1e-300))))
+        step = np.where(coarse_ok, np.maximum(coarse, fine), fine)
+        grid = self._grid_step_s
+        return np.where(step >= 2.0 * (grid if np.isfinite(grid) else 0.0), step, 0.0)
 
-    def _beyond_first_order_size(self, ref0, d0, t0, samples) -> np.ndarray:
-        """The larger size (B,) m of two-body dynamics' terms beyond first order
-        (:func:`spacenav.core.expansion.beyond_first_order`) at each row's two sample times (B, 2) s."""
-        sample_ref = self.protected.states(samples.ravel()).reshape(*samples.shape, 6)
-        beyond = expansion.beyond_first_order(ref0, d0, t0, samples, sample_ref, self.mu)
-        return np.linalg.norm(beyond[..., :3], axis=-1).max(axis=1)
+    def _beyond_first_order_size(self, ref0, d0, t0, samples) -> tuple[np.ndarray, np.ndarray]:
+        """Two-body dynamics' terms beyond first order (:func:`spacenav.core.expansion.beyond_first_order`)
+        of each row: their largest size (B,) m at its two sample times (B, 2) s and at eight times over
+        the orbit before the last, and the amplitude (B,) m of their orbital-period part, the largest
+        departure of their RTN components from a straight line over that orbit (the whole span when it
+        is shorter), times ``_PERIODIC_SAFETY`` (eight samples may fall beside its peaks)."""
+        period = 2.0 * np.pi / _mean_motion(ref0, self.mu)
+        last = samples[:, 1]
+        first = np.maximum(t0, last - period)
+        orbit = first[:, None] + (last - first)[:, None] * np.linspace(0.0, 1.0, _PERIODIC_SAMPLES)[None, :]
+        times = np.concatenate([samples[:, :1], orbit], axis=1)  # (the orbit's last sample is the last time)
+        ref = self.protected.states(times.ravel()).reshape(*times.shape, 6)
+        beyond = expansion.beyond_first_order(ref0, d0, t0, times, ref, self.mu)
+        size = np.linalg.norm(beyond[..., :3], axis=-1).max(axis=1)
+        f = np.einsum("btij,btj->bti", frames.rtn_basis(ref[:, 1:, :3], ref[:, 1:, 3:]), beyond[:, 1:, :3])
+        x = orbit - orbit.mean(axis=1, keepdims=True)
+        spread = np.sum(x * x, axis=1)
+        with np.errstate(invalid="ignore", divide="ignore"):  # a line through the orbit's samples, per component
+            slope = np.where(spread[:, None] > 0.0, np.einsum("bt,btc->bc", x, f) / spread[:, None], 0.0)
+        residual = f - f.mean(axis=1, keepdims=True) - x[..., None] * slope[:, None, :]
+        periodic = np.abs(residual).max(axis=(1, 2))
+        return size, _PERIODIC_SAFETY * periodic
 
     def _integrate(self, states: np.ndarray, t0: np.ndarray, t: np.ndarray) -> np.ndarray:
         """:meth:`propagate` within :meth:`integrating`: rows on the reference from it, the others
