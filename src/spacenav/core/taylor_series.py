@@ -13,30 +13,28 @@ import numpy as np
 
 
 @numba.njit(cache=True)
-def _horner_rows(coefficients, t0, step, t, out):
-    order = coefficients.shape[0] - 1
+def evaluate_covered(coefficients, t0, lo, t, start, end, out):
+    """Values of piecewise step polynomials at times t (R,) into out (R, n), for the times within
+    [start, end] that the steps cover (step k from lo[k] (S,) ascending, expanded at t0[k]); the
+    others are left as given. Returns how many finite times fall outside [start, end]."""
+    n_steps = lo.shape[0]
+    outside = 0
     for r in range(t.shape[0]):
-        s = step[r]
-        dt = t[r] - t0[s]
-        for c in range(coefficients.shape[2]):
-            value = coefficients[order, s, c]
-            for k in range(order - 1, -1, -1):
-                value = value * dt + coefficients[k, s, c]
+        x = t[r]
+        if not (x >= start and x <= end):
+            if np.isfinite(x):
+                outside += 1
+            continue
+        if n_steps == 0:
+            continue
+        k = np.searchsorted(lo, x, side="right") - 1
+        if k < 0:
+            k = 0
+        dt = x - t0[k]
+        order = coefficients.shape[0] - 1
+        for c in range(out.shape[1]):
+            value = coefficients[order, k, c]
+            for i in range(order - 1, -1, -1):
+                value = value * dt + coefficients[i, k, c]
             out[r, c] = value
-
-
-def evaluate_steps(coefficients: np.ndarray, t0: np.ndarray, step: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """Values (R, n) of step polynomials at times t (R,).
-
-    Parameters
-    ----------
-    coefficients : (order + 1, S, n) Taylor coefficients of S steps and n components, lowest order first.
-    t0 : (S,) each step's expansion time.
-    step : (R,) the step that holds each time (an index into S).
-    t : (R,) the times.
-    """
-    t = np.ascontiguousarray(t, dtype=np.float64)
-    out = np.empty((t.size, coefficients.shape[2]))
-    _horner_rows(coefficients, np.ascontiguousarray(t0, dtype=np.float64),
-                 np.ascontiguousarray(step, dtype=np.int64), t, out)
-    return out
+    return outside

@@ -489,25 +489,24 @@ class Trajectory:
         """(T, n) integrator states at times t (T,): 6, or 42 with a variational integrator (then,
         row-major, the state transition matrices d state(t) / d state(epoch)); without
         ``transition`` the 6 state components only."""
-        t = np.asarray(t, dtype=float)
+        t = np.ascontiguousarray(t, dtype=float).reshape(-1)
         n = self._ta.state.size if transition else 6
         out = np.full((t.size, n), np.nan)
+        outside = taylor_series.evaluate_covered(self._tc if transition else self._tc_states, self._t0, self._lo, t,
+                                                 self.start_s, self.end_s, out)  # Horner's rule, compiled
         at_epoch = t == self.epoch_s
-        out[at_epoch, :6] = self._state0
-        if n > 6:
-            out[at_epoch, 6:] = np.eye(6).ravel()
-        k = np.clip(np.searchsorted(self._lo, t, side="right") - 1, 0, None)
-        inside = np.nonzero((self._lo.size > 0) & (t >= self.start_s) & (t <= self.end_s) & ~at_epoch)[0]
-        if inside.size:  # Horner's rule in the time since the step's start
-            out[inside] = taylor_series.evaluate_steps(self._tc if transition else self._tc_states, self._t0,
-                                                       k[inside], t[inside])
-        outside = np.nonzero(np.isfinite(t) & ((t < self.start_s) | (t > self.end_s)))[0]
-        for sign in (1.0, -1.0):
-            rows = outside[np.sign(t[outside] - self.epoch_s) == sign]
-            for j in rows[np.argsort(sign * t[rows], kind="stable")]:  # rare: integrated one by one
-                self._reset(sign)
-                self._run(float(t[j]))
-                out[j] = self._ta.state[:n]
+        if at_epoch.any():
+            out[at_epoch, :6] = self._state0
+            if n > 6:
+                out[at_epoch, 6:] = np.eye(6).ravel()
+        if outside:
+            rows = np.nonzero(np.isfinite(t) & ((t < self.start_s) | (t > self.end_s)))[0]
+            for sign in (1.0, -1.0):
+                these = rows[np.sign(t[rows] - self.epoch_s) == sign]
+                for j in these[np.argsort(sign * t[these], kind="stable")]:  # rare: integrated one by one
+                    self._reset(sign)
+                    self._run(float(t[j]))
+                    out[j] = self._ta.state[:n]
         return out
 
     def states(self, t: np.ndarray) -> np.ndarray:
@@ -811,7 +810,8 @@ class NumericalPropagator(KeplerPropagator):
         states, t0, t = (np.asarray(a, dtype=float) for a in (states, t0, t))
         if self._integrated is not None:
             return self._integrate(states, t0, t)
-        rows = self._expansion_rows(states, t0, _middle_and_last(t, t0), tolerance_m)
+        samples = _middle_and_last(t, t0) if tolerance_m > 0.0 else None
+        rows = self._expansion_rows(states, t0, samples, tolerance_m)
         table, index, _ = self._reference_at_unique_times(t, transition=bool(rows.linear.any()))
         out = np.empty((*t.shape, 6))
         expansion.expanded_states(table, np.ascontiguousarray(index), np.ascontiguousarray(t), *rows[:6],
@@ -843,21 +843,20 @@ class NumericalPropagator(KeplerPropagator):
         grid = None if self._grid is None else self._grid[0]
         return np.inf if grid is None or grid.size < 2 else float(grid[1] - grid[0])
 
-    def _expansion_rows(self, states: np.ndarray, t0: np.ndarray, samples: np.ndarray,
+    def _expansion_rows(self, states: np.ndarray, t0: np.ndarray, samples: np.ndarray | None,
                         tolerance_m: float) -> _ExpansionRows:
         """The expansion's terms of trajectories through states (B, 6) at t0 (B,) s; samples (B, 2)
         the times at which the higher-order terms' size is judged (they grow with time: the middle and
-        the end of the times asked for): with a tolerance, the rows where they stay below half of it go
-        without them, and the others interpolate them (:meth:`_lattice`)."""
-        table0, index0, finite0 = self._reference_at_unique_times(t0, transition=False)
+        the end of the times asked for; only read with a tolerance): with a tolerance, the rows where
+        they stay below half of it go without them, and the others interpolate them (:meth:`_lattice`)."""
+        table0, index0, finite0 = self._reference_at_unique_times(t0)
         full0 = np.full((t0.size, 6), np.nan)
         full0[finite0] = table0[index0[finite0], :6]
         d0 = states - full0
         linear = np.any(d0 != 0.0, axis=1)
         y = np.zeros((t0.size, 6))
         if linear.any():  # Phi(t0, te)^-1 d
-            table0, index0, _ = self._reference_at_unique_times(t0[linear])
-            phi0 = table0[index0, 6:].reshape(-1, 6, 6)
+            phi0 = table0[index0[linear], 6:].reshape(-1, 6, 6)
             y[linear] = np.linalg.solve(phi0, d0[linear, :, None])[..., 0]
         beyond = linear.copy()
         lattice = np.zeros(t0.size)
