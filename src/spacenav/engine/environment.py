@@ -647,7 +647,7 @@ class Environment:
             capacity = count
 
     def _states(self, plan, obj, seg, t, seg_state, seg_t):
-        p_state = self.propagator.propagate(seg_state[plan, seg], seg_t[plan, seg], t[:, None])[:, 0]
+        p_state = self.propagator.segment_states(seg_state, seg_t, plan, seg, t)
         o_state = self.propagator.object_states_at(obj, t)
         return p_state, o_state
 

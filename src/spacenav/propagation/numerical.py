@@ -748,6 +748,8 @@ class NumericalPropagator(KeplerPropagator):
         self._integrated: dict[tuple[float, bytes], Trajectory] | None = None
         #: the screening grid's times and the reference there (prepare_grid)
         self._grid: tuple[np.ndarray, np.ndarray] | None = None
+        #: the last segments asked for by segment_states and their expansion's terms
+        self._segments: tuple[np.ndarray, _ExpansionRows] | None = None
 
     @contextlib.contextmanager
     def integrating(self):
@@ -817,6 +819,27 @@ class NumericalPropagator(KeplerPropagator):
         expansion.expanded_states(table, np.ascontiguousarray(index), np.ascontiguousarray(t), *rows[:6],
                                   float(self.mu), expansion.DIFFERENCE_STEP, rows.lattice, out)
         return out
+
+    def segment_states(self, seg_state: np.ndarray, seg_t: np.ndarray, plan: np.ndarray, seg: np.ndarray,
+                       t: np.ndarray) -> np.ndarray:
+        """:meth:`propagate` of plans' segments: their expansion's terms computed once for all of
+        seg_state's segments and kept while the engine asks again for the same array (the Newton
+        steps of one evaluation: the same object, unchanged)."""
+        if self._integrated is not None:
+            return super().segment_states(seg_state, seg_t, plan, seg, t)
+        if self._segments is None or self._segments[0] is not seg_state:
+            rows = self._expansion_rows(np.asarray(seg_state, dtype=float).reshape(-1, 6),
+                                        np.asarray(seg_t, dtype=float).ravel(), None, 0.0)
+            self._segments = (seg_state, rows)
+        rows = self._segments[1]
+        flat = np.asarray(plan, dtype=np.intp) * seg_t.shape[1] + np.asarray(seg, dtype=np.intp)
+        t = np.asarray(t, dtype=float)[:, None]
+        table, index, _ = self._reference_at_unique_times(t)
+        out = np.empty((t.shape[0], 1, 6))
+        expansion.expanded_states(table, np.ascontiguousarray(index), np.ascontiguousarray(t),
+                                  *(np.ascontiguousarray(x[flat]) for x in rows[:6]), float(self.mu),
+                                  expansion.DIFFERENCE_STEP, rows.lattice[flat], out)
+        return out[:, 0]
 
     def screening_expansion(self, seg_state: np.ndarray, seg_t: np.ndarray, tolerance_m: float):
         """The screening's model of each plan's maneuvered segments, for the screening kernel to compute

@@ -63,6 +63,14 @@ class Propagator:
         -> (B, T, 6); times in s from the situation start, NaN in t gives NaN rows."""
         raise NotImplementedError
 
+    def segment_states(self, seg_state: np.ndarray, seg_t: np.ndarray, plan: np.ndarray, seg: np.ndarray,
+                       t: np.ndarray) -> np.ndarray:
+        """:meth:`propagate` of plans' trajectory segments: states (C, 6) at times t (C,) s on segment
+        ``seg`` (C,) of plan ``plan`` (C,), the segments starting from seg_state (P, S, 6) at seg_t
+        (P, S) s (the engine's TCA refinement asks this again and again for one evaluation's segments,
+        which must not change in place between calls)."""
+        return self.propagate(seg_state[plan, seg], seg_t[plan, seg], np.asarray(t, dtype=float)[:, None])[:, 0]
+
     def screening_states(self, states: np.ndarray, t0: np.ndarray, t: np.ndarray, tolerance_m: float) -> np.ndarray:
         """:meth:`propagate` for the screening grid, whose states may be off by up to ``tolerance_m``
         (m) where that saves work (the TCAs are refined with :meth:`propagate`). Here: propagate."""
