@@ -436,6 +436,10 @@ def _burns_reach(coef, imp_t, t_at):
     return bound
 
 
+#: up to this many steps near the objects are put in time order by insertion, more by a sort
+_INSERTION_LIMIT = 32
+
+
 @numba.njit(cache=True)
 def _steps_near_at_end(coef, imp_t_p, t, lower_min, step_order, reach, near):
     """The grid steps that may be within ``reach`` (m) of an object by the end of the interval t
@@ -445,8 +449,18 @@ def _steps_near_at_end(coef, imp_t_p, t, lower_min, step_order, reach, near):
     bound_end = _burns_reach(coef, imp_t_p, t[t.shape[0] - 1])
     n_near = 0
     while n_near < step_order.shape[0] and lower_min[step_order[n_near]] - bound_end <= reach:
+        k = step_order[n_near]
+        if n_near < _INSERTION_LIMIT:  # few (the usual case): an insertion sort as they come
+            i = n_near - 1
+            while i >= 0 and near[i] > k:
+                near[i + 1] = near[i]
+                i -= 1
+            near[i + 1] = k
+        else:
+            near[n_near] = k
         n_near += 1
-    near[:n_near] = np.sort(step_order[:n_near])
+    if n_near > _INSERTION_LIMIT:  # many (a large burn's reach): sorted in place at the end
+        near[:n_near].sort()
     return n_near
 
 
