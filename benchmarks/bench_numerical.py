@@ -2,6 +2,7 @@
 Environment, evaluating plans, propagating an object for a day. One core.
 
     python benchmarks/bench_numerical.py [--days 7] [--objects 10] [--plans 500] [--seed 0] [--repeats 3]
+                                         [--batch-sizes 1,4,16,64] [--optimize auto,cmaes,gs-ce]
 
 Situation: a protected satellite on a 500 km, 53 deg orbit with drag (B = 0.022 m^2/kg) and
 ``--objects`` debris (B = 0.05 m^2/kg) each meeting it at a random time of the ``--days`` window
@@ -72,6 +73,12 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3,
                         help="evaluations of each plan batch (the median is reported)")
     parser.add_argument("--cold", action="store_true", help="empty heyoka's compiled-code cache first")
+    parser.add_argument("--batch-sizes", default="",
+                        help="also evaluate batches of these sizes (comma-separated, s = 0.01 m/s): the fixed "
+                             "cost of a call, which small batches (an optimizer's population) pay")
+    parser.add_argument("--optimize", default="",
+                        help="also run these agents (comma-separated) on the situation: wall time, plans "
+                             "evaluated, and the time spent in evaluate")
     args = parser.parse_args()
     import heyoka as hy
 
@@ -122,13 +129,25 @@ def main() -> None:
             out = env.evaluate(batch)
             runs.append((time.perf_counter() - t0) / args.plans * 1e6)
         evaluate_us[size] = float(np.median(runs))
+    per_call = {}
+    for size in [int(x) for x in args.batch_sizes.split(",") if x]:
+        batch = PlanBatch(epochs[:size], 0.01 * unit[:size])
+        env.evaluate(batch)
+        runs = []
+        for _ in range(max(3, 2000 // size)):
+            t0 = time.perf_counter()
+            env.evaluate(batch)
+            runs.append(time.perf_counter() - t0)
+        per_call[size] = float(np.median(runs)) / size * 1e6
+    agents = {name: _optimize(env, name) for name in args.optimize.split(",") if name}
     nominal = env.evaluate(None)[0]
     result = {"days": args.days, "objects": args.objects, "plans": args.plans, "compile_s": round(compile_s, 3),
               "build_s": round(build_s, 3),
               "evaluate_us_per_plan": {f"{size:g}": round(us, 1) for size, us in evaluate_us.items()},
               "object_day_ms": round(object_day_ms, 3), "object_day_alone_ms": round(alone_ms, 3),
               "lanes": lanes.batch_size, "conjunctions": len(nominal.conjunctions),
-              "heyoka": hy.__version__, "feasible": int(np.isfinite(out.reward).sum())}
+              "heyoka": hy.__version__, "feasible": int(np.isfinite(out.reward).sum()),
+              "batch_us_per_plan": {str(k): round(v, 1) for k, v in per_call.items()}, "agents": agents}
     print(f"compile (first use in this process, disk cache {'emptied' if args.cold else 'as is'}): {compile_s:.2f} s")
     print(f"Environment of {args.days:g} days, {args.objects} objects: {build_s:.2f} s "
           f"({len(nominal.conjunctions)} conjunctions without a maneuver)")
@@ -137,7 +156,39 @@ def main() -> None:
               f"({args.plans} plans, median of {args.repeats} runs)")
     print(f"propagation: {object_day_ms:.2f} ms per object-day (J2..J6 and drag, continuous output; "
           f"{lanes.batch_size} objects per batch step; one by one: {alone_ms:.2f} ms)")
+    for size, us in per_call.items():
+        print(f"evaluate, batches of {size} plans (s = 0.01 m/s): {us:.0f} us per plan")
+    for name, figures in agents.items():
+        print(f"optimize --agent {name}: {figures['wall_s']:.2f} s, {figures['plans']} plans evaluated in "
+              f"{figures['evaluate_s']:.2f} s ({figures['evaluate_us_per_plan']:.0f} us each), reward "
+              f"{figures['reward']:.4g}")
     print(json.dumps(result))
+
+
+def _optimize(env: Environment, agent: str) -> dict:
+    """``spacenav.agents.optimize(env, agent, seed=0)``: its wall time and the time its plan batches
+    spent in ``evaluate``."""
+    from spacenav.agents import optimize
+
+    evaluate, spent = env.evaluate, [0.0, 0]
+
+    def timed(plans=None, *rest, **options):
+        t0 = time.perf_counter()
+        out = evaluate(plans, *rest, **options)
+        if isinstance(plans, PlanBatch):
+            spent[0] += time.perf_counter() - t0
+            spent[1] += len(plans.epoch_mjd2000)
+        return out
+
+    env.evaluate = timed
+    try:
+        t0 = time.perf_counter()
+        result = optimize(env, agent, seed=0)
+        wall = time.perf_counter() - t0
+    finally:
+        env.evaluate = evaluate
+    return {"wall_s": round(wall, 3), "plans": spent[1], "evaluate_s": round(spent[0], 3),
+            "evaluate_us_per_plan": round(spent[0] / max(spent[1], 1) * 1e6, 1), "reward": float(result.reward)}
 
 
 if __name__ == "__main__":
