@@ -492,66 +492,64 @@ def _reachable_steps(near, n_near, k0, coef, imp_t_p, t, lower, lower_min, reach
     return n_points
 
 
+@numba.njit(cache=True, inline="always")
+def _segment_bounds(p, points, n_points, t, seg_t, nominal, prot, bounds):
+    """Where plan p's grid points points[:n_points] (ascending) change segment: bounds (S + 1,) gets
+    each segment's first position in them (segment 0: before the first burn, whose points take the
+    unmaneuvered grid states nominal (K, 6) into prot (K, 6); the last entry n_points)."""
+    n_seg = seg_t.shape[1]
+    for s in range(n_seg + 1):
+        bounds[s] = n_points
+    bounds[0] = 0
+    s = 0
+    for i in range(n_points):
+        while s + 1 < n_seg and t[points[i]] >= seg_t[p, s + 1]:
+            s += 1
+            bounds[s] = i
+    for i in range(bounds[1]):
+        k = points[i]
+        for c in range(6):
+            prot[k, c] = nominal[k, c]
+
+
 @numba.njit(cache=True)
-def _protected_at_points(p, points, n_points, t, seg_state, seg_t, nominal, mu, dt, rows, states, prot):
+def _protected_at_points(p, points, n_points, t, seg_state, seg_t, nominal, mu, dt, rows, states, bounds, prot):
     """The protected states of plan p at the grid points points[:n_points] (ascending) into the
     rows of prot (K, 6), one two-body propagation per segment (seg_state (P, S, 6), seg_t (P, S)
     s) and the unmaneuvered grid states nominal (K, 6) in the first; dt (K,), rows (K,) and
-    states (K, 6) are scratch."""
-    n_seg = seg_t.shape[1]
-    s = 0
-    m = 0
-    for i in range(n_points + 1):
-        if i == n_points or (s + 1 < n_seg and t[points[i]] >= seg_t[p, s + 1]):
-            if m:
-                _propagate_one(seg_state[p, s, :3], seg_state[p, s, 3:], dt[:m], mu, states[:m])
-                for r in range(m):
-                    for c in range(6):
-                        prot[rows[r], c] = states[r, c]
-                m = 0
-            if i == n_points:
-                break
-            while s + 1 < n_seg and t[points[i]] >= seg_t[p, s + 1]:
-                s += 1
-        k = points[i]
-        if s == 0:
-            for c in range(6):
-                prot[k, c] = nominal[k, c]
-        else:
-            dt[m] = t[k] - seg_t[p, s]
-            rows[m] = k
+    states (K, 6) and bounds (S + 1,) are scratch."""
+    _segment_bounds(p, points, n_points, t, seg_t, nominal, prot, bounds)
+    for s in range(1, seg_t.shape[1]):
+        m = 0
+        for i in range(bounds[s], bounds[s + 1]):
+            dt[m] = t[points[i]] - seg_t[p, s]
+            rows[m] = points[i]
             m += 1
+        if m:
+            _propagate_one(seg_state[p, s, :3], seg_state[p, s, 3:], dt[:m], mu, states[:m])
+            for r in range(m):
+                for c in range(6):
+                    prot[rows[r], c] = states[r, c]
 
 
 @numba.njit(cache=True)
-def _expanded_at_points(p, points, n_points, t, seg_t, nominal, expansion, mu, scratch, rows, times, prot):
+def _expanded_at_points(p, points, n_points, t, seg_t, nominal, expansion, mu, scratch, rows, times, bounds, prot):
     """:func:`_protected_at_points` by the expansion of :mod:`spacenav.core.expansion`: ``expansion`` =
     (table (K, 42), and per plan and segment (P, S) y, linear, beyond, reference0, d0, lattice, then
-    the difference step), as the numerical propagator's ``screening_expansion`` gives
-    it, the table's rows the grid's; scratch from :func:`spacenav.core.expansion.expansion_scratch`,
-    rows (K,) and times (K,) too."""
+    the difference step), as the numerical propagator's ``screening_expansion`` gives it, the
+    table's rows the grid's; scratch from :func:`spacenav.core.expansion.expansion_scratch`, rows
+    (K,), times (K,) and bounds (S + 1,) too."""
     table, y, linear, beyond, reference0, d0, lattice, step = expansion
-    n_seg = seg_t.shape[1]
-    s = 0
-    m = 0
-    for i in range(n_points + 1):
-        if i == n_points or (s + 1 < n_seg and t[points[i]] >= seg_t[p, s + 1]):
-            if m:
-                expand_times(table, rows, times, rows, m, y[p, s], linear[p, s], beyond[p, s], reference0[p, s],
-                             d0[p, s], seg_t[p, s], mu, step, lattice[p, s], scratch, prot)
-                m = 0
-            if i == n_points:
-                break
-            while s + 1 < n_seg and t[points[i]] >= seg_t[p, s + 1]:
-                s += 1
-        k = points[i]
-        if s == 0:
-            for c in range(6):
-                prot[k, c] = nominal[k, c]
-        else:
-            times[m] = t[k]
-            rows[m] = k
+    _segment_bounds(p, points, n_points, t, seg_t, nominal, prot, bounds)
+    for s in range(1, seg_t.shape[1]):
+        m = 0
+        for i in range(bounds[s], bounds[s + 1]):
+            times[m] = t[points[i]]
+            rows[m] = points[i]
             m += 1
+        if m:
+            expand_times(table, rows, times, rows, m, y[p, s], linear[p, s], beyond[p, s], reference0[p, s],
+                         d0[p, s], seg_t[p, s], mu, step, lattice[p, s], scratch, prot)
 
 
 @numba.njit(cache=True)
@@ -649,6 +647,7 @@ def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_po
     count = 0
     coef, near, points, flags, n_flags = _reach_scratch(n_imp, n_grid, n_obj)
     scratch = expansion_scratch(n_grid if expansion is not None else 0)
+    bounds = np.empty(seg_t.shape[1] + 1, dtype=np.int64)
     dt = np.empty(n_grid)
     rows = np.empty(n_grid, dtype=np.int64)
     states = np.empty((n_grid, 6))
@@ -662,9 +661,11 @@ def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_po
                                step_order, gate + margin, coef, near, flags, n_flags, points)
         row = p if protected_given else 0
         if expansion is not None:
-            _expanded_at_points(p, points, n_points, t, seg_t, nominal, expansion, mu, scratch, rows, dt, prot[0])
+            _expanded_at_points(p, points, n_points, t, seg_t, nominal, expansion, mu, scratch, rows, dt, bounds,
+                                prot[0])
         elif not protected_given:
-            _protected_at_points(p, points, n_points, t, seg_state, seg_t, nominal, mu, dt, rows, states, prot[0])
+            _protected_at_points(p, points, n_points, t, seg_state, seg_t, nominal, mu, dt, rows, states, bounds,
+                                 prot[0])
         for n in range(n_obj):
             steps = flags[n, :n_flags[n]]
             if not objects_at_burns:  # the objects at the burns whose steps are examined
