@@ -42,8 +42,8 @@ def expand_times(table, index, t, rows, n, y, linear, beyond, reference0, d0, t0
     """One trajectory's states by the model of the module text at its n times t[:n] s (finite,
     ascending) into out[rows[:n]] (6,) each.
 
-    table (U, 42): the reference's states and row-major transition matrices from its epoch ``te``;
-    index (n,): each time's row in the table; y (6,): ``Phi(t0, te)^-1 d``; linear, beyond: whether
+    table (U, 42): the reference's states and row-major transition matrices from its epoch ``te``
+    (U, 6 without ``linear``: the states alone); index (n,): each time's row in the table; y (6,): ``Phi(t0, te)^-1 d``; linear, beyond: whether
     the transition matrix's term is added (False: the reference) and the terms beyond first order;
     reference0, d0 (6,): the reference's state at t0 (s) and the deviation there; mu (m^3/s^2); step:
     the central difference's relative step (:data:`DIFFERENCE_STEP`); scratch: :func:`expansion_scratch`.
@@ -141,12 +141,11 @@ def beyond_first_order(reference0: np.ndarray, d0: np.ndarray, t0: np.ndarray, t
     (B, 6) at t0 (B,) (the last term of the module text)."""
     t = np.ascontiguousarray(t, dtype=float)
     n_rows, n_times = t.shape
-    table = np.zeros((n_rows * n_times, 42))
-    table[:, :6] = np.asarray(reference, dtype=float).reshape(-1, 6)
+    table = np.ascontiguousarray(reference, dtype=float).reshape(-1, 6)  # (no transition matrices: none read)
     index = np.arange(n_rows * n_times).reshape(n_rows, n_times)
     out = np.empty((n_rows, n_times, 6))
     expanded_states(table, index, t, np.zeros((n_rows, 6)), np.zeros(n_rows, dtype=np.bool_),
                     np.ones(n_rows, dtype=np.bool_), np.ascontiguousarray(reference0, dtype=float),
                     np.ascontiguousarray(d0, dtype=float), np.ascontiguousarray(t0, dtype=float), float(mu),
                     DIFFERENCE_STEP, np.zeros(n_rows), out)
-    return out - table[:, :6].reshape(n_rows, n_times, 6)
+    return out - table.reshape(n_rows, n_times, 6)
