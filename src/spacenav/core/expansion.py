@@ -43,8 +43,9 @@ def expand_times(table, index, t, rows, n, y, linear, beyond, reference0, d0, t0
     ascending) into out[rows[:n]] (6,) each.
 
     table (U, 42): the reference's states and row-major transition matrices from its epoch ``te``
-    (U, 6 without ``linear``: the states alone); index (n,): each time's row in the table; y (6,): ``Phi(t0, te)^-1 d``; linear, beyond: whether
-    the transition matrix's term is added (False: the reference) and the terms beyond first order;
+    (U, 6 without ``linear``: the states alone); index (n,): each time's row in the table; y (6,):
+    ``Phi(t0, te)^-1 d``; linear, beyond: whether the transition matrix's term is added (False: the
+    reference) and the terms beyond first order;
     reference0, d0 (6,): the reference's state at t0 (s) and the deviation there; mu (m^3/s^2); step:
     the central difference's relative step (:data:`DIFFERENCE_STEP`); scratch: :func:`expansion_scratch`.
 
