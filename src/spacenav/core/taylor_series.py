@@ -38,3 +38,37 @@ def evaluate_covered(coefficients, t0, lo, t, start, end, out):
                 value = value * dt + coefficients[i, k, c]
             out[r, c] = value
     return outside
+
+
+@numba.njit(cache=True)
+def evaluate_many(coefficients, t0, lo, first, start, end, epoch, state0, which, t, out):
+    """:func:`evaluate_covered` for several trajectories kept side by side: row r of t (R,) on
+    trajectory which[r], whose steps are first[k]..first[k + 1] of coefficients (order + 1, S, n),
+    t0 (S,) and lo (S,), covering [start[k], end[k]]; at its epoch[k] the state state0[k] (n,)
+    exactly. Times outside their trajectory's cover are left as given; returns how many (finite)."""
+    outside = 0
+    order = coefficients.shape[0] - 1
+    for r in range(t.shape[0]):
+        k = which[r]
+        x = t[r]
+        if x == epoch[k]:
+            for c in range(out.shape[1]):
+                out[r, c] = state0[k, c]
+            continue
+        if not (x >= start[k] and x <= end[k]):
+            if np.isfinite(x):
+                outside += 1
+            continue
+        a, b = first[k], first[k + 1]
+        if b == a:
+            continue
+        s = a + np.searchsorted(lo[a:b], x, side="right") - 1
+        if s < a:
+            s = a
+        dt = x - t0[s]
+        for c in range(out.shape[1]):
+            value = coefficients[order, s, c]
+            for i in range(order - 1, -1, -1):
+                value = value * dt + coefficients[i, s, c]
+            out[r, c] = value
+    return outside

@@ -629,6 +629,23 @@ class _StepRecord:
 OBJECT_TOLERANCE = 1e-12
 
 
+def _side_by_side(trajectories: list[Trajectory]) -> tuple[np.ndarray, ...]:
+    """The trajectories' state coefficients side by side, for :func:`spacenav.core.taylor_series.evaluate_many`
+    (a lower Taylor order padded with zero coefficients): (coefficients, t0, lo, first, start, end,
+    epoch, state0)."""
+    if not trajectories:
+        return ()
+    order = max(o._tc_states.shape[0] for o in trajectories)
+    counts = [o._t0.size for o in trajectories]
+    first = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+    coefficients = np.zeros((order, int(first[-1]), 6))
+    for k, o in enumerate(trajectories):
+        coefficients[:o._tc_states.shape[0], first[k]:first[k + 1]] = o._tc_states
+    return (coefficients, np.concatenate([o._t0 for o in trajectories]), np.concatenate([o._lo for o in trajectories]),
+            first, np.array([o.start_s for o in trajectories]), np.array([o.end_s for o in trajectories]),
+            np.array([o.epoch_s for o in trajectories]), np.array([o._state0 for o in trajectories]))
+
+
 class _ExpansionRows(NamedTuple):
     """Per trajectory, the terms of :func:`spacenav.core.expansion.expanded_states` (in its order)."""
 
@@ -736,6 +753,7 @@ class NumericalPropagator(KeplerPropagator):
         self.protected_state0 = self.protected.states(np.zeros(1))[0]
         self.object_states0 = (np.array([o.states(np.zeros(1))[0] for o in self.objects]) if self.objects
                                else np.zeros((0, 6)))
+        self._side_by_side = _side_by_side(self.objects)
 
         def maneuvered(state: np.ndarray, t0: float) -> Trajectory:
             """The protected object integrated in full from ``state`` at ``t0`` s (after a burn)."""
@@ -974,9 +992,14 @@ class NumericalPropagator(KeplerPropagator):
         return np.stack([o.states(t) for o in self.objects])
 
     def object_states_at(self, index: np.ndarray, t: np.ndarray) -> np.ndarray:
-        index, t = np.asarray(index, dtype=np.intp), np.asarray(t, dtype=float)
-        out = np.empty((index.size, 6))
-        for k in np.unique(index):
-            rows = np.nonzero(index == k)[0]
-            out[rows] = self.objects[k].states(t[rows])
+        index = np.ascontiguousarray(index, dtype=np.int64).reshape(-1)
+        t = np.ascontiguousarray(t, dtype=float).reshape(-1)
+        out = np.full((index.size, 6), np.nan)
+        if not self.objects:
+            return out
+        if taylor_series.evaluate_many(*self._side_by_side, index, t, out):  # rare: integrated one by one
+            outside = np.isfinite(t) & np.isnan(out[:, 0])
+            for k in np.unique(index[outside]):
+                rows = np.nonzero(outside & (index == k))[0]
+                out[rows] = self.objects[k].states(t[rows])
         return out
