@@ -12,31 +12,36 @@ import numba
 import numpy as np
 
 
+@numba.njit(cache=True, inline="always")
+def _value_at(coefficients, t0, lo, a, b, start, end, x, row):
+    """One trajectory's value at time x into row (n,), by Horner's rule on the step of a..b (its
+    steps in coefficients, t0, lo) that holds x; left as given outside [start, end] (or without
+    steps). Returns 1 for a finite x outside, else 0."""
+    if not (x >= start and x <= end):
+        return 1 if np.isfinite(x) else 0
+    if b == a:
+        return 0
+    s = a + np.searchsorted(lo[a:b], x, side="right") - 1
+    if s < a:
+        s = a
+    dt = x - t0[s]
+    order = coefficients.shape[0] - 1
+    for c in range(row.shape[0]):
+        value = coefficients[order, s, c]
+        for i in range(order - 1, -1, -1):
+            value = value * dt + coefficients[i, s, c]
+        row[c] = value
+    return 0
+
+
 @numba.njit(cache=True)
 def evaluate_covered(coefficients, t0, lo, t, start, end, out):
     """Values of piecewise step polynomials at times t (R,) into out (R, n), for the times within
     [start, end] that the steps cover (step k from lo[k] (S,) ascending, expanded at t0[k]); the
     others are left as given. Returns how many finite times fall outside [start, end]."""
-    n_steps = lo.shape[0]
     outside = 0
     for r in range(t.shape[0]):
-        x = t[r]
-        if not (x >= start and x <= end):
-            if np.isfinite(x):
-                outside += 1
-            continue
-        if n_steps == 0:
-            continue
-        k = np.searchsorted(lo, x, side="right") - 1
-        if k < 0:
-            k = 0
-        dt = x - t0[k]
-        order = coefficients.shape[0] - 1
-        for c in range(out.shape[1]):
-            value = coefficients[order, k, c]
-            for i in range(order - 1, -1, -1):
-                value = value * dt + coefficients[i, k, c]
-            out[r, c] = value
+        outside += _value_at(coefficients, t0, lo, 0, lo.shape[0], start, end, t[r], out[r])
     return outside
 
 
@@ -47,28 +52,11 @@ def evaluate_many(coefficients, t0, lo, first, start, end, epoch, state0, which,
     t0 (S,) and lo (S,), covering [start[k], end[k]]; at its epoch[k] the state state0[k] (n,)
     exactly. Times outside their trajectory's cover are left as given; returns how many (finite)."""
     outside = 0
-    order = coefficients.shape[0] - 1
     for r in range(t.shape[0]):
         k = which[r]
-        x = t[r]
-        if x == epoch[k]:
+        if t[r] == epoch[k]:
             for c in range(out.shape[1]):
                 out[r, c] = state0[k, c]
-            continue
-        if not (x >= start[k] and x <= end[k]):
-            if np.isfinite(x):
-                outside += 1
-            continue
-        a, b = first[k], first[k + 1]
-        if b == a:
-            continue
-        s = a + np.searchsorted(lo[a:b], x, side="right") - 1
-        if s < a:
-            s = a
-        dt = x - t0[s]
-        for c in range(out.shape[1]):
-            value = coefficients[order, s, c]
-            for i in range(order - 1, -1, -1):
-                value = value * dt + coefficients[i, s, c]
-            out[r, c] = value
+        else:
+            outside += _value_at(coefficients, t0, lo, first[k], first[k + 1], start[k], end[k], t[r], out[r])
     return outside
