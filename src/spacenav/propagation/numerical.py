@@ -841,8 +841,10 @@ class NumericalPropagator(KeplerPropagator):
     def segment_states(self, seg_state: np.ndarray, seg_t: np.ndarray, plan: np.ndarray, seg: np.ndarray,
                        t: np.ndarray) -> np.ndarray:
         """:meth:`propagate` of plans' segments: their expansion's terms computed once for all of
-        seg_state's segments and kept while the engine asks again for the same array (the Newton
-        steps of one evaluation: the same object, unchanged)."""
+        seg_state's segments (by :meth:`screening_expansion` when it ran first) and kept while the
+        engine asks again for the same array (the Newton steps of one evaluation: the same object,
+        unchanged); here always in full: the higher-order terms wherever there is a deviation, at
+        every time."""
         if self._integrated is not None:
             return super().segment_states(seg_state, seg_t, plan, seg, t)
         if self._segments is None or self._segments[0] is not seg_state:
@@ -851,12 +853,14 @@ class NumericalPropagator(KeplerPropagator):
             self._segments = (seg_state, rows)
         rows = self._segments[1]
         flat = np.asarray(plan, dtype=np.intp) * seg_t.shape[1] + np.asarray(seg, dtype=np.intp)
+        y, linear, reference0, d0, t0 = (np.ascontiguousarray(x[flat]) for x in
+                                         (rows.y, rows.linear, rows.reference0, rows.d0, rows.t0))
         t = np.asarray(t, dtype=float)[:, None]
         table, index, _ = self._reference_at_unique_times(t)
         out = np.empty((t.shape[0], 1, 6))
-        expansion.expanded_states(table, np.ascontiguousarray(index), np.ascontiguousarray(t),
-                                  *(np.ascontiguousarray(x[flat]) for x in rows[:6]), float(self.mu),
-                                  expansion.DIFFERENCE_STEP, rows.lattice[flat], out)
+        expansion.expanded_states(table, np.ascontiguousarray(index), np.ascontiguousarray(t), y, linear, linear,
+                                  reference0, d0, t0, float(self.mu), expansion.DIFFERENCE_STEP,
+                                  np.zeros(flat.size), out)
         return out[:, 0]
 
     def screening_expansion(self, seg_state: np.ndarray, seg_t: np.ndarray, tolerance_m: float):
@@ -874,6 +878,7 @@ class NumericalPropagator(KeplerPropagator):
         t0 = np.ascontiguousarray(seg_t, dtype=float).ravel()
         samples = np.stack([0.5 * (t0 + ends.ravel()), ends.ravel()], axis=1)
         rows = self._expansion_rows(np.asarray(seg_state, dtype=float).reshape(-1, 6), t0, samples, tolerance_m)
+        self._segments = (seg_state, rows)  # their y, d0 and reference states serve segment_states too
         shaped = [np.ascontiguousarray(x.reshape(n_plans, n_seg, *x.shape[1:])) for x in rows]
         return (self._grid[1], shaped[0], shaped[1], shaped[2], shaped[3], shaped[4], shaped[6],
                 expansion.DIFFERENCE_STEP)
