@@ -46,7 +46,7 @@ import erfa
 import numpy as np
 import pytest
 
-from spacenav.core import frames
+from spacenav.core import expansion, frames
 from spacenav.engine import Environment
 from spacenav.errors import ScenarioError
 from spacenav.model import (
@@ -58,7 +58,7 @@ from spacenav.model import (
     Uncertainty,
 )
 from spacenav.propagation.atmosphere import EXPONENTIAL_TABLE, geodetic_altitude_m
-from spacenav.propagation.numerical import _P_M, OBJECT_TOLERANCE, NumericalPropagator, integrator
+from spacenav.propagation.numerical import _P_M, OBJECT_TOLERANCE, NumericalPropagator, _middle_and_last, integrator
 
 DATA = Path(__file__).parent / "data" / "propagation"
 TOOL = Path(__file__).parents[1] / "tools" / "make_propagation_reference.py"
@@ -529,6 +529,66 @@ def test_screening_states_stay_within_their_tolerance(eccentric):
             error = np.linalg.norm(fast[..., :3] - exact[..., :3], axis=-1)
             assert np.array_equal(np.isnan(error), np.isnan(grid))
             assert np.nanmax(error) <= tolerance, (size, tolerance, np.nanmax(error))
+        # the screening's first look: its coarse lattice's states within its stated error of the lattice's own
+        rows = prop._expansion_rows(burned, t0, _middle_and_last(grid, t0), 74.0)
+        table, index, _ = prop._reference_at_unique_times(grid, transition=True)
+        own, coarse = (np.empty((*grid.shape, 6)) for _ in range(2))
+        for lattice, out in ((rows.lattice, own), (rows.coarse, coarse)):
+            expansion.expanded_states(table, np.ascontiguousarray(index), np.ascontiguousarray(grid), *rows[:6],
+                                      prop.mu, expansion.DIFFERENCE_STEP, lattice, out)
+        for part, unit in ((slice(0, 3), 0), (slice(3, 6), 1)):
+            gap = np.nanmax(np.linalg.norm(coarse[..., part] - own[..., part], axis=-1), axis=1)
+            assert np.all(gap <= rows.coarse_error[:, unit] + 1e-9), (size, unit, gap, rows.coarse_error[:, unit])
+        if size >= 0.5:
+            assert np.any(rows.coarse_error[:, 0] > 0.0)  # the first look has work to do
+
+
+def test_screening_first_look_keeps_every_candidate(monkeypatch):
+    """The screening's first look on the coarse lattice (``distance_minima._first_look``) drops only
+    (object, step) pairs that the screening would prune anyway: over a week, for burns of 0.01-1 m/s,
+    the screening kernel's candidates are the same as without it (its errors set to zero): the same
+    brackets, and their times and distances within 1 mm."""
+    from spacenav.core import distance_minima
+    from spacenav.engine import PlanBatch
+    from spacenav.generator import generate_situation
+
+    sit = generate_situation(np.random.default_rng(3), 8, propagator="numerical")
+    sit = dataclasses.replace(sit, end_mjd2000=sit.start_mjd2000 + 7.0)
+    env = Environment(sit)
+    prop = env.propagator
+    screen = distance_minima.screen_reachable
+    found = []
+
+    def recording(*args):
+        count = screen(*args)
+        found.append((args[-5][:count].copy(), args[-4][:count].copy()))  # out_i, out_f
+        return count
+
+    monkeypatch.setattr(distance_minima, "screen_reachable", recording)
+    full = prop.screening_expansion
+
+    def without_first_look(*args):
+        terms = full(*args)
+        return (*terms[:9], np.zeros_like(terms[9]))
+
+    rng = np.random.default_rng(5)
+    lo = sit.maneuver_window[0]
+    looked = []
+    for size in (0.01, 0.1, 0.5, 1.0):
+        epochs = np.sort(lo + rng.uniform(0.0, 1.0, (60, 2)), axis=1)
+        plans = PlanBatch(epochs, size * rng.uniform(-1.0, 1.0, (60, 2, 3)))
+        env.evaluate(plans)
+        with_i, with_f = found[-1]
+        looked.append(bool(np.any(prop._segments[1].coarse_error > 0.0)))
+        with monkeypatch.context() as m:
+            m.setattr(prop, "screening_expansion", without_first_look)
+            env.evaluate(plans)
+        without_i, without_f = found[-1]
+        assert with_i.shape[0] > 0
+        np.testing.assert_array_equal(with_i, without_i)
+        np.testing.assert_allclose(with_f, without_f, rtol=0.0, atol=1e-3)  # (a node's Kepler solution
+        # starts from the node before it, which may be another: its rounding moves a state by ~0.1 mm)
+    assert looked[-1], looked  # the first look ran for the largest burns
 
 
 @pytest.mark.parametrize("name", ["a_leo500_j2", "b_leo500_j6", "c_iss450_j6_drag", "d_sso700_j6_drag",

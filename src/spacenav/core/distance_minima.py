@@ -436,7 +436,7 @@ def _burns_reach(coef, imp_t, t_at):
     return bound
 
 
-#: up to this many steps near the objects are put in time order by insertion, more by a sort
+#: up to this many steps near the objects are put in time order by insertion, more by a pass over the grid
 _INSERTION_LIMIT = 32
 
 
@@ -449,18 +449,21 @@ def _steps_near_at_end(coef, imp_t_p, t, lower_min, step_order, reach, near):
     bound_end = _burns_reach(coef, imp_t_p, t[t.shape[0] - 1])
     n_near = 0
     while n_near < step_order.shape[0] and lower_min[step_order[n_near]] - bound_end <= reach:
-        k = step_order[n_near]
-        if n_near < _INSERTION_LIMIT:  # few (the usual case): an insertion sort as they come
-            i = n_near - 1
+        n_near += 1
+    if n_near <= _INSERTION_LIMIT:  # few (the usual case): put in time order by insertion
+        for m in range(n_near):
+            k = step_order[m]
+            i = m - 1
             while i >= 0 and near[i] > k:
                 near[i + 1] = near[i]
                 i -= 1
             near[i + 1] = k
-        else:
-            near[n_near] = k
-        n_near += 1
-    if n_near > _INSERTION_LIMIT:  # many (a large burn's reach): sorted in place at the end
-        near[:n_near].sort()
+    else:  # many (a large burn's reach): the same steps, found in time order by a pass over the grid
+        m = 0
+        for k in range(lower_min.shape[0]):
+            if lower_min[k] - bound_end <= reach:
+                near[m] = k
+                m += 1
     return n_near
 
 
@@ -533,13 +536,16 @@ def _protected_at_points(p, points, n_points, t, seg_state, seg_t, nominal, mu, 
 
 
 @numba.njit(cache=True)
-def _expanded_at_points(p, points, n_points, t, seg_t, nominal, expansion, mu, scratch, rows, times, bounds, prot):
+def _expanded_at_points(p, points, n_points, t, seg_t, nominal, expansion, lattice, mu, scratch, rows, times, bounds,
+                        prot):
     """:func:`_protected_at_points` by the expansion of :mod:`spacenav.core.expansion`: ``expansion`` =
     (table (K, 42), and per plan and segment (P, S) y, linear, beyond, reference0, d0, lattice, then
-    the difference step), as the numerical propagator's ``screening_expansion`` gives it, the
-    table's rows the grid's; scratch from :func:`spacenav.core.expansion.expansion_scratch`, rows
-    (K,), times (K,) and bounds (S + 1,) too."""
-    table, y, linear, beyond, reference0, d0, lattice, step = expansion
+    the difference step, the coarse lattice and its error (P, S, 2)), as the numerical propagator's
+    ``screening_expansion`` gives it, the table's rows the grid's; the higher-order terms on the
+    lattice (P, S) s given (``expansion``'s own, or its coarse one); scratch from
+    :func:`spacenav.core.expansion.expansion_scratch`, rows (K,), times (K,) and bounds (S + 1,) too."""
+    table, y, linear, beyond, reference0, d0 = expansion[:6]
+    step = expansion[7]
     _segment_bounds(p, points, n_points, t, seg_t, nominal, prot, bounds)
     for s in range(1, seg_t.shape[1]):
         m = 0
@@ -550,6 +556,79 @@ def _expanded_at_points(p, points, n_points, t, seg_t, nominal, expansion, mu, s
         if m:
             expand_times(table, rows, times, rows, m, y[p, s], linear[p, s], beyond[p, s], reference0[p, s],
                          d0[p, s], seg_t[p, s], mu, step, lattice[p, s], scratch, prot)
+
+
+@numba.njit(cache=True, inline="always")
+def _prunable(rel_a, rel_b, h, error, error_v, reach, slow_speed):
+    """Whether :func:`_step` surely prunes a step (by its speed bound, or its chord bound on a step
+    that is surely fast) whose relative end states rel_a, rel_b (6,) are known within error (m) in
+    position and error_v (m/s) in velocity: each bound less the most those errors can change it
+    (speed bound: error + 0.625 h error_v; chord bound: error for the chord's distance, 2.25 error +
+    1.125 h error_v for its acceleration term), beyond ``reach`` (m)."""
+    da = np.sqrt(rel_a[0] ** 2 + rel_a[1] ** 2 + rel_a[2] ** 2)
+    db = np.sqrt(rel_b[0] ** 2 + rel_b[1] ** 2 + rel_b[2] ** 2)
+    va = np.sqrt(rel_a[3] ** 2 + rel_a[4] ** 2 + rel_a[5] ** 2)
+    vb = np.sqrt(rel_b[3] ** 2 + rel_b[4] ** 2 + rel_b[5] ** 2)
+    if 0.5 * (da + db - (1.25 * max(va, vb) + 1.0) * h) - (error + 0.625 * h * error_v) > reach:
+        return True
+    return (min(va, vb) - error_v >= slow_speed
+            and _chord_bound(rel_a, rel_b, h) - (3.25 * error + 1.125 * h * error_v) > reach)
+
+
+@numba.njit(cache=True, inline="always")
+def _coarse_differs(p, coarse_error):
+    """Whether any maneuvered segment of plan p has a coarse lattice that differs from its own
+    (coarse_error (P, S, 2) nonzero)."""
+    differs = False
+    for s in range(1, coarse_error.shape[1]):
+        differs = differs or coarse_error[p, s, 0] > 0.0
+    return differs
+
+
+@numba.njit(cache=True)
+def _first_look(p, points, n_points, t, seg_t, nominal, expansion, mu, scratch, rows, times, bounds, prot, errors,
+                obj, flags, n_flags, step_of, j0, reach, slow_speed, rel_a, rel_b, mark):
+    """Drop the (object, step) pairs flags (N, K) / n_flags (N,) of plan p that :func:`_step` would
+    prune anyway, judged on the coarse lattice's states (cheap: a few nodes a segment) within that
+    lattice's error (``expansion``'s last entry, per segment, position and velocity), and return the
+    number of grid points points[:n_points] (ascending; kept in order) the remaining pairs need. The
+    steps that hold a burn and the grid's first and last are kept. prot (K, 6) gets the coarse states
+    and errors (K, 2) each point's error; mark (K,) is zero on entry and on return."""
+    coarse, coarse_error = expansion[8], expansion[9]
+    _expanded_at_points(p, points, n_points, t, seg_t, nominal, expansion, coarse, mu, scratch, rows, times, bounds,
+                        prot)
+    for s in range(seg_t.shape[1]):
+        for i in range(bounds[s], bounds[s + 1]):
+            errors[points[i], 0] = coarse_error[p, s, 0] if s else 0.0
+            errors[points[i], 1] = coarse_error[p, s, 1] if s else 0.0
+    last_step = t.shape[0] - 2
+    for n in range(n_flags.shape[0]):
+        kept = 0
+        for idx in range(n_flags[n]):
+            k = flags[n, idx]
+            keep = k == 0 or k == last_step
+            for j in range(j0, step_of.shape[0]):
+                keep = keep or step_of[j] == k
+            if not keep:
+                for i in range(6):
+                    rel_a[i] = obj[n, k, i] - prot[k, i]
+                    rel_b[i] = obj[n, k + 1, i] - prot[k + 1, i]
+                keep = not _prunable(rel_a, rel_b, t[k + 1] - t[k], max(errors[k, 0], errors[k + 1, 0]),
+                                     max(errors[k, 1], errors[k + 1, 1]), reach, slow_speed)
+            if keep:
+                flags[n, kept] = k
+                kept += 1
+                mark[k] = 1
+                mark[k + 1] = 1
+        n_flags[n] = kept
+    m = 0
+    for i in range(n_points):
+        k = points[i]
+        if mark[k]:
+            points[m] = k
+            m += 1
+            mark[k] = 0
+    return m
 
 
 @numba.njit(cache=True)
@@ -655,14 +734,20 @@ def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_po
     rel_b = np.empty(6)
     cf = np.empty((3, 4))
     step_of = np.empty(n_imp, dtype=np.int64)
+    errors = np.empty((n_grid if expansion is not None else 0, 2))
+    mark = np.zeros(n_grid, dtype=np.int8)
     for p in range(n_plans):
         j0 = _impulse_steps(t, imp_t[p], step_of)
         n_points = _plan_reach(p, t, imp_t, prot_pre, prot_post, mu, bound_scale, k_start, lower, lower_min,
                                step_order, gate + margin, coef, near, flags, n_flags, points)
         row = p if protected_given else 0
         if expansion is not None:
-            _expanded_at_points(p, points, n_points, t, seg_t, nominal, expansion, mu, scratch, rows, dt, bounds,
-                                prot[0])
+            if _coarse_differs(p, expansion[9]):  # a first look on the coarse lattice, then the lattice's own
+                n_points = _first_look(p, points, n_points, t, seg_t, nominal, expansion, mu, scratch, rows, dt,
+                                       bounds, prot[0], errors, obj, flags, n_flags, step_of, j0, gate + margin,
+                                       slow_speed, rel_a, rel_b, mark)
+            _expanded_at_points(p, points, n_points, t, seg_t, nominal, expansion, expansion[6], mu, scratch, rows,
+                                dt, bounds, prot[0])
         elif not protected_given:
             _protected_at_points(p, points, n_points, t, seg_state, seg_t, nominal, mu, dt, rows, states, bounds,
                                  prot[0])

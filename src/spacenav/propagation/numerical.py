@@ -656,6 +656,11 @@ class _ExpansionRows(NamedTuple):
     d0: np.ndarray  #: (B, 6)
     t0: np.ndarray  #: (B,) s
     lattice: np.ndarray  #: (B,) s
+    #: (B,) s: the coarse lattice of the screening's first look (the lattice itself where no coarser one
+    #: is cheaper) and (B, 2) the most its states can differ from the lattice's own, position (m) and
+    #: velocity (m/s) (0: the same); see NumericalPropagator._lattice
+    coarse: np.ndarray
+    coarse_error: np.ndarray
 
 
 def _middle_and_last(t: np.ndarray, t0: np.ndarray) -> np.ndarray:
@@ -881,7 +886,7 @@ class NumericalPropagator(KeplerPropagator):
         self._segments = (seg_state, rows)  # their y, d0 and reference states serve segment_states too
         shaped = [np.ascontiguousarray(x.reshape(n_plans, n_seg, *x.shape[1:])) for x in rows]
         return (self._grid[1], shaped[0], shaped[1], shaped[2], shaped[3], shaped[4], shaped[6],
-                expansion.DIFFERENCE_STEP)
+                expansion.DIFFERENCE_STEP, shaped[7], shaped[8])
 
     @property
     def _grid_step_s(self) -> float:
@@ -905,43 +910,60 @@ class NumericalPropagator(KeplerPropagator):
             phi0 = table0[index0[linear], 6:].reshape(-1, 6, 6)
             y[linear] = np.linalg.solve(phi0, d0[linear, :, None])[..., 0]
         beyond = linear.copy()
-        lattice = np.zeros(t0.size)
+        lattice, coarse, coarse_error = np.zeros(t0.size), np.zeros(t0.size), np.zeros((t0.size, 2))
         if tolerance_m > 0.0 and linear.any():
             rows = np.nonzero(linear)[0]
             size, periodic = self._beyond_first_order_size(full0[rows], d0[rows], t0[rows], samples[rows])
-            beyond[rows] = size * 2.0 > tolerance_m
-            lattice[rows] = self._lattice(full0[rows], size, periodic, samples[rows, 1] - t0[rows], tolerance_m)
-        return _ExpansionRows(y, linear, beyond, np.ascontiguousarray(full0), d0, t0, lattice)
+            beyond[rows] = size[:, 0] * 2.0 > tolerance_m
+            lattice[rows], coarse[rows], coarse_error[rows] = self._lattice(
+                full0[rows], size, periodic, samples[rows, 1] - t0[rows], tolerance_m)
+            coarse_error[~beyond] = 0.0  # no higher-order terms: the same states on any lattice
+        return _ExpansionRows(y, linear, beyond, np.ascontiguousarray(full0), d0, t0, lattice, coarse, coarse_error)
 
     def _lattice(self, reference0: np.ndarray, size: np.ndarray, periodic: np.ndarray, span_s: np.ndarray,
-                 tolerance_m: float) -> np.ndarray:
+                 tolerance_m: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The lattice step (B,) s at whose nodes the screening may compute the higher-order terms of
-        rows whose largest size is ``size`` (B,) m over ``span_s`` (B,) s, ``periodic`` (B,) m the
-        amplitude of their orbital-period part (:meth:`_beyond_first_order_size`), and interpolate
-        linearly between (:func:`spacenav.core.expansion.expand_times`; 0: at every time), the error
-        kept below half the tolerance. Their secular part grows about as the square of the time
-        (faster, for large burns, by the third-order terms): its interpolation errs by at most
-        ``3 size / 4 (h / span)^2`` over h s. The periodic part, at up to twice the orbital rate n,
-        errs by ``A (2 n h)^2 / 8`` (n h up to 0.5 rad) or, over any h, by at most 2 A: where that is
-        within the tolerance the lattice is coarse (span / ``_COARSE_NODES``), else fine. A lattice
-        finer than two grid steps is no cheaper than every time."""
+        rows whose largest size is ``size`` (B, 2) (position m, velocity m/s) over ``span_s`` (B,) s,
+        ``periodic`` (B, 2) the amplitude of their orbital-period part
+        (:meth:`_beyond_first_order_size`), and interpolate linearly between
+        (:func:`spacenav.core.expansion.expand_times`; 0: at every time), the position error kept below
+        half the tolerance. Their secular part grows about as the square of the time (faster, for large
+        burns, by the third-order terms): its interpolation errs by at most ``3 size / 4 (h / span)^2``
+        over h s. The periodic part, at up to twice the orbital rate n, errs by ``A (2 n h)^2 / 8``
+        (n h up to 0.5 rad) or, over any h, by at most 2 A: where that is within the tolerance the
+        lattice is coarse (span / ``_COARSE_NODES``), else fine. A lattice finer than two grid steps
+        is no cheaper than every time.
+
+        Also the screening's first look (:func:`spacenav.core.distance_minima.screen_reachable`): the
+        coarse lattice (B,) s of the rows whose own is fine (elsewhere their own), and the most (B, 2)
+        its states can differ from the fine lattice's, position (m) and velocity (m/s): the coarse
+        lattice's error bound above plus the fine one's (half the tolerance; for the velocity the
+        coarse bound again); 0 where the two are the same."""
         mean_motion = _mean_motion(reference0, self.mu)
         budget = 0.5 * tolerance_m
         coarse = np.maximum(span_s, 0.0) / _COARSE_NODES
-        coarse_ok = 2.0 * periodic + 0.75 * size / _COARSE_NODES**2 <= budget
+        coarse_bound = 2.0 * periodic + 0.75 * size / _COARSE_NODES**2  # (B, 2)
+        coarse_ok = coarse_bound[:, 0] <= budget
+        amplitude = np.maximum(periodic[:, 0], 1e-300)
         with np.errstate(divide="ignore"):
-            fine = np.minimum(np.sqrt(8.0 * budget / np.maximum(periodic, 1e-300)) / 2.0, 0.5) / mean_motion
-        fine = np.minimum(fine, np.maximum(span_s, 0.0) * np.sqrt(budget / (0.75 * np.maximum(size, 1e-300))))
+            fine = np.minimum(np.sqrt(8.0 * budget / amplitude) / 2.0, 0.5) / mean_motion
+        fine = np.minimum(fine, np.maximum(span_s, 0.0) * np.sqrt(budget / (0.75 * np.maximum(size[:, 0], 1e-300))))
         step = np.where(coarse_ok, np.maximum(coarse, fine), fine)
         grid = self._grid_step_s
-        return np.where(step >= 2.0 * (grid if np.isfinite(grid) else 0.0), step, 0.0)
+        shortest = 2.0 * (grid if np.isfinite(grid) else 0.0)
+        step = np.where(step >= shortest, step, 0.0)
+        differs = ~coarse_ok & (coarse >= shortest)
+        error = np.stack([coarse_bound[:, 0] + budget, 2.0 * coarse_bound[:, 1]], axis=1)
+        error[~differs] = 0.0
+        return step, np.where(differs, coarse, step), error
 
     def _beyond_first_order_size(self, ref0, d0, t0, samples) -> tuple[np.ndarray, np.ndarray]:
         """Two-body dynamics' terms beyond first order (:func:`spacenav.core.expansion.beyond_first_order`)
-        of each row: their largest size (B,) m at its two sample times (B, 2) s and at eight times over
-        the orbit before the last, and the amplitude (B,) m of their orbital-period part, the largest
-        departure of their RTN components from a straight line over that orbit (the whole span when it
-        is shorter), times ``_PERIODIC_SAFETY`` (eight samples may fall beside its peaks)."""
+        of each row: their largest size (B, 2) (position m, velocity m/s) at its two sample times (B, 2)
+        s and at eight times over the orbit before the last, and the amplitude (B, 2) of their
+        orbital-period part, the largest departure of their RTN components from a straight line over
+        that orbit (the whole span when it is shorter), times ``_PERIODIC_SAFETY`` (eight samples may
+        fall beside its peaks)."""
         period = 2.0 * np.pi / _mean_motion(ref0, self.mu)
         last = samples[:, 1]
         first = np.maximum(t0, last - period)
@@ -949,14 +971,16 @@ class NumericalPropagator(KeplerPropagator):
         times = np.concatenate([samples[:, :1], orbit], axis=1)  # (the orbit's last sample is the last time)
         ref = self.protected.states(times.ravel()).reshape(*times.shape, 6)
         beyond = expansion.beyond_first_order(ref0, d0, t0, times, ref, self.mu)
-        size = np.linalg.norm(beyond[..., :3], axis=-1).max(axis=1)
-        f = np.einsum("btij,btj->bti", frames.rtn_basis(ref[:, 1:, :3], ref[:, 1:, 3:]), beyond[:, 1:, :3])
+        parts = beyond.reshape(*beyond.shape[:2], 2, 3)  # position, velocity
+        size = np.linalg.norm(parts, axis=-1).max(axis=1)
+        f = np.einsum("btij,btpj->btpi", frames.rtn_basis(ref[:, 1:, :3], ref[:, 1:, 3:]), parts[:, 1:])
         x = orbit - orbit.mean(axis=1, keepdims=True)
         spread = np.sum(x * x, axis=1)
         with np.errstate(invalid="ignore", divide="ignore"):  # a line through the orbit's samples, per component
-            slope = np.where(spread[:, None] > 0.0, np.einsum("bt,btc->bc", x, f) / spread[:, None], 0.0)
-        residual = f - f.mean(axis=1, keepdims=True) - x[..., None] * slope[:, None, :]
-        periodic = np.abs(residual).max(axis=(1, 2))
+            slope = np.where(spread[:, None, None] > 0.0, np.einsum("bt,btpc->bpc", x, f) / spread[:, None, None],
+                             0.0)
+        residual = f - f.mean(axis=1, keepdims=True) - x[..., None, None] * slope[:, None]
+        periodic = np.abs(residual).max(axis=(1, 3))
         return size, _PERIODIC_SAFETY * periodic
 
     def _integrate(self, states: np.ndarray, t0: np.ndarray, t: np.ndarray) -> np.ndarray:
