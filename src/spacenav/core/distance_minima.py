@@ -708,7 +708,9 @@ def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_po
     holds them at the points :func:`reachable_points` marks (another propagator's trajectories,
     whose deviation from the unmaneuvered one the two-body bound times ``bound_scale`` covers). With
     ``expansion`` (the numerical propagator's ``screening_expansion``) they are computed here by
-    that expansion (:func:`_expanded_at_points`), into the scratch ``prot`` (1, K, 6).
+    that expansion (:func:`_expanded_at_points`), into the scratch ``prot`` (1, K, 6); where a
+    segment's lattice is finer than its coarse one, a first look on the coarse lattice drops the
+    pairs the screening would prune anyway (:func:`_first_look`), so the candidates are the same.
 
     Parameters as :func:`screen`, and: seg_state (P, M + 1, 6) and seg_t (P, M + 1) the segment
     start states and times (s); nominal (K, 6) the unmaneuvered protected grid states; lower

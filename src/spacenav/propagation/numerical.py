@@ -873,7 +873,8 @@ class NumericalPropagator(KeplerPropagator):
         the states at the grid points it reads (:func:`spacenav.core.distance_minima.screen_reachable`
         with ``expansion``): (the reference on the grid (K, 42), then per plan and segment (P, S) y,
         linear, beyond, reference0, d0, lattice as :func:`spacenav.core.expansion.expand_times` takes
-        them, the difference step) for segments from seg_state (P, S, 6) at seg_t (P, S) s
+        them, the difference step, then the coarse lattice (P, S) s and its error (P, S, 2) of the
+        screening's first look, :meth:`_lattice`) for segments from seg_state (P, S, 6) at seg_t (P, S) s
         (the first, before any burn, unused), within ``tolerance_m`` of :meth:`propagate` as
         :meth:`screening_states`. None without a kept grid (:meth:`prepare_grid`)."""
         if self._grid is None or self._integrated is not None:
