@@ -531,7 +531,7 @@ def test_screening_states_stay_within_their_tolerance(eccentric):
             assert np.nanmax(error) <= tolerance, (size, tolerance, np.nanmax(error))
         # the screening's first look: its coarse lattice's states within its stated error of the lattice's own
         rows = prop._expansion_rows(burned, t0, _middle_and_last(grid, t0), 74.0)
-        table, index, _ = prop._reference_at_unique_times(grid, transition=True)
+        table, index, _ = prop._reference_at(grid, transition=True)
         own, coarse = (np.empty((*grid.shape, 6)) for _ in range(2))
         for lattice, out in ((rows.lattice, own), (rows.coarse, coarse)):
             expansion.expanded_states(table, np.ascontiguousarray(index), np.ascontiguousarray(grid), *rows[:6],
@@ -589,6 +589,35 @@ def test_screening_first_look_keeps_every_candidate(monkeypatch):
         np.testing.assert_allclose(with_f, without_f, rtol=0.0, atol=1e-3)  # (a node's Kepler solution
         # starts from the node before it, which may be another: its rounding moves a state by ~0.1 mm)
     assert looked[-1], looked  # the first look ran for the largest burns
+
+
+def test_compiled_tca_refinement_matches_the_propagators_states(monkeypatch):
+    """The compiled TCA refinement (``spacenav.core.tca.refine_expanded``, Horner's rule and the
+    expansion inside the Newton loop) finds the approaches the refinement on
+    ``Propagator.segment_states`` finds (burns of 0.01-1 m/s over a week): the same passes, TCAs
+    within 1 us and misses within 1 mm; its terms are refused outside the integrated interval."""
+    from spacenav.engine import PlanBatch
+    from spacenav.generator import generate_situation
+
+    sit = generate_situation(np.random.default_rng(3), 8, propagator="numerical")
+    sit = dataclasses.replace(sit, end_mjd2000=sit.start_mjd2000 + 7.0)
+    env = Environment(sit)
+    prop = env.propagator
+    rng = np.random.default_rng(8)
+    lo = sit.maneuver_window[0]
+    epochs = np.sort(lo + rng.uniform(0.0, 1.0, (120, 2)), axis=1)
+    plans = PlanBatch(epochs, rng.choice([0.01, 0.1, 1.0], (120, 1, 1)) * rng.uniform(-1.0, 1.0, (120, 2, 3)))
+    compiled = env.evaluate(plans)
+    seg_state, seg_t = np.zeros((1, 1, 6)), np.zeros((1, 1))
+    assert prop.refinement_terms(seg_state, seg_t, 0.0, sit.duration_s) is not None
+    assert prop.refinement_terms(seg_state, seg_t, prop.protected.start_s - 1.0, sit.duration_s) is None
+    monkeypatch.setattr(prop, "refinement_terms", lambda *args: None)
+    python = env.evaluate(plans)
+    assert compiled.approach_plan.size > 100
+    for key in ("approach_plan", "approach_object", "approach_kind"):
+        np.testing.assert_array_equal(getattr(compiled, key), getattr(python, key))
+    np.testing.assert_allclose(compiled.approach_tca_s, python.approach_tca_s, rtol=0.0, atol=1e-6)
+    np.testing.assert_allclose(compiled.approach_miss_m, python.approach_miss_m, rtol=0.0, atol=1e-3)
 
 
 @pytest.mark.parametrize("name", ["a_leo500_j2", "b_leo500_j6", "c_iss450_j6_drag", "d_sso700_j6_drag",

@@ -22,7 +22,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from .frames import from_rtn, rtn_difference
+from .frames import _rtn_rows, from_rtn, rtn_difference
 from .kepler import _propagate_one
 
 #: relative size of the central difference that gives two-body dynamics' first-order deviation
@@ -150,3 +150,78 @@ def beyond_first_order(reference0: np.ndarray, d0: np.ndarray, t0: np.ndarray, t
                     np.ascontiguousarray(d0, dtype=float), np.ascontiguousarray(t0, dtype=float), float(mu),
                     DIFFERENCE_STEP, np.zeros(n_rows), out)
     return out - table.reshape(n_rows, n_times, 6)
+
+
+@numba.njit(cache=True)
+def higher_order_extent(beyond, reference, t):
+    """How large higher-order terms beyond (B, T, 6) are at times t (B, T) s, ``reference`` (B, T, 6)
+    the reference states there, and how large their orbital-period part is over t[:, 1:] (an
+    orbit's samples): (size (B, 2), the largest |position| (m) and |velocity| (m/s) over all T;
+    periodic (B, 2), the largest departure of their RTN components (the reference's axes) from a
+    least-squares line in time over t[:, 1:], position and velocity)."""
+    n_rows, n_times = t.shape
+    size = np.zeros((n_rows, 2))
+    periodic = np.zeros((n_rows, 2))
+    q = np.empty((3, 3))
+    f = np.empty((n_times, 6))
+    for b in range(n_rows):
+        for j in range(n_times):
+            for part in range(2):
+                c = 3 * part
+                norm = np.sqrt(beyond[b, j, c] ** 2 + beyond[b, j, c + 1] ** 2 + beyond[b, j, c + 2] ** 2)
+                size[b, part] = max(size[b, part], norm)
+        mean_t = 0.0
+        for j in range(1, n_times):
+            mean_t += t[b, j]
+            _rtn_rows(reference[b, j], q)
+            for part in range(2):
+                c = 3 * part
+                for i in range(3):
+                    f[j, c + i] = (q[i, 0] * beyond[b, j, c] + q[i, 1] * beyond[b, j, c + 1]
+                                   + q[i, 2] * beyond[b, j, c + 2])
+        mean_t /= n_times - 1
+        spread = 0.0
+        for j in range(1, n_times):
+            spread += (t[b, j] - mean_t) ** 2
+        for c in range(6):
+            mean_f = 0.0
+            moment = 0.0
+            for j in range(1, n_times):
+                mean_f += f[j, c]
+                moment += (t[b, j] - mean_t) * f[j, c]
+            mean_f /= n_times - 1
+            slope = moment / spread if spread > 0.0 else 0.0
+            for j in range(1, n_times):
+                departure = abs(f[j, c] - mean_f - (t[b, j] - mean_t) * slope)
+                periodic[b, c // 3] = max(periodic[b, c // 3], departure)
+    return size, periodic
+
+
+@numba.njit(cache=True)
+def lattice_steps(mean_motion, size, periodic, span, budget, shortest, coarse_nodes):
+    """The lattice steps of the numerical propagator's screening (the rule is in
+    ``NumericalPropagator._lattice``) for B rows: mean motion (B,) rad/s, the higher-order terms'
+    size and orbital-period amplitude (B, 2) (position m, velocity m/s), their span (B,) s, the
+    position error allowed (m), the shortest useful step (s) and the coarse lattice's nodes. Returns
+    (the step (B,) s, 0 for every time; the first look's coarse step (B,) s; its error (B, 2), m and
+    m/s, 0 where the two lattices are the same)."""
+    n_rows = mean_motion.shape[0]
+    step = np.empty(n_rows)
+    coarse_step = np.empty(n_rows)
+    error = np.zeros((n_rows, 2))
+    for b in range(n_rows):
+        span_b = max(span[b], 0.0)
+        coarse = span_b / coarse_nodes
+        bound_r = 2.0 * periodic[b, 0] + 0.75 * size[b, 0] / coarse_nodes**2
+        bound_v = 2.0 * periodic[b, 1] + 0.75 * size[b, 1] / coarse_nodes**2
+        coarse_ok = bound_r <= budget
+        fine = min(np.sqrt(8.0 * budget / max(periodic[b, 0], 1e-300)) / 2.0, 0.5) / mean_motion[b]
+        fine = min(fine, span_b * np.sqrt(budget / (0.75 * max(size[b, 0], 1e-300))))
+        own = max(coarse, fine) if coarse_ok else fine
+        step[b] = own if own >= shortest else 0.0
+        coarse_step[b] = step[b]
+        if not coarse_ok and coarse >= shortest:  # the first look's lattice differs
+            coarse_step[b] = coarse
+            error[b, 0] = bound_r + budget
+            error[b, 1] = 2.0 * bound_v
+    return step, coarse_step, error

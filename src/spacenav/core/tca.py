@@ -1,20 +1,34 @@
-"""Exact times of closest approach of two-body trajectories, one compiled loop (unit-free: s, m, m/s).
+"""Exact times of closest approach, one compiled loop (unit-free: s, m, m/s).
 
 The engine's TCA refinement (``Environment._refine``: safeguarded Newton on the range-rate function
-f = dr . dv, f' = |dv|^2 + dr . da, from the screening kernel's bracket) for the case where the
-protected object and every other object move on Kepler orbits: the same steps, candidate by
-candidate, each state propagated from one close to the TCA (the protected one from its segment's
-start to the first guess, the other object from its grid state before it) instead of from the
-segment's start at every step, so each Newton step costs two short Kepler solves.
+f = dr . dv, f' = |dv|^2 + dr . da, from the screening kernel's bracket), candidate by candidate,
+for two kinds of trajectories:
+
+- :func:`refine_two_body`: the protected object and every other object on Kepler orbits; each state
+  propagated from one close to the TCA (the protected one from its segment's start to the first
+  guess, the other object from its grid state before it) instead of from the segment's start at
+  every step, so each Newton step costs two short Kepler solves;
+- :func:`refine_expanded`: numerically integrated trajectories (the numerical propagator): the
+  other object's state by Horner's rule on its Taylor steps, the protected one by the expansion of
+  :mod:`spacenav.core.expansion` around its reference (Horner's rule for the reference and its
+  transition matrix, four Kepler solves for the higher-order terms).
+
+Both run the same Newton steps: the helpers take a candidate's ``source`` of states, a tuple that
+:func:`_states_at` reads one way or the other. The accelerations in f' are two-body (f' only steers
+Newton's steps; the TCA is the root of f of the states themselves).
 """
 
 from __future__ import annotations
 
 import numba
 import numpy as np
+from numba.core import types
+from numba.extending import overload
 
 from .distance_minima import KIND_BRACKET
+from .expansion import expand_times, expansion_scratch
 from .kepler import _orbit_constants, _propagate_one, _state_near
+from .taylor_series import _value_at
 
 #: samples of the true f across a grid step when the bracket does not hold a zero of it
 BRACKET_SAMPLES = 65
@@ -34,13 +48,64 @@ def _state_or_copy(s0, k, dt, mu, out):
         _state_near(s0[:3], s0[3:], k, dt, mu, out, 0)
 
 
-@numba.njit(cache=True, inline="always")
-def _range_rate(p0, kp, tp, o0, ko, to, t, mu, p, o):
-    """f = dr . dv and f' = |dv|^2 + dr . da at time t: the protected state p[0] propagated from
-    p0 (6,) given at tp (Kepler constants kp), the other o[0] from o0 at to (constants ko); a state
-    given at t itself is copied (what the propagation over dt = 0 gives, bit for bit)."""
+def _states_at(source, t, mu, p, o):
+    """The protected state into p[0] and the other object's into o[0] (6,) at time t (s) from a
+    candidate's ``source``: compiled only (:func:`_kepler_states` or :func:`_expanded_states`,
+    chosen by the source's kind)."""
+    raise NotImplementedError("compiled only")
+
+
+def _kepler_states(source, t, mu, p, o):
+    """``source`` = (p0, kp, tp, o0, ko, to): the protected state propagated from p0 (6,) given at
+    tp s (its Kepler constants kp), the other from o0 at to (constants ko); a state given at t
+    itself is copied (what the propagation over dt = 0 gives, bit for bit)."""
+    p0, kp, tp, o0, ko, to = source
     _state_or_copy(p0, kp, t - tp, mu, p)
     _state_or_copy(o0, ko, t - to, mu, o)
+
+
+def _expanded_states(source, t, mu, p, o):
+    """``source`` = (reference, segment, other, scratch): reference = the protected reference's
+    Taylor steps (coefficients (order + 1, S, 42) of the state and row-major transition matrix, t0
+    (S,), lo (S,), start, end, epoch, the state at the epoch (6,)); segment = (y, linear, reference0,
+    d0, t0) of the candidate's segment as :func:`spacenav.core.expansion.expand_times` takes them
+    (higher-order terms wherever there is a deviation, at every time); other = (coefficients, t0,
+    lo, first, start, end, epoch, state0, k) the objects' steps side by side as
+    :func:`spacenav.core.taylor_series.evaluate_many` takes them, and the object's number k;
+    scratch = (table (1, 42), index (1,), times (1,), expansion scratch, difference step)."""
+    reference, segment, other, scratch = source
+    coefficients, t0s, los, start, end, epoch, state0 = reference
+    table, index, times, work, step = scratch
+    if t == epoch:
+        for i in range(6):
+            table[0, i] = state0[i]
+        for i in range(36):
+            table[0, 6 + i] = 1.0 if i % 7 == 0 else 0.0
+    elif _value_at(coefficients, t0s, los, 0, los.shape[0], start, end, t, table[0]):
+        table[0, :] = np.nan  # outside the integrated interval (the engine checks before)
+    y, linear, reference0, d0, seg_t0 = segment
+    times[0] = t
+    expand_times(table, index, times, index, 1, y, linear, linear, reference0, d0, seg_t0, mu, step, 0.0, work, p)
+    o_coefficients, o_t0, o_lo, first, o_start, o_end, o_epoch, o_state0, k = other
+    if t == o_epoch[k]:
+        for i in range(6):
+            o[0, i] = o_state0[k, i]
+    elif _value_at(o_coefficients, o_t0, o_lo, first[k], first[k + 1], o_start[k], o_end[k], t, o[0]):
+        o[0, :] = np.nan
+
+
+@overload(_states_at, jit_options={"cache": True})
+def _states_at_overload(source, t, mu, p, o):
+    if isinstance(source.types[0], types.BaseTuple):  # (reference, segment, other, scratch)
+        return _expanded_states
+    return _kepler_states
+
+
+@numba.njit(cache=True, inline="always")
+def _range_rate(source, t, mu, p, o):
+    """f = dr . dv and f' = |dv|^2 + dr . da at time t (s), the states from ``source``
+    (:func:`_states_at`) into p[0] and o[0], the accelerations two-body."""
+    _states_at(source, t, mu, p, o)
     rp = np.sqrt(p[0, 0] ** 2 + p[0, 1] ** 2 + p[0, 2] ** 2)
     ro = np.sqrt(o[0, 0] ** 2 + o[0, 1] ** 2 + o[0, 2] ** 2)
     gp = mu / (rp * rp * rp)
@@ -56,11 +121,11 @@ def _range_rate(p0, kp, tp, o0, ko, to, t, mu, p, o):
 
 
 @numba.njit(cache=True)
-def _free_newton(p0, kp, tp, o0, ko, to, lo, hi, t, mu, tolerance, p, o, t_out, c):
+def _free_newton(source, lo, hi, t, mu, tolerance, p, o, t_out, c):
     """Newton steps on f from t while they stay in [lo, hi] with f' > 0 (at most ``FREE_STEPS``).
     Converged (a step below the tolerance): t_out[c] = the last t, its states in p, o, True."""
     for _ in range(FREE_STEPS):
-        f, fp = _range_rate(p0, kp, tp, o0, ko, to, t, mu, p, o)
+        f, fp = _range_rate(source, t, mu, p, o)
         if not fp > 0.0:
             return False
         step = f / fp
@@ -98,17 +163,17 @@ def _states_near_guess(plan_c, obj_c, seg_c, t, seg_state, seg_t, t_grid, obj_gr
 
 
 @numba.njit(cache=True)
-def _sampled_bracket(p0, kp, tp, o0, ko, to, sa, sb, guess, a, b, t, mu, p, o):
+def _sampled_bracket(source, sa, sb, guess, a, b, t, mu, p, o):
     """The true f sampled at BRACKET_SAMPLES points across the (sub-)step [sa, sb] (s): the
     bracket of its upward zero nearest the guess (s) and that bracket's centre as the new guess.
     Returns (found, lo, hi, guess) in s; a, b, t unchanged when there is none. States as
     :func:`_range_rate` takes them."""
     best = np.inf
     t_prev = sa
-    f_prev, _ = _range_rate(p0, kp, tp, o0, ko, to, sa, mu, p, o)
+    f_prev, _ = _range_rate(source, sa, mu, p, o)
     for j in range(1, BRACKET_SAMPLES):
         t_next = sa + (sb - sa) * (j / (BRACKET_SAMPLES - 1))
-        f_next, _ = _range_rate(p0, kp, tp, o0, ko, to, t_next, mu, p, o)
+        f_next, _ = _range_rate(source, t_next, mu, p, o)
         if f_prev < 0.0 and f_next >= 0.0:
             centre = 0.5 * (t_prev + t_next)
             if abs(centre - guess) < best:
@@ -119,14 +184,14 @@ def _sampled_bracket(p0, kp, tp, o0, ko, to, sa, sb, guess, a, b, t, mu, p, o):
 
 
 @numba.njit(cache=True)
-def _bracketed_newton(p0, kp, tp, o0, ko, to, a, b, t, mu, tolerance, p, o):
+def _bracketed_newton(source, a, b, t, mu, tolerance, p, o):
     """Newton steps on f from t (s) kept inside the bracket [a, b] (s), which shrinks as f's sign
     is seen, bisection when one leaves (at most MAX_STEPS). Returns (converged, t): converged at t
     when a Newton step is below the tolerance (s), f is zero or the bracket is narrower than the
     tolerance; the states at t are then in p, o."""
     done = False
     for _ in range(MAX_STEPS):
-        f, fp = _range_rate(p0, kp, tp, o0, ko, to, t, mu, p, o)
+        f, fp = _range_rate(source, t, mu, p, o)
         if f < 0.0:
             a = t
         if f > 0.0:
@@ -142,23 +207,38 @@ def _bracketed_newton(p0, kp, tp, o0, ko, to, a, b, t, mu, tolerance, p, o):
 
 
 @numba.njit(cache=True)
-def _safeguarded_search(p0, kp, tp, o0, ko, to, a, b, t, guess, sa, sb, mu, tolerance, p, o):
+def _safeguarded_search(source, a, b, t, guess, sa, sb, mu, tolerance, p, o):
     """The TCA (s) of one candidate by the safeguarded search from t (s): the bracket [a, b] (s)
     checked (when it holds no zero of the true f, the upward zero across the (sub-)step [sa, sb]
     nearest the screening's guess, s, is bracketed), then :func:`_bracketed_newton`. Returns (a
     true minimum was bracketed, TCA); the states at the TCA are in p, o."""
     valid = True
-    f_a, _ = _range_rate(p0, kp, tp, o0, ko, to, a, mu, p, o)
-    f_b, _ = _range_rate(p0, kp, tp, o0, ko, to, b, mu, p, o)
+    f_a, _ = _range_rate(source, a, mu, p, o)
+    f_b, _ = _range_rate(source, b, mu, p, o)
     if not (f_a < 0.0 and f_b >= 0.0):
-        valid, a, b, t = _sampled_bracket(p0, kp, tp, o0, ko, to, sa, sb, guess, a, b, t, mu, p, o)
+        valid, a, b, t = _sampled_bracket(source, sa, sb, guess, a, b, t, mu, p, o)
     t = min(max(t, a), b)
     done = False
     if valid:
-        done, t = _bracketed_newton(p0, kp, tp, o0, ko, to, a, b, t, mu, tolerance, p, o)
+        done, t = _bracketed_newton(source, a, b, t, mu, tolerance, p, o)
     if not done:
-        _range_rate(p0, kp, tp, o0, ko, to, t, mu, p, o)
+        _range_rate(source, t, mu, p, o)
     return valid, t
+
+
+@numba.njit(cache=True)
+def _refine_one(source, kind, a, b, t, guess, sa, sb, mu, tolerance, p, o, t_out, c):
+    """One candidate's TCA (s) from its bracket [a, b], first guess t (clipped into the bracket for
+    a bracket) and the screening's guess (s), its (sub-)step [sa, sb] (s) and its states' source:
+    an exact minimum (start, end, impulse) taken as given, else free Newton steps
+    (:func:`_free_newton`), else the safeguarded search (:func:`_safeguarded_search`). Returns
+    (a true minimum, the TCA); the states there in p, o; t_out (C,) scratch at c."""
+    if kind != KIND_BRACKET:
+        _range_rate(source, t, mu, p, o)
+        return True, t
+    if _free_newton(source, a, b, t, mu, tolerance, p, o, t_out, c):
+        return True, t_out[c]
+    return _safeguarded_search(source, a, b, t, guess, sa, sb, mu, tolerance, p, o)
 
 
 @numba.njit(cache=True)
@@ -184,20 +264,51 @@ def refine_two_body(plan, obj, seg, kind, lo, hi, guess, step_a, step_b, seg_sta
             t = min(max(t, a), b)
         valid[c], kp, ko, to = _states_near_guess(plan[c], obj[c], seg[c], t, seg_state, seg_t, t_grid, obj_grid, h,
                                                   mu, dt1, p, p0, o0)
-        tp = t
         if not valid[c]:  # not elliptic (an escape burn): NaN states, as the propagator gives
             t_out[c] = t
             p_out[c, :] = np.nan
             o_out[c, :] = np.nan
             continue
-        if kind[c] != KIND_BRACKET:  # an exact minimum (start, end, impulse)
-            _range_rate(p0, kp, tp, o0, ko, to, t, mu, p, o)
-        elif not _free_newton(p0, kp, tp, o0, ko, to, a, b, t, mu, tolerance, p, o, t_out, c):
-            valid[c], t = _safeguarded_search(p0, kp, tp, o0, ko, to, a, b, t, guess[c], step_a[c], step_b[c], mu,
-                                              tolerance, p, o)
-        else:
-            t = t_out[c]
-        t_out[c] = t
+        valid[c], t_out[c] = _refine_one((p0, kp, t, o0, ko, to), kind[c], a, b, t, guess[c], step_a[c], step_b[c],
+                                         mu, tolerance, p, o, t_out, c)
+        for i in range(6):
+            p_out[c, i] = p[0, i]
+            o_out[c, i] = o[0, i]
+
+
+@numba.njit(cache=True)
+def refine_expanded(plan, obj, seg, kind, lo, hi, guess, step_a, step_b, n_seg, reference, segments, others, mu,
+                    step, tolerance, t_out, p_out, o_out, valid):
+    """:func:`refine_two_body` for numerically integrated trajectories (the module text).
+
+    plan, obj, seg, kind, lo, hi, guess, step_a, step_b : (C,) as :func:`refine_two_body` takes them.
+    n_seg : segments per plan S; segment ``plan * S + seg`` of ``segments``.
+    reference : the protected reference's Taylor steps (coefficients (order + 1, S', 42), t0 (S',),
+        lo (S',), start, end, epoch s, its state there (6,)).
+    segments : (y, linear, reference0, d0, t0) (P S, ...) as :func:`spacenav.core.expansion.expand_times`
+        takes them per segment.
+    others : the other objects' Taylor steps side by side, as
+        :func:`spacenav.core.taylor_series.evaluate_many` takes them (coefficients, t0, lo, first,
+        start, end, epoch, state0).
+    mu (m^3/s^2), step : the central difference's relative step
+        (:data:`spacenav.core.expansion.DIFFERENCE_STEP`), tolerance (s).
+    Writes t_out (C,), p_out and o_out (C, 6), valid (C,) (False: no true minimum in the step). A
+    time outside an integrated interval gives NaN states (the caller keeps candidates inside).
+    """
+    p = np.empty((1, 6))
+    o = np.empty((1, 6))
+    scratch = (np.empty((1, 42)), np.zeros(1, dtype=np.int64), np.empty(1), expansion_scratch(1), step)
+    y, linear, reference0, d0, seg_t0 = segments
+    o_coefficients, o_t0, o_lo, first, o_start, o_end, o_epoch, o_state0 = others
+    for c in range(plan.shape[0]):
+        a, b, t = lo[c], hi[c], guess[c]
+        if kind[c] == KIND_BRACKET:
+            t = min(max(t, a), b)
+        r = plan[c] * n_seg + seg[c]
+        source = (reference, (y[r], linear[r], reference0[r], d0[r], seg_t0[r]),
+                  (o_coefficients, o_t0, o_lo, first, o_start, o_end, o_epoch, o_state0, obj[c]), scratch)
+        valid[c], t_out[c] = _refine_one(source, kind[c], a, b, t, guess[c], step_a[c], step_b[c], mu, tolerance, p,
+                                         o, t_out, c)
         for i in range(6):
             p_out[c, i] = p[0, i]
             o_out[c, i] = o[0, i]

@@ -698,6 +698,10 @@ class Environment:
         """
         if self._two_body_throughout:
             return self._refine_two_body(cand_i, cand_f, seg_state, seg_t)
+        terms = self.propagator.refinement_terms(seg_state, seg_t, float(cand_f[:, 4].min()),
+                                                 float(cand_f[:, 5].max())) if len(cand_i) else None
+        if terms is not None:
+            return self._refine_expanded(cand_i, cand_f, seg_t, terms)
         n = len(cand_i)
         plan, obj, seg, kind = cand_i.T
         lo = cand_f[:, 0].copy()
@@ -732,6 +736,18 @@ class Environment:
         cols = [np.ascontiguousarray(c) for c in (*cand_i.T, *cand_f[:, [0, 1, 2, 4, 5]].T)]
         tca_kernel.refine_two_body(*cols, seg_state, seg_t, self.t_grid, self.object_grid,
                                    self.situation.model.mu, _TCA_TOLERANCE_S, t, p_state, o_state, valid)
+        return t, p_state, o_state, valid
+
+    def _refine_expanded(self, cand_i, cand_f, seg_t, terms):
+        """:meth:`_refine` for numerically integrated trajectories: one compiled loop
+        (:func:`spacenav.core.tca.refine_expanded`) on the propagator's ``refinement_terms``."""
+        n = len(cand_i)
+        t, p_state, o_state = np.empty(n), np.empty((n, 6)), np.empty((n, 6))
+        valid = np.empty(n, dtype=bool)
+        cols = [np.ascontiguousarray(c) for c in (*cand_i.T, *cand_f[:, [0, 1, 2, 4, 5]].T)]
+        reference, segments, others, step = terms
+        tca_kernel.refine_expanded(*cols, seg_t.shape[1], reference, segments, others, self.situation.model.mu,
+                                   step, _TCA_TOLERANCE_S, t, p_state, o_state, valid)
         return t, p_state, o_state, valid
 
     @staticmethod
@@ -940,8 +956,9 @@ class Environment:
 
     def _deviations(self, seg_state, seg_t) -> np.ndarray:
         """Final osculating elements minus the unmaneuvered ones at the end, angles wrapped."""
-        final = self.propagator.propagate(seg_state[:, -1], seg_t[:, -1],
-                                          np.full((seg_t.shape[0], 1), self.duration_s))[:, 0]
+        n_plans, n_seg = seg_t.shape  # (the last segments' terms, as the TCA refinement's)
+        final = self.propagator.segment_states(seg_state, seg_t, np.arange(n_plans), np.full(n_plans, n_seg - 1),
+                                               np.full(n_plans, self.duration_s))
         return self.end_deviations(final)
 
     def end_deviations(self, final: np.ndarray) -> np.ndarray:

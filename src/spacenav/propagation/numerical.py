@@ -78,7 +78,7 @@ from ..constants import (
     MAX_GRAVITY_DEGREE,
     SECONDS_PER_DAY,
 )
-from ..core import expansion, frames, taylor_series
+from ..core import expansion, taylor_series
 from ..core.frames import TT_MINUS_UTC_S, tod_to_eme2000_matrix
 from ..epochs import JD_MJD2000, julian_date_split, mjd2000_to_iso
 from ..errors import ScenarioError
@@ -792,24 +792,24 @@ class NumericalPropagator(KeplerPropagator):
         t = np.asarray(t, dtype=float)
         self._grid = (t.copy(), self.protected.full_states(t))
 
-    def _reference_at_unique_times(self, t: np.ndarray,
+    def _reference_at(self, t: np.ndarray,
                                    transition: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The protected object's unmaneuvered state and transition matrix from its epoch at the
         finite times of t (...,) s: (states (U, 42), each time's row (...,) in them, which times are
         finite (...,)). The kept grid's rows when every time is on it (:meth:`prepare_grid`); else
-        each distinct time evaluated once (plans share their grid times), without ``transition``
-        the state alone (U, 6)."""
+        each finite time evaluated (Horner's rule: cheaper than finding the distinct ones), without
+        ``transition`` the state alone (U, 6)."""
         finite = np.isfinite(t)
         index = np.zeros(t.shape, dtype=np.intp)
+        times = t[finite]
         if self._grid is not None:
             grid_t, grid_full = self._grid
-            k = np.searchsorted(grid_t, t[finite]).clip(max=grid_t.size - 1)
-            if np.array_equal(grid_t[k], t[finite]):
+            k = np.searchsorted(grid_t, times).clip(max=grid_t.size - 1)
+            if np.array_equal(grid_t[k], times):
                 index[finite] = k
                 return grid_full, index, finite
-        times, inverse = np.unique(t[finite], return_inverse=True)
         full = self.protected.full_states(times, transition) if times.size else np.zeros((0, 42))
-        index[finite] = inverse
+        index[finite] = np.arange(times.size)
         return full, index, finite
 
     def propagate(self, states: np.ndarray, t0: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -837,7 +837,7 @@ class NumericalPropagator(KeplerPropagator):
             return self._integrate(states, t0, t)
         samples = _middle_and_last(t, t0) if tolerance_m > 0.0 else None
         rows = self._expansion_rows(states, t0, samples, tolerance_m)
-        table, index, _ = self._reference_at_unique_times(t, transition=bool(rows.linear.any()))
+        table, index, _ = self._reference_at(t, transition=bool(rows.linear.any()))
         out = np.empty((*t.shape, 6))
         expansion.expanded_states(table, np.ascontiguousarray(index), np.ascontiguousarray(t), *rows[:6],
                                   float(self.mu), expansion.DIFFERENCE_STEP, rows.lattice, out)
@@ -852,21 +852,43 @@ class NumericalPropagator(KeplerPropagator):
         every time."""
         if self._integrated is not None:
             return super().segment_states(seg_state, seg_t, plan, seg, t)
-        if self._segments is None or self._segments[0] is not seg_state:
-            rows = self._expansion_rows(np.asarray(seg_state, dtype=float).reshape(-1, 6),
-                                        np.asarray(seg_t, dtype=float).ravel(), None, 0.0)
-            self._segments = (seg_state, rows)
-        rows = self._segments[1]
+        rows = self._segment_rows(seg_state, seg_t)
         flat = np.asarray(plan, dtype=np.intp) * seg_t.shape[1] + np.asarray(seg, dtype=np.intp)
         y, linear, reference0, d0, t0 = (np.ascontiguousarray(x[flat]) for x in
                                          (rows.y, rows.linear, rows.reference0, rows.d0, rows.t0))
         t = np.asarray(t, dtype=float)[:, None]
-        table, index, _ = self._reference_at_unique_times(t)
+        table, index, _ = self._reference_at(t)
         out = np.empty((t.shape[0], 1, 6))
         expansion.expanded_states(table, np.ascontiguousarray(index), np.ascontiguousarray(t), y, linear, linear,
                                   reference0, d0, t0, float(self.mu), expansion.DIFFERENCE_STEP,
                                   np.zeros(flat.size), out)
         return out[:, 0]
+
+    def _segment_rows(self, seg_state: np.ndarray, seg_t: np.ndarray) -> _ExpansionRows:
+        """The expansion's terms of seg_state's segments (P, S, 6) at seg_t (P, S) s, computed once and
+        kept while the engine passes the same array (by :meth:`screening_expansion` when it ran
+        first)."""
+        if self._segments is None or self._segments[0] is not seg_state:
+            rows = self._expansion_rows(np.asarray(seg_state, dtype=float).reshape(-1, 6),
+                                        np.asarray(seg_t, dtype=float).ravel(), None, 0.0)
+            self._segments = (seg_state, rows)
+        return self._segments[1]
+
+    def refinement_terms(self, seg_state: np.ndarray, seg_t: np.ndarray, t_min: float, t_max: float):
+        """The terms of :func:`spacenav.core.tca.refine_expanded` for TCAs between t_min and t_max s
+        on seg_state's segments (P, S, 6) at seg_t (P, S) s: (the protected reference's Taylor steps,
+        the segments' expansion terms, the other objects' Taylor steps side by side, the difference
+        step); None within :meth:`integrating`, without other objects or when a time falls outside
+        an integrated interval (then the engine refines with :meth:`segment_states`)."""
+        ref = self.protected
+        if self._integrated is not None or not self.objects:
+            return None
+        others = self._side_by_side
+        if not (t_min >= max(ref.start_s, others[4].max()) and t_max <= min(ref.end_s, others[5].min())):
+            return None
+        rows = self._segment_rows(seg_state, seg_t)
+        return ((ref._tc, ref._t0, ref._lo, float(ref.start_s), float(ref.end_s), float(ref.epoch_s), ref._state0),
+                (rows.y, rows.linear, rows.reference0, rows.d0, rows.t0), others, expansion.DIFFERENCE_STEP)
 
     def screening_expansion(self, seg_state: np.ndarray, seg_t: np.ndarray, tolerance_m: float):
         """The screening's model of each plan's maneuvered segments, for the screening kernel to compute
@@ -901,7 +923,7 @@ class NumericalPropagator(KeplerPropagator):
         the times at which the higher-order terms' size is judged (they grow with time: the middle and
         the end of the times asked for; only read with a tolerance): with a tolerance, the rows where
         they stay below half of it go without them, and the others interpolate them (:meth:`_lattice`)."""
-        table0, index0, finite0 = self._reference_at_unique_times(t0)
+        table0, index0, finite0 = self._reference_at(t0)
         full0 = np.full((t0.size, 6), np.nan)
         full0[finite0] = table0[index0[finite0], :6]
         d0 = states - full0
@@ -940,23 +962,9 @@ class NumericalPropagator(KeplerPropagator):
         its states can differ from the fine lattice's, position (m) and velocity (m/s): the coarse
         lattice's error bound above plus the fine one's (half the tolerance; for the velocity the
         coarse bound again); 0 where the two are the same."""
-        mean_motion = _mean_motion(reference0, self.mu)
-        budget = 0.5 * tolerance_m
-        coarse = np.maximum(span_s, 0.0) / _COARSE_NODES
-        coarse_bound = 2.0 * periodic + 0.75 * size / _COARSE_NODES**2  # (B, 2)
-        coarse_ok = coarse_bound[:, 0] <= budget
-        amplitude = np.maximum(periodic[:, 0], 1e-300)
-        with np.errstate(divide="ignore"):
-            fine = np.minimum(np.sqrt(8.0 * budget / amplitude) / 2.0, 0.5) / mean_motion
-        fine = np.minimum(fine, np.maximum(span_s, 0.0) * np.sqrt(budget / (0.75 * np.maximum(size[:, 0], 1e-300))))
-        step = np.where(coarse_ok, np.maximum(coarse, fine), fine)
         grid = self._grid_step_s
-        shortest = 2.0 * (grid if np.isfinite(grid) else 0.0)
-        step = np.where(step >= shortest, step, 0.0)
-        differs = ~coarse_ok & (coarse >= shortest)
-        error = np.stack([coarse_bound[:, 0] + budget, 2.0 * coarse_bound[:, 1]], axis=1)
-        error[~differs] = 0.0
-        return step, np.where(differs, coarse, step), error
+        return expansion.lattice_steps(_mean_motion(reference0, self.mu), size, periodic, span_s, 0.5 * tolerance_m,
+                                       2.0 * (grid if np.isfinite(grid) else 0.0), _COARSE_NODES)
 
     def _beyond_first_order_size(self, ref0, d0, t0, samples) -> tuple[np.ndarray, np.ndarray]:
         """Two-body dynamics' terms beyond first order (:func:`spacenav.core.expansion.beyond_first_order`)
@@ -972,16 +980,7 @@ class NumericalPropagator(KeplerPropagator):
         times = np.concatenate([samples[:, :1], orbit], axis=1)  # (the orbit's last sample is the last time)
         ref = self.protected.states(times.ravel()).reshape(*times.shape, 6)
         beyond = expansion.beyond_first_order(ref0, d0, t0, times, ref, self.mu)
-        parts = beyond.reshape(*beyond.shape[:2], 2, 3)  # position, velocity
-        size = np.linalg.norm(parts, axis=-1).max(axis=1)
-        f = np.einsum("btij,btpj->btpi", frames.rtn_basis(ref[:, 1:, :3], ref[:, 1:, 3:]), parts[:, 1:])
-        x = orbit - orbit.mean(axis=1, keepdims=True)
-        spread = np.sum(x * x, axis=1)
-        with np.errstate(invalid="ignore", divide="ignore"):  # a line through the orbit's samples, per component
-            slope = np.where(spread[:, None, None] > 0.0, np.einsum("bt,btpc->bpc", x, f) / spread[:, None, None],
-                             0.0)
-        residual = f - f.mean(axis=1, keepdims=True) - x[..., None, None] * slope[:, None]
-        periodic = np.abs(residual).max(axis=(1, 3))
+        size, periodic = expansion.higher_order_extent(beyond, ref, times)
         return size, _PERIODIC_SAFETY * periodic
 
     def _integrate(self, states: np.ndarray, t0: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -1002,8 +1001,8 @@ class NumericalPropagator(KeplerPropagator):
     def transition(self, states: np.ndarray, t0: np.ndarray, t: np.ndarray) -> np.ndarray:
         """The reference's numerical transition matrices ``Phi(t, te) Phi(t0, te)^-1`` (C, 6, 6) from
         t0 (C,) to t (C,): the deviation of ``states`` from the reference changes them to second order."""
-        full0, index0, _ = self._reference_at_unique_times(np.asarray(t0, dtype=float))
-        full, index, _ = self._reference_at_unique_times(np.asarray(t, dtype=float))
+        full0, index0, _ = self._reference_at(np.asarray(t0, dtype=float))
+        full, index, _ = self._reference_at(np.asarray(t, dtype=float))
         phi0 = full0[index0, 6:].reshape(-1, 6, 6)
         phi = full[index, 6:].reshape(-1, 6, 6)
         return np.linalg.solve(np.swapaxes(phi0, -1, -2), np.swapaxes(phi, -1, -2)).swapaxes(-1, -2)
@@ -1016,10 +1015,9 @@ class NumericalPropagator(KeplerPropagator):
         return trajectory.full_states(t)[:, 6:].reshape(-1, 6, 6)
 
     def object_states(self, t: np.ndarray) -> np.ndarray:
-        t = np.asarray(t, dtype=float)
-        if not self.objects:
-            return np.zeros((0, t.size, 6))
-        return np.stack([o.states(t) for o in self.objects])
+        t = np.asarray(t, dtype=float).reshape(-1)
+        n = len(self.objects)
+        return self.object_states_at(np.repeat(np.arange(n), t.size), np.tile(t, n)).reshape(n, t.size, 6)
 
     def object_states_at(self, index: np.ndarray, t: np.ndarray) -> np.ndarray:
         index = np.ascontiguousarray(index, dtype=np.int64).reshape(-1)

@@ -71,6 +71,13 @@ class Propagator:
         which must not change in place between calls)."""
         return self.propagate(seg_state[plan, seg], seg_t[plan, seg], np.asarray(t, dtype=float)[:, None])[:, 0]
 
+    def refinement_terms(self, seg_state: np.ndarray, seg_t: np.ndarray, t_min: float, t_max: float):
+        """The terms of :func:`spacenav.core.tca.refine_expanded`, the compiled TCA refinement of
+        numerically integrated trajectories, for TCAs between t_min and t_max s on the segments
+        seg_state (P, S, 6) at seg_t (P, S) s; None when the propagator has none (then the engine
+        refines with :meth:`segment_states`). Here None."""
+        return None
+
     def screening_states(self, states: np.ndarray, t0: np.ndarray, t: np.ndarray, tolerance_m: float) -> np.ndarray:
         """:meth:`propagate` for the screening grid, whose states may be off by up to ``tolerance_m``
         (m) where that saves work (the TCAs are refined with :meth:`propagate`). Here: propagate."""
