@@ -64,6 +64,7 @@ def _kepler_states(source, t, mu, p, o):
     _state_or_copy(o0, ko, t - to, mu, o)
 
 
+@numba.njit(cache=True)
 def _expanded_states(source, t, mu, p, o):
     """``source`` = (reference, segment, other, scratch): reference = the protected reference's
     Taylor steps (coefficients (order + 1, S, 42) of the state and row-major transition matrix, t0
@@ -94,10 +95,16 @@ def _expanded_states(source, t, mu, p, o):
         o[0, :] = np.nan
 
 
-@overload(_states_at, jit_options={"cache": True})
+def _call_expanded_states(source, t, mu, p, o):
+    _expanded_states(source, t, mu, p, o)
+
+
+@overload(_states_at, inline="always", jit_options={"cache": True})
 def _states_at_overload(source, t, mu, p, o):
+    """Inlined where it is called: two-body's few lines in the Newton loop itself (as fast as before
+    the split), the expansion's longer body as a call."""
     if isinstance(source.types[0], types.BaseTuple):  # (reference, segment, other, scratch)
-        return _expanded_states
+        return _call_expanded_states
     return _kepler_states
 
 
@@ -226,7 +233,7 @@ def _safeguarded_search(source, a, b, t, guess, sa, sb, mu, tolerance, p, o):
     return valid, t
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _refine_one(source, kind, a, b, t, guess, sa, sb, mu, tolerance, p, o, t_out, c):
     """One candidate's TCA (s) from its bracket [a, b], first guess t (clipped into the bracket for
     a bracket) and the screening's guess (s), its (sub-)step [sa, sb] (s) and its states' source:
