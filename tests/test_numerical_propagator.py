@@ -534,7 +534,7 @@ def test_screening_states_stay_within_their_tolerance(eccentric):
         table, index, _ = prop._reference_at(grid, transition=True)
         own, coarse = (np.empty((*grid.shape, 6)) for _ in range(2))
         for lattice, out in ((rows.lattice, own), (rows.coarse, coarse)):
-            expansion.expanded_states(table, np.ascontiguousarray(index), np.ascontiguousarray(grid), *rows[:6],
+            expansion.expanded_states(table, np.ascontiguousarray(index), np.ascontiguousarray(grid), *rows[:5],
                                       prop.mu, expansion.DIFFERENCE_STEP, lattice, out)
         for part, unit in ((slice(0, 3), 0), (slice(3, 6), 1)):
             gap = np.nanmax(np.linalg.norm(coarse[..., part] - own[..., part], axis=-1), axis=1)
@@ -569,7 +569,7 @@ def test_screening_first_look_keeps_every_candidate(monkeypatch):
 
     def without_first_look(*args):
         terms = full(*args)
-        return (*terms[:9], np.zeros_like(terms[9]))
+        return (*terms[:8], np.zeros_like(terms[8]))
 
     rng = np.random.default_rng(5)
     lo = sit.maneuver_window[0]
@@ -589,6 +589,39 @@ def test_screening_first_look_keeps_every_candidate(monkeypatch):
         np.testing.assert_allclose(with_f, without_f, rtol=0.0, atol=1e-3)  # (a node's Kepler solution
         # starts from the node before it, which may be another: its rounding moves a state by ~0.1 mm)
     assert looked[-1], looked  # the first look ran for the largest burns
+
+
+def test_plans_of_several_burns_match_full_integration():
+    """A plan's later segments are carried on from its first burn (expansion.chain_segments), not
+    expanded afresh from each later burn's whole deviation (its along-track drift since the first
+    burn, a large deviation in Cartesian terms): for plans of three burns of 0.01 and 0.1 m/s in the
+    first day of a week, the protected states 6.9 days in are within 0.5 and 40 m of the fully
+    integrated plans' (0.15 and 15 m measured; 2.2 and 716 m before). Each later segment starts
+    exactly where its burn leaves the one before."""
+    from spacenav.generator import generate_situation
+
+    sit = generate_situation(np.random.default_rng(3), 8, propagator="numerical")
+    sit = dataclasses.replace(sit, end_mjd2000=sit.start_mjd2000 + 7.0)
+    env = Environment(sit)
+    prop = env.propagator
+    rng = np.random.default_rng(7)
+    lo = sit.maneuver_window[0]
+    t = np.array([1.0, 3.0, 6.9]) * DAY
+    for size, bound in ((0.01, 0.5), (0.1, 40.0)):
+        tau = (np.sort(lo + rng.uniform(0.0, 1.0, (6, 3)), axis=1) - sit.start_mjd2000) * DAY
+        dv = size * rng.uniform(-1.0, 1.0, (6, 3, 3))
+        seg_state, seg_t, pre, post = env._segments(tau, dv)
+        model = np.stack([prop.segment_states(seg_state, seg_t, np.full(3, p), np.full(3, 3), t) for p in range(6)])
+        with prop.integrating():
+            flown, flown_t, _, _ = env._segments(tau, dv)
+            full = np.stack([prop.propagate(flown[p:p + 1, 3], flown_t[p:p + 1, 3], t[None])[0] for p in range(6)])
+        error = np.linalg.norm(model[..., :3] - full[..., :3], axis=-1)
+        assert error[:, -1].max() < bound, (size, error.max(axis=0))
+        plan = np.zeros(3, dtype=int)
+        before = prop.segment_states(seg_state, seg_t, plan, np.arange(3), seg_t[0, 1:])
+        after = prop.segment_states(seg_state, seg_t, plan, np.arange(1, 4), seg_t[0, 1:])
+        np.testing.assert_allclose(before, pre[0], rtol=0.0, atol=1e-6)
+        np.testing.assert_allclose(after, post[0], rtol=0.0, atol=1e-6)
 
 
 def test_compiled_tca_refinement_matches_the_propagators_states(monkeypatch):

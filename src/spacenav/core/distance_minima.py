@@ -539,13 +539,13 @@ def _protected_at_points(p, points, n_points, t, seg_state, seg_t, nominal, mu, 
 def _expanded_at_points(p, points, n_points, t, seg_t, nominal, expansion, lattice, mu, scratch, rows, times, bounds,
                         prot):
     """:func:`_protected_at_points` by the expansion of :mod:`spacenav.core.expansion`: ``expansion`` =
-    (table (K, 42), and per plan and segment (P, S) y, linear, beyond, reference0, d0, lattice, then
-    the difference step, the coarse lattice and its error (P, S, 2)), as the numerical propagator's
+    (table (K, 42), and per plan and segment (P, S) y, linear, beyond, starts, lattice, then the
+    difference step, the coarse lattice and its error (P, S, 2)), as the numerical propagator's
     ``screening_expansion`` gives it, the table's rows the grid's; the higher-order terms on the
     lattice (P, S) s given (``expansion``'s own, or its coarse one); scratch from
     :func:`spacenav.core.expansion.expansion_scratch`, rows (K,), times (K,) and bounds (S + 1,) too."""
-    table, y, linear, beyond, reference0, d0 = expansion[:6]
-    step = expansion[7]
+    table, y, linear, beyond, starts = expansion[:5]
+    step = expansion[6]
     _segment_bounds(p, points, n_points, t, seg_t, nominal, prot, bounds)
     for s in range(1, seg_t.shape[1]):
         m = 0
@@ -554,8 +554,8 @@ def _expanded_at_points(p, points, n_points, t, seg_t, nominal, expansion, latti
             rows[m] = points[i]
             m += 1
         if m:
-            expand_times(table, rows, times, rows, m, y[p, s], linear[p, s], beyond[p, s], reference0[p, s],
-                         d0[p, s], seg_t[p, s], mu, step, lattice[p, s], scratch, prot)
+            expand_times(table, rows, times, rows, m, y[p, s], linear[p, s], beyond[p, s], starts[p, s], seg_t[p, s],
+                         mu, step, lattice[p, s], scratch, prot)
 
 
 @numba.njit(cache=True, inline="always")
@@ -594,7 +594,7 @@ def _first_look(p, points, n_points, t, seg_t, nominal, expansion, mu, scratch, 
     number of grid points points[:n_points] (ascending; kept in order) the remaining pairs need. The
     steps that hold a burn and the grid's first and last are kept. prot (K, 6) gets the coarse states
     and errors (K, 2) each point's error; mark (K,) is zero on entry and on return."""
-    coarse, coarse_error = expansion[8], expansion[9]
+    coarse, coarse_error = expansion[7], expansion[8]
     _expanded_at_points(p, points, n_points, t, seg_t, nominal, expansion, coarse, mu, scratch, rows, times, bounds,
                         prot)
     for s in range(seg_t.shape[1]):
@@ -744,11 +744,11 @@ def screen_reachable(t, seg_state, seg_t, nominal, obj, imp_t, prot_pre, prot_po
                                step_order, gate + margin, coef, near, flags, n_flags, points)
         row = p if protected_given else 0
         if expansion is not None:
-            if _coarse_differs(p, expansion[9]):  # a first look on the coarse lattice, then the lattice's own
+            if _coarse_differs(p, expansion[8]):  # a first look on the coarse lattice, then the lattice's own
                 n_points = _first_look(p, points, n_points, t, seg_t, nominal, expansion, mu, scratch, rows, dt,
                                        bounds, prot[0], errors, obj, flags, n_flags, step_of, j0, gate + margin,
                                        slow_speed, rel_a, rel_b, mark)
-            _expanded_at_points(p, points, n_points, t, seg_t, nominal, expansion, expansion[6], mu, scratch, rows,
+            _expanded_at_points(p, points, n_points, t, seg_t, nominal, expansion, expansion[5], mu, scratch, rows,
                                 dt, bounds, prot[0])
         elif not protected_given:
             _protected_at_points(p, points, n_points, t, seg_state, seg_t, nominal, mu, dt, rows, states, bounds,

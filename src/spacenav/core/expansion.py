@@ -15,6 +15,17 @@ reference's (:func:`spacenav.core.frames.rtn_difference` and :func:`~spacenav.co
 the twin's plane does not regress).
 The higher-order term is mostly geometric: a drift of s along the track is, in Cartesian
 coordinates, also ``-s^2 / 2a`` along the radius (1.3 km a week after a 0.14 m/s burn at 500 km).
+
+The four two-body trajectories of the last term (the moved one, the twin, and the two of the
+central difference) are given by their states at ``t0``, ``starts`` (4, 6). For one deviation
+they start from ``s0 + d``, ``s0``, ``s0 + step d`` and ``s0 - step d`` (:func:`deviation_starts`).
+For a plan's later segments they are the same four trajectories flown on through the plan's
+later burns (:func:`chain_segments`): a segment's deviation then stays the sum of its burns'
+(``y`` adds up), and its higher-order terms are those of the whole plan since its first burn.
+Started afresh at a later burn instead, from that segment's whole deviation, they were 20 times
+larger in error (3.2 m a week after two burns of 1.2 and 0.12 cm/s, against 0.15 m for the
+first alone): the along-track drift since the first burn is, in Cartesian terms, a large
+deviation whose second-order terms the two-body twin does not carry right.
 """
 
 from __future__ import annotations
@@ -22,7 +33,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from .frames import _rtn_rows, from_rtn, rtn_difference
+from .frames import _rtn_rows, from_rtn, rtn_difference, to_rtn
 from .kepler import _propagate_one
 
 #: relative size of the central difference that gives two-body dynamics' first-order deviation
@@ -38,7 +49,7 @@ def expansion_scratch(n_times):
 
 
 @numba.njit(cache=True)
-def expand_times(table, index, t, rows, n, y, linear, beyond, reference0, d0, t0, mu, step, lattice, scratch, out):
+def expand_times(table, index, t, rows, n, y, linear, beyond, starts, t0, mu, step, lattice, scratch, out):
     """One trajectory's states by the model of the module text at its n times t[:n] s (finite,
     ascending) into out[rows[:n]] (6,) each.
 
@@ -46,8 +57,9 @@ def expand_times(table, index, t, rows, n, y, linear, beyond, reference0, d0, t0
     (U, 6 without ``linear``: the states alone); index (n,): each time's row in the table; y (6,):
     ``Phi(t0, te)^-1 d``; linear, beyond: whether the transition matrix's term is added (False: the
     reference) and the terms beyond first order;
-    reference0, d0 (6,): the reference's state at t0 (s) and the deviation there; mu (m^3/s^2); step:
-    the central difference's relative step (:data:`DIFFERENCE_STEP`); scratch: :func:`expansion_scratch`.
+    starts (4, 6): the states at t0 (s) of the four two-body trajectories of the module text; mu
+    (m^3/s^2); step: the central difference's relative step (:data:`DIFFERENCE_STEP`); scratch:
+    :func:`expansion_scratch`.
 
     lattice (s): 0 computes the higher-order terms at every time; else at the nodes ``t0 + i
     lattice`` around the times, and interpolates them linearly in time between the two around
@@ -78,12 +90,6 @@ def expand_times(table, index, t, rows, n, y, linear, beyond, reference0, d0, t0
                 node[n_nodes] = j
                 node_dt[n_nodes] = j * lattice
                 n_nodes += 1
-    starts = np.empty((4, 6))
-    for i in range(6):
-        starts[0, i] = reference0[i] + d0[i]
-        starts[1, i] = reference0[i]
-        starts[2, i] = reference0[i] + step * d0[i]
-        starts[3, i] = reference0[i] - step * d0[i]
     for s in range(4):
         _propagate_one(starts[s, :3], starts[s, 3:], node_dt[:n_nodes], mu, kepler[s])
     moved = np.empty(6)
@@ -114,10 +120,10 @@ def expand_times(table, index, t, rows, n, y, linear, beyond, reference0, d0, t0
 
 
 @numba.njit(cache=True)
-def expanded_states(table, index, t, y, linear, beyond, reference0, d0, t0, mu, step, lattice, out):
+def expanded_states(table, index, t, y, linear, beyond, starts, t0, mu, step, lattice, out):
     """:func:`expand_times` for B trajectories at times t (B, T) s, each row's finite ones ascending
     (NaN: no time, a NaN row), into out (B, T, 6): index (B, T) the times' rows in the table; y,
-    reference0, d0 (B, 6), t0 (B,), linear, beyond (B,) bool and lattice (B,) s per trajectory."""
+    starts (B, 4, 6), t0 (B,), linear, beyond (B,) bool and lattice (B,) s per trajectory."""
     n_rows, n_times = t.shape
     scratch = expansion_scratch(n_times)
     times = np.empty(n_times)
@@ -131,25 +137,102 @@ def expanded_states(table, index, t, y, linear, beyond, reference0, d0, t0, mu, 
                 n += 1
             else:
                 out[b, j, :] = np.nan
-        expand_times(table, table_rows, times, rows_of, n, y[b], linear[b], beyond[b], reference0[b], d0[b], t0[b],
+        expand_times(table, table_rows, times, rows_of, n, y[b], linear[b], beyond[b], starts[b], t0[b],
                      mu, step, lattice[b], scratch, out[b])
 
 
-def beyond_first_order(reference0: np.ndarray, d0: np.ndarray, t0: np.ndarray, t: np.ndarray,
-                       reference: np.ndarray, mu: float) -> np.ndarray:
+def beyond_first_order(starts: np.ndarray, t0: np.ndarray, t: np.ndarray, reference: np.ndarray,
+                       mu: float) -> np.ndarray:
     """Two-body dynamics' deviation beyond first order alone, (B, T, 6), in the axes of the reference
-    states ``reference`` (B, T, 6) at times t (B, T) s, for deviations d0 (B, 6) from reference0
-    (B, 6) at t0 (B,) (the last term of the module text)."""
+    states ``reference`` (B, T, 6) at times t (B, T) s, for the four two-body trajectories starting
+    from ``starts`` (B, 4, 6) at t0 (B,) s (the last term of the module text)."""
     t = np.ascontiguousarray(t, dtype=float)
     n_rows, n_times = t.shape
     table = np.ascontiguousarray(reference, dtype=float).reshape(-1, 6)  # (no transition matrices: none read)
     index = np.arange(n_rows * n_times).reshape(n_rows, n_times)
     out = np.empty((n_rows, n_times, 6))
     expanded_states(table, index, t, np.zeros((n_rows, 6)), np.zeros(n_rows, dtype=np.bool_),
-                    np.ones(n_rows, dtype=np.bool_), np.ascontiguousarray(reference0, dtype=float),
-                    np.ascontiguousarray(d0, dtype=float), np.ascontiguousarray(t0, dtype=float), float(mu),
-                    DIFFERENCE_STEP, np.zeros(n_rows), out)
+                    np.ones(n_rows, dtype=np.bool_), np.ascontiguousarray(starts, dtype=float),
+                    np.ascontiguousarray(t0, dtype=float), float(mu), DIFFERENCE_STEP, np.zeros(n_rows), out)
     return out - table.reshape(n_rows, n_times, 6)
+
+
+@numba.njit(cache=True)
+def deviation_starts(reference0, d0, step, out):
+    """The four two-body trajectories' starts (B, 4, 6) for deviations d0 (B, 6) from the reference
+    states reference0 (B, 6): ``s0 + d, s0, s0 + step d, s0 - step d`` into out."""
+    for b in range(reference0.shape[0]):
+        for i in range(6):
+            out[b, 0, i] = reference0[b, i] + d0[b, i]
+            out[b, 1, i] = reference0[b, i]
+            out[b, 2, i] = reference0[b, i] + step * d0[b, i]
+            out[b, 3, i] = reference0[b, i] - step * d0[b, i]
+
+
+@numba.njit(cache=True)
+def chain_segments(table0, seg_state, seg_t, mu, step, y, linear, starts):
+    """The expansion's terms of plans' segments, each later segment carried on from the one before
+    it (the module text): seg_state (P, S, 6) the segments' start states at seg_t (P, S) s, table0
+    (P, S, 42) the reference's state and row-major transition matrix from its epoch te at each
+    start. Writes y (P, S, 6), linear (P, S) bool and starts (P, S, 4, 6).
+
+    Segments before a plan's first deviation are the reference's (linear False). The first
+    deviating one (after the first burn) gets ``y = Phi(t0, te)^-1 d`` and :func:`deviation_starts`.
+    Each later one, starting at t0 from s0: its burn ``b = s0 - m(t0)``, ``m`` the segment before's
+    model; ``y`` adds ``Phi(t0, te)^-1 b``; the four two-body trajectories are flown on from the
+    segment before's starts to t0, and the moved one and the two of the central difference get
+    ``b`` (times 1, +step and -step), turned from the reference's RTN axes into the twin's."""
+    n_plans, n_seg = seg_t.shape
+    table1 = np.empty((1, 42))
+    index1 = np.zeros(1, dtype=np.int64)
+    time1 = np.empty(1)
+    scratch = expansion_scratch(1)
+    model = np.empty((1, 6))
+    flown = np.empty((4, 1, 6))
+    dt1 = np.empty(1)
+    burn = np.empty(6)
+    local = np.empty(6)
+    turned = np.empty(6)
+    q = np.empty((3, 3))
+    for p in range(n_plans):
+        deviating = False
+        for s in range(n_seg):
+            reference = table0[p, s, :6]
+            phi = np.ascontiguousarray(table0[p, s, 6:]).reshape(6, 6)
+            if not deviating:
+                for i in range(6):
+                    burn[i] = seg_state[p, s, i] - reference[i]
+                deviating = False
+                for i in range(6):
+                    deviating = deviating or burn[i] != 0.0
+                linear[p, s] = deviating
+                if not deviating:
+                    y[p, s, :] = 0.0
+                    for k in range(4):
+                        starts[p, s, k, :] = reference
+                    continue
+                y[p, s, :] = np.linalg.solve(phi, burn)
+                deviation_starts(table0[p, s:s + 1, :6], burn.reshape(1, 6), step, starts[p, s:s + 1])
+                continue
+            # the segment before's model at t0, then this segment's burn
+            table1[0, :] = table0[p, s, :]
+            time1[0] = seg_t[p, s]
+            expand_times(table1, index1, time1, index1, 1, y[p, s - 1], True, True, starts[p, s - 1],
+                         seg_t[p, s - 1], mu, step, 0.0, scratch, model)
+            for i in range(6):
+                burn[i] = seg_state[p, s, i] - model[0, i]
+            y[p, s, :] = y[p, s - 1] + np.linalg.solve(phi, burn)
+            linear[p, s] = True
+            dt1[0] = seg_t[p, s] - seg_t[p, s - 1]
+            for k in range(4):
+                _propagate_one(starts[p, s - 1, k, :3], starts[p, s - 1, k, 3:], dt1, mu, flown[k])
+            to_rtn(reference, burn, q, local)  # the burn in the reference's RTN axes
+            from_rtn(flown[1, 0], local, q, turned)  # ... put in the twin's
+            for i in range(6):
+                starts[p, s, 0, i] = flown[0, 0, i] + turned[i]
+                starts[p, s, 1, i] = flown[1, 0, i]
+                starts[p, s, 2, i] = flown[2, 0, i] + step * turned[i]
+                starts[p, s, 3, i] = flown[3, 0, i] - step * turned[i]
 
 
 @numba.njit(cache=True)

@@ -60,6 +60,16 @@ def rtn_difference(twin, moved, q, out) -> None:
 
 
 @numba.njit(cache=True, inline="always")
+def to_rtn(reference, vector, q, out) -> None:
+    """``Q_ref vector`` into out (6,): a difference (6,) given in ECI in the RTN axes of state
+    ``reference`` (6,) (position and velocity components each); q (3, 3) a work array."""
+    _rtn_rows(reference, q)
+    for block in (0, 3):
+        for i in range(3):
+            out[block + i] = q[i, 0] * vector[block] + q[i, 1] * vector[block + 1] + q[i, 2] * vector[block + 2]
+
+
+@numba.njit(cache=True, inline="always")
 def from_rtn(reference, local, q, out) -> None:
     """``Q_ref^T local`` into out (6,): a difference given in the RTN axes of state ``reference`` (6,)
     (position and velocity components each) back in ECI; q (3, 3) a work array."""

@@ -20,15 +20,32 @@ Newton's steps; the TCA is the root of f of the states themselves).
 
 from __future__ import annotations
 
+import contextlib
+import warnings
+
 import numba
 import numpy as np
 from numba.core import types
+from numba.core.errors import NumbaIRAssumptionWarning
 from numba.extending import overload
 
 from .distance_minima import KIND_BRACKET
 from .expansion import expand_times, expansion_scratch
 from .kepler import _orbit_constants, _propagate_one, _state_near
 from .taylor_series import _value_at
+
+
+@contextlib.contextmanager
+def quiet_compilation():
+    """Calls of :func:`refine_two_body` and :func:`refine_expanded` within: the compilation of their
+    inlined state sources (the first call without numba's cache) raises numba's
+    NumbaIRAssumptionWarning, which numba calls "an internal pedantic check" on its inliner's
+    variable scopes; the compiled code is not affected (the same results, bit for bit, as the
+    code before the sources were inlined). Only that warning, only here."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", NumbaIRAssumptionWarning)
+        yield
+
 
 #: samples of the true f across a grid step when the bracket does not hold a zero of it
 BRACKET_SAMPLES = 65
@@ -68,8 +85,8 @@ def _kepler_states(source, t, mu, p, o):
 def _expanded_states(source, t, mu, p, o):
     """``source`` = (reference, segment, other, scratch): reference = the protected reference's
     Taylor steps (coefficients (order + 1, S, 42) of the state and row-major transition matrix, t0
-    (S,), lo (S,), start, end, epoch, the state at the epoch (6,)); segment = (y, linear, reference0,
-    d0, t0) of the candidate's segment as :func:`spacenav.core.expansion.expand_times` takes them
+    (S,), lo (S,), start, end, epoch, the state at the epoch (6,)); segment = (y, linear, starts,
+    t0) of the candidate's segment as :func:`spacenav.core.expansion.expand_times` takes them
     (higher-order terms wherever there is a deviation, at every time); other = (coefficients, t0,
     lo, first, start, end, epoch, state0, k) the objects' steps side by side as
     :func:`spacenav.core.taylor_series.evaluate_many` takes them, and the object's number k;
@@ -84,9 +101,9 @@ def _expanded_states(source, t, mu, p, o):
             table[0, 6 + i] = 1.0 if i % 7 == 0 else 0.0
     elif _value_at(coefficients, t0s, los, 0, los.shape[0], start, end, t, table[0]):
         table[0, :] = np.nan  # outside the integrated interval (the engine checks before)
-    y, linear, reference0, d0, seg_t0 = segment
+    y, linear, starts, seg_t0 = segment
     times[0] = t
-    expand_times(table, index, times, index, 1, y, linear, linear, reference0, d0, seg_t0, mu, step, 0.0, work, p)
+    expand_times(table, index, times, index, 1, y, linear, linear, starts, seg_t0, mu, step, 0.0, work, p)
     o_coefficients, o_t0, o_lo, first, o_start, o_end, o_epoch, o_state0, k = other
     if t == o_epoch[k]:
         for i in range(6):
@@ -102,7 +119,9 @@ def _call_expanded_states(source, t, mu, p, o):
 @overload(_states_at, inline="always", jit_options={"cache": True})
 def _states_at_overload(source, t, mu, p, o):
     """Inlined where it is called: two-body's few lines in the Newton loop itself (as fast as before
-    the split), the expansion's longer body as a call."""
+    the split), the expansion's longer body as a call. (numba's IR inliner then warns, once per
+    compilation, NumbaIRAssumptionWarning, "an internal pedantic check", about the inlined
+    variables' scopes: :func:`quiet_compilation`.)"""
     if isinstance(source.types[0], types.BaseTuple):  # (reference, segment, other, scratch)
         return _call_expanded_states
     return _kepler_states
@@ -292,7 +311,7 @@ def refine_expanded(plan, obj, seg, kind, lo, hi, guess, step_a, step_b, n_seg, 
     n_seg : segments per plan S; segment ``plan * S + seg`` of ``segments``.
     reference : the protected reference's Taylor steps (coefficients (order + 1, S', 42), t0 (S',),
         lo (S',), start, end, epoch s, its state there (6,)).
-    segments : (y, linear, reference0, d0, t0) (P S, ...) as :func:`spacenav.core.expansion.expand_times`
+    segments : (y, linear, starts, t0) (P S, ...) as :func:`spacenav.core.expansion.expand_times`
         takes them per segment.
     others : the other objects' Taylor steps side by side, as
         :func:`spacenav.core.taylor_series.evaluate_many` takes them (coefficients, t0, lo, first,
@@ -305,14 +324,14 @@ def refine_expanded(plan, obj, seg, kind, lo, hi, guess, step_a, step_b, n_seg, 
     p = np.empty((1, 6))
     o = np.empty((1, 6))
     scratch = (np.empty((1, 42)), np.zeros(1, dtype=np.int64), np.empty(1), expansion_scratch(1), step)
-    y, linear, reference0, d0, seg_t0 = segments
+    y, linear, starts, seg_t0 = segments
     o_coefficients, o_t0, o_lo, first, o_start, o_end, o_epoch, o_state0 = others
     for c in range(plan.shape[0]):
         a, b, t = lo[c], hi[c], guess[c]
         if kind[c] == KIND_BRACKET:
             t = min(max(t, a), b)
         r = plan[c] * n_seg + seg[c]
-        source = (reference, (y[r], linear[r], reference0[r], d0[r], seg_t0[r]),
+        source = (reference, (y[r], linear[r], starts[r], seg_t0[r]),
                   (o_coefficients, o_t0, o_lo, first, o_start, o_end, o_epoch, o_state0, obj[c]), scratch)
         valid[c], t_out[c] = _refine_one(source, kind[c], a, b, t, guess[c], step_a[c], step_b[c], mu, tolerance, p,
                                          o, t_out, c)

@@ -343,8 +343,10 @@ class Environment:
         seg_state[:, 0] = self.propagator.protected_state0
         pre = np.empty((n_plans, n_imp, 6))
         post = np.empty((n_plans, n_imp, 6))
-        for j in range(n_imp):
-            state = self.propagator.propagate(seg_state[:, j], seg_t[:, j], tau[:, j, None])[:, 0]
+        plans = np.arange(n_plans)
+        for j in range(n_imp):  # (the plan so far: a propagator may carry each segment on from the one before)
+            state = self.propagator.segment_states(seg_state[:, :j + 1], seg_t[:, :j + 1], plans, np.full(n_plans, j),
+                                                   tau[:, j])
             pre[:, j] = state
             dv_eci = frames.rtn_to_eci(dv_rtn[:, j], state[:, :3], state[:, 3:])
             post[:, j] = state
@@ -734,8 +736,9 @@ class Environment:
         t, p_state, o_state = np.empty(n), np.empty((n, 6)), np.empty((n, 6))
         valid = np.empty(n, dtype=bool)
         cols = [np.ascontiguousarray(c) for c in (*cand_i.T, *cand_f[:, [0, 1, 2, 4, 5]].T)]
-        tca_kernel.refine_two_body(*cols, seg_state, seg_t, self.t_grid, self.object_grid,
-                                   self.situation.model.mu, _TCA_TOLERANCE_S, t, p_state, o_state, valid)
+        with tca_kernel.quiet_compilation():
+            tca_kernel.refine_two_body(*cols, seg_state, seg_t, self.t_grid, self.object_grid,
+                                       self.situation.model.mu, _TCA_TOLERANCE_S, t, p_state, o_state, valid)
         return t, p_state, o_state, valid
 
     def _refine_expanded(self, cand_i, cand_f, seg_t, terms):
@@ -746,8 +749,9 @@ class Environment:
         valid = np.empty(n, dtype=bool)
         cols = [np.ascontiguousarray(c) for c in (*cand_i.T, *cand_f[:, [0, 1, 2, 4, 5]].T)]
         reference, segments, others, step = terms
-        tca_kernel.refine_expanded(*cols, seg_t.shape[1], reference, segments, others, self.situation.model.mu,
-                                   step, _TCA_TOLERANCE_S, t, p_state, o_state, valid)
+        with tca_kernel.quiet_compilation():
+            tca_kernel.refine_expanded(*cols, seg_t.shape[1], reference, segments, others, self.situation.model.mu,
+                                       step, _TCA_TOLERANCE_S, t, p_state, o_state, valid)
         return t, p_state, o_state, valid
 
     @staticmethod

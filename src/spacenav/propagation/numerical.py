@@ -652,8 +652,7 @@ class _ExpansionRows(NamedTuple):
     y: np.ndarray  #: (B, 6) Phi(t0, te)^-1 d
     linear: np.ndarray  #: (B,) bool
     beyond: np.ndarray  #: (B,) bool
-    reference0: np.ndarray  #: (B, 6)
-    d0: np.ndarray  #: (B, 6)
+    starts: np.ndarray  #: (B, 4, 6) the two-body trajectories of the higher-order terms at t0
     t0: np.ndarray  #: (B,) s
     lattice: np.ndarray  #: (B,) s
     #: (B,) s: the coarse lattice of the screening's first look (the lattice itself where no coarser one
@@ -839,7 +838,7 @@ class NumericalPropagator(KeplerPropagator):
         rows = self._expansion_rows(states, t0, samples, tolerance_m)
         table, index, _ = self._reference_at(t, transition=bool(rows.linear.any()))
         out = np.empty((*t.shape, 6))
-        expansion.expanded_states(table, np.ascontiguousarray(index), np.ascontiguousarray(t), *rows[:6],
+        expansion.expanded_states(table, np.ascontiguousarray(index), np.ascontiguousarray(t), *rows[:5],
                                   float(self.mu), expansion.DIFFERENCE_STEP, rows.lattice, out)
         return out
 
@@ -854,14 +853,12 @@ class NumericalPropagator(KeplerPropagator):
             return super().segment_states(seg_state, seg_t, plan, seg, t)
         rows = self._segment_rows(seg_state, seg_t)
         flat = np.asarray(plan, dtype=np.intp) * seg_t.shape[1] + np.asarray(seg, dtype=np.intp)
-        y, linear, reference0, d0, t0 = (np.ascontiguousarray(x[flat]) for x in
-                                         (rows.y, rows.linear, rows.reference0, rows.d0, rows.t0))
+        y, linear, starts, t0 = (np.ascontiguousarray(x[flat]) for x in (rows.y, rows.linear, rows.starts, rows.t0))
         t = np.asarray(t, dtype=float)[:, None]
         table, index, _ = self._reference_at(t)
         out = np.empty((t.shape[0], 1, 6))
         expansion.expanded_states(table, np.ascontiguousarray(index), np.ascontiguousarray(t), y, linear, linear,
-                                  reference0, d0, t0, float(self.mu), expansion.DIFFERENCE_STEP,
-                                  np.zeros(flat.size), out)
+                                  starts, t0, float(self.mu), expansion.DIFFERENCE_STEP, np.zeros(flat.size), out)
         return out[:, 0]
 
     def _segment_rows(self, seg_state: np.ndarray, seg_t: np.ndarray) -> _ExpansionRows:
@@ -870,7 +867,7 @@ class NumericalPropagator(KeplerPropagator):
         first)."""
         if self._segments is None or self._segments[0] is not seg_state:
             rows = self._expansion_rows(np.asarray(seg_state, dtype=float).reshape(-1, 6),
-                                        np.asarray(seg_t, dtype=float).ravel(), None, 0.0)
+                                        np.asarray(seg_t, dtype=float).ravel(), None, 0.0, seg_t.shape)
             self._segments = (seg_state, rows)
         return self._segments[1]
 
@@ -888,14 +885,14 @@ class NumericalPropagator(KeplerPropagator):
             return None
         rows = self._segment_rows(seg_state, seg_t)
         return ((ref._tc, ref._t0, ref._lo, float(ref.start_s), float(ref.end_s), float(ref.epoch_s), ref._state0),
-                (rows.y, rows.linear, rows.reference0, rows.d0, rows.t0), others, expansion.DIFFERENCE_STEP)
+                (rows.y, rows.linear, rows.starts, rows.t0), others, expansion.DIFFERENCE_STEP)
 
     def screening_expansion(self, seg_state: np.ndarray, seg_t: np.ndarray, tolerance_m: float):
         """The screening's model of each plan's maneuvered segments, for the screening kernel to compute
         the states at the grid points it reads (:func:`spacenav.core.distance_minima.screen_reachable`
         with ``expansion``): (the reference on the grid (K, 42), then per plan and segment (P, S) y,
-        linear, beyond, reference0, d0, lattice as :func:`spacenav.core.expansion.expand_times` takes
-        them, the difference step, then the coarse lattice (P, S) s and its error (P, S, 2) of the
+        linear, beyond, starts, lattice as :func:`spacenav.core.expansion.expand_times` takes them,
+        the difference step, then the coarse lattice (P, S) s and its error (P, S, 2) of the
         screening's first look, :meth:`_lattice`) for segments from seg_state (P, S, 6) at seg_t (P, S) s
         (the first, before any burn, unused), within ``tolerance_m`` of :meth:`propagate` as
         :meth:`screening_states`. None without a kept grid (:meth:`prepare_grid`)."""
@@ -905,11 +902,12 @@ class NumericalPropagator(KeplerPropagator):
         ends = np.concatenate([seg_t[:, 1:], np.full((n_plans, 1), self.situation.duration_s)], axis=1)
         t0 = np.ascontiguousarray(seg_t, dtype=float).ravel()
         samples = np.stack([0.5 * (t0 + ends.ravel()), ends.ravel()], axis=1)
-        rows = self._expansion_rows(np.asarray(seg_state, dtype=float).reshape(-1, 6), t0, samples, tolerance_m)
-        self._segments = (seg_state, rows)  # their y, d0 and reference states serve segment_states too
-        shaped = [np.ascontiguousarray(x.reshape(n_plans, n_seg, *x.shape[1:])) for x in rows]
-        return (self._grid[1], shaped[0], shaped[1], shaped[2], shaped[3], shaped[4], shaped[6],
-                expansion.DIFFERENCE_STEP, shaped[7], shaped[8])
+        rows = self._expansion_rows(np.asarray(seg_state, dtype=float).reshape(-1, 6), t0, samples, tolerance_m,
+                                    seg_t.shape)
+        self._segments = (seg_state, rows)  # their y and starts serve segment_states too
+        y, linear, beyond, starts, _, lattice, coarse, coarse_error = (
+            np.ascontiguousarray(x.reshape(n_plans, n_seg, *x.shape[1:])) for x in rows)
+        return (self._grid[1], y, linear, beyond, starts, lattice, expansion.DIFFERENCE_STEP, coarse, coarse_error)
 
     @property
     def _grid_step_s(self) -> float:
@@ -918,30 +916,43 @@ class NumericalPropagator(KeplerPropagator):
         return np.inf if grid is None or grid.size < 2 else float(grid[1] - grid[0])
 
     def _expansion_rows(self, states: np.ndarray, t0: np.ndarray, samples: np.ndarray | None,
-                        tolerance_m: float) -> _ExpansionRows:
+                        tolerance_m: float, plans: tuple[int, int] | None = None) -> _ExpansionRows:
         """The expansion's terms of trajectories through states (B, 6) at t0 (B,) s; samples (B, 2)
         the times at which the higher-order terms' size is judged (they grow with time: the middle and
         the end of the times asked for; only read with a tolerance): with a tolerance, the rows where
-        they stay below half of it go without them, and the others interpolate them (:meth:`_lattice`)."""
+        they stay below half of it go without them, and the others interpolate them (:meth:`_lattice`).
+        With ``plans`` (P, S) the rows are P plans' S segments in order, each later segment carried on
+        from the one before (:func:`spacenav.core.expansion.chain_segments`); else each row on its own."""
         table0, index0, finite0 = self._reference_at(t0)
         full0 = np.full((t0.size, 6), np.nan)
         full0[finite0] = table0[index0[finite0], :6]
-        d0 = states - full0
-        linear = np.any(d0 != 0.0, axis=1)
         y = np.zeros((t0.size, 6))
-        if linear.any():  # Phi(t0, te)^-1 d
-            phi0 = table0[index0[linear], 6:].reshape(-1, 6, 6)
-            y[linear] = np.linalg.solve(phi0, d0[linear, :, None])[..., 0]
+        starts = np.empty((t0.size, 4, 6))
+        if plans is None:
+            d0 = states - full0
+            linear = np.any(d0 != 0.0, axis=1)
+            if linear.any():  # Phi(t0, te)^-1 d
+                phi0 = table0[index0[linear], 6:].reshape(-1, 6, 6)
+                y[linear] = np.linalg.solve(phi0, d0[linear, :, None])[..., 0]
+            expansion.deviation_starts(full0, np.ascontiguousarray(d0), expansion.DIFFERENCE_STEP, starts)
+        else:
+            linear = np.zeros(t0.size, dtype=bool)
+            table = np.full((t0.size, 42), np.nan)
+            table[finite0] = table0[index0[finite0]]
+            expansion.chain_segments(table.reshape(*plans, 42), np.ascontiguousarray(states).reshape(*plans, 6),
+                                     np.ascontiguousarray(t0).reshape(plans), float(self.mu),
+                                     expansion.DIFFERENCE_STEP, y.reshape(*plans, 6), linear.reshape(plans),
+                                     starts.reshape(*plans, 4, 6))
         beyond = linear.copy()
         lattice, coarse, coarse_error = np.zeros(t0.size), np.zeros(t0.size), np.zeros((t0.size, 2))
         if tolerance_m > 0.0 and linear.any():
             rows = np.nonzero(linear)[0]
-            size, periodic = self._beyond_first_order_size(full0[rows], d0[rows], t0[rows], samples[rows])
+            size, periodic = self._beyond_first_order_size(full0[rows], starts[rows], t0[rows], samples[rows])
             beyond[rows] = size[:, 0] * 2.0 > tolerance_m
             lattice[rows], coarse[rows], coarse_error[rows] = self._lattice(
                 full0[rows], size, periodic, samples[rows, 1] - t0[rows], tolerance_m)
             coarse_error[~beyond] = 0.0  # no higher-order terms: the same states on any lattice
-        return _ExpansionRows(y, linear, beyond, np.ascontiguousarray(full0), d0, t0, lattice, coarse, coarse_error)
+        return _ExpansionRows(y, linear, beyond, starts, t0, lattice, coarse, coarse_error)
 
     def _lattice(self, reference0: np.ndarray, size: np.ndarray, periodic: np.ndarray, span_s: np.ndarray,
                  tolerance_m: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -966,7 +977,7 @@ class NumericalPropagator(KeplerPropagator):
         return expansion.lattice_steps(_mean_motion(reference0, self.mu), size, periodic, span_s, 0.5 * tolerance_m,
                                        2.0 * (grid if np.isfinite(grid) else 0.0), _COARSE_NODES)
 
-    def _beyond_first_order_size(self, ref0, d0, t0, samples) -> tuple[np.ndarray, np.ndarray]:
+    def _beyond_first_order_size(self, ref0, starts, t0, samples) -> tuple[np.ndarray, np.ndarray]:
         """Two-body dynamics' terms beyond first order (:func:`spacenav.core.expansion.beyond_first_order`)
         of each row: their largest size (B, 2) (position m, velocity m/s) at its two sample times (B, 2)
         s and at eight times over the orbit before the last, and the amplitude (B, 2) of their
@@ -979,7 +990,7 @@ class NumericalPropagator(KeplerPropagator):
         orbit = first[:, None] + (last - first)[:, None] * np.linspace(0.0, 1.0, _PERIODIC_SAMPLES)[None, :]
         times = np.concatenate([samples[:, :1], orbit], axis=1)  # (the orbit's last sample is the last time)
         ref = self.protected.states(times.ravel()).reshape(*times.shape, 6)
-        beyond = expansion.beyond_first_order(ref0, d0, t0, times, ref, self.mu)
+        beyond = expansion.beyond_first_order(starts, t0, times, ref, self.mu)
         size, periodic = expansion.higher_order_extent(beyond, ref, times)
         return size, _PERIODIC_SAFETY * periodic
 
