@@ -543,6 +543,15 @@ def test_screening_states_stay_within_their_tolerance(eccentric):
             assert np.any(rows.coarse_error[:, 0] > 0.0)  # the first look has work to do
 
 
+@functools.lru_cache(maxsize=1)
+def _week_environment() -> Environment:
+    """A generated situation (seed 3, 8 objects) stretched to a week, numerical (shared, not changed)."""
+    from spacenav.generator import generate_situation
+
+    sit = generate_situation(np.random.default_rng(3), 8, propagator="numerical")
+    return Environment(dataclasses.replace(sit, end_mjd2000=sit.start_mjd2000 + 7.0))
+
+
 def test_screening_first_look_keeps_every_candidate(monkeypatch):
     """The screening's first look on the coarse lattice (``distance_minima._first_look``) drops only
     (object, step) pairs that the screening would prune anyway: over a week, for burns of 0.01-1 m/s,
@@ -550,12 +559,8 @@ def test_screening_first_look_keeps_every_candidate(monkeypatch):
     brackets, and their times and distances within 1 mm."""
     from spacenav.core import distance_minima
     from spacenav.engine import PlanBatch
-    from spacenav.generator import generate_situation
-
-    sit = generate_situation(np.random.default_rng(3), 8, propagator="numerical")
-    sit = dataclasses.replace(sit, end_mjd2000=sit.start_mjd2000 + 7.0)
-    env = Environment(sit)
-    prop = env.propagator
+    env = _week_environment()
+    sit, prop = env.situation, env.propagator
     screen = distance_minima.screen_reachable
     found = []
 
@@ -598,12 +603,8 @@ def test_plans_of_several_burns_match_full_integration():
     first day of a week, the protected states 6.9 days in are within 0.5 and 40 m of the fully
     integrated plans' (0.15 and 15 m measured; 2.2 and 716 m before). Each later segment starts
     exactly where its burn leaves the one before."""
-    from spacenav.generator import generate_situation
-
-    sit = generate_situation(np.random.default_rng(3), 8, propagator="numerical")
-    sit = dataclasses.replace(sit, end_mjd2000=sit.start_mjd2000 + 7.0)
-    env = Environment(sit)
-    prop = env.propagator
+    env = _week_environment()
+    sit, prop = env.situation, env.propagator
     rng = np.random.default_rng(7)
     lo = sit.maneuver_window[0]
     t = np.array([1.0, 3.0, 6.9]) * DAY
@@ -630,12 +631,8 @@ def test_compiled_tca_refinement_matches_the_propagators_states(monkeypatch):
     ``Propagator.segment_states`` finds (burns of 0.01-1 m/s over a week): the same passes, TCAs
     within 1 us and misses within 1 mm; its terms are refused outside the integrated interval."""
     from spacenav.engine import PlanBatch
-    from spacenav.generator import generate_situation
-
-    sit = generate_situation(np.random.default_rng(3), 8, propagator="numerical")
-    sit = dataclasses.replace(sit, end_mjd2000=sit.start_mjd2000 + 7.0)
-    env = Environment(sit)
-    prop = env.propagator
+    env = _week_environment()
+    sit, prop = env.situation, env.propagator
     rng = np.random.default_rng(8)
     lo = sit.maneuver_window[0]
     epochs = np.sort(lo + rng.uniform(0.0, 1.0, (120, 2)), axis=1)
