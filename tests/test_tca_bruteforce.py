@@ -635,3 +635,23 @@ def test_shallow_pair_misplaced_by_the_interpolation():
         (5392.056334502175, 5272.3267576387325, -1215.8440992294168)), 1.0, SIGMA)
     stats = check_against_brute_force(situation(prot, [obj], 0.7021886951015, 50e3), [ManeuverPlan()])
     assert stats["approaches"] == 17
+
+
+def test_quiet_compilation_ignores_only_numbas_inliner_warning_and_only_before_compiling():
+    """``tca.quiet_compilation`` hides numba's NumbaIRAssumptionWarning (its inliner's "internal
+    pedantic check", raised once when the TCA kernels compile) and nothing else, and only while the
+    kernel has not been compiled in this process."""
+    from types import SimpleNamespace
+
+    from numba.core.errors import NumbaIRAssumptionWarning
+
+    from spacenav.core import tca
+
+    for compiled, expected in ((False, ["other"]), (True, ["inliner", "other"])):
+        kernel = SimpleNamespace(signatures=["(float64,)"] if compiled else [])
+        with warnings.catch_warnings(record=True) as seen:
+            warnings.simplefilter("always")
+            with tca.quiet_compilation(kernel):
+                warnings.warn("inliner", NumbaIRAssumptionWarning, stacklevel=1)
+                warnings.warn("other", UserWarning, stacklevel=1)
+        assert [str(w.message).split("\n")[0] for w in seen] == expected

@@ -36,12 +36,15 @@ from .taylor_series import _value_at
 
 
 @contextlib.contextmanager
-def quiet_compilation():
-    """Calls of :func:`refine_two_body` and :func:`refine_expanded` within: the compilation of their
-    inlined state sources (the first call without numba's cache) raises numba's
-    NumbaIRAssumptionWarning, which numba calls "an internal pedantic check" on its inliner's
-    variable scopes; the compiled code is not affected (the same results, bit for bit, as the
-    code before the sources were inlined). Only that warning, only here."""
+def quiet_compilation(kernel):
+    """A context for calling ``kernel`` (:func:`refine_two_body` or :func:`refine_expanded`): until it
+    has been compiled in this process, numba's NumbaIRAssumptionWarning is ignored. Compiling their
+    inlined state sources (without numba's cache) raises it, numba's "internal pedantic check" on its
+    inliner's variable scopes; the compiled code is not affected (the same results, bit for bit, as
+    the code before the sources were inlined). Only that warning, only then."""
+    if kernel.signatures:
+        yield
+        return
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", NumbaIRAssumptionWarning)
         yield

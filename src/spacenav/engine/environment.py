@@ -736,7 +736,7 @@ class Environment:
         t, p_state, o_state = np.empty(n), np.empty((n, 6)), np.empty((n, 6))
         valid = np.empty(n, dtype=bool)
         cols = [np.ascontiguousarray(c) for c in (*cand_i.T, *cand_f[:, [0, 1, 2, 4, 5]].T)]
-        with tca_kernel.quiet_compilation():
+        with tca_kernel.quiet_compilation(tca_kernel.refine_two_body):
             tca_kernel.refine_two_body(*cols, seg_state, seg_t, self.t_grid, self.object_grid,
                                        self.situation.model.mu, _TCA_TOLERANCE_S, t, p_state, o_state, valid)
         return t, p_state, o_state, valid
@@ -749,7 +749,7 @@ class Environment:
         valid = np.empty(n, dtype=bool)
         cols = [np.ascontiguousarray(c) for c in (*cand_i.T, *cand_f[:, [0, 1, 2, 4, 5]].T)]
         reference, segments, others, step = terms
-        with tca_kernel.quiet_compilation():
+        with tca_kernel.quiet_compilation(tca_kernel.refine_expanded):
             tca_kernel.refine_expanded(*cols, seg_t.shape[1], reference, segments, others, self.situation.model.mu,
                                        step, _TCA_TOLERANCE_S, t, p_state, o_state, valid)
         return t, p_state, o_state, valid
