@@ -119,6 +119,14 @@ def _hermite_min(cf, lo, hi):
 
 
 @numba.njit(cache=True, inline="always")
+def _speed_bound(da, db, va, vb, h):
+    """Lower bound (m) of the distance over a step of h s whose ends are da, db (m) apart, at
+    relative speeds va, vb (m/s): ``(da + db - V h) / 2`` with ``V = 1.25 max(va, vb) + 1 m/s``
+    (the speed is allowed to grow by a quarter within the step)."""
+    return 0.5 * (da + db - (1.25 * max(va, vb) + 1.0) * h)
+
+
+@numba.njit(cache=True, inline="always")
 def _chord_bound(rel_a, rel_b, h):
     """Lower bound (m) of the distance over a step: the distance from the origin to
     the chord between the end points, less the largest departure of a path whose
@@ -167,8 +175,7 @@ def _step(p, n, seg, a, b, rel_a, rel_b, is_first, is_last, gate, margin, slow_s
     slow = min(va, vb) < slow_speed
     if not slow and not (fa < 0.0 and fb >= 0.0):
         return count
-    vmax = 1.25 * max(va, vb) + 1.0
-    if 0.5 * (da + db - vmax * h) > gate + margin:
+    if _speed_bound(da, db, va, vb, h) > gate + margin:
         return count  # the distance cannot come within the gate in this step
     if not slow and _chord_bound(rel_a, rel_b, h) > gate + margin:
         return count
@@ -416,7 +423,7 @@ def step_distance_bounds(t, prot, obj, slow_speed):
             db = np.sqrt(rel_b[0] ** 2 + rel_b[1] ** 2 + rel_b[2] ** 2)
             va = np.sqrt(rel_a[3] ** 2 + rel_a[4] ** 2 + rel_a[5] ** 2)
             vb = np.sqrt(rel_b[3] ** 2 + rel_b[4] ** 2 + rel_b[5] ** 2)
-            bound = 0.5 * (da + db - (1.25 * max(va, vb) + 1.0) * h)
+            bound = _speed_bound(da, db, va, vb, h)
             if min(va, vb) >= slow_speed:
                 bound = max(bound, _chord_bound(rel_a, rel_b, h))
             out[n, k] = max(bound, 0.0)
@@ -569,7 +576,7 @@ def _prunable(rel_a, rel_b, h, error, error_v, reach, slow_speed):
     db = np.sqrt(rel_b[0] ** 2 + rel_b[1] ** 2 + rel_b[2] ** 2)
     va = np.sqrt(rel_a[3] ** 2 + rel_a[4] ** 2 + rel_a[5] ** 2)
     vb = np.sqrt(rel_b[3] ** 2 + rel_b[4] ** 2 + rel_b[5] ** 2)
-    if 0.5 * (da + db - (1.25 * max(va, vb) + 1.0) * h) - (error + 0.625 * h * error_v) > reach:
+    if _speed_bound(da, db, va, vb, h) - (error + 0.625 * h * error_v) > reach:
         return True
     return (min(va, vb) - error_v >= slow_speed
             and _chord_bound(rel_a, rel_b, h) - (3.25 * error + 1.125 * h * error_v) > reach)

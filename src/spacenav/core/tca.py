@@ -32,7 +32,7 @@ from numba.extending import overload
 from .distance_minima import KIND_BRACKET
 from .expansion import expand_times, expansion_scratch
 from .kepler import _orbit_constants, _propagate_one, _state_near
-from .taylor_series import _value_at
+from .taylor_series import evaluate_many
 
 
 @contextlib.contextmanager
@@ -86,32 +86,24 @@ def _kepler_states(source, t, mu, p, o):
 
 @numba.njit(cache=True)
 def _expanded_states(source, t, mu, p, o):
-    """``source`` = (reference, segment, other, scratch): reference = the protected reference's
-    Taylor steps (coefficients (order + 1, S, 42) of the state and row-major transition matrix, t0
-    (S,), lo (S,), start, end, epoch, the state at the epoch (6,)); segment = (y, linear, starts,
-    t0) of the candidate's segment as :func:`spacenav.core.expansion.expand_times` takes them
-    (higher-order terms wherever there is a deviation, at every time); other = (coefficients, t0,
-    lo, first, start, end, epoch, state0, k) the objects' steps side by side as
-    :func:`spacenav.core.taylor_series.evaluate_many` takes them, and the object's number k;
-    scratch = (table (1, 42), index (1,), times (1,), expansion scratch, difference step)."""
-    reference, segment, other, scratch = source
-    coefficients, t0s, los, start, end, epoch, state0 = reference
-    table, index, times, work, step = scratch
-    if t == epoch:
-        for i in range(6):
-            table[0, i] = state0[i]
-        for i in range(36):
-            table[0, 6 + i] = 1.0 if i % 7 == 0 else 0.0
-    elif _value_at(coefficients, t0s, los, 0, los.shape[0], start, end, t, table[0]):
+    """``source`` = (reference, segment, others, k, scratch): reference = the protected reference's
+    Taylor steps with its transition matrices (42 components) and others the other objects', each as
+    :func:`spacenav.core.taylor_series.evaluate_many` takes them, k the object's number; segment =
+    (y, linear, starts, t0) of the candidate's segment as :func:`spacenav.core.expansion.expand_times`
+    takes them (higher-order terms wherever there is a deviation, at every time); scratch = (table
+    (1, 42), index (1,), times (1,), expansion scratch, difference step, which (1,))."""
+    reference, segment, others, k, scratch = source
+    table, index, times, work, step, which = scratch
+    times[0] = t
+    which[0] = 0
+    if evaluate_many(reference[0], reference[1], reference[2], reference[3], reference[4], reference[5],
+                     reference[6], reference[7], which, times, table):
         table[0, :] = np.nan  # outside the integrated interval (the engine checks before)
     y, linear, starts, seg_t0 = segment
-    times[0] = t
     expand_times(table, index, times, index, 1, y, linear, linear, starts, seg_t0, mu, step, 0.0, work, p)
-    o_coefficients, o_t0, o_lo, first, o_start, o_end, o_epoch, o_state0, k = other
-    if t == o_epoch[k]:
-        for i in range(6):
-            o[0, i] = o_state0[k, i]
-    elif _value_at(o_coefficients, o_t0, o_lo, first[k], first[k + 1], o_start[k], o_end[k], t, o[0]):
+    which[0] = k
+    if evaluate_many(others[0], others[1], others[2], others[3], others[4], others[5], others[6], others[7], which,
+                     times, o):
         o[0, :] = np.nan
 
 
@@ -312,8 +304,8 @@ def refine_expanded(plan, obj, seg, kind, lo, hi, guess, step_a, step_b, n_seg, 
 
     plan, obj, seg, kind, lo, hi, guess, step_a, step_b : (C,) as :func:`refine_two_body` takes them.
     n_seg : segments per plan S; segment ``plan * S + seg`` of ``segments``.
-    reference : the protected reference's Taylor steps (coefficients (order + 1, S', 42), t0 (S',),
-        lo (S',), start, end, epoch s, its state there (6,)).
+    reference : the protected reference's Taylor steps with its transition matrices (42 components),
+        as :func:`spacenav.core.taylor_series.evaluate_many` takes them (one trajectory).
     segments : (y, linear, starts, t0) (P S, ...) as :func:`spacenav.core.expansion.expand_times`
         takes them per segment.
     others : the other objects' Taylor steps side by side, as
@@ -326,16 +318,15 @@ def refine_expanded(plan, obj, seg, kind, lo, hi, guess, step_a, step_b, n_seg, 
     """
     p = np.empty((1, 6))
     o = np.empty((1, 6))
-    scratch = (np.empty((1, 42)), np.zeros(1, dtype=np.int64), np.empty(1), expansion_scratch(1), step)
+    scratch = (np.empty((1, 42)), np.zeros(1, dtype=np.int64), np.empty(1), expansion_scratch(1), step,
+               np.zeros(1, dtype=np.int64))
     y, linear, starts, seg_t0 = segments
-    o_coefficients, o_t0, o_lo, first, o_start, o_end, o_epoch, o_state0 = others
     for c in range(plan.shape[0]):
         a, b, t = lo[c], hi[c], guess[c]
         if kind[c] == KIND_BRACKET:
             t = min(max(t, a), b)
         r = plan[c] * n_seg + seg[c]
-        source = (reference, (y[r], linear[r], starts[r], seg_t0[r]),
-                  (o_coefficients, o_t0, o_lo, first, o_start, o_end, o_epoch, o_state0, obj[c]), scratch)
+        source = (reference, (y[r], linear[r], starts[r], seg_t0[r]), others, obj[c], scratch)
         valid[c], t_out[c] = _refine_one(source, kind[c], a, b, t, guess[c], step_a[c], step_b[c], mu, tolerance, p,
                                          o, t_out, c)
         for i in range(6):

@@ -732,10 +732,7 @@ class Environment:
         """:meth:`_refine` when every trajectory is two-body: one compiled loop
         (:func:`spacenav.core.tca.refine_two_body`). Returns the TCA (C,) s, the states there
         (C, 6) twice (protected, other; m, m/s) and the mask (C,) of true minima."""
-        n = len(cand_i)
-        t, p_state, o_state = np.empty(n), np.empty((n, 6)), np.empty((n, 6))
-        valid = np.empty(n, dtype=bool)
-        cols = [np.ascontiguousarray(c) for c in (*cand_i.T, *cand_f[:, [0, 1, 2, 4, 5]].T)]
+        cols, (t, p_state, o_state, valid) = self._refinement_arrays(cand_i, cand_f)
         with tca_kernel.quiet_compilation(tca_kernel.refine_two_body):
             tca_kernel.refine_two_body(*cols, seg_state, seg_t, self.t_grid, self.object_grid,
                                        self.situation.model.mu, _TCA_TOLERANCE_S, t, p_state, o_state, valid)
@@ -744,15 +741,21 @@ class Environment:
     def _refine_expanded(self, cand_i, cand_f, seg_t, terms):
         """:meth:`_refine` for numerically integrated trajectories: one compiled loop
         (:func:`spacenav.core.tca.refine_expanded`) on the propagator's ``refinement_terms``."""
-        n = len(cand_i)
-        t, p_state, o_state = np.empty(n), np.empty((n, 6)), np.empty((n, 6))
-        valid = np.empty(n, dtype=bool)
-        cols = [np.ascontiguousarray(c) for c in (*cand_i.T, *cand_f[:, [0, 1, 2, 4, 5]].T)]
+        cols, (t, p_state, o_state, valid) = self._refinement_arrays(cand_i, cand_f)
         reference, segments, others, step = terms
         with tca_kernel.quiet_compilation(tca_kernel.refine_expanded):
             tca_kernel.refine_expanded(*cols, seg_t.shape[1], reference, segments, others, self.situation.model.mu,
                                        step, _TCA_TOLERANCE_S, t, p_state, o_state, valid)
         return t, p_state, o_state, valid
+
+    @staticmethod
+    def _refinement_arrays(cand_i, cand_f):
+        """The compiled refinements' inputs and outputs: the candidates' columns (plan, obj, seg,
+        kind, lo, hi, guess, step_a, step_b) contiguous, and the TCA (C,), both states (C, 6) and the
+        true-minimum mask (C,) to write."""
+        n = len(cand_i)
+        cols = [np.ascontiguousarray(c) for c in (*cand_i.T, *cand_f[:, [0, 1, 2, 4, 5]].T)]
+        return cols, (np.empty(n), np.empty((n, 6)), np.empty((n, 6)), np.empty(n, dtype=bool))
 
     @staticmethod
     def _keep_converged(p_state, o_state, rows, done, ps, os_):

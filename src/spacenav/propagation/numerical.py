@@ -629,21 +629,29 @@ class _StepRecord:
 OBJECT_TOLERANCE = 1e-12
 
 
-def _side_by_side(trajectories: list[Trajectory]) -> tuple[np.ndarray, ...]:
+def _side_by_side(trajectories: list[Trajectory], transition: bool = False) -> tuple[np.ndarray, ...]:
     """The trajectories' state coefficients side by side, for :func:`spacenav.core.taylor_series.evaluate_many`
     (a lower Taylor order padded with zero coefficients): (coefficients, t0, lo, first, start, end,
-    epoch, state0)."""
+    epoch, state0). With ``transition`` the transition matrices' too (42 components; their state0
+    rows end with the identity); one trajectory's coefficients are then its own, not copied."""
     if not trajectories:
         return ()
-    order = max(o._tc_states.shape[0] for o in trajectories)
+    series = [o._tc if transition else o._tc_states for o in trajectories]
+    order = max(c.shape[0] for c in series)
     counts = [o._t0.size for o in trajectories]
     first = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
-    coefficients = np.zeros((order, int(first[-1]), 6))
-    for k, o in enumerate(trajectories):
-        coefficients[:o._tc_states.shape[0], first[k]:first[k + 1]] = o._tc_states
+    if len(series) == 1:
+        coefficients = series[0]
+    else:
+        coefficients = np.zeros((order, int(first[-1]), series[0].shape[2]))
+        for k, c in enumerate(series):
+            coefficients[:c.shape[0], first[k]:first[k + 1]] = c
+    state0 = np.array([o._state0 for o in trajectories])
+    if transition:
+        state0 = np.concatenate([state0, np.tile(np.eye(6).ravel(), (len(trajectories), 1))], axis=1)
     return (coefficients, np.concatenate([o._t0 for o in trajectories]), np.concatenate([o._lo for o in trajectories]),
             first, np.array([o.start_s for o in trajectories]), np.array([o.end_s for o in trajectories]),
-            np.array([o.epoch_s for o in trajectories]), np.array([o._state0 for o in trajectories]))
+            np.array([o.epoch_s for o in trajectories]), state0)
 
 
 class _ExpansionRows(NamedTuple):
@@ -758,6 +766,7 @@ class NumericalPropagator(KeplerPropagator):
         self.object_states0 = (np.array([o.states(np.zeros(1))[0] for o in self.objects]) if self.objects
                                else np.zeros((0, 6)))
         self._side_by_side = _side_by_side(self.objects)
+        self._reference_side: tuple | None = None  # the protected one's with its transition matrices, on demand
 
         def maneuvered(state: np.ndarray, t0: float) -> Trajectory:
             """The protected object integrated in full from ``state`` at ``t0`` s (after a burn)."""
@@ -791,8 +800,7 @@ class NumericalPropagator(KeplerPropagator):
         t = np.asarray(t, dtype=float)
         self._grid = (t.copy(), self.protected.full_states(t))
 
-    def _reference_at(self, t: np.ndarray,
-                                   transition: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _reference_at(self, t: np.ndarray, transition: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The protected object's unmaneuvered state and transition matrix from its epoch at the
         finite times of t (...,) s: (states (U, 42), each time's row (...,) in them, which times are
         finite (...,)). The kept grid's rows when every time is on it (:meth:`prepare_grid`); else
@@ -873,10 +881,11 @@ class NumericalPropagator(KeplerPropagator):
 
     def refinement_terms(self, seg_state: np.ndarray, seg_t: np.ndarray, t_min: float, t_max: float):
         """The terms of :func:`spacenav.core.tca.refine_expanded` for TCAs between t_min and t_max s
-        on seg_state's segments (P, S, 6) at seg_t (P, S) s: (the protected reference's Taylor steps,
-        the segments' expansion terms, the other objects' Taylor steps side by side, the difference
-        step); None within :meth:`integrating`, without other objects or when a time falls outside
-        an integrated interval (then the engine refines with :meth:`segment_states`)."""
+        on seg_state's segments (P, S, 6) at seg_t (P, S) s: (the protected reference's Taylor steps
+        with its transition matrices, the segments' expansion terms, the other objects' Taylor steps
+        side by side, the difference step); None within :meth:`integrating`, without other objects or
+        when a time falls outside an integrated interval (then the engine refines with
+        :meth:`segment_states`)."""
         ref = self.protected
         if self._integrated is not None or not self.objects:
             return None
@@ -884,8 +893,9 @@ class NumericalPropagator(KeplerPropagator):
         if not (t_min >= max(ref.start_s, others[4].max()) and t_max <= min(ref.end_s, others[5].min())):
             return None
         rows = self._segment_rows(seg_state, seg_t)
-        return ((ref._tc, ref._t0, ref._lo, float(ref.start_s), float(ref.end_s), float(ref.epoch_s), ref._state0),
-                (rows.y, rows.linear, rows.starts, rows.t0), others, expansion.DIFFERENCE_STEP)
+        if self._reference_side is None:
+            self._reference_side = _side_by_side([ref], transition=True)
+        return self._reference_side, (rows.y, rows.linear, rows.starts, rows.t0), others, expansion.DIFFERENCE_STEP
 
     def screening_expansion(self, seg_state: np.ndarray, seg_t: np.ndarray, tolerance_m: float):
         """The screening's model of each plan's maneuvered segments, for the screening kernel to compute
