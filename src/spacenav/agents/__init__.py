@@ -48,6 +48,7 @@ __all__ = [
     "get_agent",
     "max_dv",
     "optimize",
+    "optimize_runs",
     "register_agent",
 ]
 
@@ -140,7 +141,19 @@ def _auto(env, rng, maneuvers, return_impulse, danger, budget, progress, name):
     return results
 
 
+def _nn(env, rng, maneuvers, return_impulse, danger, budget, progress, name):
+    from ..rl.agent import NetworkAgent  # (the learning agents import the agents' spaces, not the other way)
+
+    if return_impulse:
+        raise SpaceNavError("the nn agent plans return burns itself when given 2 or more impulses: use "
+                            "--maneuvers 2 instead of --return", field="return", value=True)
+    return [run(env, NetworkAgent(auto_space(env, maneuvers, danger), rng), name=name, budget=budget,
+                progress=progress)]
+
+
 register_agent("auto", AutoAgent.summary, _auto, always=True)
+register_agent("nn", "a trained neural network's candidate plans, judged by the simulator (milliseconds)", _nn,
+               always=True)
 register_agent("baseline", BaselineAgent.summary, _baseline)
 register_agent("gs", GridSearchAgent.summary, _gs)
 register_agent("gs-ce", "grid search tuned by in-plane cross-entropy", _gs_ce)
@@ -157,6 +170,23 @@ def get_agent(name: str, field: str = "agent") -> AgentSpec:
     """The agent registered as ``name``; a SpaceNavError naming ``field``, the known agents and the
     closest one otherwise."""
     return registered(AGENTS, name, "agent", field)
+
+
+def optimize_runs(env: Environment, agent: str = DEFAULT_AGENT, *, seed: int = 0, maneuvers: int = 1,
+                  return_impulse: bool = False, budget: int | None = None,
+                  progress: Progress | None = None) -> list[OptimizeResult]:
+    """Every run of ``agent`` on the situation, as :func:`optimize` makes them (its arguments), before
+    the best is chosen: for ``auto`` one result per number of impulses 1..M (the learning agents'
+    targets, :mod:`spacenav.rl.dataset`), for the CE agents one per seed; the one "no maneuver"
+    result when nothing is dangerous."""
+    start = time.perf_counter()
+    spec = get_agent(agent)
+    if not isinstance(maneuvers, int) or maneuvers < 1:
+        raise SpaceNavError("must be a whole number >= 1", field="maneuvers", value=maneuvers)
+    danger = assess_danger(env)
+    if not danger.any and not (spec.always and danger.total_pc > 0.0):
+        return [no_danger_result(env, agent, danger, start)]
+    return spec.runs(env, np.random.default_rng(seed), maneuvers, return_impulse, danger, budget, progress, agent)
 
 
 def optimize(env: Environment, agent: str = DEFAULT_AGENT, *, seed: int = 0, maneuvers: int = 1,
@@ -180,15 +210,11 @@ def optimize(env: Environment, agent: str = DEFAULT_AGENT, *, seed: int = 0, man
     reward, evaluations, wall time and a message.
     """
     start = time.perf_counter()
-    spec = get_agent(agent)
-    if not isinstance(maneuvers, int) or maneuvers < 1:
-        raise SpaceNavError("must be a whole number >= 1", field="maneuvers", value=maneuvers)
-    danger = assess_danger(env)
-    if not danger.any and not (spec.always and danger.total_pc > 0.0):
-        return no_danger_result(env, agent, danger, start).judged(env.situation)
-    rng = np.random.default_rng(seed)
-    results = spec.runs(env, rng, maneuvers, return_impulse, danger, budget, progress, agent)
+    results = optimize_runs(env, agent, seed=seed, maneuvers=maneuvers, return_impulse=return_impulse,
+                            budget=budget, progress=progress)
     best = best_of(results)
+    if best.stopped.get("no_danger"):
+        return best.judged(env.situation)
     if best.plan.impulses and env.propagator.approximates_maneuvers:
         best = best.confirmed(env)
     best.wall_s = time.perf_counter() - start

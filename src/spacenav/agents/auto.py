@@ -866,13 +866,7 @@ class AutoAgent(Agent):
 
     # ------------------------------------------------------------------ stage 3: the true evaluator
     def _scaled(self, x: np.ndarray, factors) -> np.ndarray:
-        """The rows of x (N, dim) with their impulses scaled by each factor (F * N, dim),
-        factor-major, clipped to the box."""
-        m = self.space.maneuvers
-        lower, upper = self.space.bounds()
-        out = np.tile(x, (len(factors), 1))
-        out[:, m:] *= np.repeat(np.asarray(factors, dtype=float), len(x))[:, None]
-        return np.clip(out, lower, upper)
+        return scaled(self.space, x, factors)
 
     def _best_rungs(self, x: np.ndarray, rewards: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray]:
         """The ``count`` best starts of a ladder evaluation (x: ``_scaled(starts, LADDER)``), each
@@ -1055,6 +1049,16 @@ class AutoAgent(Agent):
         return (self._stopped or {"stage": "done"}) if self.stage == "done" else {}
 
 
+def scaled(space: ManeuverSpace, x: np.ndarray, factors) -> np.ndarray:
+    """The rows of x (N, dim) of an auto-timed ``space`` with their impulses scaled by each factor
+    (F * N, dim), factor-major, clipped to the box (the ladder and the polish)."""
+    m = space.maneuvers
+    lower, upper = space.bounds()
+    out = np.tile(x, (len(factors), 1))
+    out[:, m:] *= np.repeat(np.asarray(factors, dtype=float), len(x))[:, None]
+    return np.clip(out, lower, upper)
+
+
 def _appended(base: ManeuverPlan, added: PlanBatch) -> PlanBatch:
     """The plans (N,) of ``base`` with each one-impulse plan of ``added`` (N,) after its impulses."""
     n = len(added)
@@ -1101,6 +1105,7 @@ __all__ = [
     "burn_deviations",
     "element_deviations",
     "fibonacci_sphere",
+    "scaled",
     "scan",
     "surrogate_rewards",
 ]

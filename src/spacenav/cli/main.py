@@ -855,6 +855,61 @@ def tune(
 
 @app.command()
 @user_errors
+def train(
+    seed: Annotated[int, typer.Option("--seed", min=0, help="Seeds the situations, auto's plans and the network")]
+    = 1,
+    situations: Annotated[int, typer.Option("--situations", min=2, help="Generated situations to learn from "
+                                            "(the paper's and CDM-like in turn)")] = 2000,
+    workers: Annotated[int, typer.Option("--workers", min=1, help="Processes planning the situations")] = 2,
+    epochs: Annotated[int, typer.Option("--epochs", min=1, help="Training epochs")] = 300,
+    hypotheses: Annotated[int, typer.Option("--hypotheses", min=1, help="Candidate plans per head")] = 8,
+    hidden: Annotated[str, typer.Option("--hidden", help="Hidden layer widths, comma-separated")] = "256,256",
+    work: Annotated[Path, typer.Option("--work", help="Folder of the planned situations (kept: a run that "
+                                       "stops takes up where it was)")] = Path(".spacenav-train"),
+    out: Annotated[Path, typer.Option("--out", help="The model file (.npz; its card beside it as .md)")]
+    = Path("policy.npz"),
+    plot: Annotated[Path | None, typer.Option("--plot", help="The learning curve as a PNG (default: beside "
+                                              "the model)")] = None,
+    no_validation: Annotated[bool, typer.Option("--no-validation", help="Skip the nn agent's run on the "
+                                                "validation situations")] = False,
+) -> None:
+    """Train the nn agent's policy network: generated situations planned by auto, then a network fitted
+    to those plans (PyTorch); the model, its card and its learning curve."""
+    try:
+        widths = tuple(int(w) for w in hidden.split(",") if w.strip())
+    except ValueError:
+        raise SpaceNavError("must be whole numbers separated by commas", field="--hidden", value=hidden) from None
+    if not widths or min(widths) < 1:
+        raise SpaceNavError("must be whole numbers >= 1 separated by commas", field="--hidden", value=hidden)
+    from ..rl.training import TrainingSettings, train_policy
+
+    command = "spacenav train " + " ".join(sys.argv[2:]) if len(sys.argv) > 2 else "spacenav train"
+    settings = TrainingSettings(hidden=widths, hypotheses=hypotheses, epochs=epochs, seed=seed)
+    with _counted_progress("train", info=True) as bar:
+        data_task = bar.add_task("situations planned by auto", total=situations, info="")
+        fit_task = bar.add_task("epochs", total=epochs, info="", visible=False)
+
+        def data_progress(done: int, total: int) -> None:
+            bar.update(data_task, completed=done)
+
+        def fit_progress(epoch: int, total: int, train_loss: float, validation_loss: float) -> None:
+            bar.update(fit_task, completed=epoch, visible=True,
+                       info=f"loss {train_loss:.3g}, validation {validation_loss:.3g}")
+
+        result = train_policy(seed, situations, settings=settings, workers=workers, work_dir=work,
+                              validate=not no_validation, command=command, data_progress=data_progress,
+                              fit_progress=fit_progress)
+    written = [result.network.save(out), result.network.write_card(out.with_suffix(".md"))]
+    curve = plot if plot is not None else out.with_name(out.stem + "_learning_curve.png")
+    result.history.plot(curve)
+    written.append(curve)
+    from .render import print_training
+
+    print_training(_console(), result, written)
+
+
+@app.command()
+@user_errors
 def serve(
     host: Annotated[str, typer.Option("--host", help="Address to listen on")] = "127.0.0.1",
     port: Annotated[int, typer.Option("--port", min=1, max=65535, help="Port")] = 8000,

@@ -229,6 +229,29 @@ def print_screen(console: Console, result) -> None:
                   highlight=False)
 
 
+def print_training(console: Console, result, written) -> None:
+    """What ``spacenav train`` made (:class:`spacenav.rl.training.TrainedPolicy`): the data, the fit,
+    the validation measure and the files written."""
+    card = result.network.card
+    history = result.history
+    console.print(f"[bold]policy network[/bold]: {result.network.parameters:,} parameters, trained on "
+                  f"{len(result.dataset)} situations planned by auto (median {card['data']['auto_evaluations_median']:,.0f} "
+                  f"plans each); epoch {history.best_epoch + 1} of {len(history.train_loss)} kept (validation loss "
+                  f"{history.validation_loss[history.best_epoch]:.4g}, training {history.train_loss[history.best_epoch]:.4g})",
+                  highlight=False)
+    if result.validation:
+        table = Table(title=f"nn vs auto, {result.validation['situations']} validation situations")
+        for name in ("impulses", "within 1 %", "within 10 %", "median gap"):
+            table.add_column(name, justify="right")
+        for key, row in result.validation.items():
+            if key.startswith("M"):
+                table.add_row(key[1:], f"{100 * row['within_1pct_of_auto']:.0f} %",
+                              f"{100 * row['within_10pct_of_auto']:.0f} %", _fmt(row["median_gap_to_auto"], ".1%"))
+        console.print(table)
+    for path in written:
+        console.print(f"wrote {escape(str(path))}", highlight=False)
+
+
 def print_tuning(console: Console, result) -> None:
     """The tuning's answer (:class:`spacenav.tuning.TuneResult`): the estimate, the fit's residuals
     (at most :data:`_RESIDUAL_ROWS` samples, evenly spread) and the predictions."""

@@ -1,0 +1,74 @@
+"""The ``nn`` agent: the policy network's candidate plans, judged by the simulator.
+
+One observation (:class:`~spacenav.rl.observation.Observer`), one forward pass of the network
+(:class:`~spacenav.rl.policy.PolicyNetwork`: ``hypotheses`` candidates for each head of at most
+M impulses), then two true evaluations, each one ``Environment.evaluate`` call:
+
+1. every candidate at the dv scale factors of the default agent's ``LADDER`` (a candidate just short
+   of a threshold may be just past it at 1 % or 3 % more dv);
+2. the best at the ``POLISH`` factors (0.85-1.15) of its common magnitude (a Pc just meeting its
+   threshold).
+
+That is ~100 plans for M >= 2 (16 candidates x 4 rungs + 23) in a few milliseconds. The plan
+returned is the best evaluated, never worse than "no maneuver" (the optimization loop's first
+candidate). The network is the shipped one (:func:`spacenav.rl.policy.shipped_network`) unless
+another is given (:func:`use_network`, or ``NetworkAgent(..., network=)``).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..agents.auto import LADDER, POLISH, scaled
+from ..agents.base import Agent
+from ..agents.space import ManeuverSpace
+from .observation import Observer
+from .policy import PolicyNetwork, shipped_network
+
+_network: PolicyNetwork | None = None
+
+
+def use_network(network: PolicyNetwork | str | Path | None) -> PolicyNetwork | None:
+    """Make ``network`` (a PolicyNetwork or its file; None: the shipped one) the one the ``nn`` agent
+    uses in this process; returns the one set before (None: the shipped one)."""
+    global _network
+    previous = _network
+    _network = network if network is None or isinstance(network, PolicyNetwork) else PolicyNetwork.load(network)
+    return previous
+
+
+def current_network() -> PolicyNetwork:
+    """The network the ``nn`` agent uses (:func:`use_network`, else the shipped one)."""
+    return _network if _network is not None else shipped_network()
+
+
+class NetworkAgent(Agent):
+    """The policy network's candidates on an out-of-plane, auto-timed space of M impulses (see the
+    module's docstring). ``network``: default :func:`current_network`."""
+
+    summary = "a trained neural network's candidate plans, judged by the simulator (milliseconds)"
+
+    def __init__(self, space: ManeuverSpace, rng: np.random.Generator, *, network: PolicyNetwork | None = None) -> None:
+        super().__init__(space, rng)
+        self.network = network if network is not None else current_network()
+        observer = Observer(space.env, space.maneuvers)
+        self.start_x = self.network.candidate_vectors(observer, observer.observe(), space)
+        self.stage = "ladder"
+
+    def ask(self) -> np.ndarray:
+        if self.stage == "ladder":
+            return scaled(self.space, self.start_x, LADDER)
+        return scaled(self.space, self.best_x[None], POLISH)
+
+    def tell(self, x: np.ndarray, rewards: np.ndarray) -> None:
+        super().tell(x, rewards)
+        self.stage = "polish" if self.stage == "ladder" and self.best_x is not None else "done"
+
+    def stop(self) -> dict[str, Any]:
+        return {"stage": "done"} if self.stage == "done" else {}
+
+
+__all__ = ["NetworkAgent", "current_network", "use_network"]
