@@ -234,11 +234,12 @@ def print_training(console: Console, result, written) -> None:
     the validation measure and the files written."""
     card = result.network.card
     history = result.history
+    best = history.best_epoch
     console.print(f"[bold]policy network[/bold]: {result.network.parameters:,} parameters, trained on "
-                  f"{len(result.dataset)} situations planned by auto (median {card['data']['auto_evaluations_median']:,.0f} "
-                  f"plans each); epoch {history.best_epoch + 1} of {len(history.train_loss)} kept (validation loss "
-                  f"{history.validation_loss[history.best_epoch]:.4g}, training {history.train_loss[history.best_epoch]:.4g})",
-                  highlight=False)
+                  f"{len(result.dataset)} situations planned by auto (median "
+                  f"{card['data']['auto_evaluations_median']:,.0f} plans each); epoch {best + 1} of "
+                  f"{len(history.train_loss)} kept (validation loss {history.validation_loss[best]:.4g}, "
+                  f"training {history.train_loss[best]:.4g})", highlight=False)
     if result.validation:
         table = Table(title=f"nn vs auto, {result.validation['situations']} validation situations")
         for name in ("impulses", "within 1 %", "within 10 %", "median gap"):
