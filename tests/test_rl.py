@@ -7,6 +7,7 @@ import json
 import subprocess
 import sys
 import warnings
+from pathlib import Path
 
 import gymnasium
 import numpy as np
@@ -325,3 +326,11 @@ def test_train_command_writes_model_card_and_curve(tmp_path):
     bad = subprocess.run([sys.executable, "-m", "spacenav.cli.main", "train", "--hidden", "8,x"],
                          capture_output=True, text=True, timeout=120)
     assert bad.returncode != 0 and "--hidden" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_random_agent_example_runs():
+    done = subprocess.run([sys.executable, "examples/gym_random_agent.py", "--episodes", "2", "--form", "sequential"],
+                          capture_output=True, text=True, timeout=300,
+                          cwd=Path(__file__).resolve().parents[1])
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.count("episode") == 2 and "return" in done.stdout

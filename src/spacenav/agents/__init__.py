@@ -124,21 +124,30 @@ def _cmaes(env, rng, maneuvers, return_impulse, danger, budget, progress, name):
                 progress=progress)]
 
 
-def _auto(env, rng, maneuvers, return_impulse, danger, budget, progress, name):
+def auto_runs(env, rng, maneuvers, return_impulse, danger, budget, progress, name, *, settings=None, warm=None):
+    """``auto``'s runs for M = 1, ..., ``maneuvers`` impulses in turn, each started from the smaller
+    one's answer; ``settings``: :class:`AutoAgent` keyword arguments for every M (``LATER_IMPULSES``
+    from M = 3 on, unless ``settings`` sets them); ``warm(space)``: more start vectors for each M."""
     if return_impulse:
-        raise SpaceNavError("the auto agent plans its own return burns (burn + return pairs) when given "
+        raise SpaceNavError(f"the {name} agent plans its own return burns (burn + return pairs) when given "
                             "2 or more impulses: use --maneuvers 2 instead of --return", field="return",
                             value=True)
     results: list[OptimizeResult] = []
     previous = None
     survey = Survey.build(auto_space(env, 1, danger), rng, pairs=maneuvers > 1)
     for m in range(1, maneuvers + 1):  # each larger search starts from the smaller one's answer
-        agent = AutoAgent(auto_space(env, m, danger), np.random.default_rng(rng.integers(0, 2**63 - 1)),
-                          previous=previous, survey=survey, **(LATER_IMPULSES if m >= 3 else {}))
+        space = auto_space(env, m, danger)
+        options = {**(LATER_IMPULSES if m >= 3 else {}), **(settings or {})}
+        agent = AutoAgent(space, np.random.default_rng(rng.integers(0, 2**63 - 1)), previous=previous,
+                          survey=survey, warm=None if warm is None else warm(space), **options)
         results.append(run(env, agent, name=name, budget=budget, progress=progress))
         if results[-1].plan.impulses:
             previous = results[-1].plan
     return results
+
+
+def _auto(env, rng, maneuvers, return_impulse, danger, budget, progress, name):
+    return auto_runs(env, rng, maneuvers, return_impulse, danger, budget, progress, name)
 
 
 def _nn(env, rng, maneuvers, return_impulse, danger, budget, progress, name):

@@ -661,6 +661,8 @@ class AutoAgent(Agent):
         their budget (plans).
     survey : the situation's :class:`Survey` (built here when not given; share it between the
         searches for 1..M impulses).
+    warm : decision vectors (W, dim) of more starts, searched first (a learned policy's candidates:
+        the ``nn-auto`` agent).
     """
 
     summary = "physics-based starts over the whole window, refined on the true evaluator (default)"
@@ -669,9 +671,10 @@ class AutoAgent(Agent):
                  starts: int = 32, model_generations: int = 80, model_popsize: int = 16, refine_starts: int = 4,
                  relook_starts: int = 12,
                  refine_popsize: int = 16, evaluations: int = 1200, epoch_std_periods: float = 0.1, dv_std: float = 0.5,
-                 survey: Survey | None = None) -> None:
+                 survey: Survey | None = None, warm: np.ndarray | None = None) -> None:
         super().__init__(space, rng)
         self.previous = previous
+        self.warm = np.zeros((0, space.dim)) if warm is None else np.asarray(warm, dtype=float).reshape(-1, space.dim)
         self.n_starts = int(starts)
         self.refine_starts = int(refine_starts)
         self.relook_starts = int(relook_starts)
@@ -749,7 +752,7 @@ class AutoAgent(Agent):
                     if len(merged) <= space.maneuvers:
                         plans.append(ManeuverPlan(tuple(merged)))
         x = [space.encode(p) for p in plans if len(p.impulses) <= space.maneuvers]
-        return np.array(x).reshape(-1, space.dim)
+        return np.concatenate([self.warm, np.array(x).reshape(-1, space.dim)])
 
     def _corrected(self, bases: list[ManeuverPlan]) -> list[ManeuverPlan]:
         """Each base plan with one more impulse after the last conjunction, the one the
