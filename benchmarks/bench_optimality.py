@@ -78,7 +78,7 @@ def markdown(rows: list[dict]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--cases", default="all", choices=("all", "original", "generated"))
+    parser.add_argument("--cases", default="all", choices=("all", "original", "generated", "cdm"))
     parser.add_argument("--limit", type=int, default=None)
     parser.add_argument("--maneuvers", default="1,2,3")
     parser.add_argument("--agents", default="auto")

@@ -99,7 +99,7 @@ def run_case(name: str, situation, maneuvers: tuple[int, ...], evaluations: int,
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--cases", default="all", choices=("all", "original", "generated"))
+    parser.add_argument("--cases", default="all", choices=("all", "original", "generated", "cdm"))
     parser.add_argument("--limit", type=int, default=None, help="at most this many cases per set")
     parser.add_argument("--maneuvers", default="1,2,3")
     parser.add_argument("--evaluations", type=int, default=100_000, help="plans per case and M")

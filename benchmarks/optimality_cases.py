@@ -33,9 +33,50 @@ GENERATED_COUNT = 100
 MANEUVERS = (1, 2, 3)
 
 
+#: the repository's real CDMs (tests/data/cdm) whose Pc is above 1e-4, and the leads of the ``cdm`` cases:
+#: burns allowed from half an orbit, 1.5 orbits or a day before TCA (as benchmarks/bench_min_dv.py)
+CDM_DIR = ROOT / "tests" / "data" / "cdm"
+CDM_LEADS = {"0.5orbit": 0.5, "1.5orbits": 1.5, "1day": None}
+
+
+def cdm_cases() -> list[tuple[str, Situation]]:
+    """The ``cdm`` cases (out of the learning agents' training distribution: real conjunctions): each
+    red CDM (Foster Pc above 1e-4, the 2D method valid) at each lead of ``CDM_LEADS``, planned for the
+    paper's reward (thresholds of Table 2), burns from the lead to one second before TCA."""
+    import warnings
+
+    from spacenav.core.kepler import orbital_period, rv_to_elements
+    from spacenav.io.cdm import assess, read_cdm, situation_from_cdms
+    from spacenav.model import MU_EARTH
+
+    out = []
+    for path in sorted(CDM_DIR.iterdir()):
+        if path.suffix not in (".cdm", ".txt"):
+            continue
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                assessment = assess(read_cdm(path), "foster", None)
+        except Exception:  # a CDM without a hard-body radius
+            continue
+        if not (assessment.pc > 1e-4 and assessment.valid_2d):
+            continue
+        conj = assessment.conjunction
+        a = rv_to_elements(conj.primary.r_eci_m[None], conj.primary.v_eci_mps[None], MU_EARTH)[0, 0]
+        period_d = float(orbital_period(a, MU_EARTH)) / 86400.0
+        for label, lead in CDM_LEADS.items():
+            lead_d = 1.0 if lead is None else lead * period_d
+            situation = situation_from_cdms([conj], lead_days=lead_d + 1e-3, earliest_mjd2000=conj.tca_mjd2000 - lead_d)
+            out.append((f"cdm/{path.stem}/{label}", situation))
+    return out
+
+
 def cases(which: str = "all", limit: int | None = None) -> list[tuple[str, Situation]]:
-    """(case name, situation) pairs: ``original``, ``generated`` or ``all``; ``limit`` per set."""
+    """(case name, situation) pairs: ``original``, ``generated``, ``all`` (both) or ``cdm``
+    (:func:`cdm_cases`); ``limit`` per set."""
     out: list[tuple[str, Situation]] = []
+    if which == "cdm":
+        return cdm_cases()[:limit]
     if which in ("all", "original"):
         files = sorted(ORIGINAL.glob("collision_*.env"), key=lambda p: int(p.stem.split("_")[1]))[:limit]
         out += [(f"original/{p.stem}", read_env(p)) for p in files]

@@ -20,10 +20,10 @@ def env():
 
 
 def test_registry_has_the_papers_agents():
-    assert set(AGENTS) == PAPER_NAMES | {"auto"}
+    assert set(AGENTS) == PAPER_NAMES | {"auto", "nn", "nn-auto"}
 
 
-@pytest.mark.parametrize("name", sorted(PAPER_NAMES | {"auto"}))
+@pytest.mark.parametrize("name", sorted(PAPER_NAMES | {"auto", "nn", "nn-auto"}))
 def test_every_agent_returns_a_feasible_plan_better_than_nothing(env, name):
     nominal = env.evaluate(None)
     result = optimize(env, name, seed=3)

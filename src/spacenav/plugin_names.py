@@ -7,8 +7,8 @@ numba, scipy and cma (about 2 s). Their registries (:data:`spacenav.agents.AGENT
 """
 
 #: the agents of :data:`spacenav.agents.AGENTS`, in registration order
-AGENT_NAMES = ("auto", "nn", "baseline", "gs", "gs-ce", "ce-in-track-half", "ce-in-track-auto", "ce-in-plane-half",
-               "ce-in-plane-auto", "ce-out-of-plane-half", "ce-out-of-plane-auto", "cmaes")
+AGENT_NAMES = ("auto", "nn", "nn-auto", "baseline", "gs", "gs-ce", "ce-in-track-half", "ce-in-track-auto",
+               "ce-in-plane-half", "ce-in-plane-auto", "ce-out-of-plane-half", "ce-out-of-plane-auto", "cmaes")
 #: the agent used when none is named (CLI, web, batch, benchmark reference)
 DEFAULT_AGENT = "auto"
 #: the Pc methods of :data:`spacenav.collision.PC_METHODS`, in registration order

@@ -25,7 +25,7 @@ import numpy as np
 from ..engine.environment import Environment
 from ..errors import SpaceNavError, registered
 from ..plugin_names import DEFAULT_AGENT
-from .auto import LATER_IMPULSES, AutoAgent, Survey, auto_space
+from .auto import LATER_IMPULSES, WARM_STARTED, AutoAgent, Survey, auto_space
 from .base import Agent, OptimizeResult, Progress, best_of, no_danger_result, run
 from .cmaes import CmaesAgent
 from .cross_entropy import CrossEntropyAgent
@@ -160,9 +160,18 @@ def _nn(env, rng, maneuvers, return_impulse, danger, budget, progress, name):
                 progress=progress)]
 
 
+def _nn_auto(env, rng, maneuvers, return_impulse, danger, budget, progress, name):
+    from ..rl.agent import network_starts
+
+    return auto_runs(env, rng, maneuvers, return_impulse, danger, budget, progress, name, settings=WARM_STARTED,
+                     warm=network_starts)
+
+
 register_agent("auto", AutoAgent.summary, _auto, always=True)
 register_agent("nn", "a trained neural network's candidate plans, judged by the simulator (milliseconds)", _nn,
                always=True)
+register_agent("nn-auto", "auto started from the nn agent's candidates, with a third of auto's evaluations",
+               _nn_auto, always=True)
 register_agent("baseline", BaselineAgent.summary, _baseline)
 register_agent("gs", GridSearchAgent.summary, _gs)
 register_agent("gs-ce", "grid search tuned by in-plane cross-entropy", _gs_ce)

@@ -122,6 +122,9 @@ REFINE_STD = 0.3
 #: benchmark's 120 cases: issue 13's closing note), so its searches are lighter — half the merged
 #: starts, half the relooks, half the true refinement.
 LATER_IMPULSES = {"starts": 16, "relook_starts": 6, "evaluations": 600}
+#: Settings of the searches of ``nn-auto``, started from the policy network's candidates (``warm``):
+#: fewer starts of the scan, relooks and true refinement (docs/learning.md: their choice and measure)
+WARM_STARTED = {"starts": 8, "relook_starts": 4, "evaluations": 150}
 #: dv scale factors of the final polish, two rounds (the second about the first's best): the
 #: common magnitude of the best plan's impulses, to meet a threshold exactly
 POLISH = np.concatenate([np.geomspace(0.85, 1.0, 12), np.geomspace(1.0, 1.15, 12)[1:]])

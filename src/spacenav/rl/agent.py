@@ -45,6 +45,14 @@ def current_network() -> PolicyNetwork:
     return _network if _network is not None else shipped_network()
 
 
+def network_starts(space: ManeuverSpace, network: PolicyNetwork | None = None) -> np.ndarray:
+    """The network's candidate plans for ``space``'s situation as its decision vectors (C, dim): the
+    ``nn-auto`` agent's warm starts. ``network``: default :func:`current_network`."""
+    network = network if network is not None else current_network()
+    observer = Observer(space.env, space.maneuvers)
+    return network.candidate_vectors(observer, observer.observe(), space)
+
+
 class NetworkAgent(Agent):
     """The policy network's candidates on an out-of-plane, auto-timed space of M impulses (see the
     module's docstring). ``network``: default :func:`current_network`."""
@@ -54,8 +62,7 @@ class NetworkAgent(Agent):
     def __init__(self, space: ManeuverSpace, rng: np.random.Generator, *, network: PolicyNetwork | None = None) -> None:
         super().__init__(space, rng)
         self.network = network if network is not None else current_network()
-        observer = Observer(space.env, space.maneuvers)
-        self.start_x = self.network.candidate_vectors(observer, observer.observe(), space)
+        self.start_x = network_starts(space, self.network)
         self.stage = "ladder"
 
     def ask(self) -> np.ndarray:
@@ -71,4 +78,4 @@ class NetworkAgent(Agent):
         return {"stage": "done"} if self.stage == "done" else {}
 
 
-__all__ = ["NetworkAgent", "current_network", "use_network"]
+__all__ = ["NetworkAgent", "current_network", "network_starts", "use_network"]
