@@ -35,6 +35,7 @@ from .space import Danger, ManeuverSpace, assess_danger, max_dv
 __all__ = [
     "AGENTS",
     "DEFAULT_AGENT",
+    "WARM_STARTED",
     "Agent",
     "AgentSpec",
     "AutoAgent",
@@ -44,6 +45,8 @@ __all__ = [
     "ManeuverSpace",
     "OptimizeResult",
     "assess_danger",
+    "auto_runs",
+    "best_of",
     "cross_entropy_runs",
     "get_agent",
     "max_dv",
@@ -124,17 +127,19 @@ def _cmaes(env, rng, maneuvers, return_impulse, danger, budget, progress, name):
                 progress=progress)]
 
 
-def auto_runs(env, rng, maneuvers, return_impulse, danger, budget, progress, name, *, settings=None, warm=None):
+def auto_runs(env, rng, maneuvers, return_impulse, danger, budget, progress, name, *, settings=None, warm=None,
+              surrogate=True):
     """``auto``'s runs for M = 1, ..., ``maneuvers`` impulses in turn, each started from the smaller
     one's answer; ``settings``: :class:`AutoAgent` keyword arguments for every M (``LATER_IMPULSES``
-    from M = 3 on, unless ``settings`` sets them); ``warm(space)``: more start vectors for each M."""
+    from M = 3 on, unless ``settings`` sets them); ``warm(space)``: more start vectors for each M;
+    ``surrogate=False``: no surrogate scan (:meth:`Survey.build`), the searches start from ``warm``."""
     if return_impulse:
         raise SpaceNavError(f"the {name} agent plans its own return burns (burn + return pairs) when given "
                             "2 or more impulses: use --maneuvers 2 instead of --return", field="return",
                             value=True)
     results: list[OptimizeResult] = []
     previous = None
-    survey = Survey.build(auto_space(env, 1, danger), rng, pairs=maneuvers > 1)
+    survey = Survey.build(auto_space(env, 1, danger), rng, pairs=maneuvers > 1, surrogate=surrogate)
     for m in range(1, maneuvers + 1):  # each larger search starts from the smaller one's answer
         space = auto_space(env, m, danger)
         options = {**(LATER_IMPULSES if m >= 3 else {}), **(settings or {})}
@@ -164,7 +169,7 @@ def _nn_auto(env, rng, maneuvers, return_impulse, danger, budget, progress, name
     from ..rl.agent import network_starts
 
     return auto_runs(env, rng, maneuvers, return_impulse, danger, budget, progress, name, settings=WARM_STARTED,
-                     warm=network_starts)
+                     warm=network_starts, surrogate=False)
 
 
 register_agent("auto", AutoAgent.summary, _auto, always=True)

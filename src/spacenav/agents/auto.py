@@ -625,7 +625,10 @@ class Survey:
     last_mjd2000: float
 
     @classmethod
-    def build(cls, space: ManeuverSpace, rng: np.random.Generator, pairs: bool = True) -> Survey:
+    def build(cls, space: ManeuverSpace, rng: np.random.Generator, pairs: bool = True,
+              surrogate: bool = True) -> Survey:
+        """The survey of ``space``'s situation; ``surrogate=False``: the linear map and the model only,
+        no surrogate scan (the searches start from warm starts: ``nn-auto``)."""
         env = space.env
         sit = env.situation
         lo, hi = space.window
@@ -633,7 +636,8 @@ class Survey:
         last = last_conjunction(space)
         t_hi = min(t_hi, (last - sit.start_mjd2000) * SECONDS_PER_DAY)
         lin = LinearEncounters.build(env, np.arange(t_lo, max(t_hi, t_lo) + 1e-9, space.period_s / EPOCHS_PER_PERIOD))
-        singles, pair_list, repaired = scan(env, lin, min(space.dv_scale, _cap(env)), pairs, rng)
+        singles, pair_list, repaired = scan(env, lin, min(space.dv_scale, _cap(env)), pairs, rng) if surrogate \
+            else ([], [], [])
         return cls(lin, KnownConjunctions(env, lin), singles, pair_list, repaired, last)
 
 
