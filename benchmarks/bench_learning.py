@@ -78,7 +78,8 @@ def summarize(records: list[dict]) -> list[dict]:
                     continue
                 gaps = np.array([r["gap"] for r in mine])
                 rows.append({"set": case_set, "agent": agent, "maneuvers": m, "cases": len(mine),
-                             "within_1pct": float(np.mean(gaps >= -0.01)), "within_10pct": float(np.mean(gaps >= -0.10)),
+                             "within_1pct": float(np.mean(gaps >= -0.01)),
+                             "within_10pct": float(np.mean(gaps >= -0.10)),
                              "median_gap": float(np.median(gaps)), "worst_gap": float(gaps.min()),
                              "median_evaluations": float(np.median([r["evaluations"] for r in mine])),
                              "median_wall_s": float(np.median([r["wall_s"] for r in mine]))})
@@ -89,8 +90,9 @@ def markdown(rows: list[dict]) -> str:
     lines = ["| cases | agent | M | n | within 1 % | within 10 % | median gap | worst gap | median evaluations | "
              "median s |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append(f"| {r['set']} | {r['agent']} | {r['maneuvers']} | {r['cases']} | {100 * r['within_1pct']:.0f} % | "
-                     f"{100 * r['within_10pct']:.0f} % | {100 * r['median_gap']:.1f} % | {100 * r['worst_gap']:.0f} % | "
+        lines.append(f"| {r['set']} | {r['agent']} | {r['maneuvers']} | {r['cases']} | "
+                     f"{100 * r['within_1pct']:.0f} % | {100 * r['within_10pct']:.0f} % | "
+                     f"{100 * r['median_gap']:.1f} % | {100 * r['worst_gap']:.0f} % | "
                      f"{r['median_evaluations']:,.0f} | {r['median_wall_s']:.3f} |")
     return "\n".join(lines)
 
