@@ -928,3 +928,15 @@ def test_simulate_gives_the_libraries_2d_validity_warnings(client, tmp_path):
     body = client.post("/api/simulate", files=upload(path)).json()
     expected = simulate(Environment(read_scenario(path))).warnings
     assert expected and body["warnings"] == expected
+
+
+def test_optimize_with_the_nn_agent(client):
+    """The learning agent through the web app: listed, planned with, the stored plan reproducing its outcome."""
+    assert "nn" in client.get("/api/agents").json()["agents"]
+    job = wait_for(client, client.post("/api/optimize", files=upload(FIVE), data={"agent": "nn", "seed": "0"})
+                   .json()["id"])
+    assert job["status"] == "done", job["error"]
+    assert job["agent"] == "nn"
+    env = Environment(read_scenario(FIVE))
+    assert job["outcome"] == env.evaluate(plan_from_json_data(job["plan"]))[0].to_json_dict()
+    assert job["outcome"]["reward"] >= job["outcome_without_maneuver"]["reward"]
