@@ -334,3 +334,16 @@ def test_random_agent_example_runs():
                           cwd=Path(__file__).resolve().parents[1])
     assert done.returncode == 0, done.stderr
     assert done.stdout.count("episode") == 2 and "return" in done.stdout
+
+
+def test_nn_auto_starts_from_the_networks_candidates(tiny_network, paper_situation):
+    network, _ = tiny_network
+    env = Environment(paper_situation)
+    previous = use_network(network)
+    try:
+        warm = optimize(env, "nn-auto", seed=0, maneuvers=2)
+    finally:
+        use_network(previous)
+    full = optimize(env, "auto", seed=0, maneuvers=2)
+    assert not warm.outcome.violations and warm.reward >= warm.outcome_without_maneuver.reward
+    assert warm.evaluations <= full.evaluations / 3
