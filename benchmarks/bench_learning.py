@@ -9,9 +9,10 @@ real red CDMs at three leads (``cdm``: out of distribution, real conjunctions). 
 with ``--maneuvers M`` on one core; its reward is judged against the best-known optimum of the case
 (``benchmarks/data/best_known.json``), as in ``bench_optimality.py``.
 
-Agents: ``nn`` (the network's candidates judged by the simulator), ``nn-auto`` (auto from the
-network's candidates, no surrogate scan, ``WARM_STARTED`` settings), ``light`` (the control: the
-same settings with auto's own scan and without the network), ``auto`` (the default).
+Agents: ``nn`` (the network's candidates judged by the simulator), ``nn-auto`` (auto with the
+network's candidates as more starts, ``WARM_STARTED`` settings), ``light`` (the control: the same
+settings without the network), ``nn-only-starts`` (the same settings, the network's candidates in
+place of auto's surrogate scan: faster, see docs/learning.md), ``auto`` (the default).
 
 Also the network's inference time per situation (the observation and the forward pass, best of 5
 after a first call) and the nn agent's whole time. The last line is one JSON object.
@@ -40,16 +41,19 @@ from optimality_cases import best_reward, cases, load_best_known  # noqa: E402
 from spacenav.agents import WARM_STARTED, auto_runs, optimize  # noqa: E402
 from spacenav.agents.space import assess_danger  # noqa: E402
 from spacenav.engine import Environment  # noqa: E402
-from spacenav.rl.agent import current_network, use_network  # noqa: E402
+from spacenav.rl.agent import current_network, network_starts, use_network  # noqa: E402
 from spacenav.rl.observation import Observer  # noqa: E402
 
 
 def plan(env: Environment, agent: str, maneuvers: int, seed: int) -> tuple[float, int, float]:
     """(reward, evaluations, wall s) of one agent's plan."""
     t0 = time.perf_counter()
-    if agent == "light":  # the control: nn-auto's settings, auto's own scan, no network
-        runs = auto_runs(env, np.random.default_rng(seed), maneuvers, False, assess_danger(env), None, None, "light",
-                         settings=WARM_STARTED)
+    if agent in ("light", "nn-only-starts"):
+        # light: the control, nn-auto's settings with auto's own scan and no network; nn-only-starts: the
+        # network's candidates in place of the scan
+        warm = None if agent == "light" else network_starts
+        runs = auto_runs(env, np.random.default_rng(seed), maneuvers, False, assess_danger(env), None, None, agent,
+                         settings=WARM_STARTED, warm=warm, surrogate=agent == "light")
         best = max(runs, key=lambda r: r.reward)
         return best.reward, sum(r.evaluations for r in runs), time.perf_counter() - t0
     result = optimize(env, agent, seed=seed, maneuvers=maneuvers)
@@ -101,7 +105,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--cases", default="generated,original,cdm")
     parser.add_argument("--maneuvers", default="1,2")
-    parser.add_argument("--agents", default="nn,nn-auto,light,auto")
+    parser.add_argument("--agents", default="nn,nn-auto,light,nn-only-starts,auto")
     parser.add_argument("--model", type=Path, default=None, help="a model file (default: the shipped one)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--limit", type=int, default=None)

@@ -169,7 +169,7 @@ def _nn_auto(env, rng, maneuvers, return_impulse, danger, budget, progress, name
     from ..rl.agent import network_starts
 
     return auto_runs(env, rng, maneuvers, return_impulse, danger, budget, progress, name, settings=WARM_STARTED,
-                     warm=network_starts, surrogate=False)
+                     warm=network_starts)
 
 
 register_agent("auto", AutoAgent.summary, _auto, always=True)
