@@ -23,7 +23,7 @@ from spacenav.errors import SpaceNavError
 from spacenav.generator import generate_situations
 from spacenav.model import MU_EARTH, Impulse, ManeuverPlan
 from spacenav.rl import OBSERVATION_NAMES, OBSERVATION_SIZE, Observer, SpaceNavEnv
-from spacenav.rl.agent import NetworkAgent, use_network
+from spacenav.rl.agent import NetworkAgent, use_network, with_returns
 from spacenav.rl.dataset import HEADS, build_dataset, impulse_targets
 from spacenav.rl.observation import cw_position_gain
 from spacenav.rl.policy import OUTPUTS_PER_HYPOTHESIS, PolicyNetwork
@@ -296,8 +296,12 @@ def test_nn_agent_plans_feasibly_and_never_worse_than_nothing(tiny_network, pape
     assert first.plan == again.plan and first.reward == again.reward
     assert not first.outcome.violations
     assert first.reward >= first.outcome_without_maneuver.reward
-    # candidates x rungs, then the polish; the optimization loop's "no maneuver" first
-    assert first.evaluations == 1 + 2 * network.hypotheses * 4 + (23 if first.plan.impulses else 0)
+    # the candidates (two heads, and each one-impulse candidate with its return) x 4 rungs, then the polish,
+    # after the optimization loop's "no maneuver"
+    space = ManeuverSpace(env, "out-of-plane", "auto", 2)
+    starts = NetworkAgent(space, np.random.default_rng(0), network=network).start_x
+    assert 3 * network.hypotheses >= len(starts) > 2 * network.hypotheses
+    assert first.evaluations == 1 + len(starts) * 4 + (23 if first.plan.impulses else 0)
     with pytest.raises(SpaceNavError, match="--maneuvers 2"):
         optimize(env, "nn", return_impulse=True)
 
@@ -334,6 +338,20 @@ def test_random_agent_example_runs():
                           cwd=Path(__file__).resolve().parents[1])
     assert done.returncode == 0, done.stderr
     assert done.stdout.count("episode") == 2 and "return" in done.stdout
+
+
+def test_returns_restore_the_orbit(paper_situation):
+    env = Environment(paper_situation)
+    space = ManeuverSpace(env, "out-of-plane", "auto", 2)
+    x = with_returns(space, np.array([[0.1, 1.0, 0.05, 0.1, 0.0, 0.0, 0.0, 0.0]]))
+    assert len(x) == 2
+    plan = space.decode(x[1:]).plan(0)
+    first, second = plan.impulses
+    assert second.dv_rtn_mps == pytest.approx(tuple(-v for v in first.dv_rtn_mps))
+    assert second.epoch_mjd2000 <= paper_situation.maneuver_window[1]
+    deviations = env.evaluate(plan).deviations[0]
+    assert abs(deviations[0]) < 1e-3 and np.all(np.abs(deviations[1:5]) < 1e-9)  # a (m), e, i, raan, argp
+    assert abs(deviations[5]) > 1e-4  # the phase stays shifted
 
 
 def test_nn_auto_starts_from_the_networks_candidates(tiny_network, paper_situation):

@@ -5,11 +5,12 @@ One observation (:class:`~spacenav.rl.observation.Observer`), one forward pass o
 M impulses), then two true evaluations, each one ``Environment.evaluate`` call:
 
 1. every candidate at the dv scale factors of the default agent's ``LADDER`` (a candidate just short
-   of a threshold may be just past it at 1 % or 3 % more dv);
+   of a threshold may be just past it at 1 % or 3 % more dv); for M >= 2 each one-impulse candidate
+   also with its exact return burn (:func:`with_returns`, the default agent's burn + return pairs);
 2. the best at the ``POLISH`` factors (0.85-1.15) of its common magnitude (a Pc just meeting its
    threshold).
 
-That is ~100 plans for M >= 2 (16 candidates x 4 rungs + 23) in a few milliseconds. The plan
+That is ~120 plans for M >= 2 (16 candidates and 8 returns x 4 rungs + 23) in a few milliseconds. The plan
 returned is the best evaluated, never worse than "no maneuver" (the optimization loop's first
 candidate). The network is the shipped one (:func:`spacenav.rl.policy.shipped_network`) unless
 another is given (:func:`use_network`, or ``NetworkAgent(..., network=)``).
@@ -25,6 +26,8 @@ import numpy as np
 from ..agents.auto import LADDER, POLISH, scaled
 from ..agents.base import Agent
 from ..agents.space import ManeuverSpace
+from ..constants import SECONDS_PER_DAY
+from ..core import kepler
 from .observation import Observer
 from .policy import PolicyNetwork, shipped_network
 
@@ -45,12 +48,46 @@ def current_network() -> PolicyNetwork:
     return _network if _network is not None else shipped_network()
 
 
+def with_returns(space: ManeuverSpace, x: np.ndarray) -> np.ndarray:
+    """For M >= 2: each one-impulse row of x (N, dim) also with its exact return, minus its dv as
+    late as a whole number of the new orbit's periods allows in the window (a, e, i, Omega, omega
+    restored; the phase shift kept: auto's burn + return pairs); returns x with those rows added."""
+    m = space.maneuvers
+    if m < 2 or len(x) == 0:
+        return x
+    dv = x[:, m:].reshape(len(x), m, 3)
+    single = np.count_nonzero(np.linalg.norm(dv, axis=2), axis=1) == 1
+    if not single.any():
+        return x
+    plans = space.decode(x[single])
+    k = np.argmax(np.linalg.norm(plans.dv_rtn_mps, axis=2), axis=1)
+    rows = np.arange(len(k))
+    epoch, burn = plans.epoch_mjd2000[rows, k], plans.dv_rtn_mps[rows, k]
+    one = type(plans)(epoch[:, None], burn[:, None])
+    _, _, post = space.env.burn_states(one)
+    mu = space.env.situation.model.mu
+    a = kepler.rv_to_elements(post[:, 0, :3], post[:, 0, 3:], mu)[:, 0]
+    period_d = np.where(a > 0, kepler.orbital_period(np.abs(a), mu), np.inf) / SECONDS_PER_DAY
+    lo, hi = space.window
+    whole = np.floor((hi - epoch) / period_d)
+    ok = np.isfinite(whole) & (whole >= 1)
+    span = max(hi - lo, 1e-12)
+    out = np.zeros((int(ok.sum()), space.dim))
+    out[:, :m] = 1.0
+    out[:, 0] = (epoch[ok] - lo) / span
+    out[:, 1] = (epoch[ok] + whole[ok] * period_d[ok] - lo) / span
+    out[:, m: m + 3] = burn[ok] / space.dv_scale
+    out[:, m + 3: m + 6] = -burn[ok] / space.dv_scale
+    return np.concatenate([x, out])
+
+
 def network_starts(space: ManeuverSpace, network: PolicyNetwork | None = None) -> np.ndarray:
-    """The network's candidate plans for ``space``'s situation as its decision vectors (C, dim): the
-    ``nn-auto`` agent's warm starts. ``network``: default :func:`current_network`."""
+    """The network's candidate plans for ``space``'s situation as its decision vectors (C, dim), and for
+    M >= 2 each one-impulse candidate with its exact return (:func:`with_returns`): the ``nn``
+    agent's candidates and ``nn-auto``'s warm starts. ``network``: default :func:`current_network`."""
     network = network if network is not None else current_network()
     observer = Observer(space.env, space.maneuvers)
-    return network.candidate_vectors(observer, observer.observe(), space)
+    return with_returns(space, network.candidate_vectors(observer, observer.observe(), space))
 
 
 class NetworkAgent(Agent):
@@ -78,4 +115,4 @@ class NetworkAgent(Agent):
         return {"stage": "done"} if self.stage == "done" else {}
 
 
-__all__ = ["NetworkAgent", "current_network", "network_starts", "use_network"]
+__all__ = ["NetworkAgent", "current_network", "network_starts", "use_network", "with_returns"]
