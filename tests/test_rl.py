@@ -365,3 +365,11 @@ def test_nn_auto_starts_from_the_networks_candidates(tiny_network, paper_situati
     full = optimize(env, "auto", seed=0, maneuvers=2)
     assert not warm.outcome.violations and warm.reward >= warm.outcome_without_maneuver.reward
     assert warm.evaluations <= full.evaluations / 3
+
+
+def test_model_option_names_a_bad_file(tmp_path):
+    (tmp_path / "bad.npz").write_text("no")
+    done = subprocess.run([sys.executable, "-m", "spacenav.cli.main", "optimize", "examples/five_debris.toml",
+                           "--agent", "nn", "--model", str(tmp_path / "bad.npz")], capture_output=True, text=True,
+                          timeout=300, cwd=Path(__file__).resolve().parents[1])
+    assert done.returncode == 2 and "bad.npz" in done.stderr and "Traceback" not in done.stderr

@@ -87,6 +87,10 @@ PROPAGATOR_OVERRIDE = typer.Option("--propagator", help="Override the scenario's
                                    f"({', '.join(PROPAGATOR_NAMES)}; numerical: J2..J6, drag, solar pressure)")
 
 
+MODEL_OPTION = typer.Option("--model", help="The policy network of the nn and nn-auto agents (a spacenav "
+                            "train model; default the shipped one)")
+
+
 OBJECT_PARAMETERS_OPTION = typer.Option("--object-parameters", help="Object files (spacenav tune --out) whose "
                                          "ballistic and solar-pressure coefficients replace those of the "
                                          "situation's objects of the same NORAD number (or name); repeatable")
@@ -257,6 +261,7 @@ def optimize(
     propagator: Annotated[str | None, PROPAGATOR_OVERRIDE] = None,
     execution_error: Annotated[str | None, EXECUTION_ERROR_OPTION] = None,
     object_parameters: Annotated[list[Path] | None, OBJECT_PARAMETERS_OPTION] = None,
+    model: Annotated[Path | None, MODEL_OPTION] = None,
 ) -> None:
     """Find the maneuver plan that maximizes the situation's reward, or with --objective min-dv the
     cheapest that meets --pc-max (with --catalog: re-screened against the whole catalog, planning
@@ -264,6 +269,7 @@ def optimize(
     from ..io.plans import write_plan
 
     _check_agent(agent)
+    _use_model(model)
     overrides = {k: v for k, v in (("pc_method", pc_method), ("propagator", propagator)) if v is not None}
     _, env = _load(scenario, overrides, objective, pc_max, execution_error, object_parameters)
     from ..planning import plan_situation
@@ -281,6 +287,17 @@ def optimize(
             Console(stderr=True).print(f"wrote {out}")
     if not planned.result.verdict.mitigated:
         raise typer.Exit(EXIT_NOT_MITIGATED)
+
+
+def _use_model(model: Path | None) -> None:
+    """Make ``model`` the nn agents' network, in this process and in the processes it starts (the
+    ``SPACENAV_MODEL`` variable: batch workers); an error naming the file if it is not a model."""
+    if model is None:
+        return
+    from ..rl.agent import MODEL_VARIABLE, use_network
+
+    use_network(model)  # read now: a bad file is reported before any work
+    os.environ[MODEL_VARIABLE] = str(model.resolve())
 
 
 def _planner(agent: str, seed: int, maneuvers: int, return_impulse: bool, quiet: bool, catalog: Path | None,
@@ -681,11 +698,13 @@ def batch(
     pc_max: Annotated[float | None, PC_MAX_OPTION] = None,
     ccsds: Annotated[bool, typer.Option("--ccsds", help="Also write each plan as a CCSDS OPM and its maneuvered "
                                         "trajectory as an OEM (plans/*.opm, plans/*.oem)")] = False,
+    model: Annotated[Path | None, MODEL_OPTION] = None,
 ) -> None:
     """Optimize many situations, one Dask task each; results stream to --out as JSON lines."""
     from ..batch import batch_inputs, check_pool, run_batch
 
     _check_agent(agent)
+    _use_model(model)
     _check_objective(objective, pc_max)
     check_pool(workers, scheduler)
     items = batch_inputs(inputs)

@@ -18,6 +18,8 @@ another is given (:func:`use_network`, or ``NetworkAgent(..., network=)``).
 
 from __future__ import annotations
 
+import os
+from functools import cache
 from pathlib import Path
 from typing import Any
 
@@ -43,9 +45,22 @@ def use_network(network: PolicyNetwork | str | Path | None) -> PolicyNetwork | N
     return previous
 
 
+#: the environment variable naming a model file for the nn agents (``--model``; batch workers inherit it)
+MODEL_VARIABLE = "SPACENAV_MODEL"
+
+
 def current_network() -> PolicyNetwork:
-    """The network the ``nn`` agent uses (:func:`use_network`, else the shipped one)."""
-    return _network if _network is not None else shipped_network()
+    """The network the ``nn`` agents use: :func:`use_network`'s, else the file ``$SPACENAV_MODEL``
+    names, else the shipped one."""
+    if _network is not None:
+        return _network
+    path = os.environ.get(MODEL_VARIABLE)
+    return _network_file(path) if path else shipped_network()
+
+
+@cache
+def _network_file(path: str) -> PolicyNetwork:
+    return PolicyNetwork.load(path)
 
 
 def with_returns(space: ManeuverSpace, x: np.ndarray) -> np.ndarray:
@@ -115,4 +130,4 @@ class NetworkAgent(Agent):
         return {"stage": "done"} if self.stage == "done" else {}
 
 
-__all__ = ["NetworkAgent", "current_network", "network_starts", "use_network", "with_returns"]
+__all__ = ["MODEL_VARIABLE", "NetworkAgent", "current_network", "network_starts", "use_network", "with_returns"]

@@ -128,11 +128,10 @@ class PolicyNetwork:
                            f["mean"].astype(np.float32), f["std"].astype(np.float32), int(f["hypotheses"]),
                            json.loads(str(f["card"])))
         except FileNotFoundError:
-            raise SpaceNavError(f"{path}: no such model file (train one with `spacenav train`)", field="model",
+            raise SpaceNavError("no such model file (train one with `spacenav train`)", field="model",
                                 value=str(path)) from None
         except (OSError, KeyError, ValueError) as err:
-            raise SpaceNavError(f"{path}: not a SpaceNav policy network ({err})", field="model",
-                                value=str(path)) from None
+            raise SpaceNavError(f"not a SpaceNav policy network ({err})", field="model", value=str(path)) from None
 
     def card_markdown(self) -> str:
         """The model card as Markdown: how the network was made (data, seed, command, settings) and
