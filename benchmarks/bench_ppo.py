@@ -90,7 +90,7 @@ def main(argv: list[str] | None = None) -> int:
     summary = {}
     for c in columns:
         g = np.array([r[c] for r in records])
-        per = {"ppo": "1", "nn": f"{calls:.0f}"}.get(c, f"{int(c.split('x')[-1]) * calls:.0f} (budget)")
+        per = "1" if c == "ppo" else f"{calls:.0f}" if c == "nn" else f"{int(c.split('x')[-1]) * calls:.0f} (budget)"
         summary[c] = {"within_1pct": float(np.mean(g >= -0.01)), "within_10pct": float(np.mean(g >= -0.1)),
                       "median_gap": float(np.median(g))}
         print(f"| {c} | {per} | {100 * summary[c]['within_1pct']:.0f} % | {100 * summary[c]['within_10pct']:.0f} % | "
