@@ -166,12 +166,13 @@ def test_batch_prints_no_python_warnings_and_records_the_readers(tmp_path):
 
 def test_batch_plans_with_the_nn_agent(tmp_path):
     """The learning agent in a batch: the shipped network's plans, each reproduced by the engine."""
-    paths = _situations(tmp_path / "in", 2, seed=13)
-    run_batch(batch_inputs(paths), "nn", tmp_path / "out", maneuvers=2)
+    items = batch_inputs(_situations(tmp_path / "in", 2, seed=13))
+    run_batch(items, "nn", tmp_path / "out", maneuvers=2)
     lines = _lines(tmp_path / "out")
     assert len(lines) == 2 and all(r["status"] in ("done", "unmitigated") and r["agent"] == "nn" for r in lines)
     for record in lines:
-        env = Environment(situation_from_files([Path(record["situation"])]))
-        outcome = env.evaluate(plan_from_json_data(record["plan"]))[0]
+        item = next(i for i in items if i.key == record["situation"])
+        env = Environment(situation_from_files(item.files).situation)
+        outcome = env.evaluate(plan_from_json_data(record["plan"], env))[0]
         assert outcome.reward == pytest.approx(record["outcome"]["reward"], rel=1e-12)
         assert outcome.reward >= env.evaluate(None)[0].reward
