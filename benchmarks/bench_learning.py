@@ -35,7 +35,7 @@ import numpy as np  # noqa: E402
 from rich.progress import Progress  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(__file__))
-from bench_optimality import gap  # noqa: E402
+from bench_optimality import gap, gap_shares  # noqa: E402
 from optimality_cases import best_reward, cases, load_best_known  # noqa: E402
 
 from spacenav.agents import WARM_STARTED, auto_runs, optimize  # noqa: E402
@@ -81,10 +81,7 @@ def summarize(records: list[dict]) -> list[dict]:
                 if not mine:
                     continue
                 gaps = np.array([r["gap"] for r in mine])
-                rows.append({"set": case_set, "agent": agent, "maneuvers": m, "cases": len(mine),
-                             "within_1pct": float(np.mean(gaps >= -0.01)),
-                             "within_10pct": float(np.mean(gaps >= -0.10)),
-                             "median_gap": float(np.median(gaps)), "worst_gap": float(gaps.min()),
+                rows.append({"set": case_set, "agent": agent, "maneuvers": m, "cases": len(mine), **gap_shares(gaps),
                              "median_evaluations": float(np.median([r["evaluations"] for r in mine])),
                              "median_wall_s": float(np.median([r["wall_s"] for r in mine]))})
     return rows

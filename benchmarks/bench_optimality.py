@@ -47,6 +47,12 @@ def gap(reward: float, best: float) -> float:
     return (reward - best) / abs(best)
 
 
+def gap_shares(gaps: np.ndarray) -> dict:
+    """The shares of gaps (N,) within 1 % and 10 % of the best known, the worst and the median gap."""
+    return {"within_1pct": float(np.mean(gaps >= -0.01)), "within_10pct": float(np.mean(gaps >= -0.10)),
+            "worst_gap": float(gaps.min()), "median_gap": float(np.median(gaps))}
+
+
 def summarize(records: list[dict]) -> list[dict]:
     rows = []
     for agent in sorted({r["agent"] for r in records}):
@@ -57,9 +63,7 @@ def summarize(records: list[dict]) -> list[dict]:
             gaps = np.array([r["gap"] for r in mine])
             walls = np.array([r["wall_s"] for r in mine])
             worse = sum(1 for r in mine if r.get("worse_than_fewer"))
-            rows.append({"agent": agent, "maneuvers": m, "cases": len(mine),
-                         "within_1pct": float(np.mean(gaps >= -0.01)), "within_10pct": float(np.mean(gaps >= -0.10)),
-                         "worst_gap": float(gaps.min()), "median_gap": float(np.median(gaps)),
+            rows.append({"agent": agent, "maneuvers": m, "cases": len(mine), **gap_shares(gaps),
                          "median_wall_s": float(np.median(walls)), "max_wall_s": float(walls.max()),
                          "worse_than_fewer": worse})
     return rows
