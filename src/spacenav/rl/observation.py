@@ -24,7 +24,7 @@ moment ``now`` (the window's start, or a decision epoch of the sequential form) 
 
 Units are chosen so a typical value is of order one: times in orbital periods, distances in km,
 speeds in 10 km/s, probabilities and positive scales as log10. The encoding uses only NumPy and
-the outcome's arrays (no propagation): ~0.1-0.3 ms a situation.
+the outcome's arrays (no propagation): ~2-3 ms a situation (NumPy on 4 small rows: benchmarks/bench_learning.py).
 """
 
 from __future__ import annotations
