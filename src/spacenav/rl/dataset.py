@@ -27,13 +27,7 @@ import numpy as np
 
 from ..constants import SECONDS_PER_DAY
 from ..model import ManeuverPlan, Situation
-
-#: per impulse: epoch (orbits after the window's start), log10(|dv| / dv scale), RTN unit direction
-IMPULSE_FIELDS = ("t_orbits", "log10_dv", "dir_r", "dir_t", "dir_n")
-#: log10(|dv| / dv scale) of an absent impulse (a 2-impulse plan that needs one)
-ABSENT_LOG10_DV = -4.0
-#: impulses of the network's plans: heads for 1 and for 2 impulses
-HEADS = (1, 2)
+from .policy import ABSENT_LOG10_DV, HEADS, IMPULSE_FIELDS
 
 
 def impulse_targets(plan: ManeuverPlan, maneuvers: int, window_start_mjd2000: float, period_s: float,

@@ -28,8 +28,14 @@ import numpy as np
 from ..constants import SECONDS_PER_DAY
 from ..engine import PlanBatch
 from ..errors import SpaceNavError
-from .dataset import ABSENT_LOG10_DV, HEADS, IMPULSE_FIELDS
 
+#: per impulse of a plan, as the network gives it and learns it (spacenav.rl.dataset.impulse_targets):
+#: epoch (orbits after the window's start), log10(|dv| / dv scale), RTN unit direction
+IMPULSE_FIELDS = ("t_orbits", "log10_dv", "dir_r", "dir_t", "dir_n")
+#: log10(|dv| / dv scale) of an absent impulse (a 2-impulse plan that needs one)
+ABSENT_LOG10_DV = -4.0
+#: impulses of the network's plans: heads for 1 and for 2 impulses
+HEADS = (1, 2)
 #: network outputs per candidate: the fields of every impulse of every head
 OUTPUTS_PER_HYPOTHESIS = sum(HEADS) * len(IMPULSE_FIELDS)
 #: an impulse of a 2-impulse candidate whose log10(|dv| / dv scale) is below this is left out
@@ -167,4 +173,5 @@ def shipped_network() -> PolicyNetwork:
     return PolicyNetwork.load(SHIPPED_MODEL)
 
 
-__all__ = ["OUTPUTS_PER_HYPOTHESIS", "SHIPPED_MODEL", "PolicyNetwork", "shipped_network"]
+__all__ = ["ABSENT_LOG10_DV", "HEADS", "IMPULSE_FIELDS", "OUTPUTS_PER_HYPOTHESIS", "SHIPPED_MODEL", "PolicyNetwork",
+           "shipped_network"]

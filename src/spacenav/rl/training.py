@@ -23,8 +23,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import SpaceNavError
-from .dataset import ABSENT_LOG10_DV, HEADS, IMPULSE_FIELDS, Dataset
-from .policy import OUTPUTS_PER_HYPOTHESIS, PolicyNetwork
+from .dataset import Dataset
+from .policy import ABSENT_LOG10_DV, HEADS, IMPULSE_FIELDS, OUTPUTS_PER_HYPOTHESIS, PolicyNetwork
 
 #: the loss's units: an epoch error of 0.02 orbit, a factor 10^0.05 (12 %) in |dv|, and 1 - cos = 0.02
 #: (11 degrees) each count as one
