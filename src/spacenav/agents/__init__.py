@@ -127,16 +127,21 @@ def _cmaes(env, rng, maneuvers, return_impulse, danger, budget, progress, name):
                 progress=progress)]
 
 
+def _refuse_return(name: str, return_impulse: bool) -> None:
+    """The agents that plan their own return burns (auto, nn, nn-auto) refuse --return, saying so."""
+    if return_impulse:
+        raise SpaceNavError(f"the {name} agent plans its own return burns (burn + return pairs) when given "
+                            "2 or more impulses: use --maneuvers 2 instead of --return", field="return",
+                            value=True)
+
+
 def auto_runs(env, rng, maneuvers, return_impulse, danger, budget, progress, name, *, settings=None, warm=None,
               surrogate=True):
     """``auto``'s runs for M = 1, ..., ``maneuvers`` impulses in turn, each started from the smaller
     one's answer; ``settings``: :class:`AutoAgent` keyword arguments for every M (``LATER_IMPULSES``
     from M = 3 on, unless ``settings`` sets them); ``warm(space)``: more start vectors for each M;
     ``surrogate=False``: no surrogate scan (:meth:`Survey.build`), the searches start from ``warm``."""
-    if return_impulse:
-        raise SpaceNavError(f"the {name} agent plans its own return burns (burn + return pairs) when given "
-                            "2 or more impulses: use --maneuvers 2 instead of --return", field="return",
-                            value=True)
+    _refuse_return(name, return_impulse)
     results: list[OptimizeResult] = []
     previous = None
     survey = Survey.build(auto_space(env, 1, danger), rng, pairs=maneuvers > 1, surrogate=surrogate)
@@ -158,9 +163,7 @@ def _auto(env, rng, maneuvers, return_impulse, danger, budget, progress, name):
 def _nn(env, rng, maneuvers, return_impulse, danger, budget, progress, name):
     from ..rl.agent import NetworkAgent  # (the learning agents import the agents' spaces, not the other way)
 
-    if return_impulse:
-        raise SpaceNavError("the nn agent plans return burns itself when given 2 or more impulses: use "
-                            "--maneuvers 2 instead of --return", field="return", value=True)
+    _refuse_return(name, return_impulse)
     return [run(env, NetworkAgent(auto_space(env, maneuvers, danger), rng), name=name, budget=budget,
                 progress=progress)]
 
