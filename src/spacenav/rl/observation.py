@@ -90,12 +90,12 @@ def cw_position_gain(n_rad_s: float, lead_s: np.ndarray) -> np.ndarray:
     t = np.asarray(lead_s, dtype=float)
     n = n_rad_s
     s, c = np.sin(n * t), np.cos(n * t)
-    zero = np.zeros_like(t)
-    return np.stack([
-        np.stack([s / n, 2.0 * (1.0 - c) / n, zero], axis=-1),
-        np.stack([-2.0 * (1.0 - c) / n, (4.0 * s - 3.0 * n * t) / n, zero], axis=-1),
-        np.stack([zero, zero, s / n], axis=-1),
-    ], axis=-2)
+    gain = np.zeros((*t.shape, 3, 3))
+    gain[..., 0, 0] = gain[..., 2, 2] = s / n
+    gain[..., 0, 1] = 2.0 * (1.0 - c) / n
+    gain[..., 1, 0] = -gain[..., 0, 1]
+    gain[..., 1, 1] = (4.0 * s - 3.0 * n * t) / n
+    return gain
 
 
 class Observer:
