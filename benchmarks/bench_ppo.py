@@ -1,6 +1,7 @@
 """Reinforcement learning against the supervised network (issue 19): PPO on the one-decision environment.
 
     python benchmarks/bench_ppo.py [--timesteps 100000] [--seed 0] [--cases 100] [--out DIR]
+    python benchmarks/bench_ppo.py --policy DIR/ppo_policy.zip [--cases 100]   # judge a saved policy again
 
 Trains stable-baselines3's PPO (an MLP policy, 2 x 64 tanh units, its defaults otherwise) on
 ``SpaceNavEnv`` in its one-decision form with one impulse: each episode a new situation of the paper's
@@ -9,6 +10,8 @@ generator (the environment's own, seeded), one action, its reward. ``--timesteps
 situations (``generate_situations(0, N)``, never drawn in training), one simulator call each, and is
 judged against the best-known optimum beside
 
+- ``ppo+polish``: its action put through the ``nn`` agent's ladder and polish
+  (``NetworkAgent(starts=...)``, 28 calls), as the network's candidates are,
 - ``nn`` (the supervised network's candidates judged by the simulator, ~56 calls for one impulse),
 - CMA-ES (the ``cmaes`` agent) and the paper's cross-entropy agent (``ce-out-of-plane-auto``) each
   with a budget of as many calls as ``nn`` used and of ten times that,
@@ -38,8 +41,10 @@ from bench_optimality import gap  # noqa: E402
 from optimality_cases import best_reward, cases, load_best_known  # noqa: E402
 
 from spacenav.agents import optimize  # noqa: E402
+from spacenav.agents.base import run  # noqa: E402
 from spacenav.engine import Environment  # noqa: E402
 from spacenav.rl import SpaceNavEnv  # noqa: E402
+from spacenav.rl.agent import NetworkAgent  # noqa: E402
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -48,6 +53,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--cases", type=int, default=100)
     parser.add_argument("--out", type=Path, default=None)
+    parser.add_argument("--policy", type=Path, default=None,
+                        help="a PPO policy saved by an earlier run (DIR/ppo_policy.zip): judged, not trained")
     args = parser.parse_args(argv)
     try:
         import torch
@@ -58,9 +65,13 @@ def main(argv: list[str] | None = None) -> int:
     torch.set_num_threads(1)
     env = SpaceNavEnv(maneuvers=1)
     env.reset(seed=args.seed)
-    model = PPO("MlpPolicy", env, seed=args.seed, verbose=0, device="cpu")
     t0 = time.perf_counter()
-    model.learn(total_timesteps=args.timesteps, progress_bar=True)
+    if args.policy is not None:
+        model = PPO.load(args.policy, device="cpu")
+        args.timesteps = int(model.num_timesteps)
+    else:
+        model = PPO("MlpPolicy", env, seed=args.seed, verbose=0, device="cpu")
+        model.learn(total_timesteps=args.timesteps, progress_bar=True)
     train_s = time.perf_counter() - t0
     data = load_best_known()
     records = []
@@ -71,8 +82,12 @@ def main(argv: list[str] | None = None) -> int:
         action, _ = model.predict(observation, deterministic=True)
         _, reward, *_ = playing.step(action)
         reward = max(reward, float(playing.environment.evaluate(None).reward[0]))  # as every agent: never worse
-        row = {"case": name, "ppo": gap(reward, max(best, reward))}
         environment = Environment(situation)
+        polished = run(playing.environment, NetworkAgent(playing.space, np.random.default_rng(args.seed),
+                                                         starts=playing.decision_vector(action)), name="ppo+polish")
+        best = max(best, reward, polished.reward)
+        row = {"case": name, "ppo": gap(reward, best), "ppo+polish": gap(polished.reward, best),
+               "ppo+polish_calls": polished.evaluations}
         nn = optimize(environment, "nn", seed=args.seed)
         row["nn"], calls = gap(nn.reward, max(best, nn.reward)), nn.evaluations
         row["nn_calls"] = calls
@@ -81,7 +96,7 @@ def main(argv: list[str] | None = None) -> int:
                 result = optimize(environment, agent, seed=args.seed, budget=factor * calls)
                 row[f"{agent} x{factor}"] = gap(result.reward, max(best, result.reward))
         records.append(row)
-    columns = ["ppo", "nn"] + [f"{a} x{f}" for a in ("cmaes", "ce-out-of-plane-auto") for f in (1, 10)]
+    columns = ["ppo", "ppo+polish", "nn"] + [f"{a} x{f}" for a in ("cmaes", "ce-out-of-plane-auto") for f in (1, 10)]
     calls = float(np.median([r["nn_calls"] for r in records]))
     print(f"PPO: {args.timesteps} training episodes (simulator calls) in {train_s:.0f} s; "
           f"{len(records)} held-out situations; nn's median calls {calls:.0f}")
@@ -90,7 +105,8 @@ def main(argv: list[str] | None = None) -> int:
     summary = {}
     for c in columns:
         g = np.array([r[c] for r in records])
-        per = "1" if c == "ppo" else f"{calls:.0f}" if c == "nn" else f"{int(c.split('x')[-1]) * calls:.0f} (budget)"
+        per = ("1" if c == "ppo" else f"{np.median([r['ppo+polish_calls'] for r in records]):.0f}" if c == "ppo+polish"
+               else f"{calls:.0f}" if c == "nn" else f"{int(c.split('x')[-1]) * calls:.0f} (budget)")
         summary[c] = {"within_1pct": float(np.mean(g >= -0.01)), "within_10pct": float(np.mean(g >= -0.1)),
                       "median_gap": float(np.median(g))}
         print(f"| {c} | {per} | {100 * summary[c]['within_1pct']:.0f} % | {100 * summary[c]['within_10pct']:.0f} % | "

@@ -16,6 +16,7 @@ from gymnasium.utils.env_checker import check_env
 
 import spacenav.rl  # noqa: F401  (registers the environment)
 from spacenav.agents import optimize
+from spacenav.agents.base import run
 from spacenav.agents.space import ManeuverSpace
 from spacenav.core import frames, kepler
 from spacenav.engine import Environment
@@ -311,6 +312,24 @@ def test_nn_agent_class_takes_a_network(tiny_network, paper_situation):
     env = Environment(paper_situation)
     agent = NetworkAgent(ManeuverSpace(env, "out-of-plane", "auto", 1), np.random.default_rng(0), network=network)
     assert agent.start_x.shape == (network.hypotheses, 4)
+
+
+def test_nn_agent_judges_given_starts_like_the_env_plays_them(paper_situation):
+    # another policy's action (here a fixed one) through SpaceNavEnv.decision_vector and the ladder + polish:
+    # the env's own reward for it is one of the plans judged, so the polished result is at least as good
+    playing = SpaceNavEnv(paper_situation, maneuvers=1)
+    playing.reset(seed=0)
+    action = np.array([0.2, 0.5, -0.1, 0.0], dtype=np.float32)
+    _, played, *_ = playing.step(action)
+    x = playing.decision_vector(action)
+    assert x[0] == pytest.approx(0.6) and np.allclose(x[1:], action[1:])
+    direct = float(playing.environment.evaluate(playing.space.decode(x[None])).reward[0])
+    assert direct == pytest.approx(played, abs=1e-12)
+    agent = NetworkAgent(playing.space, np.random.default_rng(0), starts=x)
+    assert np.array_equal(agent.start_x, x[None])
+    result = run(playing.environment, agent, name="given")
+    assert result.evaluations == 1 + 4 + (23 if agent.best_x is not None else 0)  # polish if any is feasible
+    assert result.reward >= max(played, float(playing.environment.evaluate(None).reward[0])) - 1e-12
 
 
 def test_train_command_writes_model_card_and_curve(tmp_path):

@@ -107,14 +107,18 @@ def network_starts(space: ManeuverSpace, network: PolicyNetwork | None = None) -
 
 class NetworkAgent(Agent):
     """The policy network's candidates on an out-of-plane, auto-timed space of M impulses (see the
-    module's docstring). ``network``: default :func:`current_network`."""
+    module's docstring). ``network``: default :func:`current_network`; ``starts``: decision vectors
+    (N, dim) to judge in the network's place (another policy's plan, e.g. benchmarks/bench_ppo.py's)."""
 
     summary = "a trained neural network's candidate plans, judged by the simulator (milliseconds)"
 
-    def __init__(self, space: ManeuverSpace, rng: np.random.Generator, *, network: PolicyNetwork | None = None) -> None:
+    def __init__(self, space: ManeuverSpace, rng: np.random.Generator, *, network: PolicyNetwork | None = None,
+                 starts: np.ndarray | None = None) -> None:
         super().__init__(space, rng)
-        self.network = network if network is not None else current_network()
-        self.start_x = network_starts(space, self.network)
+        if starts is not None:
+            self.start_x = np.atleast_2d(np.asarray(starts, dtype=float))
+        else:
+            self.start_x = network_starts(space, network if network is not None else current_network())
         self.stage = "ladder"
 
     def ask(self) -> np.ndarray:

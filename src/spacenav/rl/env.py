@@ -140,11 +140,15 @@ class SpaceNavEnv(gym.Env):
             return self._plan_step(action)
         return self._sequential_step(action)
 
+    def decision_vector(self, action: np.ndarray) -> np.ndarray:
+        """The one-decision form's action (dim,) as the episode's maneuver-space decision vector (dim,):
+        the epochs from [-1, 1] to fractions of the window, the dv as they are (in dv scales)."""
+        x = np.clip(np.asarray(action, dtype=float).ravel(), -1.0, 1.0)
+        x[: self.maneuvers] = 0.5 * (x[: self.maneuvers] + 1.0)
+        return x
+
     def _plan_step(self, action: np.ndarray):
-        m = self.maneuvers
-        x = action.copy()
-        x[:m] = 0.5 * (x[:m] + 1.0)  # epochs: [-1, 1] -> fractions of the window
-        plans = self.space.decode(x[None])
+        plans = self.space.decode(self.decision_vector(action)[None])
         plan = plans.plan(0)
         self.impulses = [i for i in plan.impulses if any(i.dv_rtn_mps)]
         self.outcomes = self.environment.evaluate(plans)
