@@ -98,7 +98,8 @@ def main(argv: list[str] | None = None) -> int:
         records.append(row)
     columns = ["ppo", "ppo+polish", "nn"] + [f"{a} x{f}" for a in ("cmaes", "ce-out-of-plane-auto") for f in (1, 10)]
     calls = float(np.median([r["nn_calls"] for r in records]))
-    print(f"PPO: {args.timesteps} training episodes (simulator calls) in {train_s:.0f} s; "
+    trained = f"loaded from {args.policy}" if args.policy is not None else f"in {train_s:.0f} s"
+    print(f"PPO: {args.timesteps} training episodes (simulator calls) {trained}; "
           f"{len(records)} held-out situations; nn's median calls {calls:.0f}")
     print("| planner | simulator calls per situation | within 1 % | within 10 % | median gap |")
     print("|---|---|---|---|---|")
@@ -115,7 +116,8 @@ def main(argv: list[str] | None = None) -> int:
         args.out.mkdir(parents=True, exist_ok=True)
         (args.out / "ppo_records.json").write_text(json.dumps(records, indent=1) + "\n")
         model.save(args.out / "ppo_policy.zip")
-    print(json.dumps({"timesteps": args.timesteps, "train_s": train_s, "summary": summary}))
+    print(json.dumps({"timesteps": args.timesteps, "train_s": None if args.policy is not None else train_s,
+                      "summary": summary}))
     return 0
 
 
