@@ -42,7 +42,6 @@ from optimality_cases import best_reward, cases, load_best_known  # noqa: E402
 
 from spacenav.agents import optimize  # noqa: E402
 from spacenav.agents.base import run  # noqa: E402
-from spacenav.engine import Environment  # noqa: E402
 from spacenav.rl import SpaceNavEnv  # noqa: E402
 from spacenav.rl.agent import NetworkAgent  # noqa: E402
 
@@ -67,6 +66,9 @@ def main(argv: list[str] | None = None) -> int:
     env.reset(seed=args.seed)
     t0 = time.perf_counter()
     if args.policy is not None:
+        if not args.policy.is_file():
+            print(f"bench_ppo: --policy {args.policy}: no such file (a run's DIR/ppo_policy.zip)")
+            return 2
         model = PPO.load(args.policy, device="cpu")
         args.timesteps = int(model.num_timesteps)
     else:
@@ -82,7 +84,7 @@ def main(argv: list[str] | None = None) -> int:
         action, _ = model.predict(observation, deterministic=True)
         _, reward, *_ = playing.step(action)
         reward = max(reward, float(playing.environment.evaluate(None).reward[0]))  # as every agent: never worse
-        environment = Environment(situation)
+        environment = playing.environment
         polished = run(playing.environment, NetworkAgent(playing.space, np.random.default_rng(args.seed),
                                                          starts=playing.decision_vector(action)), name="ppo+polish")
         best = max(best, reward, polished.reward)
@@ -103,11 +105,12 @@ def main(argv: list[str] | None = None) -> int:
           f"{len(records)} held-out situations; nn's median calls {calls:.0f}")
     print("| planner | simulator calls per situation | within 1 % | within 10 % | median gap |")
     print("|---|---|---|---|---|")
+    per_column = {"ppo": "1", "ppo+polish": f"{np.median([r['ppo+polish_calls'] for r in records]):.0f}",
+                  "nn": f"{calls:.0f}"}
     summary = {}
     for c in columns:
         g = np.array([r[c] for r in records])
-        per = ("1" if c == "ppo" else f"{np.median([r['ppo+polish_calls'] for r in records]):.0f}" if c == "ppo+polish"
-               else f"{calls:.0f}" if c == "nn" else f"{int(c.split('x')[-1]) * calls:.0f} (budget)")
+        per = per_column.get(c) or f"{int(c.split('x')[-1]) * calls:.0f} (budget)"
         summary[c] = {"within_1pct": float(np.mean(g >= -0.01)), "within_10pct": float(np.mean(g >= -0.1)),
                       "median_gap": float(np.median(g))}
         print(f"| {c} | {per} | {100 * summary[c]['within_1pct']:.0f} % | {100 * summary[c]['within_10pct']:.0f} % | "
